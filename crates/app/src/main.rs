@@ -1,1 +1,26 @@
-fn main() {}
+//! `proxygi`: the inspector and the command line. A thin shell over the library crates.
+
+use std::process::ExitCode;
+
+use clap::Parser;
+
+use proxygi_app::cli::{Cli, Command};
+use proxygi_app::commands;
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        None => commands::inspect::run(cli.scene, &cli.inspect),
+        Some(Command::Tables(args)) => commands::tables::run(&args),
+        Some(Command::ShReport(args)) => commands::sh_report::run(&args),
+        Some(Command::Render(args)) => commands::render::run(cli.scene.as_deref(), &args),
+        Some(Command::Reference(args)) => commands::reference::run(cli.scene.as_deref(), &args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("proxygi: error: {err:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,171 @@
+//! Command-line arguments (clap). Each subcommand's work lives in `commands::<name>`.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use proxygi_core::IndirectOperator;
+
+/// Real-time soft global illumination from sphere proxies (Sloan et al., PG 2007).
+///
+/// Without a subcommand, opens the inspector on the embedded default scene; on a machine
+/// without a display it renders the default scene headless instead.
+#[derive(Debug, Parser)]
+#[command(name = "proxygi", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+    /// Scene file (.json) or model (.glb, .gltf, .obj); default: the embedded default scene.
+    #[arg(long, global = true)]
+    pub scene: Option<PathBuf>,
+    #[command(flatten)]
+    pub inspect: InspectArgs,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Print the precomputed tables the GPU samples and the derived constants.
+    Tables(TablesArgs),
+    /// Accuracy of the SH exponential methods against the reference exp*.
+    ShReport(ShReportArgs),
+    /// Render a frame headless on the GPU to EXR (all layers) or PNG (tone-mapped).
+    Render(RenderArgs),
+    /// Monte Carlo reference on the CPU, in the EXR layout of `render`.
+    Reference(ReferenceArgs),
+}
+
+/// Options of the inspector (no subcommand).
+#[derive(Debug, Args, Clone)]
+pub struct InspectArgs {
+    /// Save a PNG of the whole window after `--quit-after-frames` frames, then exit.
+    #[arg(long)]
+    pub screenshot: Option<PathBuf>,
+    /// Close the window after this many frames.
+    #[arg(long)]
+    pub quit_after_frames: Option<u32>,
+    /// Where the headless fallback (no display) writes its image.
+    #[arg(long, default_value = "proxygi-default.png")]
+    pub headless_out: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct TablesArgs {
+    /// Print one JSON document on stdout (the only format).
+    #[arg(long, required = true)]
+    pub json: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct ShReportArgs {
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Seed of the random blocker sets.
+    #[arg(long, default_value_t = 2007)]
+    pub seed: u64,
+}
+
+/// The indirect operator, as named on the command line.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum IndirectArg {
+    Averaged,
+    Point,
+    Exact,
+    Off,
+}
+
+impl From<IndirectArg> for IndirectOperator {
+    fn from(a: IndirectArg) -> Self {
+        match a {
+            IndirectArg::Averaged => IndirectOperator::Averaged,
+            IndirectArg::Point => IndirectOperator::Point,
+            IndirectArg::Exact => IndirectOperator::Exact,
+            IndirectArg::Off => IndirectOperator::Off,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum UpsampleArg {
+    Bilateral,
+    Bilinear,
+    Full,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum FallbackArg {
+    /// Shade the unmatched pixels from scratch with the whole proxy list.
+    Reshade,
+    /// Interpolate shaded results instead of occlusion vectors.
+    Interpolate,
+}
+
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    #[arg(long, default_value_t = 1024)]
+    pub width: u32,
+    #[arg(long, default_value_t = 1024)]
+    pub height: u32,
+    /// Receiver buffer = display / scale per axis (any integer >= 1).
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=64))]
+    pub receiver_scale: u32,
+    /// Scene time in seconds (default: the scene file's time).
+    #[arg(long)]
+    pub time: Option<f32>,
+    #[arg(long, default_value_t = 15.0)]
+    pub eta_shadow: f32,
+    #[arg(long, default_value_t = 10.0)]
+    pub eta_indirect: f32,
+    #[arg(long, value_enum, default_value_t = IndirectArg::Averaged)]
+    pub indirect: IndirectArg,
+    #[arg(long, value_enum, default_value_t = UpsampleArg::Bilateral)]
+    pub upsample: UpsampleArg,
+    #[arg(long, value_enum, default_value_t = FallbackArg::Reshade)]
+    pub fallback: FallbackArg,
+    /// HYB squarings (default: the project's chosen default, see `proxygi sh-report`).
+    #[arg(long)]
+    pub exp_squarings: Option<u32>,
+    /// Exposure in stops.
+    #[arg(long, default_value_t = 0.0)]
+    pub exposure: f32,
+    /// Output: .exr (all layers, linear) or .png (tone-mapped beauty).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum GeometryArg {
+    /// Shadow and indirect rays hit the scene's real geometry.
+    Real,
+    /// Shadow and indirect rays hit the sphere proxies only (separates proxy error from SH error).
+    Proxies,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum LightingArg {
+    /// The environment's order-4 SH radiance (what the GPU sees).
+    Sh,
+    /// The full-resolution environment image.
+    Image,
+}
+
+#[derive(Debug, Args)]
+pub struct ReferenceArgs {
+    #[arg(long, default_value_t = 256)]
+    pub width: u32,
+    #[arg(long, default_value_t = 256)]
+    pub height: u32,
+    /// Samples per pixel for each of the direct and indirect integrals.
+    #[arg(long, default_value_t = 64)]
+    pub spp: u32,
+    #[arg(long)]
+    pub time: Option<f32>,
+    #[arg(long, value_enum, default_value_t = GeometryArg::Real)]
+    pub geometry: GeometryArg,
+    #[arg(long, value_enum, default_value_t = LightingArg::Sh)]
+    pub lighting: LightingArg,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Output EXR (the layout of `proxygi render`).
+    #[arg(long)]
+    pub out: PathBuf,
+}

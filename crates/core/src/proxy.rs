@@ -1,0 +1,64 @@
+//! The inputs of the per-point shader that the CPU reference and the GPU passes share:
+//! proxies, lighting and the technique's parameters.
+
+use glam::Vec3;
+use serde::{Deserialize, Serialize};
+
+/// A sphere proxy (PG07 section 3): it blocks the environment and re-radiates it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Proxy {
+    /// Centre, world space.
+    pub center: Vec3,
+    /// Radius, metres; finite and > 0.
+    pub radius: f32,
+    /// Diffuse albedo of the proxy's surface, for re-radiated light (PG07 Fig. 9).
+    pub albedo: Vec3,
+}
+
+/// Which indirect-radiance operator each proxy uses (PG07 section 5).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IndirectOperator {
+    /// No indirect light.
+    Off,
+    /// Eq. 13: irradiance sampled opposite the proxy centre, pasted over its disk.
+    Point,
+    /// Eq. 14-15 with the paper's polynomial fit of D(theta).
+    #[default]
+    Averaged,
+    /// Eq. 16-17: the exact linear operator M(theta).
+    Exact,
+}
+
+/// Parameters of the technique, shared by the CPU reference shader and the GPU passes.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ShadeParams {
+    /// Expansion factor of the shadow sphere of influence (PG07 section 4.1), about 15.
+    pub eta_shadow: f32,
+    /// Expansion factor for indirect accumulation, about 10.
+    pub eta_indirect: f32,
+    /// Re-weight the tables smoothly to zero at `sin(theta) = 1/eta` (PG07 section 4.1).
+    pub smooth_clamp: bool,
+    /// Apply SHEXP's self-shadowing replacement rules (NOTES.md section 7).
+    pub replacement_rules: bool,
+    /// Number of squarings in the HYB exponential.
+    pub exp_squarings: u32,
+    /// Accumulate and apply proxy shadows.
+    pub shadows: bool,
+    /// The indirect operator (or `Off`).
+    pub indirect: IndirectOperator,
+}
+
+impl Default for ShadeParams {
+    fn default() -> Self {
+        Self {
+            eta_shadow: 15.0,
+            eta_indirect: 10.0,
+            smooth_clamp: true,
+            replacement_rules: true,
+            exp_squarings: 2,
+            shadows: true,
+            indirect: IndirectOperator::Averaged,
+        }
+    }
+}

@@ -1,0 +1,282 @@
+//! The frame layout shared by `proxygi render` (GPU) and `proxygi reference` (CPU Monte
+//! Carlo): one linear EXR file per frame with the shaded result and the quantities it is
+//! made of, so the two renderers can be compared channel by channel.
+//!
+//! The layers are PG07 eq. 10's terms at each pixel: `direct` is the shadowed
+//! environment irradiance `O_p . Ltilde(N_p)`, `indirect` the proxies' re-radiated
+//! irradiance `I_p . H(N_p)`, `irradiance` their sum, and `beauty` the outgoing radiance
+//! `albedo / pi * irradiance` (before tone mapping; the environment's radiance where no
+//! surface covers the pixel).
+//!
+//! File layout: one part, no layer name, `f32` samples, lossless ZIP compression, row 0
+//! at the top. The channels are `R, G, B, A` (beauty and coverage) and
+//! `irradiance.{R,G,B}`, `direct.{R,G,B}`, `indirect.{R,G,B}`, `position.{X,Y,Z}`,
+//! `normal.{X,Y,Z}`; the EXR format stores channels sorted by name, so that is the
+//! order a reader lists them in. Beauty is not premultiplied by coverage in the
+//! background (OpenEXR's "emitting" pixels: `A = 0` with non-zero colour).
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use exr::prelude::{
+    AnyChannel, AnyChannels, Encoding, FlatSamples, Image, Layer, LayerAttributes, ReadChannels as _,
+    ReadLayers as _, SmallVec, WritableImage as _,
+};
+use glam::Vec3;
+
+/// Errors writing or reading a layers file.
+#[derive(Debug, thiserror::Error)]
+pub enum LayersError {
+    /// The layer vectors do not all hold `width * height` values.
+    #[error("layer `{layer}` holds {len} values, the {width}x{height} frame needs {expected}")]
+    Size { layer: &'static str, len: usize, width: u32, height: u32, expected: usize },
+    /// The frame has no pixels.
+    #[error("a layers file needs at least one pixel, got {width}x{height}")]
+    Empty { width: u32, height: u32 },
+    /// The file system refused (temporary file, rename).
+    #[error("{path}: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    /// The exr crate could not encode or decode the file.
+    #[error("{path}: {source}")]
+    Exr { path: PathBuf, source: exr::error::Error },
+    /// The file lacks one of the channels of the layout.
+    #[error("{path}: missing channel `{channel}`")]
+    MissingChannel { path: PathBuf, channel: &'static str },
+    /// The file has a layout this module does not write (several parts, odd data window).
+    #[error("{path}: {reason}")]
+    Layout { path: PathBuf, reason: String },
+}
+
+/// Names of the vector channels, in the order [`FrameLayers::vector_layers`] lists them.
+const VECTOR_CHANNELS: [[&str; 3]; VECTOR_LAYER_COUNT] = [
+    ["R", "G", "B"],
+    ["irradiance.R", "irradiance.G", "irradiance.B"],
+    ["direct.R", "direct.G", "direct.B"],
+    ["indirect.R", "indirect.G", "indirect.B"],
+    ["position.X", "position.Y", "position.Z"],
+    ["normal.X", "normal.Y", "normal.Z"],
+];
+
+/// Name of the coverage channel.
+const ALPHA_CHANNEL: &str = "A";
+
+/// Number of vector layers (beauty, irradiance, direct, indirect, position, normal).
+const VECTOR_LAYER_COUNT: usize = 6;
+
+/// Every channel name of the layout, in the order of the brief (`R, G, B, A, ...`).
+#[must_use]
+pub fn channel_names() -> Vec<&'static str> {
+    let mut names = Vec::with_capacity(VECTOR_LAYER_COUNT * 3 + 1);
+    names.extend_from_slice(&VECTOR_CHANNELS[0]);
+    names.push(ALPHA_CHANNEL);
+    for triple in &VECTOR_CHANNELS[1..] {
+        names.extend_from_slice(triple);
+    }
+    names
+}
+
+/// One rendered frame, split into the layers both renderers produce.
+///
+/// Every vector holds `width * height` values, row-major, row 0 at the top of the image.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrameLayers {
+    pub width: u32,
+    pub height: u32,
+    /// Outgoing radiance `albedo / pi * irradiance`, linear, before tone mapping; the
+    /// environment's radiance where `alpha = 0`.
+    pub beauty: Vec<Vec3>,
+    /// `direct + indirect`.
+    pub irradiance: Vec<Vec3>,
+    /// Shadowed environment irradiance.
+    pub direct: Vec<Vec3>,
+    /// Irradiance re-radiated by other surfaces (one bounce).
+    pub indirect: Vec<Vec3>,
+    /// World-space position of the visible surface.
+    pub position: Vec<Vec3>,
+    /// World-space unit shading normal of the visible surface, facing the viewer.
+    pub normal: Vec<Vec3>,
+    /// 1 where a surface covers the pixel, 0 on the background.
+    pub alpha: Vec<f32>,
+}
+
+impl FrameLayers {
+    /// A frame of the given size with every layer zero (all background, black).
+    #[must_use]
+    pub fn zeroed(width: u32, height: u32) -> Self {
+        let n = width as usize * height as usize;
+        Self {
+            width,
+            height,
+            beauty: vec![Vec3::ZERO; n],
+            irradiance: vec![Vec3::ZERO; n],
+            direct: vec![Vec3::ZERO; n],
+            indirect: vec![Vec3::ZERO; n],
+            position: vec![Vec3::ZERO; n],
+            normal: vec![Vec3::ZERO; n],
+            alpha: vec![0.0; n],
+        }
+    }
+
+    /// Number of pixels, `width * height`.
+    #[must_use]
+    pub fn pixel_count(&self) -> usize {
+        self.width as usize * self.height as usize
+    }
+
+    /// Row-major index of pixel `(x, y)`, `y = 0` at the top.
+    #[must_use]
+    pub fn index(&self, x: u32, y: u32) -> usize {
+        y as usize * self.width as usize + x as usize
+    }
+
+    /// The vector layers with their names, in file-layout order.
+    fn vector_layers(&self) -> [(&'static str, &Vec<Vec3>); VECTOR_LAYER_COUNT] {
+        [
+            ("beauty", &self.beauty),
+            ("irradiance", &self.irradiance),
+            ("direct", &self.direct),
+            ("indirect", &self.indirect),
+            ("position", &self.position),
+            ("normal", &self.normal),
+        ]
+    }
+
+    /// Number of NaN or infinite samples over all layers (all components of every
+    /// vector layer, plus alpha). Files are written as they are; callers report this.
+    #[must_use]
+    pub fn non_finite_count(&self) -> usize {
+        let vectors: usize = self
+            .vector_layers()
+            .iter()
+            .map(|(_, layer)| layer.iter().flat_map(|v| v.to_array()).filter(|c| !c.is_finite()).count())
+            .sum();
+        vectors + self.alpha.iter().filter(|a| !a.is_finite()).count()
+    }
+
+    /// Checks that every layer holds `width * height` values and the frame is not empty.
+    ///
+    /// # Errors
+    /// [`LayersError::Empty`] or [`LayersError::Size`].
+    pub fn validate(&self) -> Result<(), LayersError> {
+        let (width, height) = (self.width, self.height);
+        let expected = self.pixel_count();
+        if expected == 0 {
+            return Err(LayersError::Empty { width, height });
+        }
+        for (layer, values) in self.vector_layers() {
+            if values.len() != expected {
+                return Err(LayersError::Size { layer, len: values.len(), width, height, expected });
+            }
+        }
+        if self.alpha.len() != expected {
+            let len = self.alpha.len();
+            return Err(LayersError::Size { layer: "alpha", len, width, height, expected });
+        }
+        Ok(())
+    }
+
+    /// Writes the frame as one linear `f32` EXR file (layout in the module docs).
+    ///
+    /// Atomic: the image goes to a temporary file in the destination's folder, which is
+    /// then renamed over `path`; on any failure the temporary file is removed and `path`
+    /// is left as it was.
+    ///
+    /// # Errors
+    /// Inconsistent layer sizes, or the file system / encoder failing.
+    pub fn write_exr(&self, path: &Path) -> Result<(), LayersError> {
+        self.validate()?;
+        let mut channels = SmallVec::new();
+        for ((_, values), names) in self.vector_layers().iter().zip(&VECTOR_CHANNELS) {
+            for (axis, name) in names.iter().enumerate() {
+                let samples: Vec<f32> = values.iter().map(|v| v[axis]).collect();
+                channels.push(AnyChannel::new(*name, FlatSamples::F32(samples)));
+            }
+        }
+        channels.push(AnyChannel::new(ALPHA_CHANNEL, FlatSamples::F32(self.alpha.clone())));
+        let size = (self.width as usize, self.height as usize);
+        let layer = Layer::new(
+            size,
+            LayerAttributes::default(),
+            Encoding::SMALL_LOSSLESS,
+            AnyChannels::sort(channels),
+        );
+        let image = Image::from_layer(layer);
+
+        let temp = temporary_path(path);
+        let written = image.write().to_file(&temp);
+        if let Err(source) = written {
+            remove_quietly(&temp);
+            return Err(LayersError::Exr { path: path.to_path_buf(), source });
+        }
+        fs::rename(&temp, path).map_err(|source| {
+            remove_quietly(&temp);
+            LayersError::Io { path: path.to_path_buf(), source }
+        })
+    }
+
+    /// Reads a file written by [`FrameLayers::write_exr`] (or any single-part EXR with
+    /// the same channel names; samples of any type are converted to `f32`).
+    ///
+    /// # Errors
+    /// Unreadable file, missing channel, or more than one part.
+    pub fn read_exr(path: &Path) -> Result<Self, LayersError> {
+        let exr_error = |source| LayersError::Exr { path: path.to_path_buf(), source };
+        let image = exr::prelude::read()
+            .no_deep_data()
+            .largest_resolution_level()
+            .all_channels()
+            .all_layers()
+            .all_attributes()
+            .from_file(path)
+            .map_err(exr_error)?;
+        let layout = |reason: String| LayersError::Layout { path: path.to_path_buf(), reason };
+        let [layer] = image.layer_data.as_slice() else {
+            return Err(layout(format!("expected one part, found {}", image.layer_data.len())));
+        };
+        let width = u32::try_from(layer.size.width()).map_err(|_| layout("width too large".into()))?;
+        let height = u32::try_from(layer.size.height()).map_err(|_| layout("height too large".into()))?;
+        let channel = |name: &'static str| -> Result<Vec<f32>, LayersError> {
+            layer
+                .channel_data
+                .list
+                .iter()
+                .find(|c| c.name.eq(name))
+                .map(|c| c.sample_data.values_as_f32().collect())
+                .ok_or(LayersError::MissingChannel { path: path.to_path_buf(), channel: name })
+        };
+        let vector = |names: &[&'static str; 3]| -> Result<Vec<Vec3>, LayersError> {
+            let [x, y, z] = [channel(names[0])?, channel(names[1])?, channel(names[2])?];
+            Ok(x.iter().zip(&y).zip(&z).map(|((&x, &y), &z)| Vec3::new(x, y, z)).collect())
+        };
+        let frame = Self {
+            width,
+            height,
+            beauty: vector(&VECTOR_CHANNELS[0])?,
+            irradiance: vector(&VECTOR_CHANNELS[1])?,
+            direct: vector(&VECTOR_CHANNELS[2])?,
+            indirect: vector(&VECTOR_CHANNELS[3])?,
+            position: vector(&VECTOR_CHANNELS[4])?,
+            normal: vector(&VECTOR_CHANNELS[5])?,
+            alpha: channel(ALPHA_CHANNEL)?,
+        };
+        frame.validate().map_err(|e| layout(e.to_string()))?;
+        Ok(frame)
+    }
+}
+
+/// A hidden sibling of `path` in the same folder, unique to this process and call, so
+/// the final rename stays on one file system and concurrent writers do not collide.
+fn temporary_path(path: &Path) -> PathBuf {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
+    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+    let name = path.file_name().map_or_else(|| "layers".into(), |n| n.to_string_lossy().into_owned());
+    path.with_file_name(format!(".{name}.{}.{n}.tmp", std::process::id()))
+}
+
+/// Best-effort clean-up of a temporary file after a failure already being reported.
+fn remove_quietly(path: &Path) {
+    // The original error is the one worth reporting; a temp file that was never
+    // created (the usual case) makes this fail harmlessly.
+    let _ = fs::remove_file(path);
+}

@@ -1,0 +1,116 @@
+//! The GPU form of [`ShadingTables`]: one storage buffer, a fixed header then the entries.
+//!
+//! Layout (keep in sync with `tables.wgsl`, whose `ShadingTables` struct mirrors it):
+//!
+//! | bytes | contents |
+//! |---|---|
+//! | 0..64 | [`GpuTableLayout`]: four [`GpuLut`] descriptors, in the order `log_visibility`, `visibility`, `ol`, `exact_m` |
+//! | 64.. | `data`: every table's entries, f32, entry after entry, `N` floats per entry (4, 3, 2, 16), tables back to back |
+//!
+//! A descriptor's `offset` counts f32 values from the start of `data` (not of the buffer),
+//! so entry `k`, component `i` of a table lies at `data[offset + k * N + i]`. The WGSL
+//! `lut_sample_*` functions repeat [`Lut::sample`]'s arithmetic step by step.
+
+use bytemuck::{Pod, Zeroable};
+use proxygi_core::{Lut, ShadingTables};
+
+/// Where one table lives in `data`, and its abscissa range.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct GpuLut {
+    /// First f32 of the table, counted from the start of `data`.
+    pub offset: u32,
+    /// Number of entries (at least two).
+    pub len: u32,
+    /// Abscissa of the first entry.
+    pub x_min: f32,
+    /// Abscissa of the last entry.
+    pub x_max: f32,
+}
+
+/// The buffer's header: one descriptor per table. Keep in sync with `ShadingTables` in
+/// `tables.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct GpuTableLayout {
+    /// Order-4 ZH log visibility, 4 floats per entry, against `sin(theta)`.
+    pub log_visibility: GpuLut,
+    /// Order-3 ZH blocker visibility (cap), 3 floats per entry, against `sin(theta)`.
+    pub visibility: GpuLut,
+    /// OL coefficients `(a, b)`, 2 floats per entry, against `|fhat|`.
+    pub ol: GpuLut,
+    /// Packed exact indirect operator, 16 floats per entry, against `sin(theta)`.
+    pub exact_m: GpuLut,
+}
+
+const _: () = assert!(std::mem::size_of::<GpuLut>() == 16);
+const _: () = assert!(std::mem::size_of::<GpuTableLayout>() == GpuTableLayout::HEADER_BYTES);
+
+impl GpuTableLayout {
+    /// Size of the header in bytes; `data` starts here.
+    pub const HEADER_BYTES: usize = 64;
+    /// Size of the header in f32 slots.
+    pub const HEADER_WORDS: usize = Self::HEADER_BYTES / 4;
+}
+
+/// The packed tables: the header and the entries, ready to upload as one storage buffer.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GpuTables {
+    /// The header, also stored (bit for bit) in the first [`GpuTableLayout::HEADER_WORDS`]
+    /// slots of `blob`.
+    pub layout: GpuTableLayout,
+    /// The whole buffer as f32 slots: header (u32 fields bit-cast) then `data`.
+    pub blob: Vec<f32>,
+}
+
+impl GpuTables {
+    /// The buffer's bytes, for `wgpu::Queue::write_buffer` or `create_buffer_init`.
+    #[must_use]
+    pub fn bytes(&self) -> &[u8] {
+        bytemuck::cast_slice(&self.blob)
+    }
+
+    /// `data`, the part after the header.
+    #[must_use]
+    pub fn data(&self) -> &[f32] {
+        &self.blob[GpuTableLayout::HEADER_WORDS..]
+    }
+}
+
+fn append<const N: usize>(data: &mut Vec<f32>, lut: &Lut<N>) -> GpuLut {
+    let offset = u32::try_from(data.len()).expect("tables fit in u32 offsets");
+    let len = u32::try_from(lut.len()).expect("tables fit in u32 lengths");
+    data.extend(lut.values.iter().flatten());
+    GpuLut { offset, len, x_min: lut.x_min, x_max: lut.x_max }
+}
+
+/// Packs the tables into one buffer with the layout documented in the module.
+#[must_use]
+pub fn pack(tables: &ShadingTables) -> GpuTables {
+    let mut data = Vec::new();
+    let layout = GpuTableLayout {
+        log_visibility: append(&mut data, &tables.log_visibility),
+        visibility: append(&mut data, &tables.visibility),
+        ol: append(&mut data, &tables.ol),
+        exact_m: append(&mut data, &tables.exact_m),
+    };
+    let mut blob: Vec<f32> = bytemuck::cast_slice(bytemuck::bytes_of(&layout)).to_vec();
+    blob.extend(data);
+    GpuTables { layout, blob }
+}
+
+/// `Lut::sample` on the packed buffer, for tests that check the layout (the WGSL repeats
+/// this arithmetic).
+#[must_use]
+pub fn sample_packed<const N: usize>(tables: &GpuTables, lut: &GpuLut, x: f32) -> [f32; N] {
+    let data = tables.data();
+    let last = (lut.len - 1) as f32;
+    let t = ((x - lut.x_min) / (lut.x_max - lut.x_min) * last).clamp(0.0, last);
+    let k = (t.floor() as u32).min(lut.len - 2);
+    let f = t - k as f32;
+    let base = (lut.offset + k * N as u32) as usize;
+    std::array::from_fn(|i| {
+        let (a, b) = (data[base + i], data[base + N + i]);
+        a + (b - a) * f
+    })
+}

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Installs what proxygi needs at run time on Debian 12: Mesa's software Vulkan driver
+# (lavapipe) so wgpu has an adapter without a GPU, and an X server for the window under
+# Xvfb. Nothing is linked at build time (wgpu and winit load these libraries at run time),
+# so no -dev packages are needed. Safe to run repeatedly; needs root for apt-get.
+set -euo pipefail
+
+packages=(mesa-vulkan-drivers libvulkan1 xvfb xauth libxkbcommon-x11-0 libxcursor1 libxrandr2 libxi6 libx11-xcb1)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  if [ "$(id -u)" -ne 0 ]; then
+    echo "proxygi needs these Debian packages: ${missing[*]}" >&2
+    echo "run as root: apt-get install -y ${missing[*]}" >&2
+    exit 1
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+if ! command -v cargo >/dev/null 2>&1; then
+  [ -f "$HOME/.cargo/env" ] && . "$HOME/.cargo/env"
+fi
+if ! command -v cargo >/dev/null 2>&1; then
+  echo "installing Rust with rustup" >&2
+  curl --proto '=https' --tlsv1.2 -sSf https://sh.rustup.rs | sh -s -- -y --profile minimal --default-toolchain 1.95.0
+fi

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# The test suite, as CI runs it: unit and GPU tests on lavapipe, then the inspector in a
+# real window under Xvfb (it draws frames, saves the whole window and exits 0).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+. scripts/env.sh
+
+cargo test --workspace --locked
+
+shot=target/ci/inspector.png
+mkdir -p target/ci
+rm -f "$shot"
+xvfb-run -a -s "-screen 0 1600x1000x24" \
+  target/debug/proxygi --screenshot "$shot" --quit-after-frames 30
+test -s "$shot" || { echo "the inspector wrote no screenshot" >&2; exit 1; }
+echo "inspector screenshot: $shot"
