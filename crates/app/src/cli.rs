@@ -132,6 +132,27 @@ pub struct RenderArgs {
     pub out: PathBuf,
 }
 
+impl RenderArgs {
+    /// The defaults of `proxygi render`, writing to `out`.
+    #[must_use]
+    pub fn headless_default(out: PathBuf) -> Self {
+        Self {
+            width: 1024,
+            height: 1024,
+            receiver_scale: 4,
+            time: None,
+            eta_shadow: 15.0,
+            eta_indirect: 10.0,
+            indirect: IndirectArg::Averaged,
+            upsample: UpsampleArg::Bilateral,
+            fallback: FallbackArg::Reshade,
+            exp_squarings: None,
+            exposure: 0.0,
+            out,
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, ValueEnum)]
 pub enum GeometryArg {
     /// Shadow and indirect rays hit the scene's real geometry.

@@ -1,5 +1,3 @@
-//! The `proxygi` application: command line and egui inspector over the library crates.
+//! proxygi's application layer: the egui inspector (and, from the lead, the command line).
 
-pub mod cli;
-pub mod commands;
 pub mod inspector;

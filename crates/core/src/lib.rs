@@ -3,8 +3,18 @@
 //!
 //! Pure math: glam and small pure crates only, never wgpu or egui.
 
+pub mod basis;
+pub mod codegen;
+pub mod gaunt;
+pub mod indirect;
 pub mod lut;
+pub mod product;
+pub mod project;
+pub mod quadrature;
+pub mod rotation;
+pub mod rules;
 pub mod proxy;
+pub mod zonal;
 
 pub use lut::Lut;
 pub use proxy::{IndirectOperator, Proxy, ShadeParams};

@@ -122,7 +122,7 @@ mod tests {
     use super::*;
 
     // Exact moments: integral_{-1}^{1} x^k = 2/(k+1) for even k, 0 for odd k. The rule with n
-    // nodes must reproduce them for k < 2n (to rounding, 1e-14) and in general miss k = 2n.
+    // nodes must reproduce them for k < 2n (to rounding, 1e-14).
     #[test]
     fn gauss_legendre_integrates_monomials() {
         for n in 1..=20 {
@@ -132,9 +132,14 @@ mod tests {
                 let want = if k % 2 == 0 { 2.0 / (k + 1) as f64 } else { 0.0 };
                 assert!((got - want).abs() < 1e-14, "n={n} k={k}: {got} vs {want}");
             }
+            // x^(2n) is missed by the Gauss error term 2^(2n+1) (n!)^4 / ((2n+1) ((2n)!)^2):
+            // match it to 1% (it is >= 3e-12 here, far above rounding).
             let k = 2 * n;
             let got: f64 = x.iter().zip(&w).map(|(x, w)| w * x.powi(k as i32)).sum();
-            assert!((got - 2.0 / (k + 1) as f64).abs() > 1e-6, "n={n} is exact beyond its degree");
+            let fact = |m: usize| (1..=m).map(|i| i as f64).product::<f64>();
+            let predicted = 2f64.powi(k as i32 + 1) * fact(n).powi(4) / ((k + 1) as f64 * fact(k).powi(2));
+            let error = 2.0 / (k + 1) as f64 - got;
+            assert!((error / predicted - 1.0).abs() < 1e-2, "n={n}: error {error} vs {predicted}");
         }
     }
 

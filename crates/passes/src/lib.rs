@@ -1,1 +1,20 @@
-//! placeholder
+//! The image-space proxy accumulation pipeline of *Image-Based Proxy Accumulation for
+//! Real-Time Soft Global Illumination* (Sloan et al., PG 2007; "PG07") on wgpu.
+//!
+//! A frame (see [`renderer::Renderer`]): GPU skinning → receiver setup at display and at
+//! receiver-buffer resolution (PG07 section 4) → proxy accumulation, exponentiation,
+//! normalization and upsampling (`accumulate`, PG07 eq. 4, 10, 12 and section 4.2) →
+//! composite (albedo × irradiance / π, environment background, tone map).
+
+pub mod buffers;
+pub mod error;
+pub mod gpu;
+pub mod receivers;
+pub mod skinning;
+pub mod timing;
+
+pub use buffers::{BufferKind, NamedBuffer};
+pub use error::RenderError;
+pub use gpu::{Gpu, GpuError};
+pub use receivers::ReceiverTargets;
+pub use timing::PassTimer;

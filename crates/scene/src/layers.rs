@@ -280,3 +280,125 @@ fn remove_quietly(path: &Path) {
     // created (the usual case) makes this fail harmlessly.
     let _ = fs::remove_file(path);
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch_dir(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("proxygi-layers-{name}-{}", std::process::id()));
+        // A leftover from an earlier run would not change the outcome; start clean anyway.
+        let _ = fs::remove_dir_all(&dir);
+        fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    fn sample_frame() -> FrameLayers {
+        let (w, h) = (5u32, 3u32);
+        let mut f = FrameLayers::zeroed(w, h);
+        for i in 0..f.pixel_count() {
+            let k = i as f32;
+            f.beauty[i] = Vec3::new(k, 1e-3 * k, -k);
+            f.irradiance[i] = Vec3::new(1.5 * k, 2.0, 3.0);
+            f.direct[i] = Vec3::new(k, 1.0, 1.0e6);
+            f.indirect[i] = Vec3::new(0.5 * k, 1.0, 1.0e-6);
+            f.position[i] = Vec3::new(-k, k * k, 0.125);
+            f.normal[i] = Vec3::new(0.0, 1.0, 0.0);
+            f.alpha[i] = (i % 2) as f32;
+        }
+        f
+    }
+
+    /// Bit-exact round trip of every layer (f32 channels, lossless compression), the
+    /// exact channel set, row 0 at the top, and no temporary file left behind.
+    #[test]
+    fn round_trip_is_exact() {
+        let dir = scratch_dir("roundtrip");
+        let path = dir.join("frame.exr");
+        let frame = sample_frame();
+        frame.write_exr(&path).unwrap();
+        let back = FrameLayers::read_exr(&path).unwrap();
+        assert_eq!(back, frame);
+        let files: Vec<_> = fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(files, vec![std::ffi::OsString::from("frame.exr")]);
+
+        let meta = exr::meta::MetaData::read_from_file(&path, false).unwrap();
+        let [header] = meta.headers.as_slice() else { panic!("one part expected") };
+        let mut names: Vec<String> = header.channels.list.iter().map(|c| c.name.to_string()).collect();
+        assert!(header.channels.list.iter().all(|c| c.sample_type == exr::meta::attribute::SampleType::F32));
+        let mut expected: Vec<String> = channel_names().iter().map(|s| s.to_string()).collect();
+        assert_eq!(expected.len(), 22);
+        assert_eq!(&expected[..5], ["R", "G", "B", "A", "irradiance.R"]);
+        names.sort();
+        expected.sort();
+        assert_eq!(names, expected);
+
+        // Overwriting an existing file works (rename replaces it).
+        let mut second = frame.clone();
+        second.alpha[0] = 0.25;
+        second.write_exr(&path).unwrap();
+        assert_eq!(FrameLayers::read_exr(&path).unwrap().alpha[0], 0.25);
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// Writing into a folder that does not exist fails and creates nothing.
+    #[test]
+    fn failed_write_leaves_nothing() {
+        let dir = scratch_dir("failure");
+        let missing = dir.join("no-such-folder");
+        let err = sample_frame().write_exr(&missing.join("frame.exr")).unwrap_err();
+        assert!(matches!(err, LayersError::Exr { .. } | LayersError::Io { .. }), "{err}");
+        assert!(!missing.exists());
+        assert_eq!(fs::read_dir(&dir).unwrap().count(), 0);
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// An existing file survives a failed write (inconsistent layers are refused before
+    /// anything is written).
+    #[test]
+    fn invalid_frame_keeps_the_old_file() {
+        let dir = scratch_dir("invalid");
+        let path = dir.join("frame.exr");
+        let frame = sample_frame();
+        frame.write_exr(&path).unwrap();
+        let mut bad = frame.clone();
+        bad.normal.pop();
+        assert!(matches!(bad.write_exr(&path), Err(LayersError::Size { layer: "normal", .. })));
+        assert!(matches!(FrameLayers::zeroed(0, 4).write_exr(&path), Err(LayersError::Empty { .. })));
+        assert_eq!(FrameLayers::read_exr(&path).unwrap(), frame);
+        assert_eq!(fs::read_dir(&dir).unwrap().count(), 1);
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn counts_non_finite_values() {
+        let mut frame = sample_frame();
+        assert_eq!(frame.non_finite_count(), 0);
+        frame.direct[2].y = f32::NAN;
+        frame.normal[0].x = f32::INFINITY;
+        frame.alpha[1] = f32::NEG_INFINITY;
+        assert_eq!(frame.non_finite_count(), 3);
+        // Written as they are: NaN survives the round trip.
+        let dir = scratch_dir("nonfinite");
+        let path = dir.join("nan.exr");
+        frame.write_exr(&path).unwrap();
+        let back = FrameLayers::read_exr(&path).unwrap();
+        assert!(back.direct[2].y.is_nan() && back.normal[0].x == f32::INFINITY);
+        assert_eq!(back.non_finite_count(), 3);
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn missing_channel_is_reported() {
+        let dir = scratch_dir("missing");
+        let path = dir.join("rgba.exr");
+        let channels = SmallVec::from_vec(
+            ["R", "G", "B", "A"].map(|n| AnyChannel::new(n, FlatSamples::F32(vec![0.5; 4]))).to_vec(),
+        );
+        let layer = Layer::new((2, 2), LayerAttributes::default(), Encoding::UNCOMPRESSED, AnyChannels::sort(channels));
+        Image::from_layer(layer).write().to_file(&path).unwrap();
+        let err = FrameLayers::read_exr(&path).unwrap_err();
+        assert!(matches!(err, LayersError::MissingChannel { channel: "irradiance.R", .. }), "{err}");
+        fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -97,3 +97,19 @@ pub struct ScenePose {
     /// All proxies in world space: the scene's spheres first, then each mesh's rig.
     pub proxies: Vec<Proxy>,
 }
+
+/// One [`RenderMesh`] skinned on the CPU at one pose (see [`crate::posed_triangles`]): what
+/// the Monte Carlo reference ray-traces and what GPU skinning is tested against.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PosedMesh {
+    /// World-space positions, one per vertex of the render mesh.
+    pub positions: Vec<Vec3>,
+    /// World-space unit normals, one per vertex.
+    pub normals: Vec<Vec3>,
+    /// Triangle list, as in the render mesh.
+    pub indices: Vec<u32>,
+    /// Linear albedo of the render mesh.
+    pub albedo: Vec3,
+    /// Index of the render mesh in [`crate::Scene::meshes`].
+    pub mesh: usize,
+}

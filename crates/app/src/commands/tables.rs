@@ -1,0 +1,9 @@
+//! `proxygi tables --json`: the tables the GPU samples and the derived constants.
+
+use crate::cli::TablesArgs;
+
+pub fn run(_args: &TablesArgs) -> anyhow::Result<()> {
+    let doc = proxygi_tables::tables_json();
+    println!("{}", serde_json::to_string_pretty(&doc)?);
+    Ok(())
+}

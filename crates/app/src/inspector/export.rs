@@ -1,0 +1,100 @@
+//! Exports: PNG screenshots of the whole window (from eframe's screenshot callback) and,
+//! through the renderer, EXR frames with every layer.
+//!
+//! Files are written atomically: into a temporary file beside the target, then renamed,
+//! so a crash or a full disk never leaves a truncated image under the requested name.
+
+use std::path::{Path, PathBuf};
+
+/// Why an export failed.
+#[derive(Debug, thiserror::Error)]
+pub enum ExportError {
+    /// Encoding or writing the PNG failed.
+    #[error("{path}: {source}")]
+    Png { path: PathBuf, source: image::ImageError },
+    /// The file system refused (temporary file, rename).
+    #[error("{path}: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    /// The screenshot's size does not match its pixel count.
+    #[error("screenshot of {width}x{height} holds {len} pixels")]
+    Size { width: usize, height: usize, len: usize },
+}
+
+/// A temporary path in `path`'s folder (same file system, so the rename is atomic).
+fn temporary_path(path: &Path) -> PathBuf {
+    let name = path.file_name().map_or_else(|| "export".into(), |n| n.to_string_lossy().into_owned());
+    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
+}
+
+/// Writes `image` (sRGB, as egui delivers screenshots) to `path` as an RGBA8 PNG,
+/// atomically.
+///
+/// # Errors
+/// [`ExportError`] when encoding, writing or renaming fails.
+pub fn write_png(image: &egui::ColorImage, path: &Path) -> Result<(), ExportError> {
+    let [width, height] = image.size;
+    if image.pixels.len() != width * height {
+        return Err(ExportError::Size { width, height, len: image.pixels.len() });
+    }
+    let rgba: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_srgba_unmultiplied()).collect();
+    let buffer = image::RgbaImage::from_raw(width as u32, height as u32, rgba)
+        .ok_or(ExportError::Size { width, height, len: image.pixels.len() })?;
+    let tmp = temporary_path(path);
+    let written = buffer
+        .save_with_format(&tmp, image::ImageFormat::Png)
+        .map_err(|source| ExportError::Png { path: path.to_owned(), source });
+    let renamed = written.and_then(|()| {
+        std::fs::rename(&tmp, path).map_err(|source| ExportError::Io { path: path.to_owned(), source })
+    });
+    if renamed.is_err() {
+        // Best effort: the temporary file may not exist when encoding failed early.
+        let _ = std::fs::remove_file(&tmp);
+    }
+    renamed
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("proxygi-export-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        dir.join(name)
+    }
+
+    #[test]
+    fn png_round_trips_pixels_and_leaves_no_temporary_file() {
+        let pixels = vec![
+            egui::Color32::from_rgb(255, 0, 0),
+            egui::Color32::from_rgb(0, 128, 0),
+            egui::Color32::from_rgba_unmultiplied(0, 0, 255, 128),
+            egui::Color32::WHITE,
+            egui::Color32::BLACK,
+            egui::Color32::from_gray(77),
+        ];
+        let image = egui::ColorImage::new([3, 2], pixels.clone());
+        let path = scratch("round_trip.png");
+        write_png(&image, &path).expect("write");
+        let read = image::open(&path).expect("read").to_rgba8();
+        assert_eq!(read.dimensions(), (3, 2));
+        for (got, want) in read.pixels().zip(&pixels) {
+            assert_eq!(got.0, want.to_srgba_unmultiplied());
+        }
+        let leftovers: Vec<_> = std::fs::read_dir(path.parent().expect("dir"))
+            .expect("list")
+            .filter_map(Result::ok)
+            .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+            .collect();
+        assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+    }
+
+    #[test]
+    fn unwritable_paths_are_errors() {
+        let image = egui::ColorImage::new([1, 1], vec![egui::Color32::WHITE]);
+        let path = scratch("no_such_dir").join("x.png");
+        assert!(write_png(&image, &path).is_err());
+        let bad = egui::ColorImage { size: [2, 2], ..image };
+        assert!(matches!(write_png(&bad, &scratch("bad.png")), Err(ExportError::Size { .. })));
+    }
+}

@@ -1,0 +1,460 @@
+//! Asynchronous read-back of single texels, like RenderDoc's texture viewer: the hover
+//! read-out of the buffer browser and the SH glyph's `O_p` at a picked pixel.
+//!
+//! A request copies one texel of each source texture into its own small mappable
+//! buffer and maps them without waiting; [`TexelProbe::poll`] returns the decoded values
+//! once every map has completed, a frame or two later. One request is in flight at a time,
+//! so hovering never queues up work.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+
+/// One texture (and array layer) to read a texel from.
+#[derive(Clone, Copy, Debug)]
+pub struct TexelSource<'a> {
+    /// The texture; needs `COPY_SRC`.
+    pub texture: &'a wgpu::Texture,
+    /// Array layer.
+    pub layer: u32,
+}
+
+/// Why a texel could not be read.
+#[derive(Clone, Debug, thiserror::Error, PartialEq, Eq)]
+pub enum ProbeError {
+    /// The texture was created without `COPY_SRC`.
+    #[error("not copyable (no COPY_SRC usage)")]
+    NotCopyable,
+    /// The format is one the probe cannot decode or copy (e.g. `Depth24Plus`).
+    #[error("format {0:?} cannot be read back")]
+    Format(wgpu::TextureFormat),
+    /// The texel lies outside the texture.
+    #[error("({x}, {y}) is outside the {width}x{height} texture")]
+    OutOfBounds { x: u32, y: u32, width: u32, height: u32 },
+    /// Mapping the buffer failed.
+    #[error("mapping failed: {0}")]
+    Map(String),
+}
+
+/// Decoded values of one source: one `f32` per channel.
+pub type TexelValue = Result<Vec<f32>, ProbeError>;
+
+/// The values read for one request.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProbeResult {
+    /// Caller's tag, to tell what was asked.
+    pub tag: u64,
+    /// Texel column.
+    pub x: u32,
+    /// Texel row.
+    pub y: u32,
+    /// One entry per source, in request order.
+    pub values: Vec<TexelValue>,
+}
+
+enum Slot {
+    Ready(TexelValue),
+    Mapping { buffer: wgpu::Buffer, format: wgpu::TextureFormat },
+}
+
+struct Pending {
+    tag: u64,
+    x: u32,
+    y: u32,
+    slots: Vec<Slot>,
+    /// Number of `map_async` callbacks still outstanding.
+    outstanding: Arc<AtomicUsize>,
+    /// Errors reported by the callbacks, by slot.
+    map_errors: Arc<Mutex<Vec<(usize, String)>>>,
+}
+
+/// Reads single texels back from the GPU without stalling the frame.
+#[derive(Default)]
+pub struct TexelProbe {
+    pending: Option<Pending>,
+}
+
+/// `bytes_per_row` of a one-texel copy (the copy alignment).
+const ROW: u32 = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+
+impl TexelProbe {
+    /// Whether a request is in flight.
+    #[must_use]
+    pub fn busy(&self) -> bool {
+        self.pending.is_some()
+    }
+
+    /// Starts reading texel `(x, y)` of every source; returns `false` (and does nothing)
+    /// while an earlier request is in flight.
+    pub fn request(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        tag: u64,
+        x: u32,
+        y: u32,
+        sources: &[TexelSource<'_>],
+    ) -> bool {
+        if self.busy() {
+            return false;
+        }
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("readback::texel_probe"),
+        });
+        let mut slots = Vec::with_capacity(sources.len());
+        for source in sources {
+            slots.push(match copy_texel(device, &mut encoder, source, x, y) {
+                Ok(buffer) => Slot::Mapping { buffer, format: source.texture.format() },
+                Err(e) => Slot::Ready(Err(e)),
+            });
+        }
+        queue.submit([encoder.finish()]);
+
+        let mapping = slots.iter().filter(|s| matches!(s, Slot::Mapping { .. })).count();
+        let outstanding = Arc::new(AtomicUsize::new(mapping));
+        let map_errors = Arc::new(Mutex::new(Vec::new()));
+        for (index, slot) in slots.iter().enumerate() {
+            if let Slot::Mapping { buffer, .. } = slot {
+                let outstanding = Arc::clone(&outstanding);
+                let map_errors = Arc::clone(&map_errors);
+                buffer.map_async(wgpu::MapMode::Read, .., move |result| {
+                    if let Err(e) = result {
+                        if let Ok(mut errors) = map_errors.lock() {
+                            errors.push((index, e.to_string()));
+                        }
+                    }
+                    outstanding.fetch_sub(1, Ordering::AcqRel);
+                });
+            }
+        }
+        self.pending = Some(Pending { tag, x, y, slots, outstanding, map_errors });
+        true
+    }
+
+    /// Lets wgpu run completed callbacks; returns the request's values once all maps are
+    /// done.
+    pub fn poll(&mut self, device: &wgpu::Device) -> Option<ProbeResult> {
+        // A poll error means the device is lost; the maps then never complete and the
+        // next request replaces nothing, so there is nothing better to do than wait.
+        let _ = device.poll(wgpu::PollType::Poll);
+        let pending = self.pending.as_ref()?;
+        if pending.outstanding.load(Ordering::Acquire) != 0 {
+            return None;
+        }
+        let pending = self.pending.take()?;
+        let map_errors = pending.map_errors.lock().map(|e| e.clone()).unwrap_or_default();
+        let values = pending
+            .slots
+            .into_iter()
+            .enumerate()
+            .map(|(index, slot)| match slot {
+                Slot::Ready(value) => value,
+                Slot::Mapping { buffer, format } => {
+                    if let Some((_, e)) = map_errors.iter().find(|(i, _)| *i == index) {
+                        return Err(ProbeError::Map(e.clone()));
+                    }
+                    let value = buffer
+                        .get_mapped_range(..)
+                        .map_err(|e| ProbeError::Map(e.to_string()))
+                        .and_then(|bytes| decode_texel(format, &bytes));
+                    buffer.unmap();
+                    value
+                }
+            })
+            .collect();
+        Some(ProbeResult { tag: pending.tag, x: pending.x, y: pending.y, values })
+    }
+}
+
+fn copy_texel(
+    device: &wgpu::Device,
+    encoder: &mut wgpu::CommandEncoder,
+    source: &TexelSource<'_>,
+    x: u32,
+    y: u32,
+) -> Result<wgpu::Buffer, ProbeError> {
+    let texture = source.texture;
+    if !texture.usage().contains(wgpu::TextureUsages::COPY_SRC) {
+        return Err(ProbeError::NotCopyable);
+    }
+    let (width, height) = (texture.width(), texture.height());
+    if x >= width || y >= height || source.layer >= texture.depth_or_array_layers() {
+        return Err(ProbeError::OutOfBounds { x, y, width, height });
+    }
+    let format = texture.format();
+    let aspect = if format.has_depth_aspect() {
+        wgpu::TextureAspect::DepthOnly
+    } else {
+        wgpu::TextureAspect::All
+    };
+    // Checked before copying, so an unsupported format never reaches wgpu validation.
+    let texel_bytes = texel_layout(format).ok_or(ProbeError::Format(format))?.0;
+    if format.block_copy_size(Some(aspect)) != Some(texel_bytes) {
+        return Err(ProbeError::Format(format));
+    }
+    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("readback::texel"),
+        size: u64::from(ROW),
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    encoder.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d { x, y, z: source.layer },
+            aspect,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(ROW),
+                rows_per_image: Some(1),
+            },
+        },
+        wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },
+    );
+    Ok(buffer)
+}
+
+/// Reads a whole texture back asynchronously to fit a display range to its values
+/// (the buffer browser's "auto" range). One read-back at a time.
+#[derive(Default)]
+pub struct RangeFit {
+    pending: Option<PendingFit>,
+}
+
+struct PendingFit {
+    tag: u64,
+    buffer: wgpu::Buffer,
+    format: wgpu::TextureFormat,
+    width: u32,
+    height: u32,
+    padded_row: u32,
+    status: Arc<Mutex<Option<Result<(), String>>>>,
+}
+
+/// Per-channel ranges of finite values of a texture.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FittedRange {
+    /// Caller's tag.
+    pub tag: u64,
+    /// `(min, max)` per channel over finite values; `None` for a channel without any.
+    pub channels: Vec<Option<(f32, f32)>>,
+}
+
+impl RangeFit {
+    /// Whether a read-back is in flight.
+    #[must_use]
+    pub fn busy(&self) -> bool {
+        self.pending.is_some()
+    }
+
+    /// Starts reading layer `layer` of `texture`; returns `false` while busy.
+    ///
+    /// # Errors
+    /// When the texture cannot be copied or decoded.
+    pub fn request(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        tag: u64,
+        texture: &wgpu::Texture,
+        layer: u32,
+    ) -> Result<bool, ProbeError> {
+        if self.busy() {
+            return Ok(false);
+        }
+        let format = texture.format();
+        let (texel_bytes, _, _) = texel_layout(format).ok_or(ProbeError::Format(format))?;
+        if !texture.usage().contains(wgpu::TextureUsages::COPY_SRC) {
+            return Err(ProbeError::NotCopyable);
+        }
+        let aspect = if format.has_depth_aspect() {
+            wgpu::TextureAspect::DepthOnly
+        } else {
+            wgpu::TextureAspect::All
+        };
+        if format.block_copy_size(Some(aspect)) != Some(texel_bytes) {
+            return Err(ProbeError::Format(format));
+        }
+        let (width, height) = (texture.width(), texture.height());
+        let padded_row = (width * texel_bytes).div_ceil(ROW) * ROW;
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback::range_fit"),
+            size: u64::from(padded_row) * u64::from(height),
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("readback::range_fit"),
+        });
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d { x: 0, y: 0, z: layer },
+                aspect,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(padded_row),
+                    rows_per_image: Some(height),
+                },
+            },
+            wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+        );
+        queue.submit([encoder.finish()]);
+        let status = Arc::new(Mutex::new(None));
+        let done = Arc::clone(&status);
+        buffer.map_async(wgpu::MapMode::Read, .., move |result| {
+            if let Ok(mut slot) = done.lock() {
+                *slot = Some(result.map_err(|e| e.to_string()));
+            }
+        });
+        self.pending = Some(PendingFit { tag, buffer, format, width, height, padded_row, status });
+        Ok(true)
+    }
+
+    /// Returns the ranges once the read-back has completed.
+    pub fn poll(&mut self, device: &wgpu::Device) -> Option<Result<FittedRange, ProbeError>> {
+        // See TexelProbe::poll on ignoring poll errors.
+        let _ = device.poll(wgpu::PollType::Poll);
+        let finished = self.pending.as_ref()?.status.lock().ok()?.clone()?;
+        let pending = self.pending.take()?;
+        if let Err(e) = finished {
+            return Some(Err(ProbeError::Map(e)));
+        }
+        let result = pending.buffer.get_mapped_range(..).map_err(|e| ProbeError::Map(e.to_string())).and_then(|bytes| {
+            let (texel_bytes, channels, _) = texel_layout(pending.format).ok_or(ProbeError::Format(pending.format))?;
+            let mut ranges: Vec<Option<(f32, f32)>> = vec![None; channels];
+            for row in 0..pending.height as usize {
+                let start = row * pending.padded_row as usize;
+                let line = &bytes[start..start + (pending.width * texel_bytes) as usize];
+                for texel in line.chunks_exact(texel_bytes as usize) {
+                    for (range, v) in ranges.iter_mut().zip(decode_texel(pending.format, texel)?) {
+                        if v.is_finite() {
+                            *range = Some(range.map_or((v, v), |(lo, hi)| (lo.min(v), hi.max(v))));
+                        }
+                    }
+                }
+            }
+            Ok(FittedRange { tag: pending.tag, channels: ranges })
+        });
+        pending.buffer.unmap();
+        Some(result)
+    }
+}
+
+/// Scalar encodings of the formats the probe decodes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Scalar {
+    F32,
+    F16,
+    Unorm8,
+    U32,
+    I32,
+}
+
+/// `(bytes per texel, channels, scalar)` of a decodable format.
+fn texel_layout(format: wgpu::TextureFormat) -> Option<(u32, usize, Scalar)> {
+    use wgpu::TextureFormat as F;
+    Some(match format {
+        F::R32Float | F::Depth32Float => (4, 1, Scalar::F32),
+        F::Rg32Float => (8, 2, Scalar::F32),
+        F::Rgba32Float => (16, 4, Scalar::F32),
+        F::R16Float => (2, 1, Scalar::F16),
+        F::Rg16Float => (4, 2, Scalar::F16),
+        F::Rgba16Float => (8, 4, Scalar::F16),
+        F::R8Unorm => (1, 1, Scalar::Unorm8),
+        F::Rg8Unorm => (2, 2, Scalar::Unorm8),
+        F::Rgba8Unorm | F::Rgba8UnormSrgb | F::Bgra8Unorm | F::Bgra8UnormSrgb => {
+            (4, 4, Scalar::Unorm8)
+        }
+        F::R32Uint => (4, 1, Scalar::U32),
+        F::Rg32Uint => (8, 2, Scalar::U32),
+        F::Rgba32Uint => (16, 4, Scalar::U32),
+        F::R32Sint => (4, 1, Scalar::I32),
+        F::Rgba32Sint => (16, 4, Scalar::I32),
+        _ => return None,
+    })
+}
+
+/// Decodes the first texel of `bytes` in `format` into one `f32` per channel (stored
+/// values: sRGB formats are not linearized, BGRA is reordered to RGBA).
+///
+/// # Errors
+/// [`ProbeError::Format`] for formats without a decoder or too few bytes.
+pub fn decode_texel(format: wgpu::TextureFormat, bytes: &[u8]) -> TexelValue {
+    let (size, channels, scalar) = texel_layout(format).ok_or(ProbeError::Format(format))?;
+    let bytes = bytes.get(..size as usize).ok_or(ProbeError::Format(format))?;
+    let width = size as usize / channels;
+    let mut values: Vec<f32> = bytes
+        .chunks_exact(width)
+        .map(|c| match scalar {
+            Scalar::F32 => f32::from_le_bytes([c[0], c[1], c[2], c[3]]),
+            Scalar::F16 => f16_to_f32(u16::from_le_bytes([c[0], c[1]])),
+            Scalar::Unorm8 => f32::from(c[0]) / 255.0,
+            Scalar::U32 => u32::from_le_bytes([c[0], c[1], c[2], c[3]]) as f32,
+            Scalar::I32 => i32::from_le_bytes([c[0], c[1], c[2], c[3]]) as f32,
+        })
+        .collect();
+    if matches!(format, wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb) {
+        values.swap(0, 2);
+    }
+    Ok(values)
+}
+
+/// IEEE 754 binary16 to binary32 (exact: every half is a float).
+fn f16_to_f32(bits: u16) -> f32 {
+    let sign = if bits & 0x8000 != 0 { -1.0 } else { 1.0 };
+    let exponent = i32::from((bits >> 10) & 0x1f);
+    let mantissa = f32::from(bits & 0x3ff);
+    match exponent {
+        0 => sign * mantissa * 2f32.powi(-24),
+        31 if mantissa == 0.0 => sign * f32::INFINITY,
+        31 => f32::NAN,
+        e => sign * (1.0 + mantissa / 1024.0) * 2f32.powi(e - 15),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn halves_decode_exactly() {
+        // Bit patterns from the IEEE 754 binary16 definition.
+        assert_eq!(f16_to_f32(0x3c00), 1.0);
+        assert_eq!(f16_to_f32(0xc000), -2.0);
+        assert_eq!(f16_to_f32(0x3555), 0.333_251_95);
+        assert_eq!(f16_to_f32(0x0001), 2f32.powi(-24), "smallest subnormal");
+        assert_eq!(f16_to_f32(0x7bff), 65504.0, "largest finite");
+        assert_eq!(f16_to_f32(0x7c00), f32::INFINITY);
+        assert!(f16_to_f32(0x7e00).is_nan());
+    }
+
+    #[test]
+    fn texels_decode_per_format() {
+        let mut bytes = Vec::new();
+        for v in [1.5f32, -2.0, 0.25, 8.0] {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+        assert_eq!(decode_texel(wgpu::TextureFormat::Rgba32Float, &bytes), Ok(vec![1.5, -2.0, 0.25, 8.0]));
+        assert_eq!(decode_texel(wgpu::TextureFormat::R32Float, &bytes), Ok(vec![1.5]));
+        assert_eq!(
+            decode_texel(wgpu::TextureFormat::Bgra8Unorm, &[0, 51, 255, 255]),
+            Ok(vec![1.0, 0.2, 0.0, 1.0])
+        );
+        assert_eq!(
+            decode_texel(wgpu::TextureFormat::Rgba16Float, &[0, 0x3c, 0, 0xc0, 0, 0, 0, 0x3c]),
+            Ok(vec![1.0, -2.0, 0.0, 1.0])
+        );
+        assert_eq!(
+            decode_texel(wgpu::TextureFormat::Depth24Plus, &bytes),
+            Err(ProbeError::Format(wgpu::TextureFormat::Depth24Plus))
+        );
+    }
+}

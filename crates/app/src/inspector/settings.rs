@@ -1,0 +1,292 @@
+//! The inspector's persistent settings (eframe storage, JSON through serde) and their
+//! mapping to the renderer's [`RenderSettings`].
+//!
+//! Everything the parameter panel edits lives here, so the UI state -> render settings
+//! mapping is a pure function, testable without a window: [`InspectorSettings::render_settings`].
+
+use std::path::PathBuf;
+
+use proxygi_core::{IndirectOperator, ShadeParams};
+use serde::{Deserialize, Serialize};
+
+use super::colormap::Colormap;
+use super::orbit::OrbitCamera;
+
+/// Largest receiver-buffer ratio the slider offers (any integer >= 1 is valid).
+pub const MAX_RECEIVER_SCALE: u32 = 16;
+
+/// How coarse receiver results reach display resolution (PG07 section 4.2).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum UpsampleMode {
+    /// Bilateral 2x2 interpolation, PG07 eq. 11.
+    #[default]
+    Bilateral,
+    /// Plain bilinear interpolation (PG07 Fig. 7's comparison).
+    Bilinear,
+    /// Shade every display pixel (no receiver buffer).
+    Full,
+}
+
+/// What upsampling does with pixels whose four bilateral weights vanish.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FallbackMode {
+    /// Shade them from scratch with all proxies.
+    #[default]
+    Reshade,
+    /// Interpolate shaded results instead of vectors.
+    InterpolateShaded,
+}
+
+/// Split-screen comparisons: the left half renders with the first mode, the right half
+/// with the second.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum CompareMode {
+    /// Bilateral (left) against bilinear (right) upsampling.
+    #[default]
+    BilateralVsBilinear,
+    /// Averaged (left, eq. 14-15) against exact (right, eq. 16-17) indirect.
+    AveragedVsExact,
+    /// Point-sampled (left, eq. 13) against averaged (right) indirect.
+    PointVsAveraged,
+    /// The current receiver buffer (left) against full-resolution shading (right).
+    ReceiverVsFull,
+}
+
+impl CompareMode {
+    /// Every mode, in UI order.
+    pub const ALL: [Self; 4] =
+        [Self::BilateralVsBilinear, Self::AveragedVsExact, Self::PointVsAveraged, Self::ReceiverVsFull];
+
+    /// UI label.
+    #[must_use]
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::BilateralVsBilinear => "bilateral | bilinear",
+            Self::AveragedVsExact => "averaged | exact indirect",
+            Self::PointVsAveraged => "point | averaged indirect",
+            Self::ReceiverVsFull => "receiver buffer | full resolution",
+        }
+    }
+
+    /// The settings of the left (`right = false`) or right half, from the current ones.
+    #[must_use]
+    pub fn side(self, base: &InspectorSettings, right: bool) -> InspectorSettings {
+        let mut s = base.clone();
+        match (self, right) {
+            (Self::BilateralVsBilinear, false) => s.upsample = UpsampleMode::Bilateral,
+            (Self::BilateralVsBilinear, true) => s.upsample = UpsampleMode::Bilinear,
+            (Self::AveragedVsExact, false) | (Self::PointVsAveraged, true) => {
+                s.shade.indirect = IndirectOperator::Averaged;
+            }
+            (Self::AveragedVsExact, true) => s.shade.indirect = IndirectOperator::Exact,
+            (Self::PointVsAveraged, false) => s.shade.indirect = IndirectOperator::Point,
+            (Self::ReceiverVsFull, false) => {}
+            (Self::ReceiverVsFull, true) => s.upsample = UpsampleMode::Full,
+        }
+        s
+    }
+}
+
+/// Which wireframe overlays the viewport draws.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct OverlaySettings {
+    /// Proxies as wireframe spheres.
+    pub proxies: bool,
+    /// Shadow spheres of influence (radius `eta_shadow * r`).
+    pub shadow_influence: bool,
+    /// Indirect spheres of influence (radius `eta_indirect * r`).
+    pub indirect_influence: bool,
+}
+
+impl Default for OverlaySettings {
+    fn default() -> Self {
+        Self { proxies: true, shadow_influence: false, indirect_influence: false }
+    }
+}
+
+/// How a buffer is shown in the buffer browser.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct BufferView {
+    /// Name of the shown buffer (`None`: the final image).
+    pub buffer: Option<String>,
+    /// For SH buffers: the coefficient (0..16) shown; otherwise the channel (0..4).
+    pub coefficient: u32,
+    /// Show R, G, B together instead of one channel.
+    pub rgb: bool,
+    /// Colour map of single-channel views.
+    pub colormap: Colormap,
+    /// Fit the range to the buffer's values at the hovered pixel's neighbourhood.
+    pub auto_range: bool,
+    /// Value at the colour map's start.
+    pub min: f32,
+    /// Value at the colour map's end.
+    pub max: f32,
+}
+
+impl Default for BufferView {
+    fn default() -> Self {
+        Self { buffer: None, coefficient: 0, rgb: false, colormap: Colormap::Viridis, auto_range: false, min: 0.0, max: 1.0 }
+    }
+}
+
+/// Where the scene came from, so it can be reopened next time.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SceneSource {
+    /// The embedded default scene.
+    Default,
+    /// A built-in scene by name.
+    Builtin(String),
+    /// A scene, glTF or OBJ file.
+    File(PathBuf),
+}
+
+/// Everything the inspector remembers between runs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct InspectorSettings {
+    /// The technique's parameters (eta, squarings, operators, switches).
+    pub shade: ShadeParams,
+    /// Receiver-buffer ratio: the coarse buffer is display / `receiver_scale` per axis.
+    pub receiver_scale: u32,
+    /// Upsampling mode.
+    pub upsample: UpsampleMode,
+    /// Fallback for unmatched pixels.
+    pub fallback: FallbackMode,
+    /// Exposure in stops (the image is scaled by `2^exposure_ev` before tone mapping).
+    pub exposure_ev: f32,
+    /// Environment map file, `None` for the scene's own lighting.
+    pub environment: Option<PathBuf>,
+    /// Environment intensity scale.
+    pub env_intensity: f32,
+    /// Environment rotation about +Y, degrees.
+    pub env_rotation_deg: f32,
+    /// Overlays.
+    pub overlay: OverlaySettings,
+    /// Animation playing.
+    pub playing: bool,
+    /// Animation speed factor.
+    pub speed: f32,
+    /// Split-screen comparison on.
+    pub compare: bool,
+    /// The comparison.
+    pub compare_mode: CompareMode,
+    /// Divider position, 0 (left edge) to 1 (right edge).
+    pub divider: f32,
+    /// The buffer browser's view.
+    pub view: BufferView,
+    /// The scene last opened.
+    pub scene: SceneSource,
+    /// The camera, when the user moved it away from the scene's.
+    pub camera: Option<OrbitCamera>,
+}
+
+impl Default for InspectorSettings {
+    fn default() -> Self {
+        Self {
+            shade: ShadeParams::default(),
+            receiver_scale: 2,
+            upsample: UpsampleMode::default(),
+            fallback: FallbackMode::default(),
+            exposure_ev: 0.0,
+            environment: None,
+            env_intensity: 1.0,
+            env_rotation_deg: 0.0,
+            overlay: OverlaySettings::default(),
+            playing: true,
+            speed: 1.0,
+            compare: false,
+            compare_mode: CompareMode::default(),
+            divider: 0.5,
+            view: BufferView::default(),
+            scene: SceneSource::Default,
+            camera: None,
+        }
+    }
+}
+
+/// eframe storage key of the settings.
+pub const STORAGE_KEY: &str = "proxygi_inspector_settings";
+
+impl InspectorSettings {
+    /// Restores the settings from eframe storage (defaults when absent or unreadable:
+    /// an old or hand-edited file must never stop the inspector).
+    #[must_use]
+    pub fn load(storage: Option<&dyn eframe::Storage>) -> Self {
+        storage
+            .and_then(|s| s.get_string(STORAGE_KEY))
+            .and_then(|json| serde_json::from_str::<Self>(&json).ok())
+            .map(Self::sanitized)
+            .unwrap_or_default()
+    }
+
+    /// Saves the settings to eframe storage.
+    pub fn save(&self, storage: &mut dyn eframe::Storage) {
+        if let Ok(json) = serde_json::to_string(self) {
+            storage.set_string(STORAGE_KEY, json);
+        }
+    }
+
+    /// Clamps every field into the range the UI and the renderer accept.
+    #[must_use]
+    pub fn sanitized(mut self) -> Self {
+        let finite_or = |v: f32, d: f32| if v.is_finite() { v } else { d };
+        self.receiver_scale = self.receiver_scale.max(1);
+        self.shade.eta_shadow = finite_or(self.shade.eta_shadow, 15.0).max(1.0);
+        self.shade.eta_indirect = finite_or(self.shade.eta_indirect, 10.0).max(1.0);
+        self.shade.exp_squarings = self.shade.exp_squarings.min(8);
+        self.exposure_ev = finite_or(self.exposure_ev, 0.0).clamp(-16.0, 16.0);
+        self.env_intensity = finite_or(self.env_intensity, 1.0).max(0.0);
+        self.env_rotation_deg = finite_or(self.env_rotation_deg, 0.0).rem_euclid(360.0);
+        self.speed = finite_or(self.speed, 1.0).clamp(0.0, 8.0);
+        self.divider = finite_or(self.divider, 0.5).clamp(0.0, 1.0);
+        self.view.coefficient = self.view.coefficient.min(15);
+        self
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn settings_round_trip_through_json_and_tolerate_missing_fields() {
+        let mut s = InspectorSettings::default();
+        s.shade.eta_shadow = 7.5;
+        s.receiver_scale = 3;
+        s.compare_mode = CompareMode::AveragedVsExact;
+        s.environment = Some("sky.hdr".into());
+        let json = serde_json::to_string(&s).expect("serialize");
+        let back: InspectorSettings = serde_json::from_str(&json).expect("deserialize");
+        assert_eq!(back, s);
+        // A file from an older version with only some fields keeps the defaults elsewhere.
+        let partial: InspectorSettings = serde_json::from_str(r#"{"receiver_scale": 4}"#).expect("partial");
+        assert_eq!(partial.receiver_scale, 4);
+        assert_eq!(partial.shade, ShadeParams::default());
+    }
+
+    #[test]
+    fn sanitizing_clamps_out_of_range_values() {
+        let mut s = InspectorSettings { receiver_scale: 0, divider: 3.0, exposure_ev: f32::NAN, ..Default::default() };
+        s.shade.eta_shadow = -2.0;
+        let s = s.sanitized();
+        assert_eq!(s.receiver_scale, 1);
+        assert_eq!(s.divider, 1.0);
+        assert_eq!(s.exposure_ev, 0.0);
+        assert_eq!(s.shade.eta_shadow, 1.0);
+    }
+
+    #[test]
+    fn comparison_sides_differ_only_in_the_compared_setting() {
+        let base = InspectorSettings::default();
+        for mode in CompareMode::ALL {
+            let (left, right) = (mode.side(&base, false), mode.side(&base, true));
+            assert_ne!(left, right, "{mode:?} compares nothing");
+            let mut l = left.clone();
+            l.upsample = right.upsample;
+            l.shade.indirect = right.shade.indirect;
+            assert_eq!(l, right, "{mode:?} changes more than upsampling and the operator");
+        }
+    }
+}

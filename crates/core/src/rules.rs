@@ -1,0 +1,196 @@
+//! SHEXP's self-shadowing replacement rules for a proxy near the receiver's tangent plane
+//! (NOTES.md section 7; PG07 section 3 and its conclusion).
+//!
+//! With receiver `p`, unit normal `n`, proxy centre `c`, radius `r` and signed height
+//! `h = (c - p) . n`, the checks run in this order:
+//!
+//! 1. `h <= -r`: the proxy lies entirely below the tangent plane: **ignored**.
+//! 2. `p` strictly inside the proxy (`|c - p| < r`) and `h <= 0`: **ignored** (the proxy's
+//!    upper part would block the whole sky above `p`, which SHEXP judges worse than nothing).
+//! 3. `h < r` (so `-r < h < r`, the proxy straddles the plane; this includes `p` inside with
+//!    `h > 0`, since inside implies `h <= |c - p| < r`): **replaced** by the sphere whose
+//!    diameter runs from the plane up to the proxy's top point, `c' = c + n (r - h)/2`,
+//!    `r' = (r + h)/2`. It rests on the plane (`h' = r'`), so `p` is never inside it.
+//! 4. Otherwise (`h >= r`): **kept**.
+//!
+//! Check 2 precedes 3 because a receiver inside the proxy with `h <= 0` also satisfies
+//! `-r < h < r`.
+//!
+//! Continuity: the effective sphere is continuous across `h = r` (the replacement is the
+//! proxy itself there) and across `h = -r` (the replacement shrinks to a point). It jumps where
+//! `p` crosses the proxy's surface with `h <= 0` (replaced sphere of radius `(r + h)/2` on one
+//! side, nothing on the other) and at `h = 0` inside (radius `r/2` against nothing): the known
+//! artifacts PG07's conclusion names.
+
+use glam::{DVec3, Vec3};
+
+/// What the rules make of one proxy for one receiver.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RuleOutcome<V, S> {
+    /// Use the proxy unchanged.
+    Keep,
+    /// Use this sphere (centre, radius) instead.
+    Replaced(V, S),
+    /// The proxy contributes nothing.
+    Ignored,
+}
+
+impl<V: Copy, S: Copy> RuleOutcome<V, S> {
+    /// The sphere to shade with, given the original `(center, radius)`, or `None` if ignored.
+    #[must_use]
+    pub fn resolve(self, center: V, radius: S) -> Option<(V, S)> {
+        match self {
+            Self::Keep => Some((center, radius)),
+            Self::Replaced(c, r) => Some((c, r)),
+            Self::Ignored => None,
+        }
+    }
+}
+
+macro_rules! apply_rules_impl {
+    ($p:expr, $n:expr, $center:expr, $radius:expr) => {{
+        let (p, n, c, r) = ($p, $n, $center, $radius);
+        let offset = c - p;
+        let h = offset.dot(n);
+        if h <= -r {
+            RuleOutcome::Ignored
+        } else if h <= 0.0 && offset.length_squared() < r * r {
+            RuleOutcome::Ignored
+        } else if h < r {
+            RuleOutcome::Replaced(c + n * (0.5 * (r - h)), 0.5 * (r + h))
+        } else {
+            RuleOutcome::Keep
+        }
+    }};
+}
+
+/// The replacement rules (module doc) in f32, as the GPU applies them. `n` must be unit length.
+#[must_use]
+pub fn apply_rules(p: Vec3, n: Vec3, center: Vec3, radius: f32) -> RuleOutcome<Vec3, f32> {
+    apply_rules_impl!(p, n, center, radius)
+}
+
+/// [`apply_rules`] in f64.
+#[must_use]
+pub fn apply_rules_f64(p: DVec3, n: DVec3, center: DVec3, radius: f64) -> RuleOutcome<DVec3, f64> {
+    apply_rules_impl!(p, n, center, radius)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    const P: DVec3 = DVec3::new(0.3, -0.2, 0.5);
+
+    #[test]
+    fn below_the_plane_is_ignored() {
+        let out = apply_rules_f64(P, DVec3::Z, P + DVec3::new(2.0, 0.0, -1.0), 1.0);
+        assert_eq!(out, RuleOutcome::Ignored);
+        assert_eq!(apply_rules_f64(P, DVec3::Z, P + DVec3::new(0.0, 5.0, -3.0), 1.0), RuleOutcome::Ignored);
+    }
+
+    #[test]
+    fn above_the_plane_is_kept() {
+        assert_eq!(apply_rules_f64(P, DVec3::Z, P + DVec3::new(4.0, 0.0, 1.0), 1.0), RuleOutcome::Keep);
+        assert_eq!(apply_rules_f64(P, DVec3::Z, P + DVec3::new(0.0, 0.0, 3.0), 1.0), RuleOutcome::Keep);
+    }
+
+    #[test]
+    fn straddling_outside_is_replaced_by_the_sphere_on_the_plane() {
+        let c = P + DVec3::new(3.0, 0.0, 0.4);
+        match apply_rules_f64(P, DVec3::Z, c, 1.0) {
+            RuleOutcome::Replaced(c2, r2) => {
+                // Diameter from the plane (height 0) to the top (height h + r = 1.4).
+                assert!((r2 - 0.7).abs() < 1e-15);
+                assert!((c2 - (P + DVec3::new(3.0, 0.0, 0.7))).length() < 1e-15);
+                assert!(((c2 - P).z - r2).abs() < 1e-15, "rests on the plane");
+            }
+            other => panic!("expected a replacement, got {other:?}"),
+        }
+        // Below the centre but above -r: still replaced, smaller.
+        match apply_rules_f64(P, DVec3::Z, P + DVec3::new(3.0, 0.0, -0.6), 1.0) {
+            RuleOutcome::Replaced(_, r2) => assert!((r2 - 0.2).abs() < 1e-15),
+            other => panic!("expected a replacement, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn inside_at_or_below_the_centre_is_ignored() {
+        assert_eq!(apply_rules_f64(P, DVec3::Z, P + DVec3::new(0.2, 0.0, -0.1), 1.0), RuleOutcome::Ignored);
+        assert_eq!(apply_rules_f64(P, DVec3::Z, P + DVec3::new(0.2, 0.0, 0.0), 1.0), RuleOutcome::Ignored);
+    }
+
+    #[test]
+    fn inside_above_the_centre_is_replaced_and_p_ends_outside() {
+        let c = P + DVec3::new(0.2, 0.1, 0.3);
+        match apply_rules_f64(P, DVec3::Z, c, 1.0) {
+            RuleOutcome::Replaced(c2, r2) => {
+                assert!((r2 - 0.65).abs() < 1e-15);
+                assert!((c2 - P).length() >= r2);
+            }
+            other => panic!("expected a replacement, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn f32_matches_f64_and_resolve() {
+        let (p, n) = (Vec3::new(0.3, -0.2, 0.5), Vec3::new(0.0, 0.6, 0.8));
+        for c in [Vec3::new(1.0, 2.0, 1.5), Vec3::new(0.3, 0.1, 0.6), Vec3::new(0.0, -3.0, -2.0)] {
+            let (a, b) = (apply_rules(p, n, c, 0.9), apply_rules_f64(p.as_dvec3(), n.as_dvec3(), c.as_dvec3(), 0.9));
+            match (a.resolve(c, 0.9), b.resolve(c.as_dvec3(), 0.9)) {
+                (Some((ca, ra)), Some((cb, rb))) => {
+                    assert!((ca.as_dvec3() - cb).length() < 1e-6 && (f64::from(ra) - rb).abs() < 1e-6);
+                }
+                (None, None) => {}
+                other => panic!("f32 and f64 disagree: {other:?}"),
+            }
+        }
+        assert_eq!(RuleOutcome::<Vec3, f32>::Keep.resolve(Vec3::X, 2.0), Some((Vec3::X, 2.0)));
+        assert_eq!(RuleOutcome::<Vec3, f32>::Ignored.resolve(Vec3::X, 2.0), None);
+    }
+
+    fn effective(p: DVec3, n: DVec3, c: DVec3, r: f64) -> (DVec3, f64) {
+        // An ignored proxy is a sphere of radius 0; its centre does not matter.
+        apply_rules_f64(p, n, c, r).resolve(c, r).unwrap_or((c, 0.0))
+    }
+
+    fn unit(t: f64, ph: f64) -> DVec3 {
+        DVec3::new(t.sin() * ph.cos(), t.sin() * ph.sin(), t.cos())
+    }
+
+    proptest! {
+        // Continuity across h = r and h = -r, with the proxy laterally outside (the rules are
+        // continuous there): moving the centre by 2e-9 along n moves the effective sphere by
+        // at most about that much (the replacement is 1/2-Lipschitz in h).
+        #[test]
+        fn continuous_across_top_and_bottom(t in 0.0..3.1f64, ph in 0.0..6.2f64, lateral in 1.5..5.0f64, r in 0.1..1.0f64,
+                                             lat_dir in 0.0..6.2f64, top in proptest::bool::ANY) {
+            let n = unit(t, ph);
+            let tangent = n.any_orthonormal_vector();
+            let side = (tangent * lat_dir.cos() + n.cross(tangent) * lat_dir.sin()) * lateral;
+            let h = if top { r } else { -r };
+            let eps = 1e-9;
+            let (c_lo, r_lo) = effective(P, n, P + side + n * (h - eps), r);
+            let (c_hi, r_hi) = effective(P, n, P + side + n * (h + eps), r);
+            prop_assert!((r_hi - r_lo).abs() <= 2.0 * eps);
+            if r_lo > 0.0 && r_hi > 0.0 {
+                prop_assert!((c_hi - c_lo).length() <= 4.0 * eps);
+            }
+        }
+
+        // Invariants: a replaced sphere rests on the plane at the proxy's footprint, lies
+        // inside the original, and never contains p.
+        #[test]
+        fn replacement_invariants(t in 0.0..3.1f64, ph in 0.0..6.2f64, off in proptest::array::uniform3(-2.0..2.0f64), r in 0.05..1.5f64) {
+            let n = unit(t, ph);
+            let c = P + DVec3::from(off);
+            if let RuleOutcome::Replaced(c2, r2) = apply_rules_f64(P, n, c, r) {
+                prop_assert!(r2 > 0.0 && r2 < r);
+                prop_assert!(((c2 - P).dot(n) - r2).abs() < 1e-12);
+                prop_assert!((c2 - c).length() + r2 <= r + 1e-12);
+                prop_assert!((c2 - P).length() >= r2 - 1e-12);
+            }
+        }
+    }
+}

@@ -1,0 +1,642 @@
+//! The per-point shader of PG07 eq. 10 on the CPU: the reference the GPU passes are tested
+//! against, and the whole of the vertex-based (SHEXP-style) baseline.
+//!
+//! For a receiver `p` with unit normal `N`:
+//!
+//! 1. **Coverage oracle** (PG07 section 4.1): proxy `i` contributes shadow iff
+//!    `|p - c_i| < eta_shadow r_i`, indirect light iff `|p - c_i| < eta_indirect r_i`. The
+//!    test uses the *original* sphere, because the GPU splats the original sphere of
+//!    influence; the replacement rules ([`crate::rules`], when enabled) then modify or drop the
+//!    proxy, and everything after uses the replaced sphere (for shadow and indirect alike; its
+//!    albedo stays the proxy's).
+//! 2. **Shadow accumulation** (eq. 4): with `d = |c - p|`, `dhat = (c - p)/d` (`N` if `d = 0`)
+//!    and `alpha = min(r/d, 1)`, add `rot(log_visibility(alpha), dhat)` (eq. 8) to a 16-vector.
+//! 3. **Exponential**: `O_p = exp_hyb16(sum, exp_squarings, ol)`; the exact 1 vector when no
+//!    proxy passed the shadow oracle.
+//! 4. **Direct** (eq. 10): `O_p . Ltilde(N)`, `Ltilde(N) = H(N) * L` per RGB channel (order-4
+//!    SH product, [`crate::product::mul16`]); with shadows off, `1 . Ltilde(N) = H(N) . L`.
+//! 5. **Indirect** (eq. 12-17): each proxy within `eta_indirect r` adds
+//!    `rho_i/pi I_i . H(N)` (RGB) and `omega_i`; `I_p . H(N) = xi_p sum_i (...)`,
+//!    `xi_p = (1 - O_p)_0 / (omega_p / sqrt(4 pi))` ([`crate::indirect::xi`]). `O_p` is
+//!    computed for `xi` even when shadows are off (step 3 then runs but step 4 ignores it).
+//!    `omega_i` is `sqrt(4 pi) V_0` of the (smooth-clamped) visibility table: it equals eq. 2
+//!    up to table interpolation wherever the clamp is inactive, and fades with `V_i` where it
+//!    is, so `xi` does not jump when a proxy enters the sphere of influence.
+//!
+//! **Units.** `direct`, `indirect` and `unshadowed` are irradiance at `p` (W/m^2 for radiance
+//! `L` in W/(m^2 sr)); the outgoing radiance of a diffuse receiver of albedo `rho_p` is
+//! `rho_p/pi (direct + indirect)`. The lighting `L` is radiance (order 4, RGB) and `Lhat` its
+//! irradiance (order 3); a proxy re-emits radiance `rho_i/pi Lhat(n)` at normal `n`.
+//!
+//! [`shade_point`] is f32 in the GPU's order of operations; [`shade_point_f64`] runs the same
+//! algorithm on the same tables (sampled with [`Lut::sample_f64`]) in f64; [`shade_point_exact`]
+//! replaces the log/exp with exact per-proxy visibility products and the tables with exact
+//! per-proxy vectors, isolating the SH-truncation error from the exponential's.
+
+use glam::{DMat3, DQuat, DVec3, Mat3, Quat, Vec3};
+
+use crate::basis::{sh16_f64, sh9, sh9_f64};
+use crate::indirect::{
+    apply_exact, apply_exact_f32, d_exact, d_paper_fit, d_paper_fit_f32, exact_operator_packed, solid_angle,
+    xi, xi_f32, zh3_dot_rotated_f32, CLAMPED_COSINE_ZH3, ZH_ROTATION_SCALE3,
+};
+use crate::lut::Lut;
+use crate::product::{mul16, mul16_f64, square16_f64};
+use crate::proxy::{IndirectOperator, Proxy, ShadeParams};
+use crate::rotation::ShRotation;
+use crate::rules::{apply_rules, apply_rules_f64};
+use crate::shading_tables::ShadingTables;
+use crate::zonal::{rotate_zh3, rotate_zh4, sphere_visibility_zh, zh_dot_rotated};
+
+/// `sqrt(4 pi / (2l + 1))` for bands 0-3 (PG07 eq. 7-8).
+const ZH_SCALE4: [f64; 4] = [
+    ZH_ROTATION_SCALE3[0],
+    ZH_ROTATION_SCALE3[1],
+    ZH_ROTATION_SCALE3[2],
+    1.339_849_171_381_357_6, // sqrt(4 pi / 7)
+];
+
+/// Band of each of the 16 coefficients.
+const BAND: [usize; 16] = [0, 1, 1, 1, 2, 2, 2, 2, 2, 3, 3, 3, 3, 3, 3, 3];
+
+/// Distant lighting: radiance `L` (order 4, RGB) and its irradiance `Lhat = L conv g_cos`
+/// (order 3, RGB; PG07 section 3), computed once.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lighting {
+    sh: [Vec3; 16],
+    irradiance: [Vec3; 9],
+}
+
+impl Lighting {
+    /// Lighting with radiance SH `sh` (RGB per coefficient, project basis).
+    #[must_use]
+    pub fn new(sh: [Vec3; 16]) -> Self {
+        let irradiance = std::array::from_fn(|k| {
+            let l = BAND[k];
+            sh[k] * (ZH_ROTATION_SCALE3[l] * CLAMPED_COSINE_ZH3[l]) as f32
+        });
+        Self { sh, irradiance }
+    }
+
+    /// Radiance SH, order 4.
+    #[must_use]
+    pub fn sh(&self) -> &[Vec3; 16] {
+        &self.sh
+    }
+
+    /// Irradiance SH `Lhat`, order 3 (f32, as uploaded to the GPU).
+    #[must_use]
+    pub fn irradiance(&self) -> &[Vec3; 9] {
+        &self.irradiance
+    }
+
+    /// Irradiance SH in f64, from the f64 radiance (not the rounded f32 `Lhat`).
+    fn irradiance_f64(&self) -> [DVec3; 9] {
+        std::array::from_fn(|k| {
+            let l = BAND[k];
+            self.sh[k].as_dvec3() * (ZH_ROTATION_SCALE3[l] * CLAMPED_COSINE_ZH3[l])
+        })
+    }
+}
+
+/// Everything the shader computes at one receiver (f32). See the module doc for units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointShade {
+    /// Accumulated log visibility `sum_i O_i^log` (order 4).
+    pub log_sum: [f32; 16],
+    /// `O_p`, the exponentiated total visibility of the environment (order 4); the 1 vector
+    /// `(sqrt(4 pi), 0, ...)` when no proxy passed the shadow oracle.
+    pub occlusion: [f32; 16],
+    /// Shadowed direct irradiance `O_p . Ltilde(N)` (unshadowed when shadows are off).
+    pub direct: Vec3,
+    /// `sum_i rho_i/pi I_i . H(N)` before normalization.
+    pub indirect_sum: Vec3,
+    /// `omega_p = sum_i omega_i`, steradians.
+    pub omega_sum: f32,
+    /// The overlap normalization `xi_p` (eq. 12).
+    pub xi: f32,
+    /// Indirect irradiance `xi_p indirect_sum`.
+    pub indirect: Vec3,
+    /// Unshadowed direct irradiance `H(N) . L`.
+    pub unshadowed: Vec3,
+}
+
+/// [`PointShade`] in f64, from [`shade_point_f64`] and [`shade_point_exact`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointShadeF64 {
+    /// Accumulated log visibility; all zero from [`shade_point_exact`], which takes no logs.
+    pub log_sum: [f64; 16],
+    /// Total visibility of the environment `O_p` (order 4).
+    pub occlusion: [f64; 16],
+    /// Shadowed direct irradiance.
+    pub direct: DVec3,
+    /// Unnormalized indirect irradiance.
+    pub indirect_sum: DVec3,
+    /// Summed solid angle, steradians.
+    pub omega_sum: f64,
+    /// Overlap normalization.
+    pub xi: f64,
+    /// Indirect irradiance.
+    pub indirect: DVec3,
+    /// Unshadowed direct irradiance.
+    pub unshadowed: DVec3,
+}
+
+/// The SH vector of the constant 1 at order 4, f32.
+fn one16() -> [f32; 16] {
+    let mut one = [0.0; 16];
+    one[0] = ZH_SCALE4[0] as f32;
+    one
+}
+
+/// Eq. 8 for an order-4 ZH in f64.
+fn rotate_zh4_f64(zh: &[f64; 4], d: DVec3) -> [f64; 16] {
+    let y = sh16_f64(d);
+    std::array::from_fn(|k| ZH_SCALE4[BAND[k]] * zh[BAND[k]] * y[k])
+}
+
+/// The order-4 clamped cosine `H(N)` (its band 3 vanishes).
+fn clamped_cosine16(n: Vec3) -> [f32; 16] {
+    rotate_zh4([CLAMPED_COSINE_ZH3[0] as f32, CLAMPED_COSINE_ZH3[1] as f32, CLAMPED_COSINE_ZH3[2] as f32, 0.0], n)
+}
+
+fn clamped_cosine16_f64(n: DVec3) -> [f64; 16] {
+    rotate_zh4_f64(&[CLAMPED_COSINE_ZH3[0], CLAMPED_COSINE_ZH3[1], CLAMPED_COSINE_ZH3[2], 0.0], n)
+}
+
+fn clamped_cosine9_f64(n: DVec3) -> [f64; 9] {
+    let y = sh9_f64(n);
+    std::array::from_fn(|k| ZH_SCALE4[BAND[k]] * CLAMPED_COSINE_ZH3[BAND[k]] * y[k])
+}
+
+/// `(O . (H * L_r), O . (H * L_g), O . (H * L_b))` and `H . L`, f32.
+fn direct_terms(occlusion: &[f32; 16], h: &[f32; 16], sh: &[Vec3; 16]) -> (Vec3, Vec3) {
+    let mut direct = [0.0f32; 3];
+    let mut unshadowed = [0.0f32; 3];
+    for c in 0..3 {
+        let lc: [f32; 16] = std::array::from_fn(|k| sh[k][c]);
+        let ltilde = mul16(h, &lc);
+        direct[c] = (0..16).map(|k| occlusion[k] * ltilde[k]).sum();
+        unshadowed[c] = (0..16).map(|k| h[k] * lc[k]).sum();
+    }
+    (Vec3::from(direct), Vec3::from(unshadowed))
+}
+
+fn direct_terms_f64(occlusion: &[f64; 16], h: &[f64; 16], sh: &[Vec3; 16]) -> (DVec3, DVec3) {
+    let mut direct = [0.0f64; 3];
+    let mut unshadowed = [0.0f64; 3];
+    for c in 0..3 {
+        let lc: [f64; 16] = std::array::from_fn(|k| f64::from(sh[k][c]));
+        let ltilde = mul16_f64(h, &lc);
+        direct[c] = (0..16).map(|k| occlusion[k] * ltilde[k]).sum();
+        unshadowed[c] = (0..16).map(|k| h[k] * lc[k]).sum();
+    }
+    (DVec3::from(direct), DVec3::from(unshadowed))
+}
+
+/// Band sums `b_l = sum_m y_lm(d) Lhat_lm` (RGB): `Lhat(d) = b_0 + b_1 + b_2` and
+/// `Lhat(-d) = b_0 - b_1 + b_2`, and the averaged operator's `k = sum_l sqrt(4pi/(2l+1)) D_l b_l`.
+fn band_sums(lhat: &[Vec3; 9], d: Vec3) -> [Vec3; 3] {
+    let y = sh9(d);
+    let mut b = [Vec3::ZERO; 3];
+    for k in 0..9 {
+        b[BAND[k]] += lhat[k] * y[k];
+    }
+    b
+}
+
+fn band_sums_f64(lhat: &[DVec3; 9], d: DVec3) -> [DVec3; 3] {
+    let y = sh9_f64(d);
+    let mut b = [DVec3::ZERO; 3];
+    for k in 0..9 {
+        b[BAND[k]] += lhat[k] * y[k];
+    }
+    b
+}
+
+/// A rotation taking `d` to +z (any one: the canonical operators are symmetric about z).
+fn to_canonical(d: Vec3) -> Mat3 {
+    Mat3::from_quat(Quat::from_rotation_arc(d, Vec3::Z))
+}
+
+fn to_canonical_f64(d: DVec3) -> DMat3 {
+    DMat3::from_quat(DQuat::from_rotation_arc(d, DVec3::Z))
+}
+
+/// `(M R Lhat) . H(R N)` per channel (eq. 17 with the identity of
+/// [`crate::indirect::apply_exact`]), f32.
+fn exact_indirect(packed: &[f32; 16], lhat: &[Vec3; 9], d: Vec3, n: Vec3) -> Vec3 {
+    let r = to_canonical(d);
+    let rotation = ShRotation::new(3, r.as_dmat3());
+    let h = rotate_zh3(CLAMPED_COSINE_ZH3.map(|g| g as f32), r * n);
+    let mut out = [0.0f32; 3];
+    for (c, o) in out.iter_mut().enumerate() {
+        let lc: [f32; 9] = std::array::from_fn(|k| lhat[k][c]);
+        let radiance = apply_exact_f32(packed, &rotation.apply9(&lc));
+        *o = (0..9).map(|k| radiance[k] * h[k]).sum();
+    }
+    Vec3::from(out)
+}
+
+fn exact_indirect_f64(packed: &[f64; 16], lhat: &[DVec3; 9], d: DVec3, n: DVec3) -> DVec3 {
+    let r = to_canonical_f64(d);
+    let rotation = ShRotation::new(3, r);
+    let h = clamped_cosine9_f64(r * n);
+    let mut out = [0.0f64; 3];
+    for (c, o) in out.iter_mut().enumerate() {
+        let lc: Vec<f64> = (0..9).map(|k| lhat[k][c]).collect();
+        let canonical: [f64; 9] = rotation.apply(&lc).try_into().expect("order-3 rotation keeps 9 coefficients");
+        let radiance = apply_exact(packed, &canonical);
+        *o = (0..9).map(|k| radiance[k] * h[k]).sum();
+    }
+    DVec3::from(out)
+}
+
+/// HYB exponential of [`crate::exp::exp_hyb16`] step by step in f64 (same table, sampled with
+/// [`Lut::sample_f64`]; squarings with [`crate::product::square16_f64`]).
+fn exp_hyb16_f64(f: &[f64; 16], squarings: u32, ol: &Lut<2>) -> [f64; 16] {
+    let dc = f[0] / ZH_SCALE4[0];
+    let norm = f[1..].iter().map(|v| v * v).sum::<f64>().sqrt();
+    let s = 0.5f64.powi(squarings as i32);
+    let [a, b] = ol.sample_f64(norm * s);
+    let mut g: [f64; 16] = std::array::from_fn(|i| b * s * f[i]);
+    g[0] = a * ZH_SCALE4[0];
+    for _ in 0..squarings {
+        g = square16_f64(&g);
+    }
+    let e = dc.exp();
+    g.map(|v| e * v)
+}
+
+/// The per-point shader in f32, in the GPU's order of operations (module doc). `n` must be
+/// unit length; `tables` must already be smooth-clamped for `params`' `eta` values (the
+/// caller's job, as for the GPU upload).
+#[must_use]
+pub fn shade_point(
+    p: Vec3,
+    n: Vec3,
+    proxies: &[Proxy],
+    lighting: &Lighting,
+    params: &ShadeParams,
+    tables: &ShadingTables,
+) -> PointShade {
+    let indirect_on = params.indirect != IndirectOperator::Off;
+    let log_needed = params.shadows || indirect_on;
+    let lhat = lighting.irradiance();
+    let mut log_sum = [0.0f32; 16];
+    let mut shadowing = 0usize;
+    let mut indirect_sum = Vec3::ZERO;
+    let mut omega_sum = 0.0f32;
+    for proxy in proxies {
+        let dist = (proxy.center - p).length();
+        let in_shadow = log_needed && dist < params.eta_shadow * proxy.radius;
+        let in_indirect = indirect_on && dist < params.eta_indirect * proxy.radius;
+        if !(in_shadow || in_indirect) {
+            continue;
+        }
+        let (center, radius) = if params.replacement_rules {
+            match apply_rules(p, n, proxy.center, proxy.radius).resolve(proxy.center, proxy.radius) {
+                Some(sphere) => sphere,
+                None => continue,
+            }
+        } else {
+            (proxy.center, proxy.radius)
+        };
+        let offset = center - p;
+        let d = offset.length();
+        let dir = if d > 0.0 { offset / d } else { n };
+        let alpha = (radius / d).min(1.0);
+        if in_shadow {
+            let zh = tables.log_visibility.sample(alpha);
+            let rotated = rotate_zh4(zh, dir);
+            for k in 0..16 {
+                log_sum[k] += rotated[k];
+            }
+            shadowing += 1;
+        }
+        if in_indirect {
+            let v = tables.visibility.sample(alpha);
+            omega_sum += ZH_SCALE4[0] as f32 * v[0];
+            let g = CLAMPED_COSINE_ZH3.map(|x| x as f32);
+            let radiance_dot_h = match params.indirect {
+                IndirectOperator::Off => Vec3::ZERO,
+                IndirectOperator::Point => {
+                    let b = band_sums(lhat, dir);
+                    (b[0] - b[1] + b[2]) * zh3_dot_rotated_f32(&v, &g, dir.dot(n))
+                }
+                IndirectOperator::Averaged => {
+                    let b = band_sums(lhat, dir);
+                    let dz = d_paper_fit_f32(alpha);
+                    let k = b[0] * (ZH_SCALE4[0] as f32 * dz[0])
+                        + b[1] * (ZH_SCALE4[1] as f32 * dz[1])
+                        + b[2] * (ZH_SCALE4[2] as f32 * dz[2]);
+                    k * zh3_dot_rotated_f32(&v, &g, dir.dot(n))
+                }
+                IndirectOperator::Exact => exact_indirect(&tables.exact_m.sample(alpha), lhat, dir, n),
+            };
+            indirect_sum += proxy.albedo * std::f32::consts::FRAC_1_PI * radiance_dot_h;
+        }
+    }
+    let occlusion = if shadowing > 0 {
+        crate::exp::exp_hyb16(&log_sum, params.exp_squarings, &tables.ol)
+    } else {
+        one16()
+    };
+    let h = clamped_cosine16(n);
+    let (direct, unshadowed) = direct_terms(if params.shadows { &occlusion } else { &one16() }, &h, lighting.sh());
+    let xi = xi_f32(occlusion[0], omega_sum);
+    PointShade { log_sum, occlusion, direct, indirect_sum, omega_sum, xi, indirect: indirect_sum * xi, unshadowed }
+}
+
+/// [`shade_point`]'s algorithm in f64 on the same tables ([`Lut::sample_f64`]).
+#[must_use]
+pub fn shade_point_f64(
+    p: DVec3,
+    n: DVec3,
+    proxies: &[Proxy],
+    lighting: &Lighting,
+    params: &ShadeParams,
+    tables: &ShadingTables,
+) -> PointShadeF64 {
+    let indirect_on = params.indirect != IndirectOperator::Off;
+    let log_needed = params.shadows || indirect_on;
+    let lhat = lighting.irradiance_f64();
+    let mut log_sum = [0.0f64; 16];
+    let mut shadowing = 0usize;
+    let mut indirect_sum = DVec3::ZERO;
+    let mut omega_sum = 0.0f64;
+    for proxy in proxies {
+        let (c0, r0) = (proxy.center.as_dvec3(), f64::from(proxy.radius));
+        let dist = (c0 - p).length();
+        let in_shadow = log_needed && dist < f64::from(params.eta_shadow) * r0;
+        let in_indirect = indirect_on && dist < f64::from(params.eta_indirect) * r0;
+        if !(in_shadow || in_indirect) {
+            continue;
+        }
+        let (center, radius) = if params.replacement_rules {
+            match apply_rules_f64(p, n, c0, r0).resolve(c0, r0) {
+                Some(sphere) => sphere,
+                None => continue,
+            }
+        } else {
+            (c0, r0)
+        };
+        let offset = center - p;
+        let d = offset.length();
+        let dir = if d > 0.0 { offset / d } else { n };
+        let alpha = (radius / d).min(1.0);
+        if in_shadow {
+            let rotated = rotate_zh4_f64(&tables.log_visibility.sample_f64(alpha), dir);
+            for k in 0..16 {
+                log_sum[k] += rotated[k];
+            }
+            shadowing += 1;
+        }
+        if in_indirect {
+            let v = tables.visibility.sample_f64(alpha);
+            omega_sum += ZH_SCALE4[0] * v[0];
+            let radiance_dot_h = match params.indirect {
+                IndirectOperator::Off => DVec3::ZERO,
+                IndirectOperator::Point => {
+                    let b = band_sums_f64(&lhat, dir);
+                    (b[0] - b[1] + b[2]) * zh_dot_rotated(&v, dir, &CLAMPED_COSINE_ZH3, n)
+                }
+                IndirectOperator::Averaged => {
+                    let b = band_sums_f64(&lhat, dir);
+                    let dz = d_paper_fit(alpha);
+                    let k = (0..3).fold(DVec3::ZERO, |k, l| k + b[l] * (ZH_SCALE4[l] * dz[l]));
+                    k * zh_dot_rotated(&v, dir, &CLAMPED_COSINE_ZH3, n)
+                }
+                IndirectOperator::Exact => exact_indirect_f64(&tables.exact_m.sample_f64(alpha), &lhat, dir, n),
+            };
+            indirect_sum += proxy.albedo.as_dvec3() * std::f64::consts::FRAC_1_PI * radiance_dot_h;
+        }
+    }
+    let mut one = [0.0f64; 16];
+    one[0] = ZH_SCALE4[0];
+    let occlusion = if shadowing > 0 { exp_hyb16_f64(&log_sum, params.exp_squarings, &tables.ol) } else { one };
+    let h = clamped_cosine16_f64(n);
+    let (direct, unshadowed) = direct_terms_f64(if params.shadows { &occlusion } else { &one }, &h, lighting.sh());
+    let xi = xi(occlusion[0], omega_sum);
+    PointShadeF64 { log_sum, occlusion, direct, indirect_sum, omega_sum, xi, indirect: indirect_sum * xi, unshadowed }
+}
+
+/// Exact-visibility reference for error analysis (f64): the same oracle and rules as
+/// [`shade_point_f64`], but `O_p = prod_i (1 - cap_i)` by order-4 SH products of the exact
+/// rotated visibility vectors (no log, no exponential, no tables), `V_i` the exact cap vector,
+/// `omega_i` by eq. 2, and the indirect operators exact per proxy: point sampling as eq. 13,
+/// averaging with the exact `D` ([`crate::indirect::d_exact`], not the fit), the exact `M`
+/// by quadrature. No smooth clamping (the oracle alone truncates; pass large `eta` values to
+/// include every proxy). What remains against ground truth is the order-4/order-3 SH
+/// truncation and the proxy model itself.
+#[must_use]
+pub fn shade_point_exact(
+    p: DVec3,
+    n: DVec3,
+    proxies: &[Proxy],
+    lighting: &Lighting,
+    params: &ShadeParams,
+) -> PointShadeF64 {
+    let indirect_on = params.indirect != IndirectOperator::Off;
+    let visibility_needed = params.shadows || indirect_on;
+    let lhat = lighting.irradiance_f64();
+    let mut occlusion = [0.0f64; 16];
+    occlusion[0] = ZH_SCALE4[0];
+    let one = occlusion;
+    let mut indirect_sum = DVec3::ZERO;
+    let mut omega_sum = 0.0f64;
+    for proxy in proxies {
+        let (c0, r0) = (proxy.center.as_dvec3(), f64::from(proxy.radius));
+        let dist = (c0 - p).length();
+        let in_shadow = visibility_needed && dist < f64::from(params.eta_shadow) * r0;
+        let in_indirect = indirect_on && dist < f64::from(params.eta_indirect) * r0;
+        if !(in_shadow || in_indirect) {
+            continue;
+        }
+        let (center, radius) = if params.replacement_rules {
+            match apply_rules_f64(p, n, c0, r0).resolve(c0, r0) {
+                Some(sphere) => sphere,
+                None => continue,
+            }
+        } else {
+            (c0, r0)
+        };
+        let offset = center - p;
+        let d = offset.length();
+        let dir = if d > 0.0 { offset / d } else { n };
+        let alpha = (radius / d).min(1.0);
+        if in_shadow {
+            let cap = sphere_visibility_zh(4, alpha);
+            let env = [ZH_SCALE4[0] - cap[0], -cap[1], -cap[2], -cap[3]];
+            occlusion = mul16_f64(&occlusion, &rotate_zh4_f64(&env, dir));
+        }
+        if in_indirect {
+            let cap = sphere_visibility_zh(3, alpha);
+            let v = [cap[0], cap[1], cap[2]];
+            omega_sum += solid_angle(alpha);
+            let radiance_dot_h = match params.indirect {
+                IndirectOperator::Off => DVec3::ZERO,
+                IndirectOperator::Point => {
+                    let b = band_sums_f64(&lhat, dir);
+                    (b[0] - b[1] + b[2]) * zh_dot_rotated(&v, dir, &CLAMPED_COSINE_ZH3, n)
+                }
+                IndirectOperator::Averaged => {
+                    let b = band_sums_f64(&lhat, dir);
+                    let dz = d_exact(alpha);
+                    let k = (0..3).fold(DVec3::ZERO, |k, l| k + b[l] * (ZH_SCALE4[l] * dz[l]));
+                    k * zh_dot_rotated(&v, dir, &CLAMPED_COSINE_ZH3, n)
+                }
+                IndirectOperator::Exact => exact_indirect_f64(&exact_operator_packed(alpha), &lhat, dir, n),
+            };
+            indirect_sum += proxy.albedo.as_dvec3() * std::f64::consts::FRAC_1_PI * radiance_dot_h;
+        }
+    }
+    let h = clamped_cosine16_f64(n);
+    let (direct, unshadowed) = direct_terms_f64(if params.shadows { &occlusion } else { &one }, &h, lighting.sh());
+    let xi = xi(occlusion[0], omega_sum);
+    PointShadeF64 {
+        log_sum: [0.0; 16],
+        occlusion,
+        direct,
+        indirect_sum,
+        omega_sum,
+        xi,
+        indirect: indirect_sum * xi,
+        unshadowed,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::indirect::{exact_operator, unpack_exact_operator};
+    use crate::project::eval;
+    use crate::zonal::rotate_zh;
+
+    /// Tables whose entries do not matter (tests without proxies in range).
+    fn dummy_tables() -> ShadingTables {
+        ShadingTables {
+            log_visibility: Lut::tabulate(0.0, 1.0, 2, |_| [0.0; 4]),
+            visibility: Lut::tabulate(0.0, 1.0, 2, |_| [0.0; 3]),
+            ol: Lut::tabulate(0.0, 1.0, 2, |_| [1.0; 2]),
+            exact_m: Lut::tabulate(0.0, 1.0, 2, |_| [0.0; 16]),
+        }
+    }
+
+    fn test_lighting() -> Lighting {
+        Lighting::new(std::array::from_fn(|k| {
+            let t = k as f32;
+            Vec3::new(1.0 + 0.1 * t, 0.8 - 0.03 * t, 0.5 + 0.02 * (0.7 * t).sin()) * if k == 0 { 2.0 } else { 0.4 }
+        }))
+    }
+
+    // Lhat = L conv g_cos evaluated at n is the irradiance: against the integral of the
+    // order-4 radiance times max(0, n.s) by quadrature. The clamped cosine is not a
+    // polynomial, so the rule converges slowly: 400 x 800 nodes give ~1e-6.
+    #[test]
+    fn irradiance_is_cosine_integral_of_radiance() {
+        let lighting = test_lighting();
+        let quad = crate::quadrature::SphereQuadrature::gauss(400, 800);
+        for n in [DVec3::Z, DVec3::new(0.3, -0.5, 0.2).normalize(), DVec3::NEG_Y] {
+            for c in 0..3 {
+                let l: Vec<f64> = lighting.sh().iter().map(|v| f64::from(v[c])).collect();
+                let want = quad.integrate(|s| eval(&l, s) * n.dot(s).max(0.0));
+                let lhat: Vec<f64> = lighting.irradiance_f64().iter().map(|v| v[c]).collect();
+                assert!((eval(&lhat, n) - want).abs() < 1e-5, "channel {c}: {} vs {want}", eval(&lhat, n));
+            }
+        }
+    }
+
+    // No proxy: O_p = 1, so direct = unshadowed = H(N) . L = Lhat(N) (the order-4 product
+    // path against the closed form). f32 rounding over ~300 products: 1e-5 relative.
+    #[test]
+    fn no_proxies_give_unshadowed_irradiance() {
+        let lighting = test_lighting();
+        let tables = dummy_tables();
+        let params = ShadeParams::default();
+        for n in [Vec3::Z, Vec3::new(0.3, -0.5, 0.2).normalize(), Vec3::NEG_X] {
+            let shade = shade_point(Vec3::ZERO, n, &[], &lighting, &params, &tables);
+            let shade64 = shade_point_f64(DVec3::ZERO, n.as_dvec3(), &[], &lighting, &params, &tables);
+            for c in 0..3 {
+                let lhat: Vec<f64> = lighting.irradiance_f64().iter().map(|v| v[c]).collect();
+                let want = eval(&lhat, n.as_dvec3());
+                assert!((shade64.direct[c] - want).abs() < 1e-12 * want.abs().max(1.0));
+                assert!((shade64.unshadowed[c] - want).abs() < 1e-12 * want.abs().max(1.0));
+                assert!((f64::from(shade.direct[c]) - want).abs() < 1e-5 * want.abs().max(1.0));
+                assert!((f64::from(shade.unshadowed[c]) - want).abs() < 1e-5 * want.abs().max(1.0));
+            }
+            assert_eq!(shade.indirect, Vec3::ZERO);
+            assert_eq!(shade.xi, 1.0);
+            assert_eq!(shade.occlusion, one16());
+            let exact = shade_point_exact(DVec3::ZERO, n.as_dvec3(), &[], &lighting, &params);
+            assert!((exact.direct - shade64.direct).length() < 1e-12);
+        }
+    }
+
+    // A proxy far outside both spheres of influence changes nothing.
+    #[test]
+    fn proxies_outside_the_oracle_are_skipped() {
+        let lighting = test_lighting();
+        let far = Proxy { center: Vec3::new(0.0, 0.0, 16.0), radius: 1.0, albedo: Vec3::ONE };
+        let params = ShadeParams::default();
+        let with = shade_point(Vec3::ZERO, Vec3::Z, &[far], &lighting, &params, &dummy_tables());
+        let without = shade_point(Vec3::ZERO, Vec3::Z, &[], &lighting, &params, &dummy_tables());
+        assert_eq!(with, without);
+    }
+
+    // The identity the exact path relies on (indirect::apply_exact's doc):
+    // (R^-1 M R Lhat) . H(N) = (M R Lhat) . H(R N), here with the full inverse rotation and
+    // eq. 8's H, against exact_indirect_f64. Orthogonal rotations: rounding only, 1e-12.
+    #[test]
+    fn exact_path_rotates_only_the_lighting() {
+        let lhat: [DVec3; 9] = std::array::from_fn(|k| DVec3::new(1.0 + k as f64, 0.5 - 0.2 * k as f64, (k as f64).cos()));
+        let d = DVec3::new(0.4, -0.7, 0.3).normalize();
+        let n = DVec3::new(-0.2, 0.1, 0.9).normalize();
+        let a = 0.37;
+        let m = exact_operator(a);
+        let r = to_canonical_f64(d);
+        assert!((r * d - DVec3::Z).length() < 1e-14);
+        let (fwd, inv) = (ShRotation::new(3, r), ShRotation::new(3, r.transpose()));
+        let h = rotate_zh(&CLAMPED_COSINE_ZH3, n);
+        let got = exact_indirect_f64(&exact_operator_packed(a), &lhat, d, n);
+        for c in 0..3 {
+            let lc: Vec<f64> = lhat.iter().map(|v| v[c]).collect();
+            let canonical = fwd.apply(&lc);
+            let radiance: Vec<f64> = (0..9).map(|j| (0..9).map(|k| m[j][k] * canonical[k]).sum()).collect();
+            let world = inv.apply(&radiance);
+            let want: f64 = world.iter().zip(&h).map(|(a, b)| a * b).sum();
+            assert!((got[c] - want).abs() < 1e-12, "channel {c}: {} vs {want}", got[c]);
+        }
+        // The f32 path agrees to f32 rounding.
+        let packed32 = exact_operator_packed(a).map(|v| v as f32);
+        let lhat32 = lhat.map(|v| v.as_vec3());
+        let got32 = exact_indirect(&packed32, &lhat32, d.as_vec3(), n.as_vec3());
+        assert!((got32.as_dvec3() - got).length() < 1e-5 * got.length());
+        assert_eq!(unpack_exact_operator(&exact_operator_packed(a)), m);
+    }
+
+    // The averaged and point paths compute k from band sums: against rot(D, d) . Lhat and
+    // Lhat(-d) evaluated directly.
+    #[test]
+    fn band_sums_give_point_and_averaged_radiance() {
+        let lhat: [DVec3; 9] = std::array::from_fn(|k| DVec3::new(0.3 * k as f64, 1.0, -0.1 * k as f64));
+        let d = DVec3::new(0.6, 0.0, -0.8);
+        let b = band_sums_f64(&lhat, d);
+        let dz = d_exact(0.3);
+        let rot = rotate_zh(&dz, d);
+        for c in 0..3 {
+            let lc: Vec<f64> = lhat.iter().map(|v| v[c]).collect();
+            assert!(((b[0] - b[1] + b[2])[c] - eval(&lc, -d)).abs() < 1e-13);
+            let k: f64 = rot.iter().zip(&lc).map(|(a, b)| a * b).sum();
+            let from_bands = (0..3).map(|l| b[l][c] * ZH_SCALE4[l] * dz[l]).sum::<f64>();
+            assert!((k - from_bands).abs() < 1e-13);
+        }
+    }
+
+    #[test]
+    fn band_factors_match_zonal() {
+        for l in 0..4 {
+            assert!((ZH_SCALE4[l] - crate::zonal::band_factor(l)).abs() < 1e-15);
+        }
+    }
+}

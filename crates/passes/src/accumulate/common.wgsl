@@ -1,0 +1,63 @@
+// Bind group 0 of every accumulation pass: the technique's parameters, the lighting, the
+// shading tables and the proxy list. Keep in sync with `gpu_data.rs` (`GpuParams`,
+// `GpuLighting`, `GpuProxy`) and `globals_layout` in `mod.rs`.
+
+struct Params {
+    // World to clip space of the receivers being accumulated into (the receiver buffer, or
+    // the display in `Upsample::Full`).
+    clip_from_world: mat4x4<f32>,
+    // Expansion factors of the spheres of influence (PG07 section 4.1).
+    eta_shadow: f32,
+    eta_indirect: f32,
+    // HYB squarings of the SH exponential.
+    exp_squarings: u32,
+    // Number of proxies in `proxies`.
+    proxy_count: u32,
+    // 1: apply the accumulated shadows to the direct term.
+    shadows: u32,
+    // 1: apply SHEXP's replacement rules.
+    replacement_rules: u32,
+    // 0 off, 1 point (eq. 13), 2 averaged (eq. 14-15, the paper's fit), 3 exact (eq. 16-17).
+    indirect_operator: u32,
+    // 0 bilateral (eq. 11), 1 bilinear.
+    upsample: u32,
+    // 0 reshade from scratch, 1 interpolate the shaded coarse results.
+    fallback: u32,
+    // Display pixels per accumulation texel per axis.
+    scale: u32,
+    // eps of eq. 11's depth weight, as a fraction of the target's depth z_p.
+    depth_epsilon: f32,
+    // Sum of unnormalized weights below which a display pixel takes the fallback.
+    fallback_threshold: f32,
+}
+
+struct Lighting {
+    // Radiance L, order 4: rgb per coefficient.
+    sh: array<vec4<f32>, 16>,
+    // Irradiance Lhat = L conv g_cos, order 3: rgb per coefficient.
+    irradiance: array<vec4<f32>, 9>,
+}
+
+struct Proxy {
+    // Centre xyz, radius w.
+    center_radius: vec4<f32>,
+    // Albedo rgb, w unused.
+    albedo: vec4<f32>,
+}
+
+const OPERATOR_OFF: u32 = 0u;
+const OPERATOR_POINT: u32 = 1u;
+const OPERATOR_AVERAGED: u32 = 2u;
+const OPERATOR_EXACT: u32 = 3u;
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<uniform> lighting: Lighting;
+@group(0) @binding(2) var<storage, read> shading_tables: ShadingTables;
+@group(0) @binding(3) var<storage, read> proxies: array<Proxy>;
+
+// The full-screen triangle of the per-pixel passes.
+@vertex
+fn fullscreen_vs(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
+    let uv = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
+    return vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
+}

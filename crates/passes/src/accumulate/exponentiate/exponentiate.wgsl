@@ -1,0 +1,30 @@
+// Exponentiation (PG07 section 4, pass 5): O_p = exp*(sum_i O_i^log) with SHEXP's HYB method
+// (PG07 eq. 4), per receiver-buffer texel, into four Rgba32Float targets.
+
+@group(1) @binding(0) var log_sh0: texture_2d<f32>;
+@group(1) @binding(1) var log_sh1: texture_2d<f32>;
+@group(1) @binding(2) var log_sh2: texture_2d<f32>;
+@group(1) @binding(3) var log_sh3: texture_2d<f32>;
+
+struct Occlusion {
+    @location(0) c0: vec4<f32>,
+    @location(1) c1: vec4<f32>,
+    @location(2) c2: vec4<f32>,
+    @location(3) c3: vec4<f32>,
+}
+
+@fragment
+fn fs(@builtin(position) frag: vec4<f32>) -> Occlusion {
+    let texel = vec2<i32>(frag.xy);
+    let a = textureLoad(log_sh0, texel, 0);
+    let b = textureLoad(log_sh1, texel, 0);
+    let c = textureLoad(log_sh2, texel, 0);
+    let d = textureLoad(log_sh3, texel, 0);
+    let o = exp_hyb16(array<f32, 16>(a.x, a.y, a.z, a.w, b.x, b.y, b.z, b.w, c.x, c.y, c.z, c.w, d.x, d.y, d.z, d.w));
+    return Occlusion(
+        vec4<f32>(o[0], o[1], o[2], o[3]),
+        vec4<f32>(o[4], o[5], o[6], o[7]),
+        vec4<f32>(o[8], o[9], o[10], o[11]),
+        vec4<f32>(o[12], o[13], o[14], o[15]),
+    );
+}

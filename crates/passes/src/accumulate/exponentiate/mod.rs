@@ -1,0 +1,117 @@
+//! Exponentiation and coarse shading: passes 5-6 of NOTES.md section 3, at the resolution
+//! the proxies were accumulated at.
+//!
+//! 1. `accumulate.exponentiate`: `O_p = exp*(sum_i O_i^log)` with SHEXP's HYB method (PG07
+//!    eq. 4; `proxygi_core::exp::exp_hyb16` step by step, the configured number of squarings)
+//!    into four `Rgba32Float` targets.
+//! 2. `accumulate.coarse_shade`: direct `O_p . Ltilde(N_p)`, `Ltilde = H(N) * L` (PG07 eq. 10,
+//!    order-4 products), `xi_p` (eq. 12) and the normalized indirect `xi_p sum_i (...)`.
+//!
+//! Two passes because the six outputs would need 96 colour-attachment bytes per sample, over
+//! the 64 the device is asked for (four `Rgba32Float` targets).
+
+use super::fullscreen;
+use super::target::{color_target, textures_bind_group, textures_layout, Target};
+use crate::receivers::ReceiverTargets;
+use crate::timing::PassTimer;
+
+/// WGSL of the exponentiation.
+pub(crate) const EXPONENTIATE_SHADER: &str = include_str!("exponentiate.wgsl");
+/// WGSL of the coarse shading.
+pub(crate) const COARSE_SHADE_SHADER: &str = include_str!("coarse_shade.wgsl");
+
+const EXPONENTIATE_LABEL: &str = "accumulate.exponentiate";
+const COARSE_SHADE_LABEL: &str = "accumulate.coarse_shade";
+
+/// Format of `O_p` and of the direct and indirect irradiance.
+pub(crate) const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+/// Format of `xi_p`.
+pub(crate) const XI_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
+
+/// What the coarse shading pass writes.
+pub(crate) struct CoarseShadeTargets<'a> {
+    pub direct: &'a Target,
+    pub indirect: &'a Target,
+    pub xi: &'a Target,
+}
+
+/// The two pipelines.
+#[derive(Debug)]
+pub(crate) struct Exponentiate {
+    exponentiate: wgpu::RenderPipeline,
+    exponentiate_layout: wgpu::BindGroupLayout,
+    shade: wgpu::RenderPipeline,
+    shade_layout: wgpu::BindGroupLayout,
+}
+
+impl Exponentiate {
+    pub fn new(device: &wgpu::Device, globals: &wgpu::BindGroupLayout) -> Self {
+        let exponentiate_layout = textures_layout(device, "exponentiate::textures_layout", 4);
+        let shade_layout = textures_layout(device, "coarse_shade::textures_layout", 7);
+        let layout = |label: &str, textures: &wgpu::BindGroupLayout| {
+            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(label),
+                bind_group_layouts: &[Some(globals), Some(textures)],
+                immediate_size: 0,
+            })
+        };
+        let target = color_target(FORMAT, false);
+        let exponentiate = fullscreen::pipeline(
+            device,
+            "exponentiate::pipeline",
+            &layout("exponentiate::pipeline_layout", &exponentiate_layout),
+            &super::shader::module(device, "exponentiate::shader", &[EXPONENTIATE_SHADER]),
+            &[target.clone(), target.clone(), target.clone(), target.clone()],
+        );
+        let shade = fullscreen::pipeline(
+            device,
+            "coarse_shade::pipeline",
+            &layout("coarse_shade::pipeline_layout", &shade_layout),
+            &super::shader::module(device, "coarse_shade::shader", &[COARSE_SHADE_SHADER]),
+            &[target.clone(), target, color_target(XI_FORMAT, false)],
+        );
+        Self { exponentiate, exponentiate_layout, shade, shade_layout }
+    }
+
+    /// `log_sh` -> `occlusion`, then `occlusion`, `indirect_sum` -> `out`, at `receivers`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn encode(
+        &self,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        timer: &mut PassTimer,
+        globals: &wgpu::BindGroup,
+        log_sh: &[Target; 4],
+        occlusion: &[Target; 4],
+        receivers: &ReceiverTargets,
+        indirect_sum: &Target,
+        out: CoarseShadeTargets<'_>,
+    ) {
+        let views = log_sh.each_ref().map(|t| &t.view);
+        let textures = textures_bind_group(device, "exponentiate::textures", &self.exponentiate_layout, &views);
+        {
+            let attachments = occlusion.each_ref().map(Target::clear_attachment);
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some(EXPONENTIATE_LABEL),
+                color_attachments: &attachments,
+                depth_stencil_attachment: None,
+                timestamp_writes: timer.render_writes(EXPONENTIATE_LABEL),
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            fullscreen::draw(&mut pass, &self.exponentiate, globals, &textures);
+        }
+        let [o0, o1, o2, o3] = occlusion.each_ref().map(|t| &t.view);
+        let views = [o0, o1, o2, o3, &receivers.position_view, &receivers.normal_depth_view, &indirect_sum.view];
+        let textures = textures_bind_group(device, "coarse_shade::textures", &self.shade_layout, &views);
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some(COARSE_SHADE_LABEL),
+            color_attachments: &[out.direct.clear_attachment(), out.indirect.clear_attachment(), out.xi.clear_attachment()],
+            depth_stencil_attachment: None,
+            timestamp_writes: timer.render_writes(COARSE_SHADE_LABEL),
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        fullscreen::draw(&mut pass, &self.shade, globals, &textures);
+    }
+}

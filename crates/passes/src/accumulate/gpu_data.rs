@@ -1,0 +1,118 @@
+//! The accumulation passes' GPU structs, each defined once here. Keep in sync with
+//! `common.wgsl` (`Params`, `Lighting`, `Proxy`).
+
+use bytemuck::{Pod, Zeroable};
+use glam::{Mat4, Vec3};
+use proxygi_core::shader::Lighting;
+use proxygi_core::{IndirectOperator, Proxy, ShadeParams};
+
+use super::{AccumulationMode, Fallback, Upsample};
+
+/// `Params` of `common.wgsl`: the technique's parameters and the per-frame values.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub(crate) struct GpuParams {
+    pub clip_from_world: [f32; 16],
+    pub eta_shadow: f32,
+    pub eta_indirect: f32,
+    pub exp_squarings: u32,
+    pub proxy_count: u32,
+    pub shadows: u32,
+    pub replacement_rules: u32,
+    pub indirect_operator: u32,
+    pub upsample: u32,
+    pub fallback: u32,
+    pub scale: u32,
+    pub depth_epsilon: f32,
+    pub fallback_threshold: f32,
+}
+
+const _: () = assert!(std::mem::size_of::<GpuParams>() == 112);
+
+impl GpuParams {
+    /// The uniform for `params` and `mode`, accumulating into receivers rasterized with
+    /// `clip_from_world` at `scale` display pixels per texel.
+    pub fn new(
+        params: &ShadeParams,
+        mode: &AccumulationMode,
+        clip_from_world: Mat4,
+        proxy_count: u32,
+        scale: u32,
+    ) -> Self {
+        Self {
+            clip_from_world: clip_from_world.to_cols_array(),
+            eta_shadow: params.eta_shadow,
+            eta_indirect: params.eta_indirect,
+            exp_squarings: params.exp_squarings,
+            proxy_count,
+            shadows: u32::from(params.shadows),
+            replacement_rules: u32::from(params.replacement_rules),
+            indirect_operator: match params.indirect {
+                IndirectOperator::Off => 0,
+                IndirectOperator::Point => 1,
+                IndirectOperator::Averaged => 2,
+                IndirectOperator::Exact => 3,
+            },
+            upsample: match mode.upsample {
+                Upsample::Bilateral | Upsample::Full => 0,
+                Upsample::Bilinear => 1,
+            },
+            fallback: match mode.fallback {
+                Fallback::Reshade => 0,
+                Fallback::InterpolateShaded => 1,
+            },
+            scale,
+            depth_epsilon: mode.depth_epsilon,
+            fallback_threshold: mode.fallback_threshold,
+        }
+    }
+}
+
+/// `Lighting` of `common.wgsl`: radiance (order 4) and irradiance (order 3), rgb per
+/// coefficient padded to `vec4`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub(crate) struct GpuLighting {
+    pub sh: [[f32; 4]; 16],
+    pub irradiance: [[f32; 4]; 9],
+}
+
+const _: () = assert!(std::mem::size_of::<GpuLighting>() == 25 * 16);
+
+fn padded(v: Vec3) -> [f32; 4] {
+    v.extend(0.0).to_array()
+}
+
+impl From<&Lighting> for GpuLighting {
+    fn from(lighting: &Lighting) -> Self {
+        Self {
+            sh: lighting.sh().map(padded),
+            irradiance: lighting.irradiance().map(padded),
+        }
+    }
+}
+
+/// `Proxy` of `common.wgsl`, also the splats' per-instance vertex data.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub(crate) struct GpuProxy {
+    pub center_radius: [f32; 4],
+    pub albedo: [f32; 4],
+}
+
+const _: () = assert!(std::mem::size_of::<GpuProxy>() == 32);
+
+impl From<&Proxy> for GpuProxy {
+    fn from(proxy: &Proxy) -> Self {
+        Self {
+            center_radius: proxy.center.extend(proxy.radius).to_array(),
+            albedo: padded(proxy.albedo),
+        }
+    }
+}
+
+impl GpuProxy {
+    /// The splats' instance vertex layout: `center_radius` at location 1, `albedo` at 2.
+    pub const INSTANCE_ATTRIBUTES: [wgpu::VertexAttribute; 2] =
+        wgpu::vertex_attr_array![1 => Float32x4, 2 => Float32x4];
+}

@@ -1,0 +1,63 @@
+//! Indirect splat: PG07 section 4's indirect accumulation (pass 4 of NOTES.md section 3).
+//! Each proxy's indirect sphere of influence (`eta_indirect r`) is rasterized like the
+//! shadow's; receivers inside it add `rho_i/pi I_i . H(N_p)` (rgb) and `omega_i` (a) into one
+//! additively blended `Rgba32Float` target, with the point-sampled (PG07 eq. 13), averaged
+//! (eq. 14-15, the paper's fit of `D`) or exact (eq. 16-17, the packed `M` table with `Lhat`
+//! rotated into the proxy's frame) operator.
+
+use super::splat::{self, SplatMesh};
+use super::target::{color_target, Target};
+use crate::timing::PassTimer;
+
+/// The pass's WGSL (after `splat.wgsl` and the shared snippets).
+pub(crate) const SHADER: &str = include_str!("indirect_splat.wgsl");
+
+/// Label of the pass (and its timings).
+pub(crate) const LABEL: &str = "accumulate.indirect_splat";
+
+/// Format of the accumulation target.
+pub(crate) const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+
+/// The indirect splat pipeline.
+#[derive(Debug)]
+pub(crate) struct IndirectSplat {
+    pipeline: wgpu::RenderPipeline,
+}
+
+impl IndirectSplat {
+    /// `layout`: the globals (group 0) and the splat receivers (group 1).
+    pub fn new(device: &wgpu::Device, layout: &wgpu::PipelineLayout) -> Self {
+        let module = super::shader::module(device, "indirect_splat::shader", &[super::shader::SPLAT, SHADER]);
+        let pipeline = splat::pipeline(device, "indirect_splat::pipeline", layout, &module, &[color_target(FORMAT, true)]);
+        Self { pipeline }
+    }
+
+    /// Clears `sum` and splats the first `count` proxies of `proxies` into it.
+    #[allow(clippy::too_many_arguments)]
+    pub fn encode(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        timer: &mut PassTimer,
+        globals: &wgpu::BindGroup,
+        receivers: &wgpu::BindGroup,
+        sum: &Target,
+        mesh: &SplatMesh,
+        proxies: &wgpu::Buffer,
+        count: u32,
+    ) {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some(LABEL),
+            color_attachments: &[sum.clear_attachment()],
+            depth_stencil_attachment: None,
+            timestamp_writes: timer.render_writes(LABEL),
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        if count > 0 {
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, globals, &[]);
+            pass.set_bind_group(1, receivers, &[]);
+            mesh.draw(&mut pass, proxies, count);
+        }
+    }
+}

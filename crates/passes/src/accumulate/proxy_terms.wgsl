@@ -1,0 +1,217 @@
+// What one proxy adds at one receiver: the coverage oracle (PG07 section 4.1), SHEXP's
+// replacement rules, the rotated log-visibility vector (PG07 eq. 4 and 8) and the indirect
+// term `rho_i/pi I_i . H(N)` with `omega_i` (PG07 eq. 12-17).
+//
+// A step-by-step port of `proxygi_core::shader::shade_point`'s per-proxy loop body (and of
+// `proxygi_core::rules::apply_rules`, `proxygi_core::indirect`'s f32 helpers): same oracle,
+// same rules, same tables, same order of operations.
+
+const BAND: array<u32, 16> = array<u32, 16>(0u, 1u, 1u, 1u, 2u, 2u, 2u, 2u, 2u, 3u, 3u, 3u, 3u, 3u, 3u, 3u);
+
+// Order-3 clamped-cosine ZH g_l: [sqrt(pi)/2, sqrt(pi/3), sqrt(5 pi)/8].
+const COSINE_ZH: vec3<f32> = vec3<f32>(0.886226925452758, 1.0233267079464885, 0.49541591220075166);
+// sqrt(4 pi/(2l+1)) g_l for l = 0, 1, 2: pi, 2 pi/3, pi/4.
+const COSINE_ROTATED: vec3<f32> = vec3<f32>(3.141592653589793, 2.0943951023931953, 0.7853981633974483);
+const INV_PI: f32 = 0.3183098861837907;
+
+// The sphere a proxy is shaded with at one receiver, after the replacement rules.
+struct ProxyView {
+    // Unit direction from the receiver to the (replaced) centre; N when they coincide.
+    dir: vec3<f32>,
+    // sin(theta) = min(r/d, 1).
+    alpha: f32,
+    // False when the rules drop the proxy.
+    valid: bool,
+}
+
+// SHEXP's replacement rules (`proxygi_core::rules`): a proxy below the tangent plane, or one
+// containing p at or below its centre, is dropped; one straddling the plane is replaced by
+// the sphere from the plane to its top. Returns (centre, radius) with radius < 0 if dropped.
+fn apply_rules(p: vec3<f32>, n: vec3<f32>, c: vec3<f32>, r: f32) -> vec4<f32> {
+    let offset = c - p;
+    let h = dot(offset, n);
+    if h <= -r {
+        return vec4<f32>(c, -1.0);
+    }
+    if h <= 0.0 && dot(offset, offset) < r * r {
+        return vec4<f32>(c, -1.0);
+    }
+    if h < r {
+        return vec4<f32>(c + n * (0.5 * (r - h)), 0.5 * (r + h));
+    }
+    return vec4<f32>(c, r);
+}
+
+// The (replaced) sphere as seen from p.
+fn proxy_view(p: vec3<f32>, n: vec3<f32>, center_radius: vec4<f32>) -> ProxyView {
+    var sphere = center_radius;
+    if params.replacement_rules != 0u {
+        sphere = apply_rules(p, n, center_radius.xyz, center_radius.w);
+        if sphere.w < 0.0 {
+            return ProxyView(n, 0.0, false);
+        }
+    }
+    let offset = sphere.xyz - p;
+    let d = length(offset);
+    var dir = n;
+    // r/0 is infinite on the CPU, so alpha = 1 there.
+    var alpha = 1.0;
+    if d > 0.0 {
+        dir = offset / d;
+        alpha = min(sphere.w / d, 1.0);
+    }
+    return ProxyView(dir, alpha, true);
+}
+
+// Eq. 8 for an order-4 ZH: rot(g, d)_lm = sqrt(4 pi/(2l+1)) g_l y_lm(d).
+fn rotate_zh4(zh: vec4<f32>, d: vec3<f32>) -> array<f32, 16> {
+    let y = sh16(d);
+    let scaled = ZH_SCALE * zh;
+    var out: array<f32, 16>;
+    for (var k = 0u; k < 16u; k++) {
+        out[k] = scaled[BAND[k]] * y[k];
+    }
+    return out;
+}
+
+// The rotated log-visibility vector O_i^log of one proxy (PG07 eq. 4, 8).
+fn shadow_log(view: ProxyView) -> array<f32, 16> {
+    return rotate_zh4(lut_sample_log_visibility(view.alpha), view.dir);
+}
+
+// `zh3_dot_rotated`: rot(g, a) . rot(h, b) = sum_l g_l h_l P_l(a . b).
+fn zh3_dot(g: vec3<f32>, h: vec3<f32>, c: f32) -> f32 {
+    return g.x * h.x + g.y * h.y * c + g.z * h.z * (1.5 * c * c - 0.5);
+}
+
+// Band sums b_l = sum_m y_lm(d) Lhat_lm (rgb), so that Lhat(-d) = b_0 - b_1 + b_2.
+fn band_sums(d: vec3<f32>) -> array<vec3<f32>, 3> {
+    let y = sh9(d);
+    var b = array<vec3<f32>, 3>(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0));
+    for (var k = 0u; k < 9u; k++) {
+        b[BAND[k]] += lighting.irradiance[k].xyz * y[k];
+    }
+    return b;
+}
+
+// PG07's polynomial fit of D(theta) (`proxygi_core::indirect::d_paper_fit_f32`).
+fn d_paper_fit(a: f32) -> vec3<f32> {
+    return vec3<f32>(
+        0.28209,
+        (0.08432 * a - 0.25073) * a - 0.32494,
+        ((-0.22230 * a + 0.22502) * a + 0.47398) * a + 0.15950,
+    );
+}
+
+// The order-3 clamped cosine rotated to n (eq. 8).
+fn clamped_cosine9(n: vec3<f32>) -> array<f32, 9> {
+    var y = sh9(n);
+    for (var k = 0u; k < 9u; k++) {
+        y[k] *= COSINE_ROTATED[BAND[k]];
+    }
+    return y;
+}
+
+// Rows t, b, d of a rotation taking the unit vector d to +z (Duff et al. 2017's branchless
+// orthonormal basis). Any such rotation serves: the canonical operators are symmetric about z.
+fn to_canonical(d: vec3<f32>) -> mat3x3<f32> {
+    let s = select(-1.0, 1.0, d.z >= 0.0);
+    let a = -1.0 / (s + d.z);
+    let b = d.x * d.y * a;
+    let t = vec3<f32>(1.0 + s * d.x * d.x * a, s * b, -s * d.x);
+    let u = vec3<f32>(b, s + d.y * d.y * a, -d.y);
+    return transpose(mat3x3<f32>(t, u, d));
+}
+
+// The order-3 SH vector (one colour channel) of f(R^T s), i.e. f rotated by R. Band 1 is the
+// linear form C1 v . s with v = (-f3, -f1, f2); band 2 the traceless quadratic form s^T Q s;
+// rotating the function maps v to R v and Q to R Q R^T.
+fn rotate_sh9(f: array<f32, 9>, r: mat3x3<f32>) -> array<f32, 9> {
+    let v = r * vec3<f32>(-f[3], -f[1], f[2]);
+    let qxy = 0.5 * SH_C2A * f[4];
+    let qyz = -0.5 * SH_C2A * f[5];
+    let qxz = -0.5 * SH_C2A * f[7];
+    let q6 = SH_C20 * f[6];
+    let q8 = SH_C22 * f[8];
+    let q = mat3x3<f32>(
+        vec3<f32>(q8 - q6, qxy, qxz),
+        vec3<f32>(qxy, -q6 - q8, qyz),
+        vec3<f32>(qxz, qyz, 2.0 * q6),
+    );
+    let qr = r * q * transpose(r);
+    return array<f32, 9>(
+        f[0],
+        -v.y,
+        v.z,
+        -v.x,
+        2.0 * qr[0][1] / SH_C2A,
+        -2.0 * qr[1][2] / SH_C2A,
+        qr[2][2] / (2.0 * SH_C20),
+        -2.0 * qr[0][2] / SH_C2A,
+        (qr[0][0] - qr[1][1]) / (2.0 * SH_C22),
+    );
+}
+
+// `apply_exact_f32`: M Lhat with the packed operator, in the canonical frame.
+fn apply_exact(m: array<vec4<f32>, 4>, l: array<f32, 9>) -> array<f32, 9> {
+    var out: array<f32, 9>;
+    out[0] = m[0][0] * l[0] + m[0][1] * l[2] + m[0][2] * l[6];
+    out[2] = m[0][3] * l[0] + m[1][0] * l[2] + m[1][1] * l[6];
+    out[6] = m[1][2] * l[0] + m[1][3] * l[2] + m[2][0] * l[6];
+    out[3] = m[2][1] * l[3] + m[2][2] * l[7];
+    out[7] = m[2][3] * l[3] + m[3][0] * l[7];
+    out[1] = m[2][1] * l[1] + m[2][2] * l[5];
+    out[5] = m[2][3] * l[1] + m[3][0] * l[5];
+    out[8] = m[3][1] * l[8];
+    out[4] = m[3][1] * l[4];
+    return out;
+}
+
+// Eq. 17 through `apply_exact`'s identity: (M R Lhat) . H(R N), per channel.
+fn exact_indirect(m: array<vec4<f32>, 4>, d: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+    let r = to_canonical(d);
+    let h = clamped_cosine9(r * n);
+    var out = vec3<f32>(0.0);
+    for (var c = 0u; c < 3u; c++) {
+        var lc: array<f32, 9>;
+        for (var k = 0u; k < 9u; k++) {
+            lc[k] = lighting.irradiance[k][c];
+        }
+        let radiance = apply_exact(m, rotate_sh9(lc, r));
+        var sum = 0.0;
+        for (var k = 0u; k < 9u; k++) {
+            sum += radiance[k] * h[k];
+        }
+        out[c] = sum;
+    }
+    return out;
+}
+
+// `rho_i/pi I_i . H(N)` (rgb) and `omega_i` (w) of one proxy, with the selected operator.
+fn indirect_term(view: ProxyView, n: vec3<f32>, albedo: vec3<f32>) -> vec4<f32> {
+    let v = lut_sample_visibility(view.alpha);
+    let omega = SQRT_4PI * v.x;
+    var radiance_dot_h = vec3<f32>(0.0);
+    switch params.indirect_operator {
+        case OPERATOR_POINT: {
+            let b = band_sums(view.dir);
+            radiance_dot_h = (b[0] - b[1] + b[2]) * zh3_dot(v, COSINE_ZH, dot(view.dir, n));
+        }
+        case OPERATOR_AVERAGED: {
+            let b = band_sums(view.dir);
+            let dz = d_paper_fit(view.alpha);
+            let k = b[0] * (ZH_SCALE.x * dz.x) + b[1] * (ZH_SCALE.y * dz.y) + b[2] * (ZH_SCALE.z * dz.z);
+            radiance_dot_h = k * zh3_dot(v, COSINE_ZH, dot(view.dir, n));
+        }
+        case OPERATOR_EXACT: {
+            radiance_dot_h = exact_indirect(lut_sample_exact_m(view.alpha), view.dir, n);
+        }
+        default: {}
+    }
+    return vec4<f32>(albedo * INV_PI * radiance_dot_h, omega);
+}
+
+// The coverage oracle on the original sphere: |p - c| < eta r.
+fn in_sphere_of_influence(p: vec3<f32>, center_radius: vec4<f32>, eta: f32) -> bool {
+    return length(center_radius.xyz - p) < eta * center_radius.w;
+}

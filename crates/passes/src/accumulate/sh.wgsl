@@ -1,0 +1,65 @@
+// The project's real SH basis (Condon-Shortley phase, index l*l + l + m, evaluated on
+// world-space unit vectors; NOTES.md section 8) and the zonal rotation of PG07 eq. 8.
+// Keep in sync with `proxygi_core::basis::{sh9, sh16}` (same polynomials, same constants).
+
+const SH_C0: f32 = 0.28209479177387814;
+const SH_C1: f32 = 0.4886025119029199;
+const SH_C2A: f32 = 1.0925484305920792;
+const SH_C20: f32 = 0.31539156525252005;
+const SH_C22: f32 = 0.5462742152960396;
+const SH_C33: f32 = 0.5900435899266435;
+const SH_C32A: f32 = 2.890611442640554;
+const SH_C31: f32 = 0.4570457994644658;
+const SH_C30: f32 = 0.3731763325901154;
+const SH_C32B: f32 = 1.445305721320277;
+
+// sqrt(4 pi): the DC coefficient of the constant 1; its inverse is y_00.
+const SQRT_4PI: f32 = 3.5449077018110318;
+const INV_SQRT_4PI: f32 = 0.28209479177387814;
+
+// Bands 0-2 at the unit vector d.
+fn sh9(d: vec3<f32>) -> array<f32, 9> {
+    let x = d.x;
+    let y = d.y;
+    let z = d.z;
+    return array<f32, 9>(
+        SH_C0,
+        -SH_C1 * y,
+        SH_C1 * z,
+        -SH_C1 * x,
+        SH_C2A * x * y,
+        -SH_C2A * y * z,
+        SH_C20 * (3.0 * z * z - 1.0),
+        -SH_C2A * x * z,
+        SH_C22 * (x * x - y * y),
+    );
+}
+
+// Bands 0-3 at the unit vector d.
+fn sh16(d: vec3<f32>) -> array<f32, 16> {
+    let b = sh9(d);
+    let x = d.x;
+    let y = d.y;
+    let z = d.z;
+    let x2 = x * x;
+    let y2 = y * y;
+    let z2 = z * z;
+    return array<f32, 16>(
+        b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7], b[8],
+        -SH_C33 * y * (3.0 * x2 - y2),
+        SH_C32A * x * y * z,
+        -SH_C31 * y * (5.0 * z2 - 1.0),
+        SH_C30 * z * (5.0 * z2 - 3.0),
+        -SH_C31 * x * (5.0 * z2 - 1.0),
+        SH_C32B * z * (x2 - y2),
+        -SH_C33 * x * (x2 - 3.0 * y2),
+    );
+}
+
+// sqrt(4 pi / (2l + 1)) for l = 0..3: the factor of PG07 eq. 7-8.
+const ZH_SCALE: vec4<f32> = vec4<f32>(3.5449077018110318, 2.0466534158929770, 1.5853309190424045, 1.3398491713953176);
+
+// Band of coefficient i (l with l*l <= i < (l+1)^2) for i < 16.
+fn sh_band(i: u32) -> u32 {
+    return u32(floor(sqrt(f32(i) + 0.5)));
+}

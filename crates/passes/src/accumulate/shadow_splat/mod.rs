@@ -1,0 +1,65 @@
+//! Shadow splat: PG07 section 4's shadow accumulation (pass 3 of NOTES.md section 3). Each
+//! proxy's shadow sphere of influence (`eta_shadow r`) is rasterized as its bounding mesh
+//! at receiver-buffer resolution; receivers inside it add the proxy's log-visibility ZH,
+//! sampled at `alpha = r/d` from the smoothly clamped table and rotated to `dhat` (PG07
+//! eq. 4 and 8; SHEXP's replacement rules first), into four additively blended
+//! `Rgba32Float` targets: `sum_i O_i^log`, 16 coefficients.
+
+use super::splat::{self, SplatMesh};
+use super::target::{color_target, Target};
+use crate::timing::PassTimer;
+
+/// The pass's WGSL (after `splat.wgsl` and the shared snippets).
+pub(crate) const SHADER: &str = include_str!("shadow_splat.wgsl");
+
+/// Label of the pass (and its timings).
+pub(crate) const LABEL: &str = "accumulate.shadow_splat";
+
+/// Format of the four accumulation targets.
+pub(crate) const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+
+/// The shadow splat pipeline.
+#[derive(Debug)]
+pub(crate) struct ShadowSplat {
+    pipeline: wgpu::RenderPipeline,
+}
+
+impl ShadowSplat {
+    /// `layout`: the globals (group 0) and the splat receivers (group 1).
+    pub fn new(device: &wgpu::Device, layout: &wgpu::PipelineLayout) -> Self {
+        let module = super::shader::module(device, "shadow_splat::shader", &[super::shader::SPLAT, SHADER]);
+        let target = color_target(FORMAT, true);
+        let pipeline = splat::pipeline(device, "shadow_splat::pipeline", layout, &module, &[target.clone(), target.clone(), target.clone(), target]);
+        Self { pipeline }
+    }
+
+    /// Clears `log_sh` and, when `draw`, splats the first `count` proxies of `proxies` into it.
+    #[allow(clippy::too_many_arguments)]
+    pub fn encode(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        timer: &mut PassTimer,
+        globals: &wgpu::BindGroup,
+        receivers: &wgpu::BindGroup,
+        log_sh: &[Target; 4],
+        mesh: &SplatMesh,
+        proxies: &wgpu::Buffer,
+        count: u32,
+    ) {
+        let attachments = log_sh.each_ref().map(Target::clear_attachment);
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some(LABEL),
+            color_attachments: &attachments,
+            depth_stencil_attachment: None,
+            timestamp_writes: timer.render_writes(LABEL),
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        if count > 0 {
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, globals, &[]);
+            pass.set_bind_group(1, receivers, &[]);
+            mesh.draw(&mut pass, proxies, count);
+        }
+    }
+}

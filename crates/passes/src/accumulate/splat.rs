@@ -1,0 +1,94 @@
+//! What the two splat passes share (PG07 section 4.1): the bounding mesh on the GPU, the
+//! pipeline state that makes the coverage oracle robust (back faces, no depth test,
+//! `z = w/2`; see [`super::bounding_mesh`]) and the instanced draw.
+
+use wgpu::util::DeviceExt;
+
+use super::bounding_mesh::BoundingMesh;
+use super::gpu_data::GpuProxy;
+
+/// The bounding mesh's vertex and index buffers.
+#[derive(Debug)]
+pub(crate) struct SplatMesh {
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    index_count: u32,
+}
+
+impl SplatMesh {
+    pub fn new(device: &wgpu::Device) -> Self {
+        let mesh = BoundingMesh::icosphere();
+        let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("splat::mesh_vertices"),
+            contents: bytemuck::cast_slice(&mesh.vertices),
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+        let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("splat::mesh_indices"),
+            contents: bytemuck::cast_slice(&mesh.indices),
+            usage: wgpu::BufferUsages::INDEX,
+        });
+        Self { vertices, indices, index_count: mesh.indices.len() as u32 }
+    }
+
+    /// Draws `count` instances, one per proxy of `proxies` (a [`GpuProxy`] buffer).
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, proxies: &wgpu::Buffer, count: u32) {
+        pass.set_vertex_buffer(0, self.vertices.slice(..));
+        pass.set_vertex_buffer(1, proxies.slice(..));
+        pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint16);
+        pass.draw_indexed(0..self.index_count, 0, 0..count);
+    }
+}
+
+/// A splat pipeline: vertex `vs` and fragment `fs` of `module`, mesh positions in slot 0 and
+/// one [`GpuProxy`] per instance in slot 1, back faces only, no depth, into `targets`.
+pub(crate) fn pipeline(
+    device: &wgpu::Device,
+    label: &str,
+    layout: &wgpu::PipelineLayout,
+    module: &wgpu::ShaderModule,
+    targets: &[Option<wgpu::ColorTargetState>],
+) -> wgpu::RenderPipeline {
+    let mesh_attributes = wgpu::vertex_attr_array![0 => Float32x3];
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(label),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module,
+            entry_point: Some("vs"),
+            compilation_options: wgpu::PipelineCompilationOptions::default(),
+            buffers: &[
+                Some(wgpu::VertexBufferLayout {
+                    array_stride: 12,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &mesh_attributes,
+                }),
+                Some(wgpu::VertexBufferLayout {
+                    array_stride: std::mem::size_of::<GpuProxy>() as u64,
+                    step_mode: wgpu::VertexStepMode::Instance,
+                    attributes: &GpuProxy::INSTANCE_ATTRIBUTES,
+                }),
+            ],
+        },
+        primitive: wgpu::PrimitiveState {
+            topology: wgpu::PrimitiveTopology::TriangleList,
+            strip_index_format: None,
+            front_face: wgpu::FrontFace::Ccw,
+            // Back faces only: exactly one per covered pixel, the eye inside or not.
+            cull_mode: Some(wgpu::Face::Front),
+            unclipped_depth: false,
+            polygon_mode: wgpu::PolygonMode::Fill,
+            conservative: false,
+        },
+        depth_stencil: None,
+        multisample: wgpu::MultisampleState::default(),
+        fragment: Some(wgpu::FragmentState {
+            module,
+            entry_point: Some("fs"),
+            compilation_options: wgpu::PipelineCompilationOptions::default(),
+            targets,
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}

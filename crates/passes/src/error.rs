@@ -1,0 +1,72 @@
+//! The passes' error type.
+
+use std::path::PathBuf;
+
+use thiserror::Error;
+
+/// Errors of the renderer: bad input (scene, pose, settings, output path), device
+/// problems, and failures writing results.
+#[derive(Debug, Error)]
+pub enum RenderError {
+    /// Creating or checking the device failed.
+    #[error(transparent)]
+    Gpu(#[from] crate::gpu::GpuError),
+    /// A frame size outside `1..=max` per axis.
+    #[error("frame size {width}x{height} is outside 1..={max} per axis")]
+    InvalidSize { width: u32, height: u32, max: u32 },
+    /// The camera cannot form a view.
+    #[error("invalid camera: {reason}")]
+    InvalidCamera { reason: &'static str },
+    /// A receiver scale of 0.
+    #[error("receiver scale {scale} must be at least 1")]
+    InvalidReceiverScale { scale: u32 },
+    /// A mesh index refers past the mesh's vertices.
+    #[error("mesh `{mesh}`: index {index} refers past its {vertex_count} vertices")]
+    IndexOutOfRange {
+        mesh: String,
+        index: u32,
+        vertex_count: usize,
+    },
+    /// A mesh's index count is not a multiple of 3.
+    #[error("mesh `{mesh}`: {count} indices do not form whole triangles")]
+    PartialTriangle { mesh: String, count: usize },
+    /// A vertex or its attributes are not finite.
+    #[error("mesh `{mesh}`: vertex {vertex} has a non-finite position, normal, uv or weight")]
+    NonFiniteVertex { mesh: String, vertex: usize },
+    /// The pose lacks the palette a mesh is skinned by.
+    #[error("mesh `{mesh}` is skinned by palette {palette}, the pose has {available}")]
+    MissingPalette {
+        mesh: String,
+        palette: usize,
+        available: usize,
+    },
+    /// A vertex weights a joint past the end of its palette.
+    #[error("mesh `{mesh}` uses joint {joint}, its palette {palette} has {len} matrices")]
+    JointOutOfRange {
+        mesh: String,
+        joint: u32,
+        palette: usize,
+        len: usize,
+    },
+    /// The scene is larger than one buffer may be on this device.
+    #[error("{what} needs {bytes} bytes, more than this device's {max}-byte buffers")]
+    TooLarge { what: &'static str, bytes: u64, max: u64 },
+    /// The scene's shading tables could not be generated.
+    #[error("generating the shading tables failed: {0}")]
+    Tables(String),
+    /// wgpu reported a validation or out-of-memory error inside an error scope.
+    #[error("GPU error while {during}: {message}")]
+    Device { during: &'static str, message: String },
+    /// Mapping a read-back buffer failed.
+    #[error("reading {what} back from the GPU failed: {message}")]
+    Readback { what: &'static str, message: String },
+    /// The output file's extension is neither `.exr` nor `.png`.
+    #[error("{path}: unknown output format, use a `.exr` or `.png` file name")]
+    UnknownOutputFormat { path: PathBuf },
+    /// Writing the output failed.
+    #[error("{path}: {message}")]
+    Write { path: PathBuf, message: String },
+    /// The EXR layers could not be written.
+    #[error(transparent)]
+    Layers(#[from] proxygi_scene::layers::LayersError),
+}

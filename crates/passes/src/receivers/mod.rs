@@ -1,0 +1,359 @@
+//! Receiver setup (PG07 section 4): rasterize every mesh, depth-tested, into world
+//! position and `(N_p, z_p)` buffers at display resolution and at the receiver-buffer
+//! resolution (rasterized at that resolution directly, so receiver texels sample the
+//! surfaces at their own centres, as PG07 does), plus albedo at display resolution.
+
+mod materials;
+mod targets;
+
+use bytemuck::{Pod, Zeroable};
+use glam::{Mat4, Vec3};
+use proxygi_scene::RenderMesh;
+
+pub use materials::SceneMaterials;
+pub use targets::{
+    receiver_from_display_clip, receiver_size, ReceiverTargets, ALBEDO_FORMAT, DEPTH_FORMAT,
+    RECEIVER_FORMAT,
+};
+
+use crate::skinning::{SceneGeometry, SKINNED_STRIDE};
+use crate::timing::PassTimer;
+use crate::view::FrameView;
+
+/// `Camera` in receivers.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+struct GpuCamera {
+    clip_from_world: [f32; 16],
+    eye: [f32; 4],
+    view_dir: [f32; 4],
+}
+
+const _: () = assert!(std::mem::size_of::<GpuCamera>() == 96);
+
+impl GpuCamera {
+    fn new(clip_from_world: Mat4, eye: Vec3, view_dir: Vec3) -> Self {
+        Self {
+            clip_from_world: clip_from_world.to_cols_array(),
+            eye: eye.extend(1.0).to_array(),
+            view_dir: view_dir.extend(0.0).to_array(),
+        }
+    }
+}
+
+/// One camera uniform and its bind group.
+struct CameraBinding {
+    buffer: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+}
+
+/// The receiver rasterization pipelines.
+pub struct ReceiverPass {
+    material_layout: wgpu::BindGroupLayout,
+    sampler: wgpu::Sampler,
+    display_pipeline: wgpu::RenderPipeline,
+    coarse_pipeline: wgpu::RenderPipeline,
+    display_camera: CameraBinding,
+    coarse_camera: CameraBinding,
+}
+
+impl ReceiverPass {
+    /// Compiles receivers.wgsl into the display and receiver-buffer pipelines.
+    #[must_use]
+    pub fn new(device: &wgpu::Device) -> Self {
+        let module = device.create_shader_module(wgpu::include_wgsl!("receivers.wgsl"));
+        let camera_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("receivers::camera_layout"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("receivers::material_layout"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("receivers::pipeline_layout"),
+            bind_group_layouts: &[Some(&camera_layout), Some(&material_layout)],
+            immediate_size: 0,
+        });
+        let vec4_layout = |location| wgpu::VertexBufferLayout {
+            array_stride: SKINNED_STRIDE,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: match location {
+                0 => &[wgpu::VertexAttribute {
+                    format: wgpu::VertexFormat::Float32x4,
+                    offset: 0,
+                    shader_location: 0,
+                }],
+                _ => &[wgpu::VertexAttribute {
+                    format: wgpu::VertexFormat::Float32x4,
+                    offset: 0,
+                    shader_location: 1,
+                }],
+            },
+        };
+        let buffers = [
+            Some(vec4_layout(0)),
+            Some(vec4_layout(1)),
+            Some(wgpu::VertexBufferLayout {
+                array_stride: 8,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &[wgpu::VertexAttribute {
+                    format: wgpu::VertexFormat::Float32x2,
+                    offset: 0,
+                    shader_location: 2,
+                }],
+            }),
+        ];
+        let target = |format| {
+            Some(wgpu::ColorTargetState {
+                format,
+                blend: None,
+                write_mask: wgpu::ColorWrites::ALL,
+            })
+        };
+        let display_targets = [
+            target(RECEIVER_FORMAT),
+            target(RECEIVER_FORMAT),
+            target(ALBEDO_FORMAT),
+        ];
+        let coarse_targets = [target(RECEIVER_FORMAT), target(RECEIVER_FORMAT)];
+        let pipeline = |label, entry_point, targets: &[Option<wgpu::ColorTargetState>]| {
+            crate::gpu::create_render_pipeline(
+                device,
+                &wgpu::RenderPipelineDescriptor {
+                    label: Some(label),
+                    layout: Some(&layout),
+                    vertex: wgpu::VertexState {
+                        module: &module,
+                        entry_point: Some("vs"),
+                        compilation_options: wgpu::PipelineCompilationOptions::default(),
+                        buffers: &buffers,
+                    },
+                    primitive: wgpu::PrimitiveState {
+                        topology: wgpu::PrimitiveTopology::TriangleList,
+                        front_face: wgpu::FrontFace::Ccw,
+                        // Two-sided: open meshes (planes) are seen from both sides.
+                        cull_mode: None,
+                        ..wgpu::PrimitiveState::default()
+                    },
+                    depth_stencil: Some(wgpu::DepthStencilState {
+                        format: DEPTH_FORMAT,
+                        depth_write_enabled: Some(true),
+                        depth_compare: Some(wgpu::CompareFunction::Less),
+                        stencil: wgpu::StencilState::default(),
+                        bias: wgpu::DepthBiasState::default(),
+                    }),
+                    multisample: wgpu::MultisampleState::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module: &module,
+                        entry_point: Some(entry_point),
+                        compilation_options: wgpu::PipelineCompilationOptions::default(),
+                        targets,
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                },
+            )
+        };
+        let display_pipeline = pipeline("receivers::display_pipeline", "fs_display", &display_targets);
+        let coarse_pipeline = pipeline("receivers::coarse_pipeline", "fs_coarse", &coarse_targets);
+        let camera = |label| {
+            let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: std::mem::size_of::<GpuCamera>() as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some(label),
+                layout: &camera_layout,
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: buffer.as_entire_binding(),
+                }],
+            });
+            CameraBinding { buffer, bind_group }
+        };
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("receivers::albedo_sampler"),
+            address_mode_u: wgpu::AddressMode::Repeat,
+            address_mode_v: wgpu::AddressMode::Repeat,
+            address_mode_w: wgpu::AddressMode::Repeat,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            mipmap_filter: wgpu::MipmapFilterMode::Linear,
+            ..wgpu::SamplerDescriptor::default()
+        });
+        Self {
+            material_layout,
+            sampler,
+            display_pipeline,
+            coarse_pipeline,
+            display_camera: camera("receivers::display_camera"),
+            coarse_camera: camera("receivers::coarse_camera"),
+        }
+    }
+
+    /// Uploads the albedo of `meshes`.
+    #[must_use]
+    pub fn upload_materials(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        meshes: &[RenderMesh],
+    ) -> SceneMaterials {
+        SceneMaterials::new(device, queue, &self.material_layout, &self.sampler, meshes)
+    }
+
+    /// GPU bytes of the camera uniforms.
+    #[must_use]
+    pub fn gpu_bytes(&self) -> u64 {
+        self.display_camera.buffer.size() + self.coarse_camera.buffer.size()
+    }
+
+    /// Rasterizes the skinned `geometry` into `display` (with albedo) and `coarse`, and
+    /// records in each the transform it was rasterized with.
+    #[allow(clippy::too_many_arguments)]
+    pub fn encode(
+        &self,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        geometry: &SceneGeometry,
+        materials: &SceneMaterials,
+        view: &FrameView,
+        display: &mut ReceiverTargets,
+        coarse: &mut ReceiverTargets,
+        timer: &mut PassTimer,
+    ) {
+        display.clip_from_world = view.clip_from_world;
+        coarse.clip_from_world =
+            receiver_from_display_clip(view.size, coarse.scale) * view.clip_from_world;
+        for (binding, targets) in [(&self.display_camera, &*display), (&self.coarse_camera, &*coarse)]
+        {
+            let camera = GpuCamera::new(targets.clip_from_world, view.eye, view.view_dir);
+            queue.write_buffer(&binding.buffer, 0, bytemuck::bytes_of(&camera));
+        }
+        self.draw(
+            encoder,
+            geometry,
+            materials,
+            display,
+            &self.display_camera,
+            "receivers.display",
+            timer,
+        );
+        self.draw(
+            encoder,
+            geometry,
+            materials,
+            coarse,
+            &self.coarse_camera,
+            "receivers.coarse",
+            timer,
+        );
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn draw(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        geometry: &SceneGeometry,
+        materials: &SceneMaterials,
+        targets: &ReceiverTargets,
+        camera: &CameraBinding,
+        label: &'static str,
+        timer: &mut PassTimer,
+    ) {
+        let clear = |view| {
+            Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                    store: wgpu::StoreOp::Store,
+                },
+            })
+        };
+        let mut attachments = vec![clear(&targets.position_view), clear(&targets.normal_depth_view)];
+        // Targets with albedo take the display pipeline (three outputs).
+        let pipeline = match &targets.albedo_view {
+            Some(albedo) => {
+                attachments.push(clear(albedo));
+                &self.display_pipeline
+            }
+            None => &self.coarse_pipeline,
+        };
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some(label),
+            color_attachments: &attachments,
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &targets.depth_view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: timer.render_writes(label),
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        if geometry.draws.is_empty() {
+            return;
+        }
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, &camera.bind_group, &[]);
+        pass.set_vertex_buffer(0, geometry.positions.slice(..));
+        pass.set_vertex_buffer(1, geometry.normals.slice(..));
+        pass.set_vertex_buffer(2, geometry.uvs.slice(..));
+        pass.set_index_buffer(geometry.indices.slice(..), wgpu::IndexFormat::Uint32);
+        for (draw, material) in geometry.draws.iter().zip(&materials.bind_groups) {
+            if draw.index_count == 0 {
+                continue;
+            }
+            pass.set_bind_group(1, material, &[]);
+            pass.draw_indexed(
+                draw.first_index..draw.first_index + draw.index_count,
+                draw.base_vertex,
+                0..1,
+            );
+        }
+    }
+}

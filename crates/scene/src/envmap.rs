@@ -1,0 +1,248 @@
+//! Environment maps: decoding equirectangular EXR (exr crate, every compression including
+//! DWAB) and Radiance `.hdr` (image crate) images, and their projection to SH order 4.
+//!
+//! Equirect mapping (project-wide): direction `d` sits at `u = 0.5 + atan2(d.x, -d.z)/(2 pi)`,
+//! `v = acos(d.y)/pi`, row 0 at the top (+Y). The SH convention is the core's (real,
+//! orthonormal, Condon-Shortley phase, index `l*l + l + m`, NOTES.md section 8); the
+//! projection itself, with solid-angle weights per texel, is `proxygi_core::project`.
+//!
+//! Rotation: `rotation_y_deg = a` turns the environment by the right-handed rotation
+//! `R_y(a)` about +Y, so the radiance arriving from `d` is `intensity * L_src(R_y(-a) d)`.
+//! [`Environment::sh`] has intensity and rotation applied; [`Environment::image`] is the
+//! unscaled, unrotated source, and [`Environment::image_radiance`] applies both.
+
+use std::f32::consts::PI;
+use std::io::Cursor;
+use std::path::Path;
+use std::sync::Arc;
+
+use glam::{Quat, Vec2, Vec3};
+use image::ImageDecoder;
+
+use crate::limits::{self, check_image_size};
+use crate::model::{EnvImage, Environment};
+use crate::SceneError;
+
+/// SH order of the stored environment (16 coefficients).
+pub const ENV_SH_ORDER: usize = 4;
+
+const EXR_MAGIC: [u8; 4] = [0x76, 0x2f, 0x31, 0x01];
+
+/// Unit direction at equirect coordinates `(u, v)` in [0, 1]^2 (the inverse of [`equirect_uv`]).
+#[must_use]
+pub fn equirect_direction(uv: Vec2) -> Vec3 {
+    let theta = uv.y * PI;
+    let phi = (uv.x - 0.5) * 2.0 * PI;
+    Vec3::new(theta.sin() * phi.sin(), theta.cos(), -theta.sin() * phi.cos())
+}
+
+/// Equirect coordinates of unit direction `d` (the project's mapping, see module docs).
+#[must_use]
+pub fn equirect_uv(d: Vec3) -> Vec2 {
+    Vec2::new(0.5 + d.x.atan2(-d.z) / (2.0 * PI), d.y.clamp(-1.0, 1.0).acos() / PI)
+}
+
+/// Loads an equirect `.exr` or `.hdr`, projects it to SH order 4 with `intensity` and a
+/// rotation of `rotation_y_deg` about +Y applied (see the module docs).
+pub fn load_environment(path: &Path, intensity: f32, rotation_y_deg: f32) -> Result<Environment, SceneError> {
+    let image = load_env_image(path)?;
+    environment_from_image(Arc::new(image), intensity, rotation_y_deg, path)
+}
+
+/// Reads and decodes an `.exr` or `.hdr` file (format chosen by its first bytes).
+pub fn load_env_image(path: &Path) -> Result<EnvImage, SceneError> {
+    let bytes = limits::read_file(path)?;
+    decode_env_image(&bytes, path)
+}
+
+/// Decodes an EXR or Radiance HDR from memory, telling them apart by their magic bytes;
+/// `path` names the source in errors.
+pub fn decode_env_image(bytes: &[u8], path: &Path) -> Result<EnvImage, SceneError> {
+    if bytes.starts_with(&EXR_MAGIC) {
+        decode_exr(bytes, path)
+    } else if bytes.starts_with(b"#?") {
+        decode_hdr(bytes, path)
+    } else {
+        Err(SceneError::UnsupportedFormat { path: path.to_path_buf(), expected: "OpenEXR or Radiance HDR" })
+    }
+}
+
+/// Decodes the first valid layer of an OpenEXR image (R, G, B required, A ignored) at its
+/// largest resolution level. The header's size is checked before the pixels are read.
+pub fn decode_exr(bytes: &[u8], path: &Path) -> Result<EnvImage, SceneError> {
+    limits::catch_panics(path, || {
+        let meta =
+            exr::meta::MetaData::read_from_buffered(Cursor::new(bytes), false).map_err(|e| SceneError::image(path, e))?;
+        if meta.headers.is_empty() {
+            return Err(SceneError::image(path, "EXR has no layers"));
+        }
+        for header in meta.headers.iter() {
+            check_image_size(path, header.layer_size.width() as u64, header.layer_size.height() as u64)?;
+        }
+        let image = exr::prelude::read()
+            .no_deep_data()
+            .largest_resolution_level()
+            .rgba_channels(
+                |size, _| EnvImage {
+                    width: size.width() as u32,
+                    height: size.height() as u32,
+                    pixels: vec![[0.0; 3]; size.width() * size.height()],
+                },
+                |img: &mut EnvImage, pos, (r, g, b, _a): (f32, f32, f32, f32)| {
+                    img.pixels[pos.y() * img.width as usize + pos.x()] = [r, g, b];
+                },
+            )
+            .first_valid_layer()
+            .all_attributes()
+            .from_buffered(Cursor::new(bytes))
+            .map_err(|e| SceneError::image(path, e))?;
+        validate_pixels(image.layer_data.channel_data.pixels, path)
+    })
+}
+
+/// Decodes a Radiance RGBE `.hdr` image; the header's size is checked before decoding.
+pub fn decode_hdr(bytes: &[u8], path: &Path) -> Result<EnvImage, SceneError> {
+    limits::catch_panics(path, || {
+        let decoder =
+            image::codecs::hdr::HdrDecoder::new(Cursor::new(bytes)).map_err(|e| SceneError::image(path, e))?;
+        let (width, height) = decoder.dimensions();
+        check_image_size(path, u64::from(width), u64::from(height))?;
+        let rgb = image::DynamicImage::from_decoder(decoder).map_err(|e| SceneError::image(path, e))?.into_rgb32f();
+        let pixels = rgb.pixels().map(|p| p.0).collect();
+        validate_pixels(EnvImage { width, height, pixels }, path)
+    })
+}
+
+/// Rejects non-finite texels and clamps negative ones (radiance is never negative).
+fn validate_pixels(mut image: EnvImage, path: &Path) -> Result<EnvImage, SceneError> {
+    let w = image.width as usize;
+    for (i, p) in image.pixels.iter_mut().enumerate() {
+        if !p.iter().all(|c| c.is_finite()) {
+            return Err(SceneError::image(path, format!("texel ({}, {}) is not finite: {p:?}", i % w, i / w)));
+        }
+        *p = p.map(|c| c.max(0.0));
+    }
+    Ok(image)
+}
+
+/// Builds an [`Environment`] from an equirect image: projects `intensity * L(R_y(-a) d)` to
+/// SH order 4. `path` names the source in errors.
+pub fn environment_from_image(
+    image: Arc<EnvImage>,
+    intensity: f32,
+    rotation_y_deg: f32,
+    path: &Path,
+) -> Result<Environment, SceneError> {
+    check_intensity_rotation(intensity, rotation_y_deg, path)?;
+    let (w, h) = (image.width as usize, image.height as usize);
+    if w == 0 || h == 0 || image.pixels.len() != w * h {
+        return Err(SceneError::image(path, format!("{w} x {h} image with {} texels", image.pixels.len())));
+    }
+    // Rotating about +Y shifts longitude: output texel x reads the source at
+    // x + a/360 * width (continuous texel coordinates), interpolated linearly along the row.
+    let shift = (rotation_y_deg / 360.0).rem_euclid(1.0) * w as f32;
+    let coeffs = proxygi_core::project::project_equirect(ENV_SH_ORDER, w, h, |x, y| {
+        let xs = x as f32 + shift;
+        let x0 = xs.floor();
+        let f = xs - x0;
+        let i0 = (x0 as usize) % w;
+        let i1 = (i0 + 1) % w;
+        let (a, b) = (image.pixels[y * w + i0], image.pixels[y * w + i1]);
+        [0, 1, 2].map(|c| intensity * (a[c] + f * (b[c] - a[c])))
+    });
+    let mut sh = [Vec3::ZERO; 16];
+    for (s, c) in sh.iter_mut().zip(coeffs) {
+        *s = c.as_vec3();
+    }
+    Ok(Environment { sh, image: Some(image), intensity, rotation_y_deg })
+}
+
+/// Builds an [`Environment`] from 9 or 16 RGB SH coefficients in the project's convention
+/// (missing band-3 coefficients are zero). `path` names the source in errors.
+pub fn environment_from_sh(coeffs: &[[f32; 3]], path: &Path) -> Result<Environment, SceneError> {
+    if coeffs.len() != 9 && coeffs.len() != 16 {
+        return Err(SceneError::invalid(
+            path,
+            "environment.sh",
+            format!("need 9 or 16 RGB coefficients (SH order 3 or 4), got {}", coeffs.len()),
+        ));
+    }
+    if let Some(i) = coeffs.iter().position(|c| !c.iter().all(|x| x.is_finite())) {
+        return Err(SceneError::invalid(path, format!("environment.sh[{i}]"), "not finite"));
+    }
+    let mut sh = [Vec3::ZERO; 16];
+    for (s, c) in sh.iter_mut().zip(coeffs) {
+        *s = Vec3::from(*c);
+    }
+    Ok(Environment { sh, image: None, intensity: 1.0, rotation_y_deg: 0.0 })
+}
+
+fn check_intensity_rotation(intensity: f32, rotation_y_deg: f32, path: &Path) -> Result<(), SceneError> {
+    if !(intensity.is_finite() && intensity >= 0.0) {
+        return Err(SceneError::invalid(path, "environment.intensity", format!("must be finite and >= 0, got {intensity}")));
+    }
+    if !rotation_y_deg.is_finite() {
+        return Err(SceneError::invalid(path, "environment.rotation_y_deg", "must be finite"));
+    }
+    Ok(())
+}
+
+impl EnvImage {
+    /// Bilinear lookup at equirect coordinates (wrapping in `u`, clamped in `v`).
+    #[must_use]
+    pub fn sample(&self, uv: Vec2) -> Vec3 {
+        let (w, h) = (self.width as usize, self.height as usize);
+        let x = uv.x.rem_euclid(1.0) * w as f32 - 0.5;
+        let y = (uv.y.clamp(0.0, 1.0) * h as f32 - 0.5).clamp(0.0, (h - 1) as f32);
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0, y - y0);
+        let xi = |dx: i64| ((x0 as i64 + dx).rem_euclid(w as i64)) as usize;
+        let yi = |dy: usize| (y0 as usize + dy).min(h - 1);
+        let p = |xx: usize, yy: usize| Vec3::from(self.pixels[yy * w + xx]);
+        let top = p(xi(0), yi(0)).lerp(p(xi(1), yi(0)), fx);
+        let bottom = p(xi(0), yi(1)).lerp(p(xi(1), yi(1)), fx);
+        top.lerp(bottom, fy)
+    }
+}
+
+impl Environment {
+    /// Radiance arriving from unit direction `d` according to the source image, with
+    /// intensity and rotation applied; `None` for SH-only environments.
+    #[must_use]
+    pub fn image_radiance(&self, d: Vec3) -> Option<Vec3> {
+        let image = self.image.as_ref()?;
+        let src = Quat::from_rotation_y(-self.rotation_y_deg.to_radians()) * d;
+        Some(self.intensity * image.sample(equirect_uv(src)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn equirect_mapping_matches_the_project_convention() {
+        // +Y is the top row, -Z the centre column, +X a quarter turn right of it.
+        let close = |a: Vec2, b: Vec2| (a - b).length() < 1e-6;
+        assert!(close(equirect_uv(Vec3::Y), Vec2::new(0.5, 0.0)));
+        assert!(close(equirect_uv(-Vec3::Z), Vec2::new(0.5, 0.5)));
+        assert!(close(equirect_uv(Vec3::X), Vec2::new(0.75, 0.5)));
+        for uv in [Vec2::new(0.1, 0.3), Vec2::new(0.8, 0.9)] {
+            assert!(close(equirect_uv(equirect_direction(uv)), uv));
+        }
+    }
+
+    #[test]
+    fn sh_coefficient_counts_other_than_9_or_16_are_rejected() {
+        let err = environment_from_sh(&[[0.0; 3]; 15], Path::new("s.json")).unwrap_err();
+        let text = err.to_string();
+        assert!(text.contains("s.json") && text.contains("got 15"), "{text}");
+        assert_eq!(environment_from_sh(&[[1.0; 3]; 9], Path::new("s.json")).unwrap().sh[9], Vec3::ZERO);
+    }
+
+    #[test]
+    fn not_an_image_is_an_unsupported_format() {
+        let err = decode_env_image(b"P6 not hdr", Path::new("x.bin")).unwrap_err();
+        assert!(matches!(err, SceneError::UnsupportedFormat { .. }), "{err}");
+    }
+}

@@ -1,0 +1,86 @@
+//! Size limits checked before anything is allocated, and the last line of defence against
+//! panics inside third-party decoders.
+
+use std::fs;
+use std::panic::{self, AssertUnwindSafe};
+use std::path::Path;
+
+use crate::SceneError;
+
+/// Largest file, glTF buffer or decoded image this crate reads, in bytes (1 GiB).
+pub const MAX_BYTES: u64 = 1 << 30;
+/// Largest image width or height, texels (textures and environment maps).
+pub const MAX_IMAGE_SIDE: u64 = 16384;
+/// Largest vertex or index count of one mesh primitive.
+pub const MAX_ELEMENTS: u64 = 1 << 25;
+/// Largest number of spheres, planes or mesh instances in one scene file.
+pub const MAX_SCENE_OBJECTS: usize = 4096;
+
+/// Errors out when `size` exceeds `limit`.
+pub(crate) fn check_size(path: &Path, what: &str, size: u64, limit: u64) -> Result<(), SceneError> {
+    if size > limit {
+        return Err(SceneError::TooLarge { path: path.to_path_buf(), what: what.to_string(), size, limit });
+    }
+    Ok(())
+}
+
+/// Errors out when an image of `width` x `height` texels exceeds the limits.
+pub(crate) fn check_image_size(path: &Path, width: u64, height: u64) -> Result<(), SceneError> {
+    check_size(path, "image width", width, MAX_IMAGE_SIDE)?;
+    check_size(path, "image height", height, MAX_IMAGE_SIDE)?;
+    if width == 0 || height == 0 {
+        return Err(SceneError::image(path, format!("image is empty ({width} x {height})")));
+    }
+    Ok(())
+}
+
+/// Reads a whole file after checking its size against [`MAX_BYTES`].
+pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>, SceneError> {
+    let meta = fs::metadata(path).map_err(|e| SceneError::io(path, e))?;
+    check_size(path, "file size", meta.len(), MAX_BYTES)?;
+    fs::read(path).map_err(|e| SceneError::io(path, e))
+}
+
+/// Runs a decoder, turning a panic inside it into [`SceneError::Panic`] naming `path`.
+///
+/// Our own code validates its inputs; this only guards against bugs in third-party crates.
+/// The default panic hook still prints the panic message to stderr.
+pub(crate) fn catch_panics<T>(
+    path: &Path,
+    decode: impl FnOnce() -> Result<T, SceneError>,
+) -> Result<T, SceneError> {
+    match panic::catch_unwind(AssertUnwindSafe(decode)) {
+        Ok(result) => result,
+        Err(payload) => {
+            let message = payload
+                .downcast_ref::<&str>()
+                .map(|s| (*s).to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic payload".to_string());
+            Err(SceneError::Panic { path: path.to_path_buf(), message })
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panic_inside_a_decoder_becomes_an_error_naming_the_file() {
+        let path = Path::new("broken.glb");
+        let result: Result<(), _> = catch_panics(path, || panic!("index out of bounds"));
+        let err = result.unwrap_err();
+        assert!(matches!(err, SceneError::Panic { .. }));
+        let text = err.to_string();
+        assert!(text.contains("broken.glb") && text.contains("index out of bounds"), "{text}");
+    }
+
+    #[test]
+    fn sizes_over_the_limit_are_rejected_and_named() {
+        let err = check_image_size(Path::new("huge.png"), 100_000, 100_000).unwrap_err();
+        let text = err.to_string();
+        assert!(text.contains("huge.png") && text.contains("100000") && text.contains("16384"), "{text}");
+        assert!(check_image_size(Path::new("ok.png"), 16384, 8192).is_ok());
+    }
+}

@@ -1,0 +1,229 @@
+//! The per-point Monte Carlo estimator of direct and one-bounce indirect irradiance
+//! (what PG07 eq. 10 approximates at each receiver):
+//!
+//! ```text
+//! E_direct(p)   = integral L(s) V(p, s) max(0, N.s) ds
+//! E_indirect(p) = integral (albedo(q) / pi) Lhat(n_q) (1 - V(p, s)) max(0, N.s) ds
+//! ```
+//!
+//! where `q` is the first occluder surface along `s` with normal `n_q` (facing `p`) and
+//! `Lhat(n) = integral L(s) max(0, n.s) ds` the unshadowed irradiance: occluders
+//! re-radiate the environment that reaches them as if nothing shadowed them (PG07
+//! section 5's model, and its known error source of Fig. 8). With cosine-weighted
+//! directions each ray either escapes (`pi L(s)` towards direct) or hits (`albedo(q)
+//! Lhat(n_q)` towards indirect), so one ray serves both terms.
+
+use glam::Vec3;
+use rand::Rng;
+
+use super::geometry::Geometry;
+use super::lighting::Lighting;
+use super::sampling::{cosine_hemisphere, StratifiedSquare};
+
+/// Offset of secondary-ray origins along the surface normal, relative to the size of the
+/// coordinates (`1e-4 * max(1, |p|_inf)`): far above f32 rounding of hit points (about
+/// `6e-8 |p|`), far below any feature of a scene in metres.
+const ORIGIN_OFFSET: f32 = 1e-4;
+
+/// What the reference traces: receivers for primary rays, occluders for secondary rays
+/// (the same geometry, or the proxy spheres), and the lighting.
+#[derive(Clone, Debug)]
+pub struct TraceScene {
+    /// What primary (camera) rays hit: the real geometry.
+    pub receivers: Geometry,
+    /// What shadow and indirect rays hit; `None` means the receivers themselves.
+    pub occluders: Option<Geometry>,
+    /// The environment.
+    pub lighting: Lighting,
+}
+
+impl TraceScene {
+    /// The geometry secondary rays are traced against.
+    #[must_use]
+    pub fn occluders(&self) -> &Geometry {
+        self.occluders.as_ref().unwrap_or(&self.receivers)
+    }
+}
+
+/// The two irradiance terms at a point.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Irradiance {
+    /// Shadowed environment irradiance.
+    pub direct: Vec3,
+    /// One-bounce irradiance re-radiated by the occluders.
+    pub indirect: Vec3,
+}
+
+/// Estimates direct and indirect irradiance at `p` with unit normal `n` from `spp`
+/// stratified cosine-weighted rays against [`TraceScene::occluders`]. Rays start at
+/// `p + n * offset` (see `ORIGIN_OFFSET`) and only hits in front of that origin count.
+/// Returns zero for `spp = 0`.
+pub fn irradiance_at<R: Rng + ?Sized>(scene: &TraceScene, p: Vec3, n: Vec3, spp: u32, rng: &mut R) -> Irradiance {
+    irradiance_with_offset(scene, p, n, n, spp, rng)
+}
+
+/// [`irradiance_at`] with the origin offset along `offset_normal` (the geometric normal of
+/// a mesh hit, on the side of the shading normal `n`), so rays leave the surface they
+/// start on even where the interpolated normal tilts away from it.
+pub(crate) fn irradiance_with_offset<R: Rng + ?Sized>(
+    scene: &TraceScene,
+    p: Vec3,
+    n: Vec3,
+    offset_normal: Vec3,
+    spp: u32,
+    rng: &mut R,
+) -> Irradiance {
+    if spp == 0 {
+        return Irradiance::default();
+    }
+    let origin = p + offset_normal * (ORIGIN_OFFSET * p.abs().max_element().max(1.0));
+    let occluders = scene.occluders();
+    let mut strata = StratifiedSquare::new(spp);
+    let (mut escaped, mut bounced) = (Vec3::ZERO, Vec3::ZERO);
+    while let Some(u) = strata.next_sample(rng) {
+        let s = cosine_hemisphere(n, u);
+        match occluders.closest_hit(origin, s, f32::INFINITY) {
+            None => escaped += scene.lighting.radiance(s),
+            Some(hit) => bounced += hit.albedo * scene.lighting.unshadowed_irradiance(hit.shading_normal),
+        }
+    }
+    let inv = 1.0 / spp as f32;
+    Irradiance { direct: escaped * (std::f32::consts::PI * inv), indirect: bounced * inv }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::f32::consts::PI;
+
+    use super::*;
+    use crate::reference::geometry::{GeometryBuilder, Rect, Sphere};
+    use crate::reference::sampling::item_rng;
+
+    /// Mean and standard error of `batches` independent estimates (one channel).
+    fn batch_stats(batches: u32, mut estimate: impl FnMut(u64) -> f64) -> (f64, f64) {
+        let values: Vec<f64> = (0..batches).map(|b| estimate(u64::from(b))).collect();
+        let n = f64::from(batches);
+        let mean = values.iter().sum::<f64>() / n;
+        let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+        (mean, (var / n).sqrt())
+    }
+
+    fn ground() -> Rect {
+        Rect { center: Vec3::ZERO, half_u: Vec3::X * 2.0, half_v: -Vec3::Z * 2.0, albedo: Vec3::splat(0.5) }
+    }
+
+    /// (a) On an unoccluded plane the direct irradiance is the closed form `H(N) . L`
+    /// (here `Lighting::unshadowed_irradiance`, itself checked against quadrature), for a
+    /// directional SH environment. 64 batches of 1024 rays: the measured standard error
+    /// is about 0.05% (stratification helps a lot for this smooth integrand); the test
+    /// demands 1% and at most 5 standard errors.
+    #[test]
+    fn unoccluded_plane_matches_sh_irradiance() {
+        let mut sh = [Vec3::ZERO; 16];
+        sh[0] = Vec3::new(2.0, 1.8, 1.5);
+        sh[1] = Vec3::new(0.6, 0.5, 0.1); // y1-1 ~ -y: brighter below the horizon of +Y
+        sh[2] = Vec3::new(0.3, 0.4, 0.5);
+        sh[6] = Vec3::new(-0.2, 0.1, 0.3);
+        sh[8] = Vec3::new(0.25, -0.1, 0.0);
+        sh[12] = Vec3::new(0.1, 0.05, -0.1);
+        sh[15] = Vec3::new(-0.1, 0.2, 0.1);
+        let lighting = Lighting::from_sh(sh);
+        let mut builder = GeometryBuilder::new();
+        builder.add_rect(ground()).unwrap();
+        let scene = TraceScene { receivers: builder.build(), occluders: None, lighting };
+        for n in [Vec3::Y, Vec3::new(0.3, 0.8, -0.5).normalize()] {
+            let exact = scene.lighting.unshadowed_irradiance(n);
+            for c in 0..3 {
+                let (mean, se) = batch_stats(64, |b| {
+                    let mut rng = item_rng(41, b);
+                    f64::from(irradiance_at(&scene, Vec3::new(0.1, 0.0, 0.2), n, 1024, &mut rng).direct[c])
+                });
+                let exact = f64::from(exact[c]);
+                let err = (mean - exact).abs();
+                println!("(a) n {n} channel {c}: mean {mean:.5} exact {exact:.5} rel err {:.2e} se {:.2e}", err / exact, se / exact);
+                assert!(err < 0.01 * exact && err < 5.0 * se.max(1e-6 * exact), "{mean} vs {exact}, se {se}");
+            }
+        }
+    }
+
+    /// The cosine-weighted solid angle of a spherical cap of half-angle `theta` whose
+    /// axis makes angle `beta` with the normal, when the cap is entirely above the
+    /// horizon (`beta + theta <= pi/2`): `integral_cap N.s ds = N . integral_cap s ds`,
+    /// and `integral_cap s ds` is the axis times `integral_0^theta cos(u) 2 pi sin(u) du
+    /// = pi sin^2(theta)`. So it is `pi sin^2(theta) cos(beta)`.
+    fn cap_cosine_solid_angle(theta: f32, beta: f32) -> f32 {
+        PI * theta.sin().powi(2) * beta.cos()
+    }
+
+    /// A receiver at the origin (normal +Y) and a sphere of radius `r` at distance `d`
+    /// in direction `axis`, in the given geometry mode (`blocker_in_receivers`).
+    fn blocker_scene(axis: Vec3, d: f32, r: f32, l: f32, as_proxy: bool) -> TraceScene {
+        let mut builder = GeometryBuilder::new();
+        builder.add_rect(ground()).unwrap();
+        let sphere = Sphere { center: axis * d, radius: r, albedo: Vec3::ONE };
+        let lighting = Lighting::constant(Vec3::splat(l));
+        if as_proxy {
+            let mut proxies = GeometryBuilder::new();
+            proxies.add_sphere(sphere).unwrap();
+            TraceScene { receivers: builder.build(), occluders: Some(proxies.build()), lighting }
+        } else {
+            builder.add_sphere(sphere).unwrap();
+            TraceScene { receivers: builder.build(), occluders: None, lighting }
+        }
+    }
+
+    /// (b) and (d): a white sphere (albedo 1) above a receiver under a constant
+    /// environment `L`. The sphere subtends a cap of `sin(theta) = r / d`.
+    /// Direct: `E = L (pi - pi sin^2(theta) cos(beta))`. Indirect: the sphere is lit by
+    /// `Lhat = pi L` everywhere and reflects `albedo / pi * pi L = L`, so
+    /// `E_ind = L pi sin^2(theta) cos(beta)`. Their sum is exactly `pi L` per ray.
+    /// 32 batches of 1024 rays; the standard errors are printed (about 0.1% of the
+    /// direct and 0.3% of the indirect term); the test demands 5 standard errors and 1%.
+    #[test]
+    fn sphere_blocker_matches_cap_integrals() {
+        let l = 1.5;
+        for (as_proxy, beta, d, r) in [(false, 0.0, 2.0, 0.8), (true, 0.6, 3.0, 1.0), (false, 0.9, 2.5, 0.5)] {
+            let axis = Vec3::new(beta.sin(), beta.cos(), 0.0);
+            let scene = blocker_scene(axis, d, r, l, as_proxy);
+            let theta = (r / d).asin();
+            assert!(beta + theta <= PI / 2.0, "the closed form needs the cap above the horizon");
+            let blocked = cap_cosine_solid_angle(theta, beta);
+            let exact_direct = f64::from(l * (PI - blocked));
+            let exact_indirect = f64::from(l * blocked);
+            let estimate = |b: u64| {
+                let mut rng = item_rng(42, b);
+                irradiance_at(&scene, Vec3::ZERO, Vec3::Y, 1024, &mut rng)
+            };
+            let (direct, se_d) = batch_stats(32, |b| f64::from(estimate(b).direct.x));
+            let (indirect, se_i) = batch_stats(32, |b| f64::from(estimate(b).indirect.x));
+            println!(
+                "(b,d) proxy {as_proxy} beta {beta} sin(theta) {:.3}: direct {direct:.5} vs {exact_direct:.5} (se {se_d:.1e}), \
+                 indirect {indirect:.5} vs {exact_indirect:.5} (se {se_i:.1e})",
+                r / d
+            );
+            let ok = |got: f64, exact: f64, se: f64| {
+                (got - exact).abs() < 0.01 * exact && (got - exact).abs() < 5.0 * se.max(1e-6 * exact)
+            };
+            assert!(ok(direct, exact_direct, se_d), "direct {direct} vs {exact_direct} (se {se_d})");
+            assert!(ok(indirect, exact_indirect, se_i), "indirect {indirect} vs {exact_indirect} (se {se_i})");
+            let one = estimate(0);
+            assert!(((one.direct + one.indirect).x - PI * l).abs() < 1e-4 * PI * l, "per-ray sum is pi L");
+        }
+    }
+
+    /// A proxy that contains the receiver does not occlude it (entry-only spheres).
+    #[test]
+    fn proxy_containing_the_point_is_ignored() {
+        let scene = blocker_scene(Vec3::Y, 0.3, 1.0, 1.0, true);
+        let mut rng = item_rng(43, 0);
+        let e = irradiance_at(&scene, Vec3::ZERO, Vec3::Y, 256, &mut rng);
+        assert!((e.direct.x - PI).abs() < 1e-4 && e.indirect == Vec3::ZERO, "{e:?}");
+    }
+
+    #[test]
+    fn zero_samples_give_zero() {
+        let scene = blocker_scene(Vec3::Y, 2.0, 0.5, 1.0, false);
+        let e = irradiance_at(&scene, Vec3::ZERO, Vec3::Y, 0, &mut item_rng(0, 0));
+        assert_eq!(e, Irradiance::default());
+    }
+}
