@@ -16,7 +16,8 @@ fn random_sh16(rng: &mut Pcg64) -> [f32; 16] {
 
 fn random_dir(rng: &mut Pcg64) -> Vec3 {
     loop {
-        let v = Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+        let v =
+            Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
         if v.length_squared() > 1e-3 && v.length_squared() <= 1.0 {
             return v.normalize();
         }

@@ -207,6 +207,7 @@ mod tests {
     use super::*;
     use crate::quadrature::SphereQuadrature;
     use proptest::prelude::*;
+    use std::f64::consts::{PI, TAU};
 
     /// Gram matrix `integral y_i y_j` by a quadrature exact for degree `2(order-1)`.
     fn gram(order: usize, eval: impl Fn(DVec3) -> Vec<f64>) -> Vec<f64> {
@@ -286,7 +287,7 @@ mod tests {
     proptest! {
         // Fast f64 path against the recurrence: both are exact, so rounding only (1e-13).
         #[test]
-        fn sh16_f64_matches_sh_eval(theta in 0.0..std::f64::consts::PI, phi in 0.0..std::f64::consts::TAU) {
+        fn sh16_f64_matches_sh_eval(theta in 0.0..PI, phi in 0.0..TAU) {
             let d = unit(theta, phi);
             let fast = sh16_f64(d);
             let slow = sh_eval_vec(4, d);
@@ -299,7 +300,7 @@ mod tests {
 
         // f32 path: |y| <= 2.9 and a few roundings of 6e-8 each, so 2e-6 absolute.
         #[test]
-        fn sh16_f32_matches_f64(theta in 0.0..std::f64::consts::PI, phi in 0.0..std::f64::consts::TAU) {
+        fn sh16_f32_matches_f64(theta in 0.0..PI, phi in 0.0..TAU) {
             let d = unit(theta, phi);
             let fast = sh16(d.as_vec3());
             let slow = sh16_f64(d);
@@ -311,7 +312,7 @@ mod tests {
 
         // Addition theorem: sum_m y_lm(a) y_lm(b) = (2l+1)/(4 pi) P_l(a.b), band by band.
         #[test]
-        fn sh_eval_obeys_addition_theorem(t1 in 0.0..3.14f64, p1 in 0.0..6.28f64, t2 in 0.0..3.14f64, p2 in 0.0..6.28f64) {
+        fn sh_eval_obeys_addition_theorem(t1 in 0.0..PI, p1 in 0.0..TAU, t2 in 0.0..PI, p2 in 0.0..TAU) {
             let (a, b) = (unit(t1, p1), unit(t2, p2));
             let (ya, yb) = (sh_eval_vec(MAX_ORDER, a), sh_eval_vec(MAX_ORDER, b));
             for l in 0..MAX_ORDER {

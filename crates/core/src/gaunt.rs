@@ -17,8 +17,8 @@ use crate::basis::k_lm;
 use std::f64::consts::{PI, SQRT_2};
 
 /// Highest order [`Gaunt::new`] supports: the polynomial coefficients grow with the band and
-/// their cancellation costs precision (at this order the entries agree with quadrature to
-/// 3e-13, at order 4 to 1e-15).
+/// their cancellation costs precision (measured against quadrature: 1.1e-15 at order 4,
+/// 4.2e-14 at order 6, 2.2e-12 at order 8).
 pub const GAUNT_MAX_ORDER: usize = 6;
 
 /// Entries smaller than this are zero by the selection rules (they are rounding residue).
@@ -38,11 +38,14 @@ pub struct Gaunt {
 /// A polynomial in `x, y, z`: terms `(a, b, c, coefficient)` of `x^a y^b z^c`.
 type Poly = Vec<(u32, u32, u32, f64)>;
 
+/// A polynomial in `x, y`: terms `(a, b, coefficient)` of `x^a y^b`.
+type Poly2 = Vec<(u32, u32, f64)>;
+
 /// `y_lm` for all `l < order` as polynomials, in index order.
 fn basis_polynomials(order: usize) -> Vec<Poly> {
     let mut out = vec![Poly::new(); order * order];
     // (Re, Im) (x + i y)^m as polynomials in x, y: binomial expansion.
-    let trig = |m: usize| -> (Vec<(u32, u32, f64)>, Vec<(u32, u32, f64)>) {
+    let trig = |m: usize| -> (Poly2, Poly2) {
         let (mut re, mut im) = (Vec::new(), Vec::new());
         let mut binom = 1.0;
         for k in 0..=m {
@@ -259,16 +262,16 @@ mod tests {
         }
     }
 
-    // Both are exact integrations; only rounding differs (values are O(0.3)), so 1e-14.
+    // Both are exact integrations; only rounding differs (measured 1.1e-15), so 1e-14.
     #[test]
     fn gaunt_matches_quadrature_order_4() {
         check_against_quadrature(4, 1e-14);
     }
 
-    // Band-7 polynomials have coefficients up to ~1e3 that cancel: measured 3e-13, allow 1e-12.
+    // Band-5 polynomial coefficients (~1e2) cancel: measured 4.2e-14, allow 1e-13.
     #[test]
     fn gaunt_matches_quadrature_order_max() {
-        check_against_quadrature(GAUNT_MAX_ORDER, 1e-12);
+        check_against_quadrature(GAUNT_MAX_ORDER, 1e-13);
     }
 
     #[test]
@@ -310,7 +313,7 @@ mod tests {
             let c = g.product(&a, &b);
             let q = SphereQuadrature::exact_for_degree(9);
             let eval = |f: &[f64], y: &[f64]| f.iter().zip(y).map(|(f, y)| f * y).sum::<f64>();
-            let mut want = vec![0.0; 16];
+            let mut want = [0.0; 16];
             for (d, w) in q.dirs.iter().zip(&q.weights) {
                 let y = sh_eval_vec(4, *d);
                 let v = eval(&a, &y) * eval(&b, &y);

@@ -90,7 +90,10 @@ impl ShRotation {
     /// If `order` is 0 or above [`ROTATION_MAX_ORDER`].
     #[must_use]
     pub fn new(order: usize, r: DMat3) -> Self {
-        assert!((1..=ROTATION_MAX_ORDER).contains(&order), "rotation order must be in 1..={ROTATION_MAX_ORDER}");
+        assert!(
+            (1..=ROTATION_MAX_ORDER).contains(&order),
+            "rotation order must be in 1..={ROTATION_MAX_ORDER}"
+        );
         let mut blocks = vec![vec![1.0]];
         if order > 1 {
             // Band 1 is the linear function a . s, which rotates to (r a) . s; the IR basis
@@ -151,7 +154,13 @@ impl ShRotation {
     /// If `f` has the wrong length.
     #[must_use]
     pub fn apply(&self, f: &[f64]) -> Vec<f64> {
-        assert_eq!(f.len(), self.len(), "rotation of order {} applied to {} coefficients", self.order, f.len());
+        assert_eq!(
+            f.len(),
+            self.len(),
+            "rotation of order {} applied to {} coefficients",
+            self.order,
+            f.len()
+        );
         let mut out = vec![0.0; f.len()];
         for (l, block) in self.blocks.iter().enumerate() {
             let (base, size) = (l * l, 2 * l + 1);

@@ -151,7 +151,8 @@ pub fn cap_zh(order: usize, cos_theta: f64) -> Vec<f64> {
             if l == 0 {
                 PI.sqrt() * (1.0 - cos_theta)
             } else {
-                (PI / (2 * l + 1) as f64).sqrt() * (legendre_p(l - 1, cos_theta) - legendre_p(l + 1, cos_theta))
+                (PI / (2 * l + 1) as f64).sqrt()
+                    * (legendre_p(l - 1, cos_theta) - legendre_p(l + 1, cos_theta))
             }
         })
         .collect()
@@ -206,6 +207,7 @@ mod tests {
     use crate::project::{eval, project};
     use crate::quadrature::SphereQuadrature;
     use proptest::prelude::*;
+    use std::f64::consts::TAU;
 
     fn unit(theta: f64, phi: f64) -> DVec3 {
         DVec3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos())
@@ -245,13 +247,17 @@ mod tests {
         for l in 0..4 {
             assert!((g[l] - want[l]).abs() < 1e-15, "band {l}");
         }
-        // max(0, z) has a kink at z = 0; split the z integral at 0 so Gauss-Legendre on each
-        // half is exact for the polynomial there: 1e-13.
+        // max(0, z) vanishes for z < 0: integrate z P_l(z) over [0, 1] with Gauss-Legendre
+        // mapped there (exact for the polynomial): 1e-13.
         let (x, w) = crate::quadrature::gauss_legendre(8);
-        for l in 0..8 {
-            let quad: f64 = x.iter().zip(&w).map(|(x, w)| 0.5 * w * (0.5 * (x + 1.0)) * legendre_p(l, 0.5 * (x + 1.0))).sum();
+        for (l, gl) in g.iter().enumerate() {
+            let quad: f64 = x
+                .iter()
+                .zip(&w)
+                .map(|(x, w)| 0.5 * w * (0.5 * (x + 1.0)) * legendre_p(l, 0.5 * (x + 1.0)))
+                .sum();
             let g_quad = 2.0 * PI * ((2 * l + 1) as f64 / (4.0 * PI)).sqrt() * quad;
-            assert!((g[l] - g_quad).abs() < 1e-13, "band {l}: {} vs {g_quad}", g[l]);
+            assert!((gl - g_quad).abs() < 1e-13, "band {l}: {gl} vs {g_quad}");
         }
     }
 
@@ -262,11 +268,12 @@ mod tests {
         let (x, w) = crate::quadrature::gauss_legendre(10);
         for c in [-0.7, 0.0, 0.3, 0.95] {
             let g = cap_zh(10, c);
-            for l in 0..10 {
+            for (l, gl) in g.iter().enumerate() {
                 let half = 0.5 * (1.0 - c);
-                let quad: f64 = x.iter().zip(&w).map(|(x, w)| half * w * legendre_p(l, c + half * (x + 1.0))).sum();
+                let quad: f64 =
+                    x.iter().zip(&w).map(|(x, w)| half * w * legendre_p(l, c + half * (x + 1.0))).sum();
                 let g_quad = 2.0 * PI * ((2 * l + 1) as f64 / (4.0 * PI)).sqrt() * quad;
-                assert!((g[l] - g_quad).abs() < 1e-13, "c={c} band {l}");
+                assert!((gl - g_quad).abs() < 1e-13, "c={c} band {l}");
             }
         }
         let s: f64 = 0.6;
@@ -284,10 +291,14 @@ mod tests {
         // rotated function by exact quadrature (degree 3 + 3): rounding only, 1e-13.
         let h = |t: f64| 0.3 + 0.7 * t - 0.4 * t * t + 0.9 * t * t * t;
         let q = SphereQuadrature::exact_for_degree(8);
-        let zh: Vec<f64> = project(4, &q, |d| h(d.z)).iter().enumerate().filter_map(|(i, &v)| {
-            let l = (i as f64).sqrt() as usize;
-            (i == l * l + l).then_some(v)
-        }).collect();
+        let zh: Vec<f64> = project(4, &q, |d| h(d.z))
+            .iter()
+            .enumerate()
+            .filter_map(|(i, &v)| {
+                let l = (i as f64).sqrt() as usize;
+                (i == l * l + l).then_some(v)
+            })
+            .collect();
         for axis in [DVec3::new(0.2, -0.9, 0.4).normalize(), -DVec3::Y, DVec3::Z] {
             let rotated = rotate_zh(&zh, axis);
             let want = project(4, &q, |d| h(d.dot(axis)));
@@ -318,7 +329,8 @@ mod tests {
             let want = PI + 4.0 * PI / 3.0 * n.x;
             assert!((eval(&e, n) - want).abs() < 1e-13);
         }
-        let rgb = convolve_rgb(&l.iter().map(|&v| DVec3::splat(v)).collect::<Vec<_>>(), &clamped_cosine_zh(3));
+        let rgb =
+            convolve_rgb(&l.iter().map(|&v| DVec3::splat(v)).collect::<Vec<_>>(), &clamped_cosine_zh(3));
         assert!(rgb.iter().zip(&e).all(|(c, e)| c.x == *e && c.z == *e));
     }
 
@@ -326,7 +338,7 @@ mod tests {
         // The closed form against explicit rotation and dot product: 1e-12.
         #[test]
         fn zh_dot_rotated_matches_explicit(g in prop::collection::vec(-1.0..1.0f64, 6), h in prop::collection::vec(-1.0..1.0f64, 6),
-                                           t1 in 0.0..3.14f64, p1 in 0.0..6.28f64, t2 in 0.0..3.14f64, p2 in 0.0..6.28f64) {
+                                           t1 in 0.0..PI, p1 in 0.0..TAU, t2 in 0.0..PI, p2 in 0.0..TAU) {
             let (a, b) = (unit(t1, p1), unit(t2, p2));
             let explicit: f64 = rotate_zh(&g, a).iter().zip(rotate_zh(&h, b)).map(|(x, y)| x * y).sum();
             prop_assert!((zh_dot_rotated(&g, a, &h, b) - explicit).abs() < 1e-12);
@@ -335,7 +347,7 @@ mod tests {
         // The rotated ZH evaluated at s is the zonal function itself at s . a:
         // sum_l g_l y_l0(s . a) = sum_l g_l sqrt((2l+1)/(4 pi)) P_l(s . a), for all axes.
         #[test]
-        fn rotated_zh_evaluates_to_legendre_series(t1 in 0.0..3.14f64, p1 in 0.0..6.28f64, t2 in 0.0..3.14f64, p2 in 0.0..6.28f64) {
+        fn rotated_zh_evaluates_to_legendre_series(t1 in 0.0..PI, p1 in 0.0..TAU, t2 in 0.0..PI, p2 in 0.0..TAU) {
             let (a, s) = (unit(t1, p1), unit(t2, p2));
             let g = [0.5, -0.2, 0.8, 0.1, -0.3];
             let v: f64 = rotate_zh(&g, a).iter().zip(sh_eval_vec(5, s)).map(|(c, y)| c * y).sum();

@@ -68,21 +68,29 @@ pub fn required_limits(adapter_limits: &wgpu::Limits) -> wgpu::Limits {
     }
 }
 
+/// Each feature and limit of [`required_features`] / [`required_limits`] that `features`
+/// and `limits` lack, described ("feature FLOAT32_BLENDABLE", "limit ... = 64 (adapter
+/// offers 32)"); empty when everything is there.
+#[must_use]
+pub fn missing_requirements(features: wgpu::Features, limits: &wgpu::Limits) -> Vec<String> {
+    let mut missing: Vec<String> = required_features()
+        .difference(features)
+        .iter_names()
+        .map(|(name, _)| format!("feature {name}"))
+        .collect();
+    required_limits(limits).check_limits_with_fail_fn(limits, false, |name, want, have| {
+        missing.push(format!("limit {name} = {want} (adapter offers {have})"));
+    });
+    missing
+}
+
 /// Checks that `adapter` offers [`required_features`] and [`required_limits`]; the error
 /// names every missing feature and limit.
 ///
 /// # Errors
 /// [`GpuError::Unsupported`] listing what is missing.
 pub fn check_adapter(adapter: &wgpu::Adapter) -> Result<(), GpuError> {
-    let features = adapter.features();
-    let limits = adapter.limits();
-    let mut missing: Vec<String> = (required_features() - features)
-        .iter_names()
-        .map(|(name, _)| format!("feature {name}"))
-        .collect();
-    required_limits(&limits).check_limits_with_fail_fn(&limits, false, |name, want, have| {
-        missing.push(format!("limit {name} = {want} (adapter offers {have})"));
-    });
+    let missing = missing_requirements(adapter.features(), &adapter.limits());
     if missing.is_empty() {
         Ok(())
     } else {

@@ -7,11 +7,14 @@
 //! composite (albedo × irradiance / π, environment background, tone map).
 
 pub mod buffers;
+pub mod composite;
 pub mod error;
 pub mod gpu;
+pub mod readback;
 pub mod receivers;
 pub mod skinning;
 pub mod timing;
+pub mod view;
 
 pub use buffers::{BufferKind, NamedBuffer};
 pub use error::RenderError;

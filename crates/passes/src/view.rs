@@ -55,8 +55,12 @@ impl FrameView {
         }
         let aspect = size.x as f32 / size.y as f32;
         let near = (distance / 200.0).clamp(1e-4, 0.05);
-        let clip_from_view =
-            Mat4::perspective_infinite_rh(camera.fov_y_deg.to_radians(), aspect, near);
+        // wgpu's clip space: z in [0, 1], y up (glam's "directx" convention).
+        let clip_from_view = glam::camera::rh::proj::directx::perspective_infinite(
+            camera.fov_y_deg.to_radians(),
+            aspect,
+            near,
+        );
         let clip_from_world = clip_from_view * camera.view_from_world();
         Ok(Self {
             size,

@@ -70,6 +70,7 @@ pub fn decode_env_image(bytes: &[u8], path: &Path) -> Result<EnvImage, SceneErro
 /// Decodes the first valid layer of an OpenEXR image (R, G, B required, A ignored) at its
 /// largest resolution level. The header's size is checked before the pixels are read.
 pub fn decode_exr(bytes: &[u8], path: &Path) -> Result<EnvImage, SceneError> {
+    use exr::prelude::traits::{ReadChannels as _, ReadLayers as _};
     limits::catch_panics(path, || {
         let meta =
             exr::meta::MetaData::read_from_buffered(Cursor::new(bytes), false).map_err(|e| SceneError::image(path, e))?;

@@ -41,7 +41,6 @@ struct Loader<'a> {
     buffers: Vec<Vec<u8>>,
     base_dir: Option<&'a Path>,
     path: &'a Path,
-    textures: HashMap<usize, Arc<Texture>>,
 }
 
 impl<'a> Loader<'a> {
@@ -53,7 +52,7 @@ impl<'a> Loader<'a> {
         let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| SceneError::gltf(path, e.to_string()))?;
         let mut blob = gltf.blob;
         let doc = gltf.document;
-        let mut loader = Self { doc, buffers: Vec::new(), base_dir, path, textures: HashMap::new() };
+        let mut loader = Self { doc, buffers: Vec::new(), base_dir, path };
         let mut buffers = Vec::new();
         for buffer in loader.doc.buffers() {
             let declared = buffer.length() as u64;
@@ -101,7 +100,7 @@ impl<'a> Loader<'a> {
         SceneError::gltf(self.path, problem)
     }
 
-    fn model(mut self) -> Result<Model, SceneError> {
+    fn model(self) -> Result<Model, SceneError> {
         let nodes = self.nodes()?;
         let parents: Vec<Option<usize>> = nodes.iter().map(|n| n.parent).collect();
         let order = topological_order(&parents).ok_or_else(|| self.err("node hierarchy has a cycle"))?;
@@ -189,18 +188,19 @@ impl<'a> Loader<'a> {
         order.iter().copied().filter(|&i| in_scene[i]).collect()
     }
 
-    fn primitives(&mut self, nodes: &[Node], order: &[usize], skins: &[Skin]) -> Result<Vec<Primitive>, SceneError> {
+    fn primitives(&self, nodes: &[Node], order: &[usize], skins: &[Skin]) -> Result<Vec<Primitive>, SceneError> {
         let rest_local: Vec<Trs> = nodes.iter().map(|n| n.rest).collect();
         let rest = compose_hierarchy(nodes, order, &rest_local);
         let file = self.path.file_name().map_or_else(|| "model".to_string(), |s| s.to_string_lossy().into_owned());
         let mut out = Vec::new();
+        let mut textures = HashMap::new();
         for node_index in self.drawn_nodes(nodes, order) {
             let node = self.doc.nodes().nth(node_index).ok_or_else(|| self.err("node index"))?;
             let Some(mesh) = node.mesh() else { continue };
+            let skin = node.skin().map(|s| s.index());
             for prim in mesh.primitives() {
                 let name = format!("{file}: mesh {} primitive {}", mesh.index(), prim.index());
-                let Some(mut p) = self.primitive(&prim, &name)? else { continue };
-                let skin = node.skin().map(|s| s.index());
+                let Some(mut p) = self.primitive(&prim, &name, &mut textures)? else { continue };
                 let skinned = skin.is_some() && prim.get(&gltf::Semantic::Joints(0)).is_some();
                 p.binding = match skin {
                     Some(s) if skinned => {
@@ -230,7 +230,12 @@ impl<'a> Loader<'a> {
         Ok(out)
     }
 
-    fn primitive(&mut self, prim: &gltf::Primitive, name: &str) -> Result<Option<Primitive>, SceneError> {
+    fn primitive(
+        &self,
+        prim: &gltf::Primitive,
+        name: &str,
+        textures: &mut HashMap<usize, Arc<Texture>>,
+    ) -> Result<Option<Primitive>, SceneError> {
         use gltf::Semantic;
         let mode = prim.mode();
         if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
@@ -315,7 +320,7 @@ impl<'a> Loader<'a> {
             return Err(self.err(format!("{name}: non-finite baseColorFactor")));
         }
         let texture = match pbr.base_color_texture() {
-            Some(info) => Some(self.texture(info.texture().source())?),
+            Some(info) => Some(self.texture(info.texture().source(), textures)?),
             None => None,
         };
         Ok(Some(Primitive {
@@ -328,8 +333,12 @@ impl<'a> Loader<'a> {
         }))
     }
 
-    fn texture(&mut self, image: gltf::image::Image) -> Result<Arc<Texture>, SceneError> {
-        if let Some(t) = self.textures.get(&image.index()) {
+    fn texture(
+        &self,
+        image: gltf::image::Image,
+        textures: &mut HashMap<usize, Arc<Texture>>,
+    ) -> Result<Arc<Texture>, SceneError> {
+        if let Some(t) = textures.get(&image.index()) {
             return Ok(t.clone());
         }
         let label = self.path.join(format!("image {}", image.index()));
@@ -341,7 +350,7 @@ impl<'a> Loader<'a> {
             gltf::image::Source::Uri { uri, .. } => self.read_uri(uri)?,
         };
         let texture = Arc::new(decode_texture(&bytes, &label)?);
-        self.textures.insert(image.index(), texture.clone());
+        textures.insert(image.index(), texture.clone());
         Ok(texture)
     }
 

@@ -327,7 +327,7 @@ mod tests {
         let mut names: Vec<String> = header.channels.list.iter().map(|c| c.name.to_string()).collect();
         assert!(header.channels.list.iter().all(|c| c.sample_type == exr::meta::attribute::SampleType::F32));
         let mut expected: Vec<String> = channel_names().iter().map(|s| s.to_string()).collect();
-        assert_eq!(expected.len(), 22);
+        assert_eq!(expected.len(), 19);
         assert_eq!(&expected[..5], ["R", "G", "B", "A", "irradiance.R"]);
         names.sort();
         expected.sort();

@@ -23,13 +23,14 @@ impl Camera {
     /// `view_from_world` (right-handed look-at).
     #[must_use]
     pub fn view_from_world(&self) -> Mat4 {
-        Mat4::look_at_rh(self.eye, self.target, self.up)
+        glam::camera::rh::view::look_at_mat4(self.eye, self.target, self.up)
     }
 
-    /// `clip_from_view`, wgpu depth range [0, 1], reversed-Z is not used.
+    /// `clip_from_view`, wgpu depth range [0, 1], reversed-Z is not used (glam's
+    /// right-handed `directx` convention: NDC z in [0, 1], y up, as wgpu expects).
     #[must_use]
     pub fn clip_from_view(&self, aspect: f32, near: f32, far: f32) -> Mat4 {
-        Mat4::perspective_rh(self.fov_y_deg.to_radians(), aspect, near, far)
+        glam::camera::rh::proj::directx::perspective(self.fov_y_deg.to_radians(), aspect, near, far)
     }
 }
 

@@ -249,7 +249,7 @@ impl Scene {
         for inst in &self.instances {
             let triangles: Vec<[glam::Vec3; 3]> = posed[inst.meshes.clone()]
                 .iter()
-                .flat_map(|m| m.indices.chunks_exact(3).map(|t| t.map(|i| m.positions[i as usize])))
+                .flat_map(|m| m.indices.chunks_exact(3).map(|t| [0, 1, 2].map(|k| m.positions[t[k] as usize])))
                 .collect();
             let proxies = &pose.proxies[first_proxy..first_proxy + inst.proxies.len()];
             first_proxy += inst.proxies.len();

@@ -83,7 +83,11 @@ impl BufferCatalog {
                     continue;
                 }
             }
-            entries.push(CatalogEntry { name: b.name.clone(), kind: EntryKind::Single(i), description: b.description });
+            entries.push(CatalogEntry {
+                name: b.name.clone(),
+                kind: EntryKind::Single(i),
+                description: b.description,
+            });
         }
         Self { buffers, entries }
     }
@@ -104,7 +108,11 @@ impl BufferCatalog {
 
     /// The texture and the visualize parameters that show `entry` as `view` says.
     #[must_use]
-    pub fn source<'a>(&'a self, entry: &CatalogEntry, view: &BufferView) -> (&'a wgpu::Texture, VisualizeParams) {
+    pub fn source<'a>(
+        &'a self,
+        entry: &CatalogEntry,
+        view: &BufferView,
+    ) -> (&'a wgpu::Texture, VisualizeParams) {
         let (index, channel) = match entry.kind {
             EntryKind::Single(i) => (i, view.coefficient.min(3)),
             EntryKind::Sh16(members) => {
@@ -119,7 +127,10 @@ impl BufferCatalog {
         } else {
             Channels::Single(channel)
         };
-        (texture, VisualizeParams { channels, range_min: view.min, range_max: view.max, colormap: view.colormap })
+        (
+            texture,
+            VisualizeParams { channels, range_min: view.min, range_max: view.max, colormap: view.colormap },
+        )
     }
 
     /// The textures of an SH group in coefficient order, for reading a whole vector.
@@ -188,24 +199,21 @@ pub fn browser_ui(
     let mut actions = BrowserActions::default();
     let selected_name = view.buffer.clone();
     let selected_text = selected_name.clone().unwrap_or_else(|| "final image".to_owned());
-    egui::ComboBox::from_label("buffer")
-        .selected_text(&selected_text)
-        .width(240.0)
-        .show_ui(ui, |ui| {
-            if ui.selectable_label(selected_name.is_none(), "final image").clicked() && selected_name.is_some() {
-                view.buffer = None;
+    egui::ComboBox::from_label("buffer").selected_text(&selected_text).width(240.0).show_ui(ui, |ui| {
+        if ui.selectable_label(selected_name.is_none(), "final image").clicked() && selected_name.is_some() {
+            view.buffer = None;
+            actions.selection_changed = true;
+        }
+        for entry in &catalog.entries {
+            let is_sh = matches!(entry.kind, EntryKind::Sh16(_));
+            let label = if is_sh { format!("{} (SH16)", entry.name) } else { entry.name.clone() };
+            let selected = selected_name.as_deref() == Some(entry.name.as_str());
+            if ui.selectable_label(selected, label).on_hover_text(entry.description).clicked() && !selected {
+                *view = default_view(catalog.kind_of(entry), entry.name.clone());
                 actions.selection_changed = true;
             }
-            for entry in &catalog.entries {
-                let is_sh = matches!(entry.kind, EntryKind::Sh16(_));
-                let label = if is_sh { format!("{} (SH16)", entry.name) } else { entry.name.clone() };
-                let selected = selected_name.as_deref() == Some(entry.name.as_str());
-                if ui.selectable_label(selected, label).on_hover_text(entry.description).clicked() && !selected {
-                    *view = default_view(catalog.kind_of(entry), entry.name.clone());
-                    actions.selection_changed = true;
-                }
-            }
-        });
+        }
+    });
 
     let Some(entry) = view.buffer.as_deref().and_then(|n| catalog.entry(n)) else {
         ui.weak("The viewport shows the final image.");
@@ -272,7 +280,8 @@ fn colorbar_ui(ui: &mut egui::Ui, view: &BufferView) {
     if view.rgb {
         return;
     }
-    let (rect, _) = ui.allocate_exact_size(egui::vec2(ui.available_width().min(260.0), 12.0), egui::Sense::hover());
+    let (rect, _) =
+        ui.allocate_exact_size(egui::vec2(ui.available_width().min(260.0), 12.0), egui::Sense::hover());
     let steps = 64;
     for k in 0..steps {
         let t0 = k as f32 / steps as f32;

@@ -22,7 +22,10 @@ fn preference(adapter: &wgpu::Adapter) -> u8 {
 ///
 /// # Errors
 /// When no adapter qualifies.
-pub fn select_adapter(adapters: &[wgpu::Adapter], surface: Option<&wgpu::Surface<'_>>) -> Result<wgpu::Adapter, String> {
+pub fn select_adapter(
+    adapters: &[wgpu::Adapter],
+    surface: Option<&wgpu::Surface<'_>>,
+) -> Result<wgpu::Adapter, String> {
     let mut rejected = Vec::new();
     let mut usable: Vec<&wgpu::Adapter> = Vec::new();
     for adapter in adapters {

@@ -40,12 +40,22 @@ pub fn chain(error: &(dyn std::error::Error + 'static)) -> String {
 
 impl ErrorLog {
     /// Records a problem.
-    pub fn report(&mut self, action: impl Into<String>, path: Option<PathBuf>, error: &(dyn std::error::Error + 'static)) {
+    pub fn report(
+        &mut self,
+        action: impl Into<String>,
+        path: Option<PathBuf>,
+        error: &(dyn std::error::Error + 'static),
+    ) {
         self.problems.push(Problem { action: action.into(), path, message: chain(error) });
     }
 
     /// Records a problem given as text.
-    pub fn report_message(&mut self, action: impl Into<String>, path: Option<PathBuf>, message: impl Into<String>) {
+    pub fn report_message(
+        &mut self,
+        action: impl Into<String>,
+        path: Option<PathBuf>,
+        message: impl Into<String>,
+    ) {
         self.problems.push(Problem { action: action.into(), path, message: message.into() });
     }
 
@@ -59,10 +69,9 @@ impl ErrorLog {
     pub fn banner_ui(&mut self, ui: &mut egui::Ui) {
         let mut dismissed = None;
         for (index, problem) in self.problems.iter().enumerate() {
-            egui::Frame::new()
-                .fill(ui.visuals().error_fg_color.gamma_multiply(0.25))
-                .inner_margin(4.0)
-                .show(ui, |ui| {
+            egui::Frame::new().fill(ui.visuals().error_fg_color.gamma_multiply(0.25)).inner_margin(4.0).show(
+                ui,
+                |ui| {
                     ui.horizontal_wrapped(|ui| {
                         if ui.button("Dismiss").clicked() {
                             dismissed = Some(index);
@@ -73,7 +82,8 @@ impl ErrorLog {
                         }
                         ui.label(&problem.message);
                     });
-                });
+                },
+            );
         }
         if let Some(index) = dismissed {
             self.problems.remove(index);

@@ -37,8 +37,11 @@ pub fn write_png(image: &egui::ColorImage, path: &Path) -> Result<(), ExportErro
         return Err(ExportError::Size { width, height, len: image.pixels.len() });
     }
     let rgba: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_srgba_unmultiplied()).collect();
-    let buffer = image::RgbaImage::from_raw(width as u32, height as u32, rgba)
-        .ok_or(ExportError::Size { width, height, len: image.pixels.len() })?;
+    let buffer = image::RgbaImage::from_raw(width as u32, height as u32, rgba).ok_or(ExportError::Size {
+        width,
+        height,
+        len: image.pixels.len(),
+    })?;
     let tmp = temporary_path(path);
     let written = buffer
         .save_with_format(&tmp, image::ImageFormat::Png)

@@ -54,7 +54,13 @@ pub struct FileBrowser {
 impl Default for FileBrowser {
     fn default() -> Self {
         let folder = std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."));
-        Self { kind: None, path_text: folder.display().to_string(), folder, entries: Vec::new(), listing_error: None }
+        Self {
+            kind: None,
+            path_text: folder.display().to_string(),
+            folder,
+            entries: Vec::new(),
+            listing_error: None,
+        }
     }
 }
 
@@ -123,7 +129,8 @@ impl FileBrowser {
             }
             egui::ScrollArea::vertical().max_height(320.0).show(ui, |ui| {
                 for (path, is_dir) in &self.entries {
-                    let name = path.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+                    let name =
+                        path.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
                     let label = if *is_dir { format!("{name}/") } else { name };
                     if ui.selectable_label(false, label).clicked() {
                         if *is_dir {

@@ -64,7 +64,14 @@ pub fn latlong_rgb(coeffs: &[Vec3; 16], width: usize, height: usize) -> Vec<Vec3
 
 /// Colours a scalar image over `[lo, hi]` with `map`.
 #[must_use]
-pub fn scalar_image(values: &[f32], width: usize, height: usize, lo: f32, hi: f32, map: Colormap) -> egui::ColorImage {
+pub fn scalar_image(
+    values: &[f32],
+    width: usize,
+    height: usize,
+    lo: f32,
+    hi: f32,
+    map: Colormap,
+) -> egui::ColorImage {
     let span = if hi > lo { hi - lo } else { 1.0 };
     let pixels = values.iter().map(|v| map.color32((v - lo) / span)).collect();
     egui::ColorImage::new([width, height], pixels)
@@ -107,9 +114,8 @@ impl Glyph {
         let light = latlong_rgb(l, w, h);
         let visible: Vec<Vec3> = occ.iter().zip(&light).map(|(o, l)| *o * *l).collect();
         let lighting_max = light.iter().map(|v| v.max_element()).fold(0.0f32, f32::max);
-        let occlusion_range = occ
-            .iter()
-            .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+        let occlusion_range =
+            occ.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
         Self {
             occlusion: scalar_image(&occ, w, h, 0.0, 1.0, Colormap::Viridis),
             lighting: rgb_image(&light, w, h, lighting_max),

@@ -102,7 +102,11 @@ pub fn silhouette(center: Vec3, radius: f32, eye: Vec3) -> Option<Circle3> {
     // at distance r^2/d from the centre towards the eye, on a circle of radius
     // r * sqrt(1 - r^2/d^2).
     let ratio = radius / d;
-    Some(Circle3 { center: center + n * (radius * ratio), normal: n, radius: radius * (1.0 - ratio * ratio).sqrt() })
+    Some(Circle3 {
+        center: center + n * (radius * ratio),
+        normal: n,
+        radius: radius * (1.0 - ratio * ratio).sqrt(),
+    })
 }
 
 /// Draws a projected closed polyline, skipping segments with an end behind the eye.
@@ -213,7 +217,11 @@ mod tests {
 
     #[test]
     fn picks_the_nearest_sphere_on_the_ray() {
-        let spheres = [(Vec3::new(0.0, 0.0, -5.0), 1.0), (Vec3::new(0.0, 0.0, -2.0), 0.5), (Vec3::new(3.0, 0.0, -2.0), 0.5)];
+        let spheres = [
+            (Vec3::new(0.0, 0.0, -5.0), 1.0),
+            (Vec3::new(0.0, 0.0, -2.0), 0.5),
+            (Vec3::new(3.0, 0.0, -2.0), 0.5),
+        ];
         assert_eq!(pick_sphere(Vec3::ZERO, Vec3::NEG_Z, spheres), Some(1));
         assert_eq!(pick_sphere(Vec3::ZERO, Vec3::Y, spheres), None);
         assert_eq!(ray_sphere(Vec3::ZERO, Vec3::NEG_Z, Vec3::ZERO, 1.0), Some(1.0), "from inside");

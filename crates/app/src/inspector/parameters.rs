@@ -21,8 +21,6 @@ pub struct ParameterChanges {
     pub eta_shadow: bool,
     /// `eta_indirect` changed: flash the indirect spheres of influence.
     pub eta_indirect: bool,
-    /// Environment intensity or rotation changed: re-project the lighting.
-    pub environment: bool,
 }
 
 /// UI label of an indirect operator.
@@ -52,58 +50,72 @@ fn fallback_label(mode: FallbackMode) -> &'static str {
 }
 
 /// Draws the panel; returns what changed beyond plain settings.
-/// `rotatable`: whether the lighting comes from an image (SH-only lighting can be scaled
-/// but not rotated here).
-pub fn parameters_ui(ui: &mut egui::Ui, s: &mut InspectorSettings, rotatable: bool) -> ParameterChanges {
+pub fn parameters_ui(ui: &mut egui::Ui, s: &mut InspectorSettings) -> ParameterChanges {
     let mut changes = ParameterChanges::default();
     egui::Grid::new("parameters_grid").num_columns(2).show(ui, |ui| {
-        ui.label("η shadow");
-        changes.eta_shadow =
-            ui.add(egui::Slider::new(&mut s.shade.eta_shadow, 1.0..=40.0).step_by(0.1)).changed();
+        let label = ui.label("η shadow");
+        changes.eta_shadow = ui
+            .add(egui::Slider::new(&mut s.shade.eta_shadow, 1.0..=40.0).step_by(0.1))
+            .labelled_by(label.id)
+            .changed();
         ui.end_row();
 
-        ui.label("η indirect");
-        changes.eta_indirect =
-            ui.add(egui::Slider::new(&mut s.shade.eta_indirect, 1.0..=40.0).step_by(0.1)).changed();
+        let label = ui.label("η indirect");
+        changes.eta_indirect = ui
+            .add(egui::Slider::new(&mut s.shade.eta_indirect, 1.0..=40.0).step_by(0.1))
+            .labelled_by(label.id)
+            .changed();
         ui.end_row();
 
-        ui.label("receiver ratio");
+        let label = ui.label("receiver ratio");
         ui.horizontal(|ui| {
             for k in [1, 2, 4, 8] {
                 ui.selectable_value(&mut s.receiver_scale, k, format!("{k}"));
             }
-            ui.add(egui::DragValue::new(&mut s.receiver_scale).range(1..=MAX_RECEIVER_SCALE).prefix("1/"));
+            ui.add(egui::DragValue::new(&mut s.receiver_scale).range(1..=MAX_RECEIVER_SCALE).prefix("1/"))
+                .labelled_by(label.id);
         });
         ui.end_row();
 
-        ui.label("HYB squarings");
-        ui.add(egui::Slider::new(&mut s.shade.exp_squarings, 0..=6));
+        let label = ui.label("HYB squarings");
+        ui.add(egui::Slider::new(&mut s.shade.exp_squarings, 0..=6)).labelled_by(label.id);
         ui.end_row();
 
         ui.label("indirect operator");
         egui::ComboBox::from_id_salt("indirect_operator")
             .selected_text(operator_label(s.shade.indirect))
             .show_ui(ui, |ui| {
-                for op in [IndirectOperator::Off, IndirectOperator::Point, IndirectOperator::Averaged, IndirectOperator::Exact] {
+                for op in [
+                    IndirectOperator::Off,
+                    IndirectOperator::Point,
+                    IndirectOperator::Averaged,
+                    IndirectOperator::Exact,
+                ] {
                     ui.selectable_value(&mut s.shade.indirect, op, operator_label(op));
                 }
             });
         ui.end_row();
 
         ui.label("upsampling");
-        egui::ComboBox::from_id_salt("upsample_mode").selected_text(upsample_label(s.upsample)).show_ui(ui, |ui| {
-            for mode in [UpsampleMode::Bilateral, UpsampleMode::Bilinear, UpsampleMode::Full] {
-                ui.selectable_value(&mut s.upsample, mode, upsample_label(mode));
-            }
-        });
+        egui::ComboBox::from_id_salt("upsample_mode").selected_text(upsample_label(s.upsample)).show_ui(
+            ui,
+            |ui| {
+                for mode in [UpsampleMode::Bilateral, UpsampleMode::Bilinear, UpsampleMode::Full] {
+                    ui.selectable_value(&mut s.upsample, mode, upsample_label(mode));
+                }
+            },
+        );
         ui.end_row();
 
         ui.label("fallback");
-        egui::ComboBox::from_id_salt("fallback_mode").selected_text(fallback_label(s.fallback)).show_ui(ui, |ui| {
-            for mode in [FallbackMode::Reshade, FallbackMode::InterpolateShaded] {
-                ui.selectable_value(&mut s.fallback, mode, fallback_label(mode));
-            }
-        });
+        egui::ComboBox::from_id_salt("fallback_mode").selected_text(fallback_label(s.fallback)).show_ui(
+            ui,
+            |ui| {
+                for mode in [FallbackMode::Reshade, FallbackMode::InterpolateShaded] {
+                    ui.selectable_value(&mut s.fallback, mode, fallback_label(mode));
+                }
+            },
+        );
         ui.end_row();
 
         ui.label("switches");
@@ -111,31 +123,26 @@ pub fn parameters_ui(ui: &mut egui::Ui, s: &mut InspectorSettings, rotatable: bo
             ui.checkbox(&mut s.shade.smooth_clamp, "smooth clamping");
             ui.checkbox(&mut s.shade.replacement_rules, "replacement rules");
             ui.checkbox(&mut s.shade.shadows, "shadows");
+            ui.checkbox(&mut s.show_background, "environment background");
             let mut indirect_on = s.shade.indirect != IndirectOperator::Off;
             if ui.checkbox(&mut indirect_on, "indirect").changed() {
-                s.shade.indirect = if indirect_on { IndirectOperator::Averaged } else { IndirectOperator::Off };
+                s.shade.indirect =
+                    if indirect_on { IndirectOperator::Averaged } else { IndirectOperator::Off };
             }
         });
         ui.end_row();
 
-        ui.label("exposure (EV)");
-        ui.add(egui::Slider::new(&mut s.exposure_ev, -8.0..=8.0).step_by(0.1));
+        let label = ui.label("exposure (EV)");
+        ui.add(egui::Slider::new(&mut s.exposure_ev, -8.0..=8.0).step_by(0.1)).labelled_by(label.id);
         ui.end_row();
 
-        ui.label("env intensity");
-        let intensity = ui.add(egui::Slider::new(&mut s.env_intensity, 0.0..=8.0).logarithmic(true));
+        let label = ui.label("env intensity");
+        ui.add(egui::Slider::new(&mut s.env_intensity, 0.0..=8.0).logarithmic(true)).labelled_by(label.id);
         ui.end_row();
 
-        ui.label("env rotation");
-        let rotation = ui.add_enabled(
-            rotatable,
-            egui::Slider::new(&mut s.env_rotation_deg, 0.0..=360.0).suffix("°"),
-        );
+        let label = ui.label("env rotation");
+        ui.add(egui::Slider::new(&mut s.env_rotation_deg, 0.0..=360.0).suffix("°")).labelled_by(label.id);
         ui.end_row();
-        changes.environment = intensity.changed() || rotation.changed();
     });
-    if !rotatable {
-        ui.weak("This scene's lighting is SH coefficients only: rotation applies to image environments.");
-    }
     changes
 }

@@ -97,9 +97,8 @@ impl TexelProbe {
         if self.busy() {
             return false;
         }
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("readback::texel_probe"),
-        });
+        let mut encoder = device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback::texel_probe") });
         let mut slots = Vec::with_capacity(sources.len());
         for source in sources {
             slots.push(match copy_texel(device, &mut encoder, source, x, y) {
@@ -181,11 +180,8 @@ fn copy_texel(
         return Err(ProbeError::OutOfBounds { x, y, width, height });
     }
     let format = texture.format();
-    let aspect = if format.has_depth_aspect() {
-        wgpu::TextureAspect::DepthOnly
-    } else {
-        wgpu::TextureAspect::All
-    };
+    let aspect =
+        if format.has_depth_aspect() { wgpu::TextureAspect::DepthOnly } else { wgpu::TextureAspect::All };
     // Checked before copying, so an unsupported format never reaches wgpu validation.
     let texel_bytes = texel_layout(format).ok_or(ProbeError::Format(format))?.0;
     if format.block_copy_size(Some(aspect)) != Some(texel_bytes) {
@@ -270,11 +266,8 @@ impl RangeFit {
         if !texture.usage().contains(wgpu::TextureUsages::COPY_SRC) {
             return Err(ProbeError::NotCopyable);
         }
-        let aspect = if format.has_depth_aspect() {
-            wgpu::TextureAspect::DepthOnly
-        } else {
-            wgpu::TextureAspect::All
-        };
+        let aspect =
+            if format.has_depth_aspect() { wgpu::TextureAspect::DepthOnly } else { wgpu::TextureAspect::All };
         if format.block_copy_size(Some(aspect)) != Some(texel_bytes) {
             return Err(ProbeError::Format(format));
         }
@@ -286,9 +279,8 @@ impl RangeFit {
             usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
             mapped_at_creation: false,
         });
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("readback::range_fit"),
-        });
+        let mut encoder = device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback::range_fit") });
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
                 texture,
@@ -327,22 +319,26 @@ impl RangeFit {
         if let Err(e) = finished {
             return Some(Err(ProbeError::Map(e)));
         }
-        let result = pending.buffer.get_mapped_range(..).map_err(|e| ProbeError::Map(e.to_string())).and_then(|bytes| {
-            let (texel_bytes, channels, _) = texel_layout(pending.format).ok_or(ProbeError::Format(pending.format))?;
-            let mut ranges: Vec<Option<(f32, f32)>> = vec![None; channels];
-            for row in 0..pending.height as usize {
-                let start = row * pending.padded_row as usize;
-                let line = &bytes[start..start + (pending.width * texel_bytes) as usize];
-                for texel in line.chunks_exact(texel_bytes as usize) {
-                    for (range, v) in ranges.iter_mut().zip(decode_texel(pending.format, texel)?) {
-                        if v.is_finite() {
-                            *range = Some(range.map_or((v, v), |(lo, hi)| (lo.min(v), hi.max(v))));
+        let result =
+            pending.buffer.get_mapped_range(..).map_err(|e| ProbeError::Map(e.to_string())).and_then(
+                |bytes| {
+                    let (texel_bytes, channels, _) =
+                        texel_layout(pending.format).ok_or(ProbeError::Format(pending.format))?;
+                    let mut ranges: Vec<Option<(f32, f32)>> = vec![None; channels];
+                    for row in 0..pending.height as usize {
+                        let start = row * pending.padded_row as usize;
+                        let line = &bytes[start..start + (pending.width * texel_bytes) as usize];
+                        for texel in line.chunks_exact(texel_bytes as usize) {
+                            for (range, v) in ranges.iter_mut().zip(decode_texel(pending.format, texel)?) {
+                                if v.is_finite() {
+                                    *range = Some(range.map_or((v, v), |(lo, hi)| (lo.min(v), hi.max(v))));
+                                }
+                            }
                         }
                     }
-                }
-            }
-            Ok(FittedRange { tag: pending.tag, channels: ranges })
-        });
+                    Ok(FittedRange { tag: pending.tag, channels: ranges })
+                },
+            );
         pending.buffer.unmap();
         Some(result)
     }
@@ -370,9 +366,7 @@ fn texel_layout(format: wgpu::TextureFormat) -> Option<(u32, usize, Scalar)> {
         F::Rgba16Float => (8, 4, Scalar::F16),
         F::R8Unorm => (1, 1, Scalar::Unorm8),
         F::Rg8Unorm => (2, 2, Scalar::Unorm8),
-        F::Rgba8Unorm | F::Rgba8UnormSrgb | F::Bgra8Unorm | F::Bgra8UnormSrgb => {
-            (4, 4, Scalar::Unorm8)
-        }
+        F::Rgba8Unorm | F::Rgba8UnormSrgb | F::Bgra8Unorm | F::Bgra8UnormSrgb => (4, 4, Scalar::Unorm8),
         F::R32Uint => (4, 1, Scalar::U32),
         F::Rg32Uint => (8, 2, Scalar::U32),
         F::Rgba32Uint => (16, 4, Scalar::U32),

@@ -119,7 +119,11 @@ pub fn scene_ui(
             ui.horizontal(|ui| {
                 ui.label(format!("{} radius", labels.get(i).map_or("proxy", String::as_str)));
                 let response = ui.add(
-                    egui::DragValue::new(&mut radius).speed(0.002).range(1e-3..=100.0).suffix(" m").max_decimals(4),
+                    egui::DragValue::new(&mut radius)
+                        .speed(0.002)
+                        .range(1e-3..=100.0)
+                        .suffix(" m")
+                        .max_decimals(4),
                 );
                 if response.changed() {
                     actions.set_radius = Some((i, radius));

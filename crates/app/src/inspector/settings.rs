@@ -7,6 +7,8 @@
 use std::path::PathBuf;
 
 use proxygi_core::{IndirectOperator, ShadeParams};
+use proxygi_passes::accumulate::{Fallback, Upsample};
+use proxygi_passes::renderer::RenderSettings;
 use serde::{Deserialize, Serialize};
 
 use super::colormap::Colormap;
@@ -127,7 +129,15 @@ pub struct BufferView {
 
 impl Default for BufferView {
     fn default() -> Self {
-        Self { buffer: None, coefficient: 0, rgb: false, colormap: Colormap::Viridis, auto_range: false, min: 0.0, max: 1.0 }
+        Self {
+            buffer: None,
+            coefficient: 0,
+            rgb: false,
+            colormap: Colormap::Viridis,
+            auto_range: false,
+            min: 0.0,
+            max: 1.0,
+        }
     }
 }
 
@@ -162,6 +172,8 @@ pub struct InspectorSettings {
     pub env_intensity: f32,
     /// Environment rotation about +Y, degrees.
     pub env_rotation_deg: f32,
+    /// Draw the environment behind the scene.
+    pub show_background: bool,
     /// Overlays.
     pub overlay: OverlaySettings,
     /// Animation playing.
@@ -193,6 +205,7 @@ impl Default for InspectorSettings {
             environment: None,
             env_intensity: 1.0,
             env_rotation_deg: 0.0,
+            show_background: true,
             overlay: OverlaySettings::default(),
             playing: true,
             speed: 1.0,
@@ -225,6 +238,30 @@ impl InspectorSettings {
     pub fn save(&self, storage: &mut dyn eframe::Storage) {
         if let Ok(json) = serde_json::to_string(self) {
             storage.set_string(STORAGE_KEY, json);
+        }
+    }
+
+    /// The renderer's settings for a `width` x `height` display.
+    #[must_use]
+    pub fn render_settings(&self, width: u32, height: u32) -> RenderSettings {
+        RenderSettings {
+            width,
+            height,
+            receiver_scale: self.receiver_scale.max(1),
+            params: self.shade,
+            upsample: match self.upsample {
+                UpsampleMode::Bilateral => Upsample::Bilateral,
+                UpsampleMode::Bilinear => Upsample::Bilinear,
+                UpsampleMode::Full => Upsample::Full,
+            },
+            fallback: match self.fallback {
+                FallbackMode::Reshade => Fallback::Reshade,
+                FallbackMode::InterpolateShaded => Fallback::InterpolateShaded,
+            },
+            exposure: self.exposure_ev,
+            env_intensity: self.env_intensity,
+            env_rotation_deg: self.env_rotation_deg,
+            show_background: self.show_background,
         }
     }
 
@@ -267,8 +304,38 @@ mod tests {
     }
 
     #[test]
+    fn render_settings_carry_every_panel_value() {
+        let mut s = InspectorSettings {
+            receiver_scale: 3,
+            upsample: UpsampleMode::Bilinear,
+            fallback: FallbackMode::InterpolateShaded,
+            exposure_ev: -1.5,
+            env_intensity: 2.0,
+            env_rotation_deg: 90.0,
+            show_background: false,
+            ..Default::default()
+        };
+        s.shade.eta_shadow = 9.0;
+        s.shade.indirect = IndirectOperator::Exact;
+        let r = s.render_settings(640, 360);
+        assert_eq!((r.width, r.height, r.receiver_scale), (640, 360, 3));
+        assert_eq!(r.params, s.shade);
+        assert_eq!((r.upsample, r.fallback), (Upsample::Bilinear, Fallback::InterpolateShaded));
+        assert_eq!((r.exposure, r.env_intensity, r.env_rotation_deg), (-1.5, 2.0, 90.0));
+        assert!(!r.show_background);
+        let full = InspectorSettings { upsample: UpsampleMode::Full, fallback: FallbackMode::Reshade, ..s };
+        let r = full.render_settings(1, 1);
+        assert_eq!((r.upsample, r.fallback), (Upsample::Full, Fallback::Reshade));
+    }
+
+    #[test]
     fn sanitizing_clamps_out_of_range_values() {
-        let mut s = InspectorSettings { receiver_scale: 0, divider: 3.0, exposure_ev: f32::NAN, ..Default::default() };
+        let mut s = InspectorSettings {
+            receiver_scale: 0,
+            divider: 3.0,
+            exposure_ev: f32::NAN,
+            ..Default::default()
+        };
         s.shade.eta_shadow = -2.0;
         let s = s.sanitized();
         assert_eq!(s.receiver_scale, 1);

@@ -114,11 +114,8 @@ impl SourceKind {
 
     /// The kind and view aspect for `format` (the depth aspect of depth-stencil formats).
     fn of(format: wgpu::TextureFormat) -> Option<(Self, wgpu::TextureAspect)> {
-        let aspect = if format.has_depth_aspect() {
-            wgpu::TextureAspect::DepthOnly
-        } else {
-            wgpu::TextureAspect::All
-        };
+        let aspect =
+            if format.has_depth_aspect() { wgpu::TextureAspect::DepthOnly } else { wgpu::TextureAspect::All };
         let kind = match format.sample_type(Some(aspect), None)? {
             wgpu::TextureSampleType::Float { .. } => Self::Float,
             wgpu::TextureSampleType::Depth => Self::Depth,
@@ -253,12 +250,11 @@ impl Visualizer {
                         },
                     ],
                 });
-                let pipeline_layout =
-                    device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                        label: Some("visualize::pipeline_layout"),
-                        bind_group_layouts: &[Some(&layout)],
-                        immediate_size: 0,
-                    });
+                let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                    label: Some("visualize::pipeline_layout"),
+                    bind_group_layouts: &[Some(&layout)],
+                    immediate_size: 0,
+                });
                 let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                     label: Some("visualize::pipeline"),
                     layout: Some(&pipeline_layout),
@@ -314,11 +310,8 @@ impl Visualizer {
         if layer >= layers {
             return Err(VisualizeError::Layer { layer, layers });
         }
-        let pipeline = self
-            .pipelines
-            .iter()
-            .find(|p| p.kind == kind)
-            .ok_or(VisualizeError::Format(format))?;
+        let pipeline =
+            self.pipelines.iter().find(|p| p.kind == kind).ok_or(VisualizeError::Format(format))?;
         let resized = target.ensure_size(device, source.width(), source.height());
 
         let source_view = source.create_view(&wgpu::TextureViewDescriptor {
@@ -388,12 +381,9 @@ mod tests {
     fn shader_validates_with_naga() {
         let module = naga::front::wgsl::parse_str(include_str!("visualize.wgsl"))
             .unwrap_or_else(|e| panic!("{}", e.emit_to_string(include_str!("visualize.wgsl"))));
-        naga::valid::Validator::new(
-            naga::valid::ValidationFlags::all(),
-            naga::valid::Capabilities::all(),
-        )
-        .validate(&module)
-        .unwrap_or_else(|e| panic!("visualize.wgsl: {e:?}"));
+        naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::all())
+            .validate(&module)
+            .unwrap_or_else(|e| panic!("visualize.wgsl: {e:?}"));
     }
 
     #[test]

@@ -36,8 +36,12 @@ const _: () = assert!(std::mem::size_of::<GpuComposite>() == 368);
 pub struct CompositeSettings {
     /// Exposure in stops: the radiance is multiplied by `2^exposure_ev` before the tone map.
     pub exposure_ev: f32,
-    /// Multiplier of the environment's radiance (lighting and background alike).
+    /// Multiplier of the environment image's radiance (the SH passed to
+    /// [`CompositePass::encode`] has it applied already).
     pub env_intensity: f32,
+    /// Extra rotation of the environment image about +Y, degrees, on top of the scene's
+    /// (the SH has it applied already).
+    pub env_rotation_deg: f32,
     /// Draw the environment behind the receivers (else black).
     pub show_background: bool,
 }
@@ -99,7 +103,6 @@ pub struct EnvironmentTexture {
     texture: wgpu::Texture,
     view: wgpu::TextureView,
     has_image: bool,
-    sh: [Vec3; 16],
     image_intensity: f32,
     rotation_rad: f32,
 }
@@ -157,7 +160,6 @@ impl EnvironmentTexture {
             view: texture.create_view(&wgpu::TextureViewDescriptor::default()),
             texture,
             has_image: env.image.is_some(),
-            sh: env.sh,
             image_intensity: env.intensity,
             rotation_rad: env.rotation_y_deg.to_radians(),
         }
@@ -311,6 +313,7 @@ impl CompositePass {
         receivers: &ReceiverTargets,
         irradiance: (&wgpu::TextureView, &wgpu::TextureView),
         environment: &EnvironmentTexture,
+        sh: &[Vec3; 16],
         settings: &CompositeSettings,
         targets: &CompositeTargets,
         timer: &mut PassTimer,
@@ -329,19 +332,15 @@ impl CompositePass {
             let bind_group = self.bind_group(device, &inputs);
             self.bound = Some((inputs, bind_group));
         }
-        let env_scale = settings.env_intensity;
-        let mut sh = [[0.0; 4]; 16];
-        for (out, c) in sh.iter_mut().zip(environment.sh) {
-            *out = (c * env_scale).extend(0.0).to_array();
-        }
+        let rotation = environment.rotation_rad + settings.env_rotation_deg.to_radians();
         let uniform = GpuComposite {
             world_from_clip: view.world_from_clip.to_cols_array(),
             eye: view.eye.extend(1.0).to_array(),
             exposure_env: [
                 settings.exposure_ev.exp2(),
-                environment.image_intensity * env_scale,
-                environment.rotation_rad.cos(),
-                environment.rotation_rad.sin(),
+                environment.image_intensity * settings.env_intensity,
+                rotation.cos(),
+                rotation.sin(),
             ],
             size_flags: [
                 targets.size.x as f32,
@@ -349,7 +348,7 @@ impl CompositePass {
                 if environment.has_image { 1.0 } else { 0.0 },
                 if settings.show_background { 1.0 } else { 0.0 },
             ],
-            sh,
+            sh: sh.map(|c| c.extend(0.0).to_array()),
         };
         queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&uniform));
         let attachment = |view| {

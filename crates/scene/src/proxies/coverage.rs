@@ -195,7 +195,7 @@ mod tests {
 
     fn sphere_triangles(center: Vec3, radius: f32) -> Vec<[Vec3; 3]> {
         let (v, idx) = unit_sphere(64, 32);
-        idx.chunks_exact(3).map(|t| t.map(|i| center + radius * v[i as usize].position)).collect()
+        idx.chunks_exact(3).map(|t| [0, 1, 2].map(|k| center + radius * v[t[k] as usize].position)).collect()
     }
 
     #[test]

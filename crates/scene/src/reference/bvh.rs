@@ -104,18 +104,6 @@ impl Bvh {
         Self { nodes, order }
     }
 
-    /// Number of primitives.
-    #[must_use]
-    pub fn len(&self) -> usize {
-        self.order.len()
-    }
-
-    /// Whether the tree holds no primitives.
-    #[must_use]
-    pub fn is_empty(&self) -> bool {
-        self.order.is_empty()
-    }
-
     /// The box of everything in the tree.
     #[must_use]
     pub fn bounds(&self) -> Aabb {

@@ -96,7 +96,7 @@ mod tests {
     use std::f32::consts::PI;
 
     use super::*;
-    use crate::reference::geometry::{GeometryBuilder, Rect, Sphere};
+    use crate::reference::geometry::{Geometry, GeometryBuilder, Rect, Sphere};
     use crate::reference::sampling::item_rng;
 
     /// Mean and standard error of `batches` independent estimates (one channel).
@@ -115,8 +115,8 @@ mod tests {
     /// (a) On an unoccluded plane the direct irradiance is the closed form `H(N) . L`
     /// (here `Lighting::unshadowed_irradiance`, itself checked against quadrature), for a
     /// directional SH environment. 64 batches of 1024 rays: the measured standard error
-    /// is about 0.05% (stratification helps a lot for this smooth integrand); the test
-    /// demands 1% and at most 5 standard errors.
+    /// is about 1e-4 relative (stratification helps a lot for this smooth integrand) and
+    /// the errors 2e-5 to 2e-4; the test demands 1% and at most 5 standard errors.
     #[test]
     fn unoccluded_plane_matches_sh_irradiance() {
         let mut sh = [Vec3::ZERO; 16];
@@ -130,7 +130,8 @@ mod tests {
         let lighting = Lighting::from_sh(sh);
         let mut builder = GeometryBuilder::new();
         builder.add_rect(ground()).unwrap();
-        let scene = TraceScene { receivers: builder.build(), occluders: None, lighting };
+        // Nothing occludes, not even the plane itself for the tilted normal.
+        let scene = TraceScene { receivers: builder.build(), occluders: Some(Geometry::empty()), lighting };
         for n in [Vec3::Y, Vec3::new(0.3, 0.8, -0.5).normalize()] {
             let exact = scene.lighting.unshadowed_irradiance(n);
             for c in 0..3 {
@@ -176,13 +177,15 @@ mod tests {
     /// environment `L`. The sphere subtends a cap of `sin(theta) = r / d`.
     /// Direct: `E = L (pi - pi sin^2(theta) cos(beta))`. Indirect: the sphere is lit by
     /// `Lhat = pi L` everywhere and reflects `albedo / pi * pi L = L`, so
-    /// `E_ind = L pi sin^2(theta) cos(beta)`. Their sum is exactly `pi L` per ray.
-    /// 32 batches of 1024 rays; the standard errors are printed (about 0.1% of the
-    /// direct and 0.3% of the indirect term); the test demands 5 standard errors and 1%.
+    /// `E_ind = L pi sin^2(theta) cos(beta)`. Their sum is exactly `pi L` per ray, so
+    /// both terms have the same absolute error. 128 batches of 1024 rays: the standard
+    /// error is 2e-4 to 4e-4 of `pi L` (printed); the test demands 4 standard errors and
+    /// 0.5% of `pi L`. (Checked once with 1024 batches: every error within 1.1 standard
+    /// errors, so the estimator shows no bias at that level.)
     #[test]
     fn sphere_blocker_matches_cap_integrals() {
         let l = 1.5;
-        for (as_proxy, beta, d, r) in [(false, 0.0, 2.0, 0.8), (true, 0.6, 3.0, 1.0), (false, 0.9, 2.5, 0.5)] {
+        for (as_proxy, beta, d, r) in [(false, 0.0_f32, 2.0, 0.8), (true, 0.6, 3.0, 1.0), (false, 0.9, 2.5, 0.5)] {
             let axis = Vec3::new(beta.sin(), beta.cos(), 0.0);
             let scene = blocker_scene(axis, d, r, l, as_proxy);
             let theta = (r / d).asin();
@@ -194,15 +197,16 @@ mod tests {
                 let mut rng = item_rng(42, b);
                 irradiance_at(&scene, Vec3::ZERO, Vec3::Y, 1024, &mut rng)
             };
-            let (direct, se_d) = batch_stats(32, |b| f64::from(estimate(b).direct.x));
-            let (indirect, se_i) = batch_stats(32, |b| f64::from(estimate(b).indirect.x));
+            let (direct, se_d) = batch_stats(128, |b| f64::from(estimate(b).direct.x));
+            let (indirect, se_i) = batch_stats(128, |b| f64::from(estimate(b).indirect.x));
             println!(
                 "(b,d) proxy {as_proxy} beta {beta} sin(theta) {:.3}: direct {direct:.5} vs {exact_direct:.5} (se {se_d:.1e}), \
                  indirect {indirect:.5} vs {exact_indirect:.5} (se {se_i:.1e})",
                 r / d
             );
+            let unshadowed = f64::from(PI * l);
             let ok = |got: f64, exact: f64, se: f64| {
-                (got - exact).abs() < 0.01 * exact && (got - exact).abs() < 5.0 * se.max(1e-6 * exact)
+                (got - exact).abs() < 0.005 * unshadowed && (got - exact).abs() < 4.0 * se.max(1e-6 * unshadowed)
             };
             assert!(ok(direct, exact_direct, se_d), "direct {direct} vs {exact_direct} (se {se_d})");
             assert!(ok(indirect, exact_indirect, se_i), "indirect {indirect} vs {exact_indirect} (se {se_i})");

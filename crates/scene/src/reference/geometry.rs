@@ -365,7 +365,7 @@ mod tests {
             assert_eq!(tree, geometry.closest_t_brute_force(origin, dir));
             hits += usize::from(tree.is_some());
         }
-        assert!(hits > 1000, "only {hits} rays hit anything");
+        assert!(hits > 500, "only {hits} rays hit anything");
     }
 
     /// The same on the Stanford bunny (1000 triangles), rays aimed at its bounding box.

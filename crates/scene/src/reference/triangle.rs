@@ -125,8 +125,10 @@ mod tests {
         let mut hits = 0;
         for _ in 0..20_000 {
             let (a, b, c, o) = (point(), point(), point(), point() * 3.0);
-            let d = point();
-            let Some(d) = d.try_normalize() else { continue };
+            // Aim near the triangle (barycentrics in [-0.5, 1.5]) so about half the rays hit.
+            let (wb, wc) = (point() * 1.0 + Vec3::splat(0.5), point());
+            let target = a + (b - a) * wb.x + (c - a) * (wc.x + 0.5) * 0.5;
+            let Some(d) = (target - o).try_normalize() else { continue };
             let reference = moller_trumbore(o, d, a, b, c);
             // Skip grazing cases where f32 and f64 may legitimately disagree: any
             // barycentric within 1e-4 of 0.
@@ -146,7 +148,7 @@ mod tests {
                 assert!((p - (o + d * h.t)).length() < 1e-4);
             }
         }
-        assert!(hits > 1000, "too few hits ({hits}) to mean anything");
+        assert!(hits > 2000, "too few hits ({hits}) to mean anything");
     }
 
     /// A fan of triangles around a vertex: every ray through the fan's interior hits at

@@ -1,0 +1,183 @@
+//! Rendering one frame to a file without a window (`proxygi render`): an EXR with every
+//! layer of [`FrameLayers`] or a PNG of the tone-mapped image, chosen by the extension.
+//! Files are written atomically (a temporary file in the same folder, then a rename).
+
+use std::path::{Path, PathBuf};
+
+use proxygi_scene::Scene;
+
+use crate::error::RenderError;
+use crate::gpu::{self, Gpu};
+use crate::renderer::{RenderSettings, Renderer};
+
+/// The output formats, by file extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OutputFormat {
+    /// `.exr`: linear layers (beauty, irradiance, direct, indirect, position, normal, A).
+    Exr,
+    /// `.png`: the exposed, tone-mapped sRGB image.
+    Png,
+}
+
+impl OutputFormat {
+    /// The format named by `path`'s extension (case-insensitive).
+    ///
+    /// # Errors
+    /// [`RenderError::UnknownOutputFormat`] for any other extension.
+    pub fn from_path(path: &Path) -> Result<Self, RenderError> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("exr") => Ok(Self::Exr),
+            Some("png") => Ok(Self::Png),
+            _ => Err(RenderError::UnknownOutputFormat {
+                path: path.to_path_buf(),
+            }),
+        }
+    }
+}
+
+/// What [`render_to_file`] did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderSummary {
+    /// The file written.
+    pub path: PathBuf,
+    pub format: OutputFormat,
+    pub width: u32,
+    pub height: u32,
+    /// The adapter ("llvmpipe (LLVM 15.0.6, 256 bits) on Vulkan").
+    pub adapter: String,
+    /// Per-pass GPU milliseconds of the frame.
+    pub timings: Vec<(String, f64)>,
+    /// GPU memory the renderer held, bytes.
+    pub gpu_bytes: u64,
+    /// NaN or infinite samples over all layers (EXR only; 0 for PNG).
+    pub non_finite: usize,
+}
+
+/// Renders `scene` at time `time` with its camera and writes `out` (`.exr` or `.png`).
+/// The extension is checked before any GPU work.
+///
+/// # Errors
+/// [`RenderError::UnknownOutputFormat`], device creation errors ([`RenderError::Gpu`]
+/// naming the `mesa-vulkan-drivers` package when no adapter exists), the renderer's
+/// errors, and write errors.
+pub fn render_to_file(
+    scene: &Scene,
+    time: f32,
+    settings: &RenderSettings,
+    out: &Path,
+) -> Result<RenderSummary, RenderError> {
+    OutputFormat::from_path(out)?;
+    let gpu = Gpu::new_headless()?;
+    render_to_file_with(&gpu, scene, time, settings, out)
+}
+
+/// [`render_to_file`] on an existing device.
+///
+/// # Errors
+/// As [`render_to_file`].
+pub fn render_to_file_with(
+    gpu: &Gpu,
+    scene: &Scene,
+    time: f32,
+    settings: &RenderSettings,
+    out: &Path,
+) -> Result<RenderSummary, RenderError> {
+    let format = OutputFormat::from_path(out)?;
+    let (device, queue) = (&gpu.device, &gpu.queue);
+    let mut renderer = Renderer::new(device, queue, scene, settings)?;
+    let pose = scene.pose_at(time);
+    renderer.render(device, queue, &pose, &scene.camera)?;
+    let timings = renderer.wait_timings(device);
+    let non_finite = match format {
+        OutputFormat::Exr => {
+            let layers = renderer.read_layers(device, queue)?;
+            layers.write_exr(out)?;
+            layers.non_finite_count()
+        }
+        OutputFormat::Png => {
+            let rgba = renderer.read_rgba8(device, queue)?;
+            write_png(out, settings.width, settings.height, rgba)?;
+            0
+        }
+    };
+    Ok(RenderSummary {
+        path: out.to_path_buf(),
+        format,
+        width: settings.width,
+        height: settings.height,
+        adapter: gpu::describe(&gpu.info),
+        timings,
+        gpu_bytes: renderer.gpu_bytes(),
+        non_finite,
+    })
+}
+
+/// Writes an RGBA8 image (row 0 at the top) as PNG, atomically.
+///
+/// # Errors
+/// [`RenderError::Write`] when encoding, writing or renaming fails.
+pub fn write_png(path: &Path, width: u32, height: u32, rgba: Vec<u8>) -> Result<(), RenderError> {
+    let fail = |message: String| RenderError::Write {
+        path: path.to_path_buf(),
+        message,
+    };
+    let image = image::RgbaImage::from_raw(width, height, rgba)
+        .ok_or_else(|| fail(format!("{width}x{height} RGBA needs {} bytes", 4 * width * height)))?;
+    let temp = temporary_path(path);
+    let result = image
+        .save_with_format(&temp, image::ImageFormat::Png)
+        .map_err(|err| fail(err.to_string()))
+        .and_then(|()| std::fs::rename(&temp, path).map_err(|err| fail(err.to_string())));
+    if result.is_err() {
+        // The temporary file may not exist; nothing else to do about a failed removal.
+        let _ = std::fs::remove_file(&temp);
+    }
+    result
+}
+
+/// `DIR/.NAME.tmp-PID` beside `path`, so the final rename stays on one file system.
+fn temporary_path(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map_or_else(|| "output".into(), |n| n.to_string_lossy().into_owned());
+    path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn output_format_follows_the_extension_case_insensitively() {
+        assert_eq!(OutputFormat::from_path(Path::new("a/b.EXR")).ok(), Some(OutputFormat::Exr));
+        assert_eq!(OutputFormat::from_path(Path::new("b.png")).ok(), Some(OutputFormat::Png));
+        for bad in ["b.jpg", "b", "b.exr.txt"] {
+            assert!(matches!(
+                OutputFormat::from_path(Path::new(bad)),
+                Err(RenderError::UnknownOutputFormat { .. })
+            ));
+        }
+    }
+
+    #[test]
+    fn png_is_written_atomically_and_reads_back() {
+        let dir = std::env::temp_dir().join(format!("proxygi-passes-png-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("t.png");
+        let rgba: Vec<u8> = (0..2 * 3 * 4).map(|i| (i * 10) as u8).collect();
+        write_png(&path, 2, 3, rgba.clone()).unwrap();
+        let back = image::open(&path).unwrap().to_rgba8();
+        assert_eq!(back.into_raw(), rgba);
+        let leftovers: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(Result::ok)
+            .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+            .collect();
+        assert!(leftovers.is_empty());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

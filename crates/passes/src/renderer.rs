@@ -1,0 +1,657 @@
+//! [`Renderer`]: one frame of the technique, pass by pass.
+//!
+//! ```text
+//!  ScenePose.palettes --> skinning (compute) --> world positions, normals
+//!                                 |
+//!            receivers.display (raster, display res): position, N/z_p, albedo
+//!            receivers.coarse  (raster, display/k):   position, N/z_p       (PG07 sec. 4)
+//!                                 |
+//!  ScenePose.proxies --> accumulate (passes-B): splats, exp*, xi, upsampling
+//!                                 |                   (PG07 eq. 4, 10-12, sec. 4.2)
+//!                        direct, indirect irradiance (display res)
+//!                                 |
+//!            composite: albedo/pi (direct + indirect), environment, tone map
+//!                                 |
+//!                  beauty (Rgba32Float), display (Rgba8UnormSrgb)
+//! ```
+//!
+//! Settings changes rebuild only what they must: a new display size reallocates the
+//! display-resolution targets (and the receiver buffer, whose size follows it), a new
+//! receiver scale the receiver buffer, new `eta`/clamping re-uploads the tables, and mode
+//! toggles, exposure and environment intensity reallocate nothing. Pipelines are built
+//! once, in [`Renderer::new`].
+
+use std::sync::OnceLock;
+use std::time::Instant;
+
+use glam::{DMat3, UVec2, Vec3};
+use proxygi_core::rotation::ShRotation;
+use proxygi_core::shader::Lighting;
+use proxygi_core::{ShadeParams, ShadingTables};
+use proxygi_scene::layers::FrameLayers;
+use proxygi_scene::{Camera, Scene, ScenePose};
+
+use crate::accumulate::{AccumulationFrame, AccumulationMode, Fallback, ProxyAccumulation, Upsample};
+use crate::buffers::{BufferKind, NamedBuffer};
+use crate::composite::{CompositePass, CompositeSettings, CompositeTargets, EnvironmentTexture};
+use crate::error::RenderError;
+use crate::gpu;
+use crate::readback;
+use crate::receivers::{receiver_size, ReceiverPass, ReceiverTargets, SceneMaterials};
+use crate::skinning::{SceneGeometry, SkinningPass};
+use crate::timing::PassTimer;
+use crate::view::FrameView;
+
+/// Everything a frame depends on besides the scene, pose and camera.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderSettings {
+    /// Display width, pixels.
+    pub width: u32,
+    /// Display height, pixels.
+    pub height: u32,
+    /// Display pixels per receiver-buffer texel per axis (PG07 uses 2 or 4); the receiver
+    /// buffer is `ceil(width / k) x ceil(height / k)`. Ignored with [`Upsample::Full`].
+    pub receiver_scale: u32,
+    /// The technique's parameters.
+    pub params: ShadeParams,
+    /// How receiver-buffer results reach display resolution.
+    pub upsample: Upsample,
+    /// What unmatched display pixels get.
+    pub fallback: Fallback,
+    /// Exposure, stops (radiance times `2^exposure` before the tone map).
+    pub exposure: f32,
+    /// Multiplier of the scene environment's radiance (lighting and background).
+    pub env_intensity: f32,
+    /// Extra rotation of the environment about +Y, degrees, on top of the scene's.
+    pub env_rotation_deg: f32,
+    /// Draw the environment behind the receivers (else black).
+    pub show_background: bool,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        Self {
+            width: 512,
+            height: 512,
+            receiver_scale: 2,
+            params: ShadeParams::default(),
+            upsample: Upsample::default(),
+            fallback: Fallback::default(),
+            exposure: 0.0,
+            env_intensity: 1.0,
+            env_rotation_deg: 0.0,
+            show_background: true,
+        }
+    }
+}
+
+impl RenderSettings {
+    /// The display size.
+    #[must_use]
+    pub fn size(&self) -> UVec2 {
+        UVec2::new(self.width, self.height)
+    }
+
+    /// The receiver-buffer size: display / `receiver_scale`, rounded up.
+    #[must_use]
+    pub fn receiver_size(&self) -> UVec2 {
+        receiver_size(self.size(), self.receiver_scale.max(1))
+    }
+
+    fn mode(&self) -> AccumulationMode {
+        AccumulationMode::new(self.upsample, self.fallback)
+    }
+
+    fn composite(&self) -> CompositeSettings {
+        CompositeSettings {
+            exposure_ev: self.exposure,
+            env_intensity: self.env_intensity,
+            env_rotation_deg: self.env_rotation_deg,
+            show_background: self.show_background,
+        }
+    }
+
+    fn validate(&self, max: u32) -> Result<(), RenderError> {
+        if !(1..=max).contains(&self.width) || !(1..=max).contains(&self.height) {
+            return Err(RenderError::InvalidSize {
+                width: self.width,
+                height: self.height,
+                max,
+            });
+        }
+        if self.receiver_scale == 0 {
+            return Err(RenderError::InvalidReceiverScale {
+                scale: self.receiver_scale,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// What [`Renderer::render`] reports about the frame it submitted.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrameStats {
+    /// Frames rendered so far, this one included.
+    pub frame: u64,
+    /// CPU time spent encoding and submitting, milliseconds.
+    pub cpu_ms: f64,
+    /// Proxies accumulated.
+    pub proxies: usize,
+    /// Display size.
+    pub display_size: UVec2,
+    /// Receiver-buffer size.
+    pub receiver_size: UVec2,
+}
+
+/// The scene's resources on the GPU.
+struct SceneResources {
+    geometry: SceneGeometry,
+    materials: SceneMaterials,
+    environment: EnvironmentTexture,
+    /// The scene environment's radiance SH (before the settings' intensity and rotation).
+    sh: [Vec3; 16],
+}
+
+/// The frame orchestrator; see the module docs.
+pub struct Renderer {
+    settings: RenderSettings,
+    timer: PassTimer,
+    skinning: SkinningPass,
+    receivers: ReceiverPass,
+    accumulation: ProxyAccumulation,
+    composite: CompositePass,
+    scene: SceneResources,
+    /// The scene's lighting with the settings' intensity and rotation applied.
+    lighting: Lighting,
+    display: ReceiverTargets,
+    coarse: ReceiverTargets,
+    output: CompositeTargets,
+    timings: Vec<(String, f64)>,
+    frame: u64,
+}
+
+/// The unclamped shading tables, generated once per process (they depend on nothing).
+fn shading_tables() -> &'static ShadingTables {
+    static TABLES: OnceLock<ShadingTables> = OnceLock::new();
+    TABLES.get_or_init(proxygi_tables::generate)
+}
+
+/// Runs `work` inside validation and out-of-memory error scopes; an error becomes
+/// [`RenderError::Device`].
+fn scoped<T>(
+    device: &wgpu::Device,
+    during: &'static str,
+    work: impl FnOnce() -> Result<T, RenderError>,
+) -> Result<T, RenderError> {
+    let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let result = work();
+    let validation = pollster::block_on(validation.pop());
+    let oom = pollster::block_on(oom.pop());
+    let value = result?;
+    match validation.or(oom) {
+        Some(error) => Err(RenderError::Device {
+            during,
+            message: error.to_string(),
+        }),
+        None => Ok(value),
+    }
+}
+
+impl Renderer {
+    /// Builds every pipeline and uploads `scene` for frames of `settings`.
+    ///
+    /// `device` must have been created with [`gpu::required_features`] and
+    /// [`gpu::required_limits`] (as [`gpu::Gpu::new_headless`] and
+    /// [`gpu::device_descriptor`] do).
+    ///
+    /// # Errors
+    /// [`RenderError::Gpu`] when the device lacks a feature or limit, and the errors of
+    /// [`Self::set_scene`] and [`Self::set_settings`].
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+        settings: &RenderSettings,
+    ) -> Result<Self, RenderError> {
+        check_device(device)?;
+        settings.validate(device.limits().max_texture_dimension_2d)?;
+        scoped(device, "building the renderer", || {
+            let skinning = SkinningPass::new(device);
+            let receivers = ReceiverPass::new(device);
+            let composite = CompositePass::new(device);
+            let mut accumulation = ProxyAccumulation::new(device, queue, shading_tables());
+            let scene_resources = upload_scene(device, queue, &skinning, &receivers, scene)?;
+            let size = settings.size();
+            let coarse_size = settings.receiver_size();
+            let scale = settings.receiver_scale;
+            let lighting = lighting(&scene_resources.sh, settings);
+            accumulation.resize(device, coarse_size, size);
+            accumulation.set_params(device, queue, &settings.params, &lighting, &settings.mode());
+            Ok(Self {
+                timer: PassTimer::new(device, queue),
+                display: ReceiverTargets::new(device, "receivers.display", size, 1, true),
+                coarse: ReceiverTargets::new(device, "receivers.coarse", coarse_size, scale, false),
+                output: CompositeTargets::new(device, size),
+                settings: *settings,
+                skinning,
+                receivers,
+                accumulation,
+                composite,
+                scene: scene_resources,
+                lighting,
+                timings: Vec::new(),
+                frame: 0,
+            })
+        })
+    }
+
+    /// Replaces the scene (geometry, materials, environment).
+    ///
+    /// # Errors
+    /// Invalid meshes ([`RenderError::IndexOutOfRange`] and the like), scenes too large
+    /// for the device, and GPU errors while uploading ([`RenderError::Device`]). On error
+    /// the previous scene stays.
+    pub fn set_scene(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+    ) -> Result<(), RenderError> {
+        let resources = scoped(device, "uploading the scene", || {
+            upload_scene(device, queue, &self.skinning, &self.receivers, scene)
+        })?;
+        self.scene = resources;
+        self.lighting = lighting(&self.scene.sh, &self.settings);
+        self.accumulation.set_params(
+            device,
+            queue,
+            &self.settings.params,
+            &self.lighting,
+            &self.settings.mode(),
+        );
+        Ok(())
+    }
+
+    /// Resizes the display (and with it the receiver buffer).
+    ///
+    /// # Errors
+    /// As [`Self::set_settings`].
+    pub fn resize(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        width: u32,
+        height: u32,
+    ) -> Result<(), RenderError> {
+        let settings = RenderSettings {
+            width,
+            height,
+            ..self.settings
+        };
+        self.set_settings(device, queue, &settings)
+    }
+
+    /// Applies new settings, rebuilding only what they change (see the module docs).
+    ///
+    /// # Errors
+    /// [`RenderError::InvalidSize`], [`RenderError::InvalidReceiverScale`], and
+    /// [`RenderError::Device`] when the device refuses the new targets. On error the
+    /// previous settings stay.
+    pub fn set_settings(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        settings: &RenderSettings,
+    ) -> Result<(), RenderError> {
+        settings.validate(device.limits().max_texture_dimension_2d)?;
+        let old = self.settings;
+        let size = settings.size();
+        let coarse_size = settings.receiver_size();
+        if size != old.size() || settings.receiver_scale != old.receiver_scale {
+            let (display, output) = if size == old.size() {
+                (None, None)
+            } else {
+                (
+                    Some(ReceiverTargets::new(device, "receivers.display", size, 1, true)),
+                    Some(CompositeTargets::new(device, size)),
+                )
+            };
+            let coarse = scoped(device, "resizing the targets", || {
+                Ok(ReceiverTargets::new(
+                    device,
+                    "receivers.coarse",
+                    coarse_size,
+                    settings.receiver_scale,
+                    false,
+                ))
+            })?;
+            if let Some(display) = display {
+                self.display = display;
+            }
+            if let Some(output) = output {
+                self.output = output;
+            }
+            self.coarse = coarse;
+            self.accumulation.resize(device, coarse_size, size);
+        }
+        let lighting_changed = settings.env_intensity != old.env_intensity
+            || settings.env_rotation_deg != old.env_rotation_deg;
+        if lighting_changed {
+            self.lighting = lighting(&self.scene.sh, settings);
+        }
+        if settings.params != old.params
+            || settings.upsample != old.upsample
+            || settings.fallback != old.fallback
+            || lighting_changed
+        {
+            self.accumulation.set_params(
+                device,
+                queue,
+                &settings.params,
+                &self.lighting,
+                &settings.mode(),
+            );
+        }
+        self.settings = *settings;
+        Ok(())
+    }
+
+    /// Encodes and submits one frame: skinning, receivers at both resolutions, the proxy
+    /// accumulation, the composite. Per-pass GPU times of an earlier frame are collected
+    /// without blocking (see [`Self::timings`]).
+    ///
+    /// # Errors
+    /// A pose that does not fit the scene ([`RenderError::MissingPalette`],
+    /// [`RenderError::JointOutOfRange`]), an invalid camera, too many proxies, or a GPU
+    /// error during the frame. Nothing is submitted on error.
+    pub fn render(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        pose: &ScenePose,
+        camera: &Camera,
+    ) -> Result<FrameStats, RenderError> {
+        let start = Instant::now();
+        let view = FrameView::new(camera, self.settings.size())?;
+        self.skinning
+            .write_pose(device, queue, &mut self.scene.geometry, pose)?;
+        let command_buffer = scoped(device, "encoding the frame", || {
+            let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("renderer::frame"),
+            });
+            self.skinning
+                .encode(&mut encoder, &self.scene.geometry, &mut self.timer);
+            self.receivers.encode(
+                queue,
+                &mut encoder,
+                &self.scene.geometry,
+                &self.scene.materials,
+                &view,
+                &mut self.display,
+                &mut self.coarse,
+                &mut self.timer,
+            );
+            let frame = AccumulationFrame {
+                coarse: &self.coarse,
+                display: &self.display,
+                proxies: &pose.proxies,
+            };
+            self.accumulation
+                .encode(device, queue, &mut encoder, &frame, &mut self.timer)?;
+            let outputs = self.accumulation.outputs();
+            self.composite.encode(
+                device,
+                queue,
+                &mut encoder,
+                &view,
+                &self.display,
+                (outputs.direct, outputs.indirect),
+                &self.scene.environment,
+                self.lighting.sh(),
+                &self.settings.composite(),
+                &self.output,
+                &mut self.timer,
+            );
+            self.timer.resolve(&mut encoder);
+            Ok(encoder.finish())
+        })?;
+        queue.submit([command_buffer]);
+        if let Some(times) = self.timer.try_read_ms(device) {
+            self.timings = times;
+        }
+        self.frame += 1;
+        Ok(FrameStats {
+            frame: self.frame,
+            cpu_ms: start.elapsed().as_secs_f64() * 1e3,
+            proxies: pose.proxies.len(),
+            display_size: self.settings.size(),
+            receiver_size: self.coarse.size,
+        })
+    }
+
+    /// Per-pass GPU milliseconds of the latest frame whose timestamps have arrived (passes
+    /// with the same label summed); empty without `TIMESTAMP_QUERY`.
+    #[must_use]
+    pub fn timings(&self) -> Vec<(String, f64)> {
+        self.timings.clone()
+    }
+
+    /// Blocks until the latest submitted frame's timestamps are read, and returns them
+    /// (for benchmarks and headless runs).
+    pub fn wait_timings(&mut self, device: &wgpu::Device) -> Vec<(String, f64)> {
+        self.timings = self.timer.read_ms(device);
+        self.timings.clone()
+    }
+
+    /// The tone-mapped sRGB result (`Rgba8UnormSrgb`), for egui.
+    #[must_use]
+    pub fn final_view(&self) -> &wgpu::TextureView {
+        &self.output.display_view
+    }
+
+    /// The texture behind [`Self::final_view`].
+    #[must_use]
+    pub fn final_texture(&self) -> &wgpu::Texture {
+        &self.output.display
+    }
+
+    /// Every intermediate image of the frame, for the inspector: receivers, the
+    /// accumulation's buffers, and the outputs.
+    #[must_use]
+    pub fn buffers(&self) -> Vec<NamedBuffer> {
+        let mut out = Vec::new();
+        for (set, name) in [(&self.display, "display"), (&self.coarse, "coarse")] {
+            out.push(NamedBuffer::new(
+                format!("receivers.{name}.position"),
+                &set.position,
+                BufferKind::Position,
+                "receiver position p (world), w = 1 where a surface is (PG07 sec. 4)",
+            ));
+            out.push(NamedBuffer::new(
+                format!("receivers.{name}.normal_depth"),
+                &set.normal_depth,
+                BufferKind::NormalDepth,
+                "receiver normal N_p (world) and eye-space depth z_p = (p - e) . E (PG07 sec. 4)",
+            ));
+        }
+        if let Some(albedo) = &self.display.albedo {
+            out.push(NamedBuffer::new(
+                "receivers.display.albedo",
+                albedo,
+                BufferKind::Rgb,
+                "linear albedo: base colour factor times texture",
+            ));
+        }
+        out.extend(self.accumulation.buffers());
+        out.push(NamedBuffer::new(
+            "composite.beauty",
+            &self.output.beauty,
+            BufferKind::Rgb,
+            "outgoing radiance albedo/pi (direct + indirect), environment behind (linear)",
+        ));
+        out.push(NamedBuffer::new(
+            "composite.final",
+            &self.output.display,
+            BufferKind::Display,
+            "exposed, ACES-fitted tone-mapped, sRGB-encoded final image",
+        ));
+        out
+    }
+
+    /// Bytes of GPU memory this renderer holds in textures and buffers.
+    ///
+    /// The accumulation's textures are counted through its [`ProxyAccumulation::buffers`];
+    /// its few uniform, table and proxy buffers are not visible from here.
+    #[must_use]
+    pub fn gpu_bytes(&self) -> u64 {
+        let accumulation: u64 = self
+            .accumulation
+            .buffers()
+            .iter()
+            .map(|b| gpu::texture_bytes(&b.texture))
+            .sum();
+        self.timer.gpu_bytes()
+            + self.scene.geometry.gpu_bytes()
+            + self.scene.materials.gpu_bytes()
+            + self.scene.environment.gpu_bytes()
+            + self.receivers.gpu_bytes()
+            + self.display.gpu_bytes()
+            + self.coarse.gpu_bytes()
+            + self.composite.gpu_bytes()
+            + self.output.gpu_bytes()
+            + accumulation
+    }
+
+    /// Reads the latest frame back as the layers of an EXR (row 0 at the top; direct,
+    /// indirect, irradiance, position and normal zero on the background).
+    ///
+    /// # Errors
+    /// [`RenderError::Readback`] when mapping fails.
+    pub fn read_layers(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+    ) -> Result<FrameLayers, RenderError> {
+        let outputs = self.accumulation.outputs();
+        let beauty = readback::read_rgba32f(device, queue, &self.output.beauty, "the beauty")?;
+        let position =
+            readback::read_rgba32f(device, queue, &self.display.position, "the positions")?;
+        let normal_depth =
+            readback::read_rgba32f(device, queue, &self.display.normal_depth, "the normals")?;
+        let direct = readback::read_rgb32f(device, queue, outputs.direct.texture(), "the direct light")?;
+        let indirect =
+            readback::read_rgb32f(device, queue, outputs.indirect.texture(), "the indirect light")?;
+        let size = self.settings.size();
+        let mut layers = FrameLayers::zeroed(size.x, size.y);
+        for i in 0..layers.pixel_count() {
+            layers.beauty[i] = beauty[i].truncate();
+            if position[i].w > 0.5 {
+                layers.alpha[i] = 1.0;
+                layers.position[i] = position[i].truncate();
+                layers.normal[i] = normal_depth[i].truncate();
+                layers.direct[i] = direct[i];
+                layers.indirect[i] = indirect[i];
+                layers.irradiance[i] = direct[i] + indirect[i];
+            }
+        }
+        Ok(layers)
+    }
+
+    /// The latest frame's tone-mapped sRGB image: `width * height * 4` bytes, RGBA, row 0
+    /// at the top.
+    ///
+    /// # Errors
+    /// [`RenderError::Readback`] when mapping fails.
+    pub fn read_rgba8(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Vec<u8>, RenderError> {
+        readback::read_texture_bytes(device, queue, &self.output.display, "the final image")
+    }
+
+    /// The skinned world-space positions of the latest frame, one per vertex of the
+    /// scene's meshes in order (for tests against the CPU skinning).
+    ///
+    /// # Errors
+    /// [`RenderError::Readback`] when mapping fails.
+    pub fn read_skinned_positions(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+    ) -> Result<Vec<Vec3>, RenderError> {
+        let bytes = readback::read_buffer(device, queue, &self.scene.geometry.positions, "skinned positions")?;
+        let all: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes);
+        Ok(all
+            .iter()
+            .take(self.scene.geometry.vertex_count as usize)
+            .map(|p| Vec3::new(p[0], p[1], p[2]))
+            .collect())
+    }
+
+    /// The display-resolution receiver targets (for tests and the inspector's probe).
+    #[must_use]
+    pub fn display_receivers(&self) -> &ReceiverTargets {
+        &self.display
+    }
+
+    /// The receiver-buffer targets.
+    #[must_use]
+    pub fn coarse_receivers(&self) -> &ReceiverTargets {
+        &self.coarse
+    }
+
+    /// The current settings.
+    #[must_use]
+    pub fn settings(&self) -> &RenderSettings {
+        &self.settings
+    }
+}
+
+/// The lighting the accumulation shades with: the scene's SH radiance, scaled by the
+/// settings' intensity and turned by their extra rotation about +Y.
+fn lighting(sh: &[Vec3; 16], settings: &RenderSettings) -> Lighting {
+    let mut out = sh.map(|c| c * settings.env_intensity);
+    if settings.env_rotation_deg != 0.0 {
+        let rotation = ShRotation::new(
+            4,
+            DMat3::from_rotation_y(f64::from(settings.env_rotation_deg).to_radians()),
+        );
+        for channel in 0..3 {
+            let rotated = rotation.apply16(&out.map(|c| c[channel]));
+            for (c, r) in out.iter_mut().zip(rotated) {
+                c[channel] = r;
+            }
+        }
+    }
+    Lighting::new(out)
+}
+
+/// Uploads geometry, materials and the environment of `scene`.
+fn upload_scene(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    skinning: &SkinningPass,
+    receivers: &ReceiverPass,
+    scene: &Scene,
+) -> Result<SceneResources, RenderError> {
+    let geometry = skinning.upload(device, &scene.meshes)?;
+    let materials = receivers.upload_materials(device, queue, &scene.meshes);
+    let environment = EnvironmentTexture::new(device, queue, &scene.environment);
+    Ok(SceneResources {
+        geometry,
+        materials,
+        environment,
+        sh: scene.environment.sh,
+    })
+}
+
+/// Checks a device created elsewhere (by eframe) for the features and limits.
+fn check_device(device: &wgpu::Device) -> Result<(), RenderError> {
+    let missing = gpu::missing_requirements(device.features(), &device.limits());
+    if missing.is_empty() {
+        Ok(())
+    } else {
+        Err(RenderError::Gpu(gpu::GpuError::Unsupported {
+            adapter: "the given device".to_owned(),
+            missing: missing.join(", "),
+        }))
+    }
+}

@@ -1,0 +1,74 @@
+//! Helpers shared by the GPU tests: the device, the test-data folder, small readbacks.
+//!
+//! GPU tests never skip: without an adapter they fail, naming the package to install.
+
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+use proxygi_passes::Gpu;
+
+/// A headless device; panics with the install hint (`mesa-vulkan-drivers libvulkan1`,
+/// `WGPU_BACKEND=vulkan`) when there is none.
+pub fn gpu() -> Gpu {
+    Gpu::new_headless().unwrap_or_else(|err| {
+        panic!("GPU tests need a Vulkan adapter (Debian: apt-get install mesa-vulkan-drivers libvulkan1): {err}")
+    })
+}
+
+/// `/work/shared/data`, resolved from this crate; panics when it is missing.
+pub fn data_dir() -> PathBuf {
+    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data"));
+    assert!(
+        dir.is_dir(),
+        "test data folder {} is missing (the shared data set of the project)",
+        dir.display()
+    );
+    dir
+}
+
+/// Where tests write images for people to look at: `target/test-output/passes`.
+pub fn output_dir() -> PathBuf {
+    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../target/test-output/passes"));
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+    dir
+}
+
+/// The receivers of one frame of `scene` at its own time: skinning and receiver setup at
+/// `size` and at `size / scale`, submitted.
+pub struct Receivers {
+    pub display: proxygi_passes::receivers::ReceiverTargets,
+    pub coarse: proxygi_passes::receivers::ReceiverTargets,
+    pub view: proxygi_passes::view::FrameView,
+}
+
+pub fn rasterize(gpu: &Gpu, scene: &proxygi_scene::Scene, size: glam::UVec2, scale: u32) -> Receivers {
+    use proxygi_passes::receivers::{receiver_size, ReceiverPass, ReceiverTargets};
+    use proxygi_passes::skinning::SkinningPass;
+    let (device, queue) = (&gpu.device, &gpu.queue);
+    let skinning = SkinningPass::new(device);
+    let receivers = ReceiverPass::new(device);
+    let mut geometry = skinning.upload(device, &scene.meshes).expect("the scene uploads");
+    let materials = receivers.upload_materials(device, queue, &scene.meshes);
+    let mut display = ReceiverTargets::new(device, "test.display", size, 1, true);
+    let mut coarse =
+        ReceiverTargets::new(device, "test.coarse", receiver_size(size, scale), scale, false);
+    let mut timer = proxygi_passes::PassTimer::new(device, queue);
+    let pose = scene.pose_at(scene.time);
+    let view = proxygi_passes::view::FrameView::new(&scene.camera, size).expect("a valid camera");
+    skinning.write_pose(device, queue, &mut geometry, &pose).expect("the pose fits");
+    let mut encoder = device.create_command_encoder(&Default::default());
+    skinning.encode(&mut encoder, &geometry, &mut timer);
+    receivers.encode(
+        queue,
+        &mut encoder,
+        &geometry,
+        &materials,
+        &view,
+        &mut display,
+        &mut coarse,
+        &mut timer,
+    );
+    queue.submit([encoder.finish()]);
+    Receivers { display, coarse, view }
+}

@@ -1,0 +1,116 @@
+//! Golden images of whole frames, compared with NVIDIA's FLIP metric (`nv-flip`, as wgpu's
+//! own test harness does).
+//!
+//! References live in `tests/golden/NAME.png`. A missing reference fails the test unless
+//! `UPDATE_GOLDEN=1`, which writes it (and replaces a mismatching one). On failure the
+//! render and a FLIP error map are written to `target/test-output/passes/NAME-actual.png`
+//! and `NAME-difference.png`.
+//!
+//! Thresholds: mean FLIP <= 0.01 and 99th-percentile FLIP <= 0.1. FLIP is 0 for identical
+//! images and about 0.1 for a just-noticeable local difference at the default viewing
+//! distance (67 pixels per degree). Re-rendering on the same driver is bit-exact; another
+//! driver differs by float rounding in the receivers (silhouette pixels switching between
+//! the upsampler and its fallback), which stays far below these values, while a wrong
+//! shadow, a missing bounce or a colour-space slip moves the mean above 0.02.
+
+mod common;
+
+use std::path::PathBuf;
+
+use proxygi_passes::renderer::{RenderSettings, Renderer};
+use proxygi_passes::accumulate::Upsample;
+use proxygi_scene::Scene;
+
+const MEAN_LIMIT: f32 = 0.01;
+const P99_LIMIT: f32 = 0.1;
+
+fn golden_dir() -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden"))
+}
+
+fn rgb(rgba: &[u8]) -> Vec<u8> {
+    rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect()
+}
+
+/// Compares `rgba` (`width * height` pixels) with the reference `name`.
+fn compare_golden(name: &str, width: u32, height: u32, rgba: &[u8]) {
+    let path = golden_dir().join(format!("{name}.png"));
+    let update = std::env::var("UPDATE_GOLDEN").is_ok_and(|v| v == "1");
+    let save = |path: &std::path::Path, w, h, data: Vec<u8>| {
+        image::RgbImage::from_raw(w, h, data)
+            .expect("sized buffer")
+            .save(path)
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    };
+    let Ok(reference) = image::open(&path) else {
+        if update {
+            std::fs::create_dir_all(golden_dir()).expect("golden folder");
+            save(&path, width, height, rgb(rgba));
+            eprintln!("wrote the missing reference {}", path.display());
+            return;
+        }
+        panic!("{} is missing: run with UPDATE_GOLDEN=1 to create it", path.display());
+    };
+    let reference = reference.to_rgb8();
+    assert_eq!(reference.dimensions(), (width, height), "{name}: reference size");
+    let error = nv_flip::flip(
+        nv_flip::FlipImageRgb8::with_data(width, height, reference.as_raw()),
+        nv_flip::FlipImageRgb8::with_data(width, height, &rgb(rgba)),
+        nv_flip::DEFAULT_PIXELS_PER_DEGREE,
+    );
+    let mut pool = nv_flip::FlipPool::from_image(&error);
+    let (mean, p99) = (pool.mean(), pool.get_percentile(0.99, false));
+    eprintln!("{name}: FLIP mean {mean:.5}, 99th percentile {p99:.5}");
+    if mean <= MEAN_LIMIT && p99 <= P99_LIMIT {
+        return;
+    }
+    let out = common::output_dir();
+    save(&out.join(format!("{name}-actual.png")), width, height, rgb(rgba));
+    let difference = error.apply_color_lut(&nv_flip::magma_lut());
+    save(&out.join(format!("{name}-difference.png")), width, height, difference.to_vec());
+    if update {
+        save(&path, width, height, rgb(rgba));
+        eprintln!("replaced {}", path.display());
+        return;
+    }
+    panic!(
+        "{name}: FLIP mean {mean:.4} (limit {MEAN_LIMIT}), 99th percentile {p99:.4} (limit \
+         {P99_LIMIT}); see {}",
+        out.display()
+    );
+}
+
+fn render(scene: &Scene, time: f32, settings: &RenderSettings) -> Vec<u8> {
+    let gpu = common::gpu();
+    let (device, queue) = (&gpu.device, &gpu.queue);
+    let mut renderer = Renderer::new(device, queue, scene, settings).expect("renderer");
+    renderer
+        .render(device, queue, &scene.pose_at(time), &scene.camera)
+        .expect("frame");
+    renderer.read_rgba8(device, queue).expect("readback")
+}
+
+#[test]
+fn default_scene_bilateral() {
+    let settings = RenderSettings {
+        width: 128,
+        height: 128,
+        receiver_scale: 2,
+        ..RenderSettings::default()
+    };
+    let rgba = render(&Scene::default_scene(), 1.0, &settings);
+    compare_golden("default_128_bilateral_k2", 128, 128, &rgba);
+}
+
+#[test]
+fn spheres_scene_full_resolution() {
+    let settings = RenderSettings {
+        width: 128,
+        height: 96,
+        upsample: Upsample::Full,
+        ..RenderSettings::default()
+    };
+    let scene = Scene::builtin("spheres").expect("built-in spheres scene");
+    let rgba = render(&scene, 0.0, &settings);
+    compare_golden("spheres_128x96_full", 128, 96, &rgba);
+}
