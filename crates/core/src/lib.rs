@@ -5,14 +5,21 @@
 
 pub mod basis;
 pub mod codegen;
+pub mod eta;
+pub mod exp;
 pub mod gaunt;
 pub mod indirect;
+pub mod log;
 pub mod lut;
+pub mod ol;
 pub mod product;
 pub mod project;
 pub mod quadrature;
+pub mod report;
 pub mod rotation;
 pub mod rules;
+pub mod shader;
+pub mod shading_tables;
 pub mod proxy;
 pub mod zonal;
 

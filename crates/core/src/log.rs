@@ -15,8 +15,9 @@
 //! `exp*(log*(g)) = g`; the clamp bounds the log where the truncated `g` is near 0 or
 //! negative, at the price of a residual that grows with the blocker (measured in the tests).
 
+use crate::basis::order_from_len;
 use crate::exp::{product_eigen, sh_one};
-use crate::zonal::sphere_visibility_zh;
+use crate::zonal::sphere_occlusion_zh;
 
 /// SHEXP's eigenvalue clamp: eigenvalues below this fraction of the largest are raised to it.
 pub const LOG_EIGEN_CLAMP: f64 = 0.02;
@@ -40,20 +41,10 @@ fn q(x: f64) -> f64 {
 #[must_use]
 pub fn log_reference(g: &[f64]) -> Vec<f64> {
     let eig = product_eigen(g);
-    let max = eig.eigenvalues.max();
-    let eps = LOG_EIGEN_CLAMP * max;
-    let v = &eig.eigenvectors;
-    let n = g.len();
-    let one = sh_one(crate::basis::order_from_len(n));
+    let eps = LOG_EIGEN_CLAMP * eig.values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let one = sh_one(order_from_len(g.len()));
     let g_minus_1: Vec<f64> = g.iter().zip(&one).map(|(a, b)| a - b).collect();
-    // Coordinates in the eigenbasis, R (g - 1), scaled by q of the clamped eigenvalues.
-    let w: Vec<f64> = (0..n)
-        .map(|j| {
-            let c: f64 = (0..n).map(|i| v[(i, j)] * g_minus_1[i]).sum();
-            c * q(eig.eigenvalues[j].max(eps))
-        })
-        .collect();
-    (0..n).map(|i| (0..n).map(|j| v[(i, j)] * w[j]).sum()).collect()
+    eig.apply(|x| q(x.max(eps)), &g_minus_1)
 }
 
 /// The full SH vector (`order^2` values) of a zonal function along +z with ZH coefficients
@@ -71,17 +62,8 @@ pub fn zh_along_z(zh: &[f64]) -> Vec<f64> {
 /// The `(l, 0)` coefficients of a full SH vector: its ZH part along +z.
 #[must_use]
 pub fn zonal_part(f: &[f64]) -> Vec<f64> {
-    let order = crate::basis::order_from_len(f.len());
+    let order = order_from_len(f.len());
     (0..order).map(|l| f[l * l + l]).collect()
-}
-
-/// ZH of the environment visibility `1 - cap(theta)` of a blocker along +z, from
-/// `sin(theta)` in `[0, 1]`: `(sqrt(4 pi) - cap_0, -cap_1, ..., -cap_{order-1})`.
-#[must_use]
-pub fn environment_visibility_zh(order: usize, sin_theta: f64) -> Vec<f64> {
-    let mut zh: Vec<f64> = sphere_visibility_zh(order, sin_theta).iter().map(|c| -c).collect();
-    zh[0] += crate::exp::SQRT_4PI;
-    zh
 }
 
 /// ZH (`order` values) of SHEXP's log of the environment visibility `1 - cap(theta)` of one
@@ -94,6 +76,117 @@ pub fn environment_visibility_zh(order: usize, sin_theta: f64) -> Vec<f64> {
 /// If `order` is 0 or above the Gaunt tensor's maximum.
 #[must_use]
 pub fn log_visibility_zh(order: usize, sin_theta: f64) -> Vec<f64> {
-    let g = zh_along_z(&environment_visibility_zh(order, sin_theta));
+    let g = zh_along_z(&sphere_occlusion_zh(order, sin_theta));
     zonal_part(&log_reference(&g))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::exp::{exp_reference, gaunt};
+    use crate::zonal::{rotate_zh, sphere_visibility_zh};
+    use glam::DVec3;
+
+    fn norm(v: &[f64]) -> f64 {
+        v.iter().map(|x| x * x).sum::<f64>().sqrt()
+    }
+
+    fn diff(a: &[f64], b: &[f64]) -> f64 {
+        norm(&a.iter().zip(b).map(|(x, y)| x - y).collect::<Vec<_>>())
+    }
+
+    #[test]
+    fn q_is_continuous_at_one() {
+        assert_eq!(q(1.0), 1.0);
+        for d in [1e-12, 1e-8, 1e-4] {
+            // q(1 + d) = 1 - d/2 + d^2/3 - ...
+            // (plus rounding: 1 + d itself is rounded to 1e-16)
+            assert!((q(1.0 + d) - (1.0 - d / 2.0)).abs() < d * d + 1e-15, "d = {d}");
+        }
+        assert!((q(0.02) - 0.02f64.ln() / (0.02 - 1.0)).abs() < 1e-15);
+    }
+
+    // Independent truth: without the clamp, log*(g) = ln(M_g) 1, whose Taylor series
+    // ln(I + X) 1 = sum_k (-1)^{k+1} X^k 1 / k (X = M_g - I, applied with SH products only)
+    // converges for eigenvalues in (0, 2). For sin(theta) <= 0.4 the eigenvalues of the
+    // blocker's product matrix lie in [0.55, 1.05], so 200 terms leave < 1e-14.
+    #[test]
+    fn unclamped_log_matches_the_log_series() {
+        let product = gaunt(4);
+        for a in [0.05, 0.2, 0.4] {
+            let g = zh_along_z(&sphere_occlusion_zh(4, a));
+            let one = sh_one(4);
+            let mut term = one.clone();
+            let mut series = vec![0.0; 16];
+            for k in 1..=200 {
+                // term <- (M_g - I) term
+                term = product.product(&g, &term).iter().zip(&term).map(|(x, t)| x - t).collect();
+                let sign = if k % 2 == 1 { 1.0 } else { -1.0 };
+                series.iter_mut().zip(&term).for_each(|(s, t)| *s += sign * t / k as f64);
+            }
+            let log = log_reference(&g);
+            assert!(diff(&log, &series) < 1e-12 * norm(&series), "sin theta {a}");
+        }
+    }
+
+    // M_g commutes with rotations about z for zonal g, so its log is zonal: the off-zonal
+    // coefficients are rounding.
+    #[test]
+    fn log_of_a_zonal_vector_is_zonal() {
+        for a in [0.1, 0.5, 0.8, 1.0] {
+            let log = log_reference(&zh_along_z(&sphere_occlusion_zh(4, a)));
+            for (i, v) in log.iter().enumerate() {
+                if ![0, 2, 6, 12].contains(&i) {
+                    assert!(v.abs() < 1e-13, "sin theta {a}: coefficient {i} = {v:e}");
+                }
+            }
+        }
+    }
+
+    // exp* of the (rotated) log reproduces the blocker's visibility 1 - cap. Two effects
+    // limit it: the truncated product is not associative, so even the unclamped log's exp*
+    // is not g (error ~ sin^8, measured 1.4e-10 at 0.1, 7.9e-7 at 0.3, 2.4e-5 at 0.5), and
+    // beyond about 0.65 the eigenvalue clamp changes the log itself (measured 8.9e-4 at 0.7,
+    // 2.3e-2 at 0.8, 5.1e-2 at 0.9, 1.8e-2 at 1.0). Bounds: 3x the measurements; rotation
+    // does not change the error (exp* commutes with rotations).
+    #[test]
+    fn exp_of_log_reproduces_the_visibility() {
+        let dir = DVec3::new(0.3, -0.8, 0.52).normalize();
+        for (a, tol) in [
+            (0.1, 5e-10),
+            (0.3, 2.5e-6),
+            (0.5, 7.5e-5),
+            (0.7, 2.7e-3),
+            (0.8, 7e-2),
+            (0.9, 0.15),
+            (1.0, 5.5e-2),
+        ] {
+            let g = rotate_zh(&sphere_occlusion_zh(4, a), dir);
+            let e = exp_reference(&rotate_zh(&log_visibility_zh(4, a), dir));
+            let err = diff(&e, &g) / norm(&g);
+            assert!(err < tol, "sin theta {a}: {err:e}");
+        }
+    }
+
+    // First order: log*(1 - c) = -c - c*c/2 - ..., and |c*c| <= max|c| |c|, so for a small
+    // cap |log + c| <= (max|c|/2 + O(max|c|^2)) |c| (measured ratio 0.31 of max|c|).
+    #[test]
+    fn small_blocker_log_is_minus_the_cap() {
+        for a in [0.02, 0.05, 0.1] {
+            let cap = sphere_visibility_zh(4, a);
+            let log = log_visibility_zh(4, a);
+            let peak: f64 = cap
+                .iter()
+                .enumerate()
+                .map(|(l, c)| c * ((2 * l + 1) as f64 / (4.0 * std::f64::consts::PI)).sqrt())
+                .sum();
+            let err = norm(&cap.iter().zip(&log).map(|(c, l)| c + l).collect::<Vec<_>>());
+            assert!(err <= 0.5 * peak * norm(&cap), "sin theta {a}: {err:e} vs {:e}", peak * norm(&cap));
+        }
+    }
+
+    #[test]
+    fn no_blocker_has_zero_log() {
+        assert!(log_visibility_zh(4, 0.0).iter().all(|v| v.abs() < 1e-15));
+    }
 }

@@ -10,15 +10,22 @@
 //! `|fhat|` onto a uniform grid from 0 (where `a = b = 1`, the first-order Taylor limit) to the
 //! largest single-blocker norm (the hemisphere, `sin(theta) = 1`).
 //!
-//! Re-indexing needs `|fhat|` to grow with the blocker. It does, strictly, on the whole of
-//! `(0, 1]` for orders 3 and 4 (the eigenvalue clamp only bends the curve); [`OlTable::fit`]
-//! checks this on its fit grid and panics otherwise rather than fold a non-monotone curve.
+//! Re-indexing needs `|fhat|` to grow with the blocker. At order 4 it does, strictly, on the
+//! whole of `(0, 1]` (the eigenvalue clamp only bends the curve: it rises steeply between
+//! `sin(theta)` 0.69 and 0.75, where the smallest eigenvalue crosses the clamp). At order 3
+//! it peaks at `sin(theta) = 0.985` and falls by 1.7% up to the hemisphere. We handle this
+//! deliberately by keeping the first-crossing branch: only the blocker sizes whose norm
+//! exceeds that of every smaller blocker enter the table (all of them at order 4), so each
+//! norm maps to the smallest blocker that reaches it, and the blockers on a falling branch
+//! (order 3: the last 1.5%, whose `b` differs from the rising branch's by up to 0.16) are
+//! left out rather than averaged into a multi-valued fit.
 
 use serde::{Deserialize, Serialize};
 
 use crate::exp::{dc_free_norm, dc_isolate, INV_SQRT_4PI};
-use crate::log::{environment_visibility_zh, log_visibility_zh, zh_along_z};
+use crate::log::{log_visibility_zh, zh_along_z};
 use crate::lut::Lut;
+use crate::zonal::sphere_occlusion_zh;
 
 /// The OL fit of one blocker.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -41,7 +48,7 @@ pub struct OlSample {
 #[must_use]
 pub fn ol_fit_sample(order: usize, sin_theta: f64) -> OlSample {
     let f = zh_along_z(&log_visibility_zh(order, sin_theta));
-    let g = zh_along_z(&environment_visibility_zh(order, sin_theta));
+    let g = zh_along_z(&sphere_occlusion_zh(order, sin_theta));
     let (dc, fhat) = dc_isolate(&f);
     let norm = dc_free_norm(&fhat);
     if norm == 0.0 {
@@ -72,27 +79,26 @@ impl OlTable {
     /// the linear re-indexing adds less than the table's own interpolation error.
     const FIT_SAMPLES: usize = 2048;
 
-    /// Fits the table (module doc) with `len` entries.
+    /// Fits the table (module doc) with `len` entries, over the first-crossing branch.
     ///
     /// # Panics
-    /// If `len < 2`, `order` is unsupported, or `|fhat|` is not strictly increasing in the
-    /// blocker size (it is for orders 3 and 4).
+    /// If `len < 2` or `order` is unsupported.
     #[must_use]
     pub fn fit(order: usize, len: usize) -> Self {
-        let samples: Vec<OlSample> = (0..=Self::FIT_SAMPLES)
-            .map(|k| ol_fit_sample(order, k as f64 / Self::FIT_SAMPLES as f64))
-            .collect();
-        assert!(
-            samples.windows(2).all(|w| w[1].norm > w[0].norm),
-            "order-{order} OL fit: |fhat| is not increasing in the blocker size"
-        );
-        let max_norm = samples[Self::FIT_SAMPLES].norm;
+        let mut branch: Vec<OlSample> = Vec::with_capacity(Self::FIT_SAMPLES + 1);
+        for k in 0..=Self::FIT_SAMPLES {
+            let s = ol_fit_sample(order, k as f64 / Self::FIT_SAMPLES as f64);
+            if branch.last().is_none_or(|last| s.norm > last.norm) {
+                branch.push(s);
+            }
+        }
+        let max_norm = branch.last().map_or(0.0, |s| s.norm);
         let mut seg = 0;
         let lut = Lut::tabulate(0.0, max_norm, len, |norm| {
-            while seg + 2 < samples.len() && samples[seg + 1].norm < norm {
+            while seg + 2 < branch.len() && branch[seg + 1].norm < norm {
                 seg += 1;
             }
-            let (p, q) = (samples[seg], samples[seg + 1]);
+            let (p, q) = (branch[seg], branch[seg + 1]);
             let t = ((norm - p.norm) / (q.norm - p.norm)).clamp(0.0, 1.0);
             [p.a + (q.a - p.a) * t, p.b + (q.b - p.b) * t]
         });
@@ -103,5 +109,55 @@ impl OlTable {
     #[must_use]
     pub fn max_norm(&self) -> f64 {
         f64::from(self.lut.x_max)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_starts_at_the_first_order_limit() {
+        let t = OlTable::fit(4, OlTable::DEFAULT_LEN);
+        assert_eq!(t.lut.values[0], [1.0, 1.0]);
+        assert_eq!(t.lut.x_min, 0.0);
+        // The hemisphere's norm, measured 6.4694.
+        assert!((t.max_norm() - 6.4694).abs() < 1e-3, "{}", t.max_norm());
+        // Small blockers: exp*(fhat) ~= 1 + fhat, so a -> 1 and b -> 1 (second order).
+        let s = ol_fit_sample(4, 0.01);
+        assert!((s.a - 1.0).abs() < 1e-6 && (s.b - 1.0).abs() < 1e-3, "{s:?}");
+    }
+
+    // The module doc's claims about the norm curve, on the fit grid.
+    #[test]
+    fn norm_rises_at_order_4_and_folds_back_at_order_3() {
+        let norms =
+            |order| -> Vec<f64> { (0..=512).map(|k| ol_fit_sample(order, k as f64 / 512.0).norm).collect() };
+        let n4 = norms(4);
+        assert!(n4.windows(2).all(|w| w[1] > w[0]));
+        let n3 = norms(3);
+        let peak = (0..n3.len()).max_by(|&i, &j| n3[i].total_cmp(&n3[j])).unwrap_or(0);
+        assert!((500..508).contains(&peak), "order-3 peak at {}", peak as f64 / 512.0);
+        assert!(n3[..=peak].windows(2).all(|w| w[1] > w[0]) && n3[peak..].windows(2).all(|w| w[1] < w[0]));
+        // The first-crossing table ends at the peak.
+        let t = OlTable::fit(3, 64);
+        assert!((t.max_norm() - n3[peak]).abs() < 1e-3 * n3[peak], "{} vs {}", t.max_norm(), n3[peak]);
+        assert_eq!(t.lut.values[0], [1.0, 1.0]);
+    }
+
+    // The table against the direct fit at blocker sizes off the fit grid: interpolation
+    // error below 2e-5 up to sin(theta) = 0.7 (measured 6e-6), and below 3e-3 near the
+    // hemisphere where |fhat| flattens and (a, b) turn sharply (measured 1.5e-3).
+    #[test]
+    fn table_interpolates_the_fit() {
+        let t = OlTable::fit(4, OlTable::DEFAULT_LEN);
+        for k in 1..=499 {
+            let a = k as f64 / 499.0;
+            let s = ol_fit_sample(4, a);
+            let [ta, tb] = t.lut.sample_f64(s.norm);
+            let err = (ta - s.a).abs().max((tb - s.b).abs());
+            let tol = if a <= 0.7 { 2e-5 } else { 3e-3 };
+            assert!(err < tol, "sin theta {a}: {err:e}");
+        }
     }
 }

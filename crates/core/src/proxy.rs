@@ -56,7 +56,7 @@ impl Default for ShadeParams {
             eta_indirect: 10.0,
             smooth_clamp: true,
             replacement_rules: true,
-            exp_squarings: 2,
+            exp_squarings: 6,
             shadows: true,
             indirect: IndirectOperator::Averaged,
         }

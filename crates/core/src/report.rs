@@ -25,11 +25,16 @@ const ORDER: usize = 4;
 const SETS: usize = 400;
 /// Largest number of blockers in a set.
 const MAX_BLOCKERS: usize = 8;
-/// Squarings compared.
-const MAX_SQUARINGS: u32 = 4;
-/// A squaring must cut the 90th-percentile error by at least this factor to be worth its
-/// cost (one order-4 SH squaring, about a fifth of all the per-pixel shadow work).
-const WORTHWHILE_GAIN: f64 = 1.5;
+/// Squarings compared for the f64 HYB.
+const MAX_SQUARINGS_F64: u32 = 4;
+/// Squarings compared for the GPU's f32 HYB, which picks the default: enough to see where
+/// the error stops falling (the truncated product is not associative, so every squaring adds
+/// an error of its own that eventually outweighs what scaling gains on the OL step).
+const MAX_SQUARINGS: u32 = 8;
+/// The default is the cheapest `k` whose 90th-percentile error is within this factor of the
+/// best `k`'s: each squaring costs one order-4 SH product per receiver pixel, and near the
+/// floor a squaring buys little (measured: k=6 is 1.4x the best p90, k=5 2.6x).
+const NEAR_BEST: f64 = 2.0;
 /// Product-series configurations `(terms, squarings)` compared.
 const PS_CONFIGS: [(usize, u32); 2] = [(4, 2), (8, 3)];
 
@@ -131,9 +136,8 @@ pub fn sh_report(seed: u64) -> ShReport {
         let (median, p90, max) = stats(&mut errors);
         methods.push(MethodError { method, products, median, p90, max });
     };
-    for k in 0..=MAX_SQUARINGS {
-        let name = if k == 0 { "OL = HYB k=0 f64".to_string() } else { format!("HYB k={k} f64") };
-        push(name, k as usize, errors_of(&|f| exp_hyb(f, k, &ol)));
+    for k in 0..=MAX_SQUARINGS_F64 {
+        push(format!("HYB k={k} f64"), k as usize, errors_of(&|f| exp_hyb(f, k, &ol)));
     }
     let mut hyb16_errors = Vec::new();
     for k in 0..=MAX_SQUARINGS {
@@ -146,16 +150,14 @@ pub fn sh_report(seed: u64) -> ShReport {
     }
 
     let p90s: Vec<f64> = hyb16_errors.iter().map(|e| stats(&mut e.clone()).1).collect();
-    let default_squarings = (0..MAX_SQUARINGS)
-        .find(|&k| p90s[k as usize] < WORTHWHILE_GAIN * p90s[k as usize + 1])
-        .unwrap_or(MAX_SQUARINGS);
-    let d = default_squarings as usize;
+    let (best_k, best) =
+        p90s.iter().copied().enumerate().min_by(|a, b| a.1.total_cmp(&b.1)).unwrap_or((0, f64::NAN));
+    let d = p90s.iter().position(|&e| e <= NEAR_BEST * best).unwrap_or(best_k);
+    let default_squarings = d as u32;
     let reason = format!(
-        "smallest k whose next squaring cuts the f32 HYB 90th-percentile error by less than {WORTHWHILE_GAIN}x \
-         (k={d}: {:.2e}; k={}: {}); each squaring is one more order-4 SH product per pixel",
+        "the cheapest k whose f32 HYB 90th-percentile error ({:.2e}) is within {NEAR_BEST}x of the best \
+         (k={best_k}: {best:.2e}); each squaring costs one order-4 SH product per receiver pixel",
         p90s[d],
-        d + 1,
-        p90s.get(d + 1).map_or("n/a".to_string(), |v| format!("{v:.2e}")),
     );
 
     let by_blocker_count = (1..=MAX_BLOCKERS)
@@ -183,10 +185,14 @@ impl fmt::Display for ShReport {
             "SH exponential accuracy, order {}, {} random sets of 1-{MAX_BLOCKERS} overlapping blockers (seed {})",
             self.order, self.sets, self.seed
         )?;
-        writeln!(f, "relative L2 error against the eigen-decomposition reference exp*")?;
+        writeln!(f, "relative L2 error against the eigen-decomposition reference exp*; HYB k=0 is OL")?;
         writeln!(f, "{:<24} {:>8} {:>10} {:>10} {:>10}", "method", "products", "median", "p90", "max")?;
         for m in &self.methods {
-            writeln!(f, "{:<24} {:>8} {:>10.2e} {:>10.2e} {:>10.2e}", m.method, m.products, m.median, m.p90, m.max)?;
+            writeln!(
+                f,
+                "{:<24} {:>8} {:>10.2e} {:>10.2e} {:>10.2e}",
+                m.method, m.products, m.median, m.p90, m.max
+            )?;
         }
         writeln!(f, "default HYB squarings: {} ({})", self.default_squarings, self.reason)?;
         writeln!(f, "default HYB (f32) by blocker count:")?;
@@ -195,5 +201,35 @@ impl fmt::Display for ShReport {
             writeln!(f, "{:>8} {:>6} {:>10.2e} {:>10.2e}", c.blockers, c.sets, c.median, c.max)?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::proxy::ShadeParams;
+
+    #[test]
+    fn report_is_deterministic_and_picks_the_shader_default() {
+        let report = sh_report(2007);
+        assert_eq!(report, sh_report(2007));
+        assert_eq!(report.sets, SETS);
+        // ShadeParams' default is the report's choice; regenerate both together.
+        assert_eq!(report.default_squarings, ShadeParams::default().exp_squarings, "{report}");
+        let row = |name: &str| report.methods.iter().find(|m| m.method == name).expect(name);
+        // Scaling and squaring: each of the first squarings improves the median error (the
+        // OL step's error halves, see the module doc).
+        for k in 0..4 {
+            let (a, b) = (row(&format!("HYB k={k} f32 (GPU)")), row(&format!("HYB k={} f32 (GPU)", k + 1)));
+            assert!(b.median < a.median, "k={k}: {} -> {}", a.median, b.median);
+        }
+        // The GPU's f32 path is the f64 HYB to f32 rounding.
+        for k in 0..=MAX_SQUARINGS_F64 {
+            let (a, b) = (row(&format!("HYB k={k} f64")).median, row(&format!("HYB k={k} f32 (GPU)")).median);
+            assert!((a - b).abs() < 1e-4 * a.max(1e-3), "k={k}: {a} vs {b}");
+        }
+        let text = report.to_string();
+        assert!(text.contains("PS 4 terms k=2 f64") && text.contains("default HYB squarings"), "{text}");
+        assert_eq!(report.by_blocker_count.iter().map(|c| c.sets).sum::<usize>(), SETS);
     }
 }

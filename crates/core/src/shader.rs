@@ -343,7 +343,8 @@ pub fn shade_point(
         one16()
     };
     let h = clamped_cosine16(n);
-    let (direct, unshadowed) = direct_terms(if params.shadows { &occlusion } else { &one16() }, &h, lighting.sh());
+    let one = one16();
+    let (direct, unshadowed) = direct_terms(if params.shadows { &occlusion } else { &one }, &h, lighting.sh());
     let xi = xi_f32(occlusion[0], omega_sum);
     PointShade { log_sum, occlusion, direct, indirect_sum, omega_sum, xi, indirect: indirect_sum * xi, unshadowed }
 }

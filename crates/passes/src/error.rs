@@ -51,9 +51,9 @@ pub enum RenderError {
     /// The scene is larger than one buffer may be on this device.
     #[error("{what} needs {bytes} bytes, more than this device's {max}-byte buffers")]
     TooLarge { what: &'static str, bytes: u64, max: u64 },
-    /// The scene's shading tables could not be generated.
-    #[error("generating the shading tables failed: {0}")]
-    Tables(String),
+    /// The proxy accumulation refused the frame (too many proxies).
+    #[error(transparent)]
+    Accumulation(#[from] crate::accumulate::AccumulationError),
     /// wgpu reported a validation or out-of-memory error inside an error scope.
     #[error("GPU error while {during}: {message}")]
     Device { during: &'static str, message: String },

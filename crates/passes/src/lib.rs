@@ -6,12 +6,15 @@
 //! normalization and upsampling (`accumulate`, PG07 eq. 4, 10, 12 and section 4.2) →
 //! composite (albedo × irradiance / π, environment background, tone map).
 
+pub mod accumulate;
 pub mod buffers;
 pub mod composite;
 pub mod error;
 pub mod gpu;
+pub mod headless;
 pub mod readback;
 pub mod receivers;
+pub mod renderer;
 pub mod skinning;
 pub mod timing;
 pub mod view;
@@ -19,5 +22,7 @@ pub mod view;
 pub use buffers::{BufferKind, NamedBuffer};
 pub use error::RenderError;
 pub use gpu::{Gpu, GpuError};
+pub use headless::{render_to_file, RenderSummary};
 pub use receivers::ReceiverTargets;
+pub use renderer::{FrameStats, RenderSettings, Renderer};
 pub use timing::PassTimer;

@@ -27,7 +27,8 @@ use std::time::Instant;
 use glam::{DMat3, UVec2, Vec3};
 use proxygi_core::rotation::ShRotation;
 use proxygi_core::shader::Lighting;
-use proxygi_core::{ShadeParams, ShadingTables};
+use proxygi_core::shading_tables::ShadingTables;
+use proxygi_core::ShadeParams;
 use proxygi_scene::layers::FrameLayers;
 use proxygi_scene::{Camera, Scene, ScenePose};
 
@@ -173,7 +174,7 @@ pub struct Renderer {
 /// The unclamped shading tables, generated once per process (they depend on nothing).
 fn shading_tables() -> &'static ShadingTables {
     static TABLES: OnceLock<ShadingTables> = OnceLock::new();
-    TABLES.get_or_init(proxygi_tables::generate)
+    TABLES.get_or_init(|| proxygi_tables::generate(&proxygi_tables::TableSpec::default()))
 }
 
 /// Runs `work` inside validation and out-of-memory error scopes; an error becomes

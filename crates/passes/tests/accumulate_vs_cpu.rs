@@ -42,7 +42,7 @@ fn gpu() -> &'static Gpu {
 
 fn base_tables() -> &'static ShadingTables {
     static TABLES: OnceLock<ShadingTables> = OnceLock::new();
-    TABLES.get_or_init(proxygi_tables::generate)
+    TABLES.get_or_init(|| proxygi_tables::generate(&proxygi_tables::TableSpec::default()))
 }
 
 /// A pinhole camera; aspect 1.

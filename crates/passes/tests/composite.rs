@@ -152,8 +152,9 @@ fn receivers_get_albedo_times_irradiance_over_pi_and_the_tone_map_matches() {
             // L = c0 * y00 = sqrt(4 pi) / (2 sqrt(pi)) = 1.
             Vec3::ONE
         };
-        // f32 arithmetic on values of order 1: 1e-5 relative.
-        assert!((b.truncate() - expected).abs().max_element() < 1e-5 * 3.0, "pixel {i}: {b} vs {expected}");
+        // The albedo target is Rgba16Float (relative rounding 2^-11 = 4.9e-4), the rest f32.
+        let tolerance = 1e-3 * expected.max_element().max(1.0);
+        assert!((b.truncate() - expected).abs().max_element() < tolerance, "pixel {i}: {b} vs {expected}");
         assert_eq!(b.w, if p.w > 0.5 { 1.0 } else { 0.0 });
         let mapped = aces_fitted(b.truncate() * 0.5);
         for c in 0..3 {

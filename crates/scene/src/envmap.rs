@@ -223,14 +223,51 @@ mod tests {
 
     #[test]
     fn equirect_mapping_matches_the_project_convention() {
-        // +Y is the top row, -Z the centre column, +X a quarter turn right of it.
+        // +Y is the top row (any u), -Z the centre column, +X a quarter turn right of it.
         let close = |a: Vec2, b: Vec2| (a - b).length() < 1e-6;
-        assert!(close(equirect_uv(Vec3::Y), Vec2::new(0.5, 0.0)));
+        assert!(equirect_uv(Vec3::Y).y.abs() < 1e-6 && (equirect_uv(-Vec3::Y).y - 1.0).abs() < 1e-6);
         assert!(close(equirect_uv(-Vec3::Z), Vec2::new(0.5, 0.5)));
         assert!(close(equirect_uv(Vec3::X), Vec2::new(0.75, 0.5)));
         for uv in [Vec2::new(0.1, 0.3), Vec2::new(0.8, 0.9)] {
             assert!(close(equirect_uv(equirect_direction(uv)), uv));
         }
+    }
+
+    /// Direction of the band-1 SH vector: `y_1,-1 = -c y`, `y_1,0 = c z`, `y_1,1 = -c x`.
+    fn band1_direction(sh: &[Vec3; 16]) -> Vec3 {
+        Vec3::new(-sh[3].x, -sh[1].x, sh[2].x).normalize()
+    }
+
+    fn spot_image() -> EnvImage {
+        let (w, h) = (64usize, 32usize);
+        let mut pixels = vec![[0.01; 3]; w * h];
+        for y in 11..14 {
+            for x in 17..20 {
+                pixels[y * w + x] = [50.0; 3];
+            }
+        }
+        EnvImage { width: w as u32, height: h as u32, pixels }
+    }
+
+    #[test]
+    fn rotation_about_y_turns_the_lighting_by_r_y() {
+        let image = Arc::new(spot_image());
+        let p = Path::new("spot");
+        let base = band1_direction(&environment_from_image(image.clone(), 1.0, 0.0, p).unwrap().sh);
+        // 90 degrees is a shift by exactly 16 texels: the rotated projection is exact.
+        let turned = band1_direction(&environment_from_image(image.clone(), 1.0, 90.0, p).unwrap().sh);
+        let expected = Quat::from_rotation_y(90f32.to_radians()) * base;
+        assert!((turned - expected).length() < 1e-4, "{turned} vs {expected}");
+        // 50 degrees shifts by 8.9 texels with linear interpolation, which blurs the spot
+        // slightly but keeps its centroid: allow 0.01 rad.
+        let turned = band1_direction(&environment_from_image(image.clone(), 1.0, 50.0, p).unwrap().sh);
+        let expected = Quat::from_rotation_y(50f32.to_radians()) * base;
+        assert!((turned - expected).length() < 1e-2, "{turned} vs {expected}");
+        // The image lookup applies the same rotation: the spot's own direction, turned.
+        let env = environment_from_image(image, 2.0, 90.0, p).unwrap();
+        let spot = equirect_direction(Vec2::new(18.5 / 64.0, 12.5 / 32.0));
+        let seen = env.image_radiance(Quat::from_rotation_y(90f32.to_radians()) * spot).unwrap();
+        assert!((seen - Vec3::splat(100.0)).length() < 1e-3, "{seen}");
     }
 
     #[test]

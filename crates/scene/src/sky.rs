@@ -147,3 +147,31 @@ impl Sky {
         environment_from_image(Arc::new(self.render(SKY_IMAGE_WIDTH)), 1.0, 0.0, path)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_projected_sun_keeps_its_power_and_direction() {
+        let sky = Sky { zenith: [0.0; 3], horizon: [0.0; 3], ground: [0.0; 3], ..Sky::default() };
+        let env = sky.environment(Path::new("sky")).unwrap();
+        // A source of total irradiance E (radiance times solid angle) has c_00 = E y_00,
+        // y_00 = 1 / sqrt(4 pi); the supersampled texels keep the disk's area to ~0.5%.
+        let y00 = 0.282_094_8;
+        for c in 0..3 {
+            let expected = sky.sun_irradiance[c] * y00;
+            assert!((env.sh[0][c] / expected - 1.0).abs() < 5e-3, "channel {c}: {} vs {expected}", env.sh[0][c]);
+        }
+        // Band 1 points at the sun: y_1,-1 = -c y, y_1,0 = c z, y_1,1 = -c x.
+        let dir = Vec3::new(-env.sh[3].x, -env.sh[1].x, env.sh[2].x).normalize();
+        assert!(dir.dot(sky.sun_dir()) > 0.5f32.to_radians().cos(), "{dir} vs {}", sky.sun_dir());
+    }
+
+    #[test]
+    fn a_zero_sun_direction_is_rejected() {
+        let sky = Sky { sun_direction: [0.0; 3], ..Sky::default() };
+        let err = sky.environment(Path::new("scene.json")).unwrap_err();
+        assert!(err.to_string().contains("scene.json") && err.to_string().contains("sun_direction"), "{err}");
+    }
+}

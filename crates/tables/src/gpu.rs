@@ -12,7 +12,8 @@
 //! `lut_sample_*` functions repeat [`Lut::sample`]'s arithmetic step by step.
 
 use bytemuck::{Pod, Zeroable};
-use proxygi_core::{Lut, ShadingTables};
+use proxygi_core::shading_tables::ShadingTables;
+use proxygi_core::Lut;
 
 /// Where one table lives in `data`, and its abscissa range.
 #[repr(C)]

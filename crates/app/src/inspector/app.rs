@@ -420,7 +420,7 @@ impl InspectorApp {
             .and_then(|layers| layers.write_exr(path).map_err(anyhow::Error::from));
         match result {
             Ok(()) => self.export.status = Some(format!("Saved {}", path.display())),
-            Err(e) => self.errors.report("Saving the EXR", Some(path.to_owned()), e.as_ref()),
+            Err(e) => self.errors.report("Saving the EXR", Some(path.to_owned()), &*e),
         }
     }
 
@@ -586,12 +586,12 @@ impl InspectorApp {
             Some(mode) => mode.side(&self.settings, false),
             None => self.settings.clone(),
         };
-        let device = &self.gpu.device;
-        let queue = &self.gpu.queue;
+        let device = self.gpu.device.clone();
+        let queue = self.gpu.queue.clone();
         let main = self
             .renderer
-            .set_settings(device, queue, &left.render_settings(width, height))
-            .and_then(|()| self.renderer.render(device, queue, &self.pose, &camera));
+            .set_settings(&device, &queue, &left.render_settings(width, height))
+            .and_then(|()| self.renderer.render(&device, &queue, &self.pose, &camera));
         if let Err(e) = main {
             self.report_render_error(&e);
             return None;
@@ -601,16 +601,8 @@ impl InspectorApp {
         let compare_ok = match compare {
             Some(mode) => {
                 let right = mode.side(&self.settings, true).render_settings(width, height);
-                let result = match &mut self.compare {
-                    Some(r) => r.set_settings(device, queue, &right).map(|()| r),
-                    None => Renderer::new(device, queue, &self.scene, &right).map(|r| self.compare.insert(r)),
-                }
-                .and_then(|r| r.render(device, queue, &self.pose, &camera).map(|_| r));
-                match result {
-                    Ok(r) => {
-                        self.compare_catalog = BufferCatalog::new(r.buffers());
-                        true
-                    }
+                match self.render_compare(&device, &queue, &right, &camera) {
+                    Ok(()) => true,
                     Err(e) => {
                         self.report_render_error(&e);
                         false
@@ -632,6 +624,27 @@ impl InspectorApp {
         let main_id = main_id.map(|recreated| self.main_view.sync(&self.gpu, recreated));
         let compare_id = compare_id.map(|recreated| self.compare_view.sync(&self.gpu, recreated));
         main_id.map(|m| (m, compare_id))
+    }
+
+    /// Renders the comparison's right half with its own renderer (built on first use).
+    fn render_compare(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        settings: &RenderSettings,
+        camera: &proxygi_scene::Camera,
+    ) -> Result<(), proxygi_passes::RenderError> {
+        let renderer = match self.compare.take() {
+            Some(mut r) => {
+                r.set_settings(device, queue, settings)?;
+                r
+            }
+            None => Renderer::new(device, queue, &self.scene, settings)?,
+        };
+        let renderer = self.compare.insert(renderer);
+        renderer.render(device, queue, &self.pose, camera)?;
+        self.compare_catalog = BufferCatalog::new(renderer.buffers());
+        Ok(())
     }
 
     /// The texture and visualize parameters of what the viewport shows, from the main or

@@ -6,7 +6,7 @@
 //! `tables.wgsl` and the SH products are `proxygi-core`'s generated `product_gen.wgsl`.
 
 /// `tables.wgsl` of `proxygi-tables`: the packed shading tables and their lookups.
-const TABLES: &str = include_str!("../../../tables/src/tables.wgsl");
+const TABLES: &str = proxygi_tables::TABLES_WGSL;
 /// `product_gen.wgsl` of `proxygi-core`: `sh_mul16`, `sh_square16` (generated).
 const PRODUCTS: &str = include_str!("../../../core/src/product_gen.wgsl");
 const COMMON: &str = include_str!("common.wgsl");

@@ -36,7 +36,7 @@ pub struct FitOptions {
 
 impl Default for FitOptions {
     fn default() -> Self {
-        Self { grid: 64, percentile: 0.9, max_spheres_per_joint: 3, static_spheres: 8 }
+        Self { grid: 64, percentile: 0.7, max_spheres_per_joint: 3, static_spheres: 8 }
     }
 }
 
@@ -113,7 +113,7 @@ pub fn fit_proxies(model: &Model, options: &FitOptions) -> Vec<BoundProxy> {
     if !interior {
         points.clone_from(&g.positions);
     }
-    let nearest = NearestVertex::new(&g.positions, 2.0 * grid.h);
+    let nearest = NearestVertex::new(&g.positions);
     let mut groups: Vec<Vec<(Vec3, Vec3)>> = vec![Vec::new(); g.owners.len()];
     for p in points {
         let v = nearest.query(p);
@@ -252,55 +252,73 @@ fn kmeans(points: &[Vec3], k: usize) -> Vec<Vec<usize>> {
     clusters
 }
 
-/// Nearest-vertex queries on a uniform hash grid.
+/// Nearest-vertex queries on a k-d tree (median splits on the widest axis).
 struct NearestVertex<'a> {
     points: &'a [Vec3],
-    cell: f32,
-    cells: HashMap<[i32; 3], Vec<usize>>,
+    /// Point indices, arranged so that every subtree is a contiguous range whose middle
+    /// element is the splitting point.
+    order: Vec<usize>,
+    /// Split axis of the subtree whose middle element sits at each position of `order`.
+    axis: Vec<u8>,
 }
 
 impl<'a> NearestVertex<'a> {
-    fn new(points: &'a [Vec3], cell: f32) -> Self {
-        let cell = if cell > 0.0 && cell.is_finite() { cell } else { 1.0 };
-        let mut cells: HashMap<[i32; 3], Vec<usize>> = HashMap::new();
-        for (i, p) in points.iter().enumerate() {
-            cells.entry(Self::key(*p, cell)).or_default().push(i);
+    fn new(points: &'a [Vec3]) -> Self {
+        let mut tree = Self { points, order: (0..points.len()).collect(), axis: vec![0; points.len()] };
+        tree.build(0, points.len());
+        tree
+    }
+
+    fn build(&mut self, lo: usize, hi: usize) {
+        if hi - lo <= 1 {
+            return;
         }
-        Self { points, cell, cells }
+        let (mut min, mut max) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        for &i in &self.order[lo..hi] {
+            min = min.min(self.points[i]);
+            max = max.max(self.points[i]);
+        }
+        let extent = max - min;
+        let axis = if extent.x >= extent.y && extent.x >= extent.z {
+            0
+        } else if extent.y >= extent.z {
+            1
+        } else {
+            2
+        };
+        let mid = (lo + hi) / 2;
+        let points = self.points;
+        self.order[lo..hi].select_nth_unstable_by(mid - lo, |&a, &b| points[a][axis].total_cmp(&points[b][axis]));
+        self.axis[mid] = axis as u8;
+        self.build(lo, mid);
+        self.build(mid + 1, hi);
     }
 
-    fn key(p: Vec3, cell: f32) -> [i32; 3] {
-        (p / cell).floor().as_ivec3().to_array()
-    }
-
-    /// Index of the vertex nearest to `p` (the point set is not empty).
+    /// Index of the point nearest to `p` (the point set is not empty).
     fn query(&self, p: Vec3) -> usize {
-        let q = Self::key(p, self.cell);
-        let (mut best, mut best_d2) = (0, f32::INFINITY);
-        // Points in shells beyond ring r are at least r cells away.
-        for r in 0i32..=4096 {
-            for dz in -r..=r {
-                for dy in -r..=r {
-                    for dx in -r..=r {
-                        if dx.abs().max(dy.abs()).max(dz.abs()) != r {
-                            continue;
-                        }
-                        let Some(list) = self.cells.get(&[q[0] + dx, q[1] + dy, q[2] + dz]) else { continue };
-                        for &i in list {
-                            let d2 = (self.points[i] - p).length_squared();
-                            if d2 < best_d2 {
-                                (best, best_d2) = (i, d2);
-                            }
-                        }
-                    }
-                }
-            }
-            let reach = r as f32 * self.cell;
-            if best_d2 <= reach * reach || (best_d2.is_finite() && r > 64) {
-                break;
-            }
+        let mut best = (self.order[0], f32::INFINITY);
+        self.search(p, 0, self.order.len(), &mut best);
+        best.0
+    }
+
+    fn search(&self, p: Vec3, lo: usize, hi: usize, best: &mut (usize, f32)) {
+        if lo >= hi {
+            return;
         }
-        best
+        let mid = (lo + hi) / 2;
+        let i = self.order[mid];
+        let d2 = (self.points[i] - p).length_squared();
+        if d2 < best.1 {
+            *best = (i, d2);
+        }
+        let axis = usize::from(self.axis[mid]);
+        let delta = p[axis] - self.points[i][axis];
+        let (near, far) = if delta < 0.0 { ((lo, mid), (mid + 1, hi)) } else { ((mid + 1, hi), (lo, mid)) };
+        self.search(p, near.0, near.1, best);
+        // The far side can only hold a closer point if the splitting plane is closer.
+        if delta * delta < best.1 {
+            self.search(p, far.0, far.1, best);
+        }
     }
 }
 
@@ -362,7 +380,7 @@ mod tests {
     #[test]
     fn nearest_vertex_agrees_with_brute_force() {
         let pts: Vec<Vec3> = (0..300).map(|i| Vec3::new((i * 7 % 13) as f32, (i * 5 % 11) as f32, (i % 7) as f32) * 0.1).collect();
-        let nv = NearestVertex::new(&pts, 0.05);
+        let nv = NearestVertex::new(&pts);
         for q in [Vec3::new(0.33, 0.41, 0.2), Vec3::new(-1.0, 2.0, 0.5), Vec3::new(0.6, 0.0, 0.65)] {
             let brute = (0..pts.len()).min_by(|&a, &b| (pts[a] - q).length().total_cmp(&(pts[b] - q).length())).unwrap();
             assert_eq!((pts[nv.query(q)] - q).length(), (pts[brute] - q).length());

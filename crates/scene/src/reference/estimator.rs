@@ -11,7 +11,11 @@
 //! re-radiate the environment that reaches them as if nothing shadowed them (PG07
 //! section 5's model, and its known error source of Fig. 8). With cosine-weighted
 //! directions each ray either escapes (`pi L(s)` towards direct) or hits (`albedo(q)
-//! Lhat(n_q)` towards indirect), so one ray serves both terms.
+//! Lhat(n_q)` towards indirect), so one ray serves both terms. With image lighting, each
+//! sample also draws a direction from the image's luminance (see `env_sampling`) for the
+//! direct term, combined with the cosine ray by the balance heuristic.
+
+use std::f32::consts::PI;
 
 use glam::Vec3;
 use rand::Rng;
@@ -55,7 +59,8 @@ pub struct Irradiance {
 }
 
 /// Estimates direct and indirect irradiance at `p` with unit normal `n` from `spp`
-/// stratified cosine-weighted rays against [`TraceScene::occluders`]. Rays start at
+/// stratified cosine-weighted rays against [`TraceScene::occluders`] (plus `spp`
+/// image-sampled shadow rays under image lighting). Rays start at
 /// `p + n * offset` (see `ORIGIN_OFFSET`) and only hits in front of that origin count.
 /// Returns zero for `spp = 0`.
 pub fn irradiance_at<R: Rng + ?Sized>(scene: &TraceScene, p: Vec3, n: Vec3, spp: u32, rng: &mut R) -> Irradiance {
@@ -78,17 +83,44 @@ pub(crate) fn irradiance_with_offset<R: Rng + ?Sized>(
     }
     let origin = p + offset_normal * (ORIGIN_OFFSET * p.abs().max_element().max(1.0));
     let occluders = scene.occluders();
+    let sampler = scene.lighting.sampler();
     let mut strata = StratifiedSquare::new(spp);
-    let (mut escaped, mut bounced) = (Vec3::ZERO, Vec3::ZERO);
+    let mut light_strata = StratifiedSquare::new(if sampler.is_some() { spp } else { 0 });
+    let (mut direct, mut bounced) = (Vec3::ZERO, Vec3::ZERO);
     while let Some(u) = strata.next_sample(rng) {
         let s = cosine_hemisphere(n, u);
         match occluders.closest_hit(origin, s, f32::INFINITY) {
-            None => escaped += scene.lighting.radiance(s),
+            None => {
+                let l = scene.lighting.radiance(s);
+                direct += match sampler {
+                    None => l * PI,
+                    Some(env) => balance_heuristic(l, s.dot(n), env.pdf(s)),
+                };
+            }
             Some(hit) => bounced += hit.albedo * scene.lighting.unshadowed_irradiance(hit.shading_normal),
+        }
+        let (Some(env), Some(u)) = (sampler, light_strata.next_sample(rng)) else { continue };
+        let (s, pdf) = env.sample(u);
+        let cos = s.dot(n);
+        if cos > 0.0 && pdf > 0.0 && occluders.closest_hit(origin, s, f32::INFINITY).is_none() {
+            direct += balance_heuristic(scene.lighting.radiance(s), cos, pdf);
         }
     }
     let inv = 1.0 / spp as f32;
-    Irradiance { direct: escaped * (std::f32::consts::PI * inv), indirect: bounced * inv }
+    Irradiance { direct: direct * inv, indirect: bounced * inv }
+}
+
+/// One sample's contribution `L cos / (pdf_cosine + pdf_image)` to the direct term when
+/// a cosine-weighted and an image-weighted direction are drawn per sample (balance
+/// heuristic, Veach 1997 eq. 9.10, one sample of each strategy). Without the image
+/// strategy (`pdf_image = 0`) this is the plain `pi L`.
+fn balance_heuristic(l: Vec3, cos: f32, pdf_image: f32) -> Vec3 {
+    let denominator = cos / PI + pdf_image;
+    if denominator > 0.0 {
+        l * (cos / denominator)
+    } else {
+        Vec3::ZERO
+    }
 }
 
 #[cfg(test)]
@@ -229,5 +261,76 @@ mod tests {
         let scene = blocker_scene(Vec3::Y, 2.0, 0.5, 1.0, false);
         let e = irradiance_at(&scene, Vec3::ZERO, Vec3::Y, 0, &mut item_rng(0, 0));
         assert_eq!(e, Irradiance::default());
+    }
+
+    /// An environment image with a sun: one texel of 64 x 32 at 5000 against a sky near
+    /// 0.5, about 88% of the irradiance-relevant luminance.
+    fn sunny_environment() -> crate::model::Environment {
+        use crate::envmap::environment_from_image;
+        use crate::model::EnvImage;
+        let (w, h) = (64u32, 32u32);
+        let pixels = (0..w * h)
+            .map(|i| {
+                let (x, y) = (i % w, i / w);
+                let sun = if (x, y) == (40, 9) { 5000.0 } else { 0.0 };
+                [0.3 + sun, 0.4 + sun, 0.6 + 0.2 * (y as f32 / h as f32) + sun]
+            })
+            .collect();
+        let image = std::sync::Arc::new(EnvImage { width: w, height: h, pixels });
+        environment_from_image(image, 1.0, 25.0, std::path::Path::new("sun.exr")).unwrap()
+    }
+
+    /// Image lighting with a sun, unoccluded: the estimate (cosine and image sampling,
+    /// balance heuristic) matches f64 quadrature of `image_radiance(s) max(0, N.s)` on
+    /// a 512 x 1024 rule (0.35 degree spacing against the 11-degree bilinear footprint of
+    /// the sun texel: 1e-3 relative at most). 64 batches of 256 samples; the measured
+    /// standard error is printed (about 0.3%, where cosine sampling alone gives about
+    /// 10%); the test demands 4 standard errors and 1.5%. The second normal has the sun
+    /// below its horizon.
+    #[test]
+    fn image_lighting_with_a_sun_matches_quadrature() {
+        use crate::reference::lighting::LightingMode;
+        use proxygi_core::quadrature::SphereQuadrature;
+        let env = sunny_environment();
+        let lighting = Lighting::from_environment(&env, LightingMode::Image).unwrap();
+        let scene = TraceScene { receivers: Geometry::empty(), occluders: None, lighting };
+        let rule = SphereQuadrature::gauss(512, 1024);
+        let sun = crate::envmap::equirect_direction(glam::Vec2::new(40.5 / 64.0, 9.5 / 32.0));
+        let sun_world = glam::Quat::from_rotation_y(25f32.to_radians()) * sun;
+        for n in [Vec3::new(0.2, 0.9, 0.1).normalize(), (-sun_world + Vec3::Y * 0.3).normalize()] {
+            let nd = n.as_dvec3();
+            let exact = rule.integrate(|s| {
+                let l = env.image_radiance(s.as_vec3()).unwrap();
+                f64::from(l.x) * nd.dot(s).max(0.0)
+            });
+            let (mean, se) = batch_stats(64, |b| {
+                let mut rng = item_rng(44, b);
+                f64::from(irradiance_at(&scene, Vec3::ZERO, n, 256, &mut rng).direct.x)
+            });
+            let err = (mean - exact).abs();
+            println!("image n {n}: mean {mean:.4} exact {exact:.4} rel err {:.1e} se {:.1e}", err / exact, se / exact);
+            assert!(err < 0.015 * exact && err < 4.0 * se.max(1e-6 * exact), "{mean} vs {exact} (se {se})");
+        }
+    }
+
+    /// Shadow rays of both strategies see the occluders: a point shut in a small closed
+    /// box gets no direct light at all, only the box's re-radiated unshadowed light.
+    #[test]
+    fn closed_box_blocks_both_strategies() {
+        use crate::reference::lighting::LightingMode;
+        let env = sunny_environment();
+        let lighting = Lighting::from_environment(&env, LightingMode::Image).unwrap();
+        let mut builder = GeometryBuilder::new();
+        let albedo = Vec3::splat(0.5);
+        for axis in [Vec3::X, Vec3::Y, Vec3::Z] {
+            let (u, v) = (axis.any_orthonormal_vector(), axis.cross(axis.any_orthonormal_vector()));
+            for side in [-1.0, 1.0] {
+                builder.add_rect(Rect { center: axis * side * 0.1, half_u: u * 0.1, half_v: v * 0.1, albedo }).unwrap();
+            }
+        }
+        let scene = TraceScene { receivers: builder.build(), occluders: None, lighting };
+        let e = irradiance_at(&scene, Vec3::ZERO, Vec3::Y, 64, &mut item_rng(45, 0));
+        assert_eq!(e.direct, Vec3::ZERO);
+        assert!(e.indirect.x > 0.0);
     }
 }

@@ -3,18 +3,18 @@
 //!
 //! Radiance comes either from the order-4 SH projection `L` (evaluated as is, with no
 //! clamping of negative lobes, so that a comparison with the GPU isolates visibility
-//! error from SH truncation error) or from the full-resolution equirect image (nearest
-//! texel). Re-radiating surfaces are lit by the unshadowed irradiance
-//! `Lhat(n) = (L conv g_cos)(n)` (NOTES.md section 4; PG07 eq. 7 with the clamped-cosine
-//! ZH), from the SH in both modes, exactly as the GPU lights its proxies.
+//! error from SH truncation error) or from the environment's source image
+//! ([`Environment::image_radiance`]: bilinear, intensity and rotation applied).
+//! Re-radiating surfaces are lit by the unshadowed irradiance `Lhat(n) = (L conv
+//! g_cos)(n)` (NOTES.md section 4; PG07 eq. 7 with the clamped-cosine ZH), from the SH in
+//! both modes, exactly as the GPU lights its proxies.
 
-use std::f32::consts::{PI, TAU};
-use std::sync::Arc;
-
-use glam::{Mat3, Vec3};
+use glam::{DVec3, Vec3};
 use proxygi_core::basis::sh16;
+use proxygi_core::zonal::{clamped_cosine_zh, convolve};
 
-use crate::model::{EnvImage, Environment};
+use super::env_sampling::EnvSampler;
+use crate::model::Environment;
 
 /// Where the radiance of the environment comes from.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -22,7 +22,7 @@ pub enum LightingMode {
     /// The order-4 SH radiance, evaluated per direction without clamping.
     #[default]
     Sh,
-    /// The source equirect image, nearest texel (needs [`Environment::image`]).
+    /// The source equirect image (needs [`Environment::image`]).
     Image,
 }
 
@@ -31,16 +31,13 @@ pub enum LightingMode {
 #[error("image lighting was requested but the environment has no image (it is given as SH)")]
 pub struct NoEnvironmentImage;
 
-/// Per-band factors `sqrt(4 pi / (2l + 1)) * g_l` of the convolution with the clamped
-/// cosine, whose ZH is `g = [sqrt(pi)/2, sqrt(pi/3), sqrt(5 pi)/8, 0]` (NOTES.md section
-/// 8): `pi, 2 pi / 3, pi / 4, 0`. Band 3 of the clamped cosine vanishes, so order-4
-/// radiance has order-3 irradiance.
-const CLAMPED_COSINE_BAND_FACTORS: [f32; 4] = [PI, 2.0 * PI / 3.0, PI / 4.0, 0.0];
-
-/// The SH of the irradiance `L conv g_cos` from the SH of the radiance `L`.
+/// The SH of the irradiance `L conv g_cos` from the SH of the radiance `L` (per band
+/// `pi, 2 pi / 3, pi / 4, 0`).
 #[must_use]
 pub fn irradiance_sh(radiance: &[Vec3; 16]) -> [Vec3; 16] {
-    std::array::from_fn(|i| radiance[i] * CLAMPED_COSINE_BAND_FACTORS[i.isqrt()])
+    let wide: Vec<DVec3> = radiance.iter().map(|c| c.as_dvec3()).collect();
+    let convolved = convolve(&wide, &clamped_cosine_zh(4));
+    std::array::from_fn(|i| convolved[i].as_vec3())
 }
 
 /// Evaluates RGB SH coefficients at the unit direction `d`.
@@ -49,61 +46,44 @@ pub fn eval_sh(coefficients: &[Vec3; 16], d: Vec3) -> Vec3 {
     sh16(d).iter().zip(coefficients).map(|(&y, &c)| c * y).sum()
 }
 
-/// The equirect texel seen in direction `d` (unit): `u = 0.5 + atan2(x, -z) / 2 pi`,
-/// `v = acos(y) / pi`, row 0 at +Y, nearest texel, wrapping in `u`.
-#[must_use]
-pub fn equirect_texel(image: &EnvImage, d: Vec3) -> Vec3 {
-    let u = 0.5 + d.x.atan2(-d.z) / TAU;
-    let v = d.y.clamp(-1.0, 1.0).acos() / PI;
-    let (w, h) = (image.width as usize, image.height as usize);
-    let x = ((u * w as f32).floor() as isize).rem_euclid(w as isize) as usize;
-    let y = ((v * h as f32) as usize).min(h - 1);
-    Vec3::from_array(image.pixels[y * w + x])
-}
-
 /// The environment as the reference sees it.
 #[derive(Clone, Debug)]
 pub struct Lighting {
     radiance_sh: [Vec3; 16],
     irradiance_sh: [Vec3; 16],
-    image: Option<ImageSource>,
-}
-
-/// The image, its intensity, and the rotation from world to source directions.
-#[derive(Clone, Debug)]
-struct ImageSource {
-    image: Arc<EnvImage>,
-    intensity: f32,
-    source_from_world: Mat3,
+    /// The environment whose image gives the radiance, in [`LightingMode::Image`].
+    image: Option<Environment>,
+    /// Importance sampling of that image (`None` for SH lighting or a black image).
+    sampler: Option<EnvSampler>,
 }
 
 impl Lighting {
     /// Lighting with radiance given by the SH coefficients `radiance` (order 4, RGB).
     #[must_use]
     pub fn from_sh(radiance: [Vec3; 16]) -> Self {
-        Self { radiance_sh: radiance, irradiance_sh: irradiance_sh(&radiance), image: None }
+        Self { radiance_sh: radiance, irradiance_sh: irradiance_sh(&radiance), image: None, sampler: None }
     }
 
     /// A constant environment of radiance `l` in every direction.
     #[must_use]
     pub fn constant(l: Vec3) -> Self {
         let mut sh = [Vec3::ZERO; 16];
-        sh[0] = l * (4.0 * PI).sqrt();
+        sh[0] = l * (4.0 * std::f32::consts::PI).sqrt();
         Self::from_sh(sh)
     }
 
-    /// The scene's environment in the given mode. In [`LightingMode::Image`], radiance in
-    /// world direction `d` is `intensity * image(R_y(-rotation) d)`: the source is turned
-    /// by `rotation_y_deg` about +Y, as its SH [`Environment::sh`] already is.
+    /// The scene's environment in the given mode.
     ///
     /// # Errors
     /// [`NoEnvironmentImage`] for `Image` mode without an image.
     pub fn from_environment(env: &Environment, mode: LightingMode) -> Result<Self, NoEnvironmentImage> {
         let mut lighting = Self::from_sh(env.sh);
         if mode == LightingMode::Image {
-            let image = env.image.clone().ok_or(NoEnvironmentImage)?;
-            let source_from_world = Mat3::from_rotation_y(-env.rotation_y_deg.to_radians());
-            lighting.image = Some(ImageSource { image, intensity: env.intensity, source_from_world });
+            if env.image.is_none() {
+                return Err(NoEnvironmentImage);
+            }
+            lighting.image = Some(env.clone());
+            lighting.sampler = EnvSampler::new(env);
         }
         Ok(lighting)
     }
@@ -111,10 +91,7 @@ impl Lighting {
     /// Radiance arriving from direction `d` (unit, pointing away from the receiver).
     #[must_use]
     pub fn radiance(&self, d: Vec3) -> Vec3 {
-        match &self.image {
-            Some(source) => equirect_texel(&source.image, source.source_from_world * d) * source.intensity,
-            None => eval_sh(&self.radiance_sh, d),
-        }
+        self.image.as_ref().and_then(|env| env.image_radiance(d)).unwrap_or_else(|| eval_sh(&self.radiance_sh, d))
     }
 
     /// Unshadowed irradiance `integral L(s) max(0, n.s) ds` at normal `n` (unit), from
@@ -122,6 +99,11 @@ impl Lighting {
     #[must_use]
     pub fn unshadowed_irradiance(&self, n: Vec3) -> Vec3 {
         eval_sh(&self.irradiance_sh, n)
+    }
+
+    /// The image's importance sampler, when the radiance comes from an image.
+    pub(crate) fn sampler(&self) -> Option<&EnvSampler> {
+        self.sampler.as_ref()
     }
 
     /// The order-4 SH radiance.
@@ -133,21 +115,27 @@ impl Lighting {
 
 #[cfg(test)]
 mod tests {
+    use std::f32::consts::PI;
+    use std::path::Path;
+    use std::sync::Arc;
+
     use super::*;
-    use glam::DVec3;
+    use crate::envmap::environment_from_image;
+    use crate::model::EnvImage;
     use proxygi_core::basis::sh16_f64;
     use proxygi_core::quadrature::SphereQuadrature;
 
     fn test_sh() -> [Vec3; 16] {
         std::array::from_fn(|i| {
             let k = i as f32;
-            Vec3::new(0.9 / (1.0 + k), 0.3 * (k * 1.3).sin(), 0.2 * (k * 0.7).cos()) + Vec3::splat(if i == 0 { 3.0 } else { 0.0 })
+            let dc = if i == 0 { 3.0 } else { 0.0 };
+            Vec3::new(0.9 / (1.0 + k), 0.3 * (k * 1.3).sin(), 0.2 * (k * 0.7).cos()) + Vec3::splat(dc)
         })
     }
 
-    /// The convolution factors against f64 quadrature of `integral L(s) max(0, n.s) ds`.
-    /// The clamped cosine is not a polynomial, so the rule is only approximately exact:
-    /// 200 x 400 nodes leave an error near 1e-5 relative (the kink at the horizon).
+    /// The convolution against f64 quadrature of `integral L(s) max(0, n.s) ds`. The
+    /// clamped cosine is not a polynomial, so the product rule is only approximately
+    /// exact: 200 x 400 nodes leave an error near 1e-5 relative (the kink at the horizon).
     #[test]
     fn irradiance_matches_quadrature() {
         let sh = test_sh();
@@ -176,31 +164,6 @@ mod tests {
         }
     }
 
-    /// Texel centres map back to their own texel; the four axis directions land where the
-    /// project's equirect convention puts them.
-    #[test]
-    fn equirect_mapping() {
-        let (w, h) = (8u32, 4u32);
-        let pixels = (0..w * h).map(|i| [i as f32, 0.0, 0.0]).collect();
-        let image = EnvImage { width: w, height: h, pixels };
-        for y in 0..h {
-            for x in 0..w {
-                let u = (x as f32 + 0.5) / w as f32;
-                let v = (y as f32 + 0.5) / h as f32;
-                let (theta, phi) = (v * PI, (u - 0.5) * TAU);
-                // Inverse of u = 0.5 + atan2(d.x, -d.z) / 2pi, v = acos(d.y) / pi.
-                let d = Vec3::new(theta.sin() * phi.sin(), theta.cos(), -theta.sin() * phi.cos());
-                assert_eq!(equirect_texel(&image, d).x, (y * w + x) as f32);
-            }
-        }
-        // -Z is the image centre (u = 0.5), +X is u = 0.75, +Y the top row, -Y the bottom.
-        let texel = |d: Vec3| equirect_texel(&image, d.normalize()).x as u32;
-        assert_eq!(texel(Vec3::new(0.0, -0.1, -1.0)) % w, 4);
-        assert_eq!(texel(Vec3::new(1.0, -0.1, 0.0)) % w, 6);
-        assert_eq!(texel(Vec3::Y) / w, 0);
-        assert_eq!(texel(-Vec3::Y) / w, h - 1);
-    }
-
     #[test]
     fn image_mode_needs_an_image() {
         let env = Environment { sh: test_sh(), image: None, intensity: 1.0, rotation_y_deg: 0.0 };
@@ -208,19 +171,33 @@ mod tests {
         assert!(Lighting::from_environment(&env, LightingMode::Sh).is_ok());
     }
 
-    /// Rotation and intensity: a world direction sees the source direction turned back
-    /// by the rotation, scaled.
+    /// Image and SH modes describe the same environment: projecting the image-mode
+    /// radiance (rotated, scaled) onto SH gives back `Environment::sh`. The image is a
+    /// smooth band-limited pattern plus a bright blob, rotated by 70 degrees; quadrature
+    /// (96 x 192 nodes) of the bilinear lookup and the loader's per-texel projection
+    /// differ by discretisation only: 1% of the DC term.
     #[test]
-    fn image_rotation_and_intensity() {
-        let (w, h) = (64u32, 32u32);
-        let pixels = (0..w * h).map(|i| [(i % w) as f32, (i / w) as f32, 1.0]).collect();
+    fn image_mode_agrees_with_the_environment_sh() {
+        let (w, h) = (128u32, 64u32);
+        let pixels = (0..w * h)
+            .map(|i| {
+                let (x, y) = ((i % w) as f32 + 0.5, (i / w) as f32 + 0.5);
+                let (phi, theta) = (x / w as f32 * 2.0 * PI, y / h as f32 * PI);
+                let blob = (-((phi - 1.0).powi(2) + (theta - 1.0).powi(2)) * 4.0).exp();
+                [1.0 + 0.5 * theta.cos() + 3.0 * blob, 0.5 + 0.3 * phi.sin() * theta.sin(), 0.2 + blob]
+            })
+            .collect();
         let image = Arc::new(EnvImage { width: w, height: h, pixels });
-        let env = Environment { sh: test_sh(), image: Some(image.clone()), intensity: 2.0, rotation_y_deg: 90.0 };
+        let env = environment_from_image(image, 1.5, 70.0, Path::new("test.exr")).unwrap();
         let lighting = Lighting::from_environment(&env, LightingMode::Image).unwrap();
-        // Rotating the source by +90 degrees about +Y moves what it had at -Z to -X
-        // (R_y(90) maps -Z to -X), so world -X must show the source's -Z texel.
-        let d = Vec3::new(-1.0, 0.05, 0.0).normalize();
-        let src = Vec3::new(0.0, 0.05, -1.0).normalize();
-        assert_eq!(lighting.radiance(d), equirect_texel(&image, src) * 2.0);
+        let rule = SphereQuadrature::gauss(96, 192);
+        let tolerance = 0.01 * env.sh[0].length();
+        for (i, expected) in env.sh.iter().enumerate() {
+            let projected = DVec3::from_array(std::array::from_fn(|c| {
+                rule.integrate(|s| f64::from(lighting.radiance(s.as_vec3())[c]) * sh16_f64(s)[i])
+            }));
+            let err = (projected.as_vec3() - *expected).length();
+            assert!(err < tolerance, "coefficient {i}: {projected} vs {expected}");
+        }
     }
 }

@@ -24,7 +24,9 @@
 //!   shrink it to touch the plane, where the reference ignores it.
 
 mod bvh;
+mod env_sampling;
 mod estimator;
+mod from_scene;
 mod geometry;
 mod lighting;
 mod render;
@@ -34,7 +36,8 @@ mod triangle;
 pub use bvh::Aabb;
 pub use estimator::{irradiance_at, Irradiance, TraceScene};
 pub use geometry::{Geometry, GeometryBuilder, GeometryError, Hit, MeshRef, Rect, Sphere};
-pub use lighting::{eval_sh, equirect_texel, irradiance_sh, Lighting, LightingMode, NoEnvironmentImage};
+pub use from_scene::{proxy_geometry, render_reference, ReferenceError, ReferenceSettings};
+pub use lighting::{eval_sh, irradiance_sh, Lighting, LightingMode, NoEnvironmentImage};
 pub use render::{camera_ray, render_layers, ImageSettings};
 pub use sampling::item_rng;
 
