@@ -31,6 +31,10 @@ pub enum Command {
     Render(RenderArgs),
     /// Monte Carlo reference on the CPU, in the EXR layout of `render`.
     Reference(ReferenceArgs),
+    /// GPU time per pass and per frame against the receiver ratio, proxies, eta and size.
+    Bench(BenchArgs),
+    /// Regenerate the paper's evaluation (Fig. 4-9) as PNGs plus report.md.
+    Figures(FiguresArgs),
 }
 
 /// Options of the inspector (no subcommand).
@@ -189,4 +193,37 @@ pub struct ReferenceArgs {
     /// Output EXR (the layout of `proxygi render`).
     #[arg(long)]
     pub out: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Print one JSON document on stdout instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Small sizes and few frames (for tests).
+    #[arg(long)]
+    pub quick: bool,
+    /// Display width of the receiver-ratio, proxy-count, eta and vertex-baseline runs
+    /// (default 1024, 256 with --quick).
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Display height (default 1024, 256 with --quick).
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// Untimed frames before each run (default 3, 1 with --quick).
+    #[arg(long)]
+    pub warmup: Option<u32>,
+    /// Timed frames per run (default 10, 2 with --quick).
+    #[arg(long)]
+    pub reps: Option<u32>,
+}
+
+#[derive(Debug, Args)]
+pub struct FiguresArgs {
+    /// Output folder (created if missing): PNGs and report.md.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Small sizes and sample counts (seconds, for tests).
+    #[arg(long)]
+    pub quick: bool,
 }

@@ -1,3 +1,4 @@
 //! proxygi's application layer: the egui inspector (and, from the lead, the command line).
 
+pub mod figures;
 pub mod inspector;

@@ -15,6 +15,8 @@ fn main() -> ExitCode {
         Some(Command::ShReport(args)) => commands::sh_report::run(&args),
         Some(Command::Render(args)) => commands::render::run(cli.scene.as_deref(), &args),
         Some(Command::Reference(args)) => commands::reference::run(cli.scene.as_deref(), &args),
+        Some(Command::Bench(args)) => commands::bench::run(cli.scene.as_deref(), &args),
+        Some(Command::Figures(args)) => commands::figures::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -9,21 +9,38 @@
 //! that every blocker with `alpha <= alpha*`, anywhere the replacement rules keep it (centre
 //! within `90 + theta` degrees of the normal), changes the shade by at most `tol`.
 //!
-//! Everything here is zonal about +z (light, normal) except the blocker, so with the addition
-//! theorem `rot(g, a) . rot(h, b) = sum_l g_l h_l P_l(a.b)` every error is a short sum over
-//! bands of the blocker's polar angle `theta_dir`:
+//! For shadows everything is zonal about +z (light, normal) except the blocker, so with the
+//! addition theorem `rot(g, a) . rot(h, b) = sum_l g_l h_l P_l(a.b)` each change is a short sum
+//! over bands of the blocker's polar angle `theta_dir`:
 //!
-//! - shadow, exact SH product: shade `= V_env . (L * H)`, so the change is
+//! - exact SH product: shade `= V_env . (L * H)`, so the change is
 //!   `|sum_l cap_l p_l P_l(cos theta_dir)|` with `p = L * H` (order `n` Gaunt product);
-//! - shadow, log/exp path (what the shader does): `exp*(O^log)` replaces `1 - cap`, change
-//!   `|sum_l (exp*(O^log) - 1)_l p_l P_l(cos theta_dir)|`;
-//! - indirect (order 3, PG07 eq. 14-15, averaged operator with the exact `D`, albedo 1): the
-//!   added light `(1/pi) k V . H`, `k = sum_l D_l Lhat_l P_l(cos theta_dir)`,
-//!   `V . H = sum_l cap_l g_l P_l(cos theta_dir)`; and with the exact operator of eq. 16-17,
-//!   `(1/pi) (M R Lhat) . (R H)`.
+//! - log/exp path (what the shader does): `exp*(O^log)` replaces `1 - cap`, change
+//!   `|sum_l (exp*(O^log) - 1)_l p_l P_l(cos theta_dir)|`.
 //!
-//! The worst direction is searched on a grid refined by golden section, `alpha*` by bracketing
+//! For indirect light (order 3, albedo 1) the analogous quantity is the light the proxy adds,
+//! `(1/pi) I_i . H(N)`. Its worst case is not the shadow's configuration (with the normal
+//! toward the light, the proxy's side facing the receiver is unlit): in the proxy's frame
+//! (centre along +z) the light direction (angle `beta` from the proxy axis) and the normal
+//! (angle `gamma <= 90 deg + theta`, relative azimuth `phi`) are both searched, under the same
+//! normalized light, whose largest possible unshadowed shade is 1:
+//!
+//! - averaged operator (PG07 eq. 14-15, exact `D`): `(1/pi) k(beta) (V . H)(gamma)`,
+//!   `k = sum_l D_l Lhat_l P_l(cos beta)`, `V . H = sum_l cap_l g_l P_l(cos gamma)` (they
+//!   decouple);
+//! - exact operator (eq. 16-17): `(1/pi) (M rot(Lhat, light)) . rot(H, N)`.
+//!
+//! Worst directions are searched on grids refined by golden section, `alpha*` by bracketing
 //! and bisection (the worst-case change grows monotonically with `alpha`, tested).
+//!
+//! Results for `tol = 1/256` (tested): shadows, order 4: `eta = 28.1` (half-angle 2.04 deg),
+//! worst straight toward the light, the same through the log/exp path. PG07 states `eta ~ 15`
+//! (3.8 deg); with this criterion `eta = 15` changes the shade by 1/72, and `eta = 15.9`
+//! follows from a tolerance of `pi/256`, i.e. if the 1/256 was applied to the shade divided
+//! by `pi` (the radiance of a white diffuse surface) while the light was normalized to a unit
+//! irradiance. Indirect, order 3: `eta = 13.4` (averaged and exact alike; light behind the
+//! receiver on the proxy's near side, normal at the proxy); PG07 says 10 suffices (7.7 here
+//! with `pi/256`). With the normal toward the light it would be 2.2.
 
 use glam::DVec3;
 use serde::Serialize;
@@ -236,8 +253,8 @@ pub fn solve_eta(order: usize, tol: f64) -> EtaReport {
     let a_exact = solve_alpha(tol, |a| exact(a).0);
     let a_log = solve_alpha(tol, |a| log_exp(a).0);
     let exact_product =
-        solution(a_exact, &exact, zh_dot(&sphere_visibility_zh(order, a_exact), &p, 1.0).abs());
-    let log_exp = solution(a_log, &log_exp, zh_dot(&log_exp_change(a_log), &p, 1.0).abs());
+        solution(a_exact, exact, zh_dot(&sphere_visibility_zh(order, a_exact), &p, 1.0).abs());
+    let log_exp = solution(a_log, log_exp, zh_dot(&log_exp_change(a_log), &p, 1.0).abs());
     EtaReport {
         order,
         tol,
@@ -463,6 +480,11 @@ mod tests {
         // if the 1/256 was applied to the shade divided by pi (radiance of a white diffuse
         // surface) while the light was normalized to a unit irradiance.
         assert!((27.5..29.0).contains(&r.eta), "{}", r.eta);
+        let at_15 = integrate_zonal(
+            -1.0,
+            &[&sphere_visibility_zh(4, 1.0 / 15.0), &peakiest_light_zh(4), &clamped_cosine_zh(4)],
+        );
+        assert!((1.0 / 74.0..1.0 / 71.0).contains(&at_15), "1/{}", 1.0 / at_15);
         let paper = solve_eta(4, PI / 256.0);
         assert!((14.5..17.0).contains(&paper.eta), "{}", paper.eta);
         // The shader's log/exp path is accurate for blockers this small (exp*(log) residual
@@ -509,7 +531,7 @@ mod tests {
         let contribution = k * integrate_zonal(-1.0, &[&sphere_visibility_zh(3, a), &cosine]) / PI;
         assert!((contribution - tol).abs() < 1e-9, "{contribution}");
         // Measured 13.37; PG07 says 10 suffices (with tolerance pi/256, as for shadows, ours
-        // would be 7.5).
+        // would be 7.7).
         assert!((12.5..14.5).contains(&r.eta), "{}", r.eta);
         // The exact operator agrees in this symmetric configuration (measured 0.02%).
         assert!((r.exact.eta / r.eta - 1.0).abs() < 2e-3, "{:?}", r.exact);

@@ -57,7 +57,7 @@ impl SymmetricEigen {
     /// sweeps for `16 x 16`). Jacobi is accurate to rounding on every symmetric matrix; we do
     /// not use nalgebra's `SymmetricEigen` because it returns wrong decompositions of some of
     /// the product matrices met here (reconstruction errors up to 0.2 for order-4 blocker
-    /// visibilities; nalgebra issue #1109 reports the same defect).
+    /// visibilities; nalgebra issue #1109 reports a similar defect).
     pub fn jacobi(n: usize, mut a: Vec<f64>) -> Self {
         const MAX_SWEEPS: usize = 64;
         let mut v = vec![0.0; n * n];
@@ -253,8 +253,8 @@ fn inv_pow2(k: u32) -> f32 {
 /// 6. Square `k` times: `g = square16(g)`.
 /// 7. DC factor: `e = exp(dc)`; return `e * g[i]` for all 16 coefficients.
 ///
-/// Multiplying by `s` is exact in binary floating point, so steps 3-5 add no rounding
-/// beyond the table's; the GPU matches this function to f32 rounding (summation order and
+/// Multiplying by `s` is exact in binary floating point, so the scaling adds no rounding;
+/// the GPU matches this function to f32 rounding (summation order, fused multiply-adds and
 /// `exp` ulps may differ).
 ///
 /// # Panics
@@ -365,8 +365,8 @@ mod tests {
         #[test]
         fn exp_is_rotation_equivariant(
             zh in proptest::collection::vec(-1.5f64..1.5, 4),
-            theta in 0.0f64..3.14,
-            phi in 0.0f64..6.28,
+            theta in 0.0f64..std::f64::consts::PI,
+            phi in 0.0f64..std::f64::consts::TAU,
         ) {
             let d = unit(theta, phi);
             let direct = exp_reference(&rotate_zh(&zh, d));

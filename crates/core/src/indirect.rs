@@ -45,6 +45,10 @@
 //! of the proxy faces `-z` (towards `p`). PG07's polynomial fits ([`d_paper_fit`]) match
 //! [`d_exact`] with these signs, to their stated accuracy.
 
+// The loops index several SH vectors and matrices by the same band/coefficient number, as the
+// formulas do; iterator chains would hide that.
+#![allow(clippy::needless_range_loop)]
+
 use crate::basis::sh9_f64;
 use crate::quadrature::gauss_legendre;
 use crate::zonal::sphere_visibility_zh;
@@ -58,10 +62,12 @@ pub const INDIRECT_ORDER: usize = 3;
 const ZONAL_INDEX: [usize; 3] = [0, 2, 6];
 
 /// Order-3 clamped-cosine ZH `g_l` (NOTES.md section 8): `[sqrt(pi)/2, sqrt(pi/3), sqrt(5 pi)/8]`.
-pub const CLAMPED_COSINE_ZH3: [f64; 3] = [0.886_226_925_452_758, 1.023_326_707_946_488_5, 0.495_415_912_200_751_66];
+pub const CLAMPED_COSINE_ZH3: [f64; 3] =
+    [0.886_226_925_452_758, 1.023_326_707_946_488_5, 0.495_415_912_200_751_66];
 
 /// `sqrt(4 pi / (2l + 1))` for `l = 0, 1, 2`: the factor of PG07 eq. 7-8.
-pub const ZH_ROTATION_SCALE3: [f64; 3] = [3.544_907_701_811_032, 2.046_653_415_892_977, 1.585_330_919_042_404_3];
+pub const ZH_ROTATION_SCALE3: [f64; 3] =
+    [3.544_907_701_811_032, 2.046_653_415_892_977, 1.585_330_919_042_404_3];
 
 /// Solid angle of a sphere of angular radius `theta`, `omega = 2 pi (1 - cos theta)` (PG07
 /// eq. 2), from `sin(theta)` in `[0, 1]`, written without cancellation as
@@ -90,7 +96,8 @@ pub fn d_exact(sin_theta: f64) -> [f64; 3] {
     [
         0.5 / sqrt_pi,
         -(3.0f64.sqrt() / (6.0 * sqrt_pi)) * (1.0 + c + a + a / (1.0 + c)),
-        (5.0f64.sqrt() / (20.0 * sqrt_pi)) * (4.0 * a * (1.0 + c) - c * (1.0 + c) + 3.0 * (2.0 + c) / (1.0 + c)),
+        (5.0f64.sqrt() / (20.0 * sqrt_pi))
+            * (4.0 * a * (1.0 + c) - c * (1.0 + c) + 3.0 * (2.0 + c) / (1.0 + c)),
     ]
 }
 
@@ -483,7 +490,12 @@ mod tests {
             let m = exact_operator(a);
             for j in 0..9 {
                 for k in 0..9 {
-                    assert!((m[j][k] - brute[j][k]).abs() < 1e-11, "a={a} M[{j}][{k}]: {} vs {}", m[j][k], brute[j][k]);
+                    assert!(
+                        (m[j][k] - brute[j][k]).abs() < 1e-11,
+                        "a={a} M[{j}][{k}]: {} vs {}",
+                        m[j][k],
+                        brute[j][k]
+                    );
                 }
             }
         }
@@ -666,7 +678,7 @@ mod tests {
     proptest! {
         // The f32 zonal dot against the f64 addition-theorem one: |terms| <= 1, so 1e-5.
         #[test]
-        fn zh3_dot_f32_matches_zonal(t1 in 0.0..3.14f64, p1 in 0.0..6.28f64, t2 in 0.0..3.14f64, p2 in 0.0..6.28f64,
+        fn zh3_dot_f32_matches_zonal(t1 in 0.0..PI, p1 in 0.0..std::f64::consts::TAU, t2 in 0.0..PI, p2 in 0.0..std::f64::consts::TAU,
                                     g in proptest::array::uniform3(-1.0..1.0f64), h in proptest::array::uniform3(-1.0..1.0f64)) {
             let unit = |t: f64, p: f64| DVec3::new(t.sin() * p.cos(), t.sin() * p.sin(), t.cos());
             let (da, db) = (unit(t1, p1), unit(t2, p2));

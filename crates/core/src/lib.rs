@@ -25,3 +25,4 @@ pub mod zonal;
 
 pub use lut::Lut;
 pub use proxy::{IndirectOperator, Proxy, ShadeParams};
+pub use shading_tables::ShadingTables;

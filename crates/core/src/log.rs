@@ -11,9 +11,14 @@
 //! the product algebra with a clamp: with `M_g = R^T D R` the product matrix of `g`,
 //! `D_i <- max(D_i, eps)`, `eps = 0.02 max_i D_i`, and
 //! `log*(g) = R^T q(D) R (g - 1)`, `q(x) = ln(x)/(x - 1)`, `q(1) = 1`.
-//! Without the clamp this is exactly `ln(M_g) 1` (because `g - 1 = (M_g - I) 1`), so
-//! `exp*(log*(g)) = g`; the clamp bounds the log where the truncated `g` is near 0 or
-//! negative, at the price of a residual that grows with the blocker (measured in the tests).
+//! Without the clamp this is exactly `ln(M_g) 1` (because `g - 1 = (M_g - I) 1`). Then
+//! `exp*(log*(g)) = g` would hold if the product matrix of `ln(M_g) 1` were `ln(M_g)`; in
+//! the truncated product algebra (not associative) it is only close, with a residual of
+//! order `sin^8(theta)` (1e-10 at `sin(theta) = 0.1`, 2e-5 at 0.5) that grows as the
+//! smallest eigenvalue of `M_g` approaches 0 (9e-4 at 0.7). Beyond 0.75 that eigenvalue is
+//! below the clamp (and beyond 0.77 negative: the truncated `g` dips below 0): the clamp
+//! bounds the log there, at the price of a residual of up to 5% near 0.9 (measured in the
+//! tests).
 
 use crate::basis::order_from_len;
 use crate::exp::{product_eigen, sh_one};
@@ -145,10 +150,11 @@ mod tests {
 
     // exp* of the (rotated) log reproduces the blocker's visibility 1 - cap. Two effects
     // limit it: the truncated product is not associative, so even the unclamped log's exp*
-    // is not g (error ~ sin^8, measured 1.4e-10 at 0.1, 7.9e-7 at 0.3, 2.4e-5 at 0.5), and
-    // beyond about 0.65 the eigenvalue clamp changes the log itself (measured 8.9e-4 at 0.7,
-    // 2.3e-2 at 0.8, 5.1e-2 at 0.9, 1.8e-2 at 1.0). Bounds: 3x the measurements; rotation
-    // does not change the error (exp* commutes with rotations).
+    // is not g (measured 1.4e-10 at 0.1, 7.9e-7 at 0.3, 2.4e-5 at 0.5, growing to 8.9e-4 at
+    // 0.7 as the smallest eigenvalue of M_g approaches 0), and beyond 0.75 the eigenvalue
+    // clamp changes the log itself (measured 2.3e-2 at 0.8, 5.1e-2 at 0.9, 1.8e-2 at 1.0).
+    // Bounds: 3x the measurements; rotation does not change the error (exp* commutes with
+    // rotations).
     #[test]
     fn exp_of_log_reproduces_the_visibility() {
         let dir = DVec3::new(0.3, -0.8, 0.52).normalize();

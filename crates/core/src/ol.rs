@@ -11,14 +11,14 @@
 //! largest single-blocker norm (the hemisphere, `sin(theta) = 1`).
 //!
 //! Re-indexing needs `|fhat|` to grow with the blocker. At order 4 it does, strictly, on the
-//! whole of `(0, 1]` (the eigenvalue clamp only bends the curve: it rises steeply between
-//! `sin(theta)` 0.69 and 0.75, where the smallest eigenvalue crosses the clamp). At order 3
-//! it peaks at `sin(theta) = 0.985` and falls by 1.7% up to the hemisphere. We handle this
-//! deliberately by keeping the first-crossing branch: only the blocker sizes whose norm
-//! exceeds that of every smaller blocker enter the table (all of them at order 4), so each
-//! norm maps to the smallest blocker that reaches it, and the blockers on a falling branch
-//! (order 3: the last 1.5%, whose `b` differs from the rising branch's by up to 0.16) are
-//! left out rather than averaged into a multi-valued fit.
+//! whole of `(0, 1]` (steeply between `sin(theta)` 0.69 and 0.75, where the smallest
+//! eigenvalue of `M_g` falls to the clamp). At order 3 it peaks at `sin(theta) = 0.985` and
+//! falls by 1.7% up to the hemisphere. We handle this deliberately by keeping the
+//! first-crossing branch: only the blocker sizes whose norm exceeds that of every smaller
+//! blocker enter the table (all of them at order 4), so each norm maps to the smallest
+//! blocker that reaches it, and the blockers on a falling branch (order 3: the last 1.5%,
+//! whose `b` differs from the rising branch's by up to 0.16) are left out rather than
+//! averaged into a multi-valued fit.
 
 use serde::{Deserialize, Serialize};
 

@@ -137,7 +137,8 @@ mod tests {
     fn f32_matches_f64_and_resolve() {
         let (p, n) = (Vec3::new(0.3, -0.2, 0.5), Vec3::new(0.0, 0.6, 0.8));
         for c in [Vec3::new(1.0, 2.0, 1.5), Vec3::new(0.3, 0.1, 0.6), Vec3::new(0.0, -3.0, -2.0)] {
-            let (a, b) = (apply_rules(p, n, c, 0.9), apply_rules_f64(p.as_dvec3(), n.as_dvec3(), c.as_dvec3(), 0.9));
+            let (a, b) =
+                (apply_rules(p, n, c, 0.9), apply_rules_f64(p.as_dvec3(), n.as_dvec3(), c.as_dvec3(), 0.9));
             match (a.resolve(c, 0.9), b.resolve(c.as_dvec3(), 0.9)) {
                 (Some((ca, ra)), Some((cb, rb))) => {
                     assert!((ca.as_dvec3() - cb).length() < 1e-6 && (f64::from(ra) - rb).abs() < 1e-6);

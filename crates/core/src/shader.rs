@@ -33,6 +33,10 @@
 //! replaces the log/exp with exact per-proxy visibility products and the tables with exact
 //! per-proxy vectors, isolating the SH-truncation error from the exponential's.
 
+// The loops index several SH vectors and matrices by the same band/coefficient number, as the
+// formulas do; iterator chains would hide that.
+#![allow(clippy::needless_range_loop)]
+
 use glam::{DMat3, DQuat, DVec3, Mat3, Quat, Vec3};
 
 use crate::basis::{sh16_f64, sh9, sh9_f64};
@@ -157,7 +161,10 @@ fn rotate_zh4_f64(zh: &[f64; 4], d: DVec3) -> [f64; 16] {
 
 /// The order-4 clamped cosine `H(N)` (its band 3 vanishes).
 fn clamped_cosine16(n: Vec3) -> [f32; 16] {
-    rotate_zh4([CLAMPED_COSINE_ZH3[0] as f32, CLAMPED_COSINE_ZH3[1] as f32, CLAMPED_COSINE_ZH3[2] as f32, 0.0], n)
+    rotate_zh4(
+        [CLAMPED_COSINE_ZH3[0] as f32, CLAMPED_COSINE_ZH3[1] as f32, CLAMPED_COSINE_ZH3[2] as f32, 0.0],
+        n,
+    )
 }
 
 fn clamped_cosine16_f64(n: DVec3) -> [f64; 16] {
@@ -245,7 +252,8 @@ fn exact_indirect_f64(packed: &[f64; 16], lhat: &[DVec3; 9], d: DVec3, n: DVec3)
     let mut out = [0.0f64; 3];
     for (c, o) in out.iter_mut().enumerate() {
         let lc: Vec<f64> = (0..9).map(|k| lhat[k][c]).collect();
-        let canonical: [f64; 9] = rotation.apply(&lc).try_into().expect("order-3 rotation keeps 9 coefficients");
+        let canonical: [f64; 9] =
+            rotation.apply(&lc).try_into().expect("order-3 rotation keeps 9 coefficients");
         let radiance = apply_exact(packed, &canonical);
         *o = (0..9).map(|k| radiance[k] * h[k]).sum();
     }
@@ -344,9 +352,19 @@ pub fn shade_point(
     };
     let h = clamped_cosine16(n);
     let one = one16();
-    let (direct, unshadowed) = direct_terms(if params.shadows { &occlusion } else { &one }, &h, lighting.sh());
+    let (direct, unshadowed) =
+        direct_terms(if params.shadows { &occlusion } else { &one }, &h, lighting.sh());
     let xi = xi_f32(occlusion[0], omega_sum);
-    PointShade { log_sum, occlusion, direct, indirect_sum, omega_sum, xi, indirect: indirect_sum * xi, unshadowed }
+    PointShade {
+        log_sum,
+        occlusion,
+        direct,
+        indirect_sum,
+        omega_sum,
+        xi,
+        indirect: indirect_sum * xi,
+        unshadowed,
+    }
 }
 
 /// [`shade_point`]'s algorithm in f64 on the same tables ([`Lut::sample_f64`]).
@@ -408,18 +426,31 @@ pub fn shade_point_f64(
                     let k = (0..3).fold(DVec3::ZERO, |k, l| k + b[l] * (ZH_SCALE4[l] * dz[l]));
                     k * zh_dot_rotated(&v, dir, &CLAMPED_COSINE_ZH3, n)
                 }
-                IndirectOperator::Exact => exact_indirect_f64(&tables.exact_m.sample_f64(alpha), &lhat, dir, n),
+                IndirectOperator::Exact => {
+                    exact_indirect_f64(&tables.exact_m.sample_f64(alpha), &lhat, dir, n)
+                }
             };
             indirect_sum += proxy.albedo.as_dvec3() * std::f64::consts::FRAC_1_PI * radiance_dot_h;
         }
     }
     let mut one = [0.0f64; 16];
     one[0] = ZH_SCALE4[0];
-    let occlusion = if shadowing > 0 { exp_hyb16_f64(&log_sum, params.exp_squarings, &tables.ol) } else { one };
+    let occlusion =
+        if shadowing > 0 { exp_hyb16_f64(&log_sum, params.exp_squarings, &tables.ol) } else { one };
     let h = clamped_cosine16_f64(n);
-    let (direct, unshadowed) = direct_terms_f64(if params.shadows { &occlusion } else { &one }, &h, lighting.sh());
+    let (direct, unshadowed) =
+        direct_terms_f64(if params.shadows { &occlusion } else { &one }, &h, lighting.sh());
     let xi = xi(occlusion[0], omega_sum);
-    PointShadeF64 { log_sum, occlusion, direct, indirect_sum, omega_sum, xi, indirect: indirect_sum * xi, unshadowed }
+    PointShadeF64 {
+        log_sum,
+        occlusion,
+        direct,
+        indirect_sum,
+        omega_sum,
+        xi,
+        indirect: indirect_sum * xi,
+        unshadowed,
+    }
 }
 
 /// Exact-visibility reference for error analysis (f64): the same oracle and rules as
@@ -493,7 +524,8 @@ pub fn shade_point_exact(
         }
     }
     let h = clamped_cosine16_f64(n);
-    let (direct, unshadowed) = direct_terms_f64(if params.shadows { &occlusion } else { &one }, &h, lighting.sh());
+    let (direct, unshadowed) =
+        direct_terms_f64(if params.shadows { &occlusion } else { &one }, &h, lighting.sh());
     let xi = xi(occlusion[0], omega_sum);
     PointShadeF64 {
         log_sum: [0.0; 16],
@@ -527,23 +559,44 @@ mod tests {
     fn test_lighting() -> Lighting {
         Lighting::new(std::array::from_fn(|k| {
             let t = k as f32;
-            Vec3::new(1.0 + 0.1 * t, 0.8 - 0.03 * t, 0.5 + 0.02 * (0.7 * t).sin()) * if k == 0 { 2.0 } else { 0.4 }
+            Vec3::new(1.0 + 0.1 * t, 0.8 - 0.03 * t, 0.5 + 0.02 * (0.7 * t).sin())
+                * if k == 0 { 2.0 } else { 0.4 }
         }))
     }
 
+    /// `integral_{n.s > 0} f(s) ds` with Gauss-Legendre in `n.s` and uniform azimuths about
+    /// `n`: exact for polynomials of degree < 16 on the hemisphere.
+    fn hemisphere_integral(n: DVec3, f: impl Fn(DVec3) -> f64) -> f64 {
+        let (t1, t2) = n.any_orthonormal_pair();
+        let (x, w) = crate::quadrature::gauss_legendre(8);
+        let n_phi = 16;
+        let mut sum = 0.0;
+        for (x, w) in x.iter().zip(&w) {
+            let z = 0.5 * (x + 1.0);
+            let r = (1.0 - z * z).sqrt();
+            for j in 0..n_phi {
+                let phi = std::f64::consts::TAU * (j as f64 + 0.5) / n_phi as f64;
+                let s = n * z + (t1 * phi.cos() + t2 * phi.sin()) * r;
+                sum += 0.5 * w * std::f64::consts::TAU / n_phi as f64 * f(s);
+            }
+        }
+        sum
+    }
+
     // Lhat = L conv g_cos evaluated at n is the irradiance: against the integral of the
-    // order-4 radiance times max(0, n.s) by quadrature. The clamped cosine is not a
-    // polynomial, so the rule converges slowly: 400 x 800 nodes give ~1e-6.
+    // order-4 radiance times n.s over the upper hemisphere (a degree-4 polynomial there, so
+    // the rule is exact): rounding only, 1e-12.
     #[test]
     fn irradiance_is_cosine_integral_of_radiance() {
         let lighting = test_lighting();
-        let quad = crate::quadrature::SphereQuadrature::gauss(400, 800);
         for n in [DVec3::Z, DVec3::new(0.3, -0.5, 0.2).normalize(), DVec3::NEG_Y] {
             for c in 0..3 {
                 let l: Vec<f64> = lighting.sh().iter().map(|v| f64::from(v[c])).collect();
-                let want = quad.integrate(|s| eval(&l, s) * n.dot(s).max(0.0));
+                let want = hemisphere_integral(n, |s| eval(&l, s) * n.dot(s));
                 let lhat: Vec<f64> = lighting.irradiance_f64().iter().map(|v| v[c]).collect();
-                assert!((eval(&lhat, n) - want).abs() < 1e-5, "channel {c}: {} vs {want}", eval(&lhat, n));
+                assert!((eval(&lhat, n) - want).abs() < 1e-12, "channel {c}: {} vs {want}", eval(&lhat, n));
+                let lhat32: Vec<f64> = lighting.irradiance().iter().map(|v| f64::from(v[c])).collect();
+                assert!((eval(&lhat32, n) - want).abs() < 1e-6 * want.abs());
             }
         }
     }
@@ -590,7 +643,8 @@ mod tests {
     // eq. 8's H, against exact_indirect_f64. Orthogonal rotations: rounding only, 1e-12.
     #[test]
     fn exact_path_rotates_only_the_lighting() {
-        let lhat: [DVec3; 9] = std::array::from_fn(|k| DVec3::new(1.0 + k as f64, 0.5 - 0.2 * k as f64, (k as f64).cos()));
+        let lhat: [DVec3; 9] =
+            std::array::from_fn(|k| DVec3::new(1.0 + k as f64, 0.5 - 0.2 * k as f64, (k as f64).cos()));
         let d = DVec3::new(0.4, -0.7, 0.3).normalize();
         let n = DVec3::new(-0.2, 0.1, 0.9).normalize();
         let a = 0.37;

@@ -52,11 +52,6 @@ impl NamedBuffer {
         kind: BufferKind,
         description: &'static str,
     ) -> Self {
-        Self {
-            name: name.into(),
-            texture: texture.clone(),
-            kind,
-            description,
-        }
+        Self { name: name.into(), texture: texture.clone(), kind, description }
     }
 }

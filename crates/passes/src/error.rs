@@ -22,11 +22,7 @@ pub enum RenderError {
     InvalidReceiverScale { scale: u32 },
     /// A mesh index refers past the mesh's vertices.
     #[error("mesh `{mesh}`: index {index} refers past its {vertex_count} vertices")]
-    IndexOutOfRange {
-        mesh: String,
-        index: u32,
-        vertex_count: usize,
-    },
+    IndexOutOfRange { mesh: String, index: u32, vertex_count: usize },
     /// A mesh's index count is not a multiple of 3.
     #[error("mesh `{mesh}`: {count} indices do not form whole triangles")]
     PartialTriangle { mesh: String, count: usize },
@@ -35,19 +31,10 @@ pub enum RenderError {
     NonFiniteVertex { mesh: String, vertex: usize },
     /// The pose lacks the palette a mesh is skinned by.
     #[error("mesh `{mesh}` is skinned by palette {palette}, the pose has {available}")]
-    MissingPalette {
-        mesh: String,
-        palette: usize,
-        available: usize,
-    },
+    MissingPalette { mesh: String, palette: usize, available: usize },
     /// A vertex weights a joint past the end of its palette.
     #[error("mesh `{mesh}` uses joint {joint}, its palette {palette} has {len} matrices")]
-    JointOutOfRange {
-        mesh: String,
-        joint: u32,
-        palette: usize,
-        len: usize,
-    },
+    JointOutOfRange { mesh: String, joint: u32, palette: usize, len: usize },
     /// The scene is larger than one buffer may be on this device.
     #[error("{what} needs {bytes} bytes, more than this device's {max}-byte buffers")]
     TooLarge { what: &'static str, bytes: u64, max: u64 },

@@ -48,9 +48,7 @@ pub enum GpuError {
 /// Features the passes require.
 #[must_use]
 pub fn required_features() -> wgpu::Features {
-    wgpu::Features::FLOAT32_BLENDABLE
-        | wgpu::Features::FLOAT32_FILTERABLE
-        | wgpu::Features::TIMESTAMP_QUERY
+    wgpu::Features::FLOAT32_BLENDABLE | wgpu::Features::FLOAT32_FILTERABLE | wgpu::Features::TIMESTAMP_QUERY
 }
 
 /// Limits to request from an adapter with `adapter_limits`: the WebGPU defaults, with
@@ -94,10 +92,7 @@ pub fn check_adapter(adapter: &wgpu::Adapter) -> Result<(), GpuError> {
     if missing.is_empty() {
         Ok(())
     } else {
-        Err(GpuError::Unsupported {
-            adapter: describe(&adapter.get_info()),
-            missing: missing.join(", "),
-        })
+        Err(GpuError::Unsupported { adapter: describe(&adapter.get_info()), missing: missing.join(", ") })
     }
 }
 
@@ -201,8 +196,7 @@ impl Gpu {
     /// [`GpuError::NoAdapter`] when no adapter exists, [`GpuError::Unsupported`] when it
     /// lacks a feature or limit, [`GpuError::RequestDevice`] when creation fails.
     pub fn new_headless() -> Result<Self, GpuError> {
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
             power_preference: wgpu::PowerPreference::HighPerformance,
             force_fallback_adapter: false,
@@ -213,18 +207,9 @@ impl Gpu {
         check_adapter(&adapter)?;
         let info = adapter.get_info();
         let (device, queue) = pollster::block_on(adapter.request_device(&device_descriptor(&adapter)))
-            .map_err(|source| GpuError::RequestDevice {
-                adapter: describe(&info),
-                source,
-            })?;
+            .map_err(|source| GpuError::RequestDevice { adapter: describe(&info), source })?;
         install_error_handler(&device);
-        Ok(Self {
-            instance,
-            adapter,
-            device,
-            queue,
-            info,
-        })
+        Ok(Self { instance, adapter, device, queue, info })
     }
 }
 
@@ -234,10 +219,7 @@ mod tests {
 
     #[test]
     fn required_limits_raise_attachment_bytes_and_keep_webgpu_defaults() {
-        let adapter = wgpu::Limits {
-            max_texture_dimension_2d: 16384,
-            ..wgpu::Limits::default()
-        };
+        let adapter = wgpu::Limits { max_texture_dimension_2d: 16384, ..wgpu::Limits::default() };
         let limits = required_limits(&adapter);
         assert_eq!(limits.max_color_attachment_bytes_per_sample, 64);
         assert_eq!(limits.max_texture_dimension_2d, 16384);

@@ -25,16 +25,11 @@ impl OutputFormat {
     /// # Errors
     /// [`RenderError::UnknownOutputFormat`] for any other extension.
     pub fn from_path(path: &Path) -> Result<Self, RenderError> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase);
+        let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
         match ext.as_deref() {
             Some("exr") => Ok(Self::Exr),
             Some("png") => Ok(Self::Png),
-            _ => Err(RenderError::UnknownOutputFormat {
-                path: path.to_path_buf(),
-            }),
+            _ => Err(RenderError::UnknownOutputFormat { path: path.to_path_buf() }),
         }
     }
 }
@@ -121,10 +116,7 @@ pub fn render_to_file_with(
 /// # Errors
 /// [`RenderError::Write`] when encoding, writing or renaming fails.
 pub fn write_png(path: &Path, width: u32, height: u32, rgba: Vec<u8>) -> Result<(), RenderError> {
-    let fail = |message: String| RenderError::Write {
-        path: path.to_path_buf(),
-        message,
-    };
+    let fail = |message: String| RenderError::Write { path: path.to_path_buf(), message };
     let image = image::RgbaImage::from_raw(width, height, rgba)
         .ok_or_else(|| fail(format!("{width}x{height} RGBA needs {} bytes", 4 * width * height)))?;
     let temp = temporary_path(path);
@@ -141,9 +133,7 @@ pub fn write_png(path: &Path, width: u32, height: u32, rgba: Vec<u8>) -> Result<
 
 /// `DIR/.NAME.tmp-PID` beside `path`, so the final rename stays on one file system.
 fn temporary_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map_or_else(|| "output".into(), |n| n.to_string_lossy().into_owned());
+    let name = path.file_name().map_or_else(|| "output".into(), |n| n.to_string_lossy().into_owned());
     path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
 }
 

@@ -17,6 +17,7 @@ pub mod receivers;
 pub mod renderer;
 pub mod skinning;
 pub mod timing;
+pub mod vertex_baseline;
 pub mod view;
 
 pub use buffers::{BufferKind, NamedBuffer};

@@ -24,27 +24,15 @@ fn finish_and_map(
     });
     device
         .poll(wgpu::PollType::wait_indefinitely())
-        .map_err(|err| RenderError::Readback {
-            what,
-            message: err.to_string(),
-        })?;
+        .map_err(|err| RenderError::Readback { what, message: err.to_string() })?;
     receiver
         .recv()
-        .map_err(|err| RenderError::Readback {
-            what,
-            message: err.to_string(),
-        })?
-        .map_err(|err| RenderError::Readback {
-            what,
-            message: err.to_string(),
-        })?;
+        .map_err(|err| RenderError::Readback { what, message: err.to_string() })?
+        .map_err(|err| RenderError::Readback { what, message: err.to_string() })?;
     let bytes = buffer
         .slice(..)
         .get_mapped_range()
-        .map_err(|err| RenderError::Readback {
-            what,
-            message: err.to_string(),
-        })?
+        .map_err(|err| RenderError::Readback { what, message: err.to_string() })?
         .to_vec();
     buffer.unmap();
     Ok(bytes)
@@ -60,13 +48,10 @@ pub fn read_texture_bytes(
     texture: &wgpu::Texture,
     what: &'static str,
 ) -> Result<Vec<u8>, RenderError> {
-    let texel = texture
-        .format()
-        .block_copy_size(None)
-        .ok_or(RenderError::Readback {
-            what,
-            message: format!("format {:?} cannot be copied as a whole", texture.format()),
-        })?;
+    let texel = texture.format().block_copy_size(None).ok_or(RenderError::Readback {
+        what,
+        message: format!("format {:?} cannot be copied as a whole", texture.format()),
+    })?;
     let (width, height) = (texture.width(), texture.height());
     let row = width * texel;
     let padded = row.div_ceil(ROW_ALIGN) * ROW_ALIGN;
@@ -76,9 +61,8 @@ pub fn read_texture_bytes(
         usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
         mapped_at_creation: false,
     });
-    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-        label: Some("readback::encoder"),
-    });
+    let mut encoder =
+        device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback::encoder") });
     encoder.copy_texture_to_buffer(
         wgpu::TexelCopyTextureInfo {
             texture,
@@ -94,11 +78,7 @@ pub fn read_texture_bytes(
                 rows_per_image: Some(height),
             },
         },
-        wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        },
+        wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
     );
     let bytes = finish_and_map(device, queue, encoder, &buffer, what)?;
     let mut tight = Vec::with_capacity(row as usize * height as usize);
@@ -126,10 +106,7 @@ pub fn read_rgba32f(
         });
     }
     let bytes = read_texture_bytes(device, queue, texture, what)?;
-    Ok(bytemuck::pod_collect_to_vec::<u8, [f32; 4]>(&bytes)
-        .into_iter()
-        .map(Vec4::from_array)
-        .collect())
+    Ok(bytemuck::pod_collect_to_vec::<u8, [f32; 4]>(&bytes).into_iter().map(Vec4::from_array).collect())
 }
 
 /// The `rgb` of [`read_rgba32f`].
@@ -142,10 +119,7 @@ pub fn read_rgb32f(
     texture: &wgpu::Texture,
     what: &'static str,
 ) -> Result<Vec<Vec3>, RenderError> {
-    Ok(read_rgba32f(device, queue, texture, what)?
-        .into_iter()
-        .map(Vec4::truncate)
-        .collect())
+    Ok(read_rgba32f(device, queue, texture, what)?.into_iter().map(Vec4::truncate).collect())
 }
 
 /// A buffer's whole contents (the buffer needs `COPY_SRC`).
@@ -164,9 +138,8 @@ pub fn read_buffer(
         usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
         mapped_at_creation: false,
     });
-    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-        label: Some("readback::encoder"),
-    });
+    let mut encoder =
+        device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback::encoder") });
     encoder.copy_buffer_to_buffer(source, 0, &buffer, 0, source.size());
     finish_and_map(device, queue, encoder, &buffer, what)
 }

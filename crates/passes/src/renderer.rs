@@ -114,16 +114,10 @@ impl RenderSettings {
 
     fn validate(&self, max: u32) -> Result<(), RenderError> {
         if !(1..=max).contains(&self.width) || !(1..=max).contains(&self.height) {
-            return Err(RenderError::InvalidSize {
-                width: self.width,
-                height: self.height,
-                max,
-            });
+            return Err(RenderError::InvalidSize { width: self.width, height: self.height, max });
         }
         if self.receiver_scale == 0 {
-            return Err(RenderError::InvalidReceiverScale {
-                scale: self.receiver_scale,
-            });
+            return Err(RenderError::InvalidReceiverScale { scale: self.receiver_scale });
         }
         Ok(())
     }
@@ -191,10 +185,7 @@ fn scoped<T>(
     let oom = pollster::block_on(oom.pop());
     let value = result?;
     match validation.or(oom) {
-        Some(error) => Err(RenderError::Device {
-            during,
-            message: error.to_string(),
-        }),
+        Some(error) => Err(RenderError::Device { during, message: error.to_string() }),
         None => Ok(value),
     }
 }
@@ -285,20 +276,16 @@ impl Renderer {
         width: u32,
         height: u32,
     ) -> Result<(), RenderError> {
-        let settings = RenderSettings {
-            width,
-            height,
-            ..self.settings
-        };
+        let settings = RenderSettings { width, height, ..self.settings };
         self.set_settings(device, queue, &settings)
     }
 
     /// Applies new settings, rebuilding only what they change (see the module docs).
     ///
     /// # Errors
-    /// [`RenderError::InvalidSize`], [`RenderError::InvalidReceiverScale`], and
-    /// [`RenderError::Device`] when the device refuses the new targets. On error the
-    /// previous settings stay.
+    /// [`RenderError::InvalidSize`] and [`RenderError::InvalidReceiverScale`] (the previous
+    /// settings stay), and [`RenderError::Device`] when the device cannot allocate the new
+    /// targets (the new sizes are kept, the other settings are not applied).
     pub fn set_settings(
         &mut self,
         device: &wgpu::Device,
@@ -310,34 +297,36 @@ impl Renderer {
         let size = settings.size();
         let coarse_size = settings.receiver_size();
         if size != old.size() || settings.receiver_scale != old.receiver_scale {
-            let (display, output) = if size == old.size() {
-                (None, None)
-            } else {
-                (
-                    Some(ReceiverTargets::new(device, "receivers.display", size, 1, true)),
-                    Some(CompositeTargets::new(device, size)),
-                )
-            };
-            let coarse = scoped(device, "resizing the targets", || {
-                Ok(ReceiverTargets::new(
+            // The targets follow the new sizes even when the device reports an error
+            // (then out of memory), so `settings` and the targets never disagree.
+            let resize_display = size != old.size();
+            let allocated = scoped(device, "allocating the frame's targets", || {
+                if resize_display {
+                    self.display = ReceiverTargets::new(device, "receivers.display", size, 1, true);
+                    self.output = CompositeTargets::new(device, size);
+                }
+                self.coarse = ReceiverTargets::new(
                     device,
                     "receivers.coarse",
                     coarse_size,
                     settings.receiver_scale,
                     false,
-                ))
-            })?;
-            if let Some(display) = display {
-                self.display = display;
+                );
+                self.accumulation.resize(device, coarse_size, size);
+                Ok(())
+            });
+            if let Err(err) = allocated {
+                self.settings = RenderSettings {
+                    width: settings.width,
+                    height: settings.height,
+                    receiver_scale: settings.receiver_scale,
+                    ..old
+                };
+                return Err(err);
             }
-            if let Some(output) = output {
-                self.output = output;
-            }
-            self.coarse = coarse;
-            self.accumulation.resize(device, coarse_size, size);
         }
-        let lighting_changed = settings.env_intensity != old.env_intensity
-            || settings.env_rotation_deg != old.env_rotation_deg;
+        let lighting_changed =
+            settings.env_intensity != old.env_intensity || settings.env_rotation_deg != old.env_rotation_deg;
         if lighting_changed {
             self.lighting = lighting(&self.scene.sh, settings);
         }
@@ -346,13 +335,7 @@ impl Renderer {
             || settings.fallback != old.fallback
             || lighting_changed
         {
-            self.accumulation.set_params(
-                device,
-                queue,
-                &settings.params,
-                &self.lighting,
-                &settings.mode(),
-            );
+            self.accumulation.set_params(device, queue, &settings.params, &self.lighting, &settings.mode());
         }
         self.settings = *settings;
         Ok(())
@@ -375,14 +358,11 @@ impl Renderer {
     ) -> Result<FrameStats, RenderError> {
         let start = Instant::now();
         let view = FrameView::new(camera, self.settings.size())?;
-        self.skinning
-            .write_pose(device, queue, &mut self.scene.geometry, pose)?;
+        self.skinning.write_pose(device, queue, &mut self.scene.geometry, pose)?;
         let command_buffer = scoped(device, "encoding the frame", || {
-            let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("renderer::frame"),
-            });
-            self.skinning
-                .encode(&mut encoder, &self.scene.geometry, &mut self.timer);
+            let mut encoder = device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("renderer::frame") });
+            self.skinning.encode(&mut encoder, &self.scene.geometry, &mut self.timer);
             self.receivers.encode(
                 queue,
                 &mut encoder,
@@ -393,13 +373,9 @@ impl Renderer {
                 &mut self.coarse,
                 &mut self.timer,
             );
-            let frame = AccumulationFrame {
-                coarse: &self.coarse,
-                display: &self.display,
-                proxies: &pose.proxies,
-            };
-            self.accumulation
-                .encode(device, queue, &mut encoder, &frame, &mut self.timer)?;
+            let frame =
+                AccumulationFrame { coarse: &self.coarse, display: &self.display, proxies: &pose.proxies };
+            self.accumulation.encode(device, queue, &mut encoder, &frame, &mut self.timer)?;
             let outputs = self.accumulation.outputs();
             self.composite.encode(
                 device,
@@ -506,12 +482,8 @@ impl Renderer {
     /// its few uniform, table and proxy buffers are not visible from here.
     #[must_use]
     pub fn gpu_bytes(&self) -> u64 {
-        let accumulation: u64 = self
-            .accumulation
-            .buffers()
-            .iter()
-            .map(|b| gpu::texture_bytes(&b.texture))
-            .sum();
+        let accumulation: u64 =
+            self.accumulation.buffers().iter().map(|b| gpu::texture_bytes(&b.texture)).sum();
         self.timer.gpu_bytes()
             + self.scene.geometry.gpu_bytes()
             + self.scene.materials.gpu_bytes()
@@ -536,10 +508,8 @@ impl Renderer {
     ) -> Result<FrameLayers, RenderError> {
         let outputs = self.accumulation.outputs();
         let beauty = readback::read_rgba32f(device, queue, &self.output.beauty, "the beauty")?;
-        let position =
-            readback::read_rgba32f(device, queue, &self.display.position, "the positions")?;
-        let normal_depth =
-            readback::read_rgba32f(device, queue, &self.display.normal_depth, "the normals")?;
+        let position = readback::read_rgba32f(device, queue, &self.display.position, "the positions")?;
+        let normal_depth = readback::read_rgba32f(device, queue, &self.display.normal_depth, "the normals")?;
         let direct = readback::read_rgb32f(device, queue, outputs.direct.texture(), "the direct light")?;
         let indirect =
             readback::read_rgb32f(device, queue, outputs.indirect.texture(), "the indirect light")?;
@@ -578,7 +548,8 @@ impl Renderer {
         device: &wgpu::Device,
         queue: &wgpu::Queue,
     ) -> Result<Vec<Vec3>, RenderError> {
-        let bytes = readback::read_buffer(device, queue, &self.scene.geometry.positions, "skinned positions")?;
+        let bytes =
+            readback::read_buffer(device, queue, &self.scene.geometry.positions, "skinned positions")?;
         let all: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes);
         Ok(all
             .iter()
@@ -611,10 +582,8 @@ impl Renderer {
 fn lighting(sh: &[Vec3; 16], settings: &RenderSettings) -> Lighting {
     let mut out = sh.map(|c| c * settings.env_intensity);
     if settings.env_rotation_deg != 0.0 {
-        let rotation = ShRotation::new(
-            4,
-            DMat3::from_rotation_y(f64::from(settings.env_rotation_deg).to_radians()),
-        );
+        let rotation =
+            ShRotation::new(4, DMat3::from_rotation_y(f64::from(settings.env_rotation_deg).to_radians()));
         for channel in 0..3 {
             let rotated = rotation.apply16(&out.map(|c| c[channel]));
             for (c, r) in out.iter_mut().zip(rotated) {
@@ -636,12 +605,7 @@ fn upload_scene(
     let geometry = skinning.upload(device, &scene.meshes)?;
     let materials = receivers.upload_materials(device, queue, &scene.meshes);
     let environment = EnvironmentTexture::new(device, queue, &scene.environment);
-    Ok(SceneResources {
-        geometry,
-        materials,
-        environment,
-        sh: scene.environment.sh,
-    })
+    Ok(SceneResources { geometry, materials, environment, sh: scene.environment.sh })
 }
 
 /// Checks a device created elsewhere (by eframe) for the features and limits.

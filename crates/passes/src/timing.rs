@@ -28,10 +28,7 @@ enum Readback {
     /// A frame's timestamps were copied into the read-back buffer (not yet mapped).
     Copied { labels: Vec<&'static str> },
     /// `map_async` was issued; `status` becomes [`MAP_OK`] or [`MAP_FAILED`].
-    Mapping {
-        labels: Vec<&'static str>,
-        status: Arc<AtomicU8>,
-    },
+    Mapping { labels: Vec<&'static str>, status: Arc<AtomicU8> },
 }
 
 const MAP_PENDING: u8 = 0;
@@ -61,32 +58,29 @@ impl PassTimer {
     /// device lacks `TIMESTAMP_QUERY`.
     #[must_use]
     pub fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Self {
-        let queries = device
-            .features()
-            .contains(wgpu::Features::TIMESTAMP_QUERY)
-            .then(|| {
-                let count = 2 * MAX_TIMED_PASSES;
-                let bytes = u64::from(count) * QUERY_BYTES;
-                Queries {
-                    set: device.create_query_set(&wgpu::QuerySetDescriptor {
-                        label: Some("timing::queries"),
-                        ty: wgpu::QueryType::Timestamp,
-                        count,
-                    }),
-                    resolve: device.create_buffer(&wgpu::BufferDescriptor {
-                        label: Some("timing::resolve"),
-                        size: bytes,
-                        usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
-                        mapped_at_creation: false,
-                    }),
-                    readback: device.create_buffer(&wgpu::BufferDescriptor {
-                        label: Some("timing::readback"),
-                        size: bytes,
-                        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                        mapped_at_creation: false,
-                    }),
-                }
-            });
+        let queries = device.features().contains(wgpu::Features::TIMESTAMP_QUERY).then(|| {
+            let count = 2 * MAX_TIMED_PASSES;
+            let bytes = u64::from(count) * QUERY_BYTES;
+            Queries {
+                set: device.create_query_set(&wgpu::QuerySetDescriptor {
+                    label: Some("timing::queries"),
+                    ty: wgpu::QueryType::Timestamp,
+                    count,
+                }),
+                resolve: device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("timing::resolve"),
+                    size: bytes,
+                    usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                    mapped_at_creation: false,
+                }),
+                readback: device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("timing::readback"),
+                    size: bytes,
+                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                }),
+            }
+        });
         Self {
             queries,
             period_ns: f64::from(queue.get_timestamp_period()),
@@ -106,9 +100,9 @@ impl PassTimer {
     #[must_use]
     pub fn gpu_bytes(&self) -> u64 {
         // The query set holds one u64 per query, as many bytes as the resolve buffer.
-        self.queries.as_ref().map_or(0, |q| {
-            u64::from(q.set.count()) * QUERY_BYTES + q.resolve.size() + q.readback.size()
-        })
+        self.queries
+            .as_ref()
+            .map_or(0, |q| u64::from(q.set.count()) * QUERY_BYTES + q.resolve.size() + q.readback.size())
     }
 
     /// Hands out the next begin/end query pair, or `None` when timing is off or full.
@@ -123,29 +117,21 @@ impl PassTimer {
     }
 
     /// Timestamp writes for a render pass named `label`.
-    pub fn render_writes(
-        &mut self,
-        label: &'static str,
-    ) -> Option<wgpu::RenderPassTimestampWrites<'_>> {
-        self.next_pair(label)
-            .map(|(query_set, first)| wgpu::RenderPassTimestampWrites {
-                query_set,
-                beginning_of_pass_write_index: Some(first),
-                end_of_pass_write_index: Some(first + 1),
-            })
+    pub fn render_writes(&mut self, label: &'static str) -> Option<wgpu::RenderPassTimestampWrites<'_>> {
+        self.next_pair(label).map(|(query_set, first)| wgpu::RenderPassTimestampWrites {
+            query_set,
+            beginning_of_pass_write_index: Some(first),
+            end_of_pass_write_index: Some(first + 1),
+        })
     }
 
     /// Timestamp writes for a compute pass named `label`.
-    pub fn compute_writes(
-        &mut self,
-        label: &'static str,
-    ) -> Option<wgpu::ComputePassTimestampWrites<'_>> {
-        self.next_pair(label)
-            .map(|(query_set, first)| wgpu::ComputePassTimestampWrites {
-                query_set,
-                beginning_of_pass_write_index: Some(first),
-                end_of_pass_write_index: Some(first + 1),
-            })
+    pub fn compute_writes(&mut self, label: &'static str) -> Option<wgpu::ComputePassTimestampWrites<'_>> {
+        self.next_pair(label).map(|(query_set, first)| wgpu::ComputePassTimestampWrites {
+            query_set,
+            beginning_of_pass_write_index: Some(first),
+            end_of_pass_write_index: Some(first + 1),
+        })
     }
 
     /// Resolves this frame's timestamps into the read-back buffer and starts a new frame.
@@ -213,20 +199,16 @@ impl PassTimer {
         if !matches!(self.readback, Readback::Copied { .. }) {
             return;
         }
-        let Readback::Copied { labels } = std::mem::replace(&mut self.readback, Readback::Idle)
-        else {
+        let Readback::Copied { labels } = std::mem::replace(&mut self.readback, Readback::Idle) else {
             return;
         };
         let status = Arc::new(AtomicU8::new(MAP_PENDING));
         let flag = Arc::clone(&status);
         let bytes = labels.len() as u64 * 2 * QUERY_BYTES;
-        queries
-            .readback
-            .slice(0..bytes)
-            .map_async(wgpu::MapMode::Read, move |result| {
-                let value = if result.is_ok() { MAP_OK } else { MAP_FAILED };
-                flag.store(value, Ordering::Release);
-            });
+        queries.readback.slice(0..bytes).map_async(wgpu::MapMode::Read, move |result| {
+            let value = if result.is_ok() { MAP_OK } else { MAP_FAILED };
+            flag.store(value, Ordering::Release);
+        });
         self.readback = Readback::Mapping { labels, status };
     }
 
@@ -242,8 +224,7 @@ impl PassTimer {
         if done == MAP_PENDING {
             return false;
         }
-        let Readback::Mapping { labels, .. } = std::mem::replace(&mut self.readback, Readback::Idle)
-        else {
+        let Readback::Mapping { labels, .. } = std::mem::replace(&mut self.readback, Readback::Idle) else {
             return false;
         };
         if done == MAP_FAILED {

@@ -61,20 +61,32 @@ impl Camera {
 
     fn clip_from_world(&self) -> Mat4 {
         let up = if self.view_dir().y.abs() > 0.99 { Vec3::Z } else { Vec3::Y };
-        Mat4::perspective_rh(self.fov_y, 1.0, self.near, 100.0) * Mat4::look_at_rh(self.eye, self.target, up)
+        glam::camera::rh::proj::directx::perspective(self.fov_y, 1.0, self.near, 100.0)
+            * glam::camera::rh::view::look_at_mat4(self.eye, self.target, up)
     }
 }
 
 #[derive(Clone, Copy, Debug)]
 enum Surface {
     /// Points with `(p - point) . normal = 0`; `half_width` bounds |x - point.x| when finite.
-    Plane { point: Vec3, normal: Vec3, x_range: Vec2 },
-    Sphere { center: Vec3, radius: f32 },
+    Plane {
+        point: Vec3,
+        normal: Vec3,
+        x_range: Vec2,
+    },
+    Sphere {
+        center: Vec3,
+        radius: f32,
+    },
 }
 
 impl Surface {
     fn plane(point: Vec3, normal: Vec3) -> Self {
-        Self::Plane { point, normal: normal.normalize(), x_range: Vec2::new(f32::NEG_INFINITY, f32::INFINITY) }
+        Self::Plane {
+            point,
+            normal: normal.normalize(),
+            x_range: Vec2::new(f32::NEG_INFINITY, f32::INFINITY),
+        }
     }
 
     /// Nearest hit distance along the unit ray, and the normal facing the ray.
@@ -87,7 +99,8 @@ impl Surface {
                 }
                 let t = (point - origin).dot(normal) / denom;
                 let x = origin.x + t * dir.x;
-                (t > 0.0 && x >= x_range.x && x < x_range.y).then(|| (t, if denom < 0.0 { normal } else { -normal }))
+                (t > 0.0 && x >= x_range.x && x < x_range.y)
+                    .then(|| (t, if denom < 0.0 { normal } else { -normal }))
             }
             Self::Sphere { center, radius } => {
                 let oc = origin - center;
@@ -118,7 +131,10 @@ fn raycast(surfaces: &[Surface], camera: &Camera, clip: Mat4, size: UVec2) -> Ve
     let mut out = Vec::with_capacity((size.x * size.y) as usize);
     for j in 0..size.y {
         for i in 0..size.x {
-            let ndc = Vec2::new((i as f32 + 0.5) / size.x as f32 * 2.0 - 1.0, 1.0 - (j as f32 + 0.5) / size.y as f32 * 2.0);
+            let ndc = Vec2::new(
+                (i as f32 + 0.5) / size.x as f32 * 2.0 - 1.0,
+                1.0 - (j as f32 + 0.5) / size.y as f32 * 2.0,
+            );
             let far = inverse * Vec4::new(ndc.x, ndc.y, 1.0, 1.0);
             let dir = (far.truncate() / far.w - camera.eye).normalize();
             let hit = surfaces
@@ -137,19 +153,37 @@ fn raycast(surfaces: &[Surface], camera: &Camera, clip: Mat4, size: UVec2) -> Ve
 
 fn write_texture(queue: &wgpu::Queue, texture: &wgpu::Texture, size: UVec2, texels: &[[f32; 4]]) {
     queue.write_texture(
-        wgpu::TexelCopyTextureInfo { texture, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
         bytemuck::cast_slice(texels),
-        wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(16 * size.x), rows_per_image: Some(size.y) },
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(16 * size.x),
+            rows_per_image: Some(size.y),
+        },
         wgpu::Extent3d { width: size.x, height: size.y, depth_or_array_layers: 1 },
     );
 }
 
 /// Receiver targets holding `receivers`, rasterized (as far as the passes know) with `clip`.
-fn receiver_targets(gpu: &Gpu, name: &str, size: UVec2, scale: u32, clip: Mat4, receivers: &[Option<Receiver>]) -> ReceiverTargets {
+fn receiver_targets(
+    gpu: &Gpu,
+    name: &str,
+    size: UVec2,
+    scale: u32,
+    clip: Mat4,
+    receivers: &[Option<Receiver>],
+) -> ReceiverTargets {
     let mut targets = ReceiverTargets::new(&gpu.device, name, size, scale, false);
     targets.clip_from_world = clip;
-    let position: Vec<[f32; 4]> = receivers.iter().map(|r| r.map_or([0.0; 4], |r| r.p.extend(1.0).to_array())).collect();
-    let normal_depth: Vec<[f32; 4]> = receivers.iter().map(|r| r.map_or([0.0; 4], |r| r.n.extend(r.depth).to_array())).collect();
+    let position: Vec<[f32; 4]> =
+        receivers.iter().map(|r| r.map_or([0.0; 4], |r| r.p.extend(1.0).to_array())).collect();
+    let normal_depth: Vec<[f32; 4]> =
+        receivers.iter().map(|r| r.map_or([0.0; 4], |r| r.n.extend(r.depth).to_array())).collect();
     write_texture(&gpu.queue, &targets.position, size, &position);
     write_texture(&gpu.queue, &targets.normal_depth, size, &normal_depth);
     targets
@@ -170,12 +204,22 @@ fn read_texture(gpu: &Gpu, texture: &wgpu::Texture) -> Vec<[f32; 4]> {
         usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
         mapped_at_creation: false,
     });
-    let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("test::readback") });
+    let mut encoder =
+        gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("test::readback") });
     encoder.copy_texture_to_buffer(
-        wgpu::TexelCopyTextureInfo { texture, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
         wgpu::TexelCopyBufferInfo {
             buffer: &buffer,
-            layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(row), rows_per_image: Some(h) },
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(row),
+                rows_per_image: Some(h),
+            },
         },
         wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
     );
@@ -200,7 +244,8 @@ fn read_texture(gpu: &Gpu, texture: &wgpu::Texture) -> Vec<[f32; 4]> {
 /// and some higher-order structure, tinted per channel.
 fn lighting() -> Lighting {
     let mut sh = [Vec3::ZERO; 16];
-    let coefficients = [3.0, 0.9, 1.4, -0.6, 0.3, -0.4, 0.5, 0.2, -0.25, 0.1, -0.15, 0.2, 0.12, -0.08, 0.1, 0.05];
+    let coefficients =
+        [3.0, 0.9, 1.4, -0.6, 0.3, -0.4, 0.5, 0.2, -0.25, 0.1, -0.15, 0.2, 0.12, -0.08, 0.1, 0.05];
     for (k, c) in coefficients.iter().enumerate() {
         sh[k] = Vec3::new(1.0, 0.8 + 0.02 * k as f32, 0.6 + 0.03 * k as f32) * *c;
     }
@@ -235,7 +280,12 @@ fn plane_scene() -> Scene {
             proxy(Vec3::new(0.9, 0.15, -0.8), 0.4, red),
             proxy(Vec3::new(-0.8, 0.35, -0.9), 0.15, grey),
         ],
-        camera: Camera { eye: Vec3::new(0.3, 2.5, 3.0), target: Vec3::new(0.0, 0.2, 0.0), fov_y: 0.9, near: 0.1 },
+        camera: Camera {
+            eye: Vec3::new(0.3, 2.5, 3.0),
+            target: Vec3::new(0.0, 0.2, 0.0),
+            fov_y: 0.9,
+            near: 0.1,
+        },
     }
 }
 
@@ -243,7 +293,10 @@ fn plane_scene() -> Scene {
 fn sphere_scene() -> Scene {
     let albedo = Vec3::new(0.5, 0.6, 0.9);
     Scene {
-        surfaces: vec![Surface::plane(Vec3::ZERO, Vec3::Y), Surface::Sphere { center: Vec3::new(0.0, 0.6, 0.0), radius: 0.6 }],
+        surfaces: vec![
+            Surface::plane(Vec3::ZERO, Vec3::Y),
+            Surface::Sphere { center: Vec3::new(0.0, 0.6, 0.0), radius: 0.6 },
+        ],
         proxies: vec![
             proxy(Vec3::new(0.75, 0.4, 0.3), 0.25, albedo),
             proxy(Vec3::new(-0.5, 1.1, 0.4), 0.3, albedo),
@@ -251,7 +304,12 @@ fn sphere_scene() -> Scene {
             proxy(Vec3::new(-0.7, 0.2, -0.4), 0.2, albedo),
             proxy(Vec3::new(0.3, 0.2, 0.9), 0.2, albedo),
         ],
-        camera: Camera { eye: Vec3::new(-0.5, 1.6, 2.6), target: Vec3::new(0.0, 0.5, 0.0), fov_y: 0.8, near: 0.1 },
+        camera: Camera {
+            eye: Vec3::new(-0.5, 1.6, 2.6),
+            target: Vec3::new(0.0, 0.5, 0.0),
+            fov_y: 0.8,
+            near: 0.1,
+        },
     }
 }
 
@@ -290,7 +348,6 @@ struct Readback {
     indirect: Vec<[f32; 4]>,
     tables: ShadingTables,
     timings: Vec<(String, f64)>,
-    uploads: u32,
 }
 
 impl Readback {
@@ -320,24 +377,35 @@ fn run(run: &Run<'_>) -> Readback {
     acc.set_params(&gpu.device, &gpu.queue, &run.params, &lighting(), &run.mode);
     acc.resize(&gpu.device, coarse_size, run.display);
     let mut timer = PassTimer::new(&gpu.device, &gpu.queue);
-    let frame = AccumulationFrame { coarse: &coarse_targets, display: &display_targets, proxies: &run.scene.proxies };
+    let frame =
+        AccumulationFrame { coarse: &coarse_targets, display: &display_targets, proxies: &run.scene.proxies };
     // Twice: the first frame includes pipeline compilation, the second is timed.
     let mut timings = Vec::new();
     for _ in 0..2 {
-        let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("test::frame") });
+        let mut encoder =
+            gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("test::frame") });
         acc.encode(&gpu.device, &gpu.queue, &mut encoder, &frame, &mut timer).expect("encode");
         timer.resolve(&mut encoder);
         gpu.queue.submit([encoder.finish()]);
         timings = timer.read_ms(&gpu.device);
     }
-    let buffers = acc.buffers().into_iter().map(|b| (b.name.clone(), read_texture(gpu, &b.texture))).collect();
+    let buffers =
+        acc.buffers().into_iter().map(|b| (b.name.clone(), read_texture(gpu, &b.texture))).collect();
     let outputs = acc.outputs();
     let direct = read_texture(gpu, outputs.direct.texture());
     let indirect = read_texture(gpu, outputs.indirect.texture());
     if let Some(error) = pollster::block_on(scope.pop()) {
         panic!("wgpu validation error: {error}");
     }
-    Readback { coarse, display, buffers, direct, indirect, tables: acc.shading_tables().clone(), timings, uploads: acc.table_uploads() }
+    Readback {
+        coarse,
+        display,
+        buffers,
+        direct,
+        indirect,
+        tables: acc.shading_tables().clone(),
+        timings,
+    }
 }
 
 /// Largest errors of one comparison, each relative to its stated scale.
@@ -363,7 +431,8 @@ fn compare_coarse(r: &Readback, scene: &Scene, params: &ShadeParams) -> Errors {
     let mut e = Errors::default();
     for (t, receiver) in r.coarse.iter().enumerate() {
         let Some(receiver) = receiver else { continue };
-        let cpu: PointShade = shade_point(receiver.p, receiver.n, &scene.proxies, &lighting, params, &r.tables);
+        let cpu: PointShade =
+            shade_point(receiver.p, receiver.n, &scene.proxies, &lighting, params, &r.tables);
         let log = r.sh16("accumulate.log_sh", t);
         let log_scale = cpu.log_sum.iter().map(|v| v.abs()).fold(SQRT_4PI, f32::max);
         for k in 0..16 {
@@ -379,7 +448,8 @@ fn compare_coarse(r: &Readback, scene: &Scene, params: &ShadeParams) -> Errors {
         // omega_p is a solid angle (at most a few times 4 pi with overlaps): relative to 4 pi.
         e.omega = e.omega.max((sum[3] - cpu.omega_sum).abs() / (4.0 * std::f32::consts::PI));
         e.xi = e.xi.max((r.buffer("accumulate.xi")[t][0] - cpu.xi).abs());
-        e.indirect = e.indirect.max(max_rel3(r.buffer("accumulate.shade.indirect")[t], cpu.indirect, cpu.unshadowed));
+        e.indirect =
+            e.indirect.max(max_rel3(r.buffer("accumulate.shade.indirect")[t], cpu.indirect, cpu.unshadowed));
         e.texels += 1;
     }
     e
@@ -397,12 +467,21 @@ fn assert_within(e: &Errors, what: &str) {
         ("xi", e.xi),
         ("indirect", e.indirect),
     ] {
-        assert!(v < SHADE_TOL, "{what}: {name} differs from the CPU by {v} (relative), tolerance {SHADE_TOL}");
+        assert!(
+            v < SHADE_TOL,
+            "{what}: {name} differs from the CPU by {v} (relative), tolerance {SHADE_TOL}"
+        );
     }
 }
 
 fn default_run(scene: &Scene, params: ShadeParams) -> Run<'_> {
-    Run { scene, params, mode: AccumulationMode::new(Upsample::Bilateral, Fallback::Reshade), display: UVec2::splat(64), scale: 1 }
+    Run {
+        scene,
+        params,
+        mode: AccumulationMode::new(Upsample::Bilateral, Fallback::Reshade),
+        display: UVec2::splat(64),
+        scale: 1,
+    }
 }
 
 #[test]
@@ -430,7 +509,10 @@ fn bounding_meshes_containing_the_eye_match_cpu() {
     let params = ShadeParams::default();
     let eye = scene.camera.eye;
     for p in &scene.proxies[..2] {
-        assert!((p.center - eye).length() < params.eta_shadow * p.radius, "the eye must lie in the sphere of influence");
+        assert!(
+            (p.center - eye).length() < params.eta_shadow * p.radius,
+            "the eye must lie in the sphere of influence"
+        );
     }
     assert_within(&compare_coarse(&run(&default_run(&scene, params)), &scene, &params), "eye inside");
 }
@@ -440,7 +522,10 @@ fn each_indirect_operator_matches_cpu() {
     let scene = plane_scene();
     for indirect in [IndirectOperator::Point, IndirectOperator::Exact, IndirectOperator::Off] {
         let params = ShadeParams { indirect, ..ShadeParams::default() };
-        assert_within(&compare_coarse(&run(&default_run(&scene, params)), &scene, &params), &format!("plane, {indirect:?}"));
+        assert_within(
+            &compare_coarse(&run(&default_run(&scene, params)), &scene, &params),
+            &format!("plane, {indirect:?}"),
+        );
     }
     let scene = sphere_scene();
     let params = ShadeParams { indirect: IndirectOperator::Exact, ..ShadeParams::default() };
@@ -453,9 +538,18 @@ fn variants_without_rules_shadows_or_clamping_match_cpu() {
     for params in [
         ShadeParams { replacement_rules: false, ..ShadeParams::default() },
         ShadeParams { shadows: false, ..ShadeParams::default() },
-        ShadeParams { smooth_clamp: false, exp_squarings: 4, eta_shadow: 9.0, eta_indirect: 6.0, ..ShadeParams::default() },
+        ShadeParams {
+            smooth_clamp: false,
+            exp_squarings: 4,
+            eta_shadow: 9.0,
+            eta_indirect: 6.0,
+            ..ShadeParams::default()
+        },
     ] {
-        assert_within(&compare_coarse(&run(&default_run(&scene, params)), &scene, &params), &format!("{params:?}"));
+        assert_within(
+            &compare_coarse(&run(&default_run(&scene, params)), &scene, &params),
+            &format!("{params:?}"),
+        );
     }
 }
 
@@ -466,7 +560,10 @@ fn bilateral_at_scale_one_equals_full_resolution() {
     let scene = sphere_scene();
     let params = ShadeParams::default();
     let bilateral = run(&default_run(&scene, params));
-    let full = run(&Run { mode: AccumulationMode::new(Upsample::Full, Fallback::Reshade), ..default_run(&scene, params) });
+    let full = run(&Run {
+        mode: AccumulationMode::new(Upsample::Full, Fallback::Reshade),
+        ..default_run(&scene, params)
+    });
     let mut worst = 0.0f32;
     let mut compared = 0;
     for t in 0..bilateral.direct.len() {
@@ -516,11 +613,18 @@ fn fallback_only_at_silhouettes_and_reshade_matches_cpu() {
     let display = UVec2::splat(64);
     let lighting = lighting();
     for fallback in [Fallback::Reshade, Fallback::InterpolateShaded] {
-        let r = run(&Run { mode: AccumulationMode::new(Upsample::Bilateral, fallback), display, scale: 4, ..default_run(&scene, params) });
+        let r = run(&Run {
+            mode: AccumulationMode::new(Upsample::Bilateral, fallback),
+            display,
+            scale: 4,
+            ..default_run(&scene, params)
+        });
         let mask = r.buffer("accumulate.upsample.fallback");
         let w = display.x as usize;
         let surface = |i: i64, j: i64| -> Option<usize> {
-            (i >= 0 && j >= 0 && i < w as i64 && j < w as i64).then(|| r.display[j as usize * w + i as usize].map(|x| x.surface)).flatten()
+            (i >= 0 && j >= 0 && i < w as i64 && j < w as i64)
+                .then(|| r.display[j as usize * w + i as usize].map(|x| x.surface))
+                .flatten()
         };
         let mut masked = 0;
         let mut strip = 0;
@@ -544,15 +648,29 @@ fn fallback_only_at_silhouettes_and_reshade_matches_cpu() {
                 let got = r.direct[t];
                 let want = match fallback {
                     Fallback::Reshade => {
-                        let cpu = shade_point(receiver.p, receiver.n, &scene.proxies, &lighting, &params, &r.tables);
-                        let err = max_rel3(got, cpu.direct, cpu.unshadowed).max(max_rel3(r.indirect[t], cpu.indirect, cpu.unshadowed));
+                        let cpu = shade_point(
+                            receiver.p,
+                            receiver.n,
+                            &scene.proxies,
+                            &lighting,
+                            &params,
+                            &r.tables,
+                        );
+                        let err = max_rel3(got, cpu.direct, cpu.unshadowed).max(max_rel3(
+                            r.indirect[t],
+                            cpu.indirect,
+                            cpu.unshadowed,
+                        ));
                         assert!(err < SHADE_TOL, "reshaded pixel ({i}, {j}) differs from the CPU by {err}");
                         continue;
                     }
                     Fallback::InterpolateShaded => bilinear_coarse(&r, display, 4, i as usize, j as usize),
                 };
                 for c in 0..3 {
-                    assert!((got[c] - want[c]).abs() <= 1e-4 * want[c].abs().max(1.0), "interpolated pixel ({i}, {j}): {got:?} vs {want:?}");
+                    assert!(
+                        (got[c] - want[c]).abs() <= 1e-4 * want[c].abs().max(1.0),
+                        "interpolated pixel ({i}, {j}): {got:?} vs {want:?}"
+                    );
                 }
             }
         }
@@ -596,12 +714,21 @@ fn a_crowd_of_proxies_matches_cpu() {
     let mut proxies = Vec::new();
     for k in 0..2048 {
         let (gx, gz) = ((k % 64) as f32, (k / 64) as f32);
-        proxies.push(proxy(Vec3::new(-3.0 + gx * 0.1, 0.05 + 0.04 * (k % 7) as f32, -3.0 + gz * 0.2), 0.04, Vec3::splat(0.5)));
+        proxies.push(proxy(
+            Vec3::new(-3.0 + gx * 0.1, 0.05 + 0.04 * (k % 7) as f32, -3.0 + gz * 0.2),
+            0.04,
+            Vec3::splat(0.5),
+        ));
     }
     let scene = Scene {
         surfaces: vec![Surface::plane(Vec3::ZERO, Vec3::Y)],
         proxies,
-        camera: Camera { eye: Vec3::new(0.0, 3.0, 3.5), target: Vec3::new(0.0, 0.0, -0.5), fov_y: 1.1, near: 0.1 },
+        camera: Camera {
+            eye: Vec3::new(0.0, 3.0, 3.5),
+            target: Vec3::new(0.0, 0.0, -0.5),
+            fov_y: 1.1,
+            near: 0.1,
+        },
     };
     let params = ShadeParams::default();
     let r = run(&Run { display: UVec2::splat(48), ..default_run(&scene, params) });
@@ -619,11 +746,40 @@ fn tables_upload_only_when_clamping_changes() {
     let mode = AccumulationMode::default();
     let params = ShadeParams::default();
     acc.set_params(&gpu.device, &gpu.queue, &params, &lighting, &mode);
-    acc.set_params(&gpu.device, &gpu.queue, &ShadeParams { exp_squarings: 5, indirect: IndirectOperator::Exact, ..params }, &lighting, &mode);
+    acc.set_params(
+        &gpu.device,
+        &gpu.queue,
+        &ShadeParams { exp_squarings: 5, indirect: IndirectOperator::Exact, ..params },
+        &lighting,
+        &mode,
+    );
     assert_eq!(acc.table_uploads(), 1, "non-clamping parameters must not re-upload");
     acc.set_params(&gpu.device, &gpu.queue, &ShadeParams { eta_shadow: 12.0, ..params }, &lighting, &mode);
     assert_eq!(acc.table_uploads(), 2);
-    acc.set_params(&gpu.device, &gpu.queue, &ShadeParams { eta_shadow: 12.0, eta_indirect: 8.0, ..params }, &lighting, &mode);
-    acc.set_params(&gpu.device, &gpu.queue, &ShadeParams { eta_shadow: 12.0, eta_indirect: 8.0, smooth_clamp: false, ..params }, &lighting, &mode);
+    acc.set_params(
+        &gpu.device,
+        &gpu.queue,
+        &ShadeParams { eta_shadow: 12.0, eta_indirect: 8.0, ..params },
+        &lighting,
+        &mode,
+    );
+    acc.set_params(
+        &gpu.device,
+        &gpu.queue,
+        &ShadeParams { eta_shadow: 12.0, eta_indirect: 8.0, smooth_clamp: false, ..params },
+        &lighting,
+        &mode,
+    );
     assert_eq!(acc.table_uploads(), 4);
+}
+
+#[test]
+#[ignore]
+fn bench_tmp() {
+    let scene = plane_scene();
+    let params = ShadeParams::default();
+    for size in [64u32, 256] {
+        let r = run(&Run { display: UVec2::splat(size), ..default_run(&scene, params) });
+        eprintln!("{size}: {:?}", r.timings);
+    }
 }

@@ -8,9 +8,7 @@ mod common;
 use std::sync::Arc;
 
 use glam::{UVec2, Vec2, Vec3, Vec4};
-use proxygi_passes::composite::{
-    CompositePass, CompositeSettings, CompositeTargets, EnvironmentTexture,
-};
+use proxygi_passes::composite::{CompositePass, CompositeSettings, CompositeTargets, EnvironmentTexture};
 use proxygi_passes::readback;
 use proxygi_passes::PassTimer;
 use proxygi_scene::{EnvImage, Environment, Scene};
@@ -19,11 +17,7 @@ use proxygi_scene::{EnvImage, Environment, Scene};
 fn constant(gpu: &proxygi_passes::Gpu, size: UVec2, value: Vec3) -> wgpu::Texture {
     let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
         label: Some("test.irradiance"),
-        size: wgpu::Extent3d {
-            width: size.x,
-            height: size.y,
-            depth_or_array_layers: 1,
-        },
+        size: wgpu::Extent3d { width: size.x, height: size.y, depth_or_array_layers: 1 },
         mip_level_count: 1,
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
@@ -35,11 +29,7 @@ fn constant(gpu: &proxygi_passes::Gpu, size: UVec2, value: Vec3) -> wgpu::Textur
     gpu.queue.write_texture(
         texture.as_image_copy(),
         bytemuck::cast_slice(&texels),
-        wgpu::TexelCopyBufferLayout {
-            offset: 0,
-            bytes_per_row: Some(16 * size.x),
-            rows_per_image: None,
-        },
+        wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(16 * size.x), rows_per_image: None },
         texture.size(),
     );
     texture
@@ -47,32 +37,23 @@ fn constant(gpu: &proxygi_passes::Gpu, size: UVec2, value: Vec3) -> wgpu::Textur
 
 /// Reference tone map, written from Hill's published ACESFitted (row-major matrices).
 fn aces_fitted(c: Vec3) -> Vec3 {
-    let input = [
-        [0.59719, 0.35458, 0.04823],
-        [0.07600, 0.90834, 0.01566],
-        [0.02840, 0.13383, 0.83777],
-    ];
-    let output = [
-        [1.60475, -0.53108, -0.07367],
-        [-0.10208, 1.10813, -0.00605],
-        [-0.00327, -0.07276, 1.07602],
-    ];
-    let mul = |m: [[f32; 3]; 3], v: Vec3| Vec3::new(
-        m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z,
-        m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z,
-        m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z,
-    );
+    let input = [[0.59719, 0.35458, 0.04823], [0.07600, 0.90834, 0.01566], [0.02840, 0.13383, 0.83777]];
+    let output =
+        [[1.60475, -0.53108, -0.07367], [-0.10208, 1.10813, -0.00605], [-0.00327, -0.07276, 1.07602]];
+    let mul = |m: [[f32; 3]; 3], v: Vec3| {
+        Vec3::new(
+            m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z,
+            m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z,
+            m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z,
+        )
+    };
     let v = mul(input, c);
-    let fit = (v * (v + 0.0245786) - 0.000090537) / (v * (0.983729 * v + 0.4329510) + 0.238081);
+    let fit = (v * (v + 0.0245786) - 0.000090537) / (v * (0.983729 * v + 0.432_951) + 0.238081);
     mul(output, fit).clamp(Vec3::ZERO, Vec3::ONE)
 }
 
 fn srgb_byte(linear: f32) -> f32 {
-    let c = if linear <= 0.0031308 {
-        linear * 12.92
-    } else {
-        1.055 * linear.powf(1.0 / 2.4) - 0.055
-    };
+    let c = if linear <= 0.0031308 { linear * 12.92 } else { 1.055 * linear.powf(1.0 / 2.4) - 0.055 };
     c * 255.0
 }
 
@@ -83,7 +64,13 @@ struct Composited {
     view: proxygi_passes::view::FrameView,
 }
 
-fn composite(gpu: &proxygi_passes::Gpu, scene: &Scene, size: UVec2, e: Vec3, settings: CompositeSettings) -> Composited {
+fn composite(
+    gpu: &proxygi_passes::Gpu,
+    scene: &Scene,
+    size: UVec2,
+    e: Vec3,
+    settings: CompositeSettings,
+) -> Composited {
     let (device, queue) = (&gpu.device, &gpu.queue);
     let receivers = common::rasterize(gpu, scene, size, 2);
     let direct = constant(gpu, size, e * 0.75);
@@ -146,7 +133,11 @@ fn receivers_get_albedo_times_irradiance_over_pi_and_the_tone_map_matches() {
         let expected = if p.w > 0.5 {
             receivers += 1;
             // On the plane (y = 0) 0.8 * E / pi, on the black sphere 0.
-            if p.y.abs() < 1e-3 { Vec3::new(0.8, 1.6, 2.4) } else { Vec3::ZERO }
+            if p.y.abs() < 1e-3 {
+                Vec3::new(0.8, 1.6, 2.4)
+            } else {
+                Vec3::ZERO
+            }
         } else {
             background += 1;
             // L = c0 * y00 = sqrt(4 pi) / (2 sqrt(pi)) = 1.
@@ -184,12 +175,8 @@ fn background_is_the_rotated_equirect_image() {
         })
         .collect();
     let image = Arc::new(EnvImage { width: w, height: h, pixels });
-    scene.environment = Environment {
-        sh: scene.environment.sh,
-        image: Some(image),
-        intensity: 2.0,
-        rotation_y_deg: 90.0,
-    };
+    scene.environment =
+        Environment { sh: scene.environment.sh, image: Some(image), intensity: 2.0, rotation_y_deg: 90.0 };
     let size = UVec2::new(40, 30);
     let settings = CompositeSettings {
         exposure_ev: 0.0,
@@ -236,4 +223,43 @@ fn hidden_background_is_black() {
     for (b, _) in background {
         assert_eq!(*b, Vec4::ZERO);
     }
+}
+
+#[test]
+fn background_without_an_image_evaluates_the_sh_radiance() {
+    let gpu = common::gpu();
+    let mut scene = Scene::builtin("spheres").expect("built-in spheres scene");
+    // Every coefficient non-zero and different per channel, DC large enough to keep the
+    // radiance positive (the composite clamps negative SH radiance to 0).
+    let sh: [Vec3; 16] = std::array::from_fn(|i| {
+        Vec3::new(0.3, -0.2, 0.25) * (1.0 + i as f32 * 0.1) * if i % 2 == 0 { 1.0 } else { -1.0 }
+    });
+    scene.environment.sh = sh;
+    scene.environment.sh[0] = Vec3::new(8.0, 7.0, 6.0);
+    scene.environment.image = None;
+    let size = UVec2::new(40, 30);
+    let settings = CompositeSettings {
+        exposure_ev: 0.0,
+        env_intensity: 1.0,
+        env_rotation_deg: 0.0,
+        show_background: true,
+    };
+    let out = composite(&gpu, &scene, size, Vec3::ZERO, settings);
+    let mut checked = 0;
+    for y in 0..size.y {
+        for x in 0..size.x {
+            let i = (y * size.x + x) as usize;
+            if out.position[i].w > 0.5 {
+                continue;
+            }
+            let basis = proxygi_core::basis::sh16(view_ray(&out.view, x, y));
+            let expected =
+                scene.environment.sh.iter().zip(basis).map(|(c, b)| *c * b).sum::<Vec3>().max(Vec3::ZERO);
+            // f32 sums of 16 terms of order 1: 1e-4 absolute.
+            let got = out.beauty[i].truncate();
+            assert!((got - expected).abs().max_element() < 1e-4, "pixel ({x}, {y}): {got} vs {expected}");
+            checked += 1;
+        }
+    }
+    assert!(checked > 100, "only {checked} background pixels");
 }

@@ -17,8 +17,8 @@ mod common;
 
 use std::path::PathBuf;
 
-use proxygi_passes::renderer::{RenderSettings, Renderer};
 use proxygi_passes::accumulate::Upsample;
+use proxygi_passes::renderer::{RenderSettings, Renderer};
 use proxygi_scene::Scene;
 
 const MEAN_LIMIT: f32 = 0.01;
@@ -80,37 +80,26 @@ fn compare_golden(name: &str, width: u32, height: u32, rgba: &[u8]) {
     );
 }
 
-fn render(scene: &Scene, time: f32, settings: &RenderSettings) -> Vec<u8> {
+/// Both goldens from one renderer (pipeline compilation dominates a test's time), which
+/// also exercises `set_scene` and `set_settings` between frames.
+#[test]
+fn golden_frames() {
     let gpu = common::gpu();
     let (device, queue) = (&gpu.device, &gpu.queue);
-    let mut renderer = Renderer::new(device, queue, scene, settings).expect("renderer");
-    renderer
-        .render(device, queue, &scene.pose_at(time), &scene.camera)
-        .expect("frame");
-    renderer.read_rgba8(device, queue).expect("readback")
-}
-
-#[test]
-fn default_scene_bilateral() {
-    let settings = RenderSettings {
-        width: 128,
-        height: 128,
-        receiver_scale: 2,
-        ..RenderSettings::default()
-    };
-    let rgba = render(&Scene::default_scene(), 1.0, &settings);
+    let default_scene = Scene::default_scene();
+    let bilateral =
+        RenderSettings { width: 128, height: 128, receiver_scale: 2, ..RenderSettings::default() };
+    let mut renderer = Renderer::new(device, queue, &default_scene, &bilateral).expect("renderer");
+    renderer.render(device, queue, &default_scene.pose_at(1.0), &default_scene.camera).expect("frame");
+    let rgba = renderer.read_rgba8(device, queue).expect("readback");
     compare_golden("default_128_bilateral_k2", 128, 128, &rgba);
-}
 
-#[test]
-fn spheres_scene_full_resolution() {
-    let settings = RenderSettings {
-        width: 128,
-        height: 96,
-        upsample: Upsample::Full,
-        ..RenderSettings::default()
-    };
-    let scene = Scene::builtin("spheres").expect("built-in spheres scene");
-    let rgba = render(&scene, 0.0, &settings);
+    let spheres = Scene::builtin("spheres").expect("built-in spheres scene");
+    let full =
+        RenderSettings { width: 128, height: 96, upsample: Upsample::Full, ..RenderSettings::default() };
+    renderer.set_scene(device, queue, &spheres).expect("scene");
+    renderer.set_settings(device, queue, &full).expect("settings");
+    renderer.render(device, queue, &spheres.pose_at(0.0), &spheres.camera).expect("frame");
+    let rgba = renderer.read_rgba8(device, queue).expect("readback");
     compare_golden("spheres_128x96_full", 128, 96, &rgba);
 }

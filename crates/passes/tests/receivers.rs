@@ -49,11 +49,7 @@ fn ray_cast(meshes: &[PosedMesh], origin: DVec3, dir: DVec3) -> Option<Hit> {
                 // pass flips such normals to the visible side.
                 normal = -normal;
             }
-            let hit = Hit {
-                position: origin + dir * t,
-                normal,
-                inside: w.min(u).min(v),
-            };
+            let hit = Hit { position: origin + dir * t, normal, inside: w.min(u).min(v) };
             best = Some((t, hit));
         }
     }
@@ -62,10 +58,7 @@ fn ray_cast(meshes: &[PosedMesh], origin: DVec3, dir: DVec3) -> Option<Hit> {
 
 /// The ray through display pixel coordinates `pixel` (not necessarily a pixel centre).
 fn pixel_ray(view: &FrameView, pixel: Vec2) -> (DVec3, DVec3) {
-    let ndc = Vec2::new(
-        2.0 * pixel.x / view.size.x as f32 - 1.0,
-        1.0 - 2.0 * pixel.y / view.size.y as f32,
-    );
+    let ndc = Vec2::new(2.0 * pixel.x / view.size.x as f32 - 1.0, 1.0 - 2.0 * pixel.y / view.size.y as f32);
     let far = view.world_from_clip * Vec4::new(ndc.x, ndc.y, 0.5, 1.0);
     let target = (far.truncate() / far.w).as_dvec3();
     let eye = view.eye.as_dvec3();

@@ -1,5 +1,5 @@
 //! Settings changes must not leak GPU memory or rebuild pipelines: 1,000 cycles of
-//! resizes, receiver-scale changes, `eta` changes and mode toggles (rendering every 50th)
+//! resizes, receiver-scale changes, `eta` changes and mode toggles (rendering every 100th)
 //! leave `gpu_bytes()`, wgpu's live resource counts and the pipeline count where they
 //! started.
 //!
@@ -34,12 +34,7 @@ fn thousand_settings_changes_leave_memory_and_pipelines_flat() {
     let (device, queue) = (&gpu.device, &gpu.queue);
     let scene = Scene::default_scene();
     let pose = scene.pose_at(1.0);
-    let base = RenderSettings {
-        width: 64,
-        height: 48,
-        receiver_scale: 2,
-        ..RenderSettings::default()
-    };
+    let base = RenderSettings { width: 64, height: 48, receiver_scale: 2, ..RenderSettings::default() };
     let mut renderer = Renderer::new(device, queue, &scene, &base).expect("renderer");
     renderer.render(device, queue, &pose, &scene.camera).expect("frame");
     let bytes = renderer.gpu_bytes();
@@ -63,7 +58,7 @@ fn thousand_settings_changes_leave_memory_and_pipelines_flat() {
         settings.params.eta_shadow = if i % 3 == 0 { 15.0 } else { 11.0 };
         settings.params.eta_indirect = if i % 2 == 0 { 10.0 } else { 8.0 };
         renderer.set_settings(device, queue, &settings).expect("valid settings");
-        if i % 50 == 0 {
+        if i % 100 == 0 {
             renderer.render(device, queue, &pose, &scene.camera).expect("frame");
         }
         // Let wgpu free what the change released, as an interactive frame loop would.

@@ -1,11 +1,14 @@
 //! Every `.wgsl` file of the crate parses and validates with naga (WebGPU capabilities), no
 //! GPU needed.
 //!
-//! Most files are whole modules. The accumulation's files (`src/accumulate/`) are
-//! assembled the way `accumulate/shader.rs` assembles them: the shared snippets (its own
-//! `common`, `sh`, `proxy_terms`, `shade` plus `proxygi-tables`' `tables.wgsl` and
-//! `proxygi-core`'s generated `product_gen.wgsl`), then `splat.wgsl` for the splat passes,
-//! then the pass's file; the snippets themselves are validated as that prelude.
+//! Most files are whole modules. Some are assembled from shared snippets the way their
+//! Rust modules assemble them (`accumulate/shader.rs`, `vertex_baseline/mod.rs`): the
+//! accumulation's prelude (its `common`, `sh`, `proxy_terms`, `shade` plus
+//! `proxygi-tables`' `tables.wgsl` and `proxygi-core`'s generated `product_gen.wgsl`), then
+//! `splat.wgsl` for the splat passes, then the file. A file is validated alone, else with
+//! the prelude, else with the prelude and `splat.wgsl`, and fails when none of these
+//! validates (or when it declares no entry point). The snippets are validated as the
+//! prelude and as prelude + splat.
 
 use std::path::{Path, PathBuf};
 
@@ -37,27 +40,43 @@ fn read(relative: &str) -> String {
     std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
-/// The source naga sees for `file` (crate-relative, `/`-separated), and whether it must
-/// declare at least one entry point.
-fn assemble(file: &str) -> (String, bool) {
-    if !file.starts_with("src/accumulate/") {
-        return (read(file), true);
+fn join(parts: &[&str]) -> String {
+    parts.iter().map(|p| read(p)).collect::<Vec<_>>().join("\n")
+}
+
+/// Parses and validates `source`; the error text on failure.
+fn validate(source: &str, needs_entry_point: bool) -> Result<(), String> {
+    let module = naga::front::wgsl::parse_str(source).map_err(|e| e.emit_to_string(source))?;
+    if needs_entry_point && module.entry_points.is_empty() {
+        return Err("no entry point".to_owned());
     }
-    let snippet = ACCUMULATE_PRELUDE.contains(&file) || file == SPLAT;
-    let mut parts: Vec<&str> = ACCUMULATE_PRELUDE.to_vec();
-    let folder = Path::new(file)
-        .parent()
-        .and_then(Path::file_name)
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    if folder.ends_with("_splat") || file == SPLAT {
-        parts.push(SPLAT);
+    naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::default())
+        .validate(&module)
+        .map(|_| ())
+        .map_err(|e| e.emit_to_string(source))
+}
+
+/// Validates `file` (crate-relative, `/`-separated); see the module docs.
+fn check(file: &str) -> Result<(), String> {
+    let mut prelude = ACCUMULATE_PRELUDE.to_vec();
+    let mut splat = ACCUMULATE_PRELUDE.to_vec();
+    splat.push(SPLAT);
+    if ACCUMULATE_PRELUDE.contains(&file) || file == SPLAT {
+        validate(&join(&prelude), false).map_err(|e| format!("as the prelude: {e}"))?;
+        return validate(&join(&splat), false).map_err(|e| format!("as prelude + splat: {e}"));
     }
-    if !parts.contains(&file) {
-        parts.push(file);
+    prelude.push(file);
+    splat.push(file);
+    let mut errors = Vec::new();
+    for (how, parts) in
+        [("alone", vec![file]), ("with the prelude", prelude), ("with prelude + splat", splat)]
+    {
+        match validate(&join(&parts), true) {
+            Ok(()) => return Ok(()),
+            Err(err) => errors.push(format!("{how}: {err}")),
+        }
     }
-    let source = parts.iter().map(|p| read(p)).collect::<Vec<_>>().join("\n");
-    (source, !snippet)
+    Err(errors.join("\n"))
 }
 
 #[test]
@@ -66,34 +85,33 @@ fn every_wgsl_file_validates() {
     wgsl_files(Path::new(SRC), &mut files);
     files.sort();
     assert!(files.len() >= 3, "found only {files:?}");
-    let mut failures = Vec::new();
-    for path in &files {
-        let relative = path
-            .strip_prefix(env!("CARGO_MANIFEST_DIR"))
-            .expect("under the crate")
-            .to_string_lossy()
-            .replace('\\', "/")
-            .trim_start_matches('/')
-            .to_owned();
-        let (source, needs_entry_point) = assemble(&relative);
-        let module = match naga::front::wgsl::parse_str(&source) {
-            Ok(module) => module,
-            Err(err) => {
-                failures.push(format!("{relative}: {}", err.emit_to_string(&source)));
-                continue;
-            }
-        };
-        if needs_entry_point && module.entry_points.is_empty() {
-            failures.push(format!("{relative}: no entry point"));
-        }
-        let mut validator = naga::valid::Validator::new(
-            naga::valid::ValidationFlags::all(),
-            naga::valid::Capabilities::default(),
-        );
-        if let Err(err) = validator.validate(&module) {
-            failures.push(format!("{relative}: {}", err.emit_to_string(&source)));
-        }
-    }
-    assert!(failures.is_empty(), "{} of {} files fail:\n{}", failures.len(), files.len(), failures.join("\n"));
+    let failures: Vec<String> = files
+        .iter()
+        .filter_map(|path| {
+            let relative = path
+                .strip_prefix(env!("CARGO_MANIFEST_DIR"))
+                .expect("under the crate")
+                .to_string_lossy()
+                .replace('\\', "/")
+                .trim_start_matches('/')
+                .to_owned();
+            check(&relative).err().map(|err| format!("{relative}:\n{err}"))
+        })
+        .collect();
+    assert!(
+        failures.is_empty(),
+        "{} of {} files fail:\n{}",
+        failures.len(),
+        files.len(),
+        failures.join("\n")
+    );
     eprintln!("validated {} files", files.len());
+}
+
+/// The checker itself: a broken file fails in every assembly.
+#[test]
+fn a_broken_module_is_reported() {
+    assert!(validate("fn f() -> f32 { return undefined_name; }", false).is_err());
+    assert!(validate("fn f() -> f32 { return 1.0; }", true).is_err(), "no entry point");
+    assert!(validate("@compute @workgroup_size(1) fn main() {}", true).is_ok());
 }

@@ -1,27 +1,27 @@
 mod common;
-use std::time::Instant;
-use proxygi_passes::renderer::{RenderSettings, Renderer};
+use glam::UVec2;
+use proxygi_passes::composite::{CompositePass, CompositeSettings, CompositeTargets, EnvironmentTexture};
+use proxygi_passes::PassTimer;
 use proxygi_scene::Scene;
 #[test]
 fn probe() {
-    let t = Instant::now();
     let gpu = common::gpu();
-    eprintln!("gpu {:?}", t.elapsed());
-    let t = Instant::now();
-    let tables = proxygi_tables::generate(&proxygi_tables::TableSpec::default());
-    eprintln!("tables {:?} {}", t.elapsed(), tables.ol.len());
-    let scene = Scene::default_scene();
     let (device, queue) = (&gpu.device, &gpu.queue);
-    let t = Instant::now();
-    let settings = RenderSettings { width: 128, height: 128, ..Default::default() };
-    let mut r = Renderer::new(device, queue, &scene, &settings).unwrap();
-    eprintln!("renderer {:?}", t.elapsed());
-    for i in 0..4 {
-        let t = Instant::now();
-        r.render(device, queue, &scene.pose_at(1.0), &scene.camera).unwrap();
-        let times = r.wait_timings(device);
-        eprintln!("frame {i} {:?} {:?}", t.elapsed(), times);
+    let scene = Scene::default_scene();
+    eprintln!("env image: {:?}", scene.environment.image.as_ref().map(|i| (i.width, i.height)));
+    let size = UVec2::new(1024, 1024);
+    let r = common::rasterize(&gpu, &scene, size, 2);
+    let views = [r.display.position_view.clone(), r.display.position_view.clone()];
+    let environment = EnvironmentTexture::new(device, queue, &scene.environment);
+    let targets = CompositeTargets::new(device, size);
+    let mut pass = CompositePass::new(device);
+    let mut timer = PassTimer::new(device, queue);
+    for show in [true, false, true, false] {
+        let settings = CompositeSettings { exposure_ev: 0.0, env_intensity: 1.0, env_rotation_deg: 0.0, show_background: show };
+        let mut encoder = device.create_command_encoder(&Default::default());
+        pass.encode(device, queue, &mut encoder, &r.view, &r.display, (&views[0], &views[1]), &environment, &scene.environment.sh, &settings, &targets, &mut timer);
+        timer.resolve(&mut encoder);
+        queue.submit([encoder.finish()]);
+        eprintln!("show {show}: {:?}", timer.read_ms(device));
     }
-    let rgba = r.read_rgba8(device, queue).unwrap();
-    proxygi_passes::headless::write_png(std::path::Path::new("/tmp/pa_default.png"), 128, 128, rgba).unwrap();
 }

@@ -99,7 +99,11 @@ impl Model {
         match binding {
             Binding::Skin(s) => {
                 let skin = &self.skins[s];
-                skin.joints.iter().zip(&skin.inverse_bind).map(|(&j, ibm)| world_from_node[j] * *ibm).collect()
+                skin.joints
+                    .iter()
+                    .zip(&skin.inverse_bind)
+                    .map(|(&j, ibm)| world_from_node[j] * *ibm)
+                    .collect()
             }
             Binding::Node(n) => vec![world_from_node[n]],
         }
@@ -120,7 +124,12 @@ impl Model {
     /// `model_from_local` of the space a vertex of `binding`'s joint `joint` is fitted in,
     /// in the bind pose: `inverse(inverse_bind)` for skins, the rest transform for nodes.
     #[must_use]
-    pub fn bind_model_from_node(&self, binding: Binding, joint: usize, rest_model_from_node: &[Mat4]) -> Mat4 {
+    pub fn bind_model_from_node(
+        &self,
+        binding: Binding,
+        joint: usize,
+        rest_model_from_node: &[Mat4],
+    ) -> Mat4 {
         match binding {
             Binding::Skin(s) => self.skins[s].inverse_bind[joint].inverse(),
             Binding::Node(n) => rest_model_from_node[n],

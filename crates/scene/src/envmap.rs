@@ -72,8 +72,8 @@ pub fn decode_env_image(bytes: &[u8], path: &Path) -> Result<EnvImage, SceneErro
 pub fn decode_exr(bytes: &[u8], path: &Path) -> Result<EnvImage, SceneError> {
     use exr::prelude::traits::{ReadChannels as _, ReadLayers as _};
     limits::catch_panics(path, || {
-        let meta =
-            exr::meta::MetaData::read_from_buffered(Cursor::new(bytes), false).map_err(|e| SceneError::image(path, e))?;
+        let meta = exr::meta::MetaData::read_from_buffered(Cursor::new(bytes), false)
+            .map_err(|e| SceneError::image(path, e))?;
         if meta.headers.is_empty() {
             return Err(SceneError::image(path, "EXR has no layers"));
         }
@@ -104,11 +104,12 @@ pub fn decode_exr(bytes: &[u8], path: &Path) -> Result<EnvImage, SceneError> {
 /// Decodes a Radiance RGBE `.hdr` image; the header's size is checked before decoding.
 pub fn decode_hdr(bytes: &[u8], path: &Path) -> Result<EnvImage, SceneError> {
     limits::catch_panics(path, || {
-        let decoder =
-            image::codecs::hdr::HdrDecoder::new(Cursor::new(bytes)).map_err(|e| SceneError::image(path, e))?;
+        let decoder = image::codecs::hdr::HdrDecoder::new(Cursor::new(bytes))
+            .map_err(|e| SceneError::image(path, e))?;
         let (width, height) = decoder.dimensions();
         check_image_size(path, u64::from(width), u64::from(height))?;
-        let rgb = image::DynamicImage::from_decoder(decoder).map_err(|e| SceneError::image(path, e))?.into_rgb32f();
+        let rgb =
+            image::DynamicImage::from_decoder(decoder).map_err(|e| SceneError::image(path, e))?.into_rgb32f();
         let pixels = rgb.pixels().map(|p| p.0).collect();
         validate_pixels(EnvImage { width, height, pixels }, path)
     })
@@ -119,7 +120,10 @@ fn validate_pixels(mut image: EnvImage, path: &Path) -> Result<EnvImage, SceneEr
     let w = image.width as usize;
     for (i, p) in image.pixels.iter_mut().enumerate() {
         if !p.iter().all(|c| c.is_finite()) {
-            return Err(SceneError::image(path, format!("texel ({}, {}) is not finite: {p:?}", i % w, i / w)));
+            return Err(SceneError::image(
+                path,
+                format!("texel ({}, {}) is not finite: {p:?}", i % w, i / w),
+            ));
         }
         *p = p.map(|c| c.max(0.0));
     }
@@ -180,7 +184,11 @@ pub fn environment_from_sh(coeffs: &[[f32; 3]], path: &Path) -> Result<Environme
 
 fn check_intensity_rotation(intensity: f32, rotation_y_deg: f32, path: &Path) -> Result<(), SceneError> {
     if !(intensity.is_finite() && intensity >= 0.0) {
-        return Err(SceneError::invalid(path, "environment.intensity", format!("must be finite and >= 0, got {intensity}")));
+        return Err(SceneError::invalid(
+            path,
+            "environment.intensity",
+            format!("must be finite and >= 0, got {intensity}"),
+        ));
     }
     if !rotation_y_deg.is_finite() {
         return Err(SceneError::invalid(path, "environment.rotation_y_deg", "must be finite"));

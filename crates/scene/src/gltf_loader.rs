@@ -82,14 +82,15 @@ impl<'a> Loader<'a> {
                 .split_once(";base64,")
                 .ok_or_else(|| SceneError::gltf(self.path, "data URI is not base64"))?;
             check_size(self.path, "data URI size", payload.len() as u64 / 4 * 3, MAX_BYTES)?;
-            return base64::decode(payload).map_err(|e| SceneError::gltf(self.path, format!("data URI: {e}")));
+            return base64::decode(payload)
+                .map_err(|e| SceneError::gltf(self.path, format!("data URI: {e}")));
         }
         if uri.contains(':') {
             return Err(SceneError::gltf(self.path, format!("unsupported URI scheme in {uri:?}")));
         }
-        let base = self
-            .base_dir
-            .ok_or_else(|| SceneError::gltf(self.path, format!("external file {uri:?} but no folder to read it from")))?;
+        let base = self.base_dir.ok_or_else(|| {
+            SceneError::gltf(self.path, format!("external file {uri:?} but no folder to read it from"))
+        })?;
         let relative =
             urlencoding::decode(uri).map_err(|e| SceneError::gltf(self.path, format!("URI {uri:?}: {e}")))?;
         let file: PathBuf = base.join(relative.as_ref());
@@ -107,7 +108,8 @@ impl<'a> Loader<'a> {
         let skins = self.skins()?;
         let primitives = self.primitives(&nodes, &order, &skins)?;
         let clips = self.clips()?;
-        let name = self.path.file_stem().map_or_else(|| "model".to_string(), |s| s.to_string_lossy().into_owned());
+        let name =
+            self.path.file_stem().map_or_else(|| "model".to_string(), |s| s.to_string_lossy().into_owned());
         Ok(Model { name, nodes, order, primitives, skins, clips })
     }
 
@@ -147,7 +149,11 @@ impl<'a> Loader<'a> {
             }
             let inverse_bind = match skin.inverse_bind_matrices() {
                 Some(acc) => {
-                    self.check_accessor(&acc, "inverseBindMatrices", &[(Dimensions::Mat4, DataType::F32, false)])?;
+                    self.check_accessor(
+                        &acc,
+                        "inverseBindMatrices",
+                        &[(Dimensions::Mat4, DataType::F32, false)],
+                    )?;
                     let reader = skin.reader(|b| self.buffers.get(b.index()).map(Vec::as_slice));
                     let m: Vec<Mat4> = reader
                         .read_inverse_bind_matrices()
@@ -188,10 +194,16 @@ impl<'a> Loader<'a> {
         order.iter().copied().filter(|&i| in_scene[i]).collect()
     }
 
-    fn primitives(&self, nodes: &[Node], order: &[usize], skins: &[Skin]) -> Result<Vec<Primitive>, SceneError> {
+    fn primitives(
+        &self,
+        nodes: &[Node],
+        order: &[usize],
+        skins: &[Skin],
+    ) -> Result<Vec<Primitive>, SceneError> {
         let rest_local: Vec<Trs> = nodes.iter().map(|n| n.rest).collect();
         let rest = compose_hierarchy(nodes, order, &rest_local);
-        let file = self.path.file_name().map_or_else(|| "model".to_string(), |s| s.to_string_lossy().into_owned());
+        let file =
+            self.path.file_name().map_or_else(|| "model".to_string(), |s| s.to_string_lossy().into_owned());
         let mut out = Vec::new();
         let mut textures = HashMap::new();
         for node_index in self.drawn_nodes(nodes, order) {
@@ -242,7 +254,8 @@ impl<'a> Loader<'a> {
             return Ok(None);
         }
         let f32v = |d| [(d, DataType::F32, false)];
-        let pos_acc = prim.get(&Semantic::Positions).ok_or_else(|| self.err(format!("{name}: no POSITION")))?;
+        let pos_acc =
+            prim.get(&Semantic::Positions).ok_or_else(|| self.err(format!("{name}: no POSITION")))?;
         self.check_accessor(&pos_acc, "POSITION", &f32v(Dimensions::Vec3))?;
         let unorm = |d| [(d, DataType::F32, false), (d, DataType::U8, true), (d, DataType::U16, true)];
         for (semantic, label, allowed) in [
@@ -273,14 +286,18 @@ impl<'a> Loader<'a> {
 
         let buffers = &self.buffers;
         let reader = prim.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
-        let positions: Vec<Vec3> =
-            reader.read_positions().ok_or_else(|| self.err(format!("{name}: POSITION unreadable")))?.map(Vec3::from).collect();
+        let positions: Vec<Vec3> = reader
+            .read_positions()
+            .ok_or_else(|| self.err(format!("{name}: POSITION unreadable")))?
+            .map(Vec3::from)
+            .collect();
         let n = positions.len();
         if n != pos_acc.count() || positions.iter().any(|p| !p.is_finite()) {
             return Err(self.err(format!("{name}: POSITION must hold {} finite vectors", pos_acc.count())));
         }
         let normals: Option<Vec<Vec3>> = reader.read_normals().map(|it| it.map(Vec3::from).collect());
-        let uvs: Option<Vec<Vec2>> = reader.read_tex_coords(0).map(|it| it.into_f32().map(Vec2::from).collect());
+        let uvs: Option<Vec<Vec2>> =
+            reader.read_tex_coords(0).map(|it| it.into_f32().map(Vec2::from).collect());
         let joints: Option<Vec<[u16; 4]>> = reader.read_joints(0).map(|it| it.into_u16().collect());
         let weights: Option<Vec<[f32; 4]>> = reader.read_weights(0).map(|it| it.into_f32().collect());
         let lengths_ok = [normals.as_ref().map(Vec::len), uvs.as_ref().map(Vec::len)]
@@ -373,7 +390,9 @@ impl<'a> Loader<'a> {
     ) -> Result<(), SceneError> {
         let what = format!("accessor {} ({label})", acc.index());
         let (dims, ty, normalized) = (acc.dimensions(), acc.data_type(), acc.normalized());
-        let type_ok = allowed.iter().any(|&(d, t, norm)| d == dims && t == ty && (norm == normalized || ty == DataType::F32));
+        let type_ok = allowed
+            .iter()
+            .any(|&(d, t, norm)| d == dims && t == ty && (norm == normalized || ty == DataType::F32));
         if !type_ok {
             return Err(self.err(format!("{what}: unsupported type {dims:?} of {ty:?}")));
         }
@@ -382,13 +401,20 @@ impl<'a> Loader<'a> {
             return Err(self.err(format!("{what}: count is 0")));
         }
         let elem = acc.size();
-        let span = |view: &gltf::buffer::View, offset: usize, count: usize, elem: usize| -> Result<(), SceneError> {
+        let span = |view: &gltf::buffer::View,
+                    offset: usize,
+                    count: usize,
+                    elem: usize|
+         -> Result<(), SceneError> {
             let range = self.view_range(view)?;
             let stride = view.stride().unwrap_or(elem);
             if stride < elem {
                 return Err(self.err(format!("{what}: byteStride {stride} below element size {elem}")));
             }
-            let end = stride.checked_mul(count - 1).and_then(|x| x.checked_add(offset)).and_then(|x| x.checked_add(elem));
+            let end = stride
+                .checked_mul(count - 1)
+                .and_then(|x| x.checked_add(offset))
+                .and_then(|x| x.checked_add(elem));
             match end {
                 Some(end) if end <= range.len() => Ok(()),
                 _ => Err(self.err(format!("{what}: data runs past the end of bufferView {}", view.index()))),
@@ -440,7 +466,8 @@ impl<'a> Loader<'a> {
                 };
                 self.check_accessor(&sampler.output(), &label, &out_types)?;
                 let reader = ch.reader(|b| self.buffers.get(b.index()).map(Vec::as_slice));
-                let times: Vec<f32> = reader.read_inputs().ok_or_else(|| self.err(format!("{label}: input")))?.collect();
+                let times: Vec<f32> =
+                    reader.read_inputs().ok_or_else(|| self.err(format!("{label}: input")))?.collect();
                 let values: Vec<Vec4> = match reader.read_outputs() {
                     Some(ReadOutputs::Translations(it)) | Some(ReadOutputs::Scales(it)) => {
                         it.map(|v| Vec3::from(v).extend(0.0)).collect()
@@ -463,7 +490,13 @@ impl<'a> Loader<'a> {
                 if values.iter().any(|v| !v.is_finite()) {
                     return Err(self.err(format!("{label}: non-finite keyframe value")));
                 }
-                channels.push(Channel { node: ch.target().node().index(), property, interpolation, times, values });
+                channels.push(Channel {
+                    node: ch.target().node().index(),
+                    property,
+                    interpolation,
+                    times,
+                    values,
+                });
             }
             let name = anim.name().map_or_else(|| format!("animation {}", anim.index()), str::to_string);
             clips.push(Clip::new(name, channels));
@@ -475,7 +508,8 @@ impl<'a> Loader<'a> {
 /// Rejects a GLB whose header or chunk lengths disagree with the data, before the gltf
 /// crate does arithmetic on them.
 fn check_glb_header(bytes: &[u8], path: &Path) -> Result<(), SceneError> {
-    let word = |at: usize| bytes.get(at..at + 4).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize);
+    let word =
+        |at: usize| bytes.get(at..at + 4).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize);
     let (Some(version), Some(length), Some(json_len)) = (word(4), word(8), word(12)) else {
         return Err(SceneError::gltf(path, "truncated GLB header"));
     };
@@ -495,7 +529,13 @@ fn check_glb_header(bytes: &[u8], path: &Path) -> Result<(), SceneError> {
 fn triangulate(mode: Mode, idx: &[u32]) -> Vec<u32> {
     match mode {
         Mode::TriangleStrip => (2..idx.len())
-            .flat_map(|i| if i % 2 == 0 { [idx[i - 2], idx[i - 1], idx[i]] } else { [idx[i - 1], idx[i - 2], idx[i]] })
+            .flat_map(|i| {
+                if i % 2 == 0 {
+                    [idx[i - 2], idx[i - 1], idx[i]]
+                } else {
+                    [idx[i - 1], idx[i - 2], idx[i]]
+                }
+            })
             .collect(),
         Mode::TriangleFan => (2..idx.len()).flat_map(|i| [idx[0], idx[i - 1], idx[i]]).collect(),
         _ => idx[..idx.len() / 3 * 3].to_vec(),

@@ -395,7 +395,12 @@ mod tests {
         let channels = SmallVec::from_vec(
             ["R", "G", "B", "A"].map(|n| AnyChannel::new(n, FlatSamples::F32(vec![0.5; 4]))).to_vec(),
         );
-        let layer = Layer::new((2, 2), LayerAttributes::default(), Encoding::UNCOMPRESSED, AnyChannels::sort(channels));
+        let layer = Layer::new(
+            (2, 2),
+            LayerAttributes::default(),
+            Encoding::UNCOMPRESSED,
+            AnyChannels::sort(channels),
+        );
         Image::from_layer(layer).write().to_file(&path).unwrap();
         let err = FrameLayers::read_exr(&path).unwrap_err();
         assert!(matches!(err, LayersError::MissingChannel { channel: "irradiance.R", .. }), "{err}");

@@ -232,7 +232,8 @@ mod tests {
         let mut lowest = f32::INFINITY;
         for k in 0..40 {
             let world = m.model_from_nodes(&m.local_pose(Some(0), k as f32 * 0.025));
-            let feet = ["foot_L", "foot_R"].map(|n| world[m.node_index(n).unwrap()].transform_point3(Vec3::ZERO).y);
+            let feet =
+                ["foot_L", "foot_R"].map(|n| world[m.node_index(n).unwrap()].transform_point3(Vec3::ZERO).y);
             lowest = lowest.min(feet[0].min(feet[1]));
             let head = world[m.node_index("head").unwrap()].transform_point3(Vec3::ZERO).y;
             assert!((head - 1.53).abs() < 0.06, "head at {head}");

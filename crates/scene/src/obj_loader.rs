@@ -39,7 +39,8 @@ fn load_obj_with(
 ) -> Result<Model, SceneError> {
     let err = |problem: String| SceneError::Obj { path: path.to_path_buf(), problem };
     let options = tobj::LoadOptions { triangulate: true, single_index: true, ..Default::default() };
-    let (models, materials) = tobj::load_obj_buf(reader, &options, mtl_loader).map_err(|e| err(e.to_string()))?;
+    let (models, materials) =
+        tobj::load_obj_buf(reader, &options, mtl_loader).map_err(|e| err(e.to_string()))?;
     // A missing or broken .mtl only loses the colours.
     let materials = materials.unwrap_or_default();
     let file = path.file_name().map_or_else(|| "model".to_string(), |s| s.to_string_lossy().into_owned());

@@ -29,7 +29,8 @@ const STATIC_PALETTE: usize = 0;
 const DEFAULT_JSON: &str = include_str!("../../../assets/scenes/default.json");
 const SPHERES_JSON: &str = include_str!("../../../assets/scenes/spheres.json");
 const CROWD_JSON: &str = include_str!("../../../assets/scenes/mannequin_crowd.json");
-const BUILTINS: [(&str, &str); 3] = [("default", DEFAULT_JSON), ("spheres", SPHERES_JSON), ("mannequin_crowd", CROWD_JSON)];
+const BUILTINS: [(&str, &str); 3] =
+    [("default", DEFAULT_JSON), ("spheres", SPHERES_JSON), ("mannequin_crowd", CROWD_JSON)];
 
 /// Names accepted by a scene file's `"builtin"` mesh entries.
 pub const BUILTIN_MODELS: [&str; 1] = ["mannequin"];
@@ -89,8 +90,8 @@ impl Scene {
         match ext.as_deref() {
             Some("json") => {
                 let bytes = limits::read_file(path)?;
-                let text =
-                    String::from_utf8(bytes).map_err(|_| SceneError::invalid(path, "scene", "not UTF-8 text"))?;
+                let text = String::from_utf8(bytes)
+                    .map_err(|_| SceneError::invalid(path, "scene", "not UTF-8 text"))?;
                 Self::from_json_at(&text, path, &stem)
             }
             Some("glb" | "gltf" | "obj") => Self::from_model_file(path, &stem),
@@ -147,8 +148,11 @@ impl Scene {
     #[must_use]
     pub fn pose_at(&self, t: f32) -> ScenePose {
         let mut palettes = vec![vec![Mat4::IDENTITY]];
-        let mut proxies: Vec<Proxy> =
-            self.spheres.iter().map(|s| Proxy { center: s.center, radius: s.radius, albedo: s.albedo }).collect();
+        let mut proxies: Vec<Proxy> = self
+            .spheres
+            .iter()
+            .map(|s| Proxy { center: s.center, radius: s.radius, albedo: s.albedo })
+            .collect();
         for inst in &self.instances {
             let world = inst.world_from_nodes(t);
             palettes.extend(inst.bindings.iter().map(|&b| inst.model.palette(b, &world)));
@@ -163,10 +167,7 @@ impl Scene {
     /// Length of the longest animation clip in the scene, seconds; 0 if nothing moves.
     #[must_use]
     pub fn animation_duration(&self) -> f32 {
-        self.instances
-            .iter()
-            .filter_map(|i| i.clip.map(|c| i.model.clips[c].duration()))
-            .fold(0.0, f32::max)
+        self.instances.iter().filter_map(|i| i.clip.map(|c| i.model.clips[c].duration())).fold(0.0, f32::max)
     }
 
     /// World-space bounding box of every render mesh at the scene time.
@@ -249,7 +250,9 @@ impl Scene {
         for inst in &self.instances {
             let triangles: Vec<[glam::Vec3; 3]> = posed[inst.meshes.clone()]
                 .iter()
-                .flat_map(|m| m.indices.chunks_exact(3).map(|t| [0, 1, 2].map(|k| m.positions[t[k] as usize])))
+                .flat_map(|m| {
+                    m.indices.chunks_exact(3).map(|t| [0, 1, 2].map(|k| m.positions[t[k] as usize]))
+                })
                 .collect();
             let proxies = &pose.proxies[first_proxy..first_proxy + inst.proxies.len()];
             first_proxy += inst.proxies.len();
@@ -263,7 +266,9 @@ impl Scene {
         let file: SceneFile = serde_json::from_str(text).map_err(|e| SceneError::json(path, &e))?;
         let base_dir = path.parent().unwrap_or(Path::new(""));
         let check = Check { path };
-        for (what, n) in [("planes", file.planes.len()), ("spheres", file.spheres.len()), ("meshes", file.meshes.len())] {
+        for (what, n) in
+            [("planes", file.planes.len()), ("spheres", file.spheres.len()), ("meshes", file.meshes.len())]
+        {
             if n > MAX_SCENE_OBJECTS {
                 return check.fail(what, format!("{n} entries, more than the limit of {MAX_SCENE_OBJECTS}"));
             }
@@ -282,7 +287,14 @@ impl Scene {
             let half = check.positive(&f("half_extent"), p.half_extent)?;
             let albedo = check.albedo(&f("albedo"), p.albedo)?;
             b.scene.planes.push(b.scene.meshes.len());
-            b.scene.meshes.push(plane_mesh(format!("plane {i}"), point, normal, half, albedo, STATIC_PALETTE));
+            b.scene.meshes.push(plane_mesh(
+                format!("plane {i}"),
+                point,
+                normal,
+                half,
+                albedo,
+                STATIC_PALETTE,
+            ));
         }
         for (i, s) in file.spheres.iter().enumerate() {
             let f = |x: &str| format!("spheres[{i}].{x}");
@@ -329,13 +341,26 @@ impl Scene {
         let model = b.model(path)?;
         let proxies = b.auto_proxies(path, &model, Vec3::ONE);
         let clip = (!model.clips.is_empty()).then_some(0);
-        let placement = Placement { world_from_model: Mat4::IDENTITY, albedo: Vec3::ONE, clip, time_offset: 0.0, name: None };
+        let placement = Placement {
+            world_from_model: Mat4::IDENTITY,
+            albedo: Vec3::ONE,
+            clip,
+            time_offset: 0.0,
+            name: None,
+        };
         b.add_instance(model, placement, proxies);
         let (lo, hi) = b.scene.bounds();
         let half = (hi - lo).max_element().max(1.0) * 2.0;
         let center = Vec3::new(0.5 * (lo.x + hi.x), lo.y, 0.5 * (lo.z + hi.z));
         b.scene.planes.push(b.scene.meshes.len());
-        b.scene.meshes.push(plane_mesh("ground".into(), center, Vec3::Y, half, Vec3::splat(0.5), STATIC_PALETTE));
+        b.scene.meshes.push(plane_mesh(
+            "ground".into(),
+            center,
+            Vec3::Y,
+            half,
+            Vec3::splat(0.5),
+            STATIC_PALETTE,
+        ));
         b.scene.camera = frame(lo, hi);
         Ok(b.scene)
     }
@@ -352,7 +377,11 @@ fn frame(lo: Vec3, hi: Vec3) -> Camera {
     Camera { eye, target: center, up: Vec3::Y, fov_y_deg }
 }
 
-fn load_scene_environment(env: &EnvironmentFile, base_dir: &Path, check: &Check) -> Result<Environment, SceneError> {
+fn load_scene_environment(
+    env: &EnvironmentFile,
+    base_dir: &Path,
+    check: &Check,
+) -> Result<Environment, SceneError> {
     let given = [env.equirect.is_some(), env.sh.is_some(), env.sky.is_some()];
     if given.iter().filter(|&&g| g).count() != 1 {
         return check.fail("environment", "give exactly one of \"equirect\", \"sh\" and \"sky\"");
@@ -394,7 +423,12 @@ struct Builder<'a> {
 impl<'a> Builder<'a> {
     fn new(path: &'a Path, base_dir: &'a Path, name: &str, environment: Environment) -> Self {
         let scene = Scene {
-            camera: Camera { eye: Vec3::new(0.0, 1.0, 5.0), target: Vec3::ZERO, up: Vec3::Y, fov_y_deg: 40.0 },
+            camera: Camera {
+                eye: Vec3::new(0.0, 1.0, 5.0),
+                target: Vec3::ZERO,
+                up: Vec3::Y,
+                fov_y_deg: 40.0,
+            },
             environment,
             meshes: Vec::new(),
             time: 0.0,
@@ -418,7 +452,10 @@ impl<'a> Builder<'a> {
             Some("glb" | "gltf") => crate::gltf_loader::load_gltf(file)?,
             Some("obj") => crate::obj_loader::load_obj(file)?,
             _ => {
-                return Err(SceneError::UnsupportedFormat { path: file.to_path_buf(), expected: ".glb, .gltf or .obj" })
+                return Err(SceneError::UnsupportedFormat {
+                    path: file.to_path_buf(),
+                    expected: ".glb, .gltf or .obj",
+                })
             }
         };
         let model = Arc::new(model);
@@ -428,7 +465,8 @@ impl<'a> Builder<'a> {
 
     /// Fitted proxies, computed once per model; albedos scaled by the instance's.
     fn auto_proxies(&mut self, key: &Path, model: &Model, albedo: Vec3) -> Vec<BoundProxy> {
-        let fitted = self.fits.entry(key.to_path_buf()).or_insert_with(|| fit_proxies(model, &FitOptions::default()));
+        let fitted =
+            self.fits.entry(key.to_path_buf()).or_insert_with(|| fit_proxies(model, &FitOptions::default()));
         fitted.iter().map(|p| BoundProxy { albedo: p.albedo * albedo, ..p.clone() }).collect()
     }
 
@@ -446,7 +484,10 @@ impl<'a> Builder<'a> {
                 (model, key, true)
             }
             (None, Some(name)) => {
-                return check.fail(&f("builtin"), format!("unknown builtin {name:?}; known: {}", BUILTIN_MODELS.join(", ")))
+                return check.fail(
+                    &f("builtin"),
+                    format!("unknown builtin {name:?}; known: {}", BUILTIN_MODELS.join(", ")),
+                )
             }
             _ => return check.fail(&format!("meshes[{i}]"), "give exactly one of \"path\" and \"builtin\""),
         };
@@ -454,7 +495,8 @@ impl<'a> Builder<'a> {
         let translation = check.vec3(&f("transform.translation"), t.translation)?;
         let rotation = check.quat(&f("transform.rotation_quat"), t.rotation_quat)?;
         let scale = check.positive(&f("transform.scale"), t.scale)?;
-        let world_from_model = Mat4::from_scale_rotation_translation(Vec3::splat(scale), rotation, translation);
+        let world_from_model =
+            Mat4::from_scale_rotation_translation(Vec3::splat(scale), rotation, translation);
         let albedo = check.albedo(&f("albedo"), m.albedo)?;
         let time_offset = check.finite(&f("time_offset"), m.time_offset)?;
         let clip = match m.animation.as_deref() {
@@ -516,9 +558,11 @@ impl<'a> Builder<'a> {
                 }
                 let mut entries = Vec::new();
                 for (k, item) in items.iter().enumerate() {
-                    let p: InlineProxy = serde_json::from_value(item.clone())
-                        .map_err(|e| SceneError::invalid(self.path, format!("{field}[{k}]"), e.to_string()))?;
-                    entries.push((p.joint, RigSphere { offset: p.offset, radius: p.radius, albedo: p.albedo }));
+                    let p: InlineProxy = serde_json::from_value(item.clone()).map_err(|e| {
+                        SceneError::invalid(self.path, format!("{field}[{k}]"), e.to_string())
+                    })?;
+                    entries
+                        .push((p.joint, RigSphere { offset: p.offset, radius: p.radius, albedo: p.albedo }));
                 }
                 entries
             }
@@ -559,7 +603,16 @@ impl<'a> Builder<'a> {
             }
         });
         let meshes = start..scene.meshes.len();
-        scene.instances.push(Instance { name, model, world_from_model, clip, time_offset, bindings, meshes, proxies });
+        scene.instances.push(Instance {
+            name,
+            model,
+            world_from_model,
+            clip,
+            time_offset,
+            bindings,
+            meshes,
+            proxies,
+        });
     }
 }
 

@@ -202,7 +202,10 @@ impl Check<'_> {
     pub fn quat(&self, field: &str, q: [f32; 4]) -> Result<Quat, SceneError> {
         let v = glam::Vec4::from(q);
         if !v.is_finite() || (v.length() - 1.0).abs() > 1e-3 {
-            return self.fail(field, format!("must be a unit quaternion [x, y, z, w], got {q:?} (length {})", v.length()));
+            return self.fail(
+                field,
+                format!("must be a unit quaternion [x, y, z, w], got {q:?} (length {})", v.length()),
+            );
         }
         Ok(Quat::from_vec4(v).normalize())
     }

@@ -59,7 +59,14 @@ pub fn sphere_mesh(name: String, center: Vec3, radius: f32, albedo: Vec3, palett
 /// A square of half side `half_extent` centred on `point`, facing unit `normal`, as two
 /// triangles on palette `palette`.
 #[must_use]
-pub fn plane_mesh(name: String, point: Vec3, normal: Vec3, half_extent: f32, albedo: Vec3, palette: usize) -> RenderMesh {
+pub fn plane_mesh(
+    name: String,
+    point: Vec3,
+    normal: Vec3,
+    half_extent: f32,
+    albedo: Vec3,
+    palette: usize,
+) -> RenderMesh {
     let (tangent, bitangent) = tangent_frame(normal);
     let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
     let vertices = corners
@@ -112,7 +119,9 @@ mod tests {
     /// Signed volume of a closed triangle mesh (divergence theorem); positive when the
     /// triangles wind counter-clockwise seen from outside.
     fn signed_volume(p: &[Vec3], idx: &[u32]) -> f32 {
-        idx.chunks_exact(3).map(|t| p[t[0] as usize].dot(p[t[1] as usize].cross(p[t[2] as usize])) / 6.0).sum()
+        idx.chunks_exact(3)
+            .map(|t| p[t[0] as usize].dot(p[t[1] as usize].cross(p[t[2] as usize])) / 6.0)
+            .sum()
     }
 
     #[test]

@@ -27,7 +27,8 @@ pub fn blend_matrix(palette: &[Mat4], v: &SkinnedVertex) -> Mat4 {
 #[must_use]
 pub fn transform_normal(m: &Mat4, n: Vec3) -> Vec3 {
     let a = Mat3::from_mat4(*m);
-    let cofactor = Mat3::from_cols(a.y_axis.cross(a.z_axis), a.z_axis.cross(a.x_axis), a.x_axis.cross(a.y_axis));
+    let cofactor =
+        Mat3::from_cols(a.y_axis.cross(a.z_axis), a.z_axis.cross(a.x_axis), a.x_axis.cross(a.y_axis));
     let sign = if a.determinant() < 0.0 { -1.0 } else { 1.0 };
     (cofactor * n * sign).try_normalize().unwrap_or(n)
 }
@@ -49,7 +50,12 @@ pub fn skin_mesh(mesh: &RenderMesh, palette: &[Mat4], index: usize) -> PosedMesh
 /// CPU skinning of every render mesh of `scene` at `pose` (from [`Scene::pose_at`]).
 #[must_use]
 pub fn posed_triangles(scene: &Scene, pose: &ScenePose) -> Vec<PosedMesh> {
-    scene.meshes.iter().enumerate().map(|(i, mesh)| skin_mesh(mesh, &pose.palettes[mesh.palette], i)).collect()
+    scene
+        .meshes
+        .iter()
+        .enumerate()
+        .map(|(i, mesh)| skin_mesh(mesh, &pose.palettes[mesh.palette], i))
+        .collect()
 }
 
 #[cfg(test)]
@@ -76,7 +82,8 @@ mod tests {
         let n = transform_normal(&m, Vec3::new(1.0, 1.0, 0.0).normalize());
         assert!((n - Vec3::new(1.0, 2.0, 0.0).normalize()).length() < 1e-6);
         // A rotation times a uniform scale turns normals like vectors.
-        let r = Mat4::from_scale_rotation_translation(Vec3::splat(3.0), Quat::from_rotation_z(0.7), Vec3::ONE);
+        let r =
+            Mat4::from_scale_rotation_translation(Vec3::splat(3.0), Quat::from_rotation_z(0.7), Vec3::ONE);
         let n = transform_normal(&r, Vec3::Y);
         assert!((n - Quat::from_rotation_z(0.7) * Vec3::Y).length() < 1e-6);
         // A mirror keeps normals pointing out of the mirrored surface.

@@ -58,11 +58,19 @@ impl Sky {
         let field = |name: &str| format!("environment.sky.{name}");
         let d = Vec3::from(self.sun_direction);
         if !d.is_finite() || d.length() < 1e-6 {
-            return Err(SceneError::invalid(path, field("sun_direction"), "must be a finite, non-zero vector"));
+            return Err(SceneError::invalid(
+                path,
+                field("sun_direction"),
+                "must be a finite, non-zero vector",
+            ));
         }
         let r = self.sun_angular_radius_deg;
         if !(r.is_finite() && r > 0.0 && r <= 45.0) {
-            return Err(SceneError::invalid(path, field("sun_angular_radius_deg"), format!("must be in (0, 45], got {r}")));
+            return Err(SceneError::invalid(
+                path,
+                field("sun_angular_radius_deg"),
+                format!("must be in (0, 45], got {r}"),
+            ));
         }
         for (name, c) in [
             ("sun_irradiance", self.sun_irradiance),
@@ -71,7 +79,11 @@ impl Sky {
             ("ground", self.ground),
         ] {
             if !c.iter().all(|x| x.is_finite() && *x >= 0.0) {
-                return Err(SceneError::invalid(path, field(name), format!("must be finite and >= 0, got {c:?}")));
+                return Err(SceneError::invalid(
+                    path,
+                    field(name),
+                    format!("must be finite and >= 0, got {c:?}"),
+                ));
             }
         }
         Ok(())
@@ -92,7 +104,8 @@ impl Sky {
     /// Radiance of the sky gradient alone (no sun) from unit direction `d`.
     #[must_use]
     pub fn sky_radiance(&self, d: Vec3) -> Vec3 {
-        let (zenith, horizon, ground) = (Vec3::from(self.zenith), Vec3::from(self.horizon), Vec3::from(self.ground));
+        let (zenith, horizon, ground) =
+            (Vec3::from(self.zenith), Vec3::from(self.horizon), Vec3::from(self.ground));
         if d.y >= 0.0 {
             horizon.lerp(zenith, d.y.sqrt())
         } else {
@@ -118,12 +131,14 @@ impl Sky {
     pub fn render(&self, width: u32) -> EnvImage {
         let (w, h) = (width as usize, (width / 2).max(1) as usize);
         let texel_angle = std::f32::consts::PI / h as f32;
-        let near_sun = (self.sun_angular_radius_deg.to_radians() + 2.0 * std::f32::consts::SQRT_2 * texel_angle).cos();
+        let near_sun =
+            (self.sun_angular_radius_deg.to_radians() + 2.0 * std::f32::consts::SQRT_2 * texel_angle).cos();
         let sun = self.sun_dir();
         let mut pixels = Vec::with_capacity(w * h);
         for y in 0..h {
             for x in 0..w {
-                let centre = equirect_direction(Vec2::new((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32));
+                let centre =
+                    equirect_direction(Vec2::new((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32));
                 let n = if centre.dot(sun) >= near_sun { 24 } else { 2 };
                 let (mut sum, mut weight) = (Vec3::ZERO, 0.0);
                 for j in 0..n {
@@ -161,7 +176,11 @@ mod tests {
         let y00 = 0.282_094_8;
         for c in 0..3 {
             let expected = sky.sun_irradiance[c] * y00;
-            assert!((env.sh[0][c] / expected - 1.0).abs() < 5e-3, "channel {c}: {} vs {expected}", env.sh[0][c]);
+            assert!(
+                (env.sh[0][c] / expected - 1.0).abs() < 5e-3,
+                "channel {c}: {} vs {expected}",
+                env.sh[0][c]
+            );
         }
         // Band 1 points at the sun: y_1,-1 = -c y, y_1,0 = c z, y_1,1 = -c x.
         let dir = Vec3::new(-env.sh[3].x, -env.sh[1].x, env.sh[2].x).normalize();

@@ -52,7 +52,11 @@ impl Texture {
         };
         let uv = if uv.is_finite() { uv } else { Vec2::ZERO };
         let k = 4 * (wrap(uv.y, h) * w + wrap(uv.x, w));
-        Vec3::new(srgb_to_linear(self.rgba8[k]), srgb_to_linear(self.rgba8[k + 1]), srgb_to_linear(self.rgba8[k + 2]))
+        Vec3::new(
+            srgb_to_linear(self.rgba8[k]),
+            srgb_to_linear(self.rgba8[k + 1]),
+            srgb_to_linear(self.rgba8[k + 2]),
+        )
     }
 }
 

@@ -8,7 +8,8 @@ use std::path::Path;
 
 use common::*;
 use proxygi_scene::{
-    decode_exr, decode_hdr, load_environment, load_gltf_from_slice, load_obj_from_reader, parse_rig, Scene, SceneError,
+    decode_exr, decode_hdr, load_environment, load_gltf_from_slice, load_obj_from_reader, parse_rig, Scene,
+    SceneError,
 };
 
 fn scene_err(json: &str) -> String {
@@ -95,13 +96,15 @@ fn zero_length_plane_normal() {
 
 #[test]
 fn zero_quaternion() {
-    let text = scene_err(r#"{"meshes": [{"builtin": "mannequin", "transform": {"rotation_quat": [0, 0, 0, 0]}}]}"#);
+    let text =
+        scene_err(r#"{"meshes": [{"builtin": "mannequin", "transform": {"rotation_quat": [0, 0, 0, 0]}}]}"#);
     assert_mentions(&text, "bad.json", &["rotation_quat", "unit quaternion"]);
 }
 
 #[test]
 fn non_unit_quaternion() {
-    let text = scene_err(r#"{"meshes": [{"builtin": "mannequin", "transform": {"rotation_quat": [0, 0, 0, 2]}}]}"#);
+    let text =
+        scene_err(r#"{"meshes": [{"builtin": "mannequin", "transform": {"rotation_quat": [0, 0, 0, 2]}}]}"#);
     assert_mentions(&text, "bad.json", &["rotation_quat", "length 2"]);
 }
 
@@ -144,13 +147,17 @@ fn unknown_animation_name() {
 
 #[test]
 fn inline_proxy_on_an_unknown_joint() {
-    let text = scene_err(r#"{"meshes": [{"builtin": "mannequin", "proxies": [{"joint": "tail", "offset": [0, 0, 0], "radius": 0.1}]}]}"#);
+    let text = scene_err(
+        r#"{"meshes": [{"builtin": "mannequin", "proxies": [{"joint": "tail", "offset": [0, 0, 0], "radius": 0.1}]}]}"#,
+    );
     assert_mentions(&text, "bad.json", &["proxies[0]", "tail", "hips"]);
 }
 
 #[test]
 fn inline_proxy_with_negative_radius() {
-    let text = scene_err(r#"{"meshes": [{"builtin": "mannequin", "proxies": [{"joint": "head", "offset": [0, 0, 0], "radius": -1}]}]}"#);
+    let text = scene_err(
+        r#"{"meshes": [{"builtin": "mannequin", "proxies": [{"joint": "head", "offset": [0, 0, 0], "radius": -1}]}]}"#,
+    );
     assert_mentions(&text, "bad.json", &["proxies[0]", "radius"]);
 }
 
@@ -232,11 +239,9 @@ fn glb_texture_declaring_100000_by_100000_texels() {
     let mut bin = triangle_bin();
     let png_offset = bin.len();
     bin.extend(&png);
-    let extra = format!(
-        r#", "images": [{{"bufferView": 2, "mimeType": "image/png"}}], "textures": [{{"source": 0}}],
- "materials": [{{"pbrMetallicRoughness": {{"baseColorTexture": {{"index": 0}}}}}}]"#
-    );
-    let json = triangle_json(&format!(r#"{{"byteLength": {}}}"#, bin.len()), 3, &extra)
+    let extra = r#", "images": [{"bufferView": 2, "mimeType": "image/png"}], "textures": [{"source": 0}],
+ "materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}]"#;
+    let json = triangle_json(&format!(r#"{{"byteLength": {}}}"#, bin.len()), 3, extra)
         .replace(r#"{"buffer": 0, "byteOffset": 36, "byteLength": 6}]"#, &format!(
             r#"{{"buffer": 0, "byteOffset": 36, "byteLength": 6}}, {{"buffer": 0, "byteOffset": {png_offset}, "byteLength": {}}}]"#,
             png.len()
@@ -265,7 +270,8 @@ fn truncated_obj() {
 
 #[test]
 fn obj_without_triangles() {
-    let err = load_obj_from_reader(&mut Cursor::new("# nothing\nv 0 0 0\n"), Path::new("empty.obj")).unwrap_err();
+    let err =
+        load_obj_from_reader(&mut Cursor::new("# nothing\nv 0 0 0\n"), Path::new("empty.obj")).unwrap_err();
     assert_mentions(&err.to_string(), "empty.obj", &["no triangles"]);
 }
 
@@ -310,7 +316,8 @@ fn truncated_hdr() {
 
 #[test]
 fn malformed_hdr() {
-    let err = decode_hdr(b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y nonsense\n", Path::new("bad.hdr")).unwrap_err();
+    let err =
+        decode_hdr(b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y nonsense\n", Path::new("bad.hdr")).unwrap_err();
     assert_mentions(&err.to_string(), "bad.hdr", &["cannot decode image"]);
 }
 

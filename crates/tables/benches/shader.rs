@@ -15,7 +15,8 @@ use std::hint::black_box;
 
 fn random_unit(rng: &mut Pcg64) -> Vec3 {
     loop {
-        let v = Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+        let v =
+            Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
         if v.length_squared() > 1e-3 && v.length_squared() <= 1.0 {
             return v.normalize();
         }
@@ -51,7 +52,12 @@ fn bench_shader(c: &mut Criterion) {
     let mut group = c.benchmark_group("shade_point");
     for count in [1usize, 10, 100] {
         let list = proxies(&mut rng, n, count);
-        for op in [IndirectOperator::Off, IndirectOperator::Point, IndirectOperator::Averaged, IndirectOperator::Exact] {
+        for op in [
+            IndirectOperator::Off,
+            IndirectOperator::Point,
+            IndirectOperator::Averaged,
+            IndirectOperator::Exact,
+        ] {
             let params = ShadeParams { indirect: op, ..params };
             group.bench_with_input(BenchmarkId::new(format!("{op:?}"), count), &list, |b, list| {
                 b.iter(|| shade_point(black_box(Vec3::ZERO), black_box(n), list, &lighting, &params, &tables))

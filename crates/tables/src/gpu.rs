@@ -86,6 +86,9 @@ fn append<const N: usize>(data: &mut Vec<f32>, lut: &Lut<N>) -> GpuLut {
 }
 
 /// Packs the tables into one buffer with the layout documented in the module.
+///
+/// # Panics
+/// If the tables hold more than `u32::MAX` floats (the WGSL indexes them with `u32`).
 #[must_use]
 pub fn pack(tables: &ShadingTables) -> GpuTables {
     let mut data = Vec::new();
@@ -114,4 +117,95 @@ pub fn sample_packed<const N: usize>(tables: &GpuTables, lut: &GpuLut, x: f32) -
         let (a, b) = (data[base + i], data[base + N + i]);
         a + (b - a) * f
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{generate, smooth_clamp, TableSpec, TABLES_WGSL};
+
+    fn packed() -> (ShadingTables, GpuTables) {
+        let t = smooth_clamp(&generate(&TableSpec { sin_theta_len: 64, ol_len: 32 }), 15.0, 10.0);
+        let p = pack(&t);
+        (t, p)
+    }
+
+    #[test]
+    fn layout_is_contiguous_and_the_header_is_in_the_blob() {
+        let (t, p) = packed();
+        let l = p.layout;
+        assert_eq!((l.log_visibility.offset, l.log_visibility.len), (0, 64));
+        assert_eq!((l.visibility.offset, l.visibility.len), (64 * 4, 64));
+        assert_eq!((l.ol.offset, l.ol.len), (64 * 4 + 64 * 3, 32));
+        assert_eq!((l.exact_m.offset, l.exact_m.len), (64 * 7 + 32 * 2, 64));
+        assert_eq!(p.blob.len(), GpuTableLayout::HEADER_WORDS + 64 * (4 + 3 + 16) + 32 * 2);
+        assert_eq!(&p.bytes()[..GpuTableLayout::HEADER_BYTES], bytemuck::bytes_of(&l));
+        assert_eq!((l.ol.x_min, l.ol.x_max), (t.ol.x_min, t.ol.x_max));
+    }
+
+    // The packed lookup is Lut::sample bit for bit, inside and outside the range.
+    #[test]
+    fn packed_lookups_equal_lut_sample() {
+        let (t, p) = packed();
+        let l = p.layout;
+        for k in -20..=1020 {
+            let x = k as f32 / 1000.0;
+            assert_eq!(sample_packed::<4>(&p, &l.log_visibility, x), t.log_visibility.sample(x));
+            assert_eq!(sample_packed::<3>(&p, &l.visibility, x), t.visibility.sample(x));
+            assert_eq!(sample_packed::<16>(&p, &l.exact_m, x), t.exact_m.sample(x));
+            let n = x * 7.0;
+            assert_eq!(sample_packed::<2>(&p, &l.ol, n), t.ol.sample(n));
+        }
+    }
+
+    /// `tables.wgsl` with a binding and an entry point that calls every lookup.
+    fn test_module_source() -> String {
+        format!(
+            "@group(0) @binding(0) var<storage, read> shading_tables: ShadingTables;\n\
+             @group(0) @binding(1) var<storage, read_write> out: array<f32>;\n\
+             {TABLES_WGSL}\n\
+             @compute @workgroup_size(1)\n\
+             fn main() {{\n\
+                 let m = lut_sample_exact_m(0.5);\n\
+                 out[0] = lut_sample_log_visibility(0.5).w + lut_sample_visibility(0.5).z\n\
+                     + lut_sample_ol(1.0).y + m[3].w;\n\
+             }}\n"
+        )
+    }
+
+    // The WGSL is valid, and its struct layout is the Rust header's (offsets and sizes).
+    #[test]
+    fn wgsl_validates_and_matches_the_layout() {
+        let module = naga::front::wgsl::parse_str(&test_module_source()).unwrap_or_else(|e| panic!("{e}"));
+        naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::all())
+            .validate(&module)
+            .unwrap_or_else(|e| panic!("{e:?}"));
+        let find = |name: &str| {
+            module
+                .types
+                .iter()
+                .find(|(_, t)| t.name.as_deref() == Some(name))
+                .map(|(_, t)| t.inner.clone())
+                .unwrap_or_else(|| panic!("no struct {name}"))
+        };
+        let naga::TypeInner::Struct { members, span } = find("LutDesc") else {
+            panic!("LutDesc is not a struct")
+        };
+        assert_eq!(span as usize, std::mem::size_of::<GpuLut>());
+        let offsets: Vec<u32> = members.iter().map(|m| m.offset).collect();
+        assert_eq!(offsets, [0, 4, 8, 12]);
+        let naga::TypeInner::Struct { members, .. } = find("ShadingTables") else { panic!("not a struct") };
+        let names: Vec<(&str, u32)> =
+            members.iter().map(|m| (m.name.as_deref().unwrap_or(""), m.offset)).collect();
+        assert_eq!(
+            names,
+            [
+                ("log_visibility", 0),
+                ("visibility", 16),
+                ("ol", 32),
+                ("exact_m", 48),
+                ("data", GpuTableLayout::HEADER_BYTES as u32)
+            ]
+        );
+    }
 }

@@ -74,3 +74,41 @@ pub fn tables_json(spec: &TableSpec) -> Value {
         },
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn document_has_the_curves_and_the_expansion_factors() {
+        let spec = TableSpec { sin_theta_len: 33, ol_len: 17 };
+        let doc = tables_json(&spec);
+        let len = |path: &str| doc.pointer(path).and_then(Value::as_array).map_or(0, Vec::len);
+        for path in
+            ["/log_visibility/sin_theta", "/log_visibility/zh", "/visibility/zh", "/d/exact", "/d/paper_fit"]
+        {
+            assert_eq!(len(path), 32, "{path}");
+        }
+        for path in ["/ol/norm", "/ol/a", "/ol/b"] {
+            assert_eq!(len(path), 17, "{path}");
+        }
+        assert_eq!(doc.pointer("/log_visibility/order").and_then(Value::as_u64), Some(4));
+        assert_eq!(doc.pointer("/log_visibility/zh/0").and_then(Value::as_array).map(Vec::len), Some(4));
+        assert_eq!(doc.pointer("/visibility/zh/31").and_then(Value::as_array).map(Vec::len), Some(3));
+        assert_eq!(doc.pointer("/log_visibility/sin_theta/31").and_then(Value::as_f64), Some(1.0));
+        let eta = |key: &str| doc.pointer(&format!("/eta/{key}")).and_then(Value::as_f64).unwrap_or(f64::NAN);
+        // proxygi_core::eta's tests check these values against direct integration.
+        assert!((27.5..29.0).contains(&eta("shadow_order4_tol_1_256")));
+        assert!((12.5..14.5).contains(&eta("indirect_order3")));
+        assert!(doc["convention"].as_str().is_some_and(|s| s.contains("Condon-Shortley")));
+        // PG07's fit of D tracks the exact D (relative error below 1% everywhere).
+        let ex = doc["d"]["exact"].as_array().cloned().unwrap_or_default();
+        let fit = doc["d"]["paper_fit"].as_array().cloned().unwrap_or_default();
+        for (e, f) in ex.iter().zip(&fit) {
+            for l in 0..3 {
+                let (e, f) = (e[l].as_f64().unwrap_or(f64::NAN), f[l].as_f64().unwrap_or(f64::NAN));
+                assert!((e - f).abs() < 1e-2 * e.abs(), "{e} vs {f}");
+            }
+        }
+    }
+}

@@ -17,7 +17,7 @@ use proxygi_core::project::eval;
 use proxygi_core::quadrature::{gauss_legendre, SphereQuadrature};
 use proxygi_core::shader::{shade_point, shade_point_exact, shade_point_f64, Lighting};
 use proxygi_core::shading_tables::ShadingTables;
-use proxygi_core::zonal::{clamped_cosine_zh, convolve, rotate_zh};
+use proxygi_core::zonal::{clamped_cosine_zh, convolve, rotate_zh, sphere_visibility_zh};
 use proxygi_core::{IndirectOperator, Proxy, ShadeParams};
 use proxygi_tables::{generate, smooth_clamp, TableSpec};
 use rand::{Rng, SeedableRng};
@@ -115,7 +115,8 @@ fn exact_variant_direct_is_the_truncated_integral() {
     let dir = DVec3::new(0.5, -0.2, 0.9).normalize();
     let alpha = 0.3;
     let proxy = proxy_at(p, dir, 2.0, alpha, Vec3::splat(0.5));
-    let params = ShadeParams { indirect: IndirectOperator::Off, replacement_rules: false, ..ShadeParams::default() };
+    let params =
+        ShadeParams { indirect: IndirectOperator::Off, replacement_rules: false, ..ShadeParams::default() };
     let shade = shade_point_exact(p, n, &[proxy], &lighting, &params);
     let dir = (proxy.center.as_dvec3() - p).normalize();
     let alpha = f64::from(proxy.radius) / (proxy.center.as_dvec3() - p).length();
@@ -128,7 +129,11 @@ fn exact_variant_direct_is_the_truncated_integral() {
         let full = quad.integrate(f);
         let blocked = cap_integral(dir, alpha, 40, |s| eval(&p4, s));
         let want = full - blocked;
-        assert!((shade.direct[c] - want).abs() < 1e-9 * want.abs(), "channel {c}: {} vs {want}", shade.direct[c]);
+        assert!(
+            (shade.direct[c] - want).abs() < 1e-9 * want.abs(),
+            "channel {c}: {} vs {want}",
+            shade.direct[c]
+        );
         assert!((shade.unshadowed[c] - full).abs() < 1e-9 * full.abs());
     }
     assert!((shade.xi - 1.0).abs() < 1e-12, "one proxy, exact product: xi = {}", shade.xi);
@@ -181,10 +186,11 @@ fn exact_variant_indirect_is_the_defining_integral() {
 
 // Ground truth for a small far proxy: the blocked irradiance integral_cap L(s) max(0, N.s) ds.
 // The exact variant replaces it by integral_cap P_4(H_3 L), whose error is the order-3
-// clamped cosine's (H_3(0.8) = 0.815 against 0.8 here) plus P_4's truncation: measured 1.6%
-// of the blocked part; 4% allowed. The table/HYB shader adds SHEXP's log/exp error for one
-// blocker (measured 0.6% of the blocked part at alpha = 0.1); 2% allowed against the exact
-// variant. Both in units of the blocked part, which is itself 2.7% of the unshadowed.
+// clamped cosine's (H_3 = 0.815 against max(0, cos) = 0.8 at the proxy) plus P_4's
+// truncation: measured 0.3% to 2.3% of the blocked part over the channels; 4% allowed. The
+// table/HYB shader adds SHEXP's log/exp error for one blocker: measured 0.33% of the blocked
+// part at alpha = 0.1; 1% allowed against the exact variant. (The blocked part is 0.9% of
+// the unshadowed irradiance here.)
 #[test]
 fn small_far_proxy_blocks_its_closed_form_share() {
     let lighting = lighting();
@@ -204,9 +210,12 @@ fn small_far_proxy_blocks_its_closed_form_share() {
         let truth = exact.unshadowed[c] - blocked;
         let exact_blocked = exact.unshadowed[c] - exact.direct[c];
         let approx_blocked = approx.unshadowed[c] - approx.direct[c];
-        assert!((exact_blocked - blocked).abs() < 0.04 * blocked, "channel {c}: {exact_blocked} vs {blocked}");
-        assert!((approx_blocked - exact_blocked).abs() < 0.02 * blocked, "channel {c}: {approx_blocked}");
-        assert!((approx.direct[c] - truth).abs() < 0.06 * blocked);
+        assert!(
+            (exact_blocked - blocked).abs() < 0.04 * blocked,
+            "channel {c}: {exact_blocked} vs {blocked}"
+        );
+        assert!((approx_blocked - exact_blocked).abs() < 0.01 * blocked, "channel {c}: {approx_blocked}");
+        assert!((approx.direct[c] - truth).abs() < 0.05 * blocked);
     }
 }
 
@@ -228,7 +237,8 @@ fn shadow_grows_monotonically_as_a_proxy_approaches() {
         assert!(y <= last * (1.0 + 1e-6), "distance {dist}: {y} brighter than {last}");
         last = y;
     }
-    let unshadowed = shade_point(p, n, &[], &lighting, &params, tables()).direct.dot(Vec3::new(0.2126, 0.7152, 0.0722));
+    let unshadowed =
+        shade_point(p, n, &[], &lighting, &params, tables()).direct.dot(Vec3::new(0.2126, 0.7152, 0.0722));
     assert!(last < 0.9 * unshadowed, "a close proxy must cast a visible shadow");
 }
 
@@ -237,7 +247,8 @@ fn shadow_grows_monotonically_as_a_proxy_approaches() {
 fn random_scene(rng: &mut Pcg64, count: usize) -> (Vec3, Vec3, Vec<Proxy>) {
     let p = Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
     let n = loop {
-        let v = Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+        let v =
+            Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
         if v.length_squared() > 0.05 && v.length_squared() < 1.0 {
             break v.normalize();
         }
@@ -245,12 +256,20 @@ fn random_scene(rng: &mut Pcg64, count: usize) -> (Vec3, Vec3, Vec<Proxy>) {
     let proxies = (0..count)
         .map(|_| {
             let radius = rng.random_range(0.05..0.5);
-            let offset = Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+            let offset = Vec3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
             let dist = rng.random_range(1.1..8.0) * radius;
             Proxy {
                 center: p + offset.normalize_or(Vec3::X) * dist,
                 radius,
-                albedo: Vec3::new(rng.random_range(0.0..1.0), rng.random_range(0.0..1.0), rng.random_range(0.0..1.0)),
+                albedo: Vec3::new(
+                    rng.random_range(0.0..1.0),
+                    rng.random_range(0.0..1.0),
+                    rng.random_range(0.0..1.0),
+                ),
             }
         })
         .collect();
@@ -281,7 +300,10 @@ fn f32_matches_f64_within_1e_4() {
                         assert!((f64::from(x) - y).abs() < 1e-4 * scale, "{op:?} {count}: {what} {x} vs {y}");
                     }
                 }
-                assert!((f64::from(a.xi) - b.xi).abs() < 1e-4);
+                // xi = sqrt(4pi) (sqrt(4pi) - O_0) / omega cancels: O_0's f32 error (~1e-5 after
+                // the squarings) is amplified by sqrt(4pi)/omega.
+                let xi_tol = 1e-5 + 5e-5 * 3.545 / b.omega_sum.max(1e-3);
+                assert!((f64::from(a.xi) - b.xi).abs() < xi_tol, "xi {} vs {}", a.xi, b.xi);
                 assert!((f64::from(a.omega_sum) - b.omega_sum).abs() < 1e-5 * b.omega_sum.max(1.0));
                 for k in 0..16 {
                     assert!((f64::from(a.occlusion[k]) - b.occlusion[k]).abs() < 1e-4 * 3.55);
@@ -291,26 +313,32 @@ fn f32_matches_f64_within_1e_4() {
     }
 }
 
-// Eq. 12: with one proxy xi ~= 1 (HYB's single-blocker error: measured 2e-3 at alpha = 0.3,
-// 5e-3 allowed); with two identical overlapping proxies the union is one proxy's solid angle
-// and the sum twice it, so xi ~= 1/2 (the truncated product makes the exact variant's
-// 0.55; HYB gives a similar value); never above 1.
+// Eq. 12: with one proxy xi ~= 1 (exactly 1 with the exact product, tested above; SHEXP's
+// clamped log and HYB lose 1.1% of (1 - O)_0 at alpha = 0.3, 3% allowed). Two identical overlapping
+// proxies: the union is one proxy, but at order 4 the product (1 - cap) * (1 - cap) keeps
+// only the truncated cap's energy, so (1 - O)_0 = 2 cap_0 - sum_l cap_l^2 / sqrt(4 pi) and
+// xi = 1 - sum_l cap_l^2 / (2 sqrt(4 pi) cap_0) (0.845 at alpha = 0.3, not the untruncated
+// 1/2): the exact variant to rounding, HYB within 0.02. Never outside [0, 1].
 #[test]
 fn xi_is_one_alone_and_below_one_overlapping() {
     let lighting = lighting();
     let (p, n) = (DVec3::ZERO, DVec3::Z);
     let dir = DVec3::new(0.2, 0.1, 1.0);
     let one = proxy_at(p, dir, 2.0, 0.3, Vec3::ONE);
+    let alpha = f64::from(one.radius) / (one.center.as_dvec3() - p).length();
     let params = ShadeParams { indirect: IndirectOperator::Averaged, ..ShadeParams::default() };
     let single = shade_point_f64(p, n, &[one], &lighting, &params, tables());
-    assert!((single.xi - 1.0).abs() < 5e-3, "xi = {}", single.xi);
+    assert!((single.xi - 1.0).abs() < 0.03, "xi = {}", single.xi);
     let pair = shade_point_f64(p, n, &[one, one], &lighting, &params, tables());
     let pair_exact = shade_point_exact(p, n, &[one, one], &lighting, &params);
-    assert!(pair.xi > 0.4 && pair.xi < 0.7, "xi = {}", pair.xi);
-    assert!(pair_exact.xi > 0.4 && pair_exact.xi < 0.7, "exact xi = {}", pair_exact.xi);
-    // Normalization keeps the overlapping pair's indirect light near the single proxy's.
+    let cap = sphere_visibility_zh(4, alpha);
+    let sqrt_4pi = (4.0 * std::f64::consts::PI).sqrt();
+    let want = 1.0 - cap.iter().map(|c| c * c).sum::<f64>() / (2.0 * sqrt_4pi * cap[0]);
+    assert!((pair_exact.xi - want).abs() < 1e-9, "exact xi = {} vs {want}", pair_exact.xi);
+    assert!((pair.xi - want).abs() < 0.02, "xi = {} vs {want}", pair.xi);
+    // Normalization: the pair's indirect light is xi times the doubled single sum.
     for c in 0..3 {
-        assert!((pair.indirect[c] - single.indirect[c]).abs() < 0.3 * single.indirect[c]);
+        assert!((pair.indirect[c] - pair.xi * 2.0 * single.indirect_sum[c]).abs() < 1e-12);
     }
     let mut rng = Pcg64::seed_from_u64(5);
     for _ in 0..20 {
@@ -320,31 +348,43 @@ fn xi_is_one_alone_and_below_one_overlapping() {
     }
 }
 
-// The table-driven operators against the exact variant for one proxy: point sampling differs
-// only by table interpolation and HYB's xi (< 1%); averaged adds PG07's fit of D (its worst
-// error 0.0055 in D_2 gives < 1%); exact adds interpolation of M (< 1%). 2% of the exact
-// variant's value allowed.
+// The table-driven operators against the exact variant for one proxy, before the xi
+// normalization (xi is tested above), relative to the exact variant's value. Point sampling
+// differs only by the linear interpolation of V over sin(theta) (measured 1.3e-4 at
+// alpha = 0.15, where V's curvature relative to its size is largest); exact by that of M
+// (the same); averaged adds PG07's fit of D (measured 8e-4; the fit's worst error, 0.0055 in
+// D_2 near sin(theta) = 1, bounds it by ~1e-2 in general).
+const TOL_POINT: f64 = 5e-4;
+const TOL_AVERAGED: f64 = 3e-3;
+const TOL_EXACT: f64 = 5e-4;
+
 #[test]
 fn table_operators_match_exact_variant() {
     let lighting = lighting();
     let p = DVec3::new(0.0, 0.0, 0.1);
     let n = DVec3::new(0.2, -0.1, 1.0).normalize();
-    for alpha in [0.15, 0.4, 0.7] {
+    // Off the table's nodes (spacing 1/255), where interpolation errs most.
+    for alpha in [0.152, 0.433, 0.711] {
         let proxy = proxy_at(p, DVec3::new(0.6, 0.3, 0.5), 1.5, alpha, Vec3::new(0.8, 0.5, 0.3));
-        for op in [IndirectOperator::Point, IndirectOperator::Averaged, IndirectOperator::Exact] {
+        for (op, tol) in [
+            (IndirectOperator::Point, TOL_POINT),
+            (IndirectOperator::Averaged, TOL_AVERAGED),
+            (IndirectOperator::Exact, TOL_EXACT),
+        ] {
             let params = ShadeParams { indirect: op, ..ShadeParams::default() };
             let exact = shade_point_exact(p, n, &[proxy], &lighting, &params);
             let approx = shade_point_f64(p, n, &[proxy], &lighting, &params, tables());
             for c in 0..3 {
-                let (a, b) = (approx.indirect[c], exact.indirect[c]);
-                assert!((a - b).abs() < 0.02 * b.abs(), "alpha {alpha} {op:?} channel {c}: {a} vs {b}");
+                let (a, b) = (approx.indirect_sum[c], exact.indirect_sum[c]);
+                assert!((a - b).abs() < tol * b.abs(), "alpha {alpha} {op:?} channel {c}: {a} vs {b}");
             }
         }
     }
 }
 
 // Rules: a proxy entirely below the tangent plane changes nothing; one containing p below
-// its centre is ignored; with the rules off both shade.
+// its centre is ignored; with the rules off both change the shade (not necessarily darker:
+// order-4 ringing of a blocker below the horizon can brighten).
 #[test]
 fn replacement_rules_drop_proxies_below_the_plane() {
     let lighting = lighting();
@@ -359,6 +399,6 @@ fn replacement_rules_drop_proxies_below_the_plane() {
         assert_eq!(with_rules.direct, empty.direct);
         assert_eq!(with_rules.indirect, Vec3::ZERO);
         let without = shade_point(p, n, &[proxy], &lighting, &off, tables());
-        assert!(without.direct.x < empty.direct.x);
+        assert!((without.direct - empty.direct).length() > 1e-3 * empty.direct.length());
     }
 }

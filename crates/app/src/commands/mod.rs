@@ -1,6 +1,8 @@
 //! One module per subcommand; each `run` returns `anyhow::Result` and the binary prints
 //! the error chain once.
 
+pub mod bench;
+pub mod figures;
 pub mod inspect;
 pub mod reference;
 pub mod render;

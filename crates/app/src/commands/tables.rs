@@ -3,7 +3,7 @@
 use crate::cli::TablesArgs;
 
 pub fn run(_args: &TablesArgs) -> anyhow::Result<()> {
-    let doc = proxygi_tables::tables_json();
+    let doc = proxygi_tables::tables_json(&proxygi_tables::TableSpec::default());
     println!("{}", serde_json::to_string_pretty(&doc)?);
     Ok(())
 }

@@ -85,10 +85,7 @@ fn padded(v: Vec3) -> [f32; 4] {
 
 impl From<&Lighting> for GpuLighting {
     fn from(lighting: &Lighting) -> Self {
-        Self {
-            sh: lighting.sh().map(padded),
-            irradiance: lighting.irradiance().map(padded),
-        }
+        Self { sh: lighting.sh().map(padded), irradiance: lighting.irradiance().map(padded) }
     }
 }
 
@@ -104,10 +101,7 @@ const _: () = assert!(std::mem::size_of::<GpuProxy>() == 32);
 
 impl From<&Proxy> for GpuProxy {
     fn from(proxy: &Proxy) -> Self {
-        Self {
-            center_radius: proxy.center.extend(proxy.radius).to_array(),
-            albedo: padded(proxy.albedo),
-        }
+        Self { center_radius: proxy.center.extend(proxy.radius).to_array(), albedo: padded(proxy.albedo) }
     }
 }
 

@@ -18,11 +18,7 @@ struct ClampKey {
 
 impl From<&ShadeParams> for ClampKey {
     fn from(p: &ShadeParams) -> Self {
-        Self {
-            eta_shadow: p.eta_shadow,
-            eta_indirect: p.eta_indirect,
-            smooth_clamp: p.smooth_clamp,
-        }
+        Self { eta_shadow: p.eta_shadow, eta_indirect: p.eta_indirect, smooth_clamp: p.smooth_clamp }
     }
 }
 
@@ -47,7 +43,12 @@ fn clamp_for(base: &ShadingTables, params: &ShadeParams) -> ShadingTables {
 
 impl GpuShadingTables {
     /// Clamps `base` for `params` and uploads it.
-    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, base: &ShadingTables, params: &ShadeParams) -> Self {
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        base: &ShadingTables,
+        params: &ShadeParams,
+    ) -> Self {
         let clamped = clamp_for(base, params);
         let packed = proxygi_tables::gpu::pack(&clamped);
         let buffer = device.create_buffer(&wgpu::BufferDescriptor {
@@ -57,13 +58,7 @@ impl GpuShadingTables {
             mapped_at_creation: false,
         });
         queue.write_buffer(&buffer, 0, packed.bytes());
-        Self {
-            base: base.clone(),
-            clamped,
-            key: ClampKey::from(params),
-            buffer,
-            uploads: 1,
-        }
+        Self { base: base.clone(), clamped, key: ClampKey::from(params), buffer, uploads: 1 }
     }
 
     /// Re-clamps and re-uploads when the clamping parameters changed. The packed size depends

@@ -97,12 +97,7 @@ impl AccumulationMode {
     /// angles, a silhouette by far more) and a fallback threshold of 0.05.
     #[must_use]
     pub fn new(upsample: Upsample, fallback: Fallback) -> Self {
-        Self {
-            upsample,
-            fallback,
-            depth_epsilon: 0.01,
-            fallback_threshold: 0.05,
-        }
+        Self { upsample, fallback, depth_epsilon: 0.01, fallback_threshold: 0.05 }
     }
 }
 
@@ -238,11 +233,7 @@ fn globals_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
     let entry = |binding, visibility, ty| wgpu::BindGroupLayoutEntry {
         binding,
         visibility,
-        ty: wgpu::BindingType::Buffer {
-            ty,
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
+        ty: wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None },
         count: None,
     };
     let storage = wgpu::BufferBindingType::Storage { read_only: true };
@@ -285,7 +276,14 @@ impl ProxyAccumulation {
         let lighting_buffer = uniform("accumulate::lighting", std::mem::size_of::<GpuLighting>() as u64);
         let tables = GpuShadingTables::new(device, queue, tables, &params);
         let proxies = ProxyBuffer::new(device, 64);
-        let globals = Self::globals_bind_group(device, &globals_layout, &params_buffer, &lighting_buffer, &tables, &proxies);
+        let globals = Self::globals_bind_group(
+            device,
+            &globals_layout,
+            &params_buffer,
+            &lighting_buffer,
+            &tables,
+            &proxies,
+        );
         let one = UVec2::ONE;
         Self {
             shadow_splat: ShadowSplat::new(device, &splat_layout),
@@ -384,7 +382,12 @@ impl ProxyAccumulation {
     }
 
     /// Uploads the proxies, growing the buffer (and rebuilding the globals) when needed.
-    fn upload_proxies(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, proxies: &[Proxy]) -> Result<u32, AccumulationError> {
+    fn upload_proxies(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        proxies: &[Proxy],
+    ) -> Result<u32, AccumulationError> {
         let stride = std::mem::size_of::<GpuProxy>() as u64;
         let limits = device.limits();
         let max = u64::from(limits.max_storage_buffer_binding_size).min(limits.max_buffer_size) / stride;
@@ -500,8 +503,12 @@ impl ProxyAccumulation {
     #[must_use]
     pub fn outputs(&self) -> AccumulationOutputs<'_> {
         match &self.display {
-            Some(display) => AccumulationOutputs { direct: &display.direct.view, indirect: &display.indirect.view },
-            None => AccumulationOutputs { direct: &self.accum.direct.view, indirect: &self.accum.indirect.view },
+            Some(display) => {
+                AccumulationOutputs { direct: &display.direct.view, indirect: &display.indirect.view }
+            }
+            None => {
+                AccumulationOutputs { direct: &self.accum.direct.view, indirect: &self.accum.indirect.view }
+            }
         }
     }
 

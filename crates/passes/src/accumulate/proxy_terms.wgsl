@@ -6,8 +6,6 @@
 // `proxygi_core::rules::apply_rules`, `proxygi_core::indirect`'s f32 helpers): same oracle,
 // same rules, same tables, same order of operations.
 
-const BAND: array<u32, 16> = array<u32, 16>(0u, 1u, 1u, 1u, 2u, 2u, 2u, 2u, 2u, 3u, 3u, 3u, 3u, 3u, 3u, 3u);
-
 // Order-3 clamped-cosine ZH g_l: [sqrt(pi)/2, sqrt(pi/3), sqrt(5 pi)/8].
 const COSINE_ZH: vec3<f32> = vec3<f32>(0.886226925452758, 1.0233267079464885, 0.49541591220075166);
 // sqrt(4 pi/(2l+1)) g_l for l = 0, 1, 2: pi, 2 pi/3, pi/4.
@@ -66,12 +64,13 @@ fn proxy_view(p: vec3<f32>, n: vec3<f32>, center_radius: vec4<f32>) -> ProxyView
 // Eq. 8 for an order-4 ZH: rot(g, d)_lm = sqrt(4 pi/(2l+1)) g_l y_lm(d).
 fn rotate_zh4(zh: vec4<f32>, d: vec3<f32>) -> array<f32, 16> {
     let y = sh16(d);
-    let scaled = ZH_SCALE * zh;
-    var out: array<f32, 16>;
-    for (var k = 0u; k < 16u; k++) {
-        out[k] = scaled[BAND[k]] * y[k];
-    }
-    return out;
+    let s = ZH_SCALE * zh;
+    return array<f32, 16>(
+        s.x * y[0],
+        s.y * y[1], s.y * y[2], s.y * y[3],
+        s.z * y[4], s.z * y[5], s.z * y[6], s.z * y[7], s.z * y[8],
+        s.w * y[9], s.w * y[10], s.w * y[11], s.w * y[12], s.w * y[13], s.w * y[14], s.w * y[15],
+    );
 }
 
 // The rotated log-visibility vector O_i^log of one proxy (PG07 eq. 4, 8).
@@ -87,11 +86,12 @@ fn zh3_dot(g: vec3<f32>, h: vec3<f32>, c: f32) -> f32 {
 // Band sums b_l = sum_m y_lm(d) Lhat_lm (rgb), so that Lhat(-d) = b_0 - b_1 + b_2.
 fn band_sums(d: vec3<f32>) -> array<vec3<f32>, 3> {
     let y = sh9(d);
-    var b = array<vec3<f32>, 3>(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0));
-    for (var k = 0u; k < 9u; k++) {
-        b[BAND[k]] += lighting.irradiance[k].xyz * y[k];
-    }
-    return b;
+    let l = lighting.irradiance;
+    return array<vec3<f32>, 3>(
+        l[0].xyz * y[0],
+        l[1].xyz * y[1] + l[2].xyz * y[2] + l[3].xyz * y[3],
+        l[4].xyz * y[4] + l[5].xyz * y[5] + l[6].xyz * y[6] + l[7].xyz * y[7] + l[8].xyz * y[8],
+    );
 }
 
 // PG07's polynomial fit of D(theta) (`proxygi_core::indirect::d_paper_fit_f32`).
@@ -105,11 +105,9 @@ fn d_paper_fit(a: f32) -> vec3<f32> {
 
 // The order-3 clamped cosine rotated to n (eq. 8).
 fn clamped_cosine9(n: vec3<f32>) -> array<f32, 9> {
-    var y = sh9(n);
-    for (var k = 0u; k < 9u; k++) {
-        y[k] *= COSINE_ROTATED[BAND[k]];
-    }
-    return y;
+    let y = sh9(n);
+    let g = COSINE_ROTATED;
+    return array<f32, 9>(g.x * y[0], g.y * y[1], g.y * y[2], g.y * y[3], g.z * y[4], g.z * y[5], g.z * y[6], g.z * y[7], g.z * y[8]);
 }
 
 // Rows t, b, d of a rotation taking the unit vector d to +z (Duff et al. 2017's branchless
@@ -167,24 +165,23 @@ fn apply_exact(m: array<vec4<f32>, 4>, l: array<f32, 9>) -> array<f32, 9> {
     return out;
 }
 
-// Eq. 17 through `apply_exact`'s identity: (M R Lhat) . H(R N), per channel.
+// One colour channel of eq. 17 through `apply_exact`'s identity: (M R Lhat) . H(R N).
+fn exact_channel(m: array<vec4<f32>, 4>, lhat: array<f32, 9>, r: mat3x3<f32>, h: array<f32, 9>) -> f32 {
+    let i = apply_exact(m, rotate_sh9(lhat, r));
+    return i[0] * h[0] + i[1] * h[1] + i[2] * h[2] + i[3] * h[3] + i[4] * h[4] + i[5] * h[5] + i[6] * h[6]
+        + i[7] * h[7] + i[8] * h[8];
+}
+
+// Eq. 17 per channel, with any rotation R taking d to +z.
 fn exact_indirect(m: array<vec4<f32>, 4>, d: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     let r = to_canonical(d);
     let h = clamped_cosine9(r * n);
-    var out = vec3<f32>(0.0);
-    for (var c = 0u; c < 3u; c++) {
-        var lc: array<f32, 9>;
-        for (var k = 0u; k < 9u; k++) {
-            lc[k] = lighting.irradiance[k][c];
-        }
-        let radiance = apply_exact(m, rotate_sh9(lc, r));
-        var sum = 0.0;
-        for (var k = 0u; k < 9u; k++) {
-            sum += radiance[k] * h[k];
-        }
-        out[c] = sum;
-    }
-    return out;
+    let l = lighting.irradiance;
+    return vec3<f32>(
+        exact_channel(m, array<f32, 9>(l[0].x, l[1].x, l[2].x, l[3].x, l[4].x, l[5].x, l[6].x, l[7].x, l[8].x), r, h),
+        exact_channel(m, array<f32, 9>(l[0].y, l[1].y, l[2].y, l[3].y, l[4].y, l[5].y, l[6].y, l[7].y, l[8].y), r, h),
+        exact_channel(m, array<f32, 9>(l[0].z, l[1].z, l[2].z, l[3].z, l[4].z, l[5].z, l[6].z, l[7].z, l[8].z), r, h),
+    );
 }
 
 // `rho_i/pi I_i . H(N)` (rgb) and `omega_i` (w) of one proxy, with the selected operator.

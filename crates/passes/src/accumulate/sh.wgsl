@@ -59,7 +59,35 @@ fn sh16(d: vec3<f32>) -> array<f32, 16> {
 // sqrt(4 pi / (2l + 1)) for l = 0..3: the factor of PG07 eq. 7-8.
 const ZH_SCALE: vec4<f32> = vec4<f32>(3.5449077018110318, 2.0466534158929770, 1.5853309190424045, 1.3398491713953176);
 
-// Band of coefficient i (l with l*l <= i < (l+1)^2) for i < 16.
-fn sh_band(i: u32) -> u32 {
-    return u32(floor(sqrt(f32(i) + 0.5)));
+// Straight-line helpers on order-4 vectors. Loops with dynamically indexed local arrays are
+// spilled to memory by some drivers (on lavapipe a rotation loop cost 10x the whole splat),
+// so the hot paths index arrays with constants only. Sums run left to right, as the CPU's.
+
+fn dot16(a: array<f32, 16>, b: array<f32, 16>) -> f32 {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]
+        + a[6] * b[6] + a[7] * b[7] + a[8] * b[8] + a[9] * b[9] + a[10] * b[10] + a[11] * b[11]
+        + a[12] * b[12] + a[13] * b[13] + a[14] * b[14] + a[15] * b[15];
+}
+
+// a + b.
+fn add16(a: array<f32, 16>, b: array<f32, 16>) -> array<f32, 16> {
+    return array<f32, 16>(
+        a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3],
+        a[4] + b[4], a[5] + b[5], a[6] + b[6], a[7] + b[7],
+        a[8] + b[8], a[9] + b[9], a[10] + b[10], a[11] + b[11],
+        a[12] + b[12], a[13] + b[13], a[14] + b[14], a[15] + b[15],
+    );
+}
+
+// s * a.
+fn scale16(s: f32, a: array<f32, 16>) -> array<f32, 16> {
+    return array<f32, 16>(
+        s * a[0], s * a[1], s * a[2], s * a[3], s * a[4], s * a[5], s * a[6], s * a[7],
+        s * a[8], s * a[9], s * a[10], s * a[11], s * a[12], s * a[13], s * a[14], s * a[15],
+    );
+}
+
+// The four vec4 of a 16-vector as stored in four Rgba32Float targets, and back.
+fn sh16_from_vec4(a: vec4<f32>, b: vec4<f32>, c: vec4<f32>, d: vec4<f32>) -> array<f32, 16> {
+    return array<f32, 16>(a.x, a.y, a.z, a.w, b.x, b.y, b.z, b.w, c.x, c.y, c.z, c.w, d.x, d.y, d.z, d.w);
 }

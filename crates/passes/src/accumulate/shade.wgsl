@@ -11,26 +11,17 @@ const XI_MIN_OMEGA: f32 = 1e-12;
 fn exp_hyb16(f: array<f32, 16>) -> array<f32, 16> {
     let k = params.exp_squarings;
     let dc = f[0] * INV_SQRT_4PI;
-    var norm2 = 0.0;
-    for (var i = 1u; i < 16u; i++) {
-        norm2 += f[i] * f[i];
-    }
+    let norm2 = f[1] * f[1] + f[2] * f[2] + f[3] * f[3] + f[4] * f[4] + f[5] * f[5] + f[6] * f[6] + f[7] * f[7]
+        + f[8] * f[8] + f[9] * f[9] + f[10] * f[10] + f[11] * f[11] + f[12] * f[12] + f[13] * f[13]
+        + f[14] * f[14] + f[15] * f[15];
     let s = ldexp(1.0, -i32(k));
     let ab = lut_sample_ol(sqrt(norm2) * s);
-    let bs = ab.y * s;
-    var g: array<f32, 16>;
-    for (var i = 0u; i < 16u; i++) {
-        g[i] = bs * f[i];
-    }
+    var g = scale16(ab.y * s, f);
     g[0] = ab.x * SQRT_4PI;
     for (var j = 0u; j < k; j++) {
         g = sh_square16(g);
     }
-    let e = exp(dc);
-    for (var i = 0u; i < 16u; i++) {
-        g[i] = e * g[i];
-    }
-    return g;
+    return scale16(exp(dc), g);
 }
 
 // The order-4 SH vector of the constant 1.
@@ -48,20 +39,11 @@ fn direct_irradiance(occlusion: array<f32, 16>, n: vec3<f32>) -> vec3<f32> {
         o = sh_one16();
     }
     let h = rotate_zh4(vec4<f32>(COSINE_ZH, 0.0), n);
-    var out = vec3<f32>(0.0);
-    for (var c = 0u; c < 3u; c++) {
-        var lc: array<f32, 16>;
-        for (var k = 0u; k < 16u; k++) {
-            lc[k] = lighting.sh[k][c];
-        }
-        let ltilde = sh_mul16(h, lc);
-        var sum = 0.0;
-        for (var k = 0u; k < 16u; k++) {
-            sum += o[k] * ltilde[k];
-        }
-        out[c] = sum;
-    }
-    return out;
+    let l = lighting.sh;
+    let r = array<f32, 16>(l[0].x, l[1].x, l[2].x, l[3].x, l[4].x, l[5].x, l[6].x, l[7].x, l[8].x, l[9].x, l[10].x, l[11].x, l[12].x, l[13].x, l[14].x, l[15].x);
+    let g = array<f32, 16>(l[0].y, l[1].y, l[2].y, l[3].y, l[4].y, l[5].y, l[6].y, l[7].y, l[8].y, l[9].y, l[10].y, l[11].y, l[12].y, l[13].y, l[14].y, l[15].y);
+    let b = array<f32, 16>(l[0].z, l[1].z, l[2].z, l[3].z, l[4].z, l[5].z, l[6].z, l[7].z, l[8].z, l[9].z, l[10].z, l[11].z, l[12].z, l[13].z, l[14].z, l[15].z);
+    return vec3<f32>(dot16(o, sh_mul16(h, r)), dot16(o, sh_mul16(h, g)), dot16(o, sh_mul16(h, b)));
 }
 
 // xi_p = (1 - O_p)_0 / (omega_p / sqrt(4 pi)), clamped to [0, 1]; 1 without proxies.
@@ -99,10 +81,7 @@ fn shade_from_scratch(p: vec3<f32>, n: vec3<f32>) -> Shade {
             continue;
         }
         if in_shadow {
-            let rotated = shadow_log(view);
-            for (var k = 0u; k < 16u; k++) {
-                log_sum[k] += rotated[k];
-            }
+            log_sum = add16(log_sum, shadow_log(view));
             shadowing = true;
         }
         if in_indirect {

@@ -40,32 +40,28 @@ fn vs(@builtin(vertex_index) index: u32) -> VertexOut {
     return VertexOut(vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0));
 }
 
-// Real SH basis, bands 0-3, Condon-Shortley phase (NOTES.md section 8).
+// Real SH basis, bands 0-3, Condon-Shortley phase (NOTES.md section 8), summed term by
+// term (a private array indexed in a loop spills to memory on some drivers).
 fn sh_radiance(d: vec3<f32>) -> vec3<f32> {
     let x = d.x;
     let y = d.y;
     let z = d.z;
-    var b: array<f32, 16>;
-    b[0] = 0.2820947918;
-    b[1] = -0.4886025119 * y;
-    b[2] = 0.4886025119 * z;
-    b[3] = -0.4886025119 * x;
-    b[4] = 1.0925484306 * x * y;
-    b[5] = -1.0925484306 * y * z;
-    b[6] = 0.3153915653 * (3.0 * z * z - 1.0);
-    b[7] = -1.0925484306 * x * z;
-    b[8] = 0.5462742153 * (x * x - y * y);
-    b[9] = -0.5900435899 * y * (3.0 * x * x - y * y);
-    b[10] = 2.8906114426 * x * y * z;
-    b[11] = -0.4570457995 * y * (5.0 * z * z - 1.0);
-    b[12] = 0.3731763326 * z * (5.0 * z * z - 3.0);
-    b[13] = -0.4570457995 * x * (5.0 * z * z - 1.0);
-    b[14] = 1.4453057213 * z * (x * x - y * y);
-    b[15] = -0.5900435899 * x * (x * x - 3.0 * y * y);
-    var sum = vec3<f32>(0.0);
-    for (var i = 0u; i < 16u; i++) {
-        sum += params.sh[i].rgb * b[i];
-    }
+    var sum = params.sh[0].rgb * 0.2820947918;
+    sum += params.sh[1].rgb * (-0.4886025119 * y);
+    sum += params.sh[2].rgb * (0.4886025119 * z);
+    sum += params.sh[3].rgb * (-0.4886025119 * x);
+    sum += params.sh[4].rgb * (1.0925484306 * x * y);
+    sum += params.sh[5].rgb * (-1.0925484306 * y * z);
+    sum += params.sh[6].rgb * (0.3153915653 * (3.0 * z * z - 1.0));
+    sum += params.sh[7].rgb * (-1.0925484306 * x * z);
+    sum += params.sh[8].rgb * (0.5462742153 * (x * x - y * y));
+    sum += params.sh[9].rgb * (-0.5900435899 * y * (3.0 * x * x - y * y));
+    sum += params.sh[10].rgb * (2.8906114426 * x * y * z);
+    sum += params.sh[11].rgb * (-0.4570457995 * y * (5.0 * z * z - 1.0));
+    sum += params.sh[12].rgb * (0.3731763326 * z * (5.0 * z * z - 3.0));
+    sum += params.sh[13].rgb * (-0.4570457995 * x * (5.0 * z * z - 1.0));
+    sum += params.sh[14].rgb * (1.4453057213 * z * (x * x - y * y));
+    sum += params.sh[15].rgb * (-0.5900435899 * x * (x * x - 3.0 * y * y));
     return max(sum, vec3<f32>(0.0));
 }
 

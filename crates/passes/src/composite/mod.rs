@@ -65,11 +65,7 @@ impl CompositeTargets {
         let make = |label, format| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
-                size: wgpu::Extent3d {
-                    width: size.x,
-                    height: size.y,
-                    depth_or_array_layers: 1,
-                },
+                size: wgpu::Extent3d { width: size.x, height: size.y, depth_or_array_layers: 1 },
                 mip_level_count: 1,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
@@ -115,21 +111,13 @@ impl EnvironmentTexture {
             Some(image) if image.width > 0 && image.height > 0 => (
                 image.width,
                 image.height,
-                image
-                    .pixels
-                    .iter()
-                    .map(|p| [p[0], p[1], p[2], 1.0])
-                    .collect::<Vec<[f32; 4]>>(),
+                image.pixels.iter().map(|p| [p[0], p[1], p[2], 1.0]).collect::<Vec<[f32; 4]>>(),
             ),
             _ => (1, 1, vec![[0.0; 4]]),
         };
         let texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("composite::environment"),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
+            size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
@@ -150,11 +138,7 @@ impl EnvironmentTexture {
                 bytes_per_row: Some(16 * width),
                 rows_per_image: Some(height),
             },
-            wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
+            wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
         );
         Self {
             view: texture.create_view(&wgpu::TextureViewDescriptor::default()),
@@ -238,13 +222,8 @@ impl CompositePass {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let target = |format| {
-            Some(wgpu::ColorTargetState {
-                format,
-                blend: None,
-                write_mask: wgpu::ColorWrites::ALL,
-            })
-        };
+        let target =
+            |format| Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL });
         let pipeline = crate::gpu::create_render_pipeline(
             device,
             &wgpu::RenderPipelineDescriptor {
@@ -284,13 +263,7 @@ impl CompositePass {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        Self {
-            layout,
-            pipeline,
-            sampler,
-            uniform,
-            bound: None,
-        }
+        Self { layout, pipeline, sampler, uniform, bound: None }
     }
 
     /// GPU bytes of the uniform.
@@ -364,10 +337,7 @@ impl CompositePass {
         };
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("composite"),
-            color_attachments: &[
-                attachment(&targets.beauty_view),
-                attachment(&targets.display_view),
-            ],
+            color_attachments: &[attachment(&targets.beauty_view), attachment(&targets.display_view)],
             depth_stencil_attachment: None,
             timestamp_writes: timer.render_writes("composite"),
             occlusion_query_set: None,
@@ -389,19 +359,13 @@ impl CompositePass {
             label: Some("composite::bind_group"),
             layout: &self.layout,
             entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: self.uniform.as_entire_binding(),
-                },
+                wgpu::BindGroupEntry { binding: 0, resource: self.uniform.as_entire_binding() },
                 view(1, &inputs.position),
                 view(2, &inputs.albedo),
                 view(3, &inputs.direct),
                 view(4, &inputs.indirect),
                 view(5, &inputs.environment),
-                wgpu::BindGroupEntry {
-                    binding: 6,
-                    resource: wgpu::BindingResource::Sampler(&self.sampler),
-                },
+                wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::Sampler(&self.sampler) },
             ],
         })
     }

@@ -34,11 +34,7 @@ impl SceneMaterials {
         sampler: &wgpu::Sampler,
         meshes: &[RenderMesh],
     ) -> Self {
-        let white = Arc::new(Texture {
-            width: 1,
-            height: 1,
-            rgba8: vec![255; 4],
-        });
+        let white = Arc::new(Texture { width: 1, height: 1, rgba8: vec![255; 4] });
         let mut sources: Vec<Arc<Texture>> = vec![Arc::clone(&white)];
         let mut textures = vec![upload_texture(device, queue, &white, "receivers::white")];
         let mut views = vec![textures[0].create_view(&wgpu::TextureViewDescriptor::default())];
@@ -76,27 +72,17 @@ impl SceneMaterials {
                 label: Some("receivers::material_bind_group"),
                 layout,
                 entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: uniform.as_entire_binding(),
-                    },
+                    wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
                     wgpu::BindGroupEntry {
                         binding: 1,
                         resource: wgpu::BindingResource::TextureView(&views[slot]),
                     },
-                    wgpu::BindGroupEntry {
-                        binding: 2,
-                        resource: wgpu::BindingResource::Sampler(sampler),
-                    },
+                    wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(sampler) },
                 ],
             }));
             uniforms.push(uniform);
         }
-        Self {
-            bind_groups,
-            textures,
-            uniforms,
-        }
+        Self { bind_groups, textures, uniforms }
     }
 
     /// GPU bytes of the textures and uniforms.
@@ -117,11 +103,7 @@ fn upload_texture(
     let levels = mip_chain(texture);
     let gpu = device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
-        size: wgpu::Extent3d {
-            width: texture.width,
-            height: texture.height,
-            depth_or_array_layers: 1,
-        },
+        size: wgpu::Extent3d { width: texture.width, height: texture.height, depth_or_array_layers: 1 },
         mip_level_count: u32::try_from(levels.len()).unwrap_or(1),
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
@@ -143,11 +125,7 @@ fn upload_texture(
                 bytes_per_row: Some(4 * level.width),
                 rows_per_image: Some(level.height),
             },
-            wgpu::Extent3d {
-                width: level.width,
-                height: level.height,
-                depth_or_array_layers: 1,
-            },
+            wgpu::Extent3d { width: level.width, height: level.height, depth_or_array_layers: 1 },
         );
     }
     gpu
@@ -172,11 +150,7 @@ fn mip_chain(texture: &Texture) -> Vec<Texture> {
                         let sx = (2 * x + dx).min(last.width - 1);
                         let sy = (2 * y + dy).min(last.height - 1);
                         let byte = last.rgba8[((sy * last.width + sx) * 4 + c) as usize];
-                        sum += if c < 3 {
-                            srgb_to_linear(byte)
-                        } else {
-                            f32::from(byte) / 255.0
-                        };
+                        sum += if c < 3 { srgb_to_linear(byte) } else { f32::from(byte) / 255.0 };
                     }
                     let mean = sum / 4.0;
                     let encoded = if c < 3 { linear_to_srgb(mean) } else { mean };
@@ -185,11 +159,7 @@ fn mip_chain(texture: &Texture) -> Vec<Texture> {
                 }
             }
         }
-        levels.push(Texture {
-            width,
-            height,
-            rgba8,
-        });
+        levels.push(Texture { width, height, rgba8 });
     }
     levels
 }
@@ -223,10 +193,7 @@ mod tests {
         let texture = Texture {
             width: 4,
             height: 2,
-            rgba8: [0u8, 255, 0, 255, 255, 0, 255, 0]
-                .iter()
-                .flat_map(|&v| [v, v, v, 255])
-                .collect(),
+            rgba8: [0u8, 255, 0, 255, 255, 0, 255, 0].iter().flat_map(|&v| [v, v, v, 255]).collect(),
         };
         let levels = mip_chain(&texture);
         let sizes: Vec<_> = levels.iter().map(|l| (l.width, l.height)).collect();

@@ -12,8 +12,7 @@ use proxygi_scene::RenderMesh;
 
 pub use materials::SceneMaterials;
 pub use targets::{
-    receiver_from_display_clip, receiver_size, ReceiverTargets, ALBEDO_FORMAT, DEPTH_FORMAT,
-    RECEIVER_FORMAT,
+    receiver_from_display_clip, receiver_size, ReceiverTargets, ALBEDO_FORMAT, DEPTH_FORMAT, RECEIVER_FORMAT,
 };
 
 use crate::skinning::{SceneGeometry, SKINNED_STRIDE};
@@ -140,18 +139,9 @@ impl ReceiverPass {
                 }],
             }),
         ];
-        let target = |format| {
-            Some(wgpu::ColorTargetState {
-                format,
-                blend: None,
-                write_mask: wgpu::ColorWrites::ALL,
-            })
-        };
-        let display_targets = [
-            target(RECEIVER_FORMAT),
-            target(RECEIVER_FORMAT),
-            target(ALBEDO_FORMAT),
-        ];
+        let target =
+            |format| Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL });
+        let display_targets = [target(RECEIVER_FORMAT), target(RECEIVER_FORMAT), target(ALBEDO_FORMAT)];
         let coarse_targets = [target(RECEIVER_FORMAT), target(RECEIVER_FORMAT)];
         let pipeline = |label, entry_point, targets: &[Option<wgpu::ColorTargetState>]| {
             crate::gpu::create_render_pipeline(
@@ -203,10 +193,7 @@ impl ReceiverPass {
             let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some(label),
                 layout: &camera_layout,
-                entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: buffer.as_entire_binding(),
-                }],
+                entries: &[wgpu::BindGroupEntry { binding: 0, resource: buffer.as_entire_binding() }],
             });
             CameraBinding { buffer, bind_group }
         };
@@ -262,31 +249,13 @@ impl ReceiverPass {
         timer: &mut PassTimer,
     ) {
         display.clip_from_world = view.clip_from_world;
-        coarse.clip_from_world =
-            receiver_from_display_clip(view.size, coarse.scale) * view.clip_from_world;
-        for (binding, targets) in [(&self.display_camera, &*display), (&self.coarse_camera, &*coarse)]
-        {
+        coarse.clip_from_world = receiver_from_display_clip(view.size, coarse.scale) * view.clip_from_world;
+        for (binding, targets) in [(&self.display_camera, &*display), (&self.coarse_camera, &*coarse)] {
             let camera = GpuCamera::new(targets.clip_from_world, view.eye, view.view_dir);
             queue.write_buffer(&binding.buffer, 0, bytemuck::bytes_of(&camera));
         }
-        self.draw(
-            encoder,
-            geometry,
-            materials,
-            display,
-            &self.display_camera,
-            "receivers.display",
-            timer,
-        );
-        self.draw(
-            encoder,
-            geometry,
-            materials,
-            coarse,
-            &self.coarse_camera,
-            "receivers.coarse",
-            timer,
-        );
+        self.draw(encoder, geometry, materials, display, &self.display_camera, "receivers.display", timer);
+        self.draw(encoder, geometry, materials, coarse, &self.coarse_camera, "receivers.coarse", timer);
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -349,11 +318,7 @@ impl ReceiverPass {
                 continue;
             }
             pass.set_bind_group(1, material, &[]);
-            pass.draw_indexed(
-                draw.first_index..draw.first_index + draw.index_count,
-                draw.base_vertex,
-                0..1,
-            );
+            pass.draw_indexed(draw.first_index..draw.first_index + draw.index_count, draw.base_vertex, 0..1);
         }
     }
 }

@@ -96,13 +96,7 @@ impl ReceiverTargets {
     /// # Panics
     /// If `size` has a zero component or `scale` is 0.
     #[must_use]
-    pub fn new(
-        device: &wgpu::Device,
-        name: &str,
-        size: UVec2,
-        scale: u32,
-        with_albedo: bool,
-    ) -> Self {
+    pub fn new(device: &wgpu::Device, name: &str, size: UVec2, scale: u32, with_albedo: bool) -> Self {
         assert!(size.x > 0 && size.y > 0, "receiver targets need a non-empty size");
         assert!(scale >= 1, "receiver scale must be at least 1");
         let colour_usage = wgpu::TextureUsages::TEXTURE_BINDING
@@ -112,11 +106,7 @@ impl ReceiverTargets {
         let make = |what: &str, format, usage| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(&format!("{name}.{what}")),
-                size: wgpu::Extent3d {
-                    width: size.x,
-                    height: size.y,
-                    depth_or_array_layers: 1,
-                },
+                size: wgpu::Extent3d { width: size.x, height: size.y, depth_or_array_layers: 1 },
                 mip_level_count: 1,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
@@ -182,10 +172,8 @@ mod tests {
             let coarse = receiver_size(display, scale).as_vec2();
             for (px, py) in [(0.0, 0.0), (1023.0, 17.0), (12.5, 3.5), (700.25, 9.0)] {
                 let w = 2.5;
-                let ndc = glam::Vec2::new(
-                    2.0 * px / display.x as f32 - 1.0,
-                    1.0 - 2.0 * py / display.y as f32,
-                );
+                let ndc =
+                    glam::Vec2::new(2.0 * px / display.x as f32 - 1.0, 1.0 - 2.0 * py / display.y as f32);
                 let clip = m * Vec4::new(ndc.x * w, ndc.y * w, 0.3 * w, w);
                 let c = clip / clip.w;
                 let tx = (c.x + 1.0) * 0.5 * coarse.x;

@@ -125,11 +125,7 @@ impl SkinningPass {
     /// # Errors
     /// [`RenderError::PartialTriangle`], [`RenderError::IndexOutOfRange`],
     /// [`RenderError::NonFiniteVertex`], [`RenderError::TooLarge`].
-    pub fn upload(
-        &self,
-        device: &wgpu::Device,
-        meshes: &[RenderMesh],
-    ) -> Result<SceneGeometry, RenderError> {
+    pub fn upload(&self, device: &wgpu::Device, meshes: &[RenderMesh]) -> Result<SceneGeometry, RenderError> {
         let mut vertices = Vec::new();
         let mut uvs: Vec<[f32; 2]> = Vec::new();
         let mut indices = Vec::new();
@@ -153,14 +149,13 @@ impl SkinningPass {
             indices.extend_from_slice(&mesh.indices);
             draws.push(MeshDraw {
                 first_index,
-                index_count: u32::try_from(mesh.indices.len())
-                    .map_err(|_| too_large(&vertices))?,
+                index_count: u32::try_from(mesh.indices.len()).map_err(|_| too_large(&vertices))?,
                 base_vertex,
             });
             joint_use.push((mesh.name.clone(), mesh.palette, max_joint));
         }
         let vertex_count = u32::try_from(vertices.len()).map_err(|_| too_large(&vertices))?;
-        let max_binding = u64::from(device.limits().max_storage_buffer_binding_size);
+        let max_binding = device.limits().max_storage_buffer_binding_size;
         let needed = vertices.len() as u64 * std::mem::size_of::<GpuSkinVertex>() as u64;
         if needed > max_binding {
             return Err(RenderError::TooLarge {
@@ -185,21 +180,10 @@ impl SkinningPass {
                 usage,
             })
         };
-        let vertices = init(
-            "skinning::bind_vertices",
-            bytemuck::cast_slice(&vertices),
-            wgpu::BufferUsages::STORAGE,
-        );
-        let uvs = init(
-            "skinning::uvs",
-            bytemuck::cast_slice(&uvs),
-            wgpu::BufferUsages::VERTEX,
-        );
-        let indices = init(
-            "skinning::indices",
-            bytemuck::cast_slice(&indices),
-            wgpu::BufferUsages::INDEX,
-        );
+        let vertices =
+            init("skinning::bind_vertices", bytemuck::cast_slice(&vertices), wgpu::BufferUsages::STORAGE);
+        let uvs = init("skinning::uvs", bytemuck::cast_slice(&uvs), wgpu::BufferUsages::VERTEX);
+        let indices = init("skinning::indices", bytemuck::cast_slice(&indices), wgpu::BufferUsages::INDEX);
         let output = |label| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -220,15 +204,8 @@ impl SkinningPass {
         });
         let palette = palette_buffer(device, 1);
         let palette_offsets = offsets_buffer(device, 1);
-        let bind_group = self.bind_group(
-            device,
-            &params,
-            &vertices,
-            &palette,
-            &palette_offsets,
-            &positions,
-            &normals,
-        );
+        let bind_group =
+            self.bind_group(device, &params, &vertices, &palette, &palette_offsets, &positions, &normals);
         Ok(SceneGeometry {
             vertex_count,
             positions,
@@ -324,16 +301,11 @@ impl SkinningPass {
         }
         let palette_bytes = geometry.scratch.len() as u64 * 64;
         let offset_bytes = geometry.scratch_offsets.len() as u64 * 4;
-        let max = u64::from(device.limits().max_storage_buffer_binding_size);
+        let max = device.limits().max_storage_buffer_binding_size;
         if palette_bytes > max {
-            return Err(RenderError::TooLarge {
-                what: "the pose's palettes",
-                bytes: palette_bytes,
-                max,
-            });
+            return Err(RenderError::TooLarge { what: "the pose's palettes", bytes: palette_bytes, max });
         }
-        if palette_bytes > geometry.palette.size() || offset_bytes > geometry.palette_offsets.size()
-        {
+        if palette_bytes > geometry.palette.size() || offset_bytes > geometry.palette_offsets.size() {
             geometry.palette = palette_buffer(device, geometry.scratch.len().next_power_of_two());
             geometry.palette_offsets =
                 offsets_buffer(device, geometry.scratch_offsets.len().next_power_of_two());
@@ -348,11 +320,7 @@ impl SkinningPass {
             );
         }
         queue.write_buffer(&geometry.palette, 0, bytemuck::cast_slice(&geometry.scratch));
-        queue.write_buffer(
-            &geometry.palette_offsets,
-            0,
-            bytemuck::cast_slice(&geometry.scratch_offsets),
-        );
+        queue.write_buffer(&geometry.palette_offsets, 0, bytemuck::cast_slice(&geometry.scratch_offsets));
         let params = GpuSkinParams {
             vertex_count: geometry.vertex_count,
             matrix_count: u32::try_from(geometry.scratch.len()).unwrap_or(u32::MAX),
@@ -433,11 +401,8 @@ fn skin_vertex(v: &proxygi_scene::SkinnedVertex, palette: usize) -> GpuSkinVerte
 }
 
 fn validate_mesh(mesh: &RenderMesh) -> Result<(), RenderError> {
-    if mesh.indices.len() % 3 != 0 {
-        return Err(RenderError::PartialTriangle {
-            mesh: mesh.name.clone(),
-            count: mesh.indices.len(),
-        });
+    if !mesh.indices.len().is_multiple_of(3) {
+        return Err(RenderError::PartialTriangle { mesh: mesh.name.clone(), count: mesh.indices.len() });
     }
     if let Some(&index) = mesh.indices.iter().find(|&&i| i as usize >= mesh.vertices.len()) {
         return Err(RenderError::IndexOutOfRange {
@@ -453,10 +418,7 @@ fn validate_mesh(mesh: &RenderMesh) -> Result<(), RenderError> {
             && v.weights.iter().all(|w| w.is_finite() && *w >= 0.0)
     };
     if let Some(vertex) = mesh.vertices.iter().position(|v| !finite(v)) {
-        return Err(RenderError::NonFiniteVertex {
-            mesh: mesh.name.clone(),
-            vertex,
-        });
+        return Err(RenderError::NonFiniteVertex { mesh: mesh.name.clone(), vertex });
     }
     Ok(())
 }

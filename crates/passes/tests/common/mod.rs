@@ -12,7 +12,9 @@ use proxygi_passes::Gpu;
 /// `WGPU_BACKEND=vulkan`) when there is none.
 pub fn gpu() -> Gpu {
     Gpu::new_headless().unwrap_or_else(|err| {
-        panic!("GPU tests need a Vulkan adapter (Debian: apt-get install mesa-vulkan-drivers libvulkan1): {err}")
+        panic!(
+            "GPU tests need a Vulkan adapter (Debian: apt-get install mesa-vulkan-drivers libvulkan1): {err}"
+        )
     })
 }
 
@@ -51,8 +53,7 @@ pub fn rasterize(gpu: &Gpu, scene: &proxygi_scene::Scene, size: glam::UVec2, sca
     let mut geometry = skinning.upload(device, &scene.meshes).expect("the scene uploads");
     let materials = receivers.upload_materials(device, queue, &scene.meshes);
     let mut display = ReceiverTargets::new(device, "test.display", size, 1, true);
-    let mut coarse =
-        ReceiverTargets::new(device, "test.coarse", receiver_size(size, scale), scale, false);
+    let mut coarse = ReceiverTargets::new(device, "test.coarse", receiver_size(size, scale), scale, false);
     let mut timer = proxygi_passes::PassTimer::new(device, queue);
     let pose = scene.pose_at(scene.time);
     let view = proxygi_passes::view::FrameView::new(&scene.camera, size).expect("a valid camera");

@@ -167,7 +167,12 @@ pub fn fit_report(mesh: String, triangles: &[[Vec3; 3]], proxies: &[Proxy]) -> F
         hi = hi.max(s.center + s.radius);
     }
     if !(lo.is_finite() && hi.is_finite()) {
-        return FitReport { mesh, proxies: proxies.len(), volume_covered_fraction: 0.0, volume_overshoot_fraction: 0.0 };
+        return FitReport {
+            mesh,
+            proxies: proxies.len(),
+            volume_covered_fraction: 0.0,
+            volume_overshoot_fraction: 0.0,
+        };
     }
     let grid = VoxelGrid::covering(lo, hi, REPORT_GRID);
     let inside = inside_voxels(&grid, triangles);
@@ -217,7 +222,11 @@ mod tests {
         // The tessellation is inscribed, so a few boundary voxels differ: allow 3%.
         assert!(exact.volume_covered_fraction > 0.97, "{exact:?}");
         assert!(exact.volume_overshoot_fraction < 0.03, "{exact:?}");
-        let half = fit_report("s".into(), &tris, &[Proxy { center: c, radius: 0.5 * 0.5f32.cbrt(), albedo: Vec3::ONE }]);
+        let half = fit_report(
+            "s".into(),
+            &tris,
+            &[Proxy { center: c, radius: 0.5 * 0.5f32.cbrt(), albedo: Vec3::ONE }],
+        );
         // A concentric sphere with half the volume covers half of it and never overshoots.
         assert!((half.volume_covered_fraction - 0.5).abs() < 0.04, "{half:?}");
         assert!(half.volume_overshoot_fraction < 0.01, "{half:?}");

@@ -119,7 +119,8 @@ pub fn fit_proxies(model: &Model, options: &FitOptions) -> Vec<BoundProxy> {
         let v = nearest.query(p);
         groups[g.owner[v]].push((p, g.albedo[v]));
     }
-    let static_total: usize = groups.iter().zip(&g.owners).filter(|(_, o)| !o.skinned).map(|(s, _)| s.len()).sum();
+    let static_total: usize =
+        groups.iter().zip(&g.owners).filter(|(_, o)| !o.skinned).map(|(s, _)| s.len()).sum();
     // Voxel centres sit up to half a voxel inside the surface they sample.
     let pad = if interior { 0.5 * grid.h } else { 0.0 };
     let mut out = Vec::new();
@@ -170,7 +171,9 @@ pub fn node_albedos(model: &Model) -> Vec<Option<Vec3>> {
 }
 
 fn bounds(points: &[Vec3]) -> (Vec3, Vec3) {
-    points.iter().fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(lo, hi), &p| (lo.min(p), hi.max(p)))
+    points.iter().fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(lo, hi), &p| {
+        (lo.min(p), hi.max(p))
+    })
 }
 
 /// The `q`-quantile of `values` (reordered in place).
@@ -206,7 +209,8 @@ fn elongation_count(points: &[Vec3], max: usize) -> usize {
     let axis = principal_axis(points);
     let mean = points.iter().sum::<Vec3>() / points.len() as f32;
     let mut t: Vec<f32> = points.iter().map(|p| (*p - mean).dot(axis)).collect();
-    let mut perp: Vec<f32> = points.iter().map(|p| ((*p - mean) - (*p - mean).dot(axis) * axis).length()).collect();
+    let mut perp: Vec<f32> =
+        points.iter().map(|p| ((*p - mean) - (*p - mean).dot(axis) * axis).length()).collect();
     let length = percentile(&mut t, 0.98) - percentile(&mut t, 0.02);
     let thickness = 2.0 * percentile(&mut perp, 0.9);
     if thickness <= 0.0 {
@@ -230,7 +234,9 @@ fn kmeans(points: &[Vec3], k: usize) -> Vec<Vec<usize>> {
     for _ in 0..10 {
         for (i, p) in points.iter().enumerate() {
             assign[i] = (0..centers.len())
-                .min_by(|&a, &b| (*p - centers[a]).length_squared().total_cmp(&(*p - centers[b]).length_squared()))
+                .min_by(|&a, &b| {
+                    (*p - centers[a]).length_squared().total_cmp(&(*p - centers[b]).length_squared())
+                })
                 .unwrap_or(0);
         }
         let mut sums = vec![(Vec3::ZERO, 0usize); centers.len()];
@@ -288,7 +294,8 @@ impl<'a> NearestVertex<'a> {
         };
         let mid = (lo + hi) / 2;
         let points = self.points;
-        self.order[lo..hi].select_nth_unstable_by(mid - lo, |&a, &b| points[a][axis].total_cmp(&points[b][axis]));
+        self.order[lo..hi]
+            .select_nth_unstable_by(mid - lo, |&a, &b| points[a][axis].total_cmp(&points[b][axis]));
         self.axis[mid] = axis as u8;
         self.build(lo, mid);
         self.build(mid + 1, hi);
@@ -364,7 +371,8 @@ mod tests {
 
     #[test]
     fn an_elongated_cluster_gets_several_spheres_along_its_axis() {
-        let points: Vec<Vec3> = (0..400).map(|i| Vec3::new((i % 5) as f32 * 0.02, i as f32 * 0.005, 0.0)).collect();
+        let points: Vec<Vec3> =
+            (0..400).map(|i| Vec3::new((i % 5) as f32 * 0.02, i as f32 * 0.005, 0.0)).collect();
         assert_eq!(elongation_count(&points, 3), 3);
         let clusters = kmeans(&points, 3);
         assert_eq!(clusters.len(), 3);
@@ -379,10 +387,14 @@ mod tests {
 
     #[test]
     fn nearest_vertex_agrees_with_brute_force() {
-        let pts: Vec<Vec3> = (0..300).map(|i| Vec3::new((i * 7 % 13) as f32, (i * 5 % 11) as f32, (i % 7) as f32) * 0.1).collect();
+        let pts: Vec<Vec3> = (0..300)
+            .map(|i| Vec3::new((i * 7 % 13) as f32, (i * 5 % 11) as f32, (i % 7) as f32) * 0.1)
+            .collect();
         let nv = NearestVertex::new(&pts);
         for q in [Vec3::new(0.33, 0.41, 0.2), Vec3::new(-1.0, 2.0, 0.5), Vec3::new(0.6, 0.0, 0.65)] {
-            let brute = (0..pts.len()).min_by(|&a, &b| (pts[a] - q).length().total_cmp(&(pts[b] - q).length())).unwrap();
+            let brute = (0..pts.len())
+                .min_by(|&a, &b| (pts[a] - q).length().total_cmp(&(pts[b] - q).length()))
+                .unwrap();
             assert_eq!((pts[nv.query(q)] - q).length(), (pts[brute] - q).length());
         }
     }

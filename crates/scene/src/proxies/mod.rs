@@ -62,7 +62,23 @@ pub type Rig = BTreeMap<String, Vec<RigSphere>>;
 pub fn parse_rig(text: &str, path: &Path) -> Result<Rig, SceneError> {
     let rig: Rig = serde_json::from_str(text).map_err(|e| SceneError::json(path, &e))?;
     if rig.values().map(Vec::len).sum::<usize>() > limits::MAX_SCENE_OBJECTS {
-        return Err(SceneError::invalid(path, "rig", format!("more than {} spheres", limits::MAX_SCENE_OBJECTS)));
+        return Err(SceneError::invalid(
+            path,
+            "rig",
+            format!("more than {} spheres", limits::MAX_SCENE_OBJECTS),
+        ));
+    }
+    for (joint, spheres) in &rig {
+        for (k, s) in spheres.iter().enumerate() {
+            let at = |what: &str| format!("{joint}[{k}].{what}");
+            if !s.offset.iter().all(|x| x.is_finite()) {
+                return Err(SceneError::invalid(path, at("offset"), "must be finite"));
+            }
+            check_radius(s.radius, path, &at("radius"))?;
+            if let Some(a) = s.albedo {
+                check_albedo(a, path, &at("albedo"))?;
+            }
+        }
     }
     Ok(rig)
 }
@@ -89,7 +105,11 @@ pub fn bind_rig(
         let at = |what: &str| format!("{field}[{k}] ({joint}).{what}");
         let node = model.node_index(joint).ok_or_else(|| {
             let names: Vec<&str> = model.nodes.iter().map(|n| n.name.as_str()).collect();
-            SceneError::invalid(path, at("joint"), format!("no node {joint:?} in {}; nodes: {}", model.name, names.join(", ")))
+            SceneError::invalid(
+                path,
+                at("joint"),
+                format!("no node {joint:?} in {}; nodes: {}", model.name, names.join(", ")),
+            )
         })?;
         let offset = Vec3::from(s.offset);
         if !offset.is_finite() {

@@ -124,7 +124,7 @@ impl Bvh {
         t_max: f32,
         mut intersect: impl FnMut(u32, f32) -> Option<f32>,
     ) -> Option<(u32, f32)> {
-        let Some(root) = self.nodes.first() else { return None };
+        let root = self.nodes.first()?;
         let inv_dir = dir.recip();
         let mut best: Option<(u32, f32)> = None;
         let mut t_max = t_max;
@@ -218,7 +218,9 @@ fn split(prims: &mut [u32], bounds: &[Aabb], centers: &[Vec3], node_bounds: &Aab
             continue;
         }
         let scale = BINS as f32 / extent[axis];
-        let bin_of = |p: u32| (((centers[p as usize][axis] - centroid_bounds.min[axis]) * scale) as usize).min(BINS - 1);
+        let bin_of = |p: u32| {
+            (((centers[p as usize][axis] - centroid_bounds.min[axis]) * scale) as usize).min(BINS - 1)
+        };
         let mut bin_bounds = [Aabb::EMPTY; BINS];
         let mut bin_counts = [0usize; BINS];
         for &p in prims.iter() {
@@ -348,7 +350,11 @@ mod tests {
         let mut rng = item_rng(13, 0);
         for _ in 0..2000 {
             let origin = Vec3::new(rng.random(), rng.random(), rng.random()) * 14.0 - 2.0;
-            let dir = Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+            let dir = Vec3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
             let dir = dir.normalize_or(Vec3::X);
             let inv = dir.recip();
             let brute = boxes

@@ -3,8 +3,9 @@
 //! hopelessly noisy, so the estimator also draws directions in proportion to the image's
 //! luminance and combines both strategies with the balance heuristic (Veach 1997, ch. 9).
 //!
-//! Texel `(x, y)` is drawn with probability proportional to `luminance * sin(theta_y)`
-//! (its solid angle), then a point uniform in its `(u, v)` rectangle. Since
+//! Texel `(x, y)` is drawn with probability proportional to the luminance of the
+//! bilinear radiance integrated over the texel, times `sin(theta_y)` (its solid angle),
+//! then a point uniform in its `(u, v)` rectangle. Since
 //! `ds = 2 pi^2 sin(theta) du dv`, the density over directions is
 //! `pdf(s) = P(texel) * W * H / (2 pi^2 sin(theta))`.
 
@@ -50,10 +51,26 @@ impl EnvSampler {
     pub fn new(env: &Environment) -> Option<Self> {
         let image = env.image.as_ref()?;
         let (width, height) = (image.width as usize, image.height as usize);
+        let lum: Vec<f64> = image.pixels.iter().map(|&c| luminance(c).max(0.0)).collect();
+        // The radiance is the bilinear reconstruction: its integral over a texel takes
+        // 3/4 x 3/4 of the texel's own value and 1/8 of each neighbour's per axis (a tent
+        // of half-width one texel, integrated over the texel). Weighting by that keeps
+        // the density high wherever a bright texel's tent reaches.
+        const TENT: [(isize, f64); 3] = [(-1, 0.125), (0, 0.75), (1, 0.125)];
         let mut weights = Vec::with_capacity(width * height);
         for y in 0..height {
             let sin_theta = ((y as f64 + 0.5) / height as f64 * std::f64::consts::PI).sin();
-            weights.extend(image.pixels[y * width..(y + 1) * width].iter().map(|&c| luminance(c).max(0.0) * sin_theta));
+            for x in 0..width {
+                let mut w = 0.0;
+                for (dy, ky) in TENT {
+                    let yy = (y as isize + dy).clamp(0, height as isize - 1) as usize;
+                    for (dx, kx) in TENT {
+                        let xx = (x as isize + dx).rem_euclid(width as isize) as usize;
+                        w += kx * ky * lum[yy * width + xx];
+                    }
+                }
+                weights.push(w * sin_theta);
+            }
         }
         let total: f64 = weights.iter().sum();
         if !(total > 0.0 && total.is_finite()) {
@@ -143,7 +160,6 @@ mod tests {
     use crate::envmap::environment_from_image;
     use crate::model::EnvImage;
     use crate::reference::sampling::{item_rng, StratifiedSquare};
-    use proxygi_core::quadrature::SphereQuadrature;
 
     fn sunny(rotation: f32) -> Environment {
         let (w, h) = (64u32, 32u32);
@@ -154,8 +170,13 @@ mod tests {
                 [0.3 + sun, 0.4 + sun, 0.6 + 0.2 * (y as f32 / h as f32) + sun]
             })
             .collect();
-        environment_from_image(Arc::new(EnvImage { width: w, height: h, pixels }), 1.0, rotation, Path::new("sun.exr"))
-            .unwrap()
+        environment_from_image(
+            Arc::new(EnvImage { width: w, height: h, pixels }),
+            1.0,
+            rotation,
+            Path::new("sun.exr"),
+        )
+        .unwrap()
     }
 
     /// The density integrates to 1 over the sphere: a midpoint rule with 4 x 4 nodes per
@@ -188,12 +209,13 @@ mod tests {
             // The lookup of a point inside the drawn texel finds that texel again, except
             // for points that round onto a texel edge.
             mismatches += usize::from((pdf - sampler.pdf(d)).abs() > 1e-3 * pdf);
-            near_sun += usize::from(env.image_radiance(d).unwrap().x > 1000.0);
+            let uv = equirect_uv(world_from_source.inverse() * d);
+            near_sun += usize::from((uv.x * 64.0) as u32 == 40 && (uv.y * 32.0) as u32 == 9);
         }
         assert!(mismatches <= 20, "{mismatches} of 2000 samples changed texel");
-        // The sun texel holds 88% of the luminance-weighted mass (5000 * sin(theta) =
-        // 4000 against about 520 for the sky): expect 1760 +- 15 samples there. Bilinear
-        // lookups inside the sun texel stay above 5000 / 4.
-        assert!(near_sun > 1650, "{near_sun} of 2000 samples at the sun");
+        // The sun's tent holds 88% of the weighted mass (5000 * sin(theta) = 4015 against
+        // 522 for the sky), 0.75^2 of it in the sun texel itself: 49.8%, so expect
+        // 996 +- 22 of 2000 samples there.
+        assert!((930..1060).contains(&near_sun), "{near_sun} of 2000 samples in the sun texel");
     }
 }

@@ -63,7 +63,13 @@ pub struct Irradiance {
 /// image-sampled shadow rays under image lighting). Rays start at
 /// `p + n * offset` (see `ORIGIN_OFFSET`) and only hits in front of that origin count.
 /// Returns zero for `spp = 0`.
-pub fn irradiance_at<R: Rng + ?Sized>(scene: &TraceScene, p: Vec3, n: Vec3, spp: u32, rng: &mut R) -> Irradiance {
+pub fn irradiance_at<R: Rng + ?Sized>(
+    scene: &TraceScene,
+    p: Vec3,
+    n: Vec3,
+    spp: u32,
+    rng: &mut R,
+) -> Irradiance {
     irradiance_with_offset(scene, p, n, n, spp, rng)
 }
 
@@ -173,7 +179,11 @@ mod tests {
                 });
                 let exact = f64::from(exact[c]);
                 let err = (mean - exact).abs();
-                println!("(a) n {n} channel {c}: mean {mean:.5} exact {exact:.5} rel err {:.2e} se {:.2e}", err / exact, se / exact);
+                println!(
+                    "(a) n {n} channel {c}: mean {mean:.5} exact {exact:.5} rel err {:.2e} se {:.2e}",
+                    err / exact,
+                    se / exact
+                );
                 assert!(err < 0.01 * exact && err < 5.0 * se.max(1e-6 * exact), "{mean} vs {exact}, se {se}");
             }
         }
@@ -217,7 +227,9 @@ mod tests {
     #[test]
     fn sphere_blocker_matches_cap_integrals() {
         let l = 1.5;
-        for (as_proxy, beta, d, r) in [(false, 0.0_f32, 2.0, 0.8), (true, 0.6, 3.0, 1.0), (false, 0.9, 2.5, 0.5)] {
+        for (as_proxy, beta, d, r) in
+            [(false, 0.0_f32, 2.0, 0.8), (true, 0.6, 3.0, 1.0), (false, 0.9, 2.5, 0.5)]
+        {
             let axis = Vec3::new(beta.sin(), beta.cos(), 0.0);
             let scene = blocker_scene(axis, d, r, l, as_proxy);
             let theta = (r / d).asin();
@@ -238,10 +250,14 @@ mod tests {
             );
             let unshadowed = f64::from(PI * l);
             let ok = |got: f64, exact: f64, se: f64| {
-                (got - exact).abs() < 0.005 * unshadowed && (got - exact).abs() < 4.0 * se.max(1e-6 * unshadowed)
+                (got - exact).abs() < 0.005 * unshadowed
+                    && (got - exact).abs() < 4.0 * se.max(1e-6 * unshadowed)
             };
             assert!(ok(direct, exact_direct, se_d), "direct {direct} vs {exact_direct} (se {se_d})");
-            assert!(ok(indirect, exact_indirect, se_i), "indirect {indirect} vs {exact_indirect} (se {se_i})");
+            assert!(
+                ok(indirect, exact_indirect, se_i),
+                "indirect {indirect} vs {exact_indirect} (se {se_i})"
+            );
             let one = estimate(0);
             assert!(((one.direct + one.indirect).x - PI * l).abs() < 1e-4 * PI * l, "per-ray sum is pi L");
         }
@@ -284,9 +300,8 @@ mod tests {
     /// balance heuristic) matches f64 quadrature of `image_radiance(s) max(0, N.s)` on
     /// a 512 x 1024 rule (0.35 degree spacing against the 11-degree bilinear footprint of
     /// the sun texel: 1e-3 relative at most). 64 batches of 256 samples; the measured
-    /// standard error is printed (about 0.3%, where cosine sampling alone gives about
-    /// 10%); the test demands 4 standard errors and 1.5%. The second normal has the sun
-    /// below its horizon.
+    /// standard errors are 0.7% (sun above the horizon) and 0.1% (sun below it), the
+    /// errors 0.25% and 0.05%; the test demands 4 standard errors and 1.5%.
     #[test]
     fn image_lighting_with_a_sun_matches_quadrature() {
         use crate::reference::lighting::LightingMode;
@@ -308,7 +323,11 @@ mod tests {
                 f64::from(irradiance_at(&scene, Vec3::ZERO, n, 256, &mut rng).direct.x)
             });
             let err = (mean - exact).abs();
-            println!("image n {n}: mean {mean:.4} exact {exact:.4} rel err {:.1e} se {:.1e}", err / exact, se / exact);
+            println!(
+                "image n {n}: mean {mean:.4} exact {exact:.4} rel err {:.1e} se {:.1e}",
+                err / exact,
+                se / exact
+            );
             assert!(err < 0.015 * exact && err < 4.0 * se.max(1e-6 * exact), "{mean} vs {exact} (se {se})");
         }
     }
@@ -325,7 +344,9 @@ mod tests {
         for axis in [Vec3::X, Vec3::Y, Vec3::Z] {
             let (u, v) = (axis.any_orthonormal_vector(), axis.cross(axis.any_orthonormal_vector()));
             for side in [-1.0, 1.0] {
-                builder.add_rect(Rect { center: axis * side * 0.1, half_u: u * 0.1, half_v: v * 0.1, albedo }).unwrap();
+                builder
+                    .add_rect(Rect { center: axis * side * 0.1, half_u: u * 0.1, half_v: v * 0.1, albedo })
+                    .unwrap();
             }
         }
         let scene = TraceScene { receivers: builder.build(), occluders: None, lighting };

@@ -155,7 +155,8 @@ mod tests {
         assert_eq!(real.occluders().len(), triangles);
         // A ray from above a proxy's centre straight down hits that proxy's top.
         let p = pose.proxies[0];
-        let hit = trace.occluders().closest_hit(p.center + Vec3::Y * (p.radius + 1.0), -Vec3::Y, f32::INFINITY);
+        let hit =
+            trace.occluders().closest_hit(p.center + Vec3::Y * (p.radius + 1.0), -Vec3::Y, f32::INFINITY);
         assert!((hit.unwrap().t - 1.0).abs() < 1e-4);
     }
 

@@ -100,11 +100,15 @@ impl GeometryBuilder {
     pub fn add_mesh(&mut self, mesh: MeshRef<'_>) -> Result<&mut Self, GeometryError> {
         let id = self.meshes;
         let vertices = mesh.positions.len();
-        if mesh.indices.len() % 3 != 0 {
+        if !mesh.indices.len().is_multiple_of(3) {
             return Err(GeometryError::IndexCount { mesh: id, count: mesh.indices.len() });
         }
         if !mesh.normals.is_empty() && mesh.normals.len() != vertices {
-            return Err(GeometryError::NormalCount { mesh: id, normals: mesh.normals.len(), positions: vertices });
+            return Err(GeometryError::NormalCount {
+                mesh: id,
+                normals: mesh.normals.len(),
+                positions: vertices,
+            });
         }
         if let Some(&index) = mesh.indices.iter().find(|&&i| i as usize >= vertices) {
             return Err(GeometryError::IndexRange { mesh: id, index, vertices });
@@ -227,16 +231,17 @@ impl Geometry {
     pub fn closest_hit(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<Hit> {
         let sheared = ShearedRay::new(origin, dir);
         let mut barycentric = [0.0f32; 3];
-        let (prim, t) = self.bvh.closest(origin, dir, t_max, |prim, t_max| match self.prims[prim as usize] {
-            Primitive::Triangle(i) => {
-                let [a, b, c] = self.triangles[i as usize].positions;
-                let hit = intersect(&sheared, a, b, c, t_max)?;
-                barycentric = hit.barycentric;
-                Some(hit.t)
-            }
-            Primitive::Sphere(i) => sphere_entry(&self.spheres[i as usize], origin, dir, t_max),
-            Primitive::Rect(i) => rect_hit(&self.rects[i as usize], origin, dir, t_max),
-        })?;
+        let (prim, t) =
+            self.bvh.closest(origin, dir, t_max, |prim, t_max| match self.prims[prim as usize] {
+                Primitive::Triangle(i) => {
+                    let [a, b, c] = self.triangles[i as usize].positions;
+                    let hit = intersect(&sheared, a, b, c, t_max)?;
+                    barycentric = hit.barycentric;
+                    Some(hit.t)
+                }
+                Primitive::Sphere(i) => sphere_entry(&self.spheres[i as usize], origin, dir, t_max),
+                Primitive::Rect(i) => rect_hit(&self.rects[i as usize], origin, dir, t_max),
+            })?;
         let position = origin + dir * t;
         let (geometric, shading, albedo) = match self.prims[prim as usize] {
             Primitive::Triangle(i) => {
@@ -244,7 +249,8 @@ impl Geometry {
                 let [a, b, c] = tri.positions;
                 let geometric = (b - a).cross(c - a).normalize_or(Vec3::Y);
                 let shading = tri.normals.map_or(geometric, |n| {
-                    (n[0] * barycentric[0] + n[1] * barycentric[1] + n[2] * barycentric[2]).normalize_or(geometric)
+                    (n[0] * barycentric[0] + n[1] * barycentric[1] + n[2] * barycentric[2])
+                        .normalize_or(geometric)
                 });
                 (geometric, shading, tri.albedo)
             }
@@ -327,7 +333,11 @@ mod tests {
 
     fn random_unit(rng: &mut impl Rng) -> Vec3 {
         loop {
-            let v = Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+            let v = Vec3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
             if (1e-4..1.0).contains(&v.length_squared()) {
                 return v.normalize();
             }
@@ -348,13 +358,22 @@ mod tests {
         }
         let indices: Vec<u32> = (0..positions.len() as u32).collect();
         let mut builder = GeometryBuilder::new();
-        builder.add_mesh(MeshRef { positions: &positions, normals: &[], indices: &indices, albedo: Vec3::ONE }).unwrap();
+        builder
+            .add_mesh(MeshRef { positions: &positions, normals: &[], indices: &indices, albedo: Vec3::ONE })
+            .unwrap();
         for _ in 0..20 {
             let center = Vec3::new(rng.random(), rng.random(), rng.random()) * 4.0;
-            builder.add_sphere(Sphere { center, radius: rng.random_range(0.05..0.4), albedo: Vec3::ONE }).unwrap();
+            builder
+                .add_sphere(Sphere { center, radius: rng.random_range(0.05..0.4), albedo: Vec3::ONE })
+                .unwrap();
         }
         builder
-            .add_rect(Rect { center: Vec3::new(2.0, -0.5, 2.0), half_u: Vec3::X * 3.0, half_v: Vec3::Z * 2.0, albedo: Vec3::ONE })
+            .add_rect(Rect {
+                center: Vec3::new(2.0, -0.5, 2.0),
+                half_u: Vec3::X * 3.0,
+                half_v: Vec3::Z * 2.0,
+                albedo: Vec3::ONE,
+            })
             .unwrap();
         let geometry = builder.build();
         let mut hits = 0;
@@ -379,7 +398,8 @@ mod tests {
         let mut meshes = Vec::new();
         for model in &models {
             let m = &model.mesh;
-            let positions: Vec<Vec3> = m.positions.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])).collect();
+            let positions: Vec<Vec3> =
+                m.positions.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])).collect();
             let normals: Vec<Vec3> = m.normals.chunks_exact(3).map(|n| Vec3::new(n[0], n[1], n[2])).collect();
             triangles += m.indices.len() / 3;
             meshes.push((positions, normals, m.indices.clone()));
@@ -393,14 +413,17 @@ mod tests {
         let mut rng = item_rng(32, 0);
         let mut hits = 0;
         for _ in 0..3000 {
-            let target = bounds.min + (bounds.max - bounds.min) * Vec3::new(rng.random(), rng.random(), rng.random());
+            let target =
+                bounds.min + (bounds.max - bounds.min) * Vec3::new(rng.random(), rng.random(), rng.random());
             let origin = bounds.center() + random_unit(&mut rng) * (bounds.max - bounds.min).length() * 2.0;
             let dir = (target - origin).normalize();
             let hit = geometry.closest_hit(origin, dir, f32::INFINITY);
             assert_eq!(hit.map(|h| h.t), geometry.closest_t_brute_force(origin, dir));
             if let Some(h) = hit {
                 hits += 1;
-                assert!(h.geometric_normal.dot(dir) <= 0.0 && h.shading_normal.dot(h.geometric_normal) >= 0.0);
+                assert!(
+                    h.geometric_normal.dot(dir) <= 0.0 && h.shading_normal.dot(h.geometric_normal) >= 0.0
+                );
             }
         }
         assert!(hits > 500, "only {hits} rays hit the bunny");
@@ -422,7 +445,8 @@ mod tests {
 
     #[test]
     fn rect_bounds_and_normals() {
-        let r = Rect { center: Vec3::ZERO, half_u: Vec3::X * 2.0, half_v: -Vec3::Z, albedo: Vec3::splat(0.5) };
+        let r =
+            Rect { center: Vec3::ZERO, half_u: Vec3::X * 2.0, half_v: -Vec3::Z, albedo: Vec3::splat(0.5) };
         let mut b = GeometryBuilder::new();
         b.add_rect(r).unwrap();
         let g = b.build();
@@ -438,12 +462,18 @@ mod tests {
     fn builder_rejects_bad_input() {
         let p = [Vec3::ZERO, Vec3::X, Vec3::Y];
         let mut b = GeometryBuilder::new();
-        let mesh = |indices: &'static [u32], normals: &'static [Vec3]| MeshRef { positions: &p, normals, indices, albedo: Vec3::ONE };
+        let mesh = |indices: &'static [u32], normals: &'static [Vec3]| MeshRef {
+            positions: &p,
+            normals,
+            indices,
+            albedo: Vec3::ONE,
+        };
         assert!(matches!(b.add_mesh(mesh(&[0, 1], &[])), Err(GeometryError::IndexCount { .. })));
         assert!(matches!(b.add_mesh(mesh(&[0, 1, 3], &[])), Err(GeometryError::IndexRange { index: 3, .. })));
         assert!(matches!(b.add_mesh(mesh(&[0, 1, 2], &[Vec3::Z])), Err(GeometryError::NormalCount { .. })));
         assert!(b.add_sphere(Sphere { center: Vec3::ZERO, radius: 0.0, albedo: Vec3::ONE }).is_err());
-        let skew = Rect { center: Vec3::ZERO, half_u: Vec3::X, half_v: Vec3::new(1.0, 1.0, 0.0), albedo: Vec3::ONE };
+        let skew =
+            Rect { center: Vec3::ZERO, half_u: Vec3::X, half_v: Vec3::new(1.0, 1.0, 0.0), albedo: Vec3::ONE };
         assert!(b.add_rect(skew).is_err());
     }
 }

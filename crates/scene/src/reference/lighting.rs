@@ -91,7 +91,10 @@ impl Lighting {
     /// Radiance arriving from direction `d` (unit, pointing away from the receiver).
     #[must_use]
     pub fn radiance(&self, d: Vec3) -> Vec3 {
-        self.image.as_ref().and_then(|env| env.image_radiance(d)).unwrap_or_else(|| eval_sh(&self.radiance_sh, d))
+        self.image
+            .as_ref()
+            .and_then(|env| env.image_radiance(d))
+            .unwrap_or_else(|| eval_sh(&self.radiance_sh, d))
     }
 
     /// Unshadowed irradiance `integral L(s) max(0, n.s) ds` at normal `n` (unit), from

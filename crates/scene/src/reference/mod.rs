@@ -35,8 +35,8 @@ mod triangle;
 
 pub use bvh::Aabb;
 pub use estimator::{irradiance_at, Irradiance, TraceScene};
-pub use geometry::{Geometry, GeometryBuilder, GeometryError, Hit, MeshRef, Rect, Sphere};
 pub use from_scene::{proxy_geometry, render_reference, ReferenceError, ReferenceSettings};
+pub use geometry::{Geometry, GeometryBuilder, GeometryError, Hit, MeshRef, Rect, Sphere};
 pub use lighting::{eval_sh, irradiance_sh, Lighting, LightingMode, NoEnvironmentImage};
 pub use render::{camera_ray, render_layers, ImageSettings};
 pub use sampling::item_rng;

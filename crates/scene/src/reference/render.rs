@@ -112,7 +112,12 @@ mod tests {
     use crate::reference::lighting::Lighting;
 
     fn camera() -> Camera {
-        Camera { eye: Vec3::new(0.5, 1.5, 4.0), target: Vec3::new(0.0, 0.3, 0.0), up: Vec3::Y, fov_y_deg: 45.0 }
+        Camera {
+            eye: Vec3::new(0.5, 1.5, 4.0),
+            target: Vec3::new(0.0, 0.3, 0.0),
+            up: Vec3::Y,
+            fov_y_deg: 45.0,
+        }
     }
 
     /// Primary rays project back onto their pixel centres through the GPU's matrices.
@@ -128,16 +133,28 @@ mod tests {
             let px = (ndc.x + 1.0) * 0.5 * w as f32;
             let py = (1.0 - ndc.y) * 0.5 * h as f32;
             // f32 matrix products: pixel coordinates agree to ~1e-4 pixels.
-            assert!((px - (x as f32 + 0.5)).abs() < 1e-3 && (py - (y as f32 + 0.5)).abs() < 1e-3, "{px} {py}");
+            assert!(
+                (px - (x as f32 + 0.5)).abs() < 1e-3 && (py - (y as f32 + 0.5)).abs() < 1e-3,
+                "{px} {py}"
+            );
         }
     }
 
     fn sphere_on_plane() -> Geometry {
         let mut b = GeometryBuilder::new();
-        b.add_rect(Rect { center: Vec3::ZERO, half_u: Vec3::X * 3.0, half_v: -Vec3::Z * 3.0, albedo: Vec3::splat(0.6) })
-            .unwrap();
-        b.add_sphere(Sphere { center: Vec3::new(0.0, 0.5, 0.0), radius: 0.5, albedo: Vec3::new(0.8, 0.2, 0.2) })
-            .unwrap();
+        b.add_rect(Rect {
+            center: Vec3::ZERO,
+            half_u: Vec3::X * 3.0,
+            half_v: -Vec3::Z * 3.0,
+            albedo: Vec3::splat(0.6),
+        })
+        .unwrap();
+        b.add_sphere(Sphere {
+            center: Vec3::new(0.0, 0.5, 0.0),
+            radius: 0.5,
+            albedo: Vec3::new(0.8, 0.2, 0.2),
+        })
+        .unwrap();
         b.build()
     }
 
@@ -148,7 +165,8 @@ mod tests {
     #[test]
     fn small_render_is_consistent() {
         let l = Vec3::new(1.0, 0.9, 0.8);
-        let scene = TraceScene { receivers: sphere_on_plane(), occluders: None, lighting: Lighting::constant(l) };
+        let scene =
+            TraceScene { receivers: sphere_on_plane(), occluders: None, lighting: Lighting::constant(l) };
         let settings = ImageSettings { width: 32, height: 24, spp: 16, seed: 9 };
         let rows = AtomicU32::new(0);
         let layers = render_layers(&scene, &camera(), &settings, &|done, total| {
@@ -170,7 +188,11 @@ mod tests {
                 // Occluders of albedo <= 0.8 reflect less than the sky they hide.
                 assert!(total.cmple(PI * l * 1.0001).all(), "{total}");
                 let matches = |albedo: Vec3| (layers.beauty[i] - albedo / PI * total).length() < 1e-5;
-                assert!(matches(Vec3::new(0.8, 0.2, 0.2)) || matches(Vec3::splat(0.6)), "beauty {}", layers.beauty[i]);
+                assert!(
+                    matches(Vec3::new(0.8, 0.2, 0.2)) || matches(Vec3::splat(0.6)),
+                    "beauty {}",
+                    layers.beauty[i]
+                );
             } else {
                 background += 1;
                 assert!((layers.beauty[i] - l).length() < 1e-5);

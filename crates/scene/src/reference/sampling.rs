@@ -96,7 +96,11 @@ mod tests {
     fn basis_is_orthonormal_and_right_handed() {
         let mut rng = item_rng(7, 0);
         for _ in 0..1000 {
-            let n = Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+            let n = Vec3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
             if n.length_squared() < 1e-4 {
                 continue;
             }

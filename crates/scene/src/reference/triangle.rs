@@ -121,7 +121,9 @@ mod tests {
     #[test]
     fn agrees_with_moller_trumbore_away_from_edges() {
         let mut rng = item_rng(21, 0);
-        let mut point = || Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+        let mut point = || {
+            Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0))
+        };
         let mut hits = 0;
         for _ in 0..20_000 {
             let (a, b, c, o) = (point(), point(), point(), point() * 3.0);
@@ -141,8 +143,8 @@ mod tests {
                 hits += 1;
                 // f32 evaluation of products of O(1) coordinates: 1e-4 relative.
                 assert!((f64::from(h.t) - t).abs() < 1e-4 * t.max(1.0), "t {} vs {t}", h.t);
-                for k in 0..3 {
-                    assert!((f64::from(h.barycentric[k]) - w[k]).abs() < 1e-3);
+                for (got, exact) in h.barycentric.iter().zip(w) {
+                    assert!((f64::from(*got) - exact).abs() < 1e-3);
                 }
                 let p = a * h.barycentric[0] + b * h.barycentric[1] + c * h.barycentric[2];
                 assert!((p - (o + d * h.t)).length() < 1e-4);
@@ -165,7 +167,8 @@ mod tests {
             .collect();
         let tris: Vec<[Vec3; 3]> = (0..n).map(|k| [center, rim[k], rim[(k + 1) % n]]).collect();
         let mut rng = item_rng(22, 0);
-        let mut targets: Vec<Vec3> = (0..n).map(|k| center.lerp(rim[k], rng.random_range(0.0..0.9))).collect();
+        let mut targets: Vec<Vec3> =
+            (0..n).map(|k| center.lerp(rim[k], rng.random_range(0.0..0.9))).collect();
         targets.push(center);
         for _ in 0..2000 {
             let k = rng.random_range(0..n);

@@ -59,17 +59,20 @@ pub fn triangle_json(buffer: &str, position_count: usize, extra: &str) -> String
 
 /// A data-URI buffer entry holding `bin`, declaring `byte_length` bytes.
 pub fn data_uri_buffer(bin: &[u8], byte_length: u64) -> String {
-    format!(r#"{{"byteLength": {byte_length}, "uri": "data:application/octet-stream;base64,{}"}}"#, base64::encode(bin))
+    format!(
+        r#"{{"byteLength": {byte_length}, "uri": "data:application/octet-stream;base64,{}"}}"#,
+        base64::encode(bin)
+    )
 }
 
 /// A GLB container of `json` and `bin`.
 pub fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
     let mut json = json.as_bytes().to_vec();
-    while json.len() % 4 != 0 {
+    while !json.len().is_multiple_of(4) {
         json.push(b' ');
     }
     let mut bin = bin.to_vec();
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let total = 12 + 8 + json.len() + 8 + bin.len();

@@ -27,7 +27,7 @@ fn fs(@builtin(position) frag: vec4<f32>) -> CoarseShade {
     let b = textureLoad(occlusion1, texel, 0);
     let c = textureLoad(occlusion2, texel, 0);
     let d = textureLoad(occlusion3, texel, 0);
-    let o = array<f32, 16>(a.x, a.y, a.z, a.w, b.x, b.y, b.z, b.w, c.x, c.y, c.z, c.w, d.x, d.y, d.z, d.w);
+    let o = sh16_from_vec4(a, b, c, d);
     let sum = textureLoad(indirect_sum, texel, 0);
     let xi = overlap_xi(a.x, sum.w);
     return CoarseShade(vec4<f32>(direct_irradiance(o, n), 1.0), vec4<f32>(sum.xyz * xi, 1.0), xi);

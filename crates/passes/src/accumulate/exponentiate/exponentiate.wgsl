@@ -20,7 +20,7 @@ fn fs(@builtin(position) frag: vec4<f32>) -> Occlusion {
     let b = textureLoad(log_sh1, texel, 0);
     let c = textureLoad(log_sh2, texel, 0);
     let d = textureLoad(log_sh3, texel, 0);
-    let o = exp_hyb16(array<f32, 16>(a.x, a.y, a.z, a.w, b.x, b.y, b.z, b.w, c.x, c.y, c.z, c.w, d.x, d.y, d.z, d.w));
+    let o = exp_hyb16(sh16_from_vec4(a, b, c, d));
     return Occlusion(
         vec4<f32>(o[0], o[1], o[2], o[3]),
         vec4<f32>(o[4], o[5], o[6], o[7]),

@@ -88,7 +88,8 @@ impl Exponentiate {
         out: CoarseShadeTargets<'_>,
     ) {
         let views = log_sh.each_ref().map(|t| &t.view);
-        let textures = textures_bind_group(device, "exponentiate::textures", &self.exponentiate_layout, &views);
+        let textures =
+            textures_bind_group(device, "exponentiate::textures", &self.exponentiate_layout, &views);
         {
             let attachments = occlusion.each_ref().map(Target::clear_attachment);
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -102,11 +103,16 @@ impl Exponentiate {
             fullscreen::draw(&mut pass, &self.exponentiate, globals, &textures);
         }
         let [o0, o1, o2, o3] = occlusion.each_ref().map(|t| &t.view);
-        let views = [o0, o1, o2, o3, &receivers.position_view, &receivers.normal_depth_view, &indirect_sum.view];
+        let views =
+            [o0, o1, o2, o3, &receivers.position_view, &receivers.normal_depth_view, &indirect_sum.view];
         let textures = textures_bind_group(device, "coarse_shade::textures", &self.shade_layout, &views);
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some(COARSE_SHADE_LABEL),
-            color_attachments: &[out.direct.clear_attachment(), out.indirect.clear_attachment(), out.xi.clear_attachment()],
+            color_attachments: &[
+                out.direct.clear_attachment(),
+                out.indirect.clear_attachment(),
+                out.xi.clear_attachment(),
+            ],
             depth_stencil_attachment: None,
             timestamp_writes: timer.render_writes(COARSE_SHADE_LABEL),
             occlusion_query_set: None,

@@ -28,7 +28,13 @@ impl IndirectSplat {
     /// `layout`: the globals (group 0) and the splat receivers (group 1).
     pub fn new(device: &wgpu::Device, layout: &wgpu::PipelineLayout) -> Self {
         let module = super::shader::module(device, "indirect_splat::shader", &[super::shader::SPLAT, SHADER]);
-        let pipeline = splat::pipeline(device, "indirect_splat::pipeline", layout, &module, &[color_target(FORMAT, true)]);
+        let pipeline = splat::pipeline(
+            device,
+            "indirect_splat::pipeline",
+            layout,
+            &module,
+            &[color_target(FORMAT, true)],
+        );
         Self { pipeline }
     }
 

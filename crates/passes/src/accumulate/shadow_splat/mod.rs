@@ -29,7 +29,13 @@ impl ShadowSplat {
     pub fn new(device: &wgpu::Device, layout: &wgpu::PipelineLayout) -> Self {
         let module = super::shader::module(device, "shadow_splat::shader", &[super::shader::SPLAT, SHADER]);
         let target = color_target(FORMAT, true);
-        let pipeline = splat::pipeline(device, "shadow_splat::pipeline", layout, &module, &[target.clone(), target.clone(), target.clone(), target]);
+        let pipeline = splat::pipeline(
+            device,
+            "shadow_splat::pipeline",
+            layout,
+            &module,
+            &[target.clone(), target.clone(), target.clone(), target],
+        );
         Self { pipeline }
     }
 

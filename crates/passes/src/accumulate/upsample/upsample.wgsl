@@ -43,11 +43,64 @@ fn pow32(x: f32) -> f32 {
 }
 
 fn load_occlusion(t: vec2<i32>) -> array<f32, 16> {
-    let a = textureLoad(occlusion0, t, 0);
-    let b = textureLoad(occlusion1, t, 0);
-    let c = textureLoad(occlusion2, t, 0);
-    let d = textureLoad(occlusion3, t, 0);
-    return array<f32, 16>(a.x, a.y, a.z, a.w, b.x, b.y, b.z, b.w, c.x, c.y, c.z, c.w, d.x, d.y, d.z, d.w);
+    return sh16_from_vec4(
+        textureLoad(occlusion0, t, 0),
+        textureLoad(occlusion1, t, 0),
+        textureLoad(occlusion2, t, 0),
+        textureLoad(occlusion3, t, 0),
+    );
+}
+
+// One coarse sample of the 2x2 block: its texel, bilinear weight (0 without a receiver)
+// and full weight.
+struct Tap {
+    texel: vec2<i32>,
+    wb: f32,
+    w: f32,
+}
+
+// The tap at `texel` with bilinear weight `bilinear` for a target of normal n and depth z.
+fn tap(texel: vec2<i32>, bilinear: f32, n: vec3<f32>, z: f32, eps: f32) -> Tap {
+    if textureLoad(coarse_position, texel, 0).w <= 0.0 {
+        return Tap(texel, 0.0, 0.0);
+    }
+    if params.upsample == UPSAMPLE_BILINEAR {
+        return Tap(texel, bilinear, bilinear);
+    }
+    let sample = textureLoad(coarse_normal_depth, texel, 0);
+    let wn = pow32(max(dot(n, sample.xyz), 0.0));
+    let wz = eps / (eps + abs(z - sample.w));
+    return Tap(texel, bilinear, bilinear * wn * wz);
+}
+
+// O_p and the indirect shading (rgb) interpolated with the
+// normalized weights of the taps.
+struct Interpolated {
+    occlusion: array<f32, 16>,
+    indirect: vec3<f32>,
+}
+
+fn accumulate_tap(acc: Interpolated, t: Tap, total: f32) -> Interpolated {
+    if t.w <= 0.0 {
+        return acc;
+    }
+    let wi = t.w / total;
+    return Interpolated(
+        add16(acc.occlusion, scale16(wi, load_occlusion(t.texel))),
+        acc.indirect + wi * textureLoad(coarse_indirect, t.texel, 0).xyz,
+    );
+}
+
+// The shaded coarse results interpolated with the bilinear weights of the taps.
+fn shaded_tap(acc: array<vec3<f32>, 2>, t: Tap, total: f32) -> array<vec3<f32>, 2> {
+    if t.wb <= 0.0 {
+        return acc;
+    }
+    let wi = t.wb / total;
+    return array<vec3<f32>, 2>(
+        acc[0] + wi * textureLoad(coarse_direct, t.texel, 0).xyz,
+        acc[1] + wi * textureLoad(coarse_indirect, t.texel, 0).xyz,
+    );
 }
 
 @fragment
@@ -66,58 +119,29 @@ fn fs(@builtin(position) frag: vec4<f32>) -> Upsampled {
     let base = vec2<i32>(floor(u));
     let f = u - floor(u);
     let last = vec2<i32>(textureDimensions(coarse_position)) - 1;
-    var texels: array<vec2<i32>, 4>;
-    var w = vec4<f32>(0.0);
-    var wb = vec4<f32>(0.0);
-    for (var i = 0u; i < 4u; i++) {
-        let offset = vec2<u32>(i & 1u, i >> 1u);
-        let t = clamp(base + vec2<i32>(offset), vec2<i32>(0), last);
-        texels[i] = t;
-        if textureLoad(coarse_position, t, 0).w <= 0.0 {
-            continue;
-        }
-        let fx = select(1.0 - f.x, f.x, offset.x == 1u);
-        let fy = select(1.0 - f.y, f.y, offset.y == 1u);
-        wb[i] = fx * fy;
-        if params.upsample == UPSAMPLE_BILINEAR {
-            w[i] = wb[i];
-        } else {
-            let sample = textureLoad(coarse_normal_depth, t, 0);
-            let wn = pow32(max(dot(n, sample.xyz), 0.0));
-            let wz = eps / (eps + abs(z - sample.w));
-            w[i] = wb[i] * wn * wz;
-        }
-    }
+    let t00 = tap(clamp(base, vec2<i32>(0), last), (1.0 - f.x) * (1.0 - f.y), n, z, eps);
+    let t10 = tap(clamp(base + vec2<i32>(1, 0), vec2<i32>(0), last), f.x * (1.0 - f.y), n, z, eps);
+    let t01 = tap(clamp(base + vec2<i32>(0, 1), vec2<i32>(0), last), (1.0 - f.x) * f.y, n, z, eps);
+    let t11 = tap(clamp(base + vec2<i32>(1, 1), vec2<i32>(0), last), f.x * f.y, n, z, eps);
+    let w = vec4<f32>(t00.w, t10.w, t01.w, t11.w);
     let total = w.x + w.y + w.z + w.w;
     let fallback = select(total < params.fallback_threshold, total <= 0.0, params.upsample == UPSAMPLE_BILINEAR);
     if !fallback {
-        var occlusion: array<f32, 16>;
-        var indirect = vec3<f32>(0.0);
-        for (var i = 0u; i < 4u; i++) {
-            let wi = w[i] / total;
-            if wi == 0.0 {
-                continue;
-            }
-            let o = load_occlusion(texels[i]);
-            for (var k = 0u; k < 16u; k++) {
-                occlusion[k] += wi * o[k];
-            }
-            indirect += wi * textureLoad(coarse_indirect, texels[i], 0).xyz;
-        }
-        return Upsampled(vec4<f32>(direct_irradiance(occlusion, n), 1.0), vec4<f32>(indirect, 1.0), w, 0.0);
+        var acc = Interpolated(array<f32, 16>(), vec3<f32>(0.0));
+        acc = accumulate_tap(acc, t00, total);
+        acc = accumulate_tap(acc, t10, total);
+        acc = accumulate_tap(acc, t01, total);
+        acc = accumulate_tap(acc, t11, total);
+        return Upsampled(vec4<f32>(direct_irradiance(acc.occlusion, n), 1.0), vec4<f32>(acc.indirect, 1.0), w, 0.0);
     }
     if params.fallback == FALLBACK_INTERPOLATE_SHADED {
-        let wb_total = wb.x + wb.y + wb.z + wb.w;
-        var direct = vec3<f32>(0.0);
-        var indirect = vec3<f32>(0.0);
-        for (var i = 0u; i < 4u; i++) {
-            if wb[i] > 0.0 {
-                let wi = wb[i] / wb_total;
-                direct += wi * textureLoad(coarse_direct, texels[i], 0).xyz;
-                indirect += wi * textureLoad(coarse_indirect, texels[i], 0).xyz;
-            }
-        }
-        return Upsampled(vec4<f32>(direct, 1.0), vec4<f32>(indirect, 1.0), w, 1.0);
+        let wb_total = t00.wb + t10.wb + t01.wb + t11.wb;
+        var acc = array<vec3<f32>, 2>(vec3<f32>(0.0), vec3<f32>(0.0));
+        acc = shaded_tap(acc, t00, wb_total);
+        acc = shaded_tap(acc, t10, wb_total);
+        acc = shaded_tap(acc, t01, wb_total);
+        acc = shaded_tap(acc, t11, wb_total);
+        return Upsampled(vec4<f32>(acc[0], 1.0), vec4<f32>(acc[1], 1.0), w, 1.0);
     }
     let shade = shade_from_scratch(position.xyz, n);
     return Upsampled(vec4<f32>(shade.direct, 1.0), vec4<f32>(shade.indirect, 1.0), w, 1.0);

@@ -1,0 +1,356 @@
+//! `proxygi bench`: GPU time per pass and per frame (timestamp queries; warm-up frames, then
+//! repetitions; min and median) of the image-space technique against
+//!
+//! * the receiver ratio `k` = 1 (shading every display pixel), 2, 4, 8 at one display size
+//!   (PG07 section 6: 31, 84, 160, 176 fps at 512^2 for full, 256^2, 128^2, 64^2 receivers),
+//! * the number of proxies (crowds of mannequins, 10 to 2,000 proxies),
+//! * the expansion factor `eta`,
+//! * the display resolution,
+//!
+//! and the vertex-based baseline (PG07 Fig. 6) on the same device: its time per frame, the
+//! image-space method's with a 256^2 receiver buffer, and the speed ratio at equal quality
+//! (the coarsest receiver buffer whose sampling error against full-resolution shading is at
+//! most the vertex method's). Performance is measured, never asserted. Progress goes to
+//! stderr; `--json` prints one JSON document on stdout.
+
+use std::path::Path;
+
+use anyhow::Context;
+use glam::UVec2;
+use proxygi_core::shader::Lighting;
+use proxygi_core::ShadeParams;
+use proxygi_passes::accumulate::Upsample;
+use proxygi_passes::renderer::{RenderSettings, Renderer};
+use proxygi_passes::vertex_baseline::VertexBaseline;
+use proxygi_passes::view::FrameView;
+use proxygi_passes::Gpu;
+use proxygi_scene::layers::FrameLayers;
+use proxygi_scene::receiver_mesh::{build_receiver_mesh, ReceiverMeshSpec, DEFAULT_TARGET_VERTICES};
+use proxygi_scene::Scene;
+use serde::Serialize;
+
+use crate::cli::BenchArgs;
+use crate::figures::frames::{time_renderer, time_vertex, FrameTiming, Repetitions};
+use crate::figures::metrics::{covered, ErrorSums};
+use crate::figures::scenes;
+
+/// One timed configuration.
+#[derive(Clone, Debug, Serialize)]
+pub struct Run {
+    /// Which sweep it belongs to: `receiver_scale`, `receiver_scale_512`, `proxies`, `eta`,
+    /// `resolution`.
+    pub sweep: &'static str,
+    pub scene: String,
+    pub width: u32,
+    pub height: u32,
+    pub receiver_scale: u32,
+    /// `full` (shading every display pixel) or `bilateral`.
+    pub upsample: &'static str,
+    pub proxies: usize,
+    pub eta_shadow: f32,
+    pub eta_indirect: f32,
+    /// Median milliseconds per pass.
+    pub passes_ms: serde_json::Map<String, serde_json::Value>,
+    pub frame_ms_min: f64,
+    pub frame_ms_median: f64,
+    /// `1000 / frame_ms_median`.
+    pub fps_median: f64,
+}
+
+/// Receiver scale against its speed-up over `k = 1`.
+#[derive(Clone, Debug, Serialize)]
+pub struct Speedup {
+    pub width: u32,
+    pub receiver_scale: u32,
+    pub speedup_vs_full: f64,
+}
+
+/// The sampling error of one receiver scale against full-resolution shading.
+#[derive(Clone, Debug, Serialize)]
+pub struct SamplingError {
+    pub receiver_scale: u32,
+    /// Relative RMSE of the irradiance over the pixels both cover.
+    pub rel_rmse_vs_full: f64,
+}
+
+/// The vertex baseline against the image-space method.
+#[derive(Clone, Debug, Serialize)]
+pub struct VertexComparison {
+    pub vertices: usize,
+    pub width: u32,
+    pub height: u32,
+    pub passes_ms: serde_json::Map<String, serde_json::Value>,
+    pub frame_ms_min: f64,
+    pub frame_ms_median: f64,
+    /// The image-space run it is compared with (256^2 receiver buffer).
+    pub image_space_receiver_scale: u32,
+    pub image_space_frame_ms_median: f64,
+    /// `frame_ms_median / image_space_frame_ms_median`.
+    pub speedup: f64,
+    /// The vertex method's relative RMSE against full-resolution shading.
+    pub rel_rmse_vs_full: f64,
+    pub image_space_errors: Vec<SamplingError>,
+    /// The coarsest receiver scale at most as wrong as the vertex method.
+    pub equal_quality_receiver_scale: u32,
+    /// Vertex time over the image-space time at that scale.
+    pub equal_quality_speedup: f64,
+}
+
+/// The whole benchmark.
+#[derive(Clone, Debug, Serialize)]
+pub struct BenchReport {
+    pub adapter: String,
+    pub scene: String,
+    pub warmup: u32,
+    pub repetitions: u32,
+    pub runs: Vec<Run>,
+    pub receiver_scale_speedups: Vec<Speedup>,
+    pub vertex_baseline: VertexComparison,
+}
+
+fn passes_map(t: &FrameTiming) -> serde_json::Map<String, serde_json::Value> {
+    t.passes_ms.iter().map(|(n, ms)| (n.clone(), serde_json::json!(ms))).collect()
+}
+
+/// The receiver scale giving a 256^2 receiver buffer (PG07's default) at `width`.
+fn paper_scale(width: u32) -> u32 {
+    (width / 256).max(1)
+}
+
+struct Bench<'a> {
+    gpu: &'a Gpu,
+    reps: Repetitions,
+    runs: Vec<Run>,
+}
+
+impl Bench<'_> {
+    /// Times `settings` on `renderer` (already showing `scene`) and records the run.
+    fn time(&mut self, sweep: &'static str, scene: &Scene, renderer: &mut Renderer, settings: &RenderSettings) -> anyhow::Result<()> {
+        let (device, queue) = (&self.gpu.device, &self.gpu.queue);
+        renderer.set_settings(device, queue, settings).context("applying the benchmark settings")?;
+        let pose = scene.pose_at(scene.time);
+        let t = time_renderer(self.gpu, renderer, scene, &pose, self.reps)?;
+        let run = Run {
+            sweep,
+            scene: scene.name.clone(),
+            width: settings.width,
+            height: settings.height,
+            receiver_scale: settings.receiver_scale,
+            upsample: if settings.upsample == Upsample::Full { "full" } else { "bilateral" },
+            proxies: pose.proxies.len(),
+            eta_shadow: settings.params.eta_shadow,
+            eta_indirect: settings.params.eta_indirect,
+            passes_ms: passes_map(&t),
+            frame_ms_min: t.frame_ms_min,
+            frame_ms_median: t.frame_ms_median,
+            fps_median: 1000.0 / t.frame_ms_median,
+        };
+        eprintln!(
+            "  {sweep:<18} {:>4}x{:<4} k={} {:>5} proxies eta={:>4}: {:8.2} ms median, {:8.2} ms min ({:.1} fps)",
+            run.width, run.height, run.receiver_scale, run.proxies, run.eta_shadow, run.frame_ms_median, run.frame_ms_min, run.fps_median
+        );
+        self.runs.push(run);
+        Ok(())
+    }
+}
+
+/// Settings of one benchmark frame: `k = 1` shades every pixel, larger `k` upsample
+/// bilaterally.
+fn settings(width: u32, height: u32, k: u32, params: ShadeParams) -> RenderSettings {
+    RenderSettings {
+        width,
+        height,
+        receiver_scale: k,
+        upsample: if k == 1 { Upsample::Full } else { Upsample::Bilateral },
+        params,
+        ..RenderSettings::default()
+    }
+}
+
+/// The display size of the main sweeps.
+fn display_size(args: &BenchArgs) -> (u32, u32) {
+    let default = if args.quick { 256 } else { 1024 };
+    (args.width.unwrap_or(default), args.height.unwrap_or(default))
+}
+
+fn validate(args: &BenchArgs) -> anyhow::Result<()> {
+    let (w, h) = display_size(args);
+    anyhow::ensure!(
+        (8..=8192).contains(&w) && (8..=8192).contains(&h),
+        "--width and --height must be between 8 and 8192 (got {w}x{h})"
+    );
+    anyhow::ensure!(args.reps.is_none_or(|r| r >= 1), "--reps must be at least 1");
+    Ok(())
+}
+
+/// Runs every sweep.
+///
+/// # Errors
+/// Device creation, scene loading or any frame fails.
+pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
+    let gpu = Gpu::new_headless().context("creating the GPU device")?;
+    let adapter = proxygi_passes::gpu::describe(&gpu.info);
+    eprintln!("proxygi bench on {adapter}");
+    let reps = if args.quick {
+        Repetitions { warmup: args.warmup.unwrap_or(1), timed: args.reps.unwrap_or(2) }
+    } else {
+        Repetitions { warmup: args.warmup.unwrap_or(3), timed: args.reps.unwrap_or(10) }
+    };
+    let (w, h) = display_size(args);
+    let defaults = ShadeParams::default();
+    let mut bench = Bench { gpu: &gpu, reps, runs: Vec::new() };
+    let (device, queue) = (&gpu.device, &gpu.queue);
+    let mut renderer = Renderer::new(device, queue, scene, &settings(w, h, 1, defaults)).context("creating the renderer")?;
+
+    // Receiver ratio, keeping each frame's irradiance for the equal-quality comparison.
+    let mut frames: Vec<(u32, FrameLayers)> = Vec::new();
+    for k in [1, 2, 4, 8] {
+        bench.time("receiver_scale", scene, &mut renderer, &settings(w, h, k, defaults))?;
+        frames.push((k, renderer.read_layers(device, queue).context("reading a benchmark frame")?));
+    }
+    if !args.quick && (w, h) != (512, 512) {
+        for k in [1, 2, 4, 8] {
+            bench.time("receiver_scale_512", scene, &mut renderer, &settings(512, 512, k, defaults))?;
+        }
+    }
+    let k = paper_scale(w);
+    let etas: &[f32] = if args.quick { &[5.0, 15.0] } else { &[5.0, 10.0, 15.0, 20.0] };
+    for &eta in etas {
+        let params = ShadeParams { eta_shadow: eta, eta_indirect: eta * 2.0 / 3.0, ..defaults };
+        bench.time("eta", scene, &mut renderer, &settings(w, h, k, params))?;
+    }
+    let sizes: &[u32] = if args.quick { &[64, 128] } else { &[256, 512, 1024, 2048] };
+    for &s in sizes {
+        bench.time("resolution", scene, &mut renderer, &settings(s, s, 4, defaults))?;
+    }
+    drop(renderer);
+    let counts: &[usize] = if args.quick { &[10, 50] } else { &[10, 50, 200, 500, 1000, 2000] };
+    for &n in counts {
+        let crowd = scenes::crowd(n)?;
+        let s = settings(w, h, k, defaults);
+        let mut renderer = Renderer::new(device, queue, &crowd, &s).context("creating the crowd renderer")?;
+        bench.time("proxies", &crowd, &mut renderer, &s)?;
+    }
+
+    let vertex_baseline = vertex_comparison(&gpu, scene, args, reps, &frames, &bench.runs)?;
+    let full = |width: u32, sweep: &str| bench.runs.iter().find(|r| r.sweep == sweep && r.width == width && r.receiver_scale == 1).map(|r| r.frame_ms_median);
+    let receiver_scale_speedups = bench
+        .runs
+        .iter()
+        .filter(|r| r.sweep.starts_with("receiver_scale"))
+        .filter_map(|r| {
+            full(r.width, r.sweep).map(|f| Speedup { width: r.width, receiver_scale: r.receiver_scale, speedup_vs_full: f / r.frame_ms_median })
+        })
+        .collect();
+    Ok(BenchReport {
+        adapter,
+        scene: scene.name.clone(),
+        warmup: reps.warmup,
+        repetitions: reps.timed,
+        runs: bench.runs,
+        receiver_scale_speedups,
+        vertex_baseline,
+    })
+}
+
+/// Relative RMSE of the irradiance of `a` against `b` over the pixels both cover.
+fn sampling_error(a: &FrameLayers, b: &FrameLayers) -> f64 {
+    ErrorSums::of(&a.irradiance, &b.irradiance, &covered(&[a, b])).relative_rmse()
+}
+
+fn vertex_comparison(
+    gpu: &Gpu,
+    scene: &Scene,
+    args: &BenchArgs,
+    reps: Repetitions,
+    frames: &[(u32, FrameLayers)],
+    runs: &[Run],
+) -> anyhow::Result<VertexComparison> {
+    let (device, queue) = (&gpu.device, &gpu.queue);
+    let (w, h) = display_size(args);
+    let pose = scene.pose_at(scene.time);
+    let target = if args.quick { 8_000 } else { DEFAULT_TARGET_VERTICES };
+    let mesh = build_receiver_mesh(scene, &pose, &ReceiverMeshSpec { target_vertices: target, ..ReceiverMeshSpec::default() })
+        .context("building the receiver mesh")?;
+    let tables = proxygi_tables::generate(&proxygi_tables::TableSpec::default());
+    let lighting = Lighting::new(scene.environment.sh);
+    let size = UVec2::new(w, h);
+    let view = FrameView::new(&scene.camera, size).context("the scene camera")?;
+    let mut baseline = VertexBaseline::new(device, queue, &mesh, &tables, &ShadeParams::default(), &lighting, size)
+        .context("creating the vertex baseline")?;
+    let t = time_vertex(gpu, &mut baseline, &pose, &view, reps)?;
+    let layers = baseline.read_layers(device, queue).context("reading the vertex baseline")?;
+    eprintln!("  vertex baseline    {w:>4}x{h:<4} {} vertices: {:8.2} ms median", mesh.vertex_count(), t.frame_ms_median);
+    let full = frames.iter().find(|(k, _)| *k == 1).map(|(_, l)| l).context("the full-resolution frame")?;
+    let vertex_error = sampling_error(&layers, full);
+    let image_space_errors: Vec<SamplingError> = frames
+        .iter()
+        .map(|(k, l)| SamplingError { receiver_scale: *k, rel_rmse_vs_full: if *k == 1 { 0.0 } else { sampling_error(l, full) } })
+        .collect();
+    let time_at = |k: u32| runs.iter().find(|r| r.sweep == "receiver_scale" && r.receiver_scale == k).map(|r| r.frame_ms_median);
+    let equal = image_space_errors.iter().filter(|e| e.rel_rmse_vs_full <= vertex_error).map(|e| e.receiver_scale).max().unwrap_or(1);
+    let k = paper_scale(w);
+    let image_ms = time_at(k).context("the image-space run at the paper's receiver buffer")?;
+    let equal_ms = time_at(equal).context("the image-space run at equal quality")?;
+    Ok(VertexComparison {
+        vertices: mesh.vertex_count(),
+        width: w,
+        height: h,
+        passes_ms: passes_map(&t),
+        frame_ms_min: t.frame_ms_min,
+        frame_ms_median: t.frame_ms_median,
+        image_space_receiver_scale: k,
+        image_space_frame_ms_median: image_ms,
+        speedup: t.frame_ms_median / image_ms,
+        rel_rmse_vs_full: vertex_error,
+        image_space_errors,
+        equal_quality_receiver_scale: equal,
+        equal_quality_speedup: t.frame_ms_median / equal_ms,
+    })
+}
+
+/// The table for people.
+fn print_table(report: &BenchReport) {
+    println!("proxygi bench: {} ({}), {} warm-up + {} timed frames per run", report.scene, report.adapter, report.warmup, report.repetitions);
+    println!("{:<18} {:>9} {:>3} {:>7} {:>5} {:>10} {:>10} {:>8}  passes (median ms)", "sweep", "size", "k", "proxies", "eta", "median ms", "min ms", "fps");
+    for r in &report.runs {
+        let passes: Vec<String> = r.passes_ms.iter().map(|(n, v)| format!("{n} {:.2}", v.as_f64().unwrap_or(f64::NAN))).collect();
+        println!(
+            "{:<18} {:>9} {:>3} {:>7} {:>5} {:>10.2} {:>10.2} {:>8.1}  {}",
+            r.sweep,
+            format!("{}x{}", r.width, r.height),
+            r.receiver_scale,
+            r.proxies,
+            r.eta_shadow,
+            r.frame_ms_median,
+            r.frame_ms_min,
+            r.fps_median,
+            passes.join(", ")
+        );
+    }
+    println!("\nspeed-up over shading every pixel (PG07 at 512^2: 2.7x, 5.2x, 5.7x for k = 2, 4, 8):");
+    for s in &report.receiver_scale_speedups {
+        println!("  {}^2, k = {}: {:.2}x", s.width, s.receiver_scale, s.speedup_vs_full);
+    }
+    let v = &report.vertex_baseline;
+    println!(
+        "\nvertex baseline: {} vertices, {:.2} ms median; image space (k = {}) {:.2} ms: {:.2}x faster (PG07: about 2x)",
+        v.vertices, v.frame_ms_median, v.image_space_receiver_scale, v.image_space_frame_ms_median, v.speedup
+    );
+    println!(
+        "equal quality (sampling error vs full resolution, vertex {:.4}): k = {}, {:.2}x faster",
+        v.rel_rmse_vs_full, v.equal_quality_receiver_scale, v.equal_quality_speedup
+    );
+}
+
+pub fn run(scene: Option<&Path>, args: &BenchArgs) -> anyhow::Result<()> {
+    validate(args)?;
+    let scene = super::load_scene(scene)?;
+    let report = measure(&scene, args)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report).context("serializing the benchmark")?);
+    } else {
+        print_table(&report);
+    }
+    Ok(())
+}

@@ -1,0 +1,73 @@
+//! `proxygi reference`: the Monte Carlo ground truth on the CPU, in the EXR layout of
+//! `proxygi render`, with a progress bar on stderr.
+
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::Context;
+use indicatif::{ProgressBar, ProgressStyle};
+use proxygi_scene::reference::{render_reference, GeometryMode, LightingMode, ReferenceSettings};
+
+use crate::cli::{GeometryArg, LightingArg, ReferenceArgs};
+
+fn validate(args: &ReferenceArgs) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        (1..=8192).contains(&args.width) && (1..=8192).contains(&args.height),
+        "--width and --height must be between 1 and 8192 (got {}x{})",
+        args.width,
+        args.height
+    );
+    anyhow::ensure!((1..=1 << 20).contains(&args.spp), "--spp must be between 1 and 1048576");
+    if let Some(t) = args.time {
+        anyhow::ensure!(t.is_finite(), "--time must be finite");
+    }
+    let ext = args.out.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    anyhow::ensure!(
+        ext.as_deref() == Some("exr"),
+        "--out {}: the reference is written as EXR (use a .exr file name)",
+        args.out.display()
+    );
+    Ok(())
+}
+
+pub fn run(scene: Option<&Path>, args: &ReferenceArgs) -> anyhow::Result<()> {
+    validate(args)?;
+    let scene = super::load_scene(scene)?;
+    let settings = ReferenceSettings {
+        width: args.width,
+        height: args.height,
+        spp: args.spp,
+        time: args.time.unwrap_or(scene.time),
+        mode: match args.geometry {
+            GeometryArg::Real => GeometryMode::Real,
+            GeometryArg::Proxies => GeometryMode::Proxies,
+        },
+        lighting: match args.lighting {
+            LightingArg::Sh => LightingMode::Sh,
+            LightingArg::Image => LightingMode::Image,
+        },
+        seed: args.seed,
+    };
+    let bar = ProgressBar::new(u64::from(args.height));
+    bar.set_style(
+        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} rows, {elapsed} (eta {eta})")?
+            .progress_chars("=> "),
+    );
+    bar.set_message(format!("reference {}x{} @ {} spp", args.width, args.height, args.spp));
+    let start = Instant::now();
+    let layers = render_reference(&scene, &settings, &|done, _| bar.set_position(u64::from(done)))
+        .with_context(|| format!("cannot set up the reference of {}", scene.name))?;
+    bar.finish_and_clear();
+    layers.write_exr(&args.out).with_context(|| format!("cannot write {}", args.out.display()))?;
+    eprintln!(
+        "wrote {} ({}x{}, {} spp, geometry {:?}, lighting {:?}) in {:.1} s",
+        args.out.display(),
+        args.width,
+        args.height,
+        args.spp,
+        settings.mode,
+        settings.lighting,
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}

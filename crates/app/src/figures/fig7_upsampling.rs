@@ -1,0 +1,157 @@
+//! PG07 Fig. 7: bilateral (eq. 11) against bilinear upsampling at 4x, 16x and 64x fewer
+//! receiver samples (receiver scale 2, 4, 8), against shading every display pixel
+//! (`Upsample::Full`). Metrics over the covered pixels: relative RMSE and RMSE of the
+//! irradiance (linear), and mean FLIP of the final tone-mapped images (background included);
+//! crops where bilinear upsampling at 64x errs most (silhouettes), FLIP maps beside them.
+
+use std::path::Path;
+
+use image::RgbImage;
+use proxygi_passes::accumulate::Upsample;
+use proxygi_passes::renderer::RenderSettings;
+
+use super::fig6_vertex::worst_window;
+use super::frames::{render_frame, RenderedFrame};
+use super::images::{crop_zoom, heat_map, outline, write_sheet, Panel};
+use super::metrics::{covered, flip, ErrorSums};
+use super::plot::{write_plots, Plot, Series, YScale, PALETTE};
+use super::report::Report;
+use super::{Context, Options};
+
+/// Receiver scales compared (4x, 16x, 64x fewer samples).
+pub const SCALES: [u32; 3] = [2, 4, 8];
+
+struct Result {
+    scale: u32,
+    mode: Upsample,
+    irradiance: ErrorSums,
+    flip_mean: f64,
+    flip_map: Vec<f32>,
+    rgb: RgbImage,
+}
+
+/// Writes `fig7_upsampling.png`, `fig7_error.png` and the section of the report.
+///
+/// # Errors
+/// Rendering or writing fails.
+pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) -> anyhow::Result<()> {
+    let scene = &ctx.default_scene;
+    let size = options.image_size;
+    let settings = |upsample, receiver_scale| RenderSettings {
+        width: size,
+        height: size,
+        receiver_scale,
+        upsample,
+        ..RenderSettings::default()
+    };
+    let full = render_frame(&ctx.gpu, scene, scene.time, &settings(Upsample::Full, 1))?;
+    let rgb = |f: &RenderedFrame| {
+        RgbImage::from_raw(size, size, f.rgb8.clone()).ok_or_else(|| anyhow::anyhow!("a frame's image has the wrong size"))
+    };
+    let full_rgb = rgb(&full)?;
+    let mut results = Vec::new();
+    for scale in SCALES {
+        for mode in [Upsample::Bilateral, Upsample::Bilinear] {
+            let frame = render_frame(&ctx.gpu, scene, scene.time, &settings(mode, scale))?;
+            let mask = covered(&[&frame.layers, &full.layers]);
+            let (flip_mean, flip_map) = flip(&frame.rgb8, &full.rgb8, size, size);
+            results.push(Result {
+                scale,
+                mode,
+                irradiance: ErrorSums::of(&frame.layers.irradiance, &full.layers.irradiance, &mask),
+                flip_mean,
+                flip_map,
+                rgb: rgb(&frame)?,
+            });
+        }
+    }
+
+    let worst = results
+        .iter()
+        .find(|r| r.scale == 8 && r.mode == Upsample::Bilinear)
+        .map(|r| r.flip_map.clone())
+        .unwrap_or_default();
+    let crop = (size / 8).max(8);
+    let (cx, cy) = worst_window(&worst, &vec![true; worst.len()], size, crop);
+    let zoom = 3;
+    let mut overview = full_rgb.clone();
+    outline(&mut overview, cx, cy, crop, crop, image::Rgb([255, 40, 40]));
+    let mut rows = vec![vec![
+        Panel::new(image::imageops::resize(&overview, crop * zoom, crop * zoom, image::imageops::FilterType::Triangle), "full resolution (whole)"),
+        Panel::new(crop_zoom(&full_rgb, cx, cy, crop, crop, zoom), "full resolution (crop)"),
+    ]];
+    for scale in SCALES {
+        let get = |mode| results.iter().find(|r| r.scale == scale && r.mode == mode);
+        let (Some(bilateral), Some(bilinear)) = (get(Upsample::Bilateral), get(Upsample::Bilinear)) else {
+            continue;
+        };
+        let samples = scale * scale;
+        let flip_crop = |r: &Result| crop_zoom(&heat_map(&r.flip_map, size, size, 1.0, None), cx, cy, crop, crop, zoom);
+        rows.push(vec![
+            Panel::new(crop_zoom(&bilateral.rgb, cx, cy, crop, crop, zoom), format!("bilateral {samples}x")),
+            Panel::new(crop_zoom(&bilinear.rgb, cx, cy, crop, crop, zoom), format!("bilinear {samples}x")),
+            Panel::new(flip_crop(bilateral), format!("FLIP bilateral {samples}x")),
+            Panel::new(flip_crop(bilinear), format!("FLIP bilinear {samples}x")),
+        ]);
+    }
+    write_sheet(&out.join("fig7_upsampling.png"), &rows)?;
+
+    let curve = |mode, metric: &dyn Fn(&Result) -> f64| -> Vec<(f64, f64)> {
+        results.iter().filter(|r| r.mode == mode).map(|r| (f64::from(r.scale * r.scale), metric(r))).collect()
+    };
+    let series = |label: &str, points, colour| Series { label: label.into(), points, colour, dashed: false };
+    let rmse = |r: &Result| r.irradiance.relative_rmse();
+    let flip_of = |r: &Result| r.flip_mean;
+    write_plots(
+        &out.join("fig7_error.png"),
+        &[
+            Plot {
+                title: "irradiance vs full resolution",
+                x_label: "fewer receiver samples (x)",
+                y_label: "relative RMSE",
+                y_scale: YScale::Log,
+                series: vec![
+                    series("bilateral", curve(Upsample::Bilateral, &rmse), PALETTE[0]),
+                    series("bilinear", curve(Upsample::Bilinear, &rmse), PALETTE[1]),
+                ],
+            },
+            Plot {
+                title: "final image vs full resolution",
+                x_label: "fewer receiver samples (x)",
+                y_label: "mean FLIP",
+                y_scale: YScale::Log,
+                series: vec![
+                    series("bilateral", curve(Upsample::Bilateral, &flip_of), PALETTE[0]),
+                    series("bilinear", curve(Upsample::Bilinear, &flip_of), PALETTE[1]),
+                ],
+            },
+        ],
+        560,
+        420,
+    )?;
+
+    report.section("Fig. 7: bilateral vs bilinear upsampling");
+    report.paragraph(&format!(
+        "Default scene, {size}^2 display, against shading every display pixel (`Upsample::Full`). Irradiance errors over \
+         the pixels both frames cover; FLIP (mean, `nv-flip`, 67 pixels per degree) over the whole tone-mapped final \
+         image. Crops ({crop}^2, x{zoom}) where bilinear at 64x has the largest FLIP error."
+    ));
+    let table: Vec<Vec<String>> = results
+        .iter()
+        .map(|r| {
+            let mode = if r.mode == Upsample::Bilateral { "bilateral" } else { "bilinear" };
+            let key = format!("fig7.{mode}_{}", r.scale);
+            vec![
+                format!("{}x (scale {})", r.scale * r.scale, r.scale),
+                mode.to_owned(),
+                report.value(&format!("{key}.rel_rmse"), r.irradiance.relative_rmse()),
+                report.value(&format!("{key}.rmse"), r.irradiance.rmse()),
+                report.value(&format!("{key}.flip"), r.flip_mean),
+            ]
+        })
+        .collect();
+    report.table(&["fewer samples", "upsampling", "irradiance rel. RMSE", "irradiance RMSE", "mean FLIP"], &table);
+    report.image("Fig. 7 crops", "fig7_upsampling.png");
+    report.image("Fig. 7 errors", "fig7_error.png");
+    Ok(())
+}

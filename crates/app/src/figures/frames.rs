@@ -1,0 +1,175 @@
+//! GPU frames for the evaluation: one frame of the image-space renderer or of the vertex
+//! baseline read back as layers, and GPU timings over repeated frames (warm-up frames first,
+//! then per-pass timestamp times of each repetition; min and median of the frame total).
+//!
+//! A frame's GPU time is the sum of its passes' timestamp intervals (`PassTimer`): what the
+//! GPU spends inside the passes, without CPU encoding or idle gaps between them.
+
+use anyhow::Context;
+use proxygi_passes::renderer::{RenderSettings, Renderer};
+use proxygi_passes::vertex_baseline::VertexBaseline;
+use proxygi_passes::view::FrameView;
+use proxygi_passes::Gpu;
+use proxygi_scene::layers::FrameLayers;
+use proxygi_scene::{Scene, ScenePose};
+use serde::Serialize;
+
+/// Per-pass and whole-frame GPU times of repeated frames.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FrameTiming {
+    /// Median milliseconds of each pass, in pass order.
+    pub passes_ms: Vec<(String, f64)>,
+    /// Fastest frame, milliseconds.
+    pub frame_ms_min: f64,
+    /// Median frame, milliseconds.
+    pub frame_ms_median: f64,
+    /// Frames timed (after warm-up).
+    pub frames: usize,
+}
+
+/// How many frames to discard and to time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct Repetitions {
+    pub warmup: u32,
+    pub timed: u32,
+}
+
+/// Median of `values` (mean of the middle two for an even count); NaN when empty.
+#[must_use]
+pub fn median(values: &[f64]) -> f64 {
+    if values.is_empty() {
+        return f64::NAN;
+    }
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// Folds the per-frame pass times into a [`FrameTiming`].
+fn summarize(frames: &[Vec<(String, f64)>]) -> FrameTiming {
+    let totals: Vec<f64> = frames.iter().map(|f| f.iter().map(|(_, ms)| ms).sum()).collect();
+    let mut names: Vec<String> = Vec::new();
+    for frame in frames {
+        for (name, _) in frame {
+            if !names.contains(name) {
+                names.push(name.clone());
+            }
+        }
+    }
+    let passes_ms = names
+        .into_iter()
+        .map(|name| {
+            let times: Vec<f64> =
+                frames.iter().map(|f| f.iter().filter(|(n, _)| *n == name).map(|(_, ms)| ms).sum()).collect();
+            let m = median(&times);
+            (name, m)
+        })
+        .collect();
+    FrameTiming {
+        passes_ms,
+        frame_ms_min: totals.iter().copied().fold(f64::INFINITY, f64::min),
+        frame_ms_median: median(&totals),
+        frames: frames.len(),
+    }
+}
+
+/// Times `renderer` drawing `pose` through the scene camera.
+///
+/// # Errors
+/// A frame fails, or the device records no timestamps.
+pub fn time_renderer(
+    gpu: &Gpu,
+    renderer: &mut Renderer,
+    scene: &Scene,
+    pose: &ScenePose,
+    reps: Repetitions,
+) -> anyhow::Result<FrameTiming> {
+    let (device, queue) = (&gpu.device, &gpu.queue);
+    let mut frames = Vec::new();
+    for i in 0..reps.warmup + reps.timed {
+        renderer.render(device, queue, pose, &scene.camera).context("rendering a timed frame")?;
+        let times = renderer.wait_timings(device);
+        if i >= reps.warmup {
+            frames.push(times);
+        }
+    }
+    anyhow::ensure!(
+        frames.iter().all(|f| !f.is_empty()),
+        "the device recorded no GPU timestamps (TIMESTAMP_QUERY)"
+    );
+    Ok(summarize(&frames))
+}
+
+/// Times the vertex baseline shading `pose`'s proxies through `view`.
+///
+/// # Errors
+/// A frame fails, or the device records no timestamps.
+pub fn time_vertex(
+    gpu: &Gpu,
+    baseline: &mut VertexBaseline,
+    pose: &ScenePose,
+    view: &FrameView,
+    reps: Repetitions,
+) -> anyhow::Result<FrameTiming> {
+    let (device, queue) = (&gpu.device, &gpu.queue);
+    let mut frames = Vec::new();
+    for i in 0..reps.warmup + reps.timed {
+        baseline.render(device, queue, &pose.proxies, view).context("rendering a vertex-baseline frame")?;
+        let times = baseline.wait_timings(device);
+        if i >= reps.warmup {
+            frames.push(times);
+        }
+    }
+    anyhow::ensure!(
+        frames.iter().all(|f| !f.is_empty()),
+        "the device recorded no GPU timestamps (TIMESTAMP_QUERY)"
+    );
+    Ok(summarize(&frames))
+}
+
+/// One image-space frame of `scene` at `time` with `settings`: its layers, its tone-mapped
+/// sRGB image (RGB, row 0 at the top) and its pass times.
+pub struct RenderedFrame {
+    pub layers: FrameLayers,
+    pub rgb8: Vec<u8>,
+    pub timings: Vec<(String, f64)>,
+}
+
+/// Renders one frame with a fresh renderer.
+///
+/// # Errors
+/// Renderer creation, the frame or the read-back fails.
+pub fn render_frame(gpu: &Gpu, scene: &Scene, time: f32, settings: &RenderSettings) -> anyhow::Result<RenderedFrame> {
+    let (device, queue) = (&gpu.device, &gpu.queue);
+    let mut renderer = Renderer::new(device, queue, scene, settings).context("creating the renderer")?;
+    let pose = scene.pose_at(time);
+    renderer.render(device, queue, &pose, &scene.camera).context("rendering a frame")?;
+    let timings = renderer.wait_timings(device);
+    let layers = renderer.read_layers(device, queue).context("reading the frame's layers")?;
+    let rgba = renderer.read_rgba8(device, queue).context("reading the frame's image")?;
+    let rgb8 = rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
+    Ok(RenderedFrame { layers, rgb8, timings })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn medians_and_summaries() {
+        assert_eq!(median(&[3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&[4.0, 1.0, 2.0, 3.0]), 2.5);
+        assert!(median(&[]).is_nan());
+        let f = |a: f64, b: f64| vec![("a".to_owned(), a), ("b".to_owned(), b)];
+        let t = summarize(&[f(1.0, 2.0), f(3.0, 1.0), f(2.0, 5.0)]);
+        assert_eq!(t.passes_ms, vec![("a".to_owned(), 2.0), ("b".to_owned(), 2.0)]);
+        assert_eq!(t.frame_ms_min, 3.0);
+        assert_eq!(t.frame_ms_median, 4.0);
+        assert_eq!(t.frames, 3);
+    }
+}

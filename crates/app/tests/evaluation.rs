@@ -1,0 +1,81 @@
+//! `proxygi figures --quick` and `proxygi bench --quick --json` end to end, through the
+//! binary. They check shapes and finiteness only: performance and the figures' values are
+//! measured, never asserted.
+//!
+//! Needs a Vulkan adapter: on a machine without a GPU install lavapipe
+//! (`mesa-vulkan-drivers libvulkan1`) and set `WGPU_BACKEND=vulkan`.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn proxygi() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_proxygi"))
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("proxygi-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// Every number the report states must parse and be finite.
+fn assert_finite_numbers(text: &str) {
+    for word in text.split(|c: char| c.is_whitespace() || c == '|') {
+        let w = word.trim_end_matches(['%', ',', ')', 'x', '*', '.']).trim_start_matches(['(', '*']);
+        let lower = w.to_ascii_lowercase();
+        assert!(lower != "nan" && lower != "inf" && lower != "-inf", "non-finite number in the report: {word}");
+    }
+}
+
+#[test]
+fn figures_quick_writes_the_report_and_every_image() {
+    let out = temp_dir("figures");
+    let output = proxygi().args(["figures", "--quick", "--out"]).arg(&out).output().expect("the binary runs");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "proxygi figures --quick failed (is a Vulkan adapter installed? `mesa-vulkan-drivers`):\n{stderr}");
+    let report = std::fs::read_to_string(out.join("report.md")).expect("report.md exists");
+    for section in ["Fig. 4", "Fig. 5", "Fig. 6", "Fig. 7", "Fig. 8", "Fig. 9", "Shadow accuracy"] {
+        assert!(report.contains(&format!("## {section}")), "report.md lacks the {section} section");
+    }
+    let images: Vec<&str> = report.lines().filter_map(|l| l.strip_prefix("![")).filter_map(|l| l.split("](").nth(1)).map(|l| l.trim_end_matches(')')).collect();
+    assert!(images.len() >= 8, "only {} images referenced", images.len());
+    for file in images {
+        let image = image::open(out.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+        assert!(image.width() > 50 && image.height() > 50, "{file} is {}x{}", image.width(), image.height());
+    }
+    assert_finite_numbers(&report);
+    std::fs::remove_dir_all(&out).expect("the temporary folder is removable");
+}
+
+#[test]
+fn bench_quick_json_has_the_documented_shape() {
+    let output = proxygi().args(["bench", "--quick", "--json"]).output().expect("the binary runs");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "proxygi bench --quick --json failed (is a Vulkan adapter installed? `mesa-vulkan-drivers`):\n{stderr}");
+    let doc: serde_json::Value = serde_json::from_slice(&output.stdout).expect("stdout is one JSON document");
+    assert!(doc["adapter"].as_str().is_some_and(|a| !a.is_empty()));
+    let runs = doc["runs"].as_array().expect("runs is an array");
+    let finite = |v: &serde_json::Value| v.as_f64().is_some_and(f64::is_finite);
+    for run in runs {
+        for key in ["width", "height", "receiver_scale", "proxies"] {
+            assert!(run[key].as_u64().is_some(), "run lacks {key}: {run}");
+        }
+        assert!(finite(&run["frame_ms_min"]) && finite(&run["frame_ms_median"]), "{run}");
+        assert!(run["frame_ms_min"].as_f64() <= run["frame_ms_median"].as_f64());
+        let passes = run["passes_ms"].as_object().expect("passes_ms is an object");
+        assert!(!passes.is_empty() && passes.values().all(finite), "{run}");
+    }
+    // Receiver scales 1, 2, 4, 8 at one display size.
+    let first = &runs[0];
+    let scales: Vec<u64> = runs
+        .iter()
+        .filter(|r| r["width"] == first["width"] && r["height"] == first["height"] && r["sweep"] == "receiver_scale")
+        .filter_map(|r| r["receiver_scale"].as_u64())
+        .collect();
+    assert_eq!(scales, [1, 2, 4, 8]);
+    let proxies: Vec<u64> = runs.iter().filter(|r| r["sweep"] == "proxies").filter_map(|r| r["proxies"].as_u64()).collect();
+    assert!(proxies.len() >= 2 && proxies.windows(2).all(|w| w[0] < w[1]), "{proxies:?}");
+    let v = &doc["vertex_baseline"];
+    assert!(v["vertices"].as_u64().is_some_and(|n| n > 1000), "{v}");
+    assert!(finite(&v["frame_ms_median"]) && finite(&v["image_space_frame_ms_median"]) && finite(&v["speedup"]), "{v}");
+}

@@ -1,0 +1,672 @@
+//! The vertex-based baseline of PG07 Fig. 6 (the SHEXP method of Ren et al. 2006) on the GPU,
+//! on the same device as the image-space technique, for a same-device comparison.
+//!
+//! ```text
+//!  ReceiverMesh (positions, normals, albedo) + proxies
+//!        |
+//!  vertex.shade (compute): per vertex, shade_from_scratch over all proxies:
+//!        coverage oracle, replacement rules, sum of rotated log visibilities,
+//!        HYB exp*, O_p . Ltilde(N), xi_p sum_i rho_i/pi I_i . H(N)      PG07 eq. 4, 10, 12-17
+//!        |
+//!  vertex.raster (render): the mesh with per-vertex irradiance interpolated (Gouraud)
+//!        into direct, indirect, position, normal (display resolution)
+//! ```
+//!
+//! The per-vertex shader is the accumulation's own `shade_from_scratch` (`accumulate/shade.wgsl`
+//! with its snippets, included, not copied), itself a port of `proxygi_core::shader::shade_point`:
+//! both methods shade a point identically, so their images differ only in where the shading
+//! is sampled (mesh vertices against receiver-buffer texels). The vertex method evaluates
+//! every proxy at every vertex (SHEXP's per-vertex loop; no splatting, no sphere-of-influence
+//! culling beyond the oracle's test).
+//!
+//! The uniform, lighting and proxy structs below mirror `accumulate/common.wgsl` (their Rust
+//! twins in `accumulate::gpu_data` are private to that module).
+
+use glam::{Mat4, UVec2, Vec3};
+use proxygi_core::shader::Lighting;
+use proxygi_core::{IndirectOperator, Proxy, ShadeParams, ShadingTables};
+use proxygi_scene::layers::FrameLayers;
+use proxygi_scene::receiver_mesh::ReceiverMesh;
+
+use crate::error::RenderError;
+use crate::readback;
+use crate::receivers::DEPTH_FORMAT;
+use crate::timing::PassTimer;
+use crate::view::FrameView;
+
+/// The shared snippets of the accumulation passes, in `accumulate/shader.rs`'s order.
+const PRELUDE: [&str; 6] = [
+    include_str!("../accumulate/common.wgsl"),
+    include_str!("../accumulate/sh.wgsl"),
+    proxygi_tables::TABLES_WGSL,
+    include_str!("../../../core/src/product_gen.wgsl"),
+    include_str!("../accumulate/proxy_terms.wgsl"),
+    include_str!("../accumulate/shade.wgsl"),
+];
+const SHADER: &str = include_str!("vertex_baseline.wgsl");
+
+/// Format of the four output targets.
+pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+
+/// Invocations per workgroup of `shade_vertices`.
+const WORKGROUP: u32 = 64;
+
+/// The full WGSL source of the baseline: the accumulation's snippets, then
+/// `vertex_baseline.wgsl`.
+#[must_use]
+pub fn shader_source() -> String {
+    PRELUDE.iter().chain([&SHADER]).copied().collect::<Vec<_>>().join("\n")
+}
+
+/// `Params` of `accumulate/common.wgsl`; only the shading fields and `clip_from_world` are
+/// read here. Keep in sync with it.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+struct GpuParams {
+    clip_from_world: [f32; 16],
+    eta_shadow: f32,
+    eta_indirect: f32,
+    exp_squarings: u32,
+    proxy_count: u32,
+    shadows: u32,
+    replacement_rules: u32,
+    indirect_operator: u32,
+    upsample: u32,
+    fallback: u32,
+    scale: u32,
+    depth_epsilon: f32,
+    fallback_threshold: f32,
+}
+
+const _: () = assert!(std::mem::size_of::<GpuParams>() == 112);
+
+impl GpuParams {
+    fn new(params: &ShadeParams, clip_from_world: Mat4, proxy_count: u32) -> Self {
+        Self {
+            clip_from_world: clip_from_world.to_cols_array(),
+            eta_shadow: params.eta_shadow,
+            eta_indirect: params.eta_indirect,
+            exp_squarings: params.exp_squarings,
+            proxy_count,
+            shadows: u32::from(params.shadows),
+            replacement_rules: u32::from(params.replacement_rules),
+            indirect_operator: match params.indirect {
+                IndirectOperator::Off => 0,
+                IndirectOperator::Point => 1,
+                IndirectOperator::Averaged => 2,
+                IndirectOperator::Exact => 3,
+            },
+            upsample: 0,
+            fallback: 0,
+            scale: 1,
+            depth_epsilon: 0.0,
+            fallback_threshold: 0.0,
+        }
+    }
+}
+
+/// `Lighting` of `accumulate/common.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+struct GpuLighting {
+    sh: [[f32; 4]; 16],
+    irradiance: [[f32; 4]; 9],
+}
+
+const _: () = assert!(std::mem::size_of::<GpuLighting>() == 25 * 16);
+
+impl From<&Lighting> for GpuLighting {
+    fn from(lighting: &Lighting) -> Self {
+        Self {
+            sh: lighting.sh().map(|v| v.extend(0.0).to_array()),
+            irradiance: lighting.irradiance().map(|v| v.extend(0.0).to_array()),
+        }
+    }
+}
+
+/// `Proxy` of `accumulate/common.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+struct GpuProxy {
+    center_radius: [f32; 4],
+    albedo: [f32; 4],
+}
+
+const _: () = assert!(std::mem::size_of::<GpuProxy>() == 32);
+
+/// `VertexShade` of `vertex_baseline.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+struct GpuVertexShade {
+    direct: [f32; 4],
+    indirect: [f32; 4],
+}
+
+const SHADE_STRIDE: u64 = std::mem::size_of::<GpuVertexShade>() as u64;
+
+/// One vertex's irradiance as the GPU computed it (the units of
+/// `proxygi_core::shader::PointShade`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VertexShade {
+    /// Shadowed direct irradiance `O_p . Ltilde(N)`.
+    pub direct: Vec3,
+    /// Indirect irradiance `xi_p sum_i rho_i/pi I_i . H(N)`.
+    pub indirect: Vec3,
+}
+
+/// The four display-resolution outputs and the depth buffer.
+struct Targets {
+    size: UVec2,
+    colour: [wgpu::Texture; 4],
+    views: [wgpu::TextureView; 4],
+    depth: wgpu::TextureView,
+}
+
+impl Targets {
+    fn new(device: &wgpu::Device, size: UVec2) -> Self {
+        let make = |label: &str, format, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d { width: size.x, height: size.y, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
+        let colour = ["direct", "indirect", "position", "normal"]
+            .map(|name| make(&format!("vertex_baseline.{name}"), FORMAT, usage));
+        let views = std::array::from_fn(|i| colour[i].create_view(&wgpu::TextureViewDescriptor::default()));
+        let depth = make("vertex_baseline.depth", DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT)
+            .create_view(&wgpu::TextureViewDescriptor::default());
+        Self { size, colour, views, depth }
+    }
+}
+
+/// The receiver mesh on the GPU.
+struct MeshBuffers {
+    positions: wgpu::Buffer,
+    normals: wgpu::Buffer,
+    albedo: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    shades: wgpu::Buffer,
+    vertex_count: u32,
+    index_count: u32,
+}
+
+/// The vertex-based baseline: pipelines, the receiver mesh, its per-vertex shading and the
+/// rasterized layers of the latest frame.
+pub struct VertexBaseline {
+    globals_layout: wgpu::BindGroupLayout,
+    globals: wgpu::BindGroup,
+    params_buffer: wgpu::Buffer,
+    lighting_buffer: wgpu::Buffer,
+    tables_buffer: wgpu::Buffer,
+    proxies: wgpu::Buffer,
+    proxy_capacity: u64,
+    base_tables: ShadingTables,
+    tables: ShadingTables,
+    params: ShadeParams,
+    mesh: MeshBuffers,
+    mesh_group: wgpu::BindGroup,
+    shade_pipeline: wgpu::ComputePipeline,
+    raster_pipeline: wgpu::RenderPipeline,
+    targets: Targets,
+    timer: PassTimer,
+}
+
+/// Runs `work` in validation and out-of-memory error scopes ([`RenderError::Device`]).
+fn scoped<T>(device: &wgpu::Device, during: &'static str, work: impl FnOnce() -> T) -> Result<T, RenderError> {
+    let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let value = work();
+    let validation = pollster::block_on(validation.pop());
+    let oom = pollster::block_on(oom.pop());
+    match validation.or(oom) {
+        Some(error) => Err(RenderError::Device { during, message: error.to_string() }),
+        None => Ok(value),
+    }
+}
+
+/// `tables` smoothly clamped as `params` ask (PG07 section 4.1), as the accumulation does.
+fn clamp_for(tables: &ShadingTables, params: &ShadeParams) -> ShadingTables {
+    if params.smooth_clamp {
+        proxygi_tables::smooth_clamp(tables, params.eta_shadow, params.eta_indirect)
+    } else {
+        tables.clone()
+    }
+}
+
+fn storage_entry(binding: u32, visibility: wgpu::ShaderStages, ty: wgpu::BufferBindingType) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None },
+        count: None,
+    }
+}
+
+fn proxy_buffer(device: &wgpu::Device, capacity: u64) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("vertex_baseline::proxies"),
+        size: capacity * std::mem::size_of::<GpuProxy>() as u64,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
+}
+
+impl VertexBaseline {
+    /// Uploads `mesh` and builds the pipelines for frames of `size` pixels, shading with
+    /// `params` and `lighting`. `tables` are the unclamped tables of
+    /// `proxygi_tables::generate`; they are smoothly clamped here for `params` (see
+    /// [`Self::shading_tables`]).
+    ///
+    /// # Errors
+    /// [`RenderError::TooLarge`] for a mesh beyond the device's buffer limits, an empty
+    /// mesh or size ([`RenderError::InvalidSize`]), and [`RenderError::Device`] for GPU errors.
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        mesh: &ReceiverMesh,
+        tables: &ShadingTables,
+        params: &ShadeParams,
+        lighting: &Lighting,
+        size: UVec2,
+    ) -> Result<Self, RenderError> {
+        let max = device.limits().max_texture_dimension_2d;
+        if size.x == 0 || size.y == 0 || size.x > max || size.y > max {
+            return Err(RenderError::InvalidSize { width: size.x, height: size.y, max });
+        }
+        let limit = u64::from(device.limits().max_storage_buffer_binding_size).min(device.limits().max_buffer_size);
+        let bytes = mesh.vertex_count() as u64 * SHADE_STRIDE;
+        if bytes > limit || mesh.vertex_count() > u32::MAX as usize || mesh.indices.len() > u32::MAX as usize {
+            return Err(RenderError::TooLarge { what: "the receiver mesh", bytes, max: limit });
+        }
+        scoped(device, "building the vertex baseline", || {
+            Self::build(device, queue, mesh, tables, params, lighting, size)
+        })
+    }
+
+    fn build(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        mesh: &ReceiverMesh,
+        tables: &ShadingTables,
+        params: &ShadeParams,
+        lighting: &Lighting,
+        size: UVec2,
+    ) -> Self {
+        use wgpu::util::DeviceExt;
+        let compute = wgpu::ShaderStages::COMPUTE;
+        let read_only = wgpu::BufferBindingType::Storage { read_only: true };
+        let globals_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("vertex_baseline::globals_layout"),
+            entries: &[
+                storage_entry(0, compute | wgpu::ShaderStages::VERTEX, wgpu::BufferBindingType::Uniform),
+                storage_entry(1, compute, wgpu::BufferBindingType::Uniform),
+                storage_entry(2, compute, read_only),
+                storage_entry(3, compute, read_only),
+            ],
+        });
+        let mesh_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("vertex_baseline::mesh_layout"),
+            entries: &[
+                storage_entry(0, compute, read_only),
+                storage_entry(1, compute, read_only),
+                storage_entry(2, compute, wgpu::BufferBindingType::Storage { read_only: false }),
+            ],
+        });
+        let uniform = |label, size| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        };
+        let params_buffer = uniform("vertex_baseline::params", std::mem::size_of::<GpuParams>() as u64);
+        let lighting_buffer = uniform("vertex_baseline::lighting", std::mem::size_of::<GpuLighting>() as u64);
+        queue.write_buffer(&lighting_buffer, 0, bytemuck::bytes_of(&GpuLighting::from(lighting)));
+        let clamped = clamp_for(tables, params);
+        let tables_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("vertex_baseline::shading_tables"),
+            contents: proxygi_tables::gpu::pack(&clamped).bytes(),
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        });
+        let proxy_capacity = 64;
+        let proxies = proxy_buffer(device, proxy_capacity);
+        let globals = Self::globals_bind_group(device, &globals_layout, &params_buffer, &lighting_buffer, &tables_buffer, &proxies);
+
+        let vec4s = |label, values: &[Vec3], w: f32, usage| {
+            let data: Vec<[f32; 4]> = values.iter().map(|v| v.extend(w).to_array()).collect();
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: bytemuck::cast_slice(&data),
+                usage,
+            })
+        };
+        let vertex_storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::VERTEX;
+        let buffers = MeshBuffers {
+            positions: vec4s("vertex_baseline::positions", &mesh.positions, 1.0, vertex_storage),
+            normals: vec4s("vertex_baseline::normals", &mesh.normals, 0.0, vertex_storage),
+            albedo: vec4s("vertex_baseline::albedo", &mesh.albedo, 1.0, wgpu::BufferUsages::VERTEX),
+            indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("vertex_baseline::indices"),
+                contents: bytemuck::cast_slice(&mesh.indices),
+                usage: wgpu::BufferUsages::INDEX,
+            }),
+            shades: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("vertex_baseline::shades"),
+                size: (mesh.vertex_count() as u64).max(1) * SHADE_STRIDE,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            }),
+            // Checked against u32::MAX in `new`.
+            vertex_count: mesh.vertex_count() as u32,
+            index_count: mesh.indices.len() as u32,
+        };
+        let mesh_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("vertex_baseline::mesh"),
+            layout: &mesh_layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: buffers.positions.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: buffers.normals.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: buffers.shades.as_entire_binding() },
+            ],
+        });
+
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("vertex_baseline::shader"),
+            source: wgpu::ShaderSource::Wgsl(shader_source().into()),
+        });
+        let shade_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("vertex_baseline::shade_layout"),
+            bind_group_layouts: &[Some(&globals_layout), Some(&mesh_layout)],
+            immediate_size: 0,
+        });
+        let shade_pipeline = crate::gpu::create_compute_pipeline(
+            device,
+            &wgpu::ComputePipelineDescriptor {
+                label: Some("vertex_baseline::shade_pipeline"),
+                layout: Some(&shade_layout),
+                module: &module,
+                entry_point: Some("shade_vertices"),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                cache: None,
+            },
+        );
+        let raster_pipeline = Self::raster_pipeline(device, &module, &globals_layout);
+        Self {
+            globals_layout,
+            globals,
+            params_buffer,
+            lighting_buffer,
+            tables_buffer,
+            proxies,
+            proxy_capacity,
+            base_tables: tables.clone(),
+            tables: clamped,
+            params: *params,
+            mesh: buffers,
+            mesh_group,
+            shade_pipeline,
+            raster_pipeline,
+            targets: Targets::new(device, size),
+            timer: PassTimer::new(device, queue),
+        }
+    }
+
+    fn raster_pipeline(device: &wgpu::Device, module: &wgpu::ShaderModule, globals_layout: &wgpu::BindGroupLayout) -> wgpu::RenderPipeline {
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("vertex_baseline::raster_layout"),
+            bind_group_layouts: &[Some(globals_layout)],
+            immediate_size: 0,
+        });
+        let vec4_at = |location| [wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x4, offset: 0, shader_location: location }];
+        let (position, normal, albedo) = (vec4_at(0), vec4_at(1), vec4_at(2));
+        let shade = wgpu::vertex_attr_array![3 => Float32x4, 4 => Float32x4];
+        let per_vertex = |stride, attributes| {
+            Some(wgpu::VertexBufferLayout { array_stride: stride, step_mode: wgpu::VertexStepMode::Vertex, attributes })
+        };
+        let buffers = [
+            per_vertex(16, &position[..]),
+            per_vertex(16, &normal[..]),
+            per_vertex(16, &albedo[..]),
+            per_vertex(SHADE_STRIDE, &shade[..]),
+        ];
+        let target = Some(wgpu::ColorTargetState { format: FORMAT, blend: None, write_mask: wgpu::ColorWrites::ALL });
+        crate::gpu::create_render_pipeline(
+            device,
+            &wgpu::RenderPipelineDescriptor {
+                label: Some("vertex_baseline::raster_pipeline"),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module,
+                    entry_point: Some("raster_vs"),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    buffers: &buffers,
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    front_face: wgpu::FrontFace::Ccw,
+                    // Two-sided, as the image-space method's receivers.
+                    cull_mode: None,
+                    ..wgpu::PrimitiveState::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: wgpu::StencilState::default(),
+                    bias: wgpu::DepthBiasState::default(),
+                }),
+                multisample: wgpu::MultisampleState::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module,
+                    entry_point: Some("raster_fs"),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    targets: &[target.clone(), target.clone(), target.clone(), target],
+                }),
+                multiview_mask: None,
+                cache: None,
+            },
+        )
+    }
+
+    fn globals_bind_group(
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+        params: &wgpu::Buffer,
+        lighting: &wgpu::Buffer,
+        tables: &wgpu::Buffer,
+        proxies: &wgpu::Buffer,
+    ) -> wgpu::BindGroup {
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("vertex_baseline::globals"),
+            layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: lighting.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: tables.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 3, resource: proxies.as_entire_binding() },
+            ],
+        })
+    }
+
+    /// New parameters and lighting; the tables are re-clamped and re-uploaded when the
+    /// clamping changes.
+    pub fn set_params(&mut self, queue: &wgpu::Queue, params: &ShadeParams, lighting: &Lighting) {
+        let reclamp = params.eta_shadow != self.params.eta_shadow
+            || params.eta_indirect != self.params.eta_indirect
+            || params.smooth_clamp != self.params.smooth_clamp;
+        if reclamp {
+            self.tables = clamp_for(&self.base_tables, params);
+            queue.write_buffer(&self.tables_buffer, 0, proxygi_tables::gpu::pack(&self.tables).bytes());
+        }
+        queue.write_buffer(&self.lighting_buffer, 0, bytemuck::bytes_of(&GpuLighting::from(lighting)));
+        self.params = *params;
+    }
+
+    /// The tables on the GPU (clamped for the current parameters): the ones a CPU
+    /// reference must shade with to match.
+    #[must_use]
+    pub fn shading_tables(&self) -> &ShadingTables {
+        &self.tables
+    }
+
+    /// Vertices shaded per frame.
+    #[must_use]
+    pub fn vertex_count(&self) -> usize {
+        self.mesh.vertex_count as usize
+    }
+
+    /// Shades every vertex with `proxies` and rasterizes the mesh through `view`
+    /// (reallocating the targets when `view.size` changed), then submits. GPU times arrive
+    /// with [`Self::wait_timings`].
+    ///
+    /// # Errors
+    /// [`RenderError::TooLarge`] for a proxy list beyond one storage binding, and
+    /// [`RenderError::Device`] for GPU errors.
+    pub fn render(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        proxies: &[Proxy],
+        view: &FrameView,
+    ) -> Result<(), RenderError> {
+        let stride = std::mem::size_of::<GpuProxy>() as u64;
+        let limit = u64::from(device.limits().max_storage_buffer_binding_size).min(device.limits().max_buffer_size);
+        let count = proxies.len() as u64;
+        if count * stride > limit {
+            return Err(RenderError::TooLarge { what: "the proxy list", bytes: count * stride, max: limit });
+        }
+        scoped(device, "rendering the vertex baseline", || {
+            if view.size != self.targets.size {
+                self.targets = Targets::new(device, view.size);
+            }
+            if count > self.proxy_capacity {
+                self.proxy_capacity = count.next_power_of_two();
+                self.proxies = proxy_buffer(device, self.proxy_capacity);
+                self.globals = Self::globals_bind_group(
+                    device,
+                    &self.globals_layout,
+                    &self.params_buffer,
+                    &self.lighting_buffer,
+                    &self.tables_buffer,
+                    &self.proxies,
+                );
+            }
+            let gpu: Vec<GpuProxy> = proxies
+                .iter()
+                .map(|p| GpuProxy { center_radius: p.center.extend(p.radius).to_array(), albedo: p.albedo.extend(0.0).to_array() })
+                .collect();
+            queue.write_buffer(&self.proxies, 0, bytemuck::cast_slice(&gpu));
+            // `count * 32` fits a storage binding, so `count` fits u32.
+            let params = GpuParams::new(&self.params, view.clip_from_world, count as u32);
+            queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&params));
+            let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("vertex_baseline::frame") });
+            self.encode(&mut encoder);
+            self.timer.resolve(&mut encoder);
+            queue.submit([encoder.finish()]);
+        })
+    }
+
+    fn encode(&mut self, encoder: &mut wgpu::CommandEncoder) {
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("vertex.shade"),
+                timestamp_writes: self.timer.compute_writes("vertex.shade"),
+            });
+            pass.set_pipeline(&self.shade_pipeline);
+            pass.set_bind_group(0, &self.globals, &[]);
+            pass.set_bind_group(1, &self.mesh_group, &[]);
+            pass.dispatch_workgroups(self.mesh.vertex_count.div_ceil(WORKGROUP), 1, 1);
+        }
+        let clear = |view| {
+            Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), store: wgpu::StoreOp::Store },
+            })
+        };
+        let attachments: Vec<_> = self.targets.views.iter().map(clear).collect();
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("vertex.raster"),
+            color_attachments: &attachments,
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &self.targets.depth,
+                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: self.timer.render_writes("vertex.raster"),
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&self.raster_pipeline);
+        pass.set_bind_group(0, &self.globals, &[]);
+        pass.set_vertex_buffer(0, self.mesh.positions.slice(..));
+        pass.set_vertex_buffer(1, self.mesh.normals.slice(..));
+        pass.set_vertex_buffer(2, self.mesh.albedo.slice(..));
+        pass.set_vertex_buffer(3, self.mesh.shades.slice(..));
+        pass.set_index_buffer(self.mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..self.mesh.index_count, 0, 0..1);
+    }
+
+    /// Blocks until the latest frame's timestamps are read: `vertex.shade` and
+    /// `vertex.raster`, milliseconds (empty without `TIMESTAMP_QUERY`).
+    pub fn wait_timings(&mut self, device: &wgpu::Device) -> Vec<(String, f64)> {
+        self.timer.read_ms(device)
+    }
+
+    /// The latest frame's per-vertex irradiance, in the mesh's vertex order.
+    ///
+    /// # Errors
+    /// [`RenderError::Readback`] when mapping fails.
+    pub fn read_vertex_shades(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Vec<VertexShade>, RenderError> {
+        let bytes = readback::read_buffer(device, queue, &self.mesh.shades, "the vertex shades")?;
+        let shades: Vec<GpuVertexShade> = bytemuck::pod_collect_to_vec(&bytes);
+        Ok(shades
+            .iter()
+            .take(self.vertex_count())
+            .map(|s| VertexShade {
+                direct: Vec3::new(s.direct[0], s.direct[1], s.direct[2]),
+                indirect: Vec3::new(s.indirect[0], s.indirect[1], s.indirect[2]),
+            })
+            .collect())
+    }
+
+    /// The latest frame as [`FrameLayers`] (row 0 at the top): direct, indirect, their
+    /// sum, position, normal, coverage, and beauty `albedo/pi (direct + indirect)`; zero
+    /// on the background.
+    ///
+    /// # Errors
+    /// [`RenderError::Readback`] when mapping fails.
+    pub fn read_layers(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> Result<FrameLayers, RenderError> {
+        let [direct, indirect, position, normal] = &self.targets.colour;
+        let direct = readback::read_rgba32f(device, queue, direct, "the vertex method's direct light")?;
+        let indirect = readback::read_rgba32f(device, queue, indirect, "the vertex method's indirect light")?;
+        let position = readback::read_rgba32f(device, queue, position, "the vertex method's positions")?;
+        let normal = readback::read_rgba32f(device, queue, normal, "the vertex method's normals")?;
+        let size = self.targets.size;
+        let mut layers = FrameLayers::zeroed(size.x, size.y);
+        for i in 0..layers.pixel_count() {
+            if normal[i].w <= 0.5 {
+                continue;
+            }
+            let albedo = Vec3::new(direct[i].w, indirect[i].w, position[i].w);
+            let (d, e) = (direct[i].truncate(), indirect[i].truncate());
+            layers.alpha[i] = 1.0;
+            layers.direct[i] = d;
+            layers.indirect[i] = e;
+            layers.irradiance[i] = d + e;
+            layers.beauty[i] = albedo * std::f32::consts::FRAC_1_PI * (d + e);
+            layers.position[i] = position[i].truncate();
+            layers.normal[i] = normal[i].truncate();
+        }
+        Ok(layers)
+    }
+}

@@ -1,0 +1,133 @@
+//! The renderer as the app and `proxygi render` use it: per-pass timings, the EXR layers'
+//! consistency, input errors that leave the renderer usable, and headless output files.
+
+mod common;
+
+use proxygi_passes::headless::{render_to_file_with, OutputFormat};
+use proxygi_passes::renderer::{RenderSettings, Renderer};
+use proxygi_passes::{BufferKind, RenderError};
+use proxygi_scene::layers::FrameLayers;
+use proxygi_scene::Scene;
+
+fn small() -> RenderSettings {
+    RenderSettings { width: 40, height: 32, receiver_scale: 2, ..RenderSettings::default() }
+}
+
+#[test]
+fn frame_timings_layers_and_input_errors() {
+    let gpu = common::gpu();
+    let (device, queue) = (&gpu.device, &gpu.queue);
+    let scene = Scene::default_scene();
+    let mut renderer = Renderer::new(device, queue, &scene, &small()).expect("renderer");
+    let stats = renderer.render(device, queue, &scene.pose_at(1.0), &scene.camera).expect("frame");
+    assert_eq!(stats.frame, 1);
+    assert_eq!(stats.receiver_size, glam::UVec2::new(20, 16));
+    // The non-blocking path: once the GPU is idle, the next frame picks the times up.
+    let _ = device.poll(wgpu::PollType::wait_indefinitely());
+    renderer.render(device, queue, &scene.pose_at(1.0), &scene.camera).expect("frame");
+    assert!(renderer.timings().iter().any(|(name, _)| name == "composite"), "{:?}", renderer.timings());
+    let timings = renderer.wait_timings(device);
+    for pass in ["skinning", "receivers.display", "receivers.coarse", "composite"] {
+        let ms = timings.iter().find(|(name, _)| name == pass).map(|(_, ms)| *ms);
+        assert!(ms.is_some_and(|ms| ms >= 0.0 && ms.is_finite()), "{pass}: {timings:?}");
+    }
+    assert!(timings.iter().any(|(name, _)| name.starts_with("accumulate.")), "{timings:?}");
+    assert_eq!(renderer.timings(), timings);
+
+    let buffers = renderer.buffers();
+    for name in [
+        "receivers.display.position",
+        "receivers.display.normal_depth",
+        "receivers.display.albedo",
+        "receivers.coarse.position",
+        "receivers.coarse.normal_depth",
+        "composite.beauty",
+        "composite.final",
+    ] {
+        assert!(buffers.iter().any(|b| b.name == name), "{name} missing from the buffers");
+    }
+    let sh: Vec<_> = buffers.iter().filter(|b| matches!(b.kind, BufferKind::Sh16 { .. })).collect();
+    assert!(sh.len() >= 4, "the 16 log-SH coefficients take four textures");
+
+    let layers = renderer.read_layers(device, queue).expect("layers");
+    let covered = layers.alpha.iter().filter(|a| **a == 1.0).count();
+    assert!(covered > 100 && covered < layers.pixel_count(), "{covered} covered pixels");
+    for i in 0..layers.pixel_count() {
+        assert_eq!(layers.irradiance[i], layers.direct[i] + layers.indirect[i]);
+        if layers.alpha[i] == 1.0 {
+            assert!((layers.normal[i].length() - 1.0).abs() < 1e-4, "pixel {i}: {}", layers.normal[i]);
+            // beauty = albedo / pi * irradiance with albedo in [0, 1].
+            let bound = layers.irradiance[i] / std::f32::consts::PI + 1e-6;
+            assert!(layers.beauty[i].cmple(bound).all(), "pixel {i}: {} > {bound}", layers.beauty[i]);
+        } else {
+            assert_eq!(layers.irradiance[i], glam::Vec3::ZERO);
+            assert!(layers.beauty[i].min_element() > 0.0, "the sky is visible behind");
+        }
+    }
+    assert_eq!(layers.non_finite_count(), 0);
+
+    // Bad inputs are errors that leave the renderer usable (same renderer: pipeline
+    // compilation dominates a test's time).
+    let zero = RenderSettings { width: 0, ..small() };
+    assert!(matches!(renderer.set_settings(device, queue, &zero), Err(RenderError::InvalidSize { .. })));
+    let no_scale = RenderSettings { receiver_scale: 0, ..small() };
+    assert!(matches!(
+        renderer.set_settings(device, queue, &no_scale),
+        Err(RenderError::InvalidReceiverScale { .. })
+    ));
+    assert_eq!(*renderer.settings(), small());
+    let mut pose = scene.pose_at(0.0);
+    pose.palettes.truncate(1);
+    assert!(matches!(
+        renderer.render(device, queue, &pose, &scene.camera),
+        Err(RenderError::MissingPalette { .. })
+    ));
+    let mut camera = scene.camera;
+    camera.target = camera.eye;
+    assert!(matches!(
+        renderer.render(device, queue, &scene.pose_at(0.0), &camera),
+        Err(RenderError::InvalidCamera { .. })
+    ));
+    let stats = renderer
+        .render(device, queue, &scene.pose_at(0.0), &scene.camera)
+        .expect("a good frame after the bad ones");
+    assert_eq!(stats.frame, 3, "refused frames are not counted");
+}
+
+#[test]
+fn headless_writes_exr_and_png_atomically() {
+    let gpu = common::gpu();
+    let scene = Scene::builtin("spheres").expect("built-in spheres scene");
+    let dir = common::output_dir().join("headless");
+    std::fs::create_dir_all(&dir).expect("output folder");
+    let settings = small();
+
+    let exr = dir.join("spheres.exr");
+    let summary = render_to_file_with(&gpu, &scene, 0.0, &settings, &exr).expect("exr");
+    assert_eq!(summary.format, OutputFormat::Exr);
+    assert_eq!(summary.non_finite, 0);
+    assert!(summary.gpu_bytes > 0);
+    let layers = FrameLayers::read_exr(&exr).expect("read back");
+    assert_eq!((layers.width, layers.height), (40, 32));
+    // The ground far from the sphere sees nearly the whole sky: E close to pi, beauty 0.8.
+    let corner = layers.index(2, 30);
+    assert_eq!(layers.alpha[corner], 1.0);
+    assert!((layers.beauty[corner].x - 0.8).abs() < 0.08, "{}", layers.beauty[corner]);
+
+    let png = dir.join("spheres.png");
+    render_to_file_with(&gpu, &scene, 0.0, &settings, &png).expect("png");
+    let image = image::open(&png).expect("png reads").to_rgba8();
+    assert_eq!(image.dimensions(), (40, 32));
+
+    let bad = dir.join("spheres.tiff");
+    assert!(matches!(
+        proxygi_passes::render_to_file(&scene, 0.0, &settings, &bad),
+        Err(RenderError::UnknownOutputFormat { .. })
+    ));
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .expect("listing")
+        .filter_map(Result::ok)
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}

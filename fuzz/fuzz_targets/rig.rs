@@ -1,0 +1,11 @@
+//! Fuzz target: `FuzzTarget::Rig` (corpus in `fuzz/corpus/rig/`, replayed by
+//! `crates/scene/tests/fuzz_corpus.rs`). Errors are fine; panics and hangs are bugs.
+
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+use proxygi_scene::fuzzing::FuzzTarget;
+
+fuzz_target!(|data: &[u8]| {
+    let _ = FuzzTarget::Rig.run(data);
+});
