@@ -355,12 +355,17 @@ mod tests {
     /// are kept whatever the budget.
     #[test]
     fn target_controls_the_ground_only() {
-        let (scene, _, small) = default_mesh(10_000);
-        let (_, _, large) = default_mesh(20_000);
+        let scene = Scene::default_scene();
         let characters: usize = scene.meshes.iter().filter(|m| m.vertices.len() > 4).map(|m| m.vertices.len()).sum();
+        let (_, _, small) = default_mesh(characters + 5_000);
+        let (_, _, large) = default_mesh(characters + 15_000);
         assert_eq!(small.vertex_count() - small.ground_vertices, characters);
         assert_eq!(large.vertex_count() - large.ground_vertices, characters);
-        assert!(small.vertex_count().abs_diff(10_000) < 500, "{}", small.vertex_count());
-        assert!(large.vertex_count().abs_diff(20_000) < 1_000, "{}", large.vertex_count());
+        assert!(small.ground_vertices.abs_diff(5_000) < 250, "{}", small.ground_vertices);
+        assert!(large.ground_vertices.abs_diff(15_000) < 750, "{}", large.ground_vertices);
+        // Everything but the characters when the budget is smaller than they are.
+        let (_, _, tiny) = default_mesh(characters / 2);
+        assert_eq!(tiny.vertex_count() - tiny.ground_vertices, characters);
+        assert!(tiny.ground_vertices < 100, "{}", tiny.ground_vertices);
     }
 }

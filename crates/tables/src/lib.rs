@@ -70,21 +70,26 @@ pub fn generate(spec: &TableSpec) -> ShadingTables {
     }
 }
 
-/// The smooth-clamp weight of a table entry at `x` for the expansion factor `eta`:
-/// `smoothstep(1/eta - 2 dx, 1/eta + 2 dx, x)` with `dx` the table spacing, so the four
-/// entries within two spacings of `1/eta` (three when `1/eta - 2 dx` falls on an entry) ramp
-/// smoothly from 0 to 1, every entry below is 0 and every entry above keeps its value.
-/// `eta <= 1` (or NaN) leaves no supported proxy size (the sphere of influence would not
-/// even contain the proxy): every weight is 0.
+/// The smooth-clamp weight of a table entry at `x` for the expansion factor `eta`, on a
+/// table whose entries sit at multiples of `dx` from 0.
+///
+/// PG07 section 4.1: the smallest proxy the sphere of influence supports has
+/// `sin(theta) = 1/eta`; the four table entries around it are weighted smoothly to 0 and
+/// smaller ones forced to 0. The coverage oracle drops a proxy exactly where
+/// `sin(theta) <= 1/eta`, so for the contribution to be continuous there the *interpolated*
+/// table must already be 0 at `1/eta`: the ramp starts at the first entry at or above
+/// `1/eta` (`lo`, weight 0) and reaches 1 four spacings later, `smoothstep(lo, lo + 4 dx, x)`:
+/// entries `lo + dx, lo + 2 dx, lo + 3 dx` are partly weighted. `eta <= 1` (or NaN) leaves
+/// no supported proxy size (the sphere of influence would not even contain the proxy):
+/// every weight is 0.
 #[must_use]
 pub fn clamp_weight(x: f32, eta: f32, dx: f32) -> f32 {
     // NaN compares false: NaN, like eta <= 1, supports no size.
     if eta.is_nan() || eta <= 1.0 {
         return 0.0;
     }
-    let centre = 1.0 / eta;
-    let (lo, hi) = (centre - 2.0 * dx, centre + 2.0 * dx);
-    let t = ((x - lo) / (hi - lo)).clamp(0.0, 1.0);
+    let lo = (1.0 / (eta * dx)).ceil() * dx;
+    let t = ((x - lo) / (4.0 * dx)).clamp(0.0, 1.0);
     t * t * (3.0 - 2.0 * t)
 }
 
@@ -245,20 +250,20 @@ mod tests {
     #[test]
     fn smooth_clamp_ramps_the_entries_around_one_over_eta() {
         let t = tables();
-        // 1/14 = 18.2 spacings: entries 17-20; weights rise monotonically.
+        // 1/14 = 18.2 spacings: the ramp starts at entry 19 (weight 0) and ends at 23
+        // (weight 1): entries 20-22 are partly weighted, rising monotonically.
         let c = smooth_clamp(t, 14.0, 10.0);
         assert_eq!(c.ol, t.ol);
-        assert_eq!(ramp(&c.log_visibility, &t.log_visibility), vec![17, 18, 19, 20]);
+        assert_eq!(ramp(&c.log_visibility, &t.log_visibility), vec![20, 21, 22]);
         let w: Vec<f32> =
-            (17..=20).map(|k| c.log_visibility.values[k][1] / t.log_visibility.values[k][1]).collect();
-        assert!(w.windows(2).all(|p| p[1] > p[0]) && w[0] > 0.0 && w[3] < 1.0, "{w:?}");
-        // The indirect tables use eta_indirect: 1/10 = 25.5 spacings, entries 24-27.
-        assert_eq!(ramp(&c.visibility, &t.visibility), vec![24, 25, 26, 27]);
-        assert_eq!(ramp(&c.exact_m, &t.exact_m), vec![24, 25, 26, 27]);
-        // eta = 15 puts 1/eta on entry 17: the ramp is entries 16-18 (and, by f32 rounding
-        // of the ramp's ends, possibly a negligible weight on 15 or 19).
+            (20..=22).map(|k| c.log_visibility.values[k][1] / t.log_visibility.values[k][1]).collect();
+        assert!(w.windows(2).all(|p| p[1] > p[0]) && w[0] > 0.0 && w[2] < 1.0, "{w:?}");
+        // The indirect tables use eta_indirect: 1/10 = 25.5 spacings, ramp from 26: 27-29.
+        assert_eq!(ramp(&c.visibility, &t.visibility), vec![27, 28, 29]);
+        assert_eq!(ramp(&c.exact_m, &t.exact_m), vec![27, 28, 29]);
+        // eta = 15 puts 1/eta on entry 17 (up to f32 rounding of 255/15): ramp 18-20 or 19-21.
         let r = ramp(&smooth_clamp(t, 15.0, 10.0).log_visibility, &t.log_visibility);
-        assert!(r.contains(&16) && r.contains(&18) && r.len() <= 5, "{r:?}");
+        assert!(r == vec![18, 19, 20] || r == vec![19, 20, 21], "{r:?}");
         // No supported size for eta <= 1 or NaN.
         let none = smooth_clamp(t, 1.0, f32::NAN);
         assert!(none.log_visibility.values.iter().all(|v| *v == [0.0; 4]));
@@ -266,12 +271,31 @@ mod tests {
     }
 
     #[test]
-    fn clamp_weight_is_a_smoothstep() {
-        let dx = 1.0 / 255.0;
-        let centre = 1.0 / 15.0;
-        assert_eq!(clamp_weight(centre - 2.0 * dx, 15.0, dx), 0.0);
-        assert_eq!(clamp_weight(centre + 2.0 * dx, 15.0, dx), 1.0);
-        assert!((clamp_weight(centre, 15.0, dx) - 0.5).abs() < 1e-6);
+    fn clamp_weight_is_a_smoothstep_starting_at_the_oracle_cut() {
+        let dx = 1.0f32 / 255.0;
+        let cut = 1.0f32 / 15.0;
+        let lo = (cut / dx).ceil() * dx;
+        assert!(lo >= cut && lo - cut < dx);
+        assert_eq!(clamp_weight(lo, 15.0, dx), 0.0);
+        assert_eq!(clamp_weight(cut - dx, 15.0, dx), 0.0);
+        assert_eq!(clamp_weight(lo + 4.0 * dx, 15.0, dx), 1.0);
+        assert!((clamp_weight(lo + 2.0 * dx, 15.0, dx) - 0.5).abs() < 1e-5);
+    }
+
+    /// The clamped table, sampled as the GPU samples it, is 0 at and below the oracle's
+    /// cut `sin(theta) = 1/eta` for every eta: a proxy leaving its sphere of influence
+    /// fades out instead of jumping.
+    #[test]
+    fn clamped_table_vanishes_at_the_sphere_of_influence() {
+        for eta in [4.0f32, 7.3, 10.0, 15.0, 22.5, 28.1] {
+            let clamped = smooth_clamp(tables(), eta, eta);
+            for x in [1.0 / eta, 0.999 / eta, 0.5 / eta] {
+                assert_eq!(clamped.log_visibility.sample(x), [0.0; 4], "eta {eta}, x {x}");
+                assert_eq!(clamped.visibility.sample(x), [0.0; 3], "eta {eta}, x {x}");
+            }
+            let far = clamped.log_visibility.sample(1.0 / eta + 5.0 / 255.0);
+            assert!(far[0] < 0.0, "eta {eta}: full weight past the ramp");
+        }
     }
 
     #[test]
