@@ -337,6 +337,8 @@ struct Run<'a> {
     mode: AccumulationMode,
     display: UVec2,
     scale: u32,
+    /// Frames to render (at least 2).
+    frames: usize,
 }
 
 /// Everything read back from one GPU run, and the receivers.
@@ -379,15 +381,23 @@ fn run(run: &Run<'_>) -> Readback {
     let mut timer = PassTimer::new(&gpu.device, &gpu.queue);
     let frame =
         AccumulationFrame { coarse: &coarse_targets, display: &display_targets, proxies: &run.scene.proxies };
-    // Twice: the first frame includes pipeline compilation, the second is timed.
-    let mut timings = Vec::new();
-    for _ in 0..2 {
+    // The first frame includes pipeline compilation; the timings are each pass's fastest
+    // of the later frames (the machine is shared: the minimum is the least noisy).
+    let mut timings: Vec<(String, f64)> = Vec::new();
+    for frame_index in 0..run.frames.max(2) {
         let mut encoder =
             gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("test::frame") });
         acc.encode(&gpu.device, &gpu.queue, &mut encoder, &frame, &mut timer).expect("encode");
         timer.resolve(&mut encoder);
         gpu.queue.submit([encoder.finish()]);
-        timings = timer.read_ms(&gpu.device);
+        let times = timer.read_ms(&gpu.device);
+        if frame_index == 1 {
+            timings = times;
+        } else if frame_index > 1 {
+            for ((_, best), (_, t)) in timings.iter_mut().zip(&times) {
+                *best = best.min(*t);
+            }
+        }
     }
     let buffers =
         acc.buffers().into_iter().map(|b| (b.name.clone(), read_texture(gpu, &b.texture))).collect();
@@ -481,6 +491,7 @@ fn default_run(scene: &Scene, params: ShadeParams) -> Run<'_> {
         mode: AccumulationMode::new(Upsample::Bilateral, Fallback::Reshade),
         display: UVec2::splat(64),
         scale: 1,
+        frames: 2,
     }
 }
 
@@ -779,7 +790,10 @@ fn bench_tmp() {
     let scene = plane_scene();
     let params = ShadeParams::default();
     for size in [64u32, 256] {
-        let r = run(&Run { display: UVec2::splat(size), ..default_run(&scene, params) });
-        eprintln!("{size}: {:?}", r.timings);
+        for fallback in [Fallback::Reshade, Fallback::InterpolateShaded] {
+            let mode = AccumulationMode::new(Upsample::Bilateral, fallback);
+            let r = run(&Run { display: UVec2::splat(size), frames: 6, mode, scale: 2, ..default_run(&scene, params) });
+            eprintln!("{size} {fallback:?}: {:?}", r.timings);
+        }
     }
 }

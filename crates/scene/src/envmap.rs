@@ -197,10 +197,14 @@ fn check_intensity_rotation(intensity: f32, rotation_y_deg: f32, path: &Path) ->
 }
 
 impl EnvImage {
-    /// Bilinear lookup at equirect coordinates (wrapping in `u`, clamped in `v`).
+    /// Bilinear lookup at equirect coordinates (wrapping in `u`, clamped in `v`); black for
+    /// an empty or inconsistent image.
     #[must_use]
     pub fn sample(&self, uv: Vec2) -> Vec3 {
         let (w, h) = (self.width as usize, self.height as usize);
+        if w == 0 || h == 0 || self.pixels.len() != w * h {
+            return Vec3::ZERO;
+        }
         let x = uv.x.rem_euclid(1.0) * w as f32 - 0.5;
         let y = (uv.y.clamp(0.0, 1.0) * h as f32 - 0.5).clamp(0.0, (h - 1) as f32);
         let (x0, y0) = (x.floor(), y.floor());

@@ -42,10 +42,14 @@ pub fn srgb_to_linear(c: u8) -> f32 {
 }
 
 impl Texture {
-    /// Linear RGB at texture coordinate `uv` (nearest texel, wrapping).
+    /// Linear RGB at texture coordinate `uv` (nearest texel, wrapping); white for an empty
+    /// or inconsistent texture.
     #[must_use]
     pub fn sample_linear_rgb(&self, uv: Vec2) -> Vec3 {
         let (w, h) = (self.width as usize, self.height as usize);
+        if w == 0 || h == 0 || self.rgba8.len() != 4 * w * h {
+            return Vec3::ONE;
+        }
         let wrap = |x: f32, n: usize| -> usize {
             let i = (x.rem_euclid(1.0) * n as f32) as usize;
             i.min(n - 1)

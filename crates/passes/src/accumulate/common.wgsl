@@ -17,8 +17,8 @@ struct Params {
     shadows: u32,
     // 1: apply SHEXP's replacement rules.
     replacement_rules: u32,
-    // 0 off, 1 point (eq. 13), 2 averaged (eq. 14-15, the paper's fit), 3 exact (eq. 16-17).
-    indirect_operator: u32,
+    // Explicit padding (the indirect operator is the pipeline constant INDIRECT_OPERATOR).
+    _pad: u32,
     // 0 bilateral (eq. 11), 1 bilinear.
     upsample: u32,
     // 0 reshade from scratch, 1 interpolate the shaded coarse results.
@@ -44,6 +44,11 @@ struct Proxy {
     // Albedo rgb, w unused.
     albedo: vec4<f32>,
 }
+
+// The indirect operator, fixed per pipeline (a pipeline-overridable constant, so drivers drop
+// the other operators' code): 0 off, 1 point (eq. 13), 2 averaged (eq. 14-15, the paper's
+// fit), 3 exact (eq. 16-17).
+override INDIRECT_OPERATOR: u32 = 2u;
 
 const OPERATOR_OFF: u32 = 0u;
 const OPERATOR_POINT: u32 = 1u;

@@ -1,21 +1,24 @@
 //! Full-screen pipelines of the per-pixel passes (exponentiation, coarse shading,
 //! upsampling): one triangle, `fullscreen_vs` of `common.wgsl`, fragment `fs`.
 
-/// A full-screen pipeline with fragment `fs` of `module` writing `targets` (no blending).
+/// A full-screen pipeline with fragment `fs` of `module` and the pipeline `constants`,
+/// writing `targets` (no blending).
 pub(crate) fn pipeline(
     device: &wgpu::Device,
     label: &str,
     layout: &wgpu::PipelineLayout,
     module: &wgpu::ShaderModule,
     targets: &[Option<wgpu::ColorTargetState>],
+    constants: &[(&str, f64)],
 ) -> wgpu::RenderPipeline {
+    let options = wgpu::PipelineCompilationOptions { constants, ..Default::default() };
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(label),
         layout: Some(layout),
         vertex: wgpu::VertexState {
             module,
             entry_point: Some("fullscreen_vs"),
-            compilation_options: wgpu::PipelineCompilationOptions::default(),
+            compilation_options: options.clone(),
             buffers: &[],
         },
         primitive: wgpu::PrimitiveState::default(),
@@ -24,7 +27,7 @@ pub(crate) fn pipeline(
         fragment: Some(wgpu::FragmentState {
             module,
             entry_point: Some("fs"),
-            compilation_options: wgpu::PipelineCompilationOptions::default(),
+            compilation_options: options,
             targets,
         }),
         multiview_mask: None,

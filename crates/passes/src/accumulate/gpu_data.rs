@@ -6,6 +6,16 @@ use glam::{Mat4, Vec3};
 use proxygi_core::shader::Lighting;
 use proxygi_core::{IndirectOperator, Proxy, ShadeParams};
 
+/// The value of the WGSL pipeline constant `INDIRECT_OPERATOR` (`common.wgsl`) for `op`.
+pub(crate) fn indirect_operator_constant(op: IndirectOperator) -> f64 {
+    match op {
+        IndirectOperator::Off => 0.0,
+        IndirectOperator::Point => 1.0,
+        IndirectOperator::Averaged => 2.0,
+        IndirectOperator::Exact => 3.0,
+    }
+}
+
 use super::{AccumulationMode, Fallback, Upsample};
 
 /// `Params` of `common.wgsl`: the technique's parameters and the per-frame values.
@@ -19,7 +29,7 @@ pub(crate) struct GpuParams {
     pub proxy_count: u32,
     pub shadows: u32,
     pub replacement_rules: u32,
-    pub indirect_operator: u32,
+    pub _pad: u32,
     pub upsample: u32,
     pub fallback: u32,
     pub scale: u32,
@@ -47,12 +57,7 @@ impl GpuParams {
             proxy_count,
             shadows: u32::from(params.shadows),
             replacement_rules: u32::from(params.replacement_rules),
-            indirect_operator: match params.indirect {
-                IndirectOperator::Off => 0,
-                IndirectOperator::Point => 1,
-                IndirectOperator::Averaged => 2,
-                IndirectOperator::Exact => 3,
-            },
+            _pad: 0,
             upsample: match mode.upsample {
                 Upsample::Bilateral | Upsample::Full => 0,
                 Upsample::Bilinear => 1,

@@ -30,6 +30,7 @@ mod shadow_splat;
 mod splat;
 mod target;
 mod upsample;
+mod variants;
 
 use glam::UVec2;
 use proxygi_core::shader::Lighting;
@@ -435,8 +436,8 @@ impl ProxyAccumulation {
         let gpu_params = GpuParams::new(&self.params, &self.mode, receivers.clip_from_world, count, scale);
         queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&gpu_params));
 
-        let indirect_on = self.params.indirect != proxygi_core::IndirectOperator::Off;
-        let log_needed = self.params.shadows || indirect_on;
+        // As `shade_point`: the log is accumulated for xi even with shadows off.
+        let log_needed = self.params.shadows || self.params.indirect != proxygi_core::IndirectOperator::Off;
         let splat_receivers = textures_bind_group(
             device,
             "splat::receivers",
@@ -455,6 +456,7 @@ impl ProxyAccumulation {
             if log_needed { count } else { 0 },
         );
         self.indirect_splat.encode(
+            device,
             encoder,
             timer,
             &self.globals,
@@ -462,7 +464,8 @@ impl ProxyAccumulation {
             &accum.indirect_sum,
             &self.mesh,
             &self.proxies.buffer,
-            if indirect_on { count } else { 0 },
+            count,
+            self.params.indirect,
         );
         self.exponentiate.encode(
             device,
@@ -494,6 +497,7 @@ impl ProxyAccumulation {
                     weights: &display.weights,
                     mask: &display.mask,
                 },
+                self.params.indirect,
             );
         }
         Ok(())

@@ -189,7 +189,7 @@ fn indirect_term(view: ProxyView, n: vec3<f32>, albedo: vec3<f32>) -> vec4<f32> 
     let v = lut_sample_visibility(view.alpha);
     let omega = SQRT_4PI * v.x;
     var radiance_dot_h = vec3<f32>(0.0);
-    switch params.indirect_operator {
+    switch INDIRECT_OPERATOR {
         case OPERATOR_POINT: {
             let b = band_sums(view.dir);
             radiance_dot_h = (b[0] - b[1] + b[2]) * zh3_dot(v, COSINE_ZH, dot(view.dir, n));

@@ -63,7 +63,7 @@ struct Shade {
 // `shade_point` from scratch, looping over every proxy (the fallback for display pixels
 // that no coarse sample matches, PG07 section 4.2).
 fn shade_from_scratch(p: vec3<f32>, n: vec3<f32>) -> Shade {
-    let indirect_on = params.indirect_operator != OPERATOR_OFF;
+    let indirect_on = INDIRECT_OPERATOR != OPERATOR_OFF;
     let log_needed = params.shadows != 0u || indirect_on;
     var log_sum: array<f32, 16>;
     var shadowing = false;

@@ -40,15 +40,18 @@ impl SplatMesh {
     }
 }
 
-/// A splat pipeline: vertex `vs` and fragment `fs` of `module`, mesh positions in slot 0 and
-/// one [`GpuProxy`] per instance in slot 1, back faces only, no depth, into `targets`.
+/// A splat pipeline: vertex `vs` and fragment `fs` of `module` with the pipeline `constants`,
+/// mesh positions in slot 0 and one [`GpuProxy`] per instance in slot 1, back faces only, no
+/// depth, into `targets`.
 pub(crate) fn pipeline(
     device: &wgpu::Device,
     label: &str,
     layout: &wgpu::PipelineLayout,
     module: &wgpu::ShaderModule,
     targets: &[Option<wgpu::ColorTargetState>],
+    constants: &[(&str, f64)],
 ) -> wgpu::RenderPipeline {
+    let options = wgpu::PipelineCompilationOptions { constants, ..Default::default() };
     let mesh_attributes = wgpu::vertex_attr_array![0 => Float32x3];
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(label),
@@ -56,7 +59,7 @@ pub(crate) fn pipeline(
         vertex: wgpu::VertexState {
             module,
             entry_point: Some("vs"),
-            compilation_options: wgpu::PipelineCompilationOptions::default(),
+            compilation_options: options.clone(),
             buffers: &[
                 Some(wgpu::VertexBufferLayout {
                     array_stride: 12,
@@ -85,7 +88,7 @@ pub(crate) fn pipeline(
         fragment: Some(wgpu::FragmentState {
             module,
             entry_point: Some("fs"),
-            compilation_options: wgpu::PipelineCompilationOptions::default(),
+            compilation_options: options,
             targets,
         }),
         multiview_mask: None,

@@ -62,6 +62,7 @@ impl Exponentiate {
             &layout("exponentiate::pipeline_layout", &exponentiate_layout),
             &super::shader::module(device, "exponentiate::shader", &[EXPONENTIATE_SHADER]),
             &[target.clone(), target.clone(), target.clone(), target.clone()],
+            &[],
         );
         let shade = fullscreen::pipeline(
             device,
@@ -69,6 +70,7 @@ impl Exponentiate {
             &layout("coarse_shade::pipeline_layout", &shade_layout),
             &super::shader::module(device, "coarse_shade::shader", &[COARSE_SHADE_SHADER]),
             &[target.clone(), target, color_target(XI_FORMAT, false)],
+            &[],
         );
         Self { exponentiate, exponentiate_layout, shade, shade_layout }
     }

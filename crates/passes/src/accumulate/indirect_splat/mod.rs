@@ -5,8 +5,11 @@
 //! (eq. 14-15, the paper's fit of `D`) or exact (eq. 16-17, the packed `M` table with `Lhat`
 //! rotated into the proxy's frame) operator.
 
+use proxygi_core::IndirectOperator;
+
 use super::splat::{self, SplatMesh};
 use super::target::{color_target, Target};
+use super::variants::PerOperator;
 use crate::timing::PassTimer;
 
 /// The pass's WGSL (after `splat.wgsl` and the shared snippets).
@@ -18,30 +21,27 @@ pub(crate) const LABEL: &str = "accumulate.indirect_splat";
 /// Format of the accumulation target.
 pub(crate) const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 
-/// The indirect splat pipeline.
+/// The indirect splat pipelines, one per operator.
 #[derive(Debug)]
 pub(crate) struct IndirectSplat {
-    pipeline: wgpu::RenderPipeline,
+    module: wgpu::ShaderModule,
+    layout: wgpu::PipelineLayout,
+    pipelines: PerOperator,
 }
 
 impl IndirectSplat {
     /// `layout`: the globals (group 0) and the splat receivers (group 1).
     pub fn new(device: &wgpu::Device, layout: &wgpu::PipelineLayout) -> Self {
         let module = super::shader::module(device, "indirect_splat::shader", &[super::shader::SPLAT, SHADER]);
-        let pipeline = splat::pipeline(
-            device,
-            "indirect_splat::pipeline",
-            layout,
-            &module,
-            &[color_target(FORMAT, true)],
-        );
-        Self { pipeline }
+        Self { module, layout: layout.clone(), pipelines: PerOperator::default() }
     }
 
-    /// Clears `sum` and splats the first `count` proxies of `proxies` into it.
+    /// Clears `sum` and, unless `op` is off, splats the first `count` proxies of `proxies`
+    /// into it with `op`'s pipeline (built on first use).
     #[allow(clippy::too_many_arguments)]
     pub fn encode(
-        &self,
+        &mut self,
+        device: &wgpu::Device,
         encoder: &mut wgpu::CommandEncoder,
         timer: &mut PassTimer,
         globals: &wgpu::BindGroup,
@@ -50,7 +50,20 @@ impl IndirectSplat {
         mesh: &SplatMesh,
         proxies: &wgpu::Buffer,
         count: u32,
+        op: IndirectOperator,
     ) {
+        let pipeline = (op != IndirectOperator::Off && count > 0).then(|| {
+            self.pipelines.get(op, |constants| {
+                splat::pipeline(
+                    device,
+                    "indirect_splat::pipeline",
+                    &self.layout,
+                    &self.module,
+                    &[color_target(FORMAT, true)],
+                    constants,
+                )
+            })
+        });
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some(LABEL),
             color_attachments: &[sum.clear_attachment()],
@@ -59,8 +72,8 @@ impl IndirectSplat {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        if count > 0 {
-            pass.set_pipeline(&self.pipeline);
+        if let Some(pipeline) = pipeline {
+            pass.set_pipeline(pipeline);
             pass.set_bind_group(0, globals, &[]);
             pass.set_bind_group(1, receivers, &[]);
             mesh.draw(&mut pass, proxies, count);

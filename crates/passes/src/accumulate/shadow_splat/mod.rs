@@ -35,6 +35,7 @@ impl ShadowSplat {
             layout,
             &module,
             &[target.clone(), target.clone(), target.clone(), target],
+            &[],
         );
         Self { pipeline }
     }

@@ -16,8 +16,11 @@
 //! Outputs: direct and indirect irradiance (`Rgba32Float`), the four unnormalized weights
 //! (`Rgba32Float`) and the fallback mask (`R32Float`).
 
+use proxygi_core::IndirectOperator;
+
 use super::fullscreen;
 use super::target::{color_target, textures_bind_group, textures_layout, Target};
+use super::variants::PerOperator;
 use crate::receivers::ReceiverTargets;
 use crate::timing::PassTimer;
 
@@ -47,36 +50,33 @@ pub(crate) struct UpsampleTargets<'a> {
     pub mask: &'a Target,
 }
 
-/// The upsampling pipeline.
+/// The upsampling pipelines, one per indirect operator (the reshade fallback shades
+/// indirect light too).
 #[derive(Debug)]
 pub(crate) struct Upsampler {
-    pipeline: wgpu::RenderPipeline,
+    module: wgpu::ShaderModule,
+    layout: wgpu::PipelineLayout,
     textures_layout: wgpu::BindGroupLayout,
+    pipelines: PerOperator,
 }
 
 impl Upsampler {
     pub fn new(device: &wgpu::Device, globals: &wgpu::BindGroupLayout) -> Self {
-        let textures = textures_layout(device, "upsample::textures_layout", 10);
+        let textures_layout = textures_layout(device, "upsample::textures_layout", 10);
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("upsample::pipeline_layout"),
-            bind_group_layouts: &[Some(globals), Some(&textures)],
+            bind_group_layouts: &[Some(globals), Some(&textures_layout)],
             immediate_size: 0,
         });
-        let target = color_target(FORMAT, false);
-        let pipeline = fullscreen::pipeline(
-            device,
-            "upsample::pipeline",
-            &layout,
-            &super::shader::module(device, "upsample::shader", &[SHADER]),
-            &[target.clone(), target.clone(), target, color_target(MASK_FORMAT, false)],
-        );
-        Self { pipeline, textures_layout: textures }
+        let module = super::shader::module(device, "upsample::shader", &[SHADER]);
+        Self { module, layout, textures_layout, pipelines: PerOperator::default() }
     }
 
-    /// Upsamples `coarse` onto the `display` receivers into `out`.
+    /// Upsamples `coarse` onto the `display` receivers into `out`, with `op`'s pipeline
+    /// (built on first use).
     #[allow(clippy::too_many_arguments)]
     pub fn encode(
-        &self,
+        &mut self,
         device: &wgpu::Device,
         encoder: &mut wgpu::CommandEncoder,
         timer: &mut PassTimer,
@@ -84,7 +84,19 @@ impl Upsampler {
         coarse: CoarseInputs<'_>,
         display: &ReceiverTargets,
         out: UpsampleTargets<'_>,
+        op: IndirectOperator,
     ) {
+        let pipeline = self.pipelines.get(op, |constants| {
+            let target = color_target(FORMAT, false);
+            fullscreen::pipeline(
+                device,
+                "upsample::pipeline",
+                &self.layout,
+                &self.module,
+                &[target.clone(), target.clone(), target, color_target(MASK_FORMAT, false)],
+                constants,
+            )
+        });
         let [o0, o1, o2, o3] = coarse.occlusion.each_ref().map(|t| &t.view);
         let views = [
             o0,
@@ -112,6 +124,6 @@ impl Upsampler {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        fullscreen::draw(&mut pass, &self.pipeline, globals, &textures);
+        fullscreen::draw(&mut pass, pipeline, globals, &textures);
     }
 }

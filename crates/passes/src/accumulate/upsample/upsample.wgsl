@@ -143,6 +143,6 @@ fn fs(@builtin(position) frag: vec4<f32>) -> Upsampled {
         acc = shaded_tap(acc, t11, wb_total);
         return Upsampled(vec4<f32>(acc[0], 1.0), vec4<f32>(acc[1], 1.0), w, 1.0);
     }
-    let shade = shade_from_scratch(position.xyz, n);
+    let shade = Shade(n, n);
     return Upsampled(vec4<f32>(shade.direct, 1.0), vec4<f32>(shade.indirect, 1.0), w, 1.0);
 }
