@@ -227,3 +227,41 @@ pub struct FiguresArgs {
     #[arg(long)]
     pub quick: bool,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The headless fallback of the inspector renders with exactly `proxygi render`'s
+    /// defaults (the two lists of defaults are kept in sync by this test).
+    #[test]
+    fn headless_defaults_equal_render_defaults() {
+        let cli = Cli::try_parse_from(["proxygi", "render", "--out", "x.png"]).unwrap();
+        let Some(Command::Render(parsed)) = cli.command else { panic!("not a render command") };
+        let fallback = RenderArgs::headless_default(PathBuf::from("x.png"));
+        assert_eq!(format!("{parsed:?}"), format!("{fallback:?}"));
+    }
+
+    #[test]
+    fn scene_is_accepted_before_and_after_the_subcommand() {
+        for args in [
+            &["proxygi", "--scene", "s.json", "render", "--out", "x.exr"][..],
+            &["proxygi", "render", "--scene", "s.json", "--out", "x.exr"][..],
+        ] {
+            let cli = Cli::try_parse_from(args).unwrap();
+            assert_eq!(cli.scene.as_deref(), Some(std::path::Path::new("s.json")));
+        }
+    }
+
+    #[test]
+    fn bad_values_are_rejected_by_name() {
+        let err = Cli::try_parse_from(["proxygi", "render", "--receiver-scale", "0", "--out", "x.png"])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("--receiver-scale"), "{err}");
+        let err = Cli::try_parse_from(["proxygi", "render", "--indirect", "bogus", "--out", "x.png"])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("--indirect"), "{err}");
+    }
+}

@@ -407,15 +407,7 @@ fn run(run: &Run<'_>) -> Readback {
     if let Some(error) = pollster::block_on(scope.pop()) {
         panic!("wgpu validation error: {error}");
     }
-    Readback {
-        coarse,
-        display,
-        buffers,
-        direct,
-        indirect,
-        tables: acc.shading_tables().clone(),
-        timings,
-    }
+    Readback { coarse, display, buffers, direct, indirect, tables: acc.shading_tables().clone(), timings }
 }
 
 /// Largest errors of one comparison, each relative to its stated scale.
@@ -445,12 +437,12 @@ fn compare_coarse(r: &Readback, scene: &Scene, params: &ShadeParams) -> Errors {
             shade_point(receiver.p, receiver.n, &scene.proxies, &lighting, params, &r.tables);
         let log = r.sh16("accumulate.log_sh", t);
         let log_scale = cpu.log_sum.iter().map(|v| v.abs()).fold(SQRT_4PI, f32::max);
-        for k in 0..16 {
-            e.log_sum = e.log_sum.max((log[k] - cpu.log_sum[k]).abs() / log_scale);
+        for (gpu, cpu) in log.iter().zip(&cpu.log_sum) {
+            e.log_sum = e.log_sum.max((gpu - cpu).abs() / log_scale);
         }
         let occ = r.sh16("accumulate.occlusion", t);
-        for k in 0..16 {
-            e.occlusion = e.occlusion.max((occ[k] - cpu.occlusion[k]).abs() / SQRT_4PI);
+        for (gpu, cpu) in occ.iter().zip(&cpu.occlusion) {
+            e.occlusion = e.occlusion.max((gpu - cpu).abs() / SQRT_4PI);
         }
         e.direct = e.direct.max(max_rel3(r.buffer("accumulate.shade.direct")[t], cpu.direct, cpu.unshadowed));
         let sum = r.buffer("accumulate.indirect_sum")[t];
@@ -784,16 +776,123 @@ fn tables_upload_only_when_clamping_changes() {
     assert_eq!(acc.table_uploads(), 4);
 }
 
+/// Without proxies the passes must reproduce the unshadowed shade (and no indirect light).
 #[test]
-#[ignore]
-fn bench_tmp() {
-    let scene = plane_scene();
+fn no_proxies_give_the_unshadowed_shade() {
+    let scene = Scene { proxies: Vec::new(), ..sphere_scene() };
     let params = ShadeParams::default();
-    for size in [64u32, 256] {
-        for fallback in [Fallback::Reshade, Fallback::InterpolateShaded] {
-            let mode = AccumulationMode::new(Upsample::Bilateral, fallback);
-            let r = run(&Run { display: UVec2::splat(size), frames: 6, mode, scale: 2, ..default_run(&scene, params) });
-            eprintln!("{size} {fallback:?}: {:?}", r.timings);
+    let r = run(&default_run(&scene, params));
+    assert_within(&compare_coarse(&r, &scene, &params), "no proxies");
+    for t in r.direct.iter().zip(&r.indirect).filter(|(d, _)| d[3] > 0.0) {
+        assert_eq!(&t.1[..3], &[0.0; 3], "indirect light without proxies");
+    }
+}
+
+/// `O . (H(N) * L)` per channel, the direct term of PG07 eq. 10 for a given `O`, in f64 from
+/// the f32 inputs (`H(N) = rot(g_cos, N)`, eq. 8).
+fn direct_from_occlusion(occlusion: &[f32; 16], n: Vec3, lighting: &Lighting) -> Vec3 {
+    let g = proxygi_core::indirect::CLAMPED_COSINE_ZH3;
+    let y = proxygi_core::basis::sh16(n);
+    let h: [f32; 16] = std::array::from_fn(|k| {
+        let l = (k as f32).sqrt() as usize;
+        let scale = (4.0 * std::f64::consts::PI / (2 * l + 1) as f64).sqrt();
+        if l < 3 {
+            (scale * g[l]) as f32 * y[k]
+        } else {
+            0.0
         }
+    });
+    let mut out = [0.0f32; 3];
+    for (c, o) in out.iter_mut().enumerate() {
+        let lc: [f32; 16] = std::array::from_fn(|k| lighting.sh()[k][c]);
+        let ltilde = proxygi_core::product::mul16(&h, &lc);
+        *o = occlusion.iter().zip(&ltilde).map(|(a, b)| a * b).sum();
+    }
+    Vec3::from(out)
+}
+
+/// Eq. 11 evaluated on the CPU from the read-back coarse buffers: the weights, the fallback
+/// decision and the interpolated, display-shaded result, against the GPU's upsampling.
+#[test]
+fn upsampling_matches_eq_11_evaluated_on_the_cpu() {
+    let scene = sphere_scene();
+    let params = ShadeParams::default();
+    let lighting = lighting();
+    let (display, scale) = (UVec2::splat(64), 2);
+    let coarse = receiver_size(display, scale);
+    for upsample in [Upsample::Bilateral, Upsample::Bilinear] {
+        let mode = AccumulationMode::new(upsample, Fallback::Reshade);
+        let r = run(&Run { mode, display, scale, ..default_run(&scene, params) });
+        let weights = r.buffer("accumulate.upsample.weights");
+        let mask = r.buffer("accumulate.upsample.fallback");
+        let indirect = r.buffer("accumulate.shade.indirect");
+        let (mut worst_weight, mut worst_shade, mut interpolated) = (0.0f32, 0.0f32, 0);
+        for j in 0..display.y as usize {
+            for i in 0..display.x as usize {
+                let t = j * display.x as usize + i;
+                let Some(target) = r.display[t] else { continue };
+                let u = Vec2::new(i as f32 + 0.5, j as f32 + 0.5) / scale as f32 - 0.5;
+                let base = u.floor();
+                let f = u - base;
+                let mut w = [0.0f32; 4];
+                let mut texels = [0usize; 4];
+                for (k, (dx, dy)) in [(0, 0), (1, 0), (0, 1), (1, 1)].into_iter().enumerate() {
+                    let x = (base.x as i64 + dx).clamp(0, coarse.x as i64 - 1) as usize;
+                    let y = (base.y as i64 + dy).clamp(0, coarse.y as i64 - 1) as usize;
+                    texels[k] = y * coarse.x as usize + x;
+                    let Some(sample) = r.coarse[texels[k]] else { continue };
+                    let wb = if dx == 1 { f.x } else { 1.0 - f.x } * if dy == 1 { f.y } else { 1.0 - f.y };
+                    w[k] = match upsample {
+                        Upsample::Bilinear => wb,
+                        _ => {
+                            let eps = (mode.depth_epsilon * target.depth.abs()).max(1e-6);
+                            let wn = target.n.dot(sample.n).max(0.0).powi(32);
+                            wb * wn * eps / (eps + (target.depth - sample.depth).abs())
+                        }
+                    };
+                }
+                for k in 0..4 {
+                    worst_weight = worst_weight.max((weights[t][k] - w[k]).abs());
+                }
+                let total: f32 = w.iter().sum();
+                let fallback = match upsample {
+                    Upsample::Bilinear => total <= 0.0,
+                    _ => total < mode.fallback_threshold,
+                };
+                // Skip totals within rounding of the threshold, where either decision is right.
+                if (total - mode.fallback_threshold).abs() > 1e-4 || upsample == Upsample::Bilinear {
+                    assert_eq!(mask[t][0] == 1.0, fallback, "fallback decision at ({i}, {j}), total {total}");
+                }
+                if fallback {
+                    continue;
+                }
+                let mut occlusion = [0.0f32; 16];
+                let mut ind = Vec3::ZERO;
+                for k in 0..4 {
+                    let o = r.sh16("accumulate.occlusion", texels[k]);
+                    for (acc, v) in occlusion.iter_mut().zip(o) {
+                        *acc += w[k] / total * v;
+                    }
+                    ind += w[k] / total * Vec3::from_slice(&indirect[texels[k]][..3]);
+                }
+                let direct = direct_from_occlusion(&occlusion, target.n, &lighting);
+                let unshadowed = direct_from_occlusion(
+                    &std::array::from_fn(|k| if k == 0 { SQRT_4PI } else { 0.0 }),
+                    target.n,
+                    &lighting,
+                );
+                worst_shade = worst_shade.max(max_rel3(r.direct[t], direct, unshadowed));
+                worst_shade = worst_shade.max(max_rel3(r.indirect[t], ind, unshadowed));
+                interpolated += 1;
+            }
+        }
+        eprintln!(
+            "{upsample:?}: {interpolated} interpolated pixels, weights {worst_weight}, shade {worst_shade}"
+        );
+        assert!(interpolated > 2000);
+        // Weights in [0, 1] from a handful of f32 operations (x^32 by squarings on the GPU,
+        // powi here): 1e-5 absolute.
+        assert!(worst_weight < 1e-5, "{upsample:?}: weights differ by {worst_weight}");
+        assert!(worst_shade < SHADE_TOL, "{upsample:?}: upsampled shading differs by {worst_shade}");
     }
 }

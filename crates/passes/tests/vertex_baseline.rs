@@ -36,7 +36,7 @@ fn vertex_shades_match_the_cpu_shader() {
     let (device, queue) = (&gpu.device, &gpu.queue);
     let scene = Scene::default_scene();
     let pose = scene.pose_at(scene.time);
-    let mesh = mesh_of(&scene, 4_000);
+    let mesh = mesh_of(&scene, 16_000);
     let tables = proxygi_tables::generate(&proxygi_tables::TableSpec::default());
     let lighting = Lighting::new(scene.environment.sh);
     let size = UVec2::new(64, 48);

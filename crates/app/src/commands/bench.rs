@@ -269,7 +269,7 @@ fn vertex_comparison(
     let (device, queue) = (&gpu.device, &gpu.queue);
     let (w, h) = display_size(args);
     let pose = scene.pose_at(scene.time);
-    let target = if args.quick { 8_000 } else { DEFAULT_TARGET_VERTICES };
+    let target = if args.quick { 16_000 } else { DEFAULT_TARGET_VERTICES };
     let mesh = build_receiver_mesh(scene, &pose, &ReceiverMeshSpec { target_vertices: target, ..ReceiverMeshSpec::default() })
         .context("building the receiver mesh")?;
     let tables = proxygi_tables::generate(&proxygi_tables::TableSpec::default());

@@ -21,7 +21,7 @@ use super::{Context, Options};
 /// Receiver scales compared (4x, 16x, 64x fewer samples).
 pub const SCALES: [u32; 3] = [2, 4, 8];
 
-struct Result {
+struct Trial {
     scale: u32,
     mode: Upsample,
     irradiance: ErrorSums,
@@ -55,7 +55,7 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
             let frame = render_frame(&ctx.gpu, scene, scene.time, &settings(mode, scale))?;
             let mask = covered(&[&frame.layers, &full.layers]);
             let (flip_mean, flip_map) = flip(&frame.rgb8, &full.rgb8, size, size);
-            results.push(Result {
+            results.push(Trial {
                 scale,
                 mode,
                 irradiance: ErrorSums::of(&frame.layers.irradiance, &full.layers.irradiance, &mask),
@@ -86,7 +86,7 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
             continue;
         };
         let samples = scale * scale;
-        let flip_crop = |r: &Result| crop_zoom(&heat_map(&r.flip_map, size, size, 1.0, None), cx, cy, crop, crop, zoom);
+        let flip_crop = |r: &Trial| crop_zoom(&heat_map(&r.flip_map, size, size, 1.0, None), cx, cy, crop, crop, zoom);
         rows.push(vec![
             Panel::new(crop_zoom(&bilateral.rgb, cx, cy, crop, crop, zoom), format!("bilateral {samples}x")),
             Panel::new(crop_zoom(&bilinear.rgb, cx, cy, crop, crop, zoom), format!("bilinear {samples}x")),
@@ -96,12 +96,12 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
     }
     write_sheet(&out.join("fig7_upsampling.png"), &rows)?;
 
-    let curve = |mode, metric: &dyn Fn(&Result) -> f64| -> Vec<(f64, f64)> {
+    let curve = |mode, metric: &dyn Fn(&Trial) -> f64| -> Vec<(f64, f64)> {
         results.iter().filter(|r| r.mode == mode).map(|r| (f64::from(r.scale * r.scale), metric(r))).collect()
     };
     let series = |label: &str, points, colour| Series { label: label.into(), points, colour, dashed: false };
-    let rmse = |r: &Result| r.irradiance.relative_rmse();
-    let flip_of = |r: &Result| r.flip_mean;
+    let rmse = |r: &Trial| r.irradiance.relative_rmse();
+    let flip_of = |r: &Trial| r.flip_mean;
     write_plots(
         &out.join("fig7_error.png"),
         &[

@@ -92,7 +92,7 @@ impl Options {
             image_size: 96,
             timing_size: 128,
             reps: Repetitions { warmup: 1, timed: 2 },
-            mesh_vertices: 8_000,
+            mesh_vertices: 16_000,
         }
     }
 }

@@ -160,7 +160,7 @@ pub fn dropped_files(ctx: &egui::Context) -> Vec<(Option<FileKind>, PathBuf)> {
         i.raw
             .dropped_files
             .iter()
-            .filter_map(|f| f.path.clone())
+            .map(|f| f.path().to_path_buf())
             .map(|p| (FileKind::of_path(&p), p))
             .collect()
     })

@@ -50,7 +50,7 @@ pub fn split_ui(
         egui::pos2(x - DIVIDER_GRAB, rect.top()),
         egui::pos2(x + DIVIDER_GRAB, rect.bottom()),
     );
-    let response = ui.interact(grab, ui.id().with("split_divider"), egui::Sense::drag());
+    let response = ui.interact(grab, ui.scope_id().with("split_divider"), egui::Sense::drag());
     let mut new_divider = divider;
     if response.dragged() {
         if let Some(pos) = response.interact_pointer_pos() {

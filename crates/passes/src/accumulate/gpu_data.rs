@@ -1,12 +1,19 @@
-//! The accumulation passes' GPU structs, each defined once here. Keep in sync with
-//! `common.wgsl` (`Params`, `Lighting`, `Proxy`).
+//! The accumulation passes' GPU structs, each defined once here (crate-visible, for every pass
+//! that includes `common.wgsl`). Keep in sync with `common.wgsl` (`Params`, `Lighting`,
+//! `Proxy`, and the pipeline constant `INDIRECT_OPERATOR`).
 
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec3};
 use proxygi_core::shader::Lighting;
 use proxygi_core::{IndirectOperator, Proxy, ShadeParams};
 
-/// The value of the WGSL pipeline constant `INDIRECT_OPERATOR` (`common.wgsl`) for `op`.
+use super::{AccumulationMode, Fallback, Upsample};
+
+/// Name of the WGSL pipeline-overridable constant selecting the indirect operator
+/// (`common.wgsl`); every pipeline that calls `indirect_term` must set it.
+pub(crate) const INDIRECT_OPERATOR: &str = "INDIRECT_OPERATOR";
+
+/// The value of [`INDIRECT_OPERATOR`] for `op`.
 pub(crate) fn indirect_operator_constant(op: IndirectOperator) -> f64 {
     match op {
         IndirectOperator::Off => 0.0,
@@ -16,7 +23,10 @@ pub(crate) fn indirect_operator_constant(op: IndirectOperator) -> f64 {
     }
 }
 
-use super::{AccumulationMode, Fallback, Upsample};
+/// The pipeline constants (`PipelineCompilationOptions::constants`) selecting `op`.
+pub(crate) fn pipeline_constants(op: IndirectOperator) -> [(&'static str, f64); 1] {
+    [(INDIRECT_OPERATOR, indirect_operator_constant(op))]
+}
 
 /// `Params` of `common.wgsl`: the technique's parameters and the per-frame values.
 #[repr(C)]

@@ -9,6 +9,8 @@
 //!                 exponentiate -> O_p = exp*(sum) (4 x Rgba32Float)     PG07 eq. 4 (HYB)
 //!                 coarse_shade -> O_p.Ltilde(N), xi_p, xi_p sum          PG07 eq. 10, 12
 //!  receivers (display) --> upsample -> direct, indirect at display res   PG07 eq. 11, sec. 4.2
+//!                            |  unmatched pixels (list, indirect dispatch)
+//!                            +--> reshade (compute): shade_point from scratch   sec. 4.2
 //! ```
 //!
 //! With [`Upsample::Full`] the proxies are accumulated at display resolution and the coarse
@@ -18,14 +20,17 @@
 //!
 //! Device requirements: `FLOAT32_BLENDABLE` (additive `Rgba32Float`) and 64 colour-attachment
 //! bytes per sample (four `Rgba32Float` targets), as [`crate::gpu::required_limits`] asks.
+//! Everything else is core WebGPU: storage buffers and atomics in fragment shaders (the
+//! fallback list), `rgba32float` write-only storage textures and indirect dispatch (the
+//! reshade), and pipeline-overridable constants (one pipeline per indirect operator).
 
 mod bounding_mesh;
 mod exponentiate;
 mod fullscreen;
-mod gpu_data;
+pub(crate) mod gpu_data;
 mod gpu_tables;
 mod indirect_splat;
-mod shader;
+pub(crate) mod shader;
 mod shadow_splat;
 mod splat;
 mod target;
@@ -173,16 +178,18 @@ struct DisplayTargets {
     indirect: Target,
     weights: Target,
     mask: Target,
+    fallback_list: wgpu::Buffer,
 }
 
 impl DisplayTargets {
     fn new(device: &wgpu::Device, size: UVec2) -> Self {
         Self {
             size,
-            direct: Target::new(device, "accumulate.upsampled.direct", size, upsample::FORMAT),
-            indirect: Target::new(device, "accumulate.upsampled.indirect", size, upsample::FORMAT),
+            direct: Target::storage(device, "accumulate.upsampled.direct", size, upsample::FORMAT),
+            indirect: Target::storage(device, "accumulate.upsampled.indirect", size, upsample::FORMAT),
             weights: Target::new(device, "accumulate.upsample.weights", size, upsample::FORMAT),
             mask: Target::new(device, "accumulate.upsample.fallback", size, upsample::MASK_FORMAT),
+            fallback_list: upsample::fallback_list(device, u64::from(size.x) * u64::from(size.y)),
         }
     }
 }
@@ -238,13 +245,15 @@ fn globals_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
         count: None,
     };
     let storage = wgpu::BufferBindingType::Storage { read_only: true };
+    // Storage buffers stay out of the vertex stage (the splats read proxies as instances).
+    let per_pixel = wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE;
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("accumulate::globals_layout"),
         entries: &[
-            entry(0, wgpu::ShaderStages::VERTEX_FRAGMENT, wgpu::BufferBindingType::Uniform),
-            entry(1, wgpu::ShaderStages::FRAGMENT, wgpu::BufferBindingType::Uniform),
-            entry(2, wgpu::ShaderStages::FRAGMENT, storage),
-            entry(3, wgpu::ShaderStages::FRAGMENT, storage),
+            entry(0, wgpu::ShaderStages::VERTEX | per_pixel, wgpu::BufferBindingType::Uniform),
+            entry(1, per_pixel, wgpu::BufferBindingType::Uniform),
+            entry(2, per_pixel, storage),
+            entry(3, per_pixel, storage),
         ],
     })
 }
@@ -252,8 +261,9 @@ fn globals_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
 impl ProxyAccumulation {
     /// Builds the pipelines and uploads `tables` (the unclamped tables of
     /// `proxygi_tables::generate`; they are smoothly clamped here for the parameters given to
-    /// [`Self::set_params`], default [`ShadeParams`] until then). The targets are 1 x 1
-    /// until [`Self::resize`] or the first [`Self::encode`].
+    /// [`Self::set_params`], default [`ShadeParams`] until then). Until [`Self::set_params`]
+    /// the lighting is zero; until [`Self::resize`] or the first [`Self::encode`] the targets
+    /// are 1 x 1.
     #[must_use]
     pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, tables: &ShadingTables) -> Self {
         let params = ShadeParams::default();
@@ -391,7 +401,7 @@ impl ProxyAccumulation {
     ) -> Result<u32, AccumulationError> {
         let stride = std::mem::size_of::<GpuProxy>() as u64;
         let limits = device.limits();
-        let max = u64::from(limits.max_storage_buffer_binding_size).min(limits.max_buffer_size) / stride;
+        let max = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size) / stride;
         let count = proxies.len() as u64;
         if count > max {
             return Err(AccumulationError::TooManyProxies { count: proxies.len(), max });
@@ -407,8 +417,10 @@ impl ProxyAccumulation {
                 &self.proxies,
             );
         }
-        let gpu: Vec<GpuProxy> = proxies.iter().map(GpuProxy::from).collect();
-        queue.write_buffer(&self.proxies.buffer, 0, bytemuck::cast_slice(&gpu));
+        if !proxies.is_empty() {
+            let gpu: Vec<GpuProxy> = proxies.iter().map(GpuProxy::from).collect();
+            queue.write_buffer(&self.proxies.buffer, 0, bytemuck::cast_slice(&gpu));
+        }
         // `count <= max`, and `max` fits u32 for every real device; saturate regardless.
         Ok(u32::try_from(count).unwrap_or(u32::MAX))
     }
@@ -496,8 +508,9 @@ impl ProxyAccumulation {
                     indirect: &display.indirect,
                     weights: &display.weights,
                     mask: &display.mask,
+                    fallback_list: &display.fallback_list,
                 },
-                self.params.indirect,
+                (self.mode.fallback == Fallback::Reshade).then_some(self.params.indirect),
             );
         }
         Ok(())

@@ -49,6 +49,7 @@ mod tests {
             ("exponentiate", &[super::super::exponentiate::EXPONENTIATE_SHADER][..]),
             ("coarse_shade", &[super::super::exponentiate::COARSE_SHADE_SHADER][..]),
             ("upsample", &[super::super::upsample::SHADER][..]),
+            ("reshade", &[super::super::upsample::RESHADE_SHADER][..]),
         ] {
             let src = source(parts);
             let module = naga::front::wgsl::parse_str(&src)

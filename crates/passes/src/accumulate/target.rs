@@ -12,6 +12,21 @@ pub(crate) struct Target {
 impl Target {
     /// A `size` texture of `format`, renderable, sampleable and copyable (for read-back).
     pub fn new(device: &wgpu::Device, label: &str, size: UVec2, format: wgpu::TextureFormat) -> Self {
+        Self::with_usage(device, label, size, format, wgpu::TextureUsages::empty())
+    }
+
+    /// [`Self::new`] that compute passes may also write as a storage texture.
+    pub fn storage(device: &wgpu::Device, label: &str, size: UVec2, format: wgpu::TextureFormat) -> Self {
+        Self::with_usage(device, label, size, format, wgpu::TextureUsages::STORAGE_BINDING)
+    }
+
+    fn with_usage(
+        device: &wgpu::Device,
+        label: &str,
+        size: UVec2,
+        format: wgpu::TextureFormat,
+        extra: wgpu::TextureUsages,
+    ) -> Self {
         let texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some(label),
             size: wgpu::Extent3d { width: size.x, height: size.y, depth_or_array_layers: 1 },
@@ -21,7 +36,8 @@ impl Target {
             format,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT
                 | wgpu::TextureUsages::TEXTURE_BINDING
-                | wgpu::TextureUsages::COPY_SRC,
+                | wgpu::TextureUsages::COPY_SRC
+                | extra,
             view_formats: &[],
         });
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
@@ -42,23 +58,53 @@ impl Target {
     }
 }
 
-/// A bind group layout of `count` unfilterable 2D float textures at bindings `0..count`,
-/// visible to the fragment stage.
-pub(crate) fn textures_layout(device: &wgpu::Device, label: &str, count: u32) -> wgpu::BindGroupLayout {
-    let entries: Vec<wgpu::BindGroupLayoutEntry> = (0..count)
-        .map(|binding| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                view_dimension: wgpu::TextureViewDimension::D2,
-                multisampled: false,
-            },
+/// An unfilterable 2D float texture binding (`texture_2d<f32>` read with `textureLoad`).
+pub(crate) const FLOAT_TEXTURE: wgpu::BindingType = wgpu::BindingType::Texture {
+    sample_type: wgpu::TextureSampleType::Float { filterable: false },
+    view_dimension: wgpu::TextureViewDimension::D2,
+    multisampled: false,
+};
+
+/// A bind group layout with `types[i]` at binding `i`, visible to `visibility`.
+pub(crate) fn layout(
+    device: &wgpu::Device,
+    label: &str,
+    visibility: wgpu::ShaderStages,
+    types: &[wgpu::BindingType],
+) -> wgpu::BindGroupLayout {
+    let entries: Vec<wgpu::BindGroupLayoutEntry> = types
+        .iter()
+        .enumerate()
+        .map(|(binding, ty)| wgpu::BindGroupLayoutEntry {
+            binding: binding as u32,
+            visibility,
+            ty: *ty,
             count: None,
         })
         .collect();
     device
         .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(label), entries: &entries })
+}
+
+/// A bind group layout of `count` [`FLOAT_TEXTURE`]s at bindings `0..count`, visible to the
+/// fragment stage.
+pub(crate) fn textures_layout(device: &wgpu::Device, label: &str, count: usize) -> wgpu::BindGroupLayout {
+    layout(device, label, wgpu::ShaderStages::FRAGMENT, &vec![FLOAT_TEXTURE; count])
+}
+
+/// A bind group with `resources[i]` at binding `i`.
+pub(crate) fn bind_group(
+    device: &wgpu::Device,
+    label: &str,
+    layout: &wgpu::BindGroupLayout,
+    resources: Vec<wgpu::BindingResource<'_>>,
+) -> wgpu::BindGroup {
+    let entries: Vec<wgpu::BindGroupEntry> = resources
+        .into_iter()
+        .enumerate()
+        .map(|(binding, resource)| wgpu::BindGroupEntry { binding: binding as u32, resource })
+        .collect();
+    device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some(label), layout, entries: &entries })
 }
 
 /// A bind group of `views` at bindings `0..views.len()` for a [`textures_layout`].
@@ -68,15 +114,7 @@ pub(crate) fn textures_bind_group(
     layout: &wgpu::BindGroupLayout,
     views: &[&wgpu::TextureView],
 ) -> wgpu::BindGroup {
-    let entries: Vec<wgpu::BindGroupEntry> = views
-        .iter()
-        .enumerate()
-        .map(|(binding, view)| wgpu::BindGroupEntry {
-            binding: binding as u32,
-            resource: wgpu::BindingResource::TextureView(view),
-        })
-        .collect();
-    device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some(label), layout, entries: &entries })
+    bind_group(device, label, layout, views.iter().map(|v| wgpu::BindingResource::TextureView(v)).collect())
 }
 
 /// A color target state of `format`, additively blended when `additive`.

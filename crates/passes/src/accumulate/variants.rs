@@ -6,22 +6,25 @@
 
 use proxygi_core::IndirectOperator;
 
-use super::gpu_data::indirect_operator_constant;
+use super::gpu_data::pipeline_constants;
 
-/// Up to one pipeline per [`IndirectOperator`].
-#[derive(Debug, Default)]
-pub(crate) struct PerOperator {
-    pipelines: [Option<wgpu::RenderPipeline>; 4],
+/// Up to one pipeline (render or compute) per [`IndirectOperator`].
+#[derive(Debug)]
+pub(crate) struct PerOperator<P> {
+    pipelines: [Option<P>; 4],
 }
 
-impl PerOperator {
+impl<P> Default for PerOperator<P> {
+    fn default() -> Self {
+        Self { pipelines: [None, None, None, None] }
+    }
+}
+
+impl<P> PerOperator<P> {
     /// The pipeline for `op`, built with `build(constants)` if it does not exist yet.
-    pub fn get(
-        &mut self,
-        op: IndirectOperator,
-        build: impl FnOnce(&[(&str, f64)]) -> wgpu::RenderPipeline,
-    ) -> &wgpu::RenderPipeline {
-        let value = indirect_operator_constant(op);
-        self.pipelines[value as usize].get_or_insert_with(|| build(&[("INDIRECT_OPERATOR", value)]))
+    pub fn get(&mut self, op: IndirectOperator, build: impl FnOnce(&[(&str, f64)]) -> P) -> &P {
+        let constants = pipeline_constants(op);
+        // The constant's value is the operator's index, 0..4.
+        self.pipelines[constants[0].1 as usize].get_or_insert_with(|| build(&constants))
     }
 }

@@ -19,30 +19,24 @@
 //! every proxy at every vertex (SHEXP's per-vertex loop; no splatting, no sphere-of-influence
 //! culling beyond the oracle's test).
 //!
-//! The uniform, lighting and proxy structs below mirror `accumulate/common.wgsl` (their Rust
-//! twins in `accumulate::gpu_data` are private to that module).
+//! The uniforms, the proxy list, the shader assembly and the operator specialization (the
+//! pipeline constant `INDIRECT_OPERATOR`) are the accumulation's own (`accumulate::gpu_data`,
+//! `accumulate::shader`).
 
-use glam::{Mat4, UVec2, Vec3};
+use glam::{UVec2, Vec3};
 use proxygi_core::shader::Lighting;
 use proxygi_core::{IndirectOperator, Proxy, ShadeParams, ShadingTables};
 use proxygi_scene::layers::FrameLayers;
 use proxygi_scene::receiver_mesh::ReceiverMesh;
 
+use crate::accumulate::gpu_data::{indirect_operator_constant, GpuLighting, GpuParams, GpuProxy, INDIRECT_OPERATOR};
+use crate::accumulate::{shader, AccumulationMode};
 use crate::error::RenderError;
 use crate::readback;
 use crate::receivers::DEPTH_FORMAT;
 use crate::timing::PassTimer;
 use crate::view::FrameView;
 
-/// The shared snippets of the accumulation passes, in `accumulate/shader.rs`'s order.
-const PRELUDE: [&str; 6] = [
-    include_str!("../accumulate/common.wgsl"),
-    include_str!("../accumulate/sh.wgsl"),
-    proxygi_tables::TABLES_WGSL,
-    include_str!("../../../core/src/product_gen.wgsl"),
-    include_str!("../accumulate/proxy_terms.wgsl"),
-    include_str!("../accumulate/shade.wgsl"),
-];
 const SHADER: &str = include_str!("vertex_baseline.wgsl");
 
 /// Format of the four output targets.
@@ -55,84 +49,8 @@ const WORKGROUP: u32 = 64;
 /// `vertex_baseline.wgsl`.
 #[must_use]
 pub fn shader_source() -> String {
-    PRELUDE.iter().chain([&SHADER]).copied().collect::<Vec<_>>().join("\n")
+    shader::source(&[SHADER])
 }
-
-/// `Params` of `accumulate/common.wgsl`; only the shading fields and `clip_from_world` are
-/// read here. Keep in sync with it.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-struct GpuParams {
-    clip_from_world: [f32; 16],
-    eta_shadow: f32,
-    eta_indirect: f32,
-    exp_squarings: u32,
-    proxy_count: u32,
-    shadows: u32,
-    replacement_rules: u32,
-    indirect_operator: u32,
-    upsample: u32,
-    fallback: u32,
-    scale: u32,
-    depth_epsilon: f32,
-    fallback_threshold: f32,
-}
-
-const _: () = assert!(std::mem::size_of::<GpuParams>() == 112);
-
-impl GpuParams {
-    fn new(params: &ShadeParams, clip_from_world: Mat4, proxy_count: u32) -> Self {
-        Self {
-            clip_from_world: clip_from_world.to_cols_array(),
-            eta_shadow: params.eta_shadow,
-            eta_indirect: params.eta_indirect,
-            exp_squarings: params.exp_squarings,
-            proxy_count,
-            shadows: u32::from(params.shadows),
-            replacement_rules: u32::from(params.replacement_rules),
-            indirect_operator: match params.indirect {
-                IndirectOperator::Off => 0,
-                IndirectOperator::Point => 1,
-                IndirectOperator::Averaged => 2,
-                IndirectOperator::Exact => 3,
-            },
-            upsample: 0,
-            fallback: 0,
-            scale: 1,
-            depth_epsilon: 0.0,
-            fallback_threshold: 0.0,
-        }
-    }
-}
-
-/// `Lighting` of `accumulate/common.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-struct GpuLighting {
-    sh: [[f32; 4]; 16],
-    irradiance: [[f32; 4]; 9],
-}
-
-const _: () = assert!(std::mem::size_of::<GpuLighting>() == 25 * 16);
-
-impl From<&Lighting> for GpuLighting {
-    fn from(lighting: &Lighting) -> Self {
-        Self {
-            sh: lighting.sh().map(|v| v.extend(0.0).to_array()),
-            irradiance: lighting.irradiance().map(|v| v.extend(0.0).to_array()),
-        }
-    }
-}
-
-/// `Proxy` of `accumulate/common.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-struct GpuProxy {
-    center_radius: [f32; 4],
-    albedo: [f32; 4],
-}
-
-const _: () = assert!(std::mem::size_of::<GpuProxy>() == 32);
 
 /// `VertexShade` of `vertex_baseline.wgsl`.
 #[repr(C)]
@@ -212,7 +130,10 @@ pub struct VertexBaseline {
     params: ShadeParams,
     mesh: MeshBuffers,
     mesh_group: wgpu::BindGroup,
-    shade_pipeline: wgpu::ComputePipeline,
+    module: wgpu::ShaderModule,
+    shade_layout: wgpu::PipelineLayout,
+    /// The per-vertex shading pipeline per indirect operator, built on first use.
+    shade_pipelines: [Option<wgpu::ComputePipeline>; 4],
     raster_pipeline: wgpu::RenderPipeline,
     targets: Targets,
     timer: PassTimer,
@@ -387,17 +308,6 @@ impl VertexBaseline {
             bind_group_layouts: &[Some(&globals_layout), Some(&mesh_layout)],
             immediate_size: 0,
         });
-        let shade_pipeline = crate::gpu::create_compute_pipeline(
-            device,
-            &wgpu::ComputePipelineDescriptor {
-                label: Some("vertex_baseline::shade_pipeline"),
-                layout: Some(&shade_layout),
-                module: &module,
-                entry_point: Some("shade_vertices"),
-                compilation_options: wgpu::PipelineCompilationOptions::default(),
-                cache: None,
-            },
-        );
         let raster_pipeline = Self::raster_pipeline(device, &module, &globals_layout);
         Self {
             globals_layout,
@@ -412,11 +322,35 @@ impl VertexBaseline {
             params: *params,
             mesh: buffers,
             mesh_group,
-            shade_pipeline,
+            module,
+            shade_layout,
+            shade_pipelines: [None, None, None, None],
             raster_pipeline,
             targets: Targets::new(device, size),
             timer: PassTimer::new(device, queue),
         }
+    }
+
+    /// Builds the shading pipeline of the current operator unless it exists; returns its slot.
+    fn ensure_shade_pipeline(&mut self, device: &wgpu::Device, op: IndirectOperator) -> usize {
+        let value = indirect_operator_constant(op);
+        // The constant is 0..=3 by construction.
+        let slot = value as usize;
+        if self.shade_pipelines[slot].is_none() {
+            let constants = [(INDIRECT_OPERATOR, value)];
+            self.shade_pipelines[slot] = Some(crate::gpu::create_compute_pipeline(
+                device,
+                &wgpu::ComputePipelineDescriptor {
+                    label: Some("vertex_baseline::shade_pipeline"),
+                    layout: Some(&self.shade_layout),
+                    module: &self.module,
+                    entry_point: Some("shade_vertices"),
+                    compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
+                    cache: None,
+                },
+            ));
+        }
+        slot
     }
 
     fn raster_pipeline(device: &wgpu::Device, module: &wgpu::ShaderModule, globals_layout: &wgpu::BindGroupLayout) -> wgpu::RenderPipeline {
@@ -561,26 +495,29 @@ impl VertexBaseline {
             }
             let gpu: Vec<GpuProxy> = proxies
                 .iter()
-                .map(|p| GpuProxy { center_radius: p.center.extend(p.radius).to_array(), albedo: p.albedo.extend(0.0).to_array() })
+                .map(GpuProxy::from)
                 .collect();
             queue.write_buffer(&self.proxies, 0, bytemuck::cast_slice(&gpu));
             // `count * 32` fits a storage binding, so `count` fits u32.
-            let params = GpuParams::new(&self.params, view.clip_from_world, count as u32);
+            let params = GpuParams::new(&self.params, &AccumulationMode::default(), view.clip_from_world, count as u32, 1);
             queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&params));
             let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("vertex_baseline::frame") });
-            self.encode(&mut encoder);
+            let slot = self.ensure_shade_pipeline(device, self.params.indirect);
+            self.encode(&mut encoder, slot);
             self.timer.resolve(&mut encoder);
             queue.submit([encoder.finish()]);
         })
     }
 
-    fn encode(&mut self, encoder: &mut wgpu::CommandEncoder) {
+    fn encode(&mut self, encoder: &mut wgpu::CommandEncoder, slot: usize) {
         {
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some("vertex.shade"),
                 timestamp_writes: self.timer.compute_writes("vertex.shade"),
             });
-            pass.set_pipeline(&self.shade_pipeline);
+            if let Some(pipeline) = &self.shade_pipelines[slot] {
+                pass.set_pipeline(pipeline);
+            }
             pass.set_bind_group(0, &self.globals, &[]);
             pass.set_bind_group(1, &self.mesh_group, &[]);
             pass.dispatch_workgroups(self.mesh.vertex_count.div_ceil(WORKGROUP), 1, 1);

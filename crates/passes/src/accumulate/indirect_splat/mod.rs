@@ -26,7 +26,7 @@ pub(crate) const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 pub(crate) struct IndirectSplat {
     module: wgpu::ShaderModule,
     layout: wgpu::PipelineLayout,
-    pipelines: PerOperator,
+    pipelines: PerOperator<wgpu::RenderPipeline>,
 }
 
 impl IndirectSplat {

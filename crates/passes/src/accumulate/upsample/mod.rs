@@ -8,8 +8,10 @@
 //! interpolates the occlusion vectors `O_p` and the indirect shading, then shades the direct
 //! term at display resolution, `O_p . Ltilde(N_display)`. Where the unnormalized weights sum
 //! below `fallback_threshold` it either shades the pixel from scratch with the whole proxy
-//! list ([`super::Fallback::Reshade`], a branch taken by those pixels only) or interpolates the
-//! shaded coarse results bilinearly ([`super::Fallback::InterpolateShaded`]). The bilinear
+//! list ([`super::Fallback::Reshade`]: the upsampling appends the pixel to a list, and a
+//! compute pass dispatched indirectly over that list runs the full per-point shader for those
+//! pixels only) or interpolates the shaded coarse results bilinearly
+//! ([`super::Fallback::InterpolateShaded`]). The bilinear
 //! comparison mode uses `w^b` alone (samples without a receiver excluded) and falls back
 //! only where no sample has a receiver.
 //!
@@ -17,22 +19,45 @@
 //! (`Rgba32Float`) and the fallback mask (`R32Float`).
 
 use proxygi_core::IndirectOperator;
+use wgpu::util::DeviceExt;
 
 use super::fullscreen;
-use super::target::{color_target, textures_bind_group, textures_layout, Target};
+use super::target::{bind_group, color_target, layout, Target, FLOAT_TEXTURE};
 use super::variants::PerOperator;
 use crate::receivers::ReceiverTargets;
 use crate::timing::PassTimer;
 
-/// The pass's WGSL.
+/// The upsampling's WGSL.
 pub(crate) const SHADER: &str = include_str!("upsample.wgsl");
+/// The reshade fallback's WGSL.
+pub(crate) const RESHADE_SHADER: &str = include_str!("reshade.wgsl");
 
 const LABEL: &str = "accumulate.upsample";
+const RESHADE_LABEL: &str = "accumulate.reshade";
 
 /// Format of the direct and indirect irradiance and of the weights.
 pub(crate) const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 /// Format of the fallback mask.
 pub(crate) const MASK_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
+
+/// The fallback list's header: indirect dispatch counts `(x, 1, 1)` and the pixel count, as
+/// each frame starts (`FallbackList` in `upsample.wgsl`).
+const LIST_HEADER: [u32; 4] = [0, 1, 1, 0];
+
+/// The fallback list for a display of `pixels` pixels (header, then one `u32` per pixel).
+pub(crate) fn fallback_list(device: &wgpu::Device, pixels: u64) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("upsample::fallback_list"),
+        size: std::mem::size_of_val(&LIST_HEADER) as u64 + 4 * pixels,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
+}
+
+/// `target`'s view as a binding.
+fn texture(target: &Target) -> wgpu::BindingResource<'_> {
+    wgpu::BindingResource::TextureView(&target.view)
+}
 
 /// The coarse inputs of the upsampling.
 pub(crate) struct CoarseInputs<'a> {
@@ -42,38 +67,96 @@ pub(crate) struct CoarseInputs<'a> {
     pub receivers: &'a ReceiverTargets,
 }
 
-/// The display-resolution outputs.
+/// The display-resolution outputs; `direct` and `indirect` need storage usage.
 pub(crate) struct UpsampleTargets<'a> {
     pub direct: &'a Target,
     pub indirect: &'a Target,
     pub weights: &'a Target,
     pub mask: &'a Target,
+    pub fallback_list: &'a wgpu::Buffer,
 }
 
-/// The upsampling pipelines, one per indirect operator (the reshade fallback shades
-/// indirect light too).
+/// The upsampling pipeline and the reshade pipelines (one per indirect operator).
 #[derive(Debug)]
 pub(crate) struct Upsampler {
-    module: wgpu::ShaderModule,
-    layout: wgpu::PipelineLayout,
+    pipeline: wgpu::RenderPipeline,
     textures_layout: wgpu::BindGroupLayout,
-    pipelines: PerOperator,
+    reshade_module: wgpu::ShaderModule,
+    reshade_layout: wgpu::PipelineLayout,
+    reshade_textures_layout: wgpu::BindGroupLayout,
+    reshade: PerOperator<wgpu::ComputePipeline>,
+    list_header: wgpu::Buffer,
 }
 
 impl Upsampler {
     pub fn new(device: &wgpu::Device, globals: &wgpu::BindGroupLayout) -> Self {
-        let textures_layout = textures_layout(device, "upsample::textures_layout", 10);
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        let mut types = vec![FLOAT_TEXTURE; 10];
+        types.push(wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only: false },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        });
+        let textures_layout =
+            layout(device, "upsample::textures_layout", wgpu::ShaderStages::FRAGMENT, &types);
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("upsample::pipeline_layout"),
             bind_group_layouts: &[Some(globals), Some(&textures_layout)],
             immediate_size: 0,
         });
-        let module = super::shader::module(device, "upsample::shader", &[SHADER]);
-        Self { module, layout, textures_layout, pipelines: PerOperator::default() }
+        let target = color_target(FORMAT, false);
+        let pipeline = fullscreen::pipeline(
+            device,
+            "upsample::pipeline",
+            &pipeline_layout,
+            &super::shader::module(device, "upsample::shader", &[SHADER]),
+            &[target.clone(), target.clone(), target, color_target(MASK_FORMAT, false)],
+            &[],
+        );
+        let storage_texture = wgpu::BindingType::StorageTexture {
+            access: wgpu::StorageTextureAccess::WriteOnly,
+            format: FORMAT,
+            view_dimension: wgpu::TextureViewDimension::D2,
+        };
+        let reshade_textures_layout = layout(
+            device,
+            "reshade::textures_layout",
+            wgpu::ShaderStages::COMPUTE,
+            &[
+                FLOAT_TEXTURE,
+                FLOAT_TEXTURE,
+                wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Storage { read_only: true },
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                storage_texture,
+                storage_texture,
+            ],
+        );
+        let reshade_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("reshade::pipeline_layout"),
+            bind_group_layouts: &[Some(globals), Some(&reshade_textures_layout)],
+            immediate_size: 0,
+        });
+        let list_header = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("upsample::fallback_list_header"),
+            contents: bytemuck::cast_slice(&LIST_HEADER),
+            usage: wgpu::BufferUsages::COPY_SRC,
+        });
+        Self {
+            pipeline,
+            textures_layout,
+            reshade_module: super::shader::module(device, "reshade::shader", &[RESHADE_SHADER]),
+            reshade_layout,
+            reshade_textures_layout,
+            reshade: PerOperator::default(),
+            list_header,
+        }
     }
 
-    /// Upsamples `coarse` onto the `display` receivers into `out`, with `op`'s pipeline
-    /// (built on first use).
+    /// Upsamples `coarse` onto the `display` receivers into `out`; when `reshade`, then
+    /// shades the listed fallback pixels from scratch with `op`'s pipeline (built on first
+    /// use).
     #[allow(clippy::too_many_arguments)]
     pub fn encode(
         &mut self,
@@ -84,46 +167,66 @@ impl Upsampler {
         coarse: CoarseInputs<'_>,
         display: &ReceiverTargets,
         out: UpsampleTargets<'_>,
-        op: IndirectOperator,
+        reshade: Option<IndirectOperator>,
     ) {
-        let pipeline = self.pipelines.get(op, |constants| {
-            let target = color_target(FORMAT, false);
-            fullscreen::pipeline(
-                device,
-                "upsample::pipeline",
-                &self.layout,
-                &self.module,
-                &[target.clone(), target.clone(), target, color_target(MASK_FORMAT, false)],
-                constants,
-            )
+        encoder.copy_buffer_to_buffer(&self.list_header, 0, out.fallback_list, 0, self.list_header.size());
+        let mut resources: Vec<wgpu::BindingResource> = coarse.occlusion.iter().map(texture).collect();
+        resources.extend([
+            texture(coarse.direct),
+            texture(coarse.indirect),
+            wgpu::BindingResource::TextureView(&coarse.receivers.position_view),
+            wgpu::BindingResource::TextureView(&coarse.receivers.normal_depth_view),
+            wgpu::BindingResource::TextureView(&display.position_view),
+            wgpu::BindingResource::TextureView(&display.normal_depth_view),
+            out.fallback_list.as_entire_binding(),
+        ]);
+        let textures = bind_group(device, "upsample::textures", &self.textures_layout, resources);
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some(LABEL),
+                color_attachments: &[
+                    out.direct.clear_attachment(),
+                    out.indirect.clear_attachment(),
+                    out.weights.clear_attachment(),
+                    out.mask.clear_attachment(),
+                ],
+                depth_stencil_attachment: None,
+                timestamp_writes: timer.render_writes(LABEL),
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            fullscreen::draw(&mut pass, &self.pipeline, globals, &textures);
+        }
+        let Some(op) = reshade else { return };
+        let pipeline = self.reshade.get(op, |constants| {
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("reshade::pipeline"),
+                layout: Some(&self.reshade_layout),
+                module: &self.reshade_module,
+                entry_point: Some("reshade"),
+                compilation_options: wgpu::PipelineCompilationOptions { constants, ..Default::default() },
+                cache: None,
+            })
         });
-        let [o0, o1, o2, o3] = coarse.occlusion.each_ref().map(|t| &t.view);
-        let views = [
-            o0,
-            o1,
-            o2,
-            o3,
-            &coarse.direct.view,
-            &coarse.indirect.view,
-            &coarse.receivers.position_view,
-            &coarse.receivers.normal_depth_view,
-            &display.position_view,
-            &display.normal_depth_view,
-        ];
-        let textures = textures_bind_group(device, "upsample::textures", &self.textures_layout, &views);
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some(LABEL),
-            color_attachments: &[
-                out.direct.clear_attachment(),
-                out.indirect.clear_attachment(),
-                out.weights.clear_attachment(),
-                out.mask.clear_attachment(),
+        let textures = bind_group(
+            device,
+            "reshade::textures",
+            &self.reshade_textures_layout,
+            vec![
+                wgpu::BindingResource::TextureView(&display.position_view),
+                wgpu::BindingResource::TextureView(&display.normal_depth_view),
+                out.fallback_list.as_entire_binding(),
+                texture(out.direct),
+                texture(out.indirect),
             ],
-            depth_stencil_attachment: None,
-            timestamp_writes: timer.render_writes(LABEL),
-            occlusion_query_set: None,
-            multiview_mask: None,
+        );
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some(RESHADE_LABEL),
+            timestamp_writes: timer.compute_writes(RESHADE_LABEL),
         });
-        fullscreen::draw(&mut pass, pipeline, globals, &textures);
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, globals, &[]);
+        pass.set_bind_group(1, &textures, &[]);
+        pass.dispatch_workgroups_indirect(out.fallback_list, 0);
     }
 }

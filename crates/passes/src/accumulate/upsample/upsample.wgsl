@@ -5,8 +5,9 @@
 // PG07 it interpolates the occlusion vectors O_p and the indirect shading, then shades the
 // direct term at display resolution with the display normal: O_p . Ltilde(N_display).
 // Where the sum of the unnormalized weights is nearly zero (silhouettes) it falls back to
-// shading from scratch with the whole proxy list, or to interpolating the shaded coarse
-// results. In bilinear mode the weights are w^b alone (samples without a receiver excluded).
+// shading from scratch with the whole proxy list (the pixel is appended to a list that the
+// `reshade.wgsl` compute pass shades, so the other pixels never carry that code), or to
+// interpolating the shaded coarse results. In bilinear mode the weights are w^b alone (samples without a receiver excluded).
 
 @group(1) @binding(0) var occlusion0: texture_2d<f32>;
 @group(1) @binding(1) var occlusion1: texture_2d<f32>;
@@ -18,6 +19,21 @@
 @group(1) @binding(7) var coarse_normal_depth: texture_2d<f32>;
 @group(1) @binding(8) var display_position: texture_2d<f32>;
 @group(1) @binding(9) var display_normal_depth: texture_2d<f32>;
+@group(1) @binding(10) var<storage, read_write> fallback_list: FallbackList;
+
+// Display pixels left to `reshade.wgsl`: the first three words are the indirect dispatch's
+// workgroup counts (x grows with the list; y = z = 1), then the count and the pixels
+// (x | y << 16). Keep in sync with `FallbackPixels` of `reshade.wgsl`.
+struct FallbackList {
+    groups_x: atomic<u32>,
+    groups_y: u32,
+    groups_z: u32,
+    count: atomic<u32>,
+    pixels: array<u32>,
+}
+
+// Threads per workgroup of `reshade.wgsl`.
+const RESHADE_GROUP: u32 = 64u;
 
 const UPSAMPLE_BILINEAR: u32 = 1u;
 const FALLBACK_INTERPOLATE_SHADED: u32 = 1u;
@@ -143,6 +159,8 @@ fn fs(@builtin(position) frag: vec4<f32>) -> Upsampled {
         acc = shaded_tap(acc, t11, wb_total);
         return Upsampled(vec4<f32>(acc[0], 1.0), vec4<f32>(acc[1], 1.0), w, 1.0);
     }
-    let shade = Shade(n, n);
-    return Upsampled(vec4<f32>(shade.direct, 1.0), vec4<f32>(shade.indirect, 1.0), w, 1.0);
+    let index = atomicAdd(&fallback_list.count, 1u);
+    fallback_list.pixels[index] = u32(texel.x) | (u32(texel.y) << 16u);
+    atomicMax(&fallback_list.groups_x, index / RESHADE_GROUP + 1u);
+    return Upsampled(vec4<f32>(0.0), vec4<f32>(0.0), w, 1.0);
 }

@@ -1,0 +1,33 @@
+// The reshade fallback of PG07 section 4.2: the display pixels that no coarse sample matched
+// (listed by `upsample.wgsl`) shaded from scratch with the whole proxy list
+// (`shade_from_scratch`, i.e. `proxygi_core::shader::shade_point`), one thread per pixel,
+// dispatched indirectly with the list's own workgroup count.
+
+@group(1) @binding(0) var display_position: texture_2d<f32>;
+@group(1) @binding(1) var display_normal_depth: texture_2d<f32>;
+@group(1) @binding(2) var<storage, read> fallback_pixels: FallbackPixels;
+@group(1) @binding(3) var direct_out: texture_storage_2d<rgba32float, write>;
+@group(1) @binding(4) var indirect_out: texture_storage_2d<rgba32float, write>;
+
+// `FallbackList` of `upsample.wgsl`, read only.
+struct FallbackPixels {
+    groups_x: u32,
+    groups_y: u32,
+    groups_z: u32,
+    count: u32,
+    pixels: array<u32>,
+}
+
+@compute @workgroup_size(64)
+fn reshade(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= fallback_pixels.count {
+        return;
+    }
+    let packed = fallback_pixels.pixels[id.x];
+    let texel = vec2<i32>(i32(packed & 0xffffu), i32(packed >> 16u));
+    let p = textureLoad(display_position, texel, 0).xyz;
+    let n = textureLoad(display_normal_depth, texel, 0).xyz;
+    let shade = shade_from_scratch(p, n);
+    textureStore(direct_out, texel, vec4<f32>(shade.direct, 1.0));
+    textureStore(indirect_out, texel, vec4<f32>(shade.indirect, 1.0));
+}
