@@ -1,4 +1,7 @@
-//! proxygi's application layer: the egui inspector (and, from the lead, the command line).
+//! The `proxygi` application: the command line and the egui inspector over the library
+//! crates, and the reproduction of the paper's evaluation (`figures`, `bench`).
 
+pub mod cli;
+pub mod commands;
 pub mod figures;
 pub mod inspector;

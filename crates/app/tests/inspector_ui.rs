@@ -3,6 +3,8 @@
 //! frame. They run without a window, on the device the app asks eframe for (the passes'
 //! features and limits; lavapipe on machines without a GPU, `WGPU_BACKEND=vulkan`).
 
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
 use eframe::egui_wgpu;
@@ -11,17 +13,22 @@ use egui_kittest::Harness;
 use proxygi_app::inspector::{device, InspectorApp, InspectorOptions};
 use proxygi_passes::accumulate::Upsample;
 
-/// Window size of the harness, points (the layout needs the side panels and a viewport).
-const SIZE: [f32; 2] = [1400.0, 900.0];
+/// Window size of the harness, points: the two side panels and a small viewport (every
+/// frame renders the pipeline on the test device, so the viewport is kept small).
+const SIZE: [f32; 2] = [1080.0, 700.0];
 
 fn harness() -> Harness<'static, InspectorApp> {
+    harness_from(None)
+}
+
+fn harness_from(storage: Option<&dyn eframe::Storage>) -> Harness<'static, InspectorApp> {
     let render_state = egui_kittest::wgpu::create_render_state(
         device::wgpu_setup(),
         egui_wgpu::RendererOptions::PREDICTABLE,
     );
     let app = InspectorApp::new(
         render_state.clone(),
-        None,
+        storage,
         &InspectorOptions::default(),
         None,
         Arc::new(Mutex::new(None)),
@@ -57,10 +64,11 @@ fn panels_show_their_widgets() {
         "proxies",
         "buffer",
     ] {
-        assert!(harness.query_by_label(label).is_some(), "no widget labelled {label:?}");
+        // A slider and its value field share their label, so several nodes may match.
+        assert!(harness.query_all_by_label(label).next().is_some(), "no widget labelled {label:?}");
     }
     for fragment in ["Adapter:", "Frame:", "Click a pixel in the viewport"] {
-        assert!(harness.query_by_label_contains(fragment).is_some(), "no text containing {fragment:?}");
+        assert!(harness.query_all_by_label_contains(fragment).next().is_some(), "no text containing {fragment:?}");
     }
     assert!(harness.state().errors().problems().is_empty(), "{:?}", harness.state().errors().problems());
 }
@@ -69,7 +77,9 @@ fn panels_show_their_widgets() {
 fn eta_shadow_slider_reaches_the_renderer() {
     let mut harness = harness();
     assert_eq!(harness.state().render_settings().params.eta_shadow, 15.0, "default eta");
-    harness.get_by_label("η shadow").set_value_accesskit(7.5);
+    // The slider's value field (the node with a value) takes the accessibility SetValue.
+    let field = harness.get_all_by_label("η shadow").find(|n| n.value().is_some()).expect("value field");
+    field.set_value_accesskit(7.5);
     harness.run_steps(2);
     assert_eq!(harness.state().settings().shade.eta_shadow, 7.5);
     assert_eq!(harness.state().render_settings().params.eta_shadow, 7.5);
@@ -85,8 +95,10 @@ fn receiver_ratio_and_upsampling_reach_the_renderer() {
     // The receiver buffer follows the display: ceil(display / 4) per axis.
     assert_eq!(settings.receiver_size().x, settings.width.div_ceil(4));
 
-    harness.get_by_label("bilateral (eq. 11)").click();
-    harness.run_steps(1);
+    // A combo box shows its choice as its value.
+    harness.get_by_value("bilateral (eq. 11)").click();
+    // The popup opens on the frame after the click.
+    harness.run_steps(3);
     harness.get_by_label("bilinear").click();
     harness.run_steps(2);
     assert_eq!(harness.state().render_settings().upsample, Upsample::Bilinear);
@@ -108,4 +120,138 @@ fn viewport_shows_a_rendered_frame() {
         }
     }
     assert!(distinct.len() > 20, "viewport shows only {} colours", distinct.len());
+}
+
+
+
+/// A file dropped on the window.
+#[derive(Debug)]
+struct Dropped(PathBuf);
+
+impl egui::DroppedFile for Dropped {
+    fn path(&self) -> &Path {
+        &self.0
+    }
+
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        std::fs::read(&self.0).map_err(|e| e.to_string())
+    }
+}
+
+#[test]
+fn a_bad_dropped_file_shows_a_dismissable_error_and_keeps_the_scene() {
+    let mut harness = harness();
+    let dir = std::env::temp_dir().join(format!("proxygi-inspector-ui-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let bad = dir.join("broken.json");
+    std::fs::write(&bad, "{ this is not a scene").expect("write");
+    harness.input_mut().dropped_files.push(Arc::new(Dropped(bad.clone())));
+    harness.run_steps(2);
+    let problems = harness.state().errors().problems().to_vec();
+    assert_eq!(problems.len(), 1, "{problems:?}");
+    assert_eq!(problems[0].path.as_deref(), Some(bad.as_path()));
+    assert_eq!(harness.state().scene().name, "default", "the scene stays");
+    assert!(harness.query_all_by_label_contains("broken.json").next().is_some(), "the banner names the file");
+    harness.get_by_label("Dismiss").click();
+    harness.run_steps(2);
+    assert!(harness.state().errors().problems().is_empty());
+}
+
+#[test]
+fn split_screen_renders_both_modes() {
+    let mut harness = harness();
+    // Fold the long sections above so the comparison's widgets are on screen (egui gives
+    // widgets outside the visible area no accessibility node).
+    for section in ["Scene", "Parameters", "Compare"] {
+        harness.get_by_label(section).click();
+        harness.run_steps(2);
+    }
+    harness.get_by_label("split screen").click();
+    harness.run_steps(2);
+    let left = *harness.state().render_settings();
+    let right = *harness.state().compare_render_settings().expect("the comparison renderer runs");
+    // The default comparison: bilateral on the left, bilinear on the right, same frame.
+    assert_eq!((left.upsample, right.upsample), (Upsample::Bilateral, Upsample::Bilinear));
+    assert_eq!((left.width, left.height), (right.width, right.height));
+    assert!(harness.state().errors().problems().is_empty(), "{:?}", harness.state().errors().problems());
+}
+
+#[test]
+fn picked_pixel_away_from_every_proxy_is_unoccluded_and_hover_reads_values() {
+    let mut harness = harness();
+    // With eta = 1 a sphere of influence is the proxy itself, so a ground pixel near the
+    // camera lies outside all of them: the accumulated log is empty and O_p = exp*(0) is
+    // the constant 1, i.e. (sqrt(4 pi), 0, ..., 0) (PG07 eq. 4).
+    let field = harness.get_all_by_label("η shadow").find(|n| n.value().is_some()).expect("value field");
+    field.set_value_accesskit(1.0);
+    harness.run_steps(2);
+    let rect = harness.state().viewport_rect().expect("viewport drawn");
+    let pos = egui::pos2(rect.center().x, rect.top() + 0.95 * rect.height());
+    harness.event(egui::Event::PointerMoved(pos));
+    harness.run_steps(1);
+    for pressed in [true, false] {
+        harness.event(egui::Event::PointerButton {
+            pos,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
+        });
+        harness.run_steps(1);
+    }
+    // Read-backs arrive a frame or two later.
+    harness.run_steps(4);
+    let (o_p, _) = harness.state().picked_sh().expect("O_p read back at the picked pixel");
+    let one = (4.0 * std::f32::consts::PI).sqrt();
+    // HYB's OL table at |fhat| = 0 and the squarings reproduce 1 to f32 rounding.
+    assert!((o_p[0] - one).abs() < 1e-3, "DC {} vs sqrt(4 pi) = {one}", o_p[0]);
+    assert!(o_p[1..].iter().all(|c| c.abs() < 1e-3), "{o_p:?}");
+    let hover = harness.state().hover_readout().expect("hover values");
+    assert_eq!(hover.entry, "composite.beauty");
+    let rgba = hover.values[0].as_ref().expect("readable");
+    assert!(rgba[..3].iter().all(|c| c.is_finite() && *c > 0.0), "lit ground: {rgba:?}");
+}
+
+#[test]
+fn buffers_show_in_the_viewport_by_name() {
+    let mut harness = harness();
+    harness.get_by_value("final image").click();
+    harness.run_steps(3);
+    harness.get_by_label("accumulate.occlusion (SH16)").click();
+    harness.run_steps(3);
+    assert_eq!(harness.state().settings().view.buffer.as_deref(), Some("accumulate.occlusion"));
+    assert!(harness.query_all_by_label_contains("l = 0, m = 0").next().is_some(), "coefficient picker");
+    harness.render().expect("renders");
+    assert!(harness.state().errors().problems().is_empty(), "{:?}", harness.state().errors().problems());
+}
+
+/// eframe storage in memory.
+#[derive(Default)]
+struct MemoryStorage(HashMap<String, String>);
+
+impl eframe::Storage for MemoryStorage {
+    fn get_string(&self, key: &str) -> Option<String> {
+        self.0.get(key).cloned()
+    }
+
+    fn set_string(&mut self, key: &str, value: String) {
+        self.0.insert(key.to_owned(), value);
+    }
+
+    fn remove_string(&mut self, key: &str) {
+        self.0.remove(key);
+    }
+
+    fn flush(&mut self) {}
+}
+
+#[test]
+fn settings_persist_through_eframe_storage() {
+    let mut harness = harness();
+    harness.get_by_label("8").click();
+    harness.run_steps(1);
+    let mut storage = MemoryStorage::default();
+    eframe::App::save(harness.state_mut(), &mut storage);
+    let restored = harness_from(Some(&storage));
+    assert_eq!(restored.state().settings().receiver_scale, 8);
+    assert_eq!(restored.state().render_settings().receiver_scale, 8);
 }

@@ -68,7 +68,7 @@ impl Camera {
 
 #[derive(Clone, Copy, Debug)]
 enum Surface {
-    /// Points with `(p - point) . normal = 0`; `half_width` bounds |x - point.x| when finite.
+    /// Points with `(p - point) . normal = 0` and `x_range.x <= x < x_range.y`.
     Plane {
         point: Vec3,
         normal: Vec3,

@@ -19,7 +19,6 @@ use anyhow::Context as _;
 use glam::UVec2;
 use proxygi_core::shader::Lighting;
 use proxygi_core::ShadeParams;
-use proxygi_passes::accumulate::Upsample;
 use proxygi_passes::renderer::{RenderSettings, Renderer};
 use proxygi_passes::vertex_baseline::VertexBaseline;
 use proxygi_passes::view::FrameView;

@@ -154,7 +154,7 @@ impl Context {
         Ok(cell.get_or_init(|| r))
     }
 
-    fn matched_frame(&self, upsample: Upsample, cell: &OnceCell<RenderedFrame>) -> anyhow::Result<&RenderedFrame> {
+    fn matched_frame<'a>(&self, upsample: Upsample, cell: &'a OnceCell<RenderedFrame>) -> anyhow::Result<&'a RenderedFrame> {
         if let Some(f) = cell.get() {
             return Ok(f);
         }

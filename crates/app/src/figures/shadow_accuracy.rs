@@ -133,8 +133,9 @@ fn measure(ctx: &Context, scene: &Scene, options: &Options, out: &Path, index: u
         .filter(|&i| mask[i])
         .map(|i| (reference.position[i].as_dvec3(), reference.normal[i].as_dvec3()))
         .collect();
+    let base = &ctx.tables;
     let chains: Vec<Chain> =
-        points.par_iter().map(|&(p, n)| chain_at(p, n, &pose.proxies, &lighting, (&ctx.tables, &clamped))).collect();
+        points.par_iter().map(|&(p, n)| chain_at(p, n, &pose.proxies, &lighting, (base, &clamped))).collect();
     let pick = |f: fn(&Chain) -> DVec3| chains.iter().map(f).collect::<Vec<_>>();
     let (exact, log_all, log_eta, hyb) = (pick(|c| c.exact), pick(|c| c.log_all), pick(|c| c.log_eta), pick(|c| c.hyb));
     let mc = dvec(&reference.direct, &mask);

@@ -154,6 +154,8 @@ pub struct InspectorApp {
     files: FileBrowser,
     export: ExportPanel,
     automated: Option<AutomatedRun>,
+    /// Where the viewport was drawn last frame, points.
+    viewport_rect: Option<egui::Rect>,
 }
 
 /// The scene a persisted source names, if it can still be loaded.
@@ -260,6 +262,7 @@ impl InspectorApp {
                 status: None,
             },
             automated: AutomatedRun::new(options, outcome),
+            viewport_rect: None,
         })
     }
 
@@ -273,6 +276,30 @@ impl InspectorApp {
     #[must_use]
     pub fn render_settings(&self) -> &RenderSettings {
         self.renderer.settings()
+    }
+
+    /// The comparison renderer's settings, while the split screen is on.
+    #[must_use]
+    pub fn compare_render_settings(&self) -> Option<&RenderSettings> {
+        self.compare.as_ref().map(Renderer::settings)
+    }
+
+    /// Where the viewport was drawn in the last frame, points.
+    #[must_use]
+    pub fn viewport_rect(&self) -> Option<egui::Rect> {
+        self.viewport_rect
+    }
+
+    /// The SH vector read at the picked pixel (the glyph's `O_p`) and its texel.
+    #[must_use]
+    pub fn picked_sh(&self) -> Option<([f32; 16], (u32, u32))> {
+        self.glyph.values
+    }
+
+    /// The hovered texel's values, as last read back.
+    #[must_use]
+    pub fn hover_readout(&self) -> Option<&HoverReadout> {
+        self.hover.as_ref()
     }
 
     /// Problems shown in the error banner.
@@ -507,6 +534,7 @@ impl InspectorApp {
 
     fn viewport_ui(&mut self, ui: &mut egui::Ui, now: f64) {
         let rect = ui.available_rect_before_wrap();
+        self.viewport_rect = Some(rect);
         let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
         let ppp = ui.ctx().pixels_per_point();
         let width = ((rect.width() * ppp).round() as u32).max(1);

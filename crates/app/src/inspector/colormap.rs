@@ -84,7 +84,7 @@ fn viridis(t: f32) -> [f32; 3] {
         [0.105_093_04, 1.404_613_5, 1.384_590_2],
         [-0.330_861_83, 0.214_847_56, 0.095_095_165],
         [-4.634_230_5, -5.799_101, -19.332_441],
-        [6.228_27, 14.179_933, 56.690_553],
+        [6.228_27, 14.179_933, 56.690_55],
         [4.776_385, -13.745_145, -65.353_03],
         [-5.435_456, 4.645_852_6, 26.312_435],
     ];
@@ -131,11 +131,12 @@ mod tests {
     #[test]
     fn turbo_matches_the_published_end_colours() {
         // Turbo's table starts at (0.18995, 0.07176, 0.23217) and ends at (0.47960, 0.01583,
-        // 0.01055); the polynomial fit is worst at the ends, where it is off by up to 0.09.
+        // 0.01055); the polynomial fit is worst at the ends, where it is off by up to 0.13
+        // (blue at 0: 0.107 against 0.232).
         let first = Colormap::Turbo.eval(0.0);
         let last = Colormap::Turbo.eval(1.0);
-        assert!(close(first, [0.18995, 0.07176, 0.23217], 0.1), "{first:?}");
-        assert!(close(last, [0.47960, 0.01583, 0.01055], 0.1), "{last:?}");
+        assert!(close(first, [0.18995, 0.07176, 0.23217], 0.15), "{first:?}");
+        assert!(close(last, [0.47960, 0.01583, 0.01055], 0.15), "{last:?}");
     }
 
     #[test]

@@ -53,9 +53,10 @@ impl Projector {
     pub fn ray(&self, pos: egui::Pos2) -> (Vec3, Vec3) {
         let x = (pos.x - self.rect.min.x) / self.rect.width() * 2.0 - 1.0;
         let y = 1.0 - (pos.y - self.rect.min.y) / self.rect.height() * 2.0;
-        let far = self.world_from_clip * glam::Vec4::new(x, y, 1.0, 1.0);
-        let far = far.xyz() / far.w;
-        (self.eye, (far - self.eye).normalize_or(Vec3::NEG_Z))
+        // The point on the near plane (depth 0): the far plane is too distant for f32.
+        let near = self.world_from_clip * glam::Vec4::new(x, y, 0.0, 1.0);
+        let near = near.xyz() / near.w;
+        (self.eye, (near - self.eye).normalize_or(Vec3::NEG_Z))
     }
 
     /// The eye position.

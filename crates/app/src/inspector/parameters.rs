@@ -78,7 +78,7 @@ pub fn parameters_ui(ui: &mut egui::Ui, s: &mut InspectorSettings) -> ParameterC
         ui.end_row();
 
         let label = ui.label("HYB squarings");
-        ui.add(egui::Slider::new(&mut s.shade.exp_squarings, 0..=6)).labelled_by(label.id);
+        ui.add(egui::Slider::new(&mut s.shade.exp_squarings, 0..=8)).labelled_by(label.id);
         ui.end_row();
 
         ui.label("indirect operator");

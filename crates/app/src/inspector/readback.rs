@@ -418,6 +418,66 @@ fn f16_to_f32(bits: u16) -> f32 {
 mod tests {
     use super::*;
 
+    /// Polls until `f` returns a value (the maps complete within a few polls).
+    fn wait<T>(device: &wgpu::Device, mut f: impl FnMut() -> Option<T>) -> T {
+        for _ in 0..1000 {
+            if let Some(v) = f() {
+                return v;
+            }
+            device.poll(wgpu::PollType::wait_indefinitely()).expect("poll");
+        }
+        panic!("the read-back never completed");
+    }
+
+    #[test]
+    fn gpu_probe_and_range_fit_read_what_was_uploaded() {
+        use wgpu::util::DeviceExt as _;
+        let gpu = proxygi_passes::Gpu::new_headless().unwrap_or_else(|e| panic!("this test needs a wgpu device: {e}"));
+        let (width, height) = (70u32, 3u32);
+        let texels: Vec<[f32; 4]> = (0..width * height)
+            .map(|i| [i as f32, -(i as f32) * 0.5, if i == 5 { f32::NAN } else { 1.0 }, 2.0])
+            .collect();
+        let texture = gpu.device.create_texture_with_data(
+            &gpu.queue,
+            &wgpu::TextureDescriptor {
+                label: Some("readback::test"),
+                size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba32Float,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            },
+            wgpu::util::TextureDataOrder::LayerMajor,
+            bytemuck::cast_slice(&texels),
+        );
+        let mut probe = TexelProbe::default();
+        let sources = [TexelSource { texture: &texture, layer: 0 }];
+        assert!(probe.request(&gpu.device, &gpu.queue, 7, 12, 2, &sources));
+        assert!(!probe.request(&gpu.device, &gpu.queue, 8, 0, 0, &sources), "one request at a time");
+        let result = wait(&gpu.device, || probe.poll(&gpu.device));
+        let i = (2 * width + 12) as f32;
+        assert_eq!((result.tag, result.x, result.y), (7, 12, 2));
+        assert_eq!(result.values, vec![Ok(vec![i, -i * 0.5, 1.0, 2.0])]);
+
+        assert!(probe.request(&gpu.device, &gpu.queue, 9, width, 0, &sources));
+        let outside = wait(&gpu.device, || probe.poll(&gpu.device));
+        assert!(matches!(outside.values[0], Err(ProbeError::OutOfBounds { .. })));
+
+        // Rows are padded to 256 bytes in the copy (70 texels = 1120 bytes): the fit must
+        // skip the padding, and NaN.
+        let mut fit = RangeFit::default();
+        assert!(fit.request(&gpu.device, &gpu.queue, 3, &texture, 0).expect("copyable"));
+        let ranges = wait(&gpu.device, || fit.poll(&gpu.device)).expect("fitted");
+        let last = (width * height - 1) as f32;
+        assert_eq!(ranges.tag, 3);
+        assert_eq!(
+            ranges.channels,
+            vec![Some((0.0, last)), Some((-last * 0.5, 0.0)), Some((1.0, 1.0)), Some((2.0, 2.0))]
+        );
+    }
+
     #[test]
     fn halves_decode_exactly() {
         // Bit patterns from the IEEE 754 binary16 definition.

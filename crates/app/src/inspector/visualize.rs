@@ -400,6 +400,84 @@ mod tests {
         assert_eq!((rgb.channel, rgb.encode_srgb), (4, 1));
     }
 
+    /// A headless device of the passes (lavapipe where there is no GPU).
+    fn gpu() -> proxygi_passes::Gpu {
+        proxygi_passes::Gpu::new_headless().unwrap_or_else(|e| panic!("this test needs a wgpu device: {e}"))
+    }
+
+    /// An `R32Float` row texture holding `values`.
+    fn row_texture(gpu: &proxygi_passes::Gpu, values: &[f32]) -> wgpu::Texture {
+        use wgpu::util::DeviceExt as _;
+        gpu.device.create_texture_with_data(
+            &gpu.queue,
+            &wgpu::TextureDescriptor {
+                label: Some("visualize::test_source"),
+                size: wgpu::Extent3d { width: values.len() as u32, height: 1, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::R32Float,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            },
+            wgpu::util::TextureDataOrder::LayerMajor,
+            bytemuck::cast_slice(values),
+        )
+    }
+
+    fn draw(gpu: &proxygi_passes::Gpu, source: &wgpu::Texture, params: &VisualizeParams) -> Vec<u8> {
+        let visualizer = Visualizer::new(&gpu.device);
+        let mut target = DisplayTarget::new(&gpu.device, "visualize::test_target");
+        let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
+        let recreated = visualizer.draw(&gpu.device, &mut encoder, source, 0, params, &mut target).expect("draw");
+        assert!(recreated, "the 1x1 target grows to the source");
+        gpu.queue.submit([encoder.finish()]);
+        assert_eq!(target.size(), (source.width(), source.height()));
+        proxygi_passes::readback::read_texture_bytes(&gpu.device, &gpu.queue, target.texture(), "test target")
+            .expect("read back")
+    }
+
+    #[test]
+    fn gpu_colour_maps_match_the_cpu_ones() {
+        let gpu = gpu();
+        // Values over and beyond the range [-1, 3], so clamping is exercised too.
+        let values: Vec<f32> = (0..24).map(|i| -1.5 + 5.0 * i as f32 / 23.0).collect();
+        let source = row_texture(&gpu, &values);
+        for colormap in Colormap::ALL {
+            let params = VisualizeParams { channels: Channels::Single(0), range_min: -1.0, range_max: 3.0, colormap };
+            let bytes = draw(&gpu, &source, &params);
+            for (i, v) in values.iter().enumerate() {
+                let want = colormap.eval((v + 1.0) / 4.0).map(|c| c * 255.0);
+                let got = &bytes[4 * i..4 * i + 3];
+                // Unorm8 rounding (half a step) plus f32 polynomial evaluation order on the
+                // GPU (fused multiply-adds): one step of 1/255.
+                for (g, w) in got.iter().zip(want) {
+                    assert!((f32::from(*g) - w).abs() <= 1.0, "{colormap:?} at {v}: GPU {got:?}, CPU {want:?}");
+                }
+                assert_eq!(bytes[4 * i + 3], 255, "opaque");
+            }
+        }
+    }
+
+    #[test]
+    fn gpu_rgb_mode_encodes_linear_values_and_flags_non_finite_ones() {
+        let gpu = gpu();
+        let source = row_texture(&gpu, &[0.0, 0.5, 1.0, f32::NAN, f32::INFINITY]);
+        let params = VisualizeParams {
+            channels: Channels::Rgb { linear: true },
+            range_min: 0.0,
+            range_max: 1.0,
+            colormap: Colormap::Grey,
+        };
+        let bytes = draw(&gpu, &source, &params);
+        // An R32Float texel loads as (r, 0, 0, 1); sRGB(0.5) = 0.7354 = 187.5 / 255.
+        assert_eq!(&bytes[0..4], &[0, 0, 0, 255]);
+        assert!((i32::from(bytes[4]) - 188).abs() <= 1, "sRGB(0.5) = {}", bytes[4]);
+        assert_eq!(&bytes[8..12], &[255, 0, 0, 255]);
+        assert_eq!(&bytes[12..16], &[255, 0, 255, 255], "NaN shows magenta");
+        assert_eq!(&bytes[16..20], &[255, 0, 255, 255], "infinity shows magenta");
+    }
+
     #[test]
     fn source_kinds_follow_the_format() {
         use wgpu::TextureFormat as F;

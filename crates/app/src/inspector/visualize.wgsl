@@ -64,10 +64,21 @@ fn diverging(t: f32) -> vec3<f32> {
     return vec3<f32>(1.0) + (warm - vec3<f32>(1.0)) * (2.0 * t - 1.0);
 }
 
+// NaN and infinity tests on the bits: shader compilers may assume floats are finite
+// and fold `x != x` away.
+fn is_nan(x: f32) -> bool {
+    return (bitcast<u32>(x) & 0x7fffffffu) > 0x7f800000u;
+}
+
+fn any_non_finite(v: vec3<f32>) -> bool {
+    let exponent = vec3<u32>(0x7f800000u);
+    return any((bitcast<vec3<u32>>(v) & exponent) == exponent);
+}
+
 fn colormap(t_in: f32) -> vec3<f32> {
-    // NaN compares false with everything: map it to 0 like colormap.rs.
+    // NaN maps to 0, like colormap.rs.
     var t = 0.0;
-    if t_in == t_in {
+    if !is_nan(t_in) {
         t = clamp(t_in, 0.0, 1.0);
     }
     var rgb: vec3<f32>;
@@ -96,12 +107,11 @@ fn shade(v: vec4<f32>) -> vec4<f32> {
     if params.channel < 4u {
         return vec4<f32>(colormap(to_unit(v)[params.channel]), 1.0);
     }
-    var rgb = to_unit(v).rgb;
     // NaN and infinities show as magenta, so they stand out in an RGB view.
-    let bad = rgb != rgb || abs(rgb) > vec3<f32>(3.0e38);
-    if any(bad) {
+    if any_non_finite(v.rgb) {
         return vec4<f32>(1.0, 0.0, 1.0, 1.0);
     }
+    var rgb = to_unit(v).rgb;
     rgb = clamp(rgb, vec3<f32>(0.0), vec3<f32>(1.0));
     if params.encode_srgb == 1u {
         rgb = gamma_from_linear(rgb);

@@ -57,7 +57,7 @@ fn sh16(d: vec3<f32>) -> array<f32, 16> {
 }
 
 // sqrt(4 pi / (2l + 1)) for l = 0..3: the factor of PG07 eq. 7-8.
-const ZH_SCALE: vec4<f32> = vec4<f32>(3.5449077018110318, 2.0466534158929770, 1.5853309190424045, 1.3398491713953176);
+const ZH_SCALE: vec4<f32> = vec4<f32>(3.5449077018110318, 2.0466534158929770, 1.5853309190424045, 1.3398491713813576);
 
 // Straight-line helpers on order-4 vectors. Loops with dynamically indexed local arrays are
 // spilled to memory by some drivers (on lavapipe a rotation loop cost 10x the whole splat),
