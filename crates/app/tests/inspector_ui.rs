@@ -68,7 +68,10 @@ fn panels_show_their_widgets() {
         assert!(harness.query_all_by_label(label).next().is_some(), "no widget labelled {label:?}");
     }
     for fragment in ["Adapter:", "Frame:", "Click a pixel in the viewport"] {
-        assert!(harness.query_all_by_label_contains(fragment).next().is_some(), "no text containing {fragment:?}");
+        assert!(
+            harness.query_all_by_label_contains(fragment).next().is_some(),
+            "no text containing {fragment:?}"
+        );
     }
     assert!(harness.state().errors().problems().is_empty(), "{:?}", harness.state().errors().problems());
 }
@@ -121,8 +124,6 @@ fn viewport_shows_a_rendered_frame() {
     }
     assert!(distinct.len() > 20, "viewport shows only {} colours", distinct.len());
 }
-
-
 
 /// A file dropped on the window.
 #[derive(Debug)]
@@ -254,4 +255,29 @@ fn settings_persist_through_eframe_storage() {
     let restored = harness_from(Some(&storage));
     assert_eq!(restored.state().settings().receiver_scale, 8);
     assert_eq!(restored.state().render_settings().receiver_scale, 8);
+}
+
+#[test]
+fn exr_export_writes_every_layer_of_the_shown_frame() {
+    let mut harness = harness();
+    for section in ["Scene", "Parameters", "Export"] {
+        harness.get_by_label(section).click();
+        harness.run_steps(2);
+    }
+    let dir = std::env::temp_dir().join(format!("proxygi-inspector-exr-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let path = dir.join("frame.exr");
+    let path_text = path.to_str().expect("utf-8 temp path");
+    // The text field (the first node with the value; its text run repeats it).
+    let field = harness.get_all_by_value("proxygi-frame.exr").next().expect("EXR path field");
+    field.set_text_value_accesskit(path_text);
+    harness.run_steps(1);
+    harness.get_by_label("Save EXR (all layers)").click();
+    harness.run_steps(2);
+    assert!(harness.state().errors().problems().is_empty(), "{:?}", harness.state().errors().problems());
+    let layers = proxygi_scene::layers::FrameLayers::read_exr(&path).expect("the EXR reads back");
+    let settings = harness.state().render_settings();
+    assert_eq!((layers.width, layers.height), (settings.width, settings.height));
+    assert_eq!(layers.non_finite_count(), 0);
+    assert!(layers.alpha.contains(&1.0), "some pixels are covered by the scene");
 }

@@ -55,6 +55,9 @@ pub struct Run {
     pub frame_ms_median: f64,
     /// `1000 / frame_ms_median`.
     pub fps_median: f64,
+    /// Wall time per frame: encode, submit, wait for the GPU (see `figures::frames`).
+    pub wall_ms_min: f64,
+    pub wall_ms_median: f64,
 }
 
 /// Receiver scale against its speed-up over `k = 1`.
@@ -63,6 +66,8 @@ pub struct Speedup {
     pub width: u32,
     pub receiver_scale: u32,
     pub speedup_vs_full: f64,
+    /// The same by wall time.
+    pub speedup_vs_full_wall: f64,
 }
 
 /// The sampling error of one receiver scale against full-resolution shading.
@@ -82,18 +87,25 @@ pub struct VertexComparison {
     pub passes_ms: serde_json::Map<String, serde_json::Value>,
     pub frame_ms_min: f64,
     pub frame_ms_median: f64,
+    pub wall_ms_median: f64,
     /// The image-space run it is compared with (256^2 receiver buffer).
     pub image_space_receiver_scale: u32,
     pub image_space_frame_ms_median: f64,
-    /// `frame_ms_median / image_space_frame_ms_median`.
+    pub image_space_wall_ms_median: f64,
+    /// `frame_ms_median / image_space_frame_ms_median` (GPU timestamps).
     pub speedup: f64,
+    /// The same by wall time (the fair measure on lavapipe, whose compute timestamps miss
+    /// the compute work).
+    pub speedup_wall: f64,
     /// The vertex method's relative RMSE against full-resolution shading.
     pub rel_rmse_vs_full: f64,
     pub image_space_errors: Vec<SamplingError>,
     /// The coarsest receiver scale at most as wrong as the vertex method.
     pub equal_quality_receiver_scale: u32,
-    /// Vertex time over the image-space time at that scale.
+    /// Vertex time over the image-space time at that scale (GPU timestamps).
     pub equal_quality_speedup: f64,
+    /// The same by wall time.
+    pub equal_quality_speedup_wall: f64,
 }
 
 /// The whole benchmark.
@@ -144,10 +156,12 @@ impl Bench<'_> {
             frame_ms_min: t.frame_ms_min,
             frame_ms_median: t.frame_ms_median,
             fps_median: 1000.0 / t.frame_ms_median,
+            wall_ms_min: t.wall_ms_min,
+            wall_ms_median: t.wall_ms_median,
         };
         eprintln!(
-            "  {sweep:<18} {:>4}x{:<4} k={} {:>5} proxies eta={:>4}: {:8.2} ms median, {:8.2} ms min ({:.1} fps)",
-            run.width, run.height, run.receiver_scale, run.proxies, run.eta_shadow, run.frame_ms_median, run.frame_ms_min, run.fps_median
+            "  {sweep:<18} {:>4}x{:<4} k={} {:>5} proxies eta={:>4}: GPU {:8.2} ms median ({:.1} fps), wall {:8.2} ms",
+            run.width, run.height, run.receiver_scale, run.proxies, run.eta_shadow, run.frame_ms_median, run.fps_median, run.wall_ms_median
         );
         self.runs.push(run);
         Ok(())
@@ -233,13 +247,18 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
     }
 
     let vertex_baseline = vertex_comparison(&gpu, scene, args, reps, &frames, &bench.runs)?;
-    let full = |width: u32, sweep: &str| bench.runs.iter().find(|r| r.sweep == sweep && r.width == width && r.receiver_scale == 1).map(|r| r.frame_ms_median);
+    let full = |width: u32, sweep: &str| bench.runs.iter().find(|r| r.sweep == sweep && r.width == width && r.receiver_scale == 1);
     let receiver_scale_speedups = bench
         .runs
         .iter()
         .filter(|r| r.sweep.starts_with("receiver_scale"))
         .filter_map(|r| {
-            full(r.width, r.sweep).map(|f| Speedup { width: r.width, receiver_scale: r.receiver_scale, speedup_vs_full: f / r.frame_ms_median })
+            full(r.width, r.sweep).map(|f| Speedup {
+                width: r.width,
+                receiver_scale: r.receiver_scale,
+                speedup_vs_full: f.frame_ms_median / r.frame_ms_median,
+                speedup_vs_full_wall: f.wall_ms_median / r.wall_ms_median,
+            })
         })
         .collect();
     Ok(BenchReport {
@@ -287,11 +306,11 @@ fn vertex_comparison(
         .iter()
         .map(|(k, l)| SamplingError { receiver_scale: *k, rel_rmse_vs_full: if *k == 1 { 0.0 } else { sampling_error(l, full) } })
         .collect();
-    let time_at = |k: u32| runs.iter().find(|r| r.sweep == "receiver_scale" && r.receiver_scale == k).map(|r| r.frame_ms_median);
+    let run_at = |k: u32| runs.iter().find(|r| r.sweep == "receiver_scale" && r.receiver_scale == k);
     let equal = image_space_errors.iter().filter(|e| e.rel_rmse_vs_full <= vertex_error).map(|e| e.receiver_scale).max().unwrap_or(1);
     let k = paper_scale(w);
-    let image_ms = time_at(k).context("the image-space run at the paper's receiver buffer")?;
-    let equal_ms = time_at(equal).context("the image-space run at equal quality")?;
+    let image = run_at(k).context("the image-space run at the paper's receiver buffer")?;
+    let equal_run = run_at(equal).context("the image-space run at equal quality")?;
     Ok(VertexComparison {
         vertices: mesh.vertex_count(),
         width: w,
@@ -299,24 +318,31 @@ fn vertex_comparison(
         passes_ms: passes_map(&t),
         frame_ms_min: t.frame_ms_min,
         frame_ms_median: t.frame_ms_median,
+        wall_ms_median: t.wall_ms_median,
         image_space_receiver_scale: k,
-        image_space_frame_ms_median: image_ms,
-        speedup: t.frame_ms_median / image_ms,
+        image_space_frame_ms_median: image.frame_ms_median,
+        image_space_wall_ms_median: image.wall_ms_median,
+        speedup: t.frame_ms_median / image.frame_ms_median,
+        speedup_wall: t.wall_ms_median / image.wall_ms_median,
         rel_rmse_vs_full: vertex_error,
         image_space_errors,
         equal_quality_receiver_scale: equal,
-        equal_quality_speedup: t.frame_ms_median / equal_ms,
+        equal_quality_speedup: t.frame_ms_median / equal_run.frame_ms_median,
+        equal_quality_speedup_wall: t.wall_ms_median / equal_run.wall_ms_median,
     })
 }
 
 /// The table for people.
 fn print_table(report: &BenchReport) {
     println!("proxygi bench: {} ({}), {} warm-up + {} timed frames per run", report.scene, report.adapter, report.warmup, report.repetitions);
-    println!("{:<18} {:>9} {:>3} {:>7} {:>5} {:>10} {:>10} {:>8}  passes (median ms)", "sweep", "size", "k", "proxies", "eta", "median ms", "min ms", "fps");
+    println!(
+        "{:<18} {:>9} {:>3} {:>7} {:>5} {:>10} {:>10} {:>8} {:>10}  passes (median GPU ms)",
+        "sweep", "size", "k", "proxies", "eta", "GPU med ms", "GPU min ms", "GPU fps", "wall ms"
+    );
     for r in &report.runs {
         let passes: Vec<String> = r.passes_ms.iter().map(|(n, v)| format!("{n} {:.2}", v.as_f64().unwrap_or(f64::NAN))).collect();
         println!(
-            "{:<18} {:>9} {:>3} {:>7} {:>5} {:>10.2} {:>10.2} {:>8.1}  {}",
+            "{:<18} {:>9} {:>3} {:>7} {:>5} {:>10.2} {:>10.2} {:>8.1} {:>10.2}  {}",
             r.sweep,
             format!("{}x{}", r.width, r.height),
             r.receiver_scale,
@@ -325,21 +351,30 @@ fn print_table(report: &BenchReport) {
             r.frame_ms_median,
             r.frame_ms_min,
             r.fps_median,
+            r.wall_ms_median,
             passes.join(", ")
         );
     }
     println!("\nspeed-up over shading every pixel (PG07 at 512^2: 2.7x, 5.2x, 5.7x for k = 2, 4, 8):");
     for s in &report.receiver_scale_speedups {
-        println!("  {}^2, k = {}: {:.2}x", s.width, s.receiver_scale, s.speedup_vs_full);
+        println!("  {}^2, k = {}: {:.2}x (GPU), {:.2}x (wall)", s.width, s.receiver_scale, s.speedup_vs_full, s.speedup_vs_full_wall);
     }
     let v = &report.vertex_baseline;
     println!(
-        "\nvertex baseline: {} vertices, {:.2} ms median; image space (k = {}) {:.2} ms: {:.2}x faster (PG07: about 2x)",
-        v.vertices, v.frame_ms_median, v.image_space_receiver_scale, v.image_space_frame_ms_median, v.speedup
+        "\nvertex baseline: {} vertices, GPU {:.2} ms / wall {:.2} ms median; image space (k = {}) GPU {:.2} ms / wall {:.2} ms: \
+         {:.2}x (GPU) / {:.2}x (wall) faster (PG07: about 2x)",
+        v.vertices,
+        v.frame_ms_median,
+        v.wall_ms_median,
+        v.image_space_receiver_scale,
+        v.image_space_frame_ms_median,
+        v.image_space_wall_ms_median,
+        v.speedup,
+        v.speedup_wall
     );
     println!(
-        "equal quality (sampling error vs full resolution, vertex {:.4}): k = {}, {:.2}x faster",
-        v.rel_rmse_vs_full, v.equal_quality_receiver_scale, v.equal_quality_speedup
+        "equal quality (sampling error vs full resolution, vertex {:.4}): k = {}, {:.2}x (GPU) / {:.2}x (wall) faster",
+        v.rel_rmse_vs_full, v.equal_quality_receiver_scale, v.equal_quality_speedup, v.equal_quality_speedup_wall
     );
 }
 

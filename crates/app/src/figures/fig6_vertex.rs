@@ -139,11 +139,13 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
         ctx.adapter
     ));
     let speedup = vertex_time.frame_ms_median / image_time.frame_ms_median;
+    let speedup_wall = vertex_time.wall_ms_median / image_time.wall_ms_median;
     let time_row = |report: &mut Report, name: &str, key: &str, t: &FrameTiming| {
         vec![
             name.to_owned(),
             report.value(&format!("fig6.{key}_ms_median"), t.frame_ms_median),
             report.value(&format!("fig6.{key}_ms_min"), t.frame_ms_min),
+            report.value(&format!("fig6.{key}_wall_ms_median"), t.wall_ms_median),
             t.passes_ms.iter().map(|(n, ms)| format!("{n} {}", super::report::num(*ms))).collect::<Vec<_>>().join(", "),
         ]
     };
@@ -151,11 +153,14 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
         time_row(report, "vertex (SHEXP-style)", "vertex", &vertex_time),
         time_row(report, &format!("image space, {}^2 receivers", size / scale), "image", &image_time),
     ];
-    report.table(&["method", "median ms/frame", "min ms", "passes (median ms)"], &rows);
+    report.table(&["method", "GPU ms/frame (median)", "GPU ms (min)", "wall ms/frame (median)", "passes (median GPU ms)"], &rows);
     let speedup_text = report.value("fig6.speedup", speedup);
+    let speedup_wall_text = report.value("fig6.speedup_wall", speedup_wall);
     report.paragraph(&format!(
-        "Speed-up of the image-space method over the vertex method: **{speedup_text}x** (PG07: about 2x on a GeForce \
-         8800 GTX, 60,767 vertices vs a 256^2 receiver buffer)."
+        "Speed-up of the image-space method over the vertex method: **{speedup_text}x** by GPU timestamps, \
+         **{speedup_wall_text}x** by wall time (PG07: about 2x on a GeForce 8800 GTX, 60,767 vertices vs a 256^2 receiver \
+         buffer). On lavapipe the compute pass's timestamps miss the compute work (see `figures::frames`), so there the \
+         wall time is the fair measure of the vertex method."
     ));
     report.paragraph(&format!(
         "Quality: GPU frames at {display}^2 (image space with a {receiver}^2 receiver buffer), compared at the {r}^2 \

@@ -155,8 +155,9 @@ fn fig9(ctx: &Context, out: &Path, options: &Options, report: &mut Report) -> an
             Panel::new(reference_image, "ray traced: indirect only"),
         ]],
     )?;
-    let ((ours_near, n_near), (ours_far, n_far)) = red_fractions(&frame.layers, sphere.center, sphere.radius);
-    let ((ref_near, _), (ref_far, _)) = red_fractions(&reference, sphere.center, sphere.radius);
+    let (ours_near, ours_far) = red_fractions(&frame.layers, sphere.center, sphere.radius);
+    let (reference_near, reference_far) = red_fractions(&reference, sphere.center, sphere.radius);
+    let (n_near, n_far) = (ours_near.1, ours_far.1);
     report.paragraph(&format!(
         "The default scene's most saturated proxy, the red sphere (albedo ({}, {}, {})) close up; indirect light only, same exposure. Red fraction \
          r/(r+g+b) of the indirect irradiance on the ground within one radius of the sphere ({n_near} pixels) and beyond \
@@ -165,9 +166,20 @@ fn fig9(ctx: &Context, out: &Path, options: &Options, report: &mut Report) -> an
         sphere.albedo.y,
         sphere.albedo.z,
     ));
+    let cell = |report: &mut Report, key: &str, (value, count): (f64, usize)| {
+        if count > 0 {
+            report.value(key, value)
+        } else {
+            "n/a (no such pixels)".to_owned()
+        }
+    };
     let rows = vec![
-        vec!["ours".to_owned(), report.value("fig9.ours_red_near", ours_near), report.value("fig9.ours_red_far", ours_far)],
-        vec!["ray traced".to_owned(), report.value("fig9.reference_red_near", ref_near), report.value("fig9.reference_red_far", ref_far)],
+        vec!["ours".to_owned(), cell(report, "fig9.ours_red_near", ours_near), cell(report, "fig9.ours_red_far", ours_far)],
+        vec![
+            "ray traced".to_owned(),
+            cell(report, "fig9.reference_red_near", reference_near),
+            cell(report, "fig9.reference_red_far", reference_far),
+        ],
     ];
     report.table(&["", "red fraction next to the sphere", "red fraction far away"], &rows);
     report.image("Fig. 9", "fig9_colour_bleeding.png");

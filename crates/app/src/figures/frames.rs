@@ -3,7 +3,14 @@
 //! then per-pass timestamp times of each repetition; min and median of the frame total).
 //!
 //! A frame's GPU time is the sum of its passes' timestamp intervals (`PassTimer`): what the
-//! GPU spends inside the passes, without CPU encoding or idle gaps between them.
+//! GPU spends inside the passes, without CPU encoding or idle gaps between them. Its wall
+//! time runs from the start of encoding to the moment the frame's timestamps are read back
+//! (the GPU is idle then): CPU encoding and submission included. On lavapipe the timestamps of
+//! compute passes miss the compute work (measured: shading 60,000 vertices against 33 proxies
+//! adds about 250 ms of wall time and nothing to its pass's timestamps), so comparisons that
+//! involve compute passes need the wall time there.
+
+use std::time::Instant;
 
 use anyhow::Context;
 use proxygi_passes::renderer::{RenderSettings, Renderer};
@@ -23,6 +30,10 @@ pub struct FrameTiming {
     pub frame_ms_min: f64,
     /// Median frame, milliseconds.
     pub frame_ms_median: f64,
+    /// Fastest frame by wall time (encode, submit, wait), milliseconds.
+    pub wall_ms_min: f64,
+    /// Median frame by wall time, milliseconds.
+    pub wall_ms_median: f64,
     /// Frames timed (after warm-up).
     pub frames: usize,
 }
@@ -50,8 +61,8 @@ pub fn median(values: &[f64]) -> f64 {
     }
 }
 
-/// Folds the per-frame pass times into a [`FrameTiming`].
-fn summarize(frames: &[Vec<(String, f64)>]) -> FrameTiming {
+/// Folds the per-frame pass times and wall times into a [`FrameTiming`].
+fn summarize(frames: &[Vec<(String, f64)>], wall: &[f64]) -> FrameTiming {
     let totals: Vec<f64> = frames.iter().map(|f| f.iter().map(|(_, ms)| ms).sum()).collect();
     let mut names: Vec<String> = Vec::new();
     for frame in frames {
@@ -74,6 +85,8 @@ fn summarize(frames: &[Vec<(String, f64)>]) -> FrameTiming {
         passes_ms,
         frame_ms_min: totals.iter().copied().fold(f64::INFINITY, f64::min),
         frame_ms_median: median(&totals),
+        wall_ms_min: wall.iter().copied().fold(f64::INFINITY, f64::min),
+        wall_ms_median: median(wall),
         frames: frames.len(),
     }
 }
@@ -90,19 +103,21 @@ pub fn time_renderer(
     reps: Repetitions,
 ) -> anyhow::Result<FrameTiming> {
     let (device, queue) = (&gpu.device, &gpu.queue);
-    let mut frames = Vec::new();
+    let (mut frames, mut wall) = (Vec::new(), Vec::new());
     for i in 0..reps.warmup + reps.timed {
+        let start = Instant::now();
         renderer.render(device, queue, pose, &scene.camera).context("rendering a timed frame")?;
         let times = renderer.wait_timings(device);
         if i >= reps.warmup {
             frames.push(times);
+            wall.push(start.elapsed().as_secs_f64() * 1e3);
         }
     }
     anyhow::ensure!(
         frames.iter().all(|f| !f.is_empty()),
         "the device recorded no GPU timestamps (TIMESTAMP_QUERY)"
     );
-    Ok(summarize(&frames))
+    Ok(summarize(&frames, &wall))
 }
 
 /// Times the vertex baseline shading `pose`'s proxies through `view`.
@@ -117,19 +132,21 @@ pub fn time_vertex(
     reps: Repetitions,
 ) -> anyhow::Result<FrameTiming> {
     let (device, queue) = (&gpu.device, &gpu.queue);
-    let mut frames = Vec::new();
+    let (mut frames, mut wall) = (Vec::new(), Vec::new());
     for i in 0..reps.warmup + reps.timed {
+        let start = Instant::now();
         baseline.render(device, queue, &pose.proxies, view).context("rendering a vertex-baseline frame")?;
         let times = baseline.wait_timings(device);
         if i >= reps.warmup {
             frames.push(times);
+            wall.push(start.elapsed().as_secs_f64() * 1e3);
         }
     }
     anyhow::ensure!(
         frames.iter().all(|f| !f.is_empty()),
         "the device recorded no GPU timestamps (TIMESTAMP_QUERY)"
     );
-    Ok(summarize(&frames))
+    Ok(summarize(&frames, &wall))
 }
 
 /// One image-space frame of `scene` at `time` with `settings`: its layers, its tone-mapped
@@ -166,10 +183,11 @@ mod tests {
         assert_eq!(median(&[4.0, 1.0, 2.0, 3.0]), 2.5);
         assert!(median(&[]).is_nan());
         let f = |a: f64, b: f64| vec![("a".to_owned(), a), ("b".to_owned(), b)];
-        let t = summarize(&[f(1.0, 2.0), f(3.0, 1.0), f(2.0, 5.0)]);
+        let t = summarize(&[f(1.0, 2.0), f(3.0, 1.0), f(2.0, 5.0)], &[9.0, 7.0, 8.0]);
         assert_eq!(t.passes_ms, vec![("a".to_owned(), 2.0), ("b".to_owned(), 2.0)]);
         assert_eq!(t.frame_ms_min, 3.0);
         assert_eq!(t.frame_ms_median, 4.0);
+        assert_eq!((t.wall_ms_min, t.wall_ms_median), (7.0, 8.0));
         assert_eq!(t.frames, 3);
     }
 }

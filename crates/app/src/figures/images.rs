@@ -194,7 +194,9 @@ pub fn write_sheet(path: &Path, rows: &[Vec<Panel>]) -> anyhow::Result<()> {
         let mut x = GAP;
         for panel in row {
             image::imageops::replace(&mut sheet, &panel.image, i64::from(x), i64::from(y));
-            captions.push((x, y + panel.image.height() + 3, panel.caption.clone()));
+            // Small panels get smaller type, so captions do not run into their neighbours.
+            let fit = (f64::from(panel.image.width() + GAP) / (0.5 * panel.caption.chars().count().max(1) as f64)).floor();
+            captions.push((x, y + panel.image.height() + 3, fit.clamp(9.0, 15.0), panel.caption.clone()));
             x += panel.image.width() + GAP;
         }
         y += row_height + GAP;
@@ -203,8 +205,8 @@ pub fn write_sheet(path: &Path, rows: &[Vec<Panel>]) -> anyhow::Result<()> {
     {
         let buffer: &mut [u8] = &mut sheet;
         let root = BitMapBackend::with_buffer(buffer, (width, height)).into_drawing_area();
-        let style = TextStyle::from((FONT, 15).into_font()).color(&BLACK);
-        for (x, y, text) in captions {
+        for (x, y, size, text) in captions {
+            let style = TextStyle::from((FONT, size).into_font()).color(&BLACK);
             root.draw_text(&text, &style, (x as i32, y as i32)).map_err(|e| anyhow::anyhow!("drawing a caption: {e}"))?;
         }
         root.present().map_err(|e| anyhow::anyhow!("drawing captions: {e}"))?;

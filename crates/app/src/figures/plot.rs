@@ -107,8 +107,11 @@ where
     macro_rules! finish {
         ($chart:expr) => {{
             let mut chart = $chart;
+            let log = plot.y_scale == YScale::Log;
+            let y_format = |v: &f64| if log { format!("{v:.0e}") } else { format!("{}", (v * 1e3).round() / 1e3) };
             chart
                 .configure_mesh()
+                .y_label_formatter(&y_format)
                 .x_desc(plot.x_label)
                 .y_desc(plot.y_label)
                 .label_style((FONT, 14).into_font())

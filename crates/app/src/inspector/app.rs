@@ -577,6 +577,9 @@ impl InspectorApp {
             selected: self.selected_proxy,
         };
         paint_overlays(&painter, &projector, &self.pose.proxies, &request);
+        if let Some(uv) = self.glyph.uv {
+            paint_crosshair(&painter, rect.min + uv * rect.size());
+        }
 
         if let Some(pos) = response.hover_pos() {
             let uv = (pos - rect.min) / rect.size();
@@ -815,8 +818,7 @@ impl InspectorApp {
                         ranges.iter().map(|r| r.0).reduce(f32::min),
                         ranges.iter().map(|r| r.1).reduce(f32::max),
                     ) {
-                        view.min = lo;
-                        view.max = if hi > lo { hi } else { lo + 1e-6 };
+                        (view.min, view.max) = fitted_range(lo, hi, view.colormap);
                     }
                 }
                 Ok(_) => {}
@@ -967,6 +969,22 @@ impl InspectorApp {
     }
 }
 
+/// The display range for values in `[lo, hi]`: a diverging map gets a range symmetric
+/// about 0 when the values change sign (so 0 stays white); an empty range is widened.
+fn fitted_range(lo: f32, hi: f32, colormap: super::colormap::Colormap) -> (f32, f32) {
+    let (lo, hi) = if colormap == super::colormap::Colormap::Diverging && lo < 0.0 && hi > 0.0 {
+        let m = lo.abs().max(hi);
+        (-m, m)
+    } else {
+        (lo, hi)
+    };
+    if hi > lo {
+        (lo, hi)
+    } else {
+        (lo, lo + 1e-6_f32.max(lo.abs() * 1e-6))
+    }
+}
+
 /// Texel `(x, y)` under viewport uv in a `width` x `height` buffer.
 fn texel_at(uv: egui::Vec2, width: u32, height: u32) -> (u32, u32) {
     let x = (uv.x.clamp(0.0, 1.0) * width as f32) as u32;
@@ -980,6 +998,17 @@ fn tag_of(name: &str) -> u64 {
     let mut hasher = std::collections::hash_map::DefaultHasher::new();
     name.hash(&mut hasher);
     hasher.finish()
+}
+
+/// Marks the glyph's picked pixel.
+fn paint_crosshair(painter: &egui::Painter, at: egui::Pos2) {
+    let stroke = egui::Stroke::new(1.5, egui::Color32::from_rgb(255, 60, 200));
+    for (a, b) in
+        [(egui::vec2(-9.0, 0.0), egui::vec2(-3.0, 0.0)), (egui::vec2(3.0, 0.0), egui::vec2(9.0, 0.0))]
+    {
+        painter.line_segment([at + a, at + b], stroke);
+        painter.line_segment([at + a.yx(), at + b.yx()], stroke);
+    }
 }
 
 fn readout_text(h: &HoverReadout) -> String {
@@ -1003,5 +1032,27 @@ impl eframe::App for InspectorApp {
         if self.automated.is_none() {
             self.settings.save(storage);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::inspector::colormap::Colormap;
+
+    #[test]
+    fn fitted_ranges_are_symmetric_for_signed_diverging_views() {
+        assert_eq!(fitted_range(-0.5, 2.0, Colormap::Diverging), (-2.0, 2.0));
+        assert_eq!(fitted_range(0.5, 2.0, Colormap::Diverging), (0.5, 2.0), "one sign: as is");
+        assert_eq!(fitted_range(-0.5, 2.0, Colormap::Viridis), (-0.5, 2.0));
+        let (lo, hi) = fitted_range(3.0, 3.0, Colormap::Grey);
+        assert!(lo == 3.0 && hi > lo, "a constant buffer still gets a range");
+    }
+
+    #[test]
+    fn texels_under_the_cursor_stay_inside_the_buffer() {
+        assert_eq!(texel_at(egui::vec2(0.0, 0.0), 10, 4), (0, 0));
+        assert_eq!(texel_at(egui::vec2(0.55, 0.5), 10, 4), (5, 2));
+        assert_eq!(texel_at(egui::vec2(1.0, 1.0), 10, 4), (9, 3), "the far edge maps to the last texel");
     }
 }

@@ -146,15 +146,17 @@ impl BufferCatalog {
 /// The view a freshly selected buffer of `kind` starts with.
 #[must_use]
 pub fn default_view(kind: BufferKind, name: String) -> BufferView {
-    let (rgb, colormap, min, max) = match kind {
-        BufferKind::Rgb | BufferKind::Display => (true, Colormap::Grey, 0.0, 1.0),
-        BufferKind::Vector | BufferKind::NormalDepth => (true, Colormap::Diverging, -1.0, 1.0),
-        BufferKind::Position => (true, Colormap::Grey, -2.0, 2.0),
-        BufferKind::Scalar | BufferKind::Weights => (false, Colormap::Viridis, 0.0, 1.0),
-        BufferKind::Mask => (false, Colormap::Grey, 0.0, 1.0),
-        BufferKind::Sh16 { .. } => (false, Colormap::Diverging, -1.0, 1.0),
+    // Quantities without a natural range (SH coefficients, positions, scalars) start with
+    // the range fitted to the buffer.
+    let (rgb, colormap, min, max, auto_range) = match kind {
+        BufferKind::Rgb | BufferKind::Display => (true, Colormap::Grey, 0.0, 1.0, false),
+        BufferKind::Vector | BufferKind::NormalDepth => (true, Colormap::Diverging, -1.0, 1.0, false),
+        BufferKind::Position => (true, Colormap::Grey, -2.0, 2.0, true),
+        BufferKind::Scalar => (false, Colormap::Viridis, 0.0, 1.0, true),
+        BufferKind::Weights | BufferKind::Mask => (false, Colormap::Viridis, 0.0, 1.0, false),
+        BufferKind::Sh16 { .. } => (false, Colormap::Diverging, -1.0, 1.0, true),
     };
-    BufferView { buffer: Some(name), coefficient: 0, rgb, colormap, auto_range: false, min, max }
+    BufferView { buffer: Some(name), coefficient: 0, rgb, colormap, auto_range, min, max }
 }
 
 /// `(l, m)` of SH coefficient index `k` (`k = l*l + l + m`).

@@ -432,7 +432,8 @@ mod tests {
     #[test]
     fn gpu_probe_and_range_fit_read_what_was_uploaded() {
         use wgpu::util::DeviceExt as _;
-        let gpu = proxygi_passes::Gpu::new_headless().unwrap_or_else(|e| panic!("this test needs a wgpu device: {e}"));
+        let gpu = proxygi_passes::Gpu::new_headless()
+            .unwrap_or_else(|e| panic!("this test needs a wgpu device: {e}"));
         let (width, height) = (70u32, 3u32);
         let texels: Vec<[f32; 4]> = (0..width * height)
             .map(|i| [i as f32, -(i as f32) * 0.5, if i == 5 { f32::NAN } else { 1.0 }, 2.0])

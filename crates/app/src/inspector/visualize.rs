@@ -429,7 +429,8 @@ mod tests {
         let visualizer = Visualizer::new(&gpu.device);
         let mut target = DisplayTarget::new(&gpu.device, "visualize::test_target");
         let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
-        let recreated = visualizer.draw(&gpu.device, &mut encoder, source, 0, params, &mut target).expect("draw");
+        let recreated =
+            visualizer.draw(&gpu.device, &mut encoder, source, 0, params, &mut target).expect("draw");
         assert!(recreated, "the 1x1 target grows to the source");
         gpu.queue.submit([encoder.finish()]);
         assert_eq!(target.size(), (source.width(), source.height()));
@@ -444,7 +445,8 @@ mod tests {
         let values: Vec<f32> = (0..24).map(|i| -1.5 + 5.0 * i as f32 / 23.0).collect();
         let source = row_texture(&gpu, &values);
         for colormap in Colormap::ALL {
-            let params = VisualizeParams { channels: Channels::Single(0), range_min: -1.0, range_max: 3.0, colormap };
+            let params =
+                VisualizeParams { channels: Channels::Single(0), range_min: -1.0, range_max: 3.0, colormap };
             let bytes = draw(&gpu, &source, &params);
             for (i, v) in values.iter().enumerate() {
                 let want = colormap.eval((v + 1.0) / 4.0).map(|c| c * 255.0);
@@ -452,7 +454,10 @@ mod tests {
                 // Unorm8 rounding (half a step) plus f32 polynomial evaluation order on the
                 // GPU (fused multiply-adds): one step of 1/255.
                 for (g, w) in got.iter().zip(want) {
-                    assert!((f32::from(*g) - w).abs() <= 1.0, "{colormap:?} at {v}: GPU {got:?}, CPU {want:?}");
+                    assert!(
+                        (f32::from(*g) - w).abs() <= 1.0,
+                        "{colormap:?} at {v}: GPU {got:?}, CPU {want:?}"
+                    );
                 }
                 assert_eq!(bytes[4 * i + 3], 255, "opaque");
             }
