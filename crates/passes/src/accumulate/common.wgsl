@@ -36,6 +36,8 @@ struct Lighting {
     sh: array<vec4<f32>, 16>,
     // Irradiance Lhat = L conv g_cos, order 3: rgb per coefficient.
     irradiance: array<vec4<f32>, 9>,
+    // Transfer T_ij = sum_k Gamma_ijk L_k, i < 16, j < 9, at [9 i + j] (see shade.wgsl).
+    transfer: array<vec4<f32>, 144>,
 }
 
 struct Proxy {

@@ -84,15 +84,35 @@ impl GpuParams {
 }
 
 /// `Lighting` of `common.wgsl`: radiance (order 4) and irradiance (order 3), rgb per
-/// coefficient padded to `vec4`.
+/// coefficient padded to `vec4`, and the direct-light transfer matrix of `shade.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub(crate) struct GpuLighting {
     pub sh: [[f32; 4]; 16],
     pub irradiance: [[f32; 4]; 9],
+    /// `T_ij = sum_k Gamma_ijk L_k` at `[9 i + j]`: `O . (H(N) * L) = sum_ij O_i T_ij H_j`
+    /// because `H(N)` has bands 0-2 only (PG07 eq. 10).
+    pub transfer: [[f32; 4]; 144],
 }
 
-const _: () = assert!(std::mem::size_of::<GpuLighting>() == 25 * 16);
+const _: () = assert!(std::mem::size_of::<GpuLighting>() == (25 + 144) * 16);
+
+/// The order-4 Gaunt tensor, built once.
+fn gaunt4() -> &'static proxygi_core::gaunt::Gaunt {
+    static GAUNT: std::sync::OnceLock<proxygi_core::gaunt::Gaunt> = std::sync::OnceLock::new();
+    GAUNT.get_or_init(|| proxygi_core::gaunt::Gaunt::new(4))
+}
+
+/// `T_ij = sum_k Gamma_ijk L_k` for `i < 16`, `j < 9` (f64 sums, rounded once).
+fn direct_transfer(sh: &[Vec3; 16]) -> [[f32; 4]; 144] {
+    let mut t = [glam::DVec3::ZERO; 144];
+    for &(i, j, k, value) in &gaunt4().entries {
+        if j < 9 {
+            t[9 * usize::from(i) + usize::from(j)] += value * sh[usize::from(k)].as_dvec3();
+        }
+    }
+    t.map(|v| padded(v.as_vec3()))
+}
 
 fn padded(v: Vec3) -> [f32; 4] {
     v.extend(0.0).to_array()
@@ -100,7 +120,11 @@ fn padded(v: Vec3) -> [f32; 4] {
 
 impl From<&Lighting> for GpuLighting {
     fn from(lighting: &Lighting) -> Self {
-        Self { sh: lighting.sh().map(padded), irradiance: lighting.irradiance().map(padded) }
+        Self {
+            sh: lighting.sh().map(padded),
+            irradiance: lighting.irradiance().map(padded),
+            transfer: direct_transfer(lighting.sh()),
+        }
     }
 }
 
