@@ -23,7 +23,10 @@ fn assert_finite_numbers(text: &str) {
     for word in text.split(|c: char| c.is_whitespace() || c == '|') {
         let w = word.trim_end_matches(['%', ',', ')', 'x', '*', '.']).trim_start_matches(['(', '*']);
         let lower = w.to_ascii_lowercase();
-        assert!(lower != "nan" && lower != "inf" && lower != "-inf", "non-finite number in the report: {word}");
+        assert!(
+            lower != "nan" && lower != "inf" && lower != "-inf",
+            "non-finite number in the report: {word}"
+        );
     }
 }
 
@@ -32,12 +35,20 @@ fn figures_quick_writes_the_report_and_every_image() {
     let out = temp_dir("figures");
     let output = proxygi().args(["figures", "--quick", "--out"]).arg(&out).output().expect("the binary runs");
     let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(output.status.success(), "proxygi figures --quick failed (is a Vulkan adapter installed? `mesa-vulkan-drivers`):\n{stderr}");
+    assert!(
+        output.status.success(),
+        "proxygi figures --quick failed (is a Vulkan adapter installed? `mesa-vulkan-drivers`):\n{stderr}"
+    );
     let report = std::fs::read_to_string(out.join("report.md")).expect("report.md exists");
     for section in ["Fig. 4", "Fig. 5", "Fig. 6", "Fig. 7", "Fig. 8", "Fig. 9", "Shadow accuracy"] {
         assert!(report.contains(&format!("## {section}")), "report.md lacks the {section} section");
     }
-    let images: Vec<&str> = report.lines().filter_map(|l| l.strip_prefix("![")).filter_map(|l| l.split("](").nth(1)).map(|l| l.trim_end_matches(')')).collect();
+    let images: Vec<&str> = report
+        .lines()
+        .filter_map(|l| l.strip_prefix("!["))
+        .filter_map(|l| l.split("](").nth(1))
+        .map(|l| l.trim_end_matches(')'))
+        .collect();
     assert!(images.len() >= 8, "only {} images referenced", images.len());
     for file in images {
         let image = image::open(out.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
@@ -69,13 +80,19 @@ fn bench_quick_json_has_the_documented_shape() {
     let first = &runs[0];
     let scales: Vec<u64> = runs
         .iter()
-        .filter(|r| r["width"] == first["width"] && r["height"] == first["height"] && r["sweep"] == "receiver_scale")
+        .filter(|r| {
+            r["width"] == first["width"] && r["height"] == first["height"] && r["sweep"] == "receiver_scale"
+        })
         .filter_map(|r| r["receiver_scale"].as_u64())
         .collect();
     assert_eq!(scales, [1, 2, 4, 8]);
-    let proxies: Vec<u64> = runs.iter().filter(|r| r["sweep"] == "proxies").filter_map(|r| r["proxies"].as_u64()).collect();
+    let proxies: Vec<u64> =
+        runs.iter().filter(|r| r["sweep"] == "proxies").filter_map(|r| r["proxies"].as_u64()).collect();
     assert!(proxies.len() >= 2 && proxies.windows(2).all(|w| w[0] < w[1]), "{proxies:?}");
     let v = &doc["vertex_baseline"];
     assert!(v["vertices"].as_u64().is_some_and(|n| n > 1000), "{v}");
-    assert!(finite(&v["frame_ms_median"]) && finite(&v["image_space_frame_ms_median"]) && finite(&v["speedup"]), "{v}");
+    assert!(
+        finite(&v["frame_ms_median"]) && finite(&v["image_space_frame_ms_median"]) && finite(&v["speedup"]),
+        "{v}"
+    );
 }

@@ -10,12 +10,13 @@ use std::sync::{Arc, Mutex};
 use eframe::egui_wgpu;
 use egui_kittest::kittest::Queryable as _;
 use egui_kittest::Harness;
+use proxygi_app::inspector::overlay::{ray_sphere, Projector};
 use proxygi_app::inspector::{device, InspectorApp, InspectorOptions};
 use proxygi_passes::accumulate::Upsample;
 
 /// Window size of the harness, points: the two side panels and a small viewport (every
 /// frame renders the pipeline on the test device, so the viewport is kept small).
-const SIZE: [f32; 2] = [1080.0, 700.0];
+const SIZE: [f32; 2] = [1000.0, 640.0];
 
 fn harness() -> Harness<'static, InspectorApp> {
     harness_from(None)
@@ -38,8 +39,16 @@ fn harness_from(storage: Option<&dyn eframe::Storage>) -> Harness<'static, Inspe
         .with_size(egui::Vec2::from(SIZE))
         .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(render_state))
         .build_ui_state(|ui, app: &mut InspectorApp| app.frame_ui(ui), app);
-    // The app repaints continuously (it animates), so step instead of `run`.
-    harness.run_steps(2);
+    // The app repaints continuously while it animates, so step instead of `run`. Pausing
+    // makes the tests deterministic and cheap: a paused, unchanged frame is not rendered
+    // again.
+    harness.run_steps(1);
+    // (Restored settings may already be paused.)
+    if let Some(pause) = harness.query_by_label("Pause") {
+        pause.click();
+        // The click lands in the first step; the button reads "Play" from the next one.
+        harness.run_steps(2);
+    }
     harness
 }
 
@@ -58,7 +67,7 @@ fn panels_show_their_widgets() {
         "replacement rules",
         "shadows",
         "indirect",
-        "Pause",
+        "Play",
         "Open scene…",
         "Open environment…",
         "proxies",
@@ -91,6 +100,9 @@ fn eta_shadow_slider_reaches_the_renderer() {
 #[test]
 fn receiver_ratio_and_upsampling_reach_the_renderer() {
     let mut harness = harness();
+    // Fold the scene section so the parameters (and the combo box's popup) are on screen.
+    harness.get_by_label("Scene").click();
+    harness.run_steps(2);
     harness.get_by_label("4").click();
     harness.run_steps(2);
     let settings = *harness.state().render_settings();
@@ -188,17 +200,7 @@ fn picked_pixel_away_from_every_proxy_is_unoccluded_and_hover_reads_values() {
     harness.run_steps(2);
     let rect = harness.state().viewport_rect().expect("viewport drawn");
     let pos = egui::pos2(rect.center().x, rect.top() + 0.95 * rect.height());
-    harness.event(egui::Event::PointerMoved(pos));
-    harness.run_steps(1);
-    for pressed in [true, false] {
-        harness.event(egui::Event::PointerButton {
-            pos,
-            button: egui::PointerButton::Primary,
-            pressed,
-            modifiers: egui::Modifiers::NONE,
-        });
-        harness.run_steps(1);
-    }
+    click_at(&mut harness, pos);
     // Read-backs arrive a frame or two later.
     harness.run_steps(4);
     let (o_p, _) = harness.state().picked_sh().expect("O_p read back at the picked pixel");
@@ -280,4 +282,56 @@ fn exr_export_writes_every_layer_of_the_shown_frame() {
     assert_eq!((layers.width, layers.height), (settings.width, settings.height));
     assert_eq!(layers.non_finite_count(), 0);
     assert!(layers.alpha.contains(&1.0), "some pixels are covered by the scene");
+}
+
+/// Clicks the primary button at `pos`.
+fn click_at(harness: &mut Harness<'static, InspectorApp>, pos: egui::Pos2) {
+    harness.event(egui::Event::PointerMoved(pos));
+    harness.run_steps(1);
+    for pressed in [true, false] {
+        harness.event(egui::Event::PointerButton {
+            pos,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
+        });
+        harness.run_steps(1);
+    }
+}
+
+#[test]
+fn proxies_are_picked_in_the_viewport_and_resized_from_the_list() {
+    let mut harness = harness();
+    let rect = harness.state().viewport_rect().expect("viewport drawn");
+    let projector = Projector::new(&harness.state().camera(), rect);
+    // The proxy nearest the eye whose centre projects into the viewport: the ray through
+    // its centre cannot meet another proxy first unless that one is nearer still.
+    let eye = harness.state().camera().eye;
+    let proxies = harness.state().pose().proxies.clone();
+    let (target, pos) = proxies
+        .iter()
+        .enumerate()
+        .filter_map(|(i, p)| {
+            projector.project(p.center).filter(|q| rect.shrink(4.0).contains(*q)).map(|q| (i, q))
+        })
+        .min_by(|a, b| (proxies[a.0].center - eye).length().total_cmp(&(proxies[b.0].center - eye).length()))
+        .expect("a proxy in view");
+    click_at(&mut harness, pos);
+    let selected = harness.state().selected_proxy().expect("the click picks a proxy");
+    let (origin, dir) = projector.ray(pos);
+    let hit = &proxies[selected];
+    assert!(ray_sphere(origin, dir, hit.center, hit.radius).is_some(), "picked a proxy under the cursor");
+    assert!(
+        (hit.center - eye).length() - hit.radius <= (proxies[target].center - eye).length(),
+        "the picked proxy is the nearest one on the ray"
+    );
+
+    // "sphere 0" is the scene's sphere: its radius is exact in world units.
+    harness.get_by_label("sphere 0").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().selected_proxy(), Some(0));
+    harness.get_by_label("sphere 0 radius").set_value_accesskit(0.3);
+    harness.run_steps(2);
+    assert_eq!(harness.state().pose().proxies[0].radius, 0.3);
+    assert!(harness.state().errors().problems().is_empty(), "{:?}", harness.state().errors().problems());
 }

@@ -23,8 +23,12 @@ const SHADE_TOL: f32 = 1e-3;
 
 fn mesh_of(scene: &Scene, vertices: usize) -> ReceiverMesh {
     let pose = scene.pose_at(scene.time);
-    build_receiver_mesh(scene, &pose, &ReceiverMeshSpec { target_vertices: vertices, ..ReceiverMeshSpec::default() })
-        .expect("the receiver mesh builds")
+    build_receiver_mesh(
+        scene,
+        &pose,
+        &ReceiverMeshSpec { target_vertices: vertices, ..ReceiverMeshSpec::default() },
+    )
+    .expect("the receiver mesh builds")
 }
 
 /// Every vertex of the default scene's receiver mesh (ground refined near the proxies, the
@@ -42,7 +46,8 @@ fn vertex_shades_match_the_cpu_shader() {
     let size = UVec2::new(64, 48);
     let view = FrameView::new(&scene.camera, size).expect("the default camera is valid");
     let mut baseline =
-        VertexBaseline::new(device, queue, &mesh, &tables, &ShadeParams::default(), &lighting, size).expect("the baseline builds");
+        VertexBaseline::new(device, queue, &mesh, &tables, &ShadeParams::default(), &lighting, size)
+            .expect("the baseline builds");
     assert_eq!(baseline.vertex_count(), mesh.vertex_count());
     for indirect in [IndirectOperator::Averaged, IndirectOperator::Exact] {
         let params = ShadeParams { indirect, ..ShadeParams::default() };
@@ -54,9 +59,19 @@ fn vertex_shades_match_the_cpu_shader() {
         assert_eq!(shades.len(), mesh.vertex_count());
         let (mut worst, mut shadowed) = (0.0f32, 0usize);
         for (i, gpu_shade) in shades.iter().enumerate() {
-            let cpu = shade_point(mesh.positions[i], mesh.normals[i], &pose.proxies, &lighting, &params, baseline.shading_tables());
+            let cpu = shade_point(
+                mesh.positions[i],
+                mesh.normals[i],
+                &pose.proxies,
+                &lighting,
+                &params,
+                baseline.shading_tables(),
+            );
             let scale = cpu.unshadowed.max_element().max(1e-6);
-            let err = (gpu_shade.direct - cpu.direct).abs().max_element().max((gpu_shade.indirect - cpu.indirect).abs().max_element());
+            let err = (gpu_shade.direct - cpu.direct)
+                .abs()
+                .max_element()
+                .max((gpu_shade.indirect - cpu.indirect).abs().max_element());
             worst = worst.max(err / scale);
             assert!(
                 err <= SHADE_TOL * scale,
@@ -74,7 +89,10 @@ fn vertex_shades_match_the_cpu_shader() {
         }
         // The comparison is not vacuous: many vertices are in shadow.
         assert!(shadowed > mesh.vertex_count() / 50, "{indirect:?}: only {shadowed} shadowed vertices");
-        eprintln!("{indirect:?}: worst error {worst:.2e} of the unshadowed shade over {} vertices", shades.len());
+        eprintln!(
+            "{indirect:?}: worst error {worst:.2e} of the unshadowed shade over {} vertices",
+            shades.len()
+        );
     }
 }
 
@@ -91,7 +109,8 @@ fn flat_ground_rasterizes_the_unshadowed_irradiance() {
         "environment": {"sky": {}},
         "planes": [{"point": [0, 0, 0], "normal": [0, 1, 0], "half_extent": 20.0, "albedo": [0.5, 0.4, 0.3]}]
     }"#;
-    let scene = Scene::from_json_str(text, std::path::Path::new("test"), "ground.json").expect("the scene parses");
+    let scene =
+        Scene::from_json_str(text, std::path::Path::new("test"), "ground.json").expect("the scene parses");
     let mesh = mesh_of(&scene, 500);
     assert_eq!(mesh.ground_vertices, mesh.vertex_count());
     let tables = proxygi_tables::generate(&proxygi_tables::TableSpec::default());
@@ -99,14 +118,20 @@ fn flat_ground_rasterizes_the_unshadowed_irradiance() {
     let params = ShadeParams::default();
     let size = UVec2::new(40, 30);
     let view = FrameView::new(&scene.camera, size).expect("a valid camera");
-    let mut baseline = VertexBaseline::new(device, queue, &mesh, &tables, &params, &lighting, size).expect("the baseline builds");
+    let mut baseline = VertexBaseline::new(device, queue, &mesh, &tables, &params, &lighting, size)
+        .expect("the baseline builds");
     baseline.render(device, queue, &[], &view).expect("a frame renders");
     let layers = baseline.read_layers(device, queue).expect("the layers read back");
-    let want = shade_point(Vec3::ZERO, Vec3::Y, &[], &lighting, &params, baseline.shading_tables()).unshadowed;
+    let want =
+        shade_point(Vec3::ZERO, Vec3::Y, &[], &lighting, &params, baseline.shading_tables()).unshadowed;
     let covered = layers.alpha.iter().filter(|a| **a > 0.5).count();
     assert!(covered > layers.pixel_count() / 2, "the ground fills most of the view ({covered} pixels)");
     for i in (0..layers.pixel_count()).filter(|&i| layers.alpha[i] > 0.5) {
-        assert!((layers.direct[i] - want).abs().max_element() <= 1e-5 * want.max_element(), "pixel {i}: {} vs {want}", layers.direct[i]);
+        assert!(
+            (layers.direct[i] - want).abs().max_element() <= 1e-5 * want.max_element(),
+            "pixel {i}: {} vs {want}",
+            layers.direct[i]
+        );
         assert_eq!(layers.indirect[i], Vec3::ZERO);
         assert_eq!(layers.irradiance[i], layers.direct[i] + layers.indirect[i]);
         let beauty = Vec3::new(0.5, 0.4, 0.3) * std::f32::consts::FRAC_1_PI * layers.irradiance[i];

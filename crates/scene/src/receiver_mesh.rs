@@ -114,12 +114,16 @@ impl Plane {
         let normal = normals[0].try_normalize()?;
         let origin = positions[0];
         let flat = normals.iter().all(|n| n.normalize_or_zero().dot(normal) > 1.0 - 1e-6)
-            && positions.iter().all(|p| (*p - origin).dot(normal).abs() <= 1e-5 * (1.0 + (*p - origin).length()));
+            && positions
+                .iter()
+                .all(|p| (*p - origin).dot(normal).abs() <= 1e-5 * (1.0 + (*p - origin).length()));
         if !flat {
             return None;
         }
         let (tangent, bitangent) = tangent_frame(normal);
-        let uv = |p: Vec3| DVec2::new(f64::from((p - origin).dot(tangent)), f64::from((p - origin).dot(bitangent)));
+        let uv = |p: Vec3| {
+            DVec2::new(f64::from((p - origin).dot(tangent)), f64::from((p - origin).dot(bitangent)))
+        };
         let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
         for p in positions {
             lo = lo.min(uv(*p));
@@ -127,8 +131,16 @@ impl Plane {
         }
         let extent = hi - lo;
         let side = extent.max_element();
-        (extent.min_element() > 0.0)
-            .then_some(Self { origin, normal, tangent, bitangent, min: lo, extent, side, albedo: mesh.albedo })
+        (extent.min_element() > 0.0).then_some(Self {
+            origin,
+            normal,
+            tangent,
+            bitangent,
+            min: lo,
+            extent,
+            side,
+            albedo: mesh.albedo,
+        })
     }
 
     fn point(&self, uv: DVec2) -> Vec3 {
@@ -191,7 +203,9 @@ impl Quadtree<'_> {
             .collect();
         keys.sort_unstable();
         keys.dedup();
-        keys.into_iter().map(|(x, y)| DVec2::new(x as f64 * unit, y as f64 * unit).min(self.plane.extent)).collect()
+        keys.into_iter()
+            .map(|(x, y)| DVec2::new(x as f64 * unit, y as f64 * unit).min(self.plane.extent))
+            .collect()
     }
 }
 
@@ -216,13 +230,17 @@ pub fn build_receiver_mesh(
     }
     let other_vertices: usize = others.iter().map(|m| m.positions.len()).sum();
     let ground_budget = spec.target_vertices.saturating_sub(other_vertices).max(4 * planes.len());
-    let trees: Vec<Quadtree<'_>> = planes
-        .iter()
-        .map(|plane| Quadtree { plane, proxies: &pose.proxies, lambda: 1.0 })
-        .collect();
+    let trees: Vec<Quadtree<'_>> =
+        planes.iter().map(|plane| Quadtree { plane, proxies: &pose.proxies, lambda: 1.0 }).collect();
     let ground_points = calibrated_points(trees, ground_budget, spec.calibration_steps);
 
-    let mut mesh = ReceiverMesh { positions: Vec::new(), normals: Vec::new(), albedo: Vec::new(), indices: Vec::new(), ground_vertices: 0 };
+    let mut mesh = ReceiverMesh {
+        positions: Vec::new(),
+        normals: Vec::new(),
+        albedo: Vec::new(),
+        indices: Vec::new(),
+        ground_vertices: 0,
+    };
     for (plane, points) in planes.iter().zip(ground_points) {
         append_plane(&mut mesh, plane, points)?;
     }
@@ -342,7 +360,10 @@ mod tests {
         let (_, pose, mesh) = paper_mesh();
         let ground = &mesh.positions[..mesh.ground_vertices];
         let count_within = |c: Vec3, r: f32| {
-            ground.iter().filter(|p| (Vec3::new(p.x, 0.0, p.z) - Vec3::new(c.x, 0.0, c.z)).length() < r).count()
+            ground
+                .iter()
+                .filter(|p| (Vec3::new(p.x, 0.0, p.z) - Vec3::new(c.x, 0.0, c.z)).length() < r)
+                .count()
         };
         let foot = pose.proxies.iter().min_by(|a, b| a.center.y.total_cmp(&b.center.y)).unwrap();
         let r = 0.3;
@@ -356,7 +377,8 @@ mod tests {
     #[test]
     fn target_controls_the_ground_only() {
         let scene = Scene::default_scene();
-        let characters: usize = scene.meshes.iter().filter(|m| m.vertices.len() > 4).map(|m| m.vertices.len()).sum();
+        let characters: usize =
+            scene.meshes.iter().filter(|m| m.vertices.len() > 4).map(|m| m.vertices.len()).sum();
         let (_, _, small) = default_mesh(characters + 5_000);
         let (_, _, large) = default_mesh(characters + 15_000);
         assert_eq!(small.vertex_count() - small.ground_vertices, characters);

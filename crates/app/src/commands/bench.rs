@@ -137,7 +137,13 @@ struct Bench<'a> {
 
 impl Bench<'_> {
     /// Times `settings` on `renderer` (already showing `scene`) and records the run.
-    fn time(&mut self, sweep: &'static str, scene: &Scene, renderer: &mut Renderer, settings: &RenderSettings) -> anyhow::Result<()> {
+    fn time(
+        &mut self,
+        sweep: &'static str,
+        scene: &Scene,
+        renderer: &mut Renderer,
+        settings: &RenderSettings,
+    ) -> anyhow::Result<()> {
         let (device, queue) = (&self.gpu.device, &self.gpu.queue);
         renderer.set_settings(device, queue, settings).context("applying the benchmark settings")?;
         let pose = scene.pose_at(scene.time);
@@ -214,7 +220,8 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
     let defaults = ShadeParams::default();
     let mut bench = Bench { gpu: &gpu, reps, runs: Vec::new() };
     let (device, queue) = (&gpu.device, &gpu.queue);
-    let mut renderer = Renderer::new(device, queue, scene, &settings(w, h, 1, defaults)).context("creating the renderer")?;
+    let mut renderer =
+        Renderer::new(device, queue, scene, &settings(w, h, 1, defaults)).context("creating the renderer")?;
 
     // Receiver ratio, keeping each frame's irradiance for the equal-quality comparison.
     let mut frames: Vec<(u32, FrameLayers)> = Vec::new();
@@ -247,7 +254,9 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
     }
 
     let vertex_baseline = vertex_comparison(&gpu, scene, args, reps, &frames, &bench.runs)?;
-    let full = |width: u32, sweep: &str| bench.runs.iter().find(|r| r.sweep == sweep && r.width == width && r.receiver_scale == 1);
+    let full = |width: u32, sweep: &str| {
+        bench.runs.iter().find(|r| r.sweep == sweep && r.width == width && r.receiver_scale == 1)
+    };
     let receiver_scale_speedups = bench
         .runs
         .iter()
@@ -289,25 +298,42 @@ fn vertex_comparison(
     let (w, h) = display_size(args);
     let pose = scene.pose_at(scene.time);
     let target = if args.quick { 16_000 } else { DEFAULT_TARGET_VERTICES };
-    let mesh = build_receiver_mesh(scene, &pose, &ReceiverMeshSpec { target_vertices: target, ..ReceiverMeshSpec::default() })
-        .context("building the receiver mesh")?;
+    let mesh = build_receiver_mesh(
+        scene,
+        &pose,
+        &ReceiverMeshSpec { target_vertices: target, ..ReceiverMeshSpec::default() },
+    )
+    .context("building the receiver mesh")?;
     let tables = proxygi_tables::generate(&proxygi_tables::TableSpec::default());
     let lighting = Lighting::new(scene.environment.sh);
     let size = UVec2::new(w, h);
     let view = FrameView::new(&scene.camera, size).context("the scene camera")?;
-    let mut baseline = VertexBaseline::new(device, queue, &mesh, &tables, &ShadeParams::default(), &lighting, size)
-        .context("creating the vertex baseline")?;
+    let mut baseline =
+        VertexBaseline::new(device, queue, &mesh, &tables, &ShadeParams::default(), &lighting, size)
+            .context("creating the vertex baseline")?;
     let t = time_vertex(gpu, &mut baseline, &pose, &view, reps)?;
     let layers = baseline.read_layers(device, queue).context("reading the vertex baseline")?;
-    eprintln!("  vertex baseline    {w:>4}x{h:<4} {} vertices: {:8.2} ms median", mesh.vertex_count(), t.frame_ms_median);
+    eprintln!(
+        "  vertex baseline    {w:>4}x{h:<4} {} vertices: {:8.2} ms median",
+        mesh.vertex_count(),
+        t.frame_ms_median
+    );
     let full = frames.iter().find(|(k, _)| *k == 1).map(|(_, l)| l).context("the full-resolution frame")?;
     let vertex_error = sampling_error(&layers, full);
     let image_space_errors: Vec<SamplingError> = frames
         .iter()
-        .map(|(k, l)| SamplingError { receiver_scale: *k, rel_rmse_vs_full: if *k == 1 { 0.0 } else { sampling_error(l, full) } })
+        .map(|(k, l)| SamplingError {
+            receiver_scale: *k,
+            rel_rmse_vs_full: if *k == 1 { 0.0 } else { sampling_error(l, full) },
+        })
         .collect();
     let run_at = |k: u32| runs.iter().find(|r| r.sweep == "receiver_scale" && r.receiver_scale == k);
-    let equal = image_space_errors.iter().filter(|e| e.rel_rmse_vs_full <= vertex_error).map(|e| e.receiver_scale).max().unwrap_or(1);
+    let equal = image_space_errors
+        .iter()
+        .filter(|e| e.rel_rmse_vs_full <= vertex_error)
+        .map(|e| e.receiver_scale)
+        .max()
+        .unwrap_or(1);
     let k = paper_scale(w);
     let image = run_at(k).context("the image-space run at the paper's receiver buffer")?;
     let equal_run = run_at(equal).context("the image-space run at equal quality")?;
@@ -334,13 +360,17 @@ fn vertex_comparison(
 
 /// The table for people.
 fn print_table(report: &BenchReport) {
-    println!("proxygi bench: {} ({}), {} warm-up + {} timed frames per run", report.scene, report.adapter, report.warmup, report.repetitions);
+    println!(
+        "proxygi bench: {} ({}), {} warm-up + {} timed frames per run",
+        report.scene, report.adapter, report.warmup, report.repetitions
+    );
     println!(
         "{:<18} {:>9} {:>3} {:>7} {:>5} {:>10} {:>10} {:>8} {:>10}  passes (median GPU ms)",
         "sweep", "size", "k", "proxies", "eta", "GPU med ms", "GPU min ms", "GPU fps", "wall ms"
     );
     for r in &report.runs {
-        let passes: Vec<String> = r.passes_ms.iter().map(|(n, v)| format!("{n} {:.2}", v.as_f64().unwrap_or(f64::NAN))).collect();
+        let passes: Vec<String> =
+            r.passes_ms.iter().map(|(n, v)| format!("{n} {:.2}", v.as_f64().unwrap_or(f64::NAN))).collect();
         println!(
             "{:<18} {:>9} {:>3} {:>7} {:>5} {:>10.2} {:>10.2} {:>8.1} {:>10.2}  {}",
             r.sweep,
@@ -357,7 +387,10 @@ fn print_table(report: &BenchReport) {
     }
     println!("\nspeed-up over shading every pixel (PG07 at 512^2: 2.7x, 5.2x, 5.7x for k = 2, 4, 8):");
     for s in &report.receiver_scale_speedups {
-        println!("  {}^2, k = {}: {:.2}x (GPU), {:.2}x (wall)", s.width, s.receiver_scale, s.speedup_vs_full, s.speedup_vs_full_wall);
+        println!(
+            "  {}^2, k = {}: {:.2}x (GPU), {:.2}x (wall)",
+            s.width, s.receiver_scale, s.speedup_vs_full, s.speedup_vs_full_wall
+        );
     }
     let v = &report.vertex_baseline;
     println!(

@@ -10,7 +10,8 @@ pub fn run(args: &FiguresArgs) -> anyhow::Result<()> {
     let options = if args.quick { Options::quick() } else { Options::full() };
     let start = Instant::now();
     let summary = figures::run(&args.out, &options)?;
-    let non_finite: Vec<&str> = summary.values.iter().filter(|(_, v)| !v.is_finite()).map(|(n, _)| n.as_str()).collect();
+    let non_finite: Vec<&str> =
+        summary.values.iter().filter(|(_, v)| !v.is_finite()).map(|(n, _)| n.as_str()).collect();
     eprintln!(
         "wrote {} and {} images in {:.1} s ({} measured values)",
         summary.report.display(),

@@ -46,7 +46,10 @@ pub fn run(out: &Path, _options: &Options, report: &mut Report) -> anyhow::Resul
         x_label: "sin(theta)",
         y_label: "relative error",
         y_scale: YScale::Log,
-        series: vec![series("D1", relative(1), PALETTE[0], false), series("D2", relative(2), PALETTE[2], false)],
+        series: vec![
+            series("D1", relative(1), PALETTE[0], false),
+            series("D2", relative(2), PALETTE[2], false),
+        ],
     };
     write_plots(&out.join("fig4_d_components.png"), &[components, errors], 640, 460)?;
 

@@ -31,20 +31,33 @@ use super::{scenes, Context, Options};
 pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) -> anyhow::Result<()> {
     let samples = 100;
     let a: Vec<f64> = (1..=samples).map(|i| i as f64 / samples as f64).collect();
-    let errors: Vec<(f64, f64, f64)> = a.iter().map(|&x| {
-        let (p, v) = operator_error_frobenius(x);
-        (x, p, v)
-    }).collect();
+    let errors: Vec<(f64, f64, f64)> = a
+        .iter()
+        .map(|&x| {
+            let (p, v) = operator_error_frobenius(x);
+            (x, p, v)
+        })
+        .collect();
     line_plot(
         &out.join("fig5_operator_error.png"),
         &Plot {
             title: "operator error vs exact (Frobenius, PG07 Fig. 5)",
             x_label: "sin(theta)",
             y_label: "relative error",
-            y_scale: YScale::Log,
+            y_scale: YScale::Linear,
             series: vec![
-                Series { label: "point-sampled (eq. 13)".into(), points: errors.iter().map(|e| (e.0, e.1)).collect(), colour: PALETTE[1], dashed: false },
-                Series { label: "averaged (eq. 15)".into(), points: errors.iter().map(|e| (e.0, e.2)).collect(), colour: PALETTE[0], dashed: false },
+                Series {
+                    label: "point-sampled (eq. 13)".into(),
+                    points: errors.iter().map(|e| (e.0, e.1)).collect(),
+                    colour: PALETTE[1],
+                    dashed: false,
+                },
+                Series {
+                    label: "averaged (eq. 15)".into(),
+                    points: errors.iter().map(|e| (e.0, e.2)).collect(),
+                    colour: PALETTE[0],
+                    dashed: false,
+                },
             ],
         },
         720,
@@ -72,10 +85,18 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
     let averaged_error = ErrorSums::of(&averaged.layers.indirect, &exact.layers.indirect, &ground);
 
     let exposure = auto_exposure(&exact.layers.indirect, &ground, 0.99);
-    let picture = |f: &super::frames::RenderedFrame| tone_map(&f.layers.indirect, size, size, exposure, Some(&ground), PAPER_GREY);
+    let picture = |f: &super::frames::RenderedFrame| {
+        tone_map(&f.layers.indirect, size, size, exposure, Some(&ground), PAPER_GREY)
+    };
     let full_scale = 0.8 / exposure * 0.25;
     let error_map = |f: &super::frames::RenderedFrame| {
-        heat_map(&difference(&f.layers.indirect, &exact.layers.indirect), size, size, full_scale, Some(&ground))
+        heat_map(
+            &difference(&f.layers.indirect, &exact.layers.indirect),
+            size,
+            size,
+            full_scale,
+            Some(&ground),
+        )
     };
     write_sheet(
         &out.join("fig5_ground.png"),
@@ -118,8 +139,14 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
         ground.iter().filter(|m| **m).count()
     ));
     let rows = vec![
-        vec!["point-sampled".to_owned(), report.value_percent("fig5.ground_rse_point", point_error.relative_squared_error())],
-        vec!["averaged".to_owned(), report.value_percent("fig5.ground_rse_averaged", averaged_error.relative_squared_error())],
+        vec![
+            "point-sampled".to_owned(),
+            report.value_percent("fig5.ground_rse_point", point_error.relative_squared_error()),
+        ],
+        vec![
+            "averaged".to_owned(),
+            report.value_percent("fig5.ground_rse_averaged", averaged_error.relative_squared_error()),
+        ],
     ];
     report.table(&["operator", "relative squared error vs exact (ground)"], &rows);
     report.image("Fig. 5 ground", "fig5_ground.png");

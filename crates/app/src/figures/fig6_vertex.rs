@@ -26,8 +26,10 @@ use proxygi_scene::receiver_mesh::{build_receiver_mesh, ReceiverMeshSpec};
 use proxygi_scene::reference::GeometryMode;
 
 use super::frames::{time_renderer, time_vertex, FrameTiming};
-use super::images::{auto_exposure, crop_zoom, difference, outline, tone_map, write_sheet, Panel, PAPER_GREY};
-use super::metrics::{centre_samples, covered, ErrorSums};
+use super::images::{
+    auto_exposure, crop_zoom, difference, outline, tone_map, write_sheet, Panel, PAPER_GREY,
+};
+use super::metrics::{and, centre_samples, covered, on_plane, ErrorSums};
 use super::report::Report;
 use super::{Context, Options, MATCH_FACTOR};
 
@@ -51,10 +53,17 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
     let size = options.timing_size;
     let scale = (size / PAPER_RECEIVER).max(1);
     let view = FrameView::new(&scene.camera, UVec2::splat(size)).context("the scene camera")?;
-    let mut baseline = VertexBaseline::new(device, queue, &mesh, &ctx.tables, &params, &lighting, UVec2::splat(size))
-        .context("creating the vertex baseline")?;
+    let mut baseline =
+        VertexBaseline::new(device, queue, &mesh, &ctx.tables, &params, &lighting, UVec2::splat(size))
+            .context("creating the vertex baseline")?;
     let vertex_time = time_vertex(&ctx.gpu, &mut baseline, &pose, &view, options.reps)?;
-    let settings = RenderSettings { width: size, height: size, receiver_scale: scale, params, ..RenderSettings::default() };
+    let settings = RenderSettings {
+        width: size,
+        height: size,
+        receiver_scale: scale,
+        params,
+        ..RenderSettings::default()
+    };
     let mut renderer = Renderer::new(device, queue, scene, &settings).context("creating the renderer")?;
     let image_time = time_renderer(&ctx.gpu, &mut renderer, scene, &pose, options.reps)?;
     drop(renderer);
@@ -70,11 +79,17 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
     let mask_display = covered(&[&vertex, image, full]);
     let vertex_vs_full = ErrorSums::of(&vertex.irradiance, &full.irradiance, &mask_display);
     let image_vs_full = ErrorSums::of(&image.irradiance, &full.irradiance, &mask_display);
-    let (vertex_small, image_small, full_small) =
-        (centre_samples(&vertex, MATCH_FACTOR), centre_samples(image, MATCH_FACTOR), centre_samples(full, MATCH_FACTOR));
+    let (vertex_small, image_small, full_small) = (
+        centre_samples(&vertex, MATCH_FACTOR),
+        centre_samples(image, MATCH_FACTOR),
+        centre_samples(full, MATCH_FACTOR),
+    );
     let mask = covered(&[&vertex_small, &image_small, &full_small, reference]);
     let against_reference = |l: &proxygi_scene::layers::FrameLayers| {
-        (ErrorSums::of(&l.irradiance, &reference.irradiance, &mask), ErrorSums::of(&l.direct, &reference.direct, &mask))
+        (
+            ErrorSums::of(&l.irradiance, &reference.irradiance, &mask),
+            ErrorSums::of(&l.direct, &reference.direct, &mask),
+        )
     };
     let (vertex_ref, vertex_ref_direct) = against_reference(&vertex_small);
     let (image_ref, image_ref_direct) = against_reference(&image_small);
@@ -93,9 +108,12 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
         let small = show(reference);
         image::imageops::resize(&small, display, display, image::imageops::FilterType::Nearest)
     };
+    // The crop: where the vertex method's ground differs most from full-resolution shading
+    // (contact shadows, undersampled by the mesh).
     let crop = display / 6;
     let diff = difference(&vertex.irradiance, &full.irradiance);
-    let (cx, cy) = worst_window(&diff, &mask_display, display, crop);
+    let ground = and(&mask_display, &on_plane(full, glam::Vec3::ZERO, glam::Vec3::Y));
+    let (cx, cy) = worst_window(&diff, &ground, display, crop);
     let mut panels = [show(&vertex), show(image), reference_big];
     let crops: Vec<image::RgbImage> = [show(&vertex), show(image), show(full)]
         .iter()
@@ -115,9 +133,9 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
                 Panel::new(r, "Monte Carlo (proxies)"),
             ],
             vec![
-                Panel::new(crops[0].clone(), "vertex (crop x3)"),
-                Panel::new(crops[1].clone(), "image space (crop x3)"),
-                Panel::new(crops[2].clone(), "full resolution (crop x3)"),
+                Panel::new(crops[0].clone(), "vertex (ground crop x3)"),
+                Panel::new(crops[1].clone(), "image space (ground crop x3)"),
+                Panel::new(crops[2].clone(), "full resolution (ground crop x3)"),
             ],
         ],
     )?;
@@ -146,14 +164,27 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
             report.value(&format!("fig6.{key}_ms_median"), t.frame_ms_median),
             report.value(&format!("fig6.{key}_ms_min"), t.frame_ms_min),
             report.value(&format!("fig6.{key}_wall_ms_median"), t.wall_ms_median),
-            t.passes_ms.iter().map(|(n, ms)| format!("{n} {}", super::report::num(*ms))).collect::<Vec<_>>().join(", "),
+            t.passes_ms
+                .iter()
+                .map(|(n, ms)| format!("{n} {}", super::report::num(*ms)))
+                .collect::<Vec<_>>()
+                .join(", "),
         ]
     };
     let rows = vec![
         time_row(report, "vertex (SHEXP-style)", "vertex", &vertex_time),
         time_row(report, &format!("image space, {}^2 receivers", size / scale), "image", &image_time),
     ];
-    report.table(&["method", "GPU ms/frame (median)", "GPU ms (min)", "wall ms/frame (median)", "passes (median GPU ms)"], &rows);
+    report.table(
+        &[
+            "method",
+            "GPU ms/frame (median)",
+            "GPU ms (min)",
+            "wall ms/frame (median)",
+            "passes (median GPU ms)",
+        ],
+        &rows,
+    );
     let speedup_text = report.value("fig6.speedup", speedup);
     let speedup_wall_text = report.value("fig6.speedup_wall", speedup_wall);
     report.paragraph(&format!(

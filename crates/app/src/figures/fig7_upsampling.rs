@@ -46,7 +46,8 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
     };
     let full = render_frame(&ctx.gpu, scene, scene.time, &settings(Upsample::Full, 1))?;
     let rgb = |f: &RenderedFrame| {
-        RgbImage::from_raw(size, size, f.rgb8.clone()).ok_or_else(|| anyhow::anyhow!("a frame's image has the wrong size"))
+        RgbImage::from_raw(size, size, f.rgb8.clone())
+            .ok_or_else(|| anyhow::anyhow!("a frame's image has the wrong size"))
     };
     let full_rgb = rgb(&full)?;
     let mut results = Vec::new();
@@ -77,7 +78,15 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
     let mut overview = full_rgb.clone();
     outline(&mut overview, cx, cy, crop, crop, image::Rgb([255, 40, 40]));
     let mut rows = vec![vec![
-        Panel::new(image::imageops::resize(&overview, crop * zoom, crop * zoom, image::imageops::FilterType::Triangle), "full resolution (whole)"),
+        Panel::new(
+            image::imageops::resize(
+                &overview,
+                crop * zoom,
+                crop * zoom,
+                image::imageops::FilterType::Triangle,
+            ),
+            "full resolution (whole)",
+        ),
         Panel::new(crop_zoom(&full_rgb, cx, cy, crop, crop, zoom), "full resolution (crop)"),
     ]];
     for scale in SCALES {
@@ -86,7 +95,8 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
             continue;
         };
         let samples = scale * scale;
-        let flip_crop = |r: &Trial| crop_zoom(&heat_map(&r.flip_map, size, size, 1.0, None), cx, cy, crop, crop, zoom);
+        let flip_crop =
+            |r: &Trial| crop_zoom(&heat_map(&r.flip_map, size, size, 1.0, None), cx, cy, crop, crop, zoom);
         rows.push(vec![
             Panel::new(crop_zoom(&bilateral.rgb, cx, cy, crop, crop, zoom), format!("bilateral {samples}x")),
             Panel::new(crop_zoom(&bilinear.rgb, cx, cy, crop, crop, zoom), format!("bilinear {samples}x")),
@@ -97,7 +107,7 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
     write_sheet(&out.join("fig7_upsampling.png"), &rows)?;
 
     let curve = |mode, metric: &dyn Fn(&Trial) -> f64| -> Vec<(f64, f64)> {
-        results.iter().filter(|r| r.mode == mode).map(|r| (f64::from(r.scale * r.scale), metric(r))).collect()
+        results.iter().filter(|r| r.mode == mode).map(|r| (f64::from(r.scale), metric(r))).collect()
     };
     let series = |label: &str, points, colour| Series { label: label.into(), points, colour, dashed: false };
     let rmse = |r: &Trial| r.irradiance.relative_rmse();
@@ -107,7 +117,7 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
         &[
             Plot {
                 title: "irradiance vs full resolution",
-                x_label: "fewer receiver samples (x)",
+                x_label: "receiver scale k (k^2 fewer samples)",
                 y_label: "relative RMSE",
                 y_scale: YScale::Log,
                 series: vec![
@@ -117,7 +127,7 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
             },
             Plot {
                 title: "final image vs full resolution",
-                x_label: "fewer receiver samples (x)",
+                x_label: "receiver scale k (k^2 fewer samples)",
                 y_label: "mean FLIP",
                 y_scale: YScale::Log,
                 series: vec![
@@ -150,7 +160,10 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
             ]
         })
         .collect();
-    report.table(&["fewer samples", "upsampling", "irradiance rel. RMSE", "irradiance RMSE", "mean FLIP"], &table);
+    report.table(
+        &["fewer samples", "upsampling", "irradiance rel. RMSE", "irradiance RMSE", "mean FLIP"],
+        &table,
+    );
     report.image("Fig. 7 crops", "fig7_upsampling.png");
     report.image("Fig. 7 errors", "fig7_error.png");
     Ok(())

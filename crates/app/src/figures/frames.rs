@@ -161,7 +161,12 @@ pub struct RenderedFrame {
 ///
 /// # Errors
 /// Renderer creation, the frame or the read-back fails.
-pub fn render_frame(gpu: &Gpu, scene: &Scene, time: f32, settings: &RenderSettings) -> anyhow::Result<RenderedFrame> {
+pub fn render_frame(
+    gpu: &Gpu,
+    scene: &Scene,
+    time: f32,
+    settings: &RenderSettings,
+) -> anyhow::Result<RenderedFrame> {
     let (device, queue) = (&gpu.device, &gpu.queue);
     let mut renderer = Renderer::new(device, queue, scene, settings).context("creating the renderer")?;
     let pose = scene.pose_at(time);

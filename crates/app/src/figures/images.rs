@@ -56,7 +56,14 @@ pub fn srgb8(linear: f32) -> u8 {
 /// Tone-maps linear `values` (row-major, `width x height`) times `exposure`; pixels outside
 /// `mask` (when given) are drawn in `background`.
 #[must_use]
-pub fn tone_map(values: &[Vec3], width: u32, height: u32, exposure: f32, mask: Option<&[bool]>, background: Rgb<u8>) -> RgbImage {
+pub fn tone_map(
+    values: &[Vec3],
+    width: u32,
+    height: u32,
+    exposure: f32,
+    mask: Option<&[bool]>,
+    background: Rgb<u8>,
+) -> RgbImage {
     RgbImage::from_fn(width, height, |x, y| {
         let i = (y * width + x) as usize;
         if mask.is_some_and(|m| !m[i]) {
@@ -180,12 +187,10 @@ impl Panel {
 /// # Errors
 /// Drawing or writing fails.
 pub fn write_sheet(path: &Path, rows: &[Vec<Panel>]) -> anyhow::Result<()> {
-    let row_heights: Vec<u32> = rows.iter().map(|r| r.iter().map(|p| p.image.height()).max().unwrap_or(0) + CAPTION).collect();
-    let width = rows
-        .iter()
-        .map(|r| r.iter().map(|p| p.image.width() + GAP).sum::<u32>() + GAP)
-        .max()
-        .unwrap_or(GAP);
+    let row_heights: Vec<u32> =
+        rows.iter().map(|r| r.iter().map(|p| p.image.height()).max().unwrap_or(0) + CAPTION).collect();
+    let width =
+        rows.iter().map(|r| r.iter().map(|p| p.image.width() + GAP).sum::<u32>() + GAP).max().unwrap_or(GAP);
     let height = row_heights.iter().map(|h| h + GAP).sum::<u32>() + GAP;
     let mut sheet = RgbImage::from_pixel(width, height, PAPER);
     let mut captions = Vec::new();
@@ -195,7 +200,9 @@ pub fn write_sheet(path: &Path, rows: &[Vec<Panel>]) -> anyhow::Result<()> {
         for panel in row {
             image::imageops::replace(&mut sheet, &panel.image, i64::from(x), i64::from(y));
             // Small panels get smaller type, so captions do not run into their neighbours.
-            let fit = (f64::from(panel.image.width() + GAP) / (0.5 * panel.caption.chars().count().max(1) as f64)).floor();
+            let fit = (f64::from(panel.image.width() + GAP)
+                / (0.5 * panel.caption.chars().count().max(1) as f64))
+                .floor();
             captions.push((x, y + panel.image.height() + 3, fit.clamp(9.0, 15.0), panel.caption.clone()));
             x += panel.image.width() + GAP;
         }
@@ -207,7 +214,8 @@ pub fn write_sheet(path: &Path, rows: &[Vec<Panel>]) -> anyhow::Result<()> {
         let root = BitMapBackend::with_buffer(buffer, (width, height)).into_drawing_area();
         for (x, y, size, text) in captions {
             let style = TextStyle::from((FONT, size).into_font()).color(&BLACK);
-            root.draw_text(&text, &style, (x as i32, y as i32)).map_err(|e| anyhow::anyhow!("drawing a caption: {e}"))?;
+            root.draw_text(&text, &style, (x as i32, y as i32))
+                .map_err(|e| anyhow::anyhow!("drawing a caption: {e}"))?;
         }
         root.present().map_err(|e| anyhow::anyhow!("drawing captions: {e}"))?;
     }
@@ -224,7 +232,8 @@ pub fn write_png(path: &Path, image: &RgbImage) -> anyhow::Result<()> {
     image
         .save_with_format(&temp, image::ImageFormat::Png)
         .with_context(|| format!("cannot write {}", temp.display()))?;
-    std::fs::rename(&temp, path).with_context(|| format!("cannot rename {} to {}", temp.display(), path.display()))
+    std::fs::rename(&temp, path)
+        .with_context(|| format!("cannot rename {} to {}", temp.display(), path.display()))
 }
 
 #[cfg(test)]

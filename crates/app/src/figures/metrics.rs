@@ -116,8 +116,11 @@ pub fn and(a: &[bool], b: &[bool]) -> Vec<bool> {
 /// If `factor` is even or does not divide the size.
 #[must_use]
 pub fn centre_samples(layers: &FrameLayers, factor: u32) -> FrameLayers {
-    assert!(factor % 2 == 1, "centre sampling needs an odd factor");
-    assert!(layers.width % factor == 0 && layers.height % factor == 0, "factor must divide the size");
+    assert!(!factor.is_multiple_of(2), "centre sampling needs an odd factor");
+    assert!(
+        layers.width.is_multiple_of(factor) && layers.height.is_multiple_of(factor),
+        "factor must divide the size"
+    );
     let (w, h) = (layers.width / factor, layers.height / factor);
     let mut out = FrameLayers::zeroed(w, h);
     let half = (factor - 1) / 2;

@@ -8,7 +8,7 @@
 //! source). Shared pieces: [`frames`] (GPU frames and timing, also used by `proxygi bench`),
 //! [`metrics`], [`images`], [`plot`], [`report`], [`scenes`].
 //!
-//! Monte Carlo references are small (256^2 at 64 spp by default) so the whole run takes a
+//! Monte Carlo references are small (256^2 at 512 spp by default) so the whole run takes a
 //! few minutes on a software GPU; `--quick` shrinks everything for tests.
 
 pub mod fig4_d_fit;
@@ -30,8 +30,8 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use proxygi_core::ShadingTables;
-use proxygi_passes::renderer::RenderSettings;
 use proxygi_passes::accumulate::Upsample;
+use proxygi_passes::renderer::RenderSettings;
 use proxygi_passes::Gpu;
 use proxygi_scene::layers::FrameLayers;
 use proxygi_scene::reference::{render_reference, GeometryMode, LightingMode, ReferenceSettings};
@@ -71,9 +71,9 @@ impl Options {
     pub fn full() -> Self {
         Self {
             reference_size: 256,
-            reference_spp: 64,
-            shadow_size: 160,
-            shadow_spp: 256,
+            reference_spp: 512,
+            shadow_size: 192,
+            shadow_spp: 1024,
             image_size: 512,
             timing_size: 1024,
             reps: Repetitions { warmup: 2, timed: 7 },
@@ -110,6 +110,7 @@ pub struct Context {
     pub reference_size: u32,
     options: Options,
     references: [OnceCell<FrameLayers>; 2],
+    second_references: [OnceCell<FrameLayers>; 2],
     frame: OnceCell<RenderedFrame>,
     full_frame: OnceCell<RenderedFrame>,
 }
@@ -130,9 +131,16 @@ impl Context {
             reference_size: options.reference_size,
             options: *options,
             references: [OnceCell::new(), OnceCell::new()],
+            second_references: [OnceCell::new(), OnceCell::new()],
             frame: OnceCell::new(),
             full_frame: OnceCell::new(),
         })
+    }
+
+    /// Samples per pixel of the default scene's references.
+    #[must_use]
+    pub fn reference_spp(&self) -> u32 {
+        self.options.reference_spp
     }
 
     /// Display side of GPU frames compared with the default scene's references.
@@ -154,12 +162,36 @@ impl Context {
         Ok(cell.get_or_init(|| r))
     }
 
-    fn matched_frame<'a>(&self, upsample: Upsample, cell: &'a OnceCell<RenderedFrame>) -> anyhow::Result<&'a RenderedFrame> {
+    /// [`Self::reference`] with another seed (seed 2), for noise estimates.
+    ///
+    /// # Errors
+    /// As [`reference_of`].
+    pub fn second_reference(&self, mode: GeometryMode) -> anyhow::Result<&FrameLayers> {
+        let cell = &self.second_references[usize::from(mode == GeometryMode::Proxies)];
+        if let Some(r) = cell.get() {
+            return Ok(r);
+        }
+        let r =
+            reference_seeded(&self.default_scene, self.reference_size, self.options.reference_spp, mode, 2)?;
+        Ok(cell.get_or_init(|| r))
+    }
+
+    fn matched_frame<'a>(
+        &self,
+        upsample: Upsample,
+        cell: &'a OnceCell<RenderedFrame>,
+    ) -> anyhow::Result<&'a RenderedFrame> {
         if let Some(f) = cell.get() {
             return Ok(f);
         }
         let size = self.matched_size();
-        let settings = RenderSettings { width: size, height: size, receiver_scale: MATCH_FACTOR, upsample, ..RenderSettings::default() };
+        let settings = RenderSettings {
+            width: size,
+            height: size,
+            receiver_scale: MATCH_FACTOR,
+            upsample,
+            ..RenderSettings::default()
+        };
         let f = render_frame(&self.gpu, &self.default_scene, self.default_scene.time, &settings)?;
         Ok(cell.get_or_init(|| f))
     }
@@ -195,7 +227,13 @@ pub fn reference_of(scene: &Scene, size: u32, spp: u32, mode: GeometryMode) -> a
 ///
 /// # Errors
 /// The reference cannot be set up.
-pub fn reference_seeded(scene: &Scene, size: u32, spp: u32, mode: GeometryMode, seed: u64) -> anyhow::Result<FrameLayers> {
+pub fn reference_seeded(
+    scene: &Scene,
+    size: u32,
+    spp: u32,
+    mode: GeometryMode,
+    seed: u64,
+) -> anyhow::Result<FrameLayers> {
     let settings = ReferenceSettings {
         width: size,
         height: size,
@@ -206,7 +244,8 @@ pub fn reference_seeded(scene: &Scene, size: u32, spp: u32, mode: GeometryMode, 
         seed,
     };
     let start = Instant::now();
-    let layers = render_reference(scene, &settings, &|_, _| {}).with_context(|| format!("the reference of {}", scene.name))?;
+    let layers = render_reference(scene, &settings, &|_, _| {})
+        .with_context(|| format!("the reference of {}", scene.name))?;
     eprintln!(
         "  reference {} {size}^2 @ {spp} spp ({mode:?}, seed {seed}): {:.1} s",
         scene.name,
@@ -214,6 +253,9 @@ pub fn reference_seeded(scene: &Scene, size: u32, spp: u32, mode: GeometryMode, 
     );
     Ok(layers)
 }
+
+/// One figure's work, writing into the report.
+type Step<'a> = dyn Fn(&mut Report) -> anyhow::Result<()> + 'a;
 
 /// What [`run`] produced.
 pub struct Summary {
@@ -236,7 +278,7 @@ pub fn run(out: &Path, options: &Options) -> anyhow::Result<Summary> {
          by this run; values marked PG07 are the paper's (GeForce 8800 GTX, 2007), for comparison only.",
         ctx.adapter
     ));
-    let steps: [(&str, &dyn Fn(&mut Report) -> anyhow::Result<()>); 6] = [
+    let steps: [(&str, &Step<'_>); 6] = [
         ("Fig. 4", &|r| fig4_d_fit::run(out, options, r)),
         ("Fig. 5", &|r| fig5_operators::run(&ctx, out, options, r)),
         ("Fig. 6", &|r| fig6_vertex::run(&ctx, out, options, r)),

@@ -23,7 +23,9 @@ pub fn ensure_font() {
     REGISTER.call_once(|| {
         // The font is a valid TTF embedded at compile time; a failure would leave plots
         // without text, which the figure test would not notice, so say it loudly.
-        if plotters::style::register_font(FONT, FontStyle::Normal, epaint_default_fonts::UBUNTU_LIGHT).is_err() {
+        if plotters::style::register_font(FONT, FontStyle::Normal, epaint_default_fonts::UBUNTU_LIGHT)
+            .is_err()
+        {
             eprintln!("warning: the embedded plot font could not be registered");
         }
     });
@@ -65,8 +67,10 @@ pub const PALETTE: [RGBColor; 6] = [
 ];
 
 fn bounds(series: &[Series], y_scale: YScale) -> ((f64, f64), (f64, f64)) {
-    let points = || series.iter().flat_map(|s| s.points.iter()).filter(|(x, y)| x.is_finite() && y.is_finite());
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    let points =
+        || series.iter().flat_map(|s| s.points.iter()).filter(|(x, y)| x.is_finite() && y.is_finite());
+    let (mut x0, mut x1, mut y0, mut y1) =
+        (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
     for &(x, y) in points() {
         if y_scale == YScale::Log && y <= 0.0 {
             continue;
@@ -76,10 +80,11 @@ fn bounds(series: &[Series], y_scale: YScale) -> ((f64, f64), (f64, f64)) {
         y0 = y0.min(y);
         y1 = y1.max(y);
     }
-    if !(x0 < x1) {
+    // No finite point (the bounds stay infinite) or a single value: a default range.
+    if x0.partial_cmp(&x1) != Some(std::cmp::Ordering::Less) {
         (x0, x1) = (0.0, 1.0);
     }
-    if !(y0 < y1) {
+    if y0.partial_cmp(&y1) != Some(std::cmp::Ordering::Less) {
         (y0, y1) = if y0.is_finite() { (y0 - 1.0, y0 + 1.0) } else { (0.0, 1.0) };
     }
     match y_scale {
@@ -91,7 +96,10 @@ fn bounds(series: &[Series], y_scale: YScale) -> ((f64, f64), (f64, f64)) {
     }
 }
 
-fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, plotters::coord::Shift>, plot: &Plot<'_>) -> anyhow::Result<()>
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    plot: &Plot<'_>,
+) -> anyhow::Result<()>
 where
     DB::ErrorType: 'static,
 {
@@ -108,7 +116,8 @@ where
         ($chart:expr) => {{
             let mut chart = $chart;
             let log = plot.y_scale == YScale::Log;
-            let y_format = |v: &f64| if log { format!("{v:.0e}") } else { format!("{}", (v * 1e3).round() / 1e3) };
+            let y_format =
+                |v: &f64| if log { format!("{v:.0e}") } else { format!("{}", (v * 1e3).round() / 1e3) };
             chart
                 .configure_mesh()
                 .y_label_formatter(&y_format)
@@ -123,7 +132,9 @@ where
                     .points
                     .iter()
                     .copied()
-                    .filter(|(x, y)| x.is_finite() && y.is_finite() && (plot.y_scale == YScale::Linear || *y > 0.0))
+                    .filter(|(x, y)| {
+                        x.is_finite() && y.is_finite() && (plot.y_scale == YScale::Linear || *y > 0.0)
+                    })
                     .collect();
                 let colour = s.colour;
                 let style = ShapeStyle::from(&colour).stroke_width(2);
@@ -132,13 +143,17 @@ where
                         .draw_series(DashedLineSeries::new(points, 8, 5, style))
                         .map_err(err)?
                         .label(s.label.as_str())
-                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+                        });
                 } else {
                     chart
                         .draw_series(LineSeries::new(points, style))
                         .map_err(err)?
                         .label(s.label.as_str())
-                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+                        });
                 }
             }
             chart
@@ -175,7 +190,8 @@ pub fn write_plots(path: &Path, plots: &[Plot<'_>], width: u32, height: u32) -> 
         }
         root.present().map_err(|e| anyhow::anyhow!("plotting: {e:?}"))?;
     }
-    let image = RgbImage::from_raw(total, height, buffer).ok_or_else(|| anyhow::anyhow!("plot buffer has the wrong size"))?;
+    let image = RgbImage::from_raw(total, height, buffer)
+        .ok_or_else(|| anyhow::anyhow!("plot buffer has the wrong size"))?;
     write_png(path, &image)
 }
 

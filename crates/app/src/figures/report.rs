@@ -26,7 +26,13 @@ pub fn num(v: f64) -> String {
     if a != 0.0 && !(1e-3..1e5).contains(&a) {
         format!("{v:.3e}")
     } else {
-        let digits = if a >= 100.0 { 1 } else if a >= 1.0 { 3 } else { 4 };
+        let digits = if a >= 100.0 {
+            1
+        } else if a >= 1.0 {
+            3
+        } else {
+            4
+        };
         format!("{v:.digits$}")
     }
 }

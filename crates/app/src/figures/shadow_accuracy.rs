@@ -68,9 +68,16 @@ fn direct_of(occlusion: &[f64], n: DVec3, sh: &[Vec3; 16]) -> DVec3 {
     DVec3::from(out)
 }
 
-fn chain_at(p: DVec3, n: DVec3, proxies: &[Proxy], lighting: &Lighting, tables: (&ShadingTables, &ShadingTables)) -> Chain {
+fn chain_at(
+    p: DVec3,
+    n: DVec3,
+    proxies: &[Proxy],
+    lighting: &Lighting,
+    tables: (&ShadingTables, &ShadingTables),
+) -> Chain {
     let technique = ShadeParams { indirect: IndirectOperator::Off, ..ShadeParams::default() };
-    let every = ShadeParams { eta_shadow: EVERY_PROXY, eta_indirect: EVERY_PROXY, smooth_clamp: false, ..technique };
+    let every =
+        ShadeParams { eta_shadow: EVERY_PROXY, eta_indirect: EVERY_PROXY, smooth_clamp: false, ..technique };
     let exact = shade_point_exact(p, n, proxies, lighting, &every).direct;
     let all = shade_point_f64(p, n, proxies, lighting, &every, tables.0);
     let eta = shade_point_f64(p, n, proxies, lighting, &technique, tables.1);
@@ -110,7 +117,13 @@ fn dvec(v: &[Vec3], mask: &[bool]) -> Vec<DVec3> {
     v.iter().zip(mask).filter(|(_, m)| **m).map(|(v, _)| v.as_dvec3()).collect()
 }
 
-fn measure(ctx: &Context, scene: &Scene, options: &Options, out: &Path, index: usize) -> anyhow::Result<Split> {
+fn measure(
+    ctx: &Context,
+    scene: &Scene,
+    options: &Options,
+    out: &Path,
+    index: usize,
+) -> anyhow::Result<Split> {
     let size = options.shadow_size;
     let reference = reference_of(scene, size, options.shadow_spp, GeometryMode::Proxies)?;
     let second = super::reference_seeded(scene, size, options.shadow_spp, GeometryMode::Proxies, 2)?;
@@ -119,12 +132,20 @@ fn measure(ctx: &Context, scene: &Scene, options: &Options, out: &Path, index: u
     let technique = ShadeParams::default();
     let clamped = proxygi_tables::smooth_clamp(&ctx.tables, technique.eta_shadow, technique.eta_indirect);
     let gpu_frame = |upsample, receiver_scale| {
-        let settings = RenderSettings { width: size, height: size, receiver_scale, upsample, ..RenderSettings::default() };
+        let settings = RenderSettings {
+            width: size,
+            height: size,
+            receiver_scale,
+            upsample,
+            ..RenderSettings::default()
+        };
         render_frame(&ctx.gpu, scene, scene.time, &settings).map(|f| f.layers)
     };
     let full = gpu_frame(Upsample::Full, 1)?;
-    let scaled: Vec<(u32, FrameLayers)> =
-        [2, 4, 8].into_iter().map(|k| gpu_frame(Upsample::Bilateral, k).map(|l| (k, l))).collect::<anyhow::Result<_>>()?;
+    let scaled: Vec<(u32, FrameLayers)> = [2, 4, 8]
+        .into_iter()
+        .map(|k| gpu_frame(Upsample::Bilateral, k).map(|l| (k, l)))
+        .collect::<anyhow::Result<_>>()?;
     let mut all: Vec<&FrameLayers> = vec![&reference, &second, &full];
     all.extend(scaled.iter().map(|(_, l)| l));
     let mask = covered(&all);
@@ -137,7 +158,8 @@ fn measure(ctx: &Context, scene: &Scene, options: &Options, out: &Path, index: u
     let chains: Vec<Chain> =
         points.par_iter().map(|&(p, n)| chain_at(p, n, &pose.proxies, &lighting, (base, &clamped))).collect();
     let pick = |f: fn(&Chain) -> DVec3| chains.iter().map(f).collect::<Vec<_>>();
-    let (exact, log_all, log_eta, hyb) = (pick(|c| c.exact), pick(|c| c.log_all), pick(|c| c.log_eta), pick(|c| c.hyb));
+    let (exact, log_all, log_eta, hyb) =
+        (pick(|c| c.exact), pick(|c| c.log_all), pick(|c| c.log_eta), pick(|c| c.hyb));
     let mc = dvec(&reference.direct, &mask);
     let mc2 = dvec(&second.direct, &mask);
     let gpu_full = dvec(&full.direct, &mask);
@@ -173,10 +195,13 @@ fn measure(ctx: &Context, scene: &Scene, options: &Options, out: &Path, index: u
             }
             out
         };
-        let big = |img: image::RgbImage| image::imageops::resize(&img, 2 * n, 2 * n, image::imageops::FilterType::Nearest);
+        let big = |img: image::RgbImage| {
+            image::imageops::resize(&img, 2 * n, 2 * n, image::imageops::FilterType::Nearest)
+        };
         let show = |v: &[Vec3]| big(tone_map(v, n, n, exposure, Some(full_mask), PAPER_GREY));
         let full_scale = 0.8 / exposure * 0.1;
-        let err = |a: &[Vec3], b: &[Vec3]| big(heat_map(&difference(a, b), n, n, full_scale, Some(full_mask)));
+        let err =
+            |a: &[Vec3], b: &[Vec3]| big(heat_map(&difference(a, b), n, n, full_scale, Some(full_mask)));
         let (exact_img, hyb_img, log_img) = (to_vec3(&exact), to_vec3(&hyb), to_vec3(&log_eta));
         let gpu4 = scaled.iter().find(|(k, _)| *k == 4).map_or(&full, |(_, l)| l);
         write_sheet(
@@ -222,8 +247,11 @@ fn measure(ctx: &Context, scene: &Scene, options: &Options, out: &Path, index: u
 /// The references, rendering or writing fails.
 pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) -> anyhow::Result<()> {
     let scenes = super::scenes::shadow_scenes()?;
-    let splits: Vec<Split> =
-        scenes.iter().enumerate().map(|(i, s)| measure(ctx, s, options, out, i)).collect::<anyhow::Result<_>>()?;
+    let splits: Vec<Split> = scenes
+        .iter()
+        .enumerate()
+        .map(|(i, s)| measure(ctx, s, options, out, i))
+        .collect::<anyhow::Result<_>>()?;
     report.section("Shadow accuracy: direct irradiance vs the Monte Carlo reference");
     report.paragraph(&format!(
         "Sphere scenes, geometry = proxies, SH lighting, {s}^2 pixels, {spp} spp (x2 seeds for the noise estimate). Each \
@@ -233,7 +261,8 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
         s = options.shadow_size,
         spp = options.shadow_spp
     ));
-    let header: Vec<String> = std::iter::once("error source".to_owned()).chain(splits.iter().map(|s| s.name.clone())).collect();
+    let header: Vec<String> =
+        std::iter::once("error source".to_owned()).chain(splits.iter().map(|s| s.name.clone())).collect();
     let header: Vec<&str> = header.iter().map(String::as_str).collect();
     let mut rows: Vec<Vec<String>> = Vec::new();
     let mut row = |report: &mut Report, label: &str, key: &str, f: &dyn Fn(&Split) -> f64| {
@@ -251,14 +280,23 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
     row(report, "4. exponential: HYB vs exp*", "exponential", &|s| s.exponential);
     row(report, "5. GPU f32, full resolution vs HYB f64", "gpu_rounding", &|s| s.gpu_rounding);
     for k in [2, 4, 8] {
-        row(report, &format!("6. sampling + upsampling, scale {k} vs full"), &format!("sampling_{k}"), &|s| {
-            s.sampling.iter().find(|(j, _)| *j == k).map_or(f64::NAN, |(_, e)| *e)
-        });
+        row(
+            report,
+            &format!("6. sampling + upsampling, scale {k} vs full"),
+            &format!("sampling_{k}"),
+            &|s| s.sampling.iter().find(|(j, _)| *j == k).map_or(f64::NAN, |(_, e)| *e),
+        );
     }
     row(report, "total, CPU HYB vs MC", "total_cpu", &|s| s.total_cpu);
     for k in [1, 2, 4, 8] {
-        let label = if k == 1 { "total, GPU full resolution vs MC".to_owned() } else { format!("total, GPU scale {k} vs MC") };
-        row(report, &label, &format!("total_gpu_{k}"), &|s| s.total_gpu.iter().find(|(j, _)| *j == k).map_or(f64::NAN, |(_, e)| *e));
+        let label = if k == 1 {
+            "total, GPU full resolution vs MC".to_owned()
+        } else {
+            format!("total, GPU scale {k} vs MC")
+        };
+        row(report, &label, &format!("total_gpu_{k}"), &|s| {
+            s.total_gpu.iter().find(|(j, _)| *j == k).map_or(f64::NAN, |(_, e)| *e)
+        });
     }
     report.table(&header, &rows);
     for s in &splits {

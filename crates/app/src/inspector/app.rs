@@ -36,6 +36,17 @@ const FINAL_READOUT_BUFFER: &str = "composite.beauty";
 /// Name fragment of the SH group the glyph shows by default (the exponentiated `O_p`).
 const OCCLUSION_GROUP_HINT: &str = "occlusion";
 
+/// What a rendered frame depends on: when it is unchanged the last frame is shown again.
+#[derive(Clone, Debug, PartialEq)]
+struct FrameKey {
+    time: f32,
+    camera: proxygi_scene::Camera,
+    left: RenderSettings,
+    right: Option<RenderSettings>,
+    /// Bumped whenever the scene's geometry, proxies or lighting change.
+    scene: u64,
+}
+
 /// A display image registered with egui's renderer.
 struct Shown {
     target: DisplayTarget,
@@ -156,6 +167,11 @@ pub struct InspectorApp {
     automated: Option<AutomatedRun>,
     /// Where the viewport was drawn last frame, points.
     viewport_rect: Option<egui::Rect>,
+    /// Counts scene, lighting and proxy edits (part of [`FrameKey`]).
+    scene_generation: u64,
+    last_frame_key: Option<FrameKey>,
+    /// The last visualize error, so it is reported once.
+    last_visualize_error: Option<String>,
 }
 
 /// The scene a persisted source names, if it can still be loaded.
@@ -263,6 +279,9 @@ impl InspectorApp {
             },
             automated: AutomatedRun::new(options, outcome),
             viewport_rect: None,
+            scene_generation: 0,
+            last_frame_key: None,
+            last_visualize_error: None,
         })
     }
 
@@ -282,6 +301,24 @@ impl InspectorApp {
     #[must_use]
     pub fn compare_render_settings(&self) -> Option<&RenderSettings> {
         self.compare.as_ref().map(Renderer::settings)
+    }
+
+    /// The pose of the frame shown (palettes and world-space proxies).
+    #[must_use]
+    pub fn pose(&self) -> &ScenePose {
+        &self.pose
+    }
+
+    /// The viewport camera.
+    #[must_use]
+    pub fn camera(&self) -> proxygi_scene::Camera {
+        self.orbit.camera()
+    }
+
+    /// The proxy selected in the list or the viewport.
+    #[must_use]
+    pub fn selected_proxy(&self) -> Option<usize> {
+        self.selected_proxy
     }
 
     /// Where the viewport was drawn in the last frame, points.
@@ -344,7 +381,17 @@ impl InspectorApp {
         if let Some(run) = &mut self.automated {
             run.step(&ctx);
         }
-        ctx.request_repaint();
+        // Keep drawing while something moves or a read-back is on its way; otherwise egui
+        // repaints on input.
+        let busy = self.hover_probe.busy()
+            || self.glyph.probe.busy()
+            || self.range_fit.busy()
+            || self.export.pending.is_some()
+            || self.automated.is_some();
+        let flashing = now < self.shadow_flash_until.max(self.indirect_flash_until);
+        if self.settings.playing || self.settings.view.auto_range || busy || flashing {
+            ctx.request_repaint();
+        }
     }
 
     fn top_ui(&mut self, ui: &mut egui::Ui) {
@@ -619,33 +666,41 @@ impl InspectorApp {
         };
         let device = self.gpu.device.clone();
         let queue = self.gpu.queue.clone();
-        let main = self
-            .renderer
-            .set_settings(&device, &queue, &left.render_settings(width, height))
-            .and_then(|()| self.renderer.render(&device, &queue, &self.pose, &camera));
-        if let Err(e) = main {
-            self.report_render_error(&e);
-            return None;
-        }
-        self.catalog = BufferCatalog::new(self.renderer.buffers());
-
-        let compare_ok = match compare {
-            Some(mode) => {
-                let right = mode.side(&self.settings, true).render_settings(width, height);
-                match self.render_compare(&device, &queue, &right, &camera) {
-                    Ok(()) => true,
-                    Err(e) => {
-                        self.report_render_error(&e);
-                        false
-                    }
-                }
-            }
-            None => {
-                self.compare = None;
-                false
-            }
+        let key = FrameKey {
+            time: self.clock.time,
+            camera,
+            left: left.render_settings(width, height),
+            right: compare.map(|mode| mode.side(&self.settings, true).render_settings(width, height)),
+            scene: self.scene_generation,
         };
-        self.last_render_error = None;
+        if compare.is_none() {
+            self.compare = None;
+        }
+        // Nothing changed since the last frame (paused, still camera): show it again.
+        if self.last_frame_key.as_ref() != Some(&key) {
+            self.last_frame_key = None;
+            let main = self
+                .renderer
+                .set_settings(&device, &queue, &key.left)
+                .and_then(|()| self.renderer.render(&device, &queue, &self.pose, &camera));
+            if let Err(e) = main {
+                self.report_render_error(&e);
+                return None;
+            }
+            self.catalog = BufferCatalog::new(self.renderer.buffers());
+            let compared = match &key.right {
+                Some(right) => self.render_compare(&device, &queue, right, &camera),
+                None => Ok(()),
+            };
+            match compared {
+                Ok(()) => {
+                    self.last_render_error = None;
+                    self.last_frame_key = Some(key);
+                }
+                Err(e) => self.report_render_error(&e),
+            }
+        }
+        let compare_ok = self.compare.is_some();
 
         let mut encoder = device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("inspector::visualize") });
@@ -709,12 +764,15 @@ impl InspectorApp {
         let texture = texture.clone();
         let target = if right { &mut self.compare_view.target } else { &mut self.main_view.target };
         match self.visualizer.draw(&self.gpu.device, encoder, &texture, 0, &params, target) {
-            Ok(recreated) => Some(recreated),
+            Ok(recreated) => {
+                self.last_visualize_error = None;
+                Some(recreated)
+            }
             Err(e) => {
                 let message = e.to_string();
-                if self.last_render_error.as_deref() != Some(message.as_str()) {
+                if self.last_visualize_error.as_deref() != Some(message.as_str()) {
                     self.errors.report_message("Showing the buffer", None, message.clone());
-                    self.last_render_error = Some(message);
+                    self.last_visualize_error = Some(message);
                 }
                 None
             }
@@ -914,6 +972,7 @@ impl InspectorApp {
             return;
         }
         self.compare = None;
+        self.scene_generation += 1;
         self.scene_environment = scene.environment.clone();
         self.environment_file = None;
         self.settings.environment = None;
@@ -948,6 +1007,7 @@ impl InspectorApp {
             return;
         }
         self.compare = None;
+        self.scene_generation += 1;
         self.settings.environment = path.clone();
         self.environment_file = path;
     }
@@ -957,6 +1017,7 @@ impl InspectorApp {
             self.errors.report("Changing the proxy radius", None, &e);
             return;
         }
+        self.scene_generation += 1;
         // A scene sphere ("sphere K" in the labels) is geometry too: re-upload it.
         let is_scene_sphere =
             self.labels.get(index).is_some_and(|l| l.starts_with("sphere ") && !l.contains('/'));

@@ -81,7 +81,7 @@ pub fn parameters_ui(ui: &mut egui::Ui, s: &mut InspectorSettings) -> ParameterC
         ui.add(egui::Slider::new(&mut s.shade.exp_squarings, 0..=8)).labelled_by(label.id);
         ui.end_row();
 
-        ui.label("indirect operator");
+        let label = ui.label("indirect operator");
         egui::ComboBox::from_id_salt("indirect_operator")
             .selected_text(operator_label(s.shade.indirect))
             .show_ui(ui, |ui| {
@@ -93,29 +93,33 @@ pub fn parameters_ui(ui: &mut egui::Ui, s: &mut InspectorSettings) -> ParameterC
                 ] {
                     ui.selectable_value(&mut s.shade.indirect, op, operator_label(op));
                 }
-            });
+            })
+            .response
+            .labelled_by(label.id);
         ui.end_row();
 
-        ui.label("upsampling");
-        egui::ComboBox::from_id_salt("upsample_mode").selected_text(upsample_label(s.upsample)).show_ui(
-            ui,
-            |ui| {
+        let label = ui.label("upsampling");
+        egui::ComboBox::from_id_salt("upsample_mode")
+            .selected_text(upsample_label(s.upsample))
+            .show_ui(ui, |ui| {
                 for mode in [UpsampleMode::Bilateral, UpsampleMode::Bilinear, UpsampleMode::Full] {
                     ui.selectable_value(&mut s.upsample, mode, upsample_label(mode));
                 }
-            },
-        );
+            })
+            .response
+            .labelled_by(label.id);
         ui.end_row();
 
-        ui.label("fallback");
-        egui::ComboBox::from_id_salt("fallback_mode").selected_text(fallback_label(s.fallback)).show_ui(
-            ui,
-            |ui| {
+        let label = ui.label("fallback");
+        egui::ComboBox::from_id_salt("fallback_mode")
+            .selected_text(fallback_label(s.fallback))
+            .show_ui(ui, |ui| {
                 for mode in [FallbackMode::Reshade, FallbackMode::InterpolateShaded] {
                     ui.selectable_value(&mut s.fallback, mode, fallback_label(mode));
                 }
-            },
-        );
+            })
+            .response
+            .labelled_by(label.id);
         ui.end_row();
 
         ui.label("switches");

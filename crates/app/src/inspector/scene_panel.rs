@@ -90,8 +90,7 @@ pub fn scene_ui(
         if ui.button(label).clicked() {
             settings.playing = !settings.playing;
         }
-        ui.label("speed");
-        ui.add(egui::Slider::new(&mut settings.speed, 0.0..=4.0));
+        ui.add(egui::Slider::new(&mut settings.speed, 0.0..=4.0).text("speed"));
     });
     if clock.duration > 0.0 {
         ui.add(egui::Slider::new(&mut clock.time, 0.0..=clock.duration).text("time (s)"));
@@ -117,14 +116,16 @@ pub fn scene_ui(
         if let Some(proxy) = proxies.get(i) {
             let mut radius = proxy.radius;
             ui.horizontal(|ui| {
-                ui.label(format!("{} radius", labels.get(i).map_or("proxy", String::as_str)));
-                let response = ui.add(
-                    egui::DragValue::new(&mut radius)
-                        .speed(0.002)
-                        .range(1e-3..=100.0)
-                        .suffix(" m")
-                        .max_decimals(4),
-                );
+                let label = ui.label(format!("{} radius", labels.get(i).map_or("proxy", String::as_str)));
+                let response = ui
+                    .add(
+                        egui::DragValue::new(&mut radius)
+                            .speed(0.002)
+                            .range(1e-3..=100.0)
+                            .suffix(" m")
+                            .max_decimals(4),
+                    )
+                    .labelled_by(label.id);
                 if response.changed() {
                     actions.set_radius = Some((i, radius));
                 }

@@ -15,7 +15,7 @@ use super::colormap::Colormap;
 use super::orbit::OrbitCamera;
 
 /// Largest receiver-buffer ratio the slider offers (any integer >= 1 is valid).
-pub const MAX_RECEIVER_SCALE: u32 = 16;
+pub const MAX_RECEIVER_SCALE: u32 = 32;
 
 /// How coarse receiver results reach display resolution (PG07 section 4.2).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]

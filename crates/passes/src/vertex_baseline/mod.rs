@@ -29,7 +29,9 @@ use proxygi_core::{IndirectOperator, Proxy, ShadeParams, ShadingTables};
 use proxygi_scene::layers::FrameLayers;
 use proxygi_scene::receiver_mesh::ReceiverMesh;
 
-use crate::accumulate::gpu_data::{indirect_operator_constant, GpuLighting, GpuParams, GpuProxy, INDIRECT_OPERATOR};
+use crate::accumulate::gpu_data::{
+    indirect_operator_constant, GpuLighting, GpuParams, GpuProxy, INDIRECT_OPERATOR,
+};
 use crate::accumulate::{shader, AccumulationMode};
 use crate::error::RenderError;
 use crate::readback;
@@ -140,7 +142,11 @@ pub struct VertexBaseline {
 }
 
 /// Runs `work` in validation and out-of-memory error scopes ([`RenderError::Device`]).
-fn scoped<T>(device: &wgpu::Device, during: &'static str, work: impl FnOnce() -> T) -> Result<T, RenderError> {
+fn scoped<T>(
+    device: &wgpu::Device,
+    during: &'static str,
+    work: impl FnOnce() -> T,
+) -> Result<T, RenderError> {
     let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
     let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let value = work();
@@ -161,13 +167,23 @@ fn clamp_for(tables: &ShadingTables, params: &ShadeParams) -> ShadingTables {
     }
 }
 
-fn storage_entry(binding: u32, visibility: wgpu::ShaderStages, ty: wgpu::BufferBindingType) -> wgpu::BindGroupLayoutEntry {
+fn storage_entry(
+    binding: u32,
+    visibility: wgpu::ShaderStages,
+    ty: wgpu::BufferBindingType,
+) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility,
         ty: wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None },
         count: None,
     }
+}
+
+/// The largest storage-buffer binding the device allows, bytes.
+fn storage_limit(device: &wgpu::Device) -> u64 {
+    let limits = device.limits();
+    limits.max_storage_buffer_binding_size.min(limits.max_buffer_size)
 }
 
 fn proxy_buffer(device: &wgpu::Device, capacity: u64) -> wgpu::Buffer {
@@ -201,9 +217,10 @@ impl VertexBaseline {
         if size.x == 0 || size.y == 0 || size.x > max || size.y > max {
             return Err(RenderError::InvalidSize { width: size.x, height: size.y, max });
         }
-        let limit = u64::from(device.limits().max_storage_buffer_binding_size).min(device.limits().max_buffer_size);
+        let limit = storage_limit(device);
         let bytes = mesh.vertex_count() as u64 * SHADE_STRIDE;
-        if bytes > limit || mesh.vertex_count() > u32::MAX as usize || mesh.indices.len() > u32::MAX as usize {
+        if bytes > limit || mesh.vertex_count() > u32::MAX as usize || mesh.indices.len() > u32::MAX as usize
+        {
             return Err(RenderError::TooLarge { what: "the receiver mesh", bytes, max: limit });
         }
         scoped(device, "building the vertex baseline", || {
@@ -259,7 +276,14 @@ impl VertexBaseline {
         });
         let proxy_capacity = 64;
         let proxies = proxy_buffer(device, proxy_capacity);
-        let globals = Self::globals_bind_group(device, &globals_layout, &params_buffer, &lighting_buffer, &tables_buffer, &proxies);
+        let globals = Self::globals_bind_group(
+            device,
+            &globals_layout,
+            &params_buffer,
+            &lighting_buffer,
+            &tables_buffer,
+            &proxies,
+        );
 
         let vec4s = |label, values: &[Vec3], w: f32, usage| {
             let data: Vec<[f32; 4]> = values.iter().map(|v| v.extend(w).to_array()).collect();
@@ -282,7 +306,9 @@ impl VertexBaseline {
             shades: device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("vertex_baseline::shades"),
                 size: (mesh.vertex_count() as u64).max(1) * SHADE_STRIDE,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_SRC,
+                usage: wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::VERTEX
+                    | wgpu::BufferUsages::COPY_SRC,
                 mapped_at_creation: false,
             }),
             // Checked against u32::MAX in `new`.
@@ -345,7 +371,10 @@ impl VertexBaseline {
                     layout: Some(&self.shade_layout),
                     module: &self.module,
                     entry_point: Some("shade_vertices"),
-                    compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &constants,
+                        ..Default::default()
+                    },
                     cache: None,
                 },
             ));
@@ -353,17 +382,31 @@ impl VertexBaseline {
         slot
     }
 
-    fn raster_pipeline(device: &wgpu::Device, module: &wgpu::ShaderModule, globals_layout: &wgpu::BindGroupLayout) -> wgpu::RenderPipeline {
+    fn raster_pipeline(
+        device: &wgpu::Device,
+        module: &wgpu::ShaderModule,
+        globals_layout: &wgpu::BindGroupLayout,
+    ) -> wgpu::RenderPipeline {
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("vertex_baseline::raster_layout"),
             bind_group_layouts: &[Some(globals_layout)],
             immediate_size: 0,
         });
-        let vec4_at = |location| [wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x4, offset: 0, shader_location: location }];
+        let vec4_at = |location| {
+            [wgpu::VertexAttribute {
+                format: wgpu::VertexFormat::Float32x4,
+                offset: 0,
+                shader_location: location,
+            }]
+        };
         let (position, normal, albedo) = (vec4_at(0), vec4_at(1), vec4_at(2));
         let shade = wgpu::vertex_attr_array![3 => Float32x4, 4 => Float32x4];
         let per_vertex = |stride, attributes| {
-            Some(wgpu::VertexBufferLayout { array_stride: stride, step_mode: wgpu::VertexStepMode::Vertex, attributes })
+            Some(wgpu::VertexBufferLayout {
+                array_stride: stride,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes,
+            })
         };
         let buffers = [
             per_vertex(16, &position[..]),
@@ -371,7 +414,8 @@ impl VertexBaseline {
             per_vertex(16, &albedo[..]),
             per_vertex(SHADE_STRIDE, &shade[..]),
         ];
-        let target = Some(wgpu::ColorTargetState { format: FORMAT, blend: None, write_mask: wgpu::ColorWrites::ALL });
+        let target =
+            Some(wgpu::ColorTargetState { format: FORMAT, blend: None, write_mask: wgpu::ColorWrites::ALL });
         crate::gpu::create_render_pipeline(
             device,
             &wgpu::RenderPipelineDescriptor {
@@ -472,7 +516,7 @@ impl VertexBaseline {
         view: &FrameView,
     ) -> Result<(), RenderError> {
         let stride = std::mem::size_of::<GpuProxy>() as u64;
-        let limit = u64::from(device.limits().max_storage_buffer_binding_size).min(device.limits().max_buffer_size);
+        let limit = storage_limit(device);
         let count = proxies.len() as u64;
         if count * stride > limit {
             return Err(RenderError::TooLarge { what: "the proxy list", bytes: count * stride, max: limit });
@@ -493,15 +537,20 @@ impl VertexBaseline {
                     &self.proxies,
                 );
             }
-            let gpu: Vec<GpuProxy> = proxies
-                .iter()
-                .map(GpuProxy::from)
-                .collect();
+            let gpu: Vec<GpuProxy> = proxies.iter().map(GpuProxy::from).collect();
             queue.write_buffer(&self.proxies, 0, bytemuck::cast_slice(&gpu));
             // `count * 32` fits a storage binding, so `count` fits u32.
-            let params = GpuParams::new(&self.params, &AccumulationMode::default(), view.clip_from_world, count as u32, 1);
+            let params = GpuParams::new(
+                &self.params,
+                &AccumulationMode::default(),
+                view.clip_from_world,
+                count as u32,
+                1,
+            );
             queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&params));
-            let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("vertex_baseline::frame") });
+            let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("vertex_baseline::frame"),
+            });
             let slot = self.ensure_shade_pipeline(device, self.params.indirect);
             self.encode(&mut encoder, slot);
             self.timer.resolve(&mut encoder);
@@ -527,7 +576,10 @@ impl VertexBaseline {
                 view,
                 depth_slice: None,
                 resolve_target: None,
-                ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), store: wgpu::StoreOp::Store },
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                    store: wgpu::StoreOp::Store,
+                },
             })
         };
         let attachments: Vec<_> = self.targets.views.iter().map(clear).collect();
@@ -536,7 +588,10 @@ impl VertexBaseline {
             color_attachments: &attachments,
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                 view: &self.targets.depth,
-                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Store,
+                }),
                 stencil_ops: None,
             }),
             timestamp_writes: self.timer.render_writes("vertex.raster"),
@@ -563,7 +618,11 @@ impl VertexBaseline {
     ///
     /// # Errors
     /// [`RenderError::Readback`] when mapping fails.
-    pub fn read_vertex_shades(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Vec<VertexShade>, RenderError> {
+    pub fn read_vertex_shades(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+    ) -> Result<Vec<VertexShade>, RenderError> {
         let bytes = readback::read_buffer(device, queue, &self.mesh.shades, "the vertex shades")?;
         let shades: Vec<GpuVertexShade> = bytemuck::pod_collect_to_vec(&bytes);
         Ok(shades
@@ -582,7 +641,11 @@ impl VertexBaseline {
     ///
     /// # Errors
     /// [`RenderError::Readback`] when mapping fails.
-    pub fn read_layers(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> Result<FrameLayers, RenderError> {
+    pub fn read_layers(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+    ) -> Result<FrameLayers, RenderError> {
         let [direct, indirect, position, normal] = &self.targets.colour;
         let direct = readback::read_rgba32f(device, queue, direct, "the vertex method's direct light")?;
         let indirect = readback::read_rgba32f(device, queue, indirect, "the vertex method's indirect light")?;
