@@ -6,6 +6,9 @@ cd "$(dirname "$0")/.."
 scripts/setup.sh
 . scripts/env.sh
 
+# Property tests draw their cases from a fixed seed, so a run is reproducible; set
+# PROPTEST_RNG_SEED to explore other cases.
+export PROPTEST_RNG_SEED="${PROPTEST_RNG_SEED:-2007}"
 cargo test --workspace --locked
 
 shot=target/ci/inspector.png

@@ -100,14 +100,36 @@ fn reference_and_render_write_the_shared_exr_layout() {
     let scene = assets("scenes/spheres.json");
     let reference = dir.join("ref.exr");
     let out = proxygi(&[
-        "reference", "--scene", &scene, "--width", "24", "--height", "16", "--spp", "4", "--geometry",
-        "proxies", "--out", reference.to_str().unwrap(),
+        "reference",
+        "--scene",
+        &scene,
+        "--width",
+        "24",
+        "--height",
+        "16",
+        "--spp",
+        "4",
+        "--geometry",
+        "proxies",
+        "--out",
+        reference.to_str().unwrap(),
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
     let render = dir.join("gpu.exr");
     let out = proxygi(&[
-        "render", "--scene", &scene, "--width", "24", "--height", "16", "--receiver-scale", "1",
-        "--upsample", "full", "--out", render.to_str().unwrap(),
+        "render",
+        "--scene",
+        &scene,
+        "--width",
+        "24",
+        "--height",
+        "16",
+        "--receiver-scale",
+        "1",
+        "--upsample",
+        "full",
+        "--out",
+        render.to_str().unwrap(),
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
     let a = proxygi_scene::layers::FrameLayers::read_exr(&reference).unwrap();

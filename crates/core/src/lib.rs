@@ -14,13 +14,13 @@ pub mod lut;
 pub mod ol;
 pub mod product;
 pub mod project;
+pub mod proxy;
 pub mod quadrature;
 pub mod report;
 pub mod rotation;
 pub mod rules;
 pub mod shader;
 pub mod shading_tables;
-pub mod proxy;
 pub mod zonal;
 
 pub use lut::Lut;

@@ -91,7 +91,10 @@ mod serde_arrays {
     pub fn deserialize<'de, D: Deserializer<'de>, const N: usize>(d: D) -> Result<Vec<[f32; N]>, D::Error> {
         let rows = Vec::<Vec<f32>>::deserialize(d)?;
         rows.into_iter()
-            .map(|r| <[f32; N]>::try_from(r.as_slice()).map_err(|_| D::Error::custom(format!("expected rows of {N} values"))))
+            .map(|r| {
+                <[f32; N]>::try_from(r.as_slice())
+                    .map_err(|_| D::Error::custom(format!("expected rows of {N} values")))
+            })
             .collect()
     }
 }
