@@ -20,17 +20,21 @@ use glam::UVec2;
 use proxygi_core::shader::Lighting;
 use proxygi_core::ShadeParams;
 use proxygi_passes::accumulate::Upsample;
-use proxygi_passes::renderer::{RenderSettings, Renderer};
+use proxygi_passes::renderer::RenderSettings;
 use proxygi_passes::vertex_baseline::VertexBaseline;
 use proxygi_passes::view::FrameView;
 use proxygi_passes::Gpu;
 use proxygi_scene::layers::FrameLayers;
-use proxygi_scene::receiver_mesh::{build_receiver_mesh, ReceiverMeshSpec, DEFAULT_TARGET_VERTICES};
+use proxygi_scene::receiver_mesh::{
+    build_receiver_mesh, ReceiverMesh, ReceiverMeshSpec, DEFAULT_TARGET_VERTICES,
+};
 use proxygi_scene::Scene;
 use serde::Serialize;
 
 use crate::cli::BenchArgs;
-use crate::figures::frames::{time_renderer, time_vertex, FrameTiming, Repetitions};
+use crate::figures::frames::{
+    time_interleaved, FrameTiming, ImageSpaceSubject, Repetitions, TimedSubject, VertexSubject,
+};
 use crate::figures::metrics::{covered, ErrorSums};
 use crate::figures::scenes;
 
@@ -135,42 +139,66 @@ struct Bench<'a> {
     runs: Vec<Run>,
 }
 
+/// The image-space subjects of one sweep, after timing.
+type Subjects<'s> = Vec<ImageSpaceSubject<'s>>;
+
 impl Bench<'_> {
-    /// Times `settings` on `renderer` (already showing `scene`) and records the run.
-    fn time(
+    /// Times every `(scene, settings)` of one sweep, and `extra` when given, frame by frame in
+    /// turn (`time_interleaved`), and records a run per configuration. Returns the renderers
+    /// (their latest frame can be read back) and `extra`'s timing.
+    fn sweep<'s>(
         &mut self,
         sweep: &'static str,
-        scene: &Scene,
-        renderer: &mut Renderer,
-        settings: &RenderSettings,
-    ) -> anyhow::Result<()> {
-        let (device, queue) = (&self.gpu.device, &self.gpu.queue);
-        renderer.set_settings(device, queue, settings).context("applying the benchmark settings")?;
-        let pose = scene.pose_at(scene.time);
-        let t = time_renderer(self.gpu, renderer, scene, &pose, self.reps)?;
-        let run = Run {
-            sweep,
-            scene: scene.name.clone(),
-            width: settings.width,
-            height: settings.height,
-            receiver_scale: settings.receiver_scale,
-            upsample: if settings.upsample == Upsample::Full { "full" } else { "bilateral" },
-            proxies: pose.proxies.len(),
-            eta_shadow: settings.params.eta_shadow,
-            eta_indirect: settings.params.eta_indirect,
-            passes_ms: passes_map(&t),
-            frame_ms_min: t.frame_ms_min,
-            frame_ms_median: t.frame_ms_median,
-            fps_median: 1000.0 / t.frame_ms_median,
-            wall_ms_min: t.wall_ms_min,
-            wall_ms_median: t.wall_ms_median,
+        configs: &[(&'s Scene, RenderSettings)],
+        extra: Option<&mut (dyn TimedSubject + '_)>,
+    ) -> anyhow::Result<(Subjects<'s>, Option<FrameTiming>)> {
+        let mut subjects: Subjects<'s> = configs
+            .iter()
+            .map(|(scene, settings)| ImageSpaceSubject::new(self.gpu, scene, settings))
+            .collect::<anyhow::Result<_>>()?;
+        let with_extra = extra.is_some();
+        let mut timings = {
+            let mut list: Vec<&mut dyn TimedSubject> =
+                subjects.iter_mut().map(|s| s as &mut dyn TimedSubject).collect();
+            if let Some(e) = extra {
+                list.push(e);
+            }
+            time_interleaved(self.gpu, &mut list, self.reps)?
         };
-        eprintln!(
-            "  {sweep:<18} {:>4}x{:<4} k={} {:>5} proxies eta={:>4}: GPU {:8.2} ms median ({:.1} fps), wall {:8.2} ms",
-            run.width, run.height, run.receiver_scale, run.proxies, run.eta_shadow, run.frame_ms_median, run.fps_median, run.wall_ms_median
-        );
-        self.runs.push(run);
-        Ok(())
+        let extra_timing = if with_extra { timings.pop() } else { None };
+        for ((subject, (scene, settings)), t) in subjects.iter().zip(configs).zip(&timings) {
+            let run = Run {
+                sweep,
+                scene: scene.name.clone(),
+                width: settings.width,
+                height: settings.height,
+                receiver_scale: settings.receiver_scale,
+                upsample: if settings.upsample == Upsample::Full { "full" } else { "bilateral" },
+                proxies: subject.pose.proxies.len(),
+                eta_shadow: settings.params.eta_shadow,
+                eta_indirect: settings.params.eta_indirect,
+                passes_ms: passes_map(t),
+                frame_ms_min: t.frame_ms_min,
+                frame_ms_median: t.frame_ms_median,
+                fps_median: 1000.0 / t.frame_ms_median,
+                wall_ms_min: t.wall_ms_min,
+                wall_ms_median: t.wall_ms_median,
+            };
+            eprintln!(
+                "  {sweep:<18} {:>4}x{:<4} k={} {:>5} proxies eta={:>4}: GPU {:8.2} ms median, {:8.2} min ({:.1} fps), wall {:8.2} ms",
+                run.width,
+                run.height,
+                run.receiver_scale,
+                run.proxies,
+                run.eta_shadow,
+                run.frame_ms_median,
+                run.frame_ms_min,
+                run.fps_median,
+                run.wall_ms_median
+            );
+            self.runs.push(run);
+        }
+        Ok((subjects, extra_timing))
     }
 }
 
@@ -220,40 +248,68 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
     let defaults = ShadeParams::default();
     let mut bench = Bench { gpu: &gpu, reps, runs: Vec::new() };
     let (device, queue) = (&gpu.device, &gpu.queue);
-    let mut renderer =
-        Renderer::new(device, queue, scene, &settings(w, h, 1, defaults)).context("creating the renderer")?;
 
-    // Receiver ratio, keeping each frame's irradiance for the equal-quality comparison.
-    let mut frames: Vec<(u32, FrameLayers)> = Vec::new();
-    for k in [1, 2, 4, 8] {
-        bench.time("receiver_scale", scene, &mut renderer, &settings(w, h, k, defaults))?;
-        frames.push((k, renderer.read_layers(device, queue).context("reading a benchmark frame")?));
-    }
+    // Receiver ratio, with the vertex baseline timed in the same rounds; each renderer's
+    // last frame is kept for the equal-quality comparison.
+    let pose = scene.pose_at(scene.time);
+    let target = if args.quick { 16_000 } else { DEFAULT_TARGET_VERTICES };
+    let spec = ReceiverMeshSpec { target_vertices: target, ..ReceiverMeshSpec::default() };
+    let mesh = build_receiver_mesh(scene, &pose, &spec).context("building the receiver mesh")?;
+    let tables = proxygi_tables::generate(&proxygi_tables::TableSpec::default());
+    let lighting = Lighting::new(scene.environment.sh);
+    let size = UVec2::new(w, h);
+    let view = FrameView::new(&scene.camera, size).context("the scene camera")?;
+    let baseline = VertexBaseline::new(device, queue, &mesh, &tables, &defaults, &lighting, size)
+        .context("creating the vertex baseline")?;
+    let mut vertex = VertexSubject { baseline, pose, view };
+    let scales = [1, 2, 4, 8];
+    let configs: Vec<(&Scene, RenderSettings)> =
+        scales.iter().map(|&k| (scene, settings(w, h, k, defaults))).collect();
+    let (subjects, vertex_time) = bench.sweep("receiver_scale", &configs, Some(&mut vertex))?;
+    let frames: Vec<(u32, FrameLayers)> = scales
+        .iter()
+        .zip(&subjects)
+        .map(|(&k, s)| {
+            s.renderer.read_layers(device, queue).map(|l| (k, l)).context("reading a benchmark frame")
+        })
+        .collect::<anyhow::Result<_>>()?;
+    drop(subjects);
+    let vertex_layers = vertex.baseline.read_layers(device, queue).context("reading the vertex baseline")?;
+    let vertex_time = vertex_time.context("the vertex baseline's timing")?;
+    eprintln!(
+        "  vertex baseline    {w:>4}x{h:<4} {} vertices: GPU {:8.2} ms median, wall {:8.2} ms",
+        mesh.vertex_count(),
+        vertex_time.frame_ms_median,
+        vertex_time.wall_ms_median
+    );
+    drop(vertex);
+
     if !args.quick && (w, h) != (512, 512) {
-        for k in [1, 2, 4, 8] {
-            bench.time("receiver_scale_512", scene, &mut renderer, &settings(512, 512, k, defaults))?;
-        }
+        let configs: Vec<_> = scales.iter().map(|&k| (scene, settings(512, 512, k, defaults))).collect();
+        bench.sweep("receiver_scale_512", &configs, None)?;
     }
     let k = paper_scale(w);
     let etas: &[f32] = if args.quick { &[5.0, 15.0] } else { &[5.0, 10.0, 15.0, 20.0] };
-    for &eta in etas {
-        let params = ShadeParams { eta_shadow: eta, eta_indirect: eta * 2.0 / 3.0, ..defaults };
-        bench.time("eta", scene, &mut renderer, &settings(w, h, k, params))?;
-    }
+    let configs: Vec<_> = etas
+        .iter()
+        .map(|&eta| {
+            (
+                scene,
+                settings(w, h, k, ShadeParams { eta_shadow: eta, eta_indirect: eta * 2.0 / 3.0, ..defaults }),
+            )
+        })
+        .collect();
+    bench.sweep("eta", &configs, None)?;
     let sizes: &[u32] = if args.quick { &[64, 128] } else { &[256, 512, 1024, 2048] };
-    for &s in sizes {
-        bench.time("resolution", scene, &mut renderer, &settings(s, s, 4, defaults))?;
-    }
-    drop(renderer);
+    let configs: Vec<_> = sizes.iter().map(|&s| (scene, settings(s, s, 4, defaults))).collect();
+    bench.sweep("resolution", &configs, None)?;
     let counts: &[usize] = if args.quick { &[10, 50] } else { &[10, 50, 200, 500, 1000, 2000] };
-    for &n in counts {
-        let crowd = scenes::crowd(n)?;
-        let s = settings(w, h, k, defaults);
-        let mut renderer = Renderer::new(device, queue, &crowd, &s).context("creating the crowd renderer")?;
-        bench.time("proxies", &crowd, &mut renderer, &s)?;
-    }
+    let crowds: Vec<Scene> = counts.iter().map(|&n| scenes::crowd(n)).collect::<anyhow::Result<_>>()?;
+    let configs: Vec<_> = crowds.iter().map(|c| (c, settings(w, h, k, defaults))).collect();
+    bench.sweep("proxies", &configs, None)?;
 
-    let vertex_baseline = vertex_comparison(&gpu, scene, args, reps, &frames, &bench.runs)?;
+    let vertex_baseline =
+        vertex_comparison(&mesh, (w, h), &vertex_time, &vertex_layers, &frames, &bench.runs)?;
     let full = |width: u32, sweep: &str| {
         bench.runs.iter().find(|r| r.sweep == sweep && r.width == width && r.receiver_scale == 1)
     };
@@ -287,39 +343,15 @@ fn sampling_error(a: &FrameLayers, b: &FrameLayers) -> f64 {
 }
 
 fn vertex_comparison(
-    gpu: &Gpu,
-    scene: &Scene,
-    args: &BenchArgs,
-    reps: Repetitions,
+    mesh: &ReceiverMesh,
+    (w, h): (u32, u32),
+    t: &FrameTiming,
+    layers: &FrameLayers,
     frames: &[(u32, FrameLayers)],
     runs: &[Run],
 ) -> anyhow::Result<VertexComparison> {
-    let (device, queue) = (&gpu.device, &gpu.queue);
-    let (w, h) = display_size(args);
-    let pose = scene.pose_at(scene.time);
-    let target = if args.quick { 16_000 } else { DEFAULT_TARGET_VERTICES };
-    let mesh = build_receiver_mesh(
-        scene,
-        &pose,
-        &ReceiverMeshSpec { target_vertices: target, ..ReceiverMeshSpec::default() },
-    )
-    .context("building the receiver mesh")?;
-    let tables = proxygi_tables::generate(&proxygi_tables::TableSpec::default());
-    let lighting = Lighting::new(scene.environment.sh);
-    let size = UVec2::new(w, h);
-    let view = FrameView::new(&scene.camera, size).context("the scene camera")?;
-    let mut baseline =
-        VertexBaseline::new(device, queue, &mesh, &tables, &ShadeParams::default(), &lighting, size)
-            .context("creating the vertex baseline")?;
-    let t = time_vertex(gpu, &mut baseline, &pose, &view, reps)?;
-    let layers = baseline.read_layers(device, queue).context("reading the vertex baseline")?;
-    eprintln!(
-        "  vertex baseline    {w:>4}x{h:<4} {} vertices: {:8.2} ms median",
-        mesh.vertex_count(),
-        t.frame_ms_median
-    );
     let full = frames.iter().find(|(k, _)| *k == 1).map(|(_, l)| l).context("the full-resolution frame")?;
-    let vertex_error = sampling_error(&layers, full);
+    let vertex_error = sampling_error(layers, full);
     let image_space_errors: Vec<SamplingError> = frames
         .iter()
         .map(|(k, l)| SamplingError {
@@ -341,7 +373,7 @@ fn vertex_comparison(
         vertices: mesh.vertex_count(),
         width: w,
         height: h,
-        passes_ms: passes_map(&t),
+        passes_ms: passes_map(t),
         frame_ms_min: t.frame_ms_min,
         frame_ms_median: t.frame_ms_median,
         wall_ms_median: t.wall_ms_median,

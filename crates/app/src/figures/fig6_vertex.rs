@@ -19,13 +19,13 @@ use anyhow::Context as _;
 use glam::UVec2;
 use proxygi_core::shader::Lighting;
 use proxygi_core::ShadeParams;
-use proxygi_passes::renderer::{RenderSettings, Renderer};
+use proxygi_passes::renderer::RenderSettings;
 use proxygi_passes::vertex_baseline::VertexBaseline;
 use proxygi_passes::view::FrameView;
 use proxygi_scene::receiver_mesh::{build_receiver_mesh, ReceiverMeshSpec};
 use proxygi_scene::reference::GeometryMode;
 
-use super::frames::{time_renderer, time_vertex, FrameTiming};
+use super::frames::{time_interleaved, FrameTiming, ImageSpaceSubject, VertexSubject};
 use super::images::{
     auto_exposure, crop_zoom, difference, outline, tone_map, write_sheet, Panel, PAPER_GREY,
 };
@@ -53,10 +53,10 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
     let size = options.timing_size;
     let scale = (size / PAPER_RECEIVER).max(1);
     let view = FrameView::new(&scene.camera, UVec2::splat(size)).context("the scene camera")?;
-    let mut baseline =
+    let baseline =
         VertexBaseline::new(device, queue, &mesh, &ctx.tables, &params, &lighting, UVec2::splat(size))
             .context("creating the vertex baseline")?;
-    let vertex_time = time_vertex(&ctx.gpu, &mut baseline, &pose, &view, options.reps)?;
+    let mut vertex_subject = VertexSubject { baseline, pose: pose.clone(), view };
     let settings = RenderSettings {
         width: size,
         height: size,
@@ -64,9 +64,11 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
         params,
         ..RenderSettings::default()
     };
-    let mut renderer = Renderer::new(device, queue, scene, &settings).context("creating the renderer")?;
-    let image_time = time_renderer(&ctx.gpu, &mut renderer, scene, &pose, options.reps)?;
-    drop(renderer);
+    let mut image_subject = ImageSpaceSubject::new(&ctx.gpu, scene, &settings)?;
+    let times = time_interleaved(&ctx.gpu, &mut [&mut vertex_subject, &mut image_subject], options.reps)?;
+    let (vertex_time, image_time) = (&times[0], &times[1]);
+    drop(image_subject);
+    let mut baseline = vertex_subject.baseline;
 
     // Quality at 3x the reference's size.
     let reference = ctx.reference(GeometryMode::Proxies)?;
@@ -145,7 +147,7 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
         "Default scene at t = {} s. Vertex method: {} vertices ({} on the re-meshed ground), {} triangles, every vertex \
          shaded from all {} proxies by a compute pass, Gouraud-rasterized. Image space: receiver buffer {}^2 (1/{scale} \
          of the {size}^2 display), bilateral upsampling. GPU time = sum of the passes' timestamps; {} warm-up + {} \
-         timed frames; adapter: {}.",
+         timed frames of each, the two methods in turn; adapter: {}.",
         scene.time,
         mesh.vertex_count(),
         mesh.ground_vertices,
@@ -172,8 +174,8 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
         ]
     };
     let rows = vec![
-        time_row(report, "vertex (SHEXP-style)", "vertex", &vertex_time),
-        time_row(report, &format!("image space, {}^2 receivers", size / scale), "image", &image_time),
+        time_row(report, "vertex (SHEXP-style)", "vertex", vertex_time),
+        time_row(report, &format!("image space, {}^2 receivers", size / scale), "image", image_time),
     ];
     report.table(
         &[

@@ -14,7 +14,8 @@
 use std::path::Path;
 
 use glam::Vec3;
-use proxygi_core::Proxy;
+use proxygi_core::{Proxy, ShadeParams};
+use proxygi_passes::renderer::RenderSettings;
 use proxygi_scene::layers::FrameLayers;
 use proxygi_scene::reference::GeometryMode;
 use proxygi_scene::{Camera, Scene};
@@ -24,6 +25,9 @@ use super::images::{auto_exposure, difference, heat_map, tone_map, write_sheet, 
 use super::metrics::{and, centre_samples, covered, on_plane, ErrorSums};
 use super::report::Report;
 use super::{reference_of, Context, Options, MATCH_FACTOR};
+
+/// The wider indirect expansion factor of Fig. 8's extra frame.
+const WIDE_ETA: f32 = 40.0;
 
 /// Writes `fig8_indirect.png`, `fig9_colour_bleeding.png` and the sections of the report.
 ///
@@ -40,6 +44,20 @@ fn fig8(ctx: &Context, out: &Path, report: &mut Report) -> anyhow::Result<()> {
     let real2 = ctx.second_reference(GeometryMode::Real)?;
     let proxies2 = ctx.second_reference(GeometryMode::Proxies)?;
     let ours = centre_samples(&ctx.default_frame()?.layers, MATCH_FACTOR);
+    // The same frame with a four times wider indirect sphere of influence: how much of the
+    // error is the far-field bounce light that `eta_indirect` = 10 cuts off.
+    let size = ctx.matched_size();
+    let wide = RenderSettings {
+        width: size,
+        height: size,
+        receiver_scale: MATCH_FACTOR,
+        params: ShadeParams { eta_indirect: WIDE_ETA, ..ShadeParams::default() },
+        ..RenderSettings::default()
+    };
+    let wide = centre_samples(
+        &render_frame(&ctx.gpu, &ctx.default_scene, ctx.default_scene.time, &wide)?.layers,
+        MATCH_FACTOR,
+    );
     let mask = covered(&[&ours, real, proxies]);
     let ground = and(&mask, &on_plane(real, Vec3::ZERO, Vec3::Y));
     let objects: Vec<bool> = mask.iter().zip(&ground).map(|(m, g)| *m && !*g).collect();
@@ -69,8 +87,10 @@ fn fig8(ctx: &Context, out: &Path, report: &mut Report) -> anyhow::Result<()> {
         ],
     )?;
     let mut rows = Vec::new();
-    let comparisons: [(&str, &str, &FrameLayers, &FrameLayers); 5] = [
+    let wide_label = format!("ours with eta_indirect = {WIDE_ETA} vs ray traced (proxies)");
+    let comparisons: [(&str, &str, &FrameLayers, &FrameLayers); 6] = [
         ("ours vs ray traced (proxies)", "ours_vs_proxies", &ours, proxies),
+        (&wide_label, "wide_eta_vs_proxies", &wide, proxies),
         ("ours vs ray traced (real geometry)", "ours_vs_real", &ours, real),
         ("ray traced: proxies vs real geometry (the proxy model)", "proxies_vs_real", proxies, real),
         ("reference noise: proxies, seed 1 vs 2", "noise_proxies", proxies, proxies2),
@@ -93,7 +113,8 @@ fn fig8(ctx: &Context, out: &Path, report: &mut Report) -> anyhow::Result<()> {
          at the {n}^2 references' pixel centres ({spp} spp), separately on the ground ({} pixels) and on the characters \
          and the sphere ({} pixels). The real-geometry reference bounces light off everything, the ground included, which \
          no proxy represents: on the objects its indirect light is mostly the ground's, hence the large error there. \
-         Noise rows: one reference's own Monte Carlo error (seed-to-seed RMSE / sqrt 2). Error maps: full scale = 1/4 \
+         The eta_indirect = {WIDE_ETA} row measures what the default eta_indirect = 10 cuts off: the bounce light of \
+         proxies farther than 10 radii. Noise rows: one reference's own Monte Carlo error (seed-to-seed RMSE / sqrt 2). Error maps: full scale = 1/4 \
          of the real-geometry reference's 99th-percentile ground luminance.",
         ground.iter().filter(|m| **m).count(),
         objects.iter().filter(|m| **m).count(),

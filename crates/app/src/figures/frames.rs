@@ -1,6 +1,6 @@
-//! GPU frames for the evaluation: one frame of the image-space renderer or of the vertex
-//! baseline read back as layers, and GPU timings over repeated frames (warm-up frames first,
-//! then per-pass timestamp times of each repetition; min and median of the frame total).
+//! GPU frames for the evaluation: one frame of the image-space renderer read back as layers,
+//! and GPU timings over repeated frames of several subjects in turn (warm-up rounds first,
+//! then per-pass timestamp times of each timed round; min and median of the frame total).
 //!
 //! A frame's GPU time is the sum of its passes' timestamp intervals (`PassTimer`): what the
 //! GPU spends inside the passes, without CPU encoding or idle gaps between them. Its wall
@@ -91,62 +91,84 @@ fn summarize(frames: &[Vec<(String, f64)>], wall: &[f64]) -> FrameTiming {
     }
 }
 
-/// Times `renderer` drawing `pose` through the scene camera.
-///
-/// # Errors
-/// A frame fails, or the device records no timestamps.
-pub fn time_renderer(
-    gpu: &Gpu,
-    renderer: &mut Renderer,
-    scene: &Scene,
-    pose: &ScenePose,
-    reps: Repetitions,
-) -> anyhow::Result<FrameTiming> {
-    let (device, queue) = (&gpu.device, &gpu.queue);
-    let (mut frames, mut wall) = (Vec::new(), Vec::new());
-    for i in 0..reps.warmup + reps.timed {
-        let start = Instant::now();
-        renderer.render(device, queue, pose, &scene.camera).context("rendering a timed frame")?;
-        let times = renderer.wait_timings(device);
-        if i >= reps.warmup {
-            frames.push(times);
-            wall.push(start.elapsed().as_secs_f64() * 1e3);
-        }
-    }
-    anyhow::ensure!(
-        frames.iter().all(|f| !f.is_empty()),
-        "the device recorded no GPU timestamps (TIMESTAMP_QUERY)"
-    );
-    Ok(summarize(&frames, &wall))
+/// Something that renders one frame and returns its per-pass GPU times once the GPU is done.
+pub trait TimedSubject {
+    /// Renders and submits one frame, then blocks until its timestamps are read.
+    ///
+    /// # Errors
+    /// The frame fails.
+    fn frame(&mut self, gpu: &Gpu) -> anyhow::Result<Vec<(String, f64)>>;
 }
 
-/// Times the vertex baseline shading `pose`'s proxies through `view`.
+/// The image-space renderer drawing a fixed pose through the scene camera.
+pub struct ImageSpaceSubject<'a> {
+    pub renderer: Renderer,
+    pub scene: &'a Scene,
+    pub pose: ScenePose,
+}
+
+impl<'a> ImageSpaceSubject<'a> {
+    /// A renderer for `scene` at its own time with `settings`.
+    ///
+    /// # Errors
+    /// Renderer creation fails.
+    pub fn new(gpu: &Gpu, scene: &'a Scene, settings: &RenderSettings) -> anyhow::Result<Self> {
+        let renderer =
+            Renderer::new(&gpu.device, &gpu.queue, scene, settings).context("creating the renderer")?;
+        Ok(Self { renderer, scene, pose: scene.pose_at(scene.time) })
+    }
+}
+
+impl TimedSubject for ImageSpaceSubject<'_> {
+    fn frame(&mut self, gpu: &Gpu) -> anyhow::Result<Vec<(String, f64)>> {
+        self.renderer
+            .render(&gpu.device, &gpu.queue, &self.pose, &self.scene.camera)
+            .context("rendering a timed frame")?;
+        Ok(self.renderer.wait_timings(&gpu.device))
+    }
+}
+
+/// The vertex baseline shading a fixed pose's proxies through a fixed view.
+pub struct VertexSubject {
+    pub baseline: VertexBaseline,
+    pub pose: ScenePose,
+    pub view: FrameView,
+}
+
+impl TimedSubject for VertexSubject {
+    fn frame(&mut self, gpu: &Gpu) -> anyhow::Result<Vec<(String, f64)>> {
+        self.baseline
+            .render(&gpu.device, &gpu.queue, &self.pose.proxies, &self.view)
+            .context("rendering a vertex-baseline frame")?;
+        Ok(self.baseline.wait_timings(&gpu.device))
+    }
+}
+
+/// Times several subjects frame by frame in turn (round robin: warm-up rounds, then timed
+/// rounds), so that whatever else loads the machine while they run weighs on all of them
+/// alike. One [`FrameTiming`] per subject, in order.
 ///
 /// # Errors
 /// A frame fails, or the device records no timestamps.
-pub fn time_vertex(
+pub fn time_interleaved(
     gpu: &Gpu,
-    baseline: &mut VertexBaseline,
-    pose: &ScenePose,
-    view: &FrameView,
+    subjects: &mut [&mut dyn TimedSubject],
     reps: Repetitions,
-) -> anyhow::Result<FrameTiming> {
-    let (device, queue) = (&gpu.device, &gpu.queue);
-    let (mut frames, mut wall) = (Vec::new(), Vec::new());
-    for i in 0..reps.warmup + reps.timed {
-        let start = Instant::now();
-        baseline.render(device, queue, &pose.proxies, view).context("rendering a vertex-baseline frame")?;
-        let times = baseline.wait_timings(device);
-        if i >= reps.warmup {
-            frames.push(times);
-            wall.push(start.elapsed().as_secs_f64() * 1e3);
+) -> anyhow::Result<Vec<FrameTiming>> {
+    let mut frames: Vec<Vec<Vec<(String, f64)>>> = vec![Vec::new(); subjects.len()];
+    let mut wall: Vec<Vec<f64>> = vec![Vec::new(); subjects.len()];
+    for round in 0..reps.warmup + reps.timed {
+        for (k, subject) in subjects.iter_mut().enumerate() {
+            let start = Instant::now();
+            let times = subject.frame(gpu)?;
+            if round >= reps.warmup {
+                anyhow::ensure!(!times.is_empty(), "the device recorded no GPU timestamps (TIMESTAMP_QUERY)");
+                frames[k].push(times);
+                wall[k].push(start.elapsed().as_secs_f64() * 1e3);
+            }
         }
     }
-    anyhow::ensure!(
-        frames.iter().all(|f| !f.is_empty()),
-        "the device recorded no GPU timestamps (TIMESTAMP_QUERY)"
-    );
-    Ok(summarize(&frames, &wall))
+    Ok(frames.iter().zip(&wall).map(|(f, w)| summarize(f, w)).collect())
 }
 
 /// One image-space frame of `scene` at `time` with `settings`: its layers, its tone-mapped
