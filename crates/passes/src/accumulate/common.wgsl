@@ -68,3 +68,10 @@ fn fullscreen_vs(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f
     let uv = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
     return vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
 }
+
+// Whether a receiver texel (`normal_depth`: normal, eye-space depth z_p) holds a receiver:
+// every rasterized receiver lies beyond the near plane (z_p >= near > 0, `FrameView`), and
+// the receiver passes clear their targets to 0.
+fn is_receiver(normal_depth: vec4<f32>) -> bool {
+    return normal_depth.w > 0.0;
+}

@@ -7,8 +7,8 @@
 //!        +--> shadow_splat ----> sum_i O_i^log (4 x Rgba32Float)      PG07 eq. 4, 8, sec. 4.1
 //!        +--> indirect_splat --> sum_i rho_i/pi I_i.H(N), omega_p      PG07 eq. 13-17
 //!                 exponentiate -> O_p = exp*(sum) (4 x Rgba32Float)     PG07 eq. 4 (HYB)
-//!                 coarse_shade -> O_p.Ltilde(N), xi_p, xi_p sum          PG07 eq. 10, 12
-//!  receivers (display) --> upsample -> direct, indirect at display res   PG07 eq. 11, sec. 4.2
+//!                 coarse_shade (compute) -> O_p.Ltilde(N), xi_p, xi_p sum    PG07 eq. 10, 12
+//!  receivers (display) --> upsample (compute) -> direct, indirect at display res  eq. 11
 //!                            |  unmatched pixels (list, indirect dispatch)
 //!                            +--> reshade (compute): shade_point from scratch   sec. 4.2
 //! ```
@@ -20,9 +20,10 @@
 //!
 //! Device requirements: `FLOAT32_BLENDABLE` (additive `Rgba32Float`) and 64 colour-attachment
 //! bytes per sample (four `Rgba32Float` targets), as [`crate::gpu::required_limits`] asks.
-//! Everything else is core WebGPU: storage buffers and atomics in fragment shaders (the
-//! fallback list), `rgba32float` write-only storage textures and indirect dispatch (the
-//! reshade), and pipeline-overridable constants (one pipeline per indirect operator).
+//! Everything else is core WebGPU: compute passes with workgroup memory, storage buffers and
+//! atomics (the fallback list), `rgba32float` and `r32float` write-only storage textures (at
+//! most four per stage, the default limit), indirect dispatch (the reshade), and
+//! pipeline-overridable constants (one pipeline per indirect operator).
 
 mod bounding_mesh;
 mod exponentiate;
@@ -163,9 +164,9 @@ impl AccumTargets {
             log_sh: four("log_sh", shadow_splat::FORMAT),
             indirect_sum: Target::new(device, "accumulate.indirect_sum", size, indirect_splat::FORMAT),
             occlusion: four("occlusion", exponentiate::FORMAT),
-            direct: Target::new(device, "accumulate.shade.direct", size, exponentiate::FORMAT),
-            indirect: Target::new(device, "accumulate.shade.indirect", size, exponentiate::FORMAT),
-            xi: Target::new(device, "accumulate.xi", size, exponentiate::XI_FORMAT),
+            direct: Target::storage(device, "accumulate.shade.direct", size, exponentiate::FORMAT),
+            indirect: Target::storage(device, "accumulate.shade.indirect", size, exponentiate::FORMAT),
+            xi: Target::storage(device, "accumulate.xi", size, exponentiate::XI_FORMAT),
         }
     }
 }
@@ -187,8 +188,8 @@ impl DisplayTargets {
             size,
             direct: Target::storage(device, "accumulate.upsampled.direct", size, upsample::FORMAT),
             indirect: Target::storage(device, "accumulate.upsampled.indirect", size, upsample::FORMAT),
-            weights: Target::new(device, "accumulate.upsample.weights", size, upsample::FORMAT),
-            mask: Target::new(device, "accumulate.upsample.fallback", size, upsample::MASK_FORMAT),
+            weights: Target::storage(device, "accumulate.upsample.weights", size, upsample::FORMAT),
+            mask: Target::storage(device, "accumulate.upsample.fallback", size, upsample::MASK_FORMAT),
             fallback_list: upsample::fallback_list(device, u64::from(size.x) * u64::from(size.y)),
         }
     }

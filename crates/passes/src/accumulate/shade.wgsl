@@ -31,36 +31,57 @@ fn sh_one16() -> array<f32, 16> {
     return one;
 }
 
+// Threads per workgroup of the compute passes that shade (`load_transfer` strides by it).
+const SHADE_GROUP: u32 = 64u;
+
+// The lighting's transfer T (`Lighting::transfer`), copied into workgroup memory by
+// `load_transfer`; `direct_irradiance` reads it from here. On lavapipe a uniform-buffer load
+// is a per-lane gather (llvmpipe scalarises uniform loads only in compute shaders outside
+// control flow), and the 144 loads of T made `direct_irradiance` cost ten times its
+// arithmetic; a workgroup-memory load outside control flow is one scalar broadcast. Measured
+// at 1024^2, lavapipe: 300 ms from a uniform buffer in a fragment shader, 140 ms in a compute
+// shader, 60 ms from workgroup memory. On GPUs all three are broadcasts.
+var<workgroup> transfer: array<vec4<f32>, 144>;
+
+// Copies T into `transfer`. Call it first in a compute entry point of SHADE_GROUP threads
+// (it holds a workgroup barrier, so in uniform control flow), and call `direct_irradiance`
+// outside any branch or loop: inside one, lavapipe gathers again.
+fn load_transfer(local_index: u32) {
+    for (var k = local_index; k < 144u; k += SHADE_GROUP) {
+        transfer[k] = lighting.transfer[k];
+    }
+    workgroupBarrier();
+}
+
 // Shadowed direct irradiance O . Ltilde(N), Ltilde = H(N) * L per channel (PG07 eq. 10,
 // order-4 products); with shadows off, 1 . Ltilde(N). H(N) = rot(g_cos, N) has bands 0-2
 // only (the clamped cosine's band 3 vanishes), so O . (H * L) = sum_ij O_i T_ij H_j with
 // the lighting's transfer T_ij = sum_k Gamma_ijk L_k (16 x 9 rgb, `GpuLighting::transfer`,
 // built once per lighting change): 144 rgb multiply-adds per pixel instead of three full
-// order-4 products. Written out with constant indices: lavapipe is slow at indexing local
+// order-4 products. Needs `load_transfer` first. Branch-free (shadows off selects O = 1
+// arithmetically) and written out with constant indices: lavapipe is slow at indexing local
 // arrays with a variable.
 fn direct_irradiance(occlusion: array<f32, 16>, n: vec3<f32>) -> vec3<f32> {
-    var o = occlusion;
-    if params.shadows == 0u {
-        o = sh_one16();
-    }
+    let s = select(0.0, 1.0, params.shadows != 0u);
+    let o0 = s * occlusion[0] + (1.0 - s) * SQRT_4PI;
     let h = rotate_zh4(vec4<f32>(COSINE_ZH, 0.0), n);
     var u = vec3<f32>(0.0);
-    u += o[0] * (h[0] * lighting.transfer[0].xyz + h[1] * lighting.transfer[1].xyz + h[2] * lighting.transfer[2].xyz + h[3] * lighting.transfer[3].xyz + h[4] * lighting.transfer[4].xyz + h[5] * lighting.transfer[5].xyz + h[6] * lighting.transfer[6].xyz + h[7] * lighting.transfer[7].xyz + h[8] * lighting.transfer[8].xyz);
-    u += o[1] * (h[0] * lighting.transfer[9].xyz + h[1] * lighting.transfer[10].xyz + h[2] * lighting.transfer[11].xyz + h[3] * lighting.transfer[12].xyz + h[4] * lighting.transfer[13].xyz + h[5] * lighting.transfer[14].xyz + h[6] * lighting.transfer[15].xyz + h[7] * lighting.transfer[16].xyz + h[8] * lighting.transfer[17].xyz);
-    u += o[2] * (h[0] * lighting.transfer[18].xyz + h[1] * lighting.transfer[19].xyz + h[2] * lighting.transfer[20].xyz + h[3] * lighting.transfer[21].xyz + h[4] * lighting.transfer[22].xyz + h[5] * lighting.transfer[23].xyz + h[6] * lighting.transfer[24].xyz + h[7] * lighting.transfer[25].xyz + h[8] * lighting.transfer[26].xyz);
-    u += o[3] * (h[0] * lighting.transfer[27].xyz + h[1] * lighting.transfer[28].xyz + h[2] * lighting.transfer[29].xyz + h[3] * lighting.transfer[30].xyz + h[4] * lighting.transfer[31].xyz + h[5] * lighting.transfer[32].xyz + h[6] * lighting.transfer[33].xyz + h[7] * lighting.transfer[34].xyz + h[8] * lighting.transfer[35].xyz);
-    u += o[4] * (h[0] * lighting.transfer[36].xyz + h[1] * lighting.transfer[37].xyz + h[2] * lighting.transfer[38].xyz + h[3] * lighting.transfer[39].xyz + h[4] * lighting.transfer[40].xyz + h[5] * lighting.transfer[41].xyz + h[6] * lighting.transfer[42].xyz + h[7] * lighting.transfer[43].xyz + h[8] * lighting.transfer[44].xyz);
-    u += o[5] * (h[0] * lighting.transfer[45].xyz + h[1] * lighting.transfer[46].xyz + h[2] * lighting.transfer[47].xyz + h[3] * lighting.transfer[48].xyz + h[4] * lighting.transfer[49].xyz + h[5] * lighting.transfer[50].xyz + h[6] * lighting.transfer[51].xyz + h[7] * lighting.transfer[52].xyz + h[8] * lighting.transfer[53].xyz);
-    u += o[6] * (h[0] * lighting.transfer[54].xyz + h[1] * lighting.transfer[55].xyz + h[2] * lighting.transfer[56].xyz + h[3] * lighting.transfer[57].xyz + h[4] * lighting.transfer[58].xyz + h[5] * lighting.transfer[59].xyz + h[6] * lighting.transfer[60].xyz + h[7] * lighting.transfer[61].xyz + h[8] * lighting.transfer[62].xyz);
-    u += o[7] * (h[0] * lighting.transfer[63].xyz + h[1] * lighting.transfer[64].xyz + h[2] * lighting.transfer[65].xyz + h[3] * lighting.transfer[66].xyz + h[4] * lighting.transfer[67].xyz + h[5] * lighting.transfer[68].xyz + h[6] * lighting.transfer[69].xyz + h[7] * lighting.transfer[70].xyz + h[8] * lighting.transfer[71].xyz);
-    u += o[8] * (h[0] * lighting.transfer[72].xyz + h[1] * lighting.transfer[73].xyz + h[2] * lighting.transfer[74].xyz + h[3] * lighting.transfer[75].xyz + h[4] * lighting.transfer[76].xyz + h[5] * lighting.transfer[77].xyz + h[6] * lighting.transfer[78].xyz + h[7] * lighting.transfer[79].xyz + h[8] * lighting.transfer[80].xyz);
-    u += o[9] * (h[0] * lighting.transfer[81].xyz + h[1] * lighting.transfer[82].xyz + h[2] * lighting.transfer[83].xyz + h[3] * lighting.transfer[84].xyz + h[4] * lighting.transfer[85].xyz + h[5] * lighting.transfer[86].xyz + h[6] * lighting.transfer[87].xyz + h[7] * lighting.transfer[88].xyz + h[8] * lighting.transfer[89].xyz);
-    u += o[10] * (h[0] * lighting.transfer[90].xyz + h[1] * lighting.transfer[91].xyz + h[2] * lighting.transfer[92].xyz + h[3] * lighting.transfer[93].xyz + h[4] * lighting.transfer[94].xyz + h[5] * lighting.transfer[95].xyz + h[6] * lighting.transfer[96].xyz + h[7] * lighting.transfer[97].xyz + h[8] * lighting.transfer[98].xyz);
-    u += o[11] * (h[0] * lighting.transfer[99].xyz + h[1] * lighting.transfer[100].xyz + h[2] * lighting.transfer[101].xyz + h[3] * lighting.transfer[102].xyz + h[4] * lighting.transfer[103].xyz + h[5] * lighting.transfer[104].xyz + h[6] * lighting.transfer[105].xyz + h[7] * lighting.transfer[106].xyz + h[8] * lighting.transfer[107].xyz);
-    u += o[12] * (h[0] * lighting.transfer[108].xyz + h[1] * lighting.transfer[109].xyz + h[2] * lighting.transfer[110].xyz + h[3] * lighting.transfer[111].xyz + h[4] * lighting.transfer[112].xyz + h[5] * lighting.transfer[113].xyz + h[6] * lighting.transfer[114].xyz + h[7] * lighting.transfer[115].xyz + h[8] * lighting.transfer[116].xyz);
-    u += o[13] * (h[0] * lighting.transfer[117].xyz + h[1] * lighting.transfer[118].xyz + h[2] * lighting.transfer[119].xyz + h[3] * lighting.transfer[120].xyz + h[4] * lighting.transfer[121].xyz + h[5] * lighting.transfer[122].xyz + h[6] * lighting.transfer[123].xyz + h[7] * lighting.transfer[124].xyz + h[8] * lighting.transfer[125].xyz);
-    u += o[14] * (h[0] * lighting.transfer[126].xyz + h[1] * lighting.transfer[127].xyz + h[2] * lighting.transfer[128].xyz + h[3] * lighting.transfer[129].xyz + h[4] * lighting.transfer[130].xyz + h[5] * lighting.transfer[131].xyz + h[6] * lighting.transfer[132].xyz + h[7] * lighting.transfer[133].xyz + h[8] * lighting.transfer[134].xyz);
-    u += o[15] * (h[0] * lighting.transfer[135].xyz + h[1] * lighting.transfer[136].xyz + h[2] * lighting.transfer[137].xyz + h[3] * lighting.transfer[138].xyz + h[4] * lighting.transfer[139].xyz + h[5] * lighting.transfer[140].xyz + h[6] * lighting.transfer[141].xyz + h[7] * lighting.transfer[142].xyz + h[8] * lighting.transfer[143].xyz);
+    u += o0 * (h[0] * transfer[0].xyz + h[1] * transfer[1].xyz + h[2] * transfer[2].xyz + h[3] * transfer[3].xyz + h[4] * transfer[4].xyz + h[5] * transfer[5].xyz + h[6] * transfer[6].xyz + h[7] * transfer[7].xyz + h[8] * transfer[8].xyz);
+    u += (s * occlusion[1]) * (h[0] * transfer[9].xyz + h[1] * transfer[10].xyz + h[2] * transfer[11].xyz + h[3] * transfer[12].xyz + h[4] * transfer[13].xyz + h[5] * transfer[14].xyz + h[6] * transfer[15].xyz + h[7] * transfer[16].xyz + h[8] * transfer[17].xyz);
+    u += (s * occlusion[2]) * (h[0] * transfer[18].xyz + h[1] * transfer[19].xyz + h[2] * transfer[20].xyz + h[3] * transfer[21].xyz + h[4] * transfer[22].xyz + h[5] * transfer[23].xyz + h[6] * transfer[24].xyz + h[7] * transfer[25].xyz + h[8] * transfer[26].xyz);
+    u += (s * occlusion[3]) * (h[0] * transfer[27].xyz + h[1] * transfer[28].xyz + h[2] * transfer[29].xyz + h[3] * transfer[30].xyz + h[4] * transfer[31].xyz + h[5] * transfer[32].xyz + h[6] * transfer[33].xyz + h[7] * transfer[34].xyz + h[8] * transfer[35].xyz);
+    u += (s * occlusion[4]) * (h[0] * transfer[36].xyz + h[1] * transfer[37].xyz + h[2] * transfer[38].xyz + h[3] * transfer[39].xyz + h[4] * transfer[40].xyz + h[5] * transfer[41].xyz + h[6] * transfer[42].xyz + h[7] * transfer[43].xyz + h[8] * transfer[44].xyz);
+    u += (s * occlusion[5]) * (h[0] * transfer[45].xyz + h[1] * transfer[46].xyz + h[2] * transfer[47].xyz + h[3] * transfer[48].xyz + h[4] * transfer[49].xyz + h[5] * transfer[50].xyz + h[6] * transfer[51].xyz + h[7] * transfer[52].xyz + h[8] * transfer[53].xyz);
+    u += (s * occlusion[6]) * (h[0] * transfer[54].xyz + h[1] * transfer[55].xyz + h[2] * transfer[56].xyz + h[3] * transfer[57].xyz + h[4] * transfer[58].xyz + h[5] * transfer[59].xyz + h[6] * transfer[60].xyz + h[7] * transfer[61].xyz + h[8] * transfer[62].xyz);
+    u += (s * occlusion[7]) * (h[0] * transfer[63].xyz + h[1] * transfer[64].xyz + h[2] * transfer[65].xyz + h[3] * transfer[66].xyz + h[4] * transfer[67].xyz + h[5] * transfer[68].xyz + h[6] * transfer[69].xyz + h[7] * transfer[70].xyz + h[8] * transfer[71].xyz);
+    u += (s * occlusion[8]) * (h[0] * transfer[72].xyz + h[1] * transfer[73].xyz + h[2] * transfer[74].xyz + h[3] * transfer[75].xyz + h[4] * transfer[76].xyz + h[5] * transfer[77].xyz + h[6] * transfer[78].xyz + h[7] * transfer[79].xyz + h[8] * transfer[80].xyz);
+    u += (s * occlusion[9]) * (h[0] * transfer[81].xyz + h[1] * transfer[82].xyz + h[2] * transfer[83].xyz + h[3] * transfer[84].xyz + h[4] * transfer[85].xyz + h[5] * transfer[86].xyz + h[6] * transfer[87].xyz + h[7] * transfer[88].xyz + h[8] * transfer[89].xyz);
+    u += (s * occlusion[10]) * (h[0] * transfer[90].xyz + h[1] * transfer[91].xyz + h[2] * transfer[92].xyz + h[3] * transfer[93].xyz + h[4] * transfer[94].xyz + h[5] * transfer[95].xyz + h[6] * transfer[96].xyz + h[7] * transfer[97].xyz + h[8] * transfer[98].xyz);
+    u += (s * occlusion[11]) * (h[0] * transfer[99].xyz + h[1] * transfer[100].xyz + h[2] * transfer[101].xyz + h[3] * transfer[102].xyz + h[4] * transfer[103].xyz + h[5] * transfer[104].xyz + h[6] * transfer[105].xyz + h[7] * transfer[106].xyz + h[8] * transfer[107].xyz);
+    u += (s * occlusion[12]) * (h[0] * transfer[108].xyz + h[1] * transfer[109].xyz + h[2] * transfer[110].xyz + h[3] * transfer[111].xyz + h[4] * transfer[112].xyz + h[5] * transfer[113].xyz + h[6] * transfer[114].xyz + h[7] * transfer[115].xyz + h[8] * transfer[116].xyz);
+    u += (s * occlusion[13]) * (h[0] * transfer[117].xyz + h[1] * transfer[118].xyz + h[2] * transfer[119].xyz + h[3] * transfer[120].xyz + h[4] * transfer[121].xyz + h[5] * transfer[122].xyz + h[6] * transfer[123].xyz + h[7] * transfer[124].xyz + h[8] * transfer[125].xyz);
+    u += (s * occlusion[14]) * (h[0] * transfer[126].xyz + h[1] * transfer[127].xyz + h[2] * transfer[128].xyz + h[3] * transfer[129].xyz + h[4] * transfer[130].xyz + h[5] * transfer[131].xyz + h[6] * transfer[132].xyz + h[7] * transfer[133].xyz + h[8] * transfer[134].xyz);
+    u += (s * occlusion[15]) * (h[0] * transfer[135].xyz + h[1] * transfer[136].xyz + h[2] * transfer[137].xyz + h[3] * transfer[138].xyz + h[4] * transfer[139].xyz + h[5] * transfer[140].xyz + h[6] * transfer[141].xyz + h[7] * transfer[142].xyz + h[8] * transfer[143].xyz);
     return u;
 }
 

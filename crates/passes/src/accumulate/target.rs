@@ -65,6 +65,15 @@ pub(crate) const FLOAT_TEXTURE: wgpu::BindingType = wgpu::BindingType::Texture {
     multisampled: false,
 };
 
+/// A write-only 2D storage texture binding of `format` (`texture_storage_2d<format, write>`).
+pub(crate) const fn storage_texture(format: wgpu::TextureFormat) -> wgpu::BindingType {
+    wgpu::BindingType::StorageTexture {
+        access: wgpu::StorageTextureAccess::WriteOnly,
+        format,
+        view_dimension: wgpu::TextureViewDimension::D2,
+    }
+}
+
 /// A bind group layout with `types[i]` at binding `i`, visible to `visibility`.
 pub(crate) fn layout(
     device: &wgpu::Device,

@@ -44,7 +44,7 @@ const SHADER: &str = include_str!("vertex_baseline.wgsl");
 /// Format of the four output targets.
 pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 
-/// Invocations per workgroup of `shade_vertices`.
+/// Invocations per workgroup of `shade_vertices` (`SHADE_GROUP` of `shade.wgsl`).
 const WORKGROUP: u32 = 64;
 
 /// The full WGSL source of the baseline: the accumulation's snippets, then

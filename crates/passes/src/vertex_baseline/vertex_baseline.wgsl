@@ -19,14 +19,18 @@ struct VertexShade {
 @group(1) @binding(1) var<storage, read> vertex_normals: array<vec4<f32>>;
 @group(1) @binding(2) var<storage, read_write> vertex_shades: array<VertexShade>;
 
-@compute @workgroup_size(64)
-fn shade_vertices(@builtin(global_invocation_id) id: vec3<u32>) {
-    let i = id.x;
-    if i >= arrayLength(&vertex_positions) {
-        return;
-    }
+// `load_transfer` first and no early return: see shade.wgsl. The dispatch covers the
+// vertices, so there is at least one; the surplus threads shade the last again and store
+// nothing.
+@compute @workgroup_size(SHADE_GROUP)
+fn shade_vertices(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation_index) local: u32) {
+    load_transfer(local);
+    let count = arrayLength(&vertex_positions);
+    let i = min(id.x, count - 1u);
     let shade = shade_from_scratch(vertex_positions[i].xyz, vertex_normals[i].xyz);
-    vertex_shades[i] = VertexShade(vec4<f32>(shade.direct, 1.0), vec4<f32>(shade.indirect, 1.0));
+    if id.x < count {
+        vertex_shades[i] = VertexShade(vec4<f32>(shade.direct, 1.0), vec4<f32>(shade.indirect, 1.0));
+    }
 }
 
 struct RasterIn {

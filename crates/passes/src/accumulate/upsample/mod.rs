@@ -16,13 +16,15 @@
 //! only where no sample has a receiver.
 //!
 //! Outputs: direct and indirect irradiance (`Rgba32Float`), the four unnormalized weights
-//! (`Rgba32Float`) and the fallback mask (`R32Float`).
+//! (`Rgba32Float`) and the fallback mask (`R32Float`), all storage textures: the upsampling
+//! is a compute pass, so that it can keep the lighting's transfer matrix in workgroup memory
+//! (`load_transfer` in `shade.wgsl`; on lavapipe that made the pass 3-4x faster than the
+//! fragment shader it replaced).
 
 use proxygi_core::IndirectOperator;
 use wgpu::util::DeviceExt;
 
-use super::fullscreen;
-use super::target::{bind_group, color_target, layout, Target, FLOAT_TEXTURE};
+use super::target::{bind_group, layout, storage_texture, Target, FLOAT_TEXTURE};
 use super::variants::PerOperator;
 use crate::receivers::ReceiverTargets;
 use crate::timing::PassTimer;
@@ -33,6 +35,8 @@ pub(crate) const SHADER: &str = include_str!("upsample.wgsl");
 pub(crate) const RESHADE_SHADER: &str = include_str!("reshade.wgsl");
 
 const LABEL: &str = "accumulate.upsample";
+/// Threads per workgroup side of the upsampling (`@workgroup_size(8, 8)`).
+const TILE: u32 = 8;
 const RESHADE_LABEL: &str = "accumulate.reshade";
 
 /// Format of the direct and indirect irradiance and of the weights.
@@ -67,7 +71,7 @@ pub(crate) struct CoarseInputs<'a> {
     pub receivers: &'a ReceiverTargets,
 }
 
-/// The display-resolution outputs; `direct` and `indirect` need storage usage.
+/// The display-resolution outputs, storage textures.
 pub(crate) struct UpsampleTargets<'a> {
     pub direct: &'a Target,
     pub indirect: &'a Target,
@@ -79,7 +83,7 @@ pub(crate) struct UpsampleTargets<'a> {
 /// The upsampling pipeline and the reshade pipelines (one per indirect operator).
 #[derive(Debug)]
 pub(crate) struct Upsampler {
-    pipeline: wgpu::RenderPipeline,
+    pipeline: wgpu::ComputePipeline,
     textures_layout: wgpu::BindGroupLayout,
     reshade_module: wgpu::ShaderModule,
     reshade_layout: wgpu::PipelineLayout,
@@ -90,33 +94,35 @@ pub(crate) struct Upsampler {
 
 impl Upsampler {
     pub fn new(device: &wgpu::Device, globals: &wgpu::BindGroupLayout) -> Self {
-        let mut types = vec![FLOAT_TEXTURE; 10];
-        types.push(wgpu::BindingType::Buffer {
+        let storage_buffer = wgpu::BindingType::Buffer {
             ty: wgpu::BufferBindingType::Storage { read_only: false },
             has_dynamic_offset: false,
             min_binding_size: None,
-        });
+        };
+        let mut types = vec![FLOAT_TEXTURE; 8];
+        types.extend([
+            storage_buffer,
+            storage_texture(FORMAT),
+            storage_texture(FORMAT),
+            storage_texture(FORMAT),
+            storage_texture(MASK_FORMAT),
+        ]);
         let textures_layout =
-            layout(device, "upsample::textures_layout", wgpu::ShaderStages::FRAGMENT, &types);
+            layout(device, "upsample::textures_layout", wgpu::ShaderStages::COMPUTE, &types);
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("upsample::pipeline_layout"),
             bind_group_layouts: &[Some(globals), Some(&textures_layout)],
             immediate_size: 0,
         });
-        let target = color_target(FORMAT, false);
-        let pipeline = fullscreen::pipeline(
-            device,
-            "upsample::pipeline",
-            &pipeline_layout,
-            &super::shader::module(device, "upsample::shader", &[SHADER]),
-            &[target.clone(), target.clone(), target, color_target(MASK_FORMAT, false)],
-            &[],
-        );
-        let storage_texture = wgpu::BindingType::StorageTexture {
-            access: wgpu::StorageTextureAccess::WriteOnly,
-            format: FORMAT,
-            view_dimension: wgpu::TextureViewDimension::D2,
-        };
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("upsample::pipeline"),
+            layout: Some(&pipeline_layout),
+            module: &super::shader::module(device, "upsample::shader", &[SHADER]),
+            entry_point: Some("upsample"),
+            compilation_options: wgpu::PipelineCompilationOptions::default(),
+            cache: None,
+        });
+        let storage_texture = storage_texture(FORMAT);
         let reshade_textures_layout = layout(
             device,
             "reshade::textures_layout",
@@ -174,28 +180,24 @@ impl Upsampler {
         resources.extend([
             texture(coarse.direct),
             texture(coarse.indirect),
-            wgpu::BindingResource::TextureView(&coarse.receivers.position_view),
             wgpu::BindingResource::TextureView(&coarse.receivers.normal_depth_view),
-            wgpu::BindingResource::TextureView(&display.position_view),
             wgpu::BindingResource::TextureView(&display.normal_depth_view),
             out.fallback_list.as_entire_binding(),
+            texture(out.direct),
+            texture(out.indirect),
+            texture(out.weights),
+            texture(out.mask),
         ]);
         let textures = bind_group(device, "upsample::textures", &self.textures_layout, resources);
         {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some(LABEL),
-                color_attachments: &[
-                    out.direct.clear_attachment(),
-                    out.indirect.clear_attachment(),
-                    out.weights.clear_attachment(),
-                    out.mask.clear_attachment(),
-                ],
-                depth_stencil_attachment: None,
-                timestamp_writes: timer.render_writes(LABEL),
-                occlusion_query_set: None,
-                multiview_mask: None,
+                timestamp_writes: timer.compute_writes(LABEL),
             });
-            fullscreen::draw(&mut pass, &self.pipeline, globals, &textures);
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, globals, &[]);
+            pass.set_bind_group(1, &textures, &[]);
+            pass.dispatch_workgroups(display.size.x.div_ceil(TILE), display.size.y.div_ceil(TILE), 1);
         }
         let Some(op) = reshade else { return };
         let pipeline = self.reshade.get(op, |constants| {

@@ -18,16 +18,19 @@ struct FallbackPixels {
     pixels: array<u32>,
 }
 
-@compute @workgroup_size(64)
-fn reshade(@builtin(global_invocation_id) id: vec3<u32>) {
-    if id.x >= fallback_pixels.count {
-        return;
-    }
-    let packed = fallback_pixels.pixels[id.x];
+@compute @workgroup_size(SHADE_GROUP)
+fn reshade(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation_index) local: u32) {
+    load_transfer(local);
+    // The dispatch covers the list, so count >= 1 here; the surplus threads shade the last
+    // pixel again and store nothing.
+    let count = fallback_pixels.count;
+    let packed = fallback_pixels.pixels[min(id.x, count - 1u)];
     let texel = vec2<i32>(i32(packed & 0xffffu), i32(packed >> 16u));
     let p = textureLoad(display_position, texel, 0).xyz;
     let n = textureLoad(display_normal_depth, texel, 0).xyz;
     let shade = shade_from_scratch(p, n);
-    textureStore(direct_out, texel, vec4<f32>(shade.direct, 1.0));
-    textureStore(indirect_out, texel, vec4<f32>(shade.indirect, 1.0));
+    if id.x < count {
+        textureStore(direct_out, texel, vec4<f32>(shade.direct, 1.0));
+        textureStore(indirect_out, texel, vec4<f32>(shade.indirect, 1.0));
+    }
 }
