@@ -370,7 +370,8 @@ impl Renderer {
                 &self.scene.materials,
                 &view,
                 &mut self.display,
-                &mut self.coarse,
+                // Full resolution accumulates into the display receivers.
+                (self.settings.upsample != Upsample::Full).then_some(&mut self.coarse),
                 &mut self.timer,
             );
             let frame =
@@ -438,7 +439,11 @@ impl Renderer {
     #[must_use]
     pub fn buffers(&self) -> Vec<NamedBuffer> {
         let mut out = Vec::new();
-        for (set, name) in [(&self.display, "display"), (&self.coarse, "coarse")] {
+        let mut sets = vec![(&self.display, "display")];
+        if self.settings.upsample != Upsample::Full {
+            sets.push((&self.coarse, "coarse"));
+        }
+        for (set, name) in sets {
             out.push(NamedBuffer::new(
                 format!("receivers.{name}.position"),
                 &set.position,

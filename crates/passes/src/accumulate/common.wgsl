@@ -18,11 +18,11 @@ struct Params {
     // 1: apply SHEXP's replacement rules.
     replacement_rules: u32,
     // Explicit padding (the indirect operator is the pipeline constant INDIRECT_OPERATOR).
-    _pad: u32,
+    _pad0: u32,
     // 0 bilateral (eq. 11), 1 bilinear.
     upsample: u32,
-    // 0 reshade from scratch, 1 interpolate the shaded coarse results.
-    fallback: u32,
+    // Explicit padding (the fallback is the pipeline constant FALLBACK of upsample.wgsl).
+    _pad1: u32,
     // Display pixels per accumulation texel per axis.
     scale: u32,
     // eps of eq. 11's depth weight, as a fraction of the target's depth z_p.

@@ -7,7 +7,7 @@ use glam::{Mat4, Vec3};
 use proxygi_core::shader::Lighting;
 use proxygi_core::{IndirectOperator, Proxy, ShadeParams};
 
-use super::{AccumulationMode, Fallback, Upsample};
+use super::{AccumulationMode, Upsample};
 
 /// Name of the WGSL pipeline-overridable constant selecting the indirect operator
 /// (`common.wgsl`); every pipeline that calls `indirect_term` must set it.
@@ -39,9 +39,9 @@ pub(crate) struct GpuParams {
     pub proxy_count: u32,
     pub shadows: u32,
     pub replacement_rules: u32,
-    pub _pad: u32,
+    pub _pad0: u32,
     pub upsample: u32,
-    pub fallback: u32,
+    pub _pad1: u32,
     pub scale: u32,
     pub depth_epsilon: f32,
     pub fallback_threshold: f32,
@@ -67,15 +67,12 @@ impl GpuParams {
             proxy_count,
             shadows: u32::from(params.shadows),
             replacement_rules: u32::from(params.replacement_rules),
-            _pad: 0,
+            _pad0: 0,
             upsample: match mode.upsample {
                 Upsample::Bilateral | Upsample::Full => 0,
                 Upsample::Bilinear => 1,
             },
-            fallback: match mode.fallback {
-                Fallback::Reshade => 0,
-                Fallback::InterpolateShaded => 1,
-            },
+            _pad1: 0,
             scale,
             depth_epsilon: mode.depth_epsilon,
             fallback_threshold: mode.fallback_threshold,

@@ -68,14 +68,15 @@ pub enum Upsample {
     Full,
 }
 
-/// What display pixels without a matching coarse sample get (PG07 section 4.2).
+/// What display pixels without a matching coarse sample get (PG07 section 4.2). The
+/// discriminants are the upsampling's WGSL constant `FALLBACK`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Fallback {
     /// Shade from scratch with the whole proxy list.
     #[default]
-    Reshade,
+    Reshade = 0,
     /// Interpolate the shaded coarse results bilinearly instead of the vectors.
-    InterpolateShaded,
+    InterpolateShaded = 1,
 }
 
 /// The upsampling mode and its constants.

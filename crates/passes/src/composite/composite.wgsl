@@ -12,9 +12,8 @@ struct Composite {
     // x = exposure scale 2^EV, y = background radiance scale, z = cos(rotation),
     // w = sin(rotation) of the environment about +Y.
     exposure_env: vec4<f32>,
-    // x = display width, y = height (pixels); z = 1 to draw the environment image, 0 to
-    // evaluate the SH; w = 1 to show the background, 0 for black.
-    size_flags: vec4<f32>,
+    // x = display width, y = height (pixels); zw unused.
+    size: vec4<f32>,
     // Order-4 SH radiance of the environment, rgb per coefficient (index l*l + l + m).
     sh: array<vec4<f32>, 16>,
 }
@@ -28,6 +27,13 @@ struct Composite {
 @group(0) @binding(6) var env_sampler: sampler;
 
 const PI: f32 = 3.14159265358979;
+
+// What pixels without a receiver show, a pipeline constant (`Background` in mod.rs) so that
+// each pixel pays only for the chosen one (SIMD software rasterizers such as lavapipe run
+// both sides of every branch): 0 black, 1 the environment's SH radiance, 2 its equirect image.
+override BACKGROUND: u32 = 2u;
+const BACKGROUND_BLACK: u32 = 0u;
+const BACKGROUND_SH: u32 = 1u;
 
 struct VertexOut {
     @builtin(position) clip: vec4<f32>,
@@ -69,7 +75,7 @@ fn sh_radiance(d: vec3<f32>) -> vec3<f32> {
 // R_y(-rotation) d (the project's equirect mapping), or the SH radiance (which already
 // has rotation and intensity applied).
 fn environment(d: vec3<f32>) -> vec3<f32> {
-    if (params.size_flags.z < 0.5) {
+    if (BACKGROUND == BACKGROUND_SH) {
         return sh_radiance(d);
     }
     let c = params.exposure_env.z;
@@ -122,11 +128,11 @@ fn fs(in: VertexOut) -> FragmentOut {
         let irradiance = textureLoad(direct, pixel, 0).rgb + textureLoad(indirect, pixel, 0).rgb;
         radiance = albedo * irradiance / PI;
         coverage = 1.0;
-    } else if (params.size_flags.w > 0.5) {
+    } else if (BACKGROUND != BACKGROUND_BLACK) {
         // The view ray through the pixel centre.
         let ndc = vec2<f32>(
-            in.clip.x / params.size_flags.x * 2.0 - 1.0,
-            1.0 - in.clip.y / params.size_flags.y * 2.0,
+            in.clip.x / params.size.x * 2.0 - 1.0,
+            1.0 - in.clip.y / params.size.y * 2.0,
         );
         // A point on the ray at finite depth (the projection's far plane is at infinity).
         let p = params.world_from_clip * vec4<f32>(ndc, 0.5, 1.0);

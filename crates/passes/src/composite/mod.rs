@@ -25,7 +25,7 @@ struct GpuComposite {
     world_from_clip: [f32; 16],
     eye: [f32; 4],
     exposure_env: [f32; 4],
-    size_flags: [f32; 4],
+    size: [f32; 4],
     sh: [[f32; 4]; 16],
 }
 
@@ -166,10 +166,21 @@ struct BoundInputs {
     environment: wgpu::TextureView,
 }
 
-/// The composite pipeline.
+/// What pixels without a receiver show; the discriminants are composite.wgsl's pipeline
+/// constant `BACKGROUND` (one pipeline each, built on first use).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Background {
+    Black = 0,
+    ShRadiance = 1,
+    Image = 2,
+}
+
+/// The composite pipelines (one per [`Background`]).
 pub struct CompositePass {
     layout: wgpu::BindGroupLayout,
-    pipeline: wgpu::RenderPipeline,
+    module: wgpu::ShaderModule,
+    pipeline_layout: wgpu::PipelineLayout,
+    pipelines: [Option<wgpu::RenderPipeline>; 3],
     sampler: wgpu::Sampler,
     uniform: wgpu::Buffer,
     bound: Option<(BoundInputs, wgpu::BindGroup)>,
@@ -222,32 +233,6 @@ impl CompositePass {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let target =
-            |format| Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL });
-        let pipeline = crate::gpu::create_render_pipeline(
-            device,
-            &wgpu::RenderPipelineDescriptor {
-                label: Some("composite::pipeline"),
-                layout: Some(&pipeline_layout),
-                vertex: wgpu::VertexState {
-                    module: &module,
-                    entry_point: Some("vs"),
-                    compilation_options: wgpu::PipelineCompilationOptions::default(),
-                    buffers: &[],
-                },
-                primitive: wgpu::PrimitiveState::default(),
-                depth_stencil: None,
-                multisample: wgpu::MultisampleState::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &module,
-                    entry_point: Some("fs"),
-                    compilation_options: wgpu::PipelineCompilationOptions::default(),
-                    targets: &[target(BEAUTY_FORMAT), target(DISPLAY_FORMAT)],
-                }),
-                multiview_mask: None,
-                cache: None,
-            },
-        );
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("composite::environment_sampler"),
             // Longitude wraps, latitude clamps at the poles.
@@ -263,7 +248,43 @@ impl CompositePass {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        Self { layout, pipeline, sampler, uniform, bound: None }
+        Self { layout, module, pipeline_layout, pipelines: [None, None, None], sampler, uniform, bound: None }
+    }
+
+    /// The pipeline drawing `background`, built on first use.
+    fn pipeline(&mut self, device: &wgpu::Device, background: Background) -> &wgpu::RenderPipeline {
+        let (module, layout) = (&self.module, &self.pipeline_layout);
+        self.pipelines[background as usize].get_or_insert_with(|| {
+            let constants = [("BACKGROUND", f64::from(background as u32))];
+            let options = wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() };
+            let target = |format| {
+                Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL })
+            };
+            crate::gpu::create_render_pipeline(
+                device,
+                &wgpu::RenderPipelineDescriptor {
+                    label: Some("composite::pipeline"),
+                    layout: Some(layout),
+                    vertex: wgpu::VertexState {
+                        module,
+                        entry_point: Some("vs"),
+                        compilation_options: options.clone(),
+                        buffers: &[],
+                    },
+                    primitive: wgpu::PrimitiveState::default(),
+                    depth_stencil: None,
+                    multisample: wgpu::MultisampleState::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module,
+                        entry_point: Some("fs"),
+                        compilation_options: options,
+                        targets: &[target(BEAUTY_FORMAT), target(DISPLAY_FORMAT)],
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                },
+            )
+        })
     }
 
     /// GPU bytes of the uniform.
@@ -315,15 +336,16 @@ impl CompositePass {
                 rotation.cos(),
                 rotation.sin(),
             ],
-            size_flags: [
-                targets.size.x as f32,
-                targets.size.y as f32,
-                if environment.has_image { 1.0 } else { 0.0 },
-                if settings.show_background { 1.0 } else { 0.0 },
-            ],
+            size: [targets.size.x as f32, targets.size.y as f32, 0.0, 0.0],
             sh: sh.map(|c| c.extend(0.0).to_array()),
         };
         queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&uniform));
+        let background = match (settings.show_background, environment.has_image) {
+            (false, _) => Background::Black,
+            (true, false) => Background::ShRadiance,
+            (true, true) => Background::Image,
+        };
+        let pipeline = self.pipeline(device, background);
         let attachment = |view| {
             Some(wgpu::RenderPassColorAttachment {
                 view,
@@ -343,7 +365,7 @@ impl CompositePass {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_pipeline(&self.pipeline);
+        pass.set_pipeline(pipeline);
         if let Some((_, bind_group)) = &self.bound {
             pass.set_bind_group(0, bind_group, &[]);
         }

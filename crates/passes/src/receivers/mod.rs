@@ -234,8 +234,9 @@ impl ReceiverPass {
         self.display_camera.buffer.size() + self.coarse_camera.buffer.size()
     }
 
-    /// Rasterizes the skinned `geometry` into `display` (with albedo) and `coarse`, and
-    /// records in each the transform it was rasterized with.
+    /// Rasterizes the skinned `geometry` into `display` (with albedo) and, when given,
+    /// `coarse` (the renderer leaves it out when it shades at full resolution), and records in
+    /// each the transform it was rasterized with.
     #[allow(clippy::too_many_arguments)]
     pub fn encode(
         &self,
@@ -245,17 +246,20 @@ impl ReceiverPass {
         materials: &SceneMaterials,
         view: &FrameView,
         display: &mut ReceiverTargets,
-        coarse: &mut ReceiverTargets,
+        coarse: Option<&mut ReceiverTargets>,
         timer: &mut PassTimer,
     ) {
         display.clip_from_world = view.clip_from_world;
-        coarse.clip_from_world = receiver_from_display_clip(view.size, coarse.scale) * view.clip_from_world;
-        for (binding, targets) in [(&self.display_camera, &*display), (&self.coarse_camera, &*coarse)] {
-            let camera = GpuCamera::new(targets.clip_from_world, view.eye, view.view_dir);
-            queue.write_buffer(&binding.buffer, 0, bytemuck::bytes_of(&camera));
-        }
+        let camera = GpuCamera::new(display.clip_from_world, view.eye, view.view_dir);
+        queue.write_buffer(&self.display_camera.buffer, 0, bytemuck::bytes_of(&camera));
         self.draw(encoder, geometry, materials, display, &self.display_camera, "receivers.display", timer);
-        self.draw(encoder, geometry, materials, coarse, &self.coarse_camera, "receivers.coarse", timer);
+        if let Some(coarse) = coarse {
+            coarse.clip_from_world =
+                receiver_from_display_clip(view.size, coarse.scale) * view.clip_from_world;
+            let camera = GpuCamera::new(coarse.clip_from_world, view.eye, view.view_dir);
+            queue.write_buffer(&self.coarse_camera.buffer, 0, bytemuck::bytes_of(&camera));
+            self.draw(encoder, geometry, materials, coarse, &self.coarse_camera, "receivers.coarse", timer);
+        }
     }
 
     #[allow(clippy::too_many_arguments)]

@@ -67,7 +67,7 @@ pub fn rasterize(gpu: &Gpu, scene: &proxygi_scene::Scene, size: glam::UVec2, sca
         &materials,
         &view,
         &mut display,
-        &mut coarse,
+        Some(&mut coarse),
         &mut timer,
     );
     queue.submit([encoder.finish()]);

@@ -26,6 +26,7 @@ use wgpu::util::DeviceExt;
 
 use super::target::{bind_group, layout, storage_texture, Target, FLOAT_TEXTURE};
 use super::variants::PerOperator;
+use super::Fallback;
 use crate::receivers::ReceiverTargets;
 use crate::timing::PassTimer;
 
@@ -80,10 +81,11 @@ pub(crate) struct UpsampleTargets<'a> {
     pub fallback_list: &'a wgpu::Buffer,
 }
 
-/// The upsampling pipeline and the reshade pipelines (one per indirect operator).
+/// The upsampling pipelines (one per fallback: `[reshade, interpolate shaded]`, the WGSL
+/// constant `FALLBACK`) and the reshade pipelines (one per indirect operator).
 #[derive(Debug)]
 pub(crate) struct Upsampler {
-    pipeline: wgpu::ComputePipeline,
+    pipelines: [wgpu::ComputePipeline; 2],
     textures_layout: wgpu::BindGroupLayout,
     reshade_module: wgpu::ShaderModule,
     reshade_layout: wgpu::PipelineLayout,
@@ -114,13 +116,20 @@ impl Upsampler {
             bind_group_layouts: &[Some(globals), Some(&textures_layout)],
             immediate_size: 0,
         });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("upsample::pipeline"),
-            layout: Some(&pipeline_layout),
-            module: &super::shader::module(device, "upsample::shader", &[SHADER]),
-            entry_point: Some("upsample"),
-            compilation_options: wgpu::PipelineCompilationOptions::default(),
-            cache: None,
+        let module = super::shader::module(device, "upsample::shader", &[SHADER]);
+        let pipelines = [Fallback::Reshade, Fallback::InterpolateShaded].map(|fallback| {
+            let constants = [("FALLBACK", f64::from(fallback as u32))];
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("upsample::pipeline"),
+                layout: Some(&pipeline_layout),
+                module: &module,
+                entry_point: Some("upsample"),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants: &constants,
+                    ..Default::default()
+                },
+                cache: None,
+            })
         });
         let storage_texture = storage_texture(FORMAT);
         let reshade_textures_layout = layout(
@@ -150,7 +159,7 @@ impl Upsampler {
             usage: wgpu::BufferUsages::COPY_SRC,
         });
         Self {
-            pipeline,
+            pipelines,
             textures_layout,
             reshade_module: super::shader::module(device, "reshade::shader", &[RESHADE_SHADER]),
             reshade_layout,
@@ -194,7 +203,8 @@ impl Upsampler {
                 label: Some(LABEL),
                 timestamp_writes: timer.compute_writes(LABEL),
             });
-            pass.set_pipeline(&self.pipeline);
+            // Index 0 reshades, 1 interpolates the shaded results (`Fallback` as u32).
+            pass.set_pipeline(&self.pipelines[usize::from(reshade.is_none())]);
             pass.set_bind_group(0, globals, &[]);
             pass.set_bind_group(1, &textures, &[]);
             pass.dispatch_workgroups(display.size.x.div_ceil(TILE), display.size.y.div_ceil(TILE), 1);

@@ -11,8 +11,10 @@
 // (samples without a receiver excluded).
 //
 // A compute pass, one thread per display pixel (see `load_transfer` in shade.wgsl for why),
-// computing the interpolation and the shading without branches and choosing what to store
-// afterwards; it writes every display pixel.
+// computing the interpolation and the shading without branches, then choosing with `select`
+// what to store, once per output: SIMD software rasterizers such as lavapipe run both sides
+// of every branch, so each store or fetch under a condition costs every pixel. The fallback
+// is a pipeline constant for the same reason (one pipeline per fallback).
 
 @group(1) @binding(0) var occlusion0: texture_2d<f32>;
 @group(1) @binding(1) var occlusion1: texture_2d<f32>;
@@ -42,6 +44,10 @@ struct FallbackList {
 }
 
 const UPSAMPLE_BILINEAR: u32 = 1u;
+
+// The fallback of unmatched display pixels (`Fallback`): 0 reshade from scratch, 1
+// interpolate the shaded coarse results.
+override FALLBACK: u32 = 0u;
 const FALLBACK_INTERPOLATE_SHADED: u32 = 1u;
 
 // x^32 by five squarings (pow(0, 32) is undefined in WGSL).
@@ -131,39 +137,32 @@ fn upsample(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocat
     acc = accumulate_tap(acc, t11, t11.w * inv);
     let direct = direct_irradiance(acc.occlusion, n);
 
-    if any(id.xy >= size) {
-        return;
-    }
-    if !is_receiver(normal_depth) {
-        textureStore(direct_out, texel, vec4<f32>(0.0));
-        textureStore(indirect_out, texel, vec4<f32>(0.0));
-        textureStore(weights_out, texel, vec4<f32>(0.0));
-        textureStore(fallback_out, texel, vec4<f32>(0.0));
-        return;
-    }
-    textureStore(weights_out, texel, w);
-    let fallback = select(total < params.fallback_threshold, total <= 0.0, params.upsample == UPSAMPLE_BILINEAR);
-    textureStore(fallback_out, texel, vec4<f32>(select(0.0, 1.0, fallback), 0.0, 0.0, 0.0));
-    if !fallback {
-        textureStore(direct_out, texel, vec4<f32>(direct, 1.0));
-        textureStore(indirect_out, texel, vec4<f32>(acc.indirect, 1.0));
-        return;
-    }
-    if params.fallback == FALLBACK_INTERPOLATE_SHADED {
+    let receiver = is_receiver(normal_depth);
+    let fallback = receiver
+        && select(total < params.fallback_threshold, total <= 0.0, params.upsample == UPSAMPLE_BILINEAR);
+    var shaded = array<vec3<f32>, 2>(vec3<f32>(0.0), vec3<f32>(0.0));
+    if FALLBACK == FALLBACK_INTERPOLATE_SHADED {
         let wb_inv = safe_inverse(t00.wb + t10.wb + t01.wb + t11.wb);
-        var shaded = array<vec3<f32>, 2>(vec3<f32>(0.0), vec3<f32>(0.0));
         shaded = shaded_tap(shaded, t00, t00.wb * wb_inv);
         shaded = shaded_tap(shaded, t10, t10.wb * wb_inv);
         shaded = shaded_tap(shaded, t01, t01.wb * wb_inv);
         shaded = shaded_tap(shaded, t11, t11.wb * wb_inv);
-        textureStore(direct_out, texel, vec4<f32>(shaded[0], 1.0));
-        textureStore(indirect_out, texel, vec4<f32>(shaded[1], 1.0));
+    }
+    // Reshade leaves fallback pixels at 0 until `reshade.wgsl` overwrites them.
+    let direct_value = select(direct, shaded[0], fallback);
+    let indirect_value = select(acc.indirect, shaded[1], fallback);
+    let inside = all(id.xy < size);
+    if !inside {
         return;
     }
-    // The reshade pass overwrites these.
-    textureStore(direct_out, texel, vec4<f32>(0.0));
-    textureStore(indirect_out, texel, vec4<f32>(0.0));
-    let index = atomicAdd(&fallback_list.count, 1u);
-    fallback_list.pixels[index] = u32(texel.x) | (u32(texel.y) << 16u);
-    atomicMax(&fallback_list.groups_x, index / SHADE_GROUP + 1u);
+    let zero = vec4<f32>(0.0);
+    textureStore(direct_out, texel, select(zero, vec4<f32>(direct_value, 1.0), receiver));
+    textureStore(indirect_out, texel, select(zero, vec4<f32>(indirect_value, 1.0), receiver));
+    textureStore(weights_out, texel, select(zero, w, receiver));
+    textureStore(fallback_out, texel, vec4<f32>(select(0.0, 1.0, fallback), 0.0, 0.0, 0.0));
+    if FALLBACK != FALLBACK_INTERPOLATE_SHADED && fallback {
+        let index = atomicAdd(&fallback_list.count, 1u);
+        fallback_list.pixels[index] = u32(texel.x) | (u32(texel.y) << 16u);
+        atomicMax(&fallback_list.groups_x, index / SHADE_GROUP + 1u);
+    }
 }
