@@ -4,7 +4,8 @@
 //! With receiver `p`, unit normal `n`, proxy centre `c`, radius `r` and signed height
 //! `h = (c - p) . n`, the checks run in this order:
 //!
-//! 1. `h <= -r`: the proxy lies entirely below the tangent plane: **ignored**.
+//! 1. `h <= -r (1 - BELOW_PLANE_TOLERANCE)`: the proxy lies below the tangent plane (or
+//!    touches it from below within rounding): **ignored**.
 //! 2. `p` strictly inside the proxy (`|c - p| < r`) and `h <= 0`: **ignored** (the proxy's
 //!    upper part would block the whole sky above `p`, which SHEXP judges worse than nothing).
 //! 3. `h < r` (so `-r < h < r`, the proxy straddles the plane; this includes `p` inside with
@@ -17,12 +18,24 @@
 //! `-r < h < r`.
 //!
 //! Continuity: the effective sphere is continuous across `h = r` (the replacement is the
-//! proxy itself there) and across `h = -r` (the replacement shrinks to a point). It jumps where
+//! proxy itself there). At the bottom it jumps from radius `BELOW_PLANE_TOLERANCE r / 2` to
+//! nothing: without the tolerance the replacement would shrink to a point, but a receiver
+//! lying on the proxy's own surface (a sphere shading itself, `h = -r` up to rounding) then
+//! got a sphere of radius at the rounding level resting on the plane at `p` itself, whose
+//! `alpha = r'/d` is a ratio of two rounding errors: anything up to full occlusion, which
+//! showed as dark and colour-bled speckles at the vertices of the vertex baseline's sphere.
+//! A replacement that small subtends at most about `tolerance r / (2 l)` at a receiver `l`
+//! to the side, so the jump is invisible everywhere else. It also jumps where
 //! `p` crosses the proxy's surface with `h <= 0` (replaced sphere of radius `(r + h)/2` on one
 //! side, nothing on the other) and at `h = 0` inside (radius `r/2` against nothing): the known
 //! artifacts PG07's conclusion names.
 
 use glam::{DVec3, Vec3};
+
+/// Relative tolerance of check 1: proxies with `h <= -r (1 - tolerance)` count as below the
+/// tangent plane (module doc). Far above f32 rounding (about 1e-7), far below anything
+/// visible. Keep in sync with `BELOW_PLANE_TOLERANCE` in the passes' `proxy_terms.wgsl`.
+pub const BELOW_PLANE_TOLERANCE: f32 = 1e-4;
 
 /// What the rules make of one proxy for one receiver.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -48,11 +61,11 @@ impl<V: Copy, S: Copy> RuleOutcome<V, S> {
 }
 
 macro_rules! apply_rules_impl {
-    ($p:expr, $n:expr, $center:expr, $radius:expr) => {{
+    ($p:expr, $n:expr, $center:expr, $radius:expr, $tolerance:expr) => {{
         let (p, n, c, r) = ($p, $n, $center, $radius);
         let offset = c - p;
         let h = offset.dot(n);
-        if h <= -r {
+        if h <= -r * (1.0 - $tolerance) {
             RuleOutcome::Ignored
         } else if h <= 0.0 && offset.length_squared() < r * r {
             RuleOutcome::Ignored
@@ -67,13 +80,13 @@ macro_rules! apply_rules_impl {
 /// The replacement rules (module doc) in f32, as the GPU applies them. `n` must be unit length.
 #[must_use]
 pub fn apply_rules(p: Vec3, n: Vec3, center: Vec3, radius: f32) -> RuleOutcome<Vec3, f32> {
-    apply_rules_impl!(p, n, center, radius)
+    apply_rules_impl!(p, n, center, radius, BELOW_PLANE_TOLERANCE)
 }
 
-/// [`apply_rules`] in f64.
+/// [`apply_rules`] in f64 (the same tolerance).
 #[must_use]
 pub fn apply_rules_f64(p: DVec3, n: DVec3, center: DVec3, radius: f64) -> RuleOutcome<DVec3, f64> {
-    apply_rules_impl!(p, n, center, radius)
+    apply_rules_impl!(p, n, center, radius, f64::from(BELOW_PLANE_TOLERANCE))
 }
 
 #[cfg(test)]
@@ -151,6 +164,33 @@ mod tests {
         assert_eq!(RuleOutcome::<Vec3, f32>::Ignored.resolve(Vec3::X, 2.0), None);
     }
 
+    /// A receiver on the proxy's own surface with the normal pointing away from the centre
+    /// (a sphere shading itself: `sphere_mesh` puts vertex `c + r n` at normal `n`) has the
+    /// proxy touching its tangent plane from below: ignored at every f32 rounding of `p`,
+    /// `n` and `h`, including those where `h > -r`.
+    #[test]
+    fn a_receiver_on_the_proxys_own_surface_ignores_it() {
+        let mut above = 0;
+        for (c, r) in
+            [(Vec3::new(2.1, 0.55, -1.3), 0.55f32), (Vec3::new(-0.37, 1.9, 4.2), 1.7), (Vec3::ZERO, 0.01)]
+        {
+            for i in 0..4000 {
+                let t = (i as f32 * 0.618_034).fract() * std::f32::consts::PI;
+                let ph = (i as f32 * 0.754_877).fract() * std::f32::consts::TAU;
+                let n = Vec3::new(t.sin() * ph.cos(), t.cos(), t.sin() * ph.sin()).normalize();
+                let p = c + r * n;
+                above += usize::from((c - p).dot(n) > -r);
+                assert_eq!(
+                    apply_rules(p, n, c, r),
+                    RuleOutcome::Ignored,
+                    "p = {p}, n = {n}, c = {c}, r = {r}"
+                );
+            }
+        }
+        // The tolerance is what ignores these: rounding lifts h above -r for some of them.
+        assert!(above > 0, "no receiver had h > -r; the test exercises nothing");
+    }
+
     fn effective(p: DVec3, n: DVec3, c: DVec3, r: f64) -> (DVec3, f64) {
         // An ignored proxy is a sphere of radius 0; its centre does not matter.
         apply_rules_f64(p, n, c, r).resolve(c, r).unwrap_or((c, 0.0))
@@ -161,20 +201,22 @@ mod tests {
     }
 
     proptest! {
-        // Continuity across h = r and h = -r, with the proxy laterally outside (the rules are
-        // continuous there): moving the centre by 2e-9 along n moves the effective sphere by
-        // at most about that much (the replacement is 1/2-Lipschitz in h).
+        // Continuity across h = r, and the bounded jump at h = -r (1 - tolerance), with the
+        // proxy laterally outside: moving the centre by 2e-9 along n moves the effective
+        // sphere by at most about that much (the replacement is 1/2-Lipschitz in h), plus
+        // tolerance r / 2 at the bottom.
         #[test]
         fn continuous_across_top_and_bottom(t in 0.0..3.1f64, ph in 0.0..6.2f64, lateral in 1.5..5.0f64, r in 0.1..1.0f64,
                                              lat_dir in 0.0..6.2f64, top in proptest::bool::ANY) {
             let n = unit(t, ph);
             let tangent = n.any_orthonormal_vector();
             let side = (tangent * lat_dir.cos() + n.cross(tangent) * lat_dir.sin()) * lateral;
-            let h = if top { r } else { -r };
+            let tolerance = f64::from(BELOW_PLANE_TOLERANCE);
+            let (h, jump) = if top { (r, 0.0) } else { (-r * (1.0 - tolerance), 0.5 * tolerance * r) };
             let eps = 1e-9;
             let (c_lo, r_lo) = effective(P, n, P + side + n * (h - eps), r);
             let (c_hi, r_hi) = effective(P, n, P + side + n * (h + eps), r);
-            prop_assert!((r_hi - r_lo).abs() <= 2.0 * eps);
+            prop_assert!((r_hi - r_lo).abs() <= jump + 2.0 * eps);
             if r_lo > 0.0 && r_hi > 0.0 {
                 prop_assert!((c_hi - c_lo).length() <= 4.0 * eps);
             }

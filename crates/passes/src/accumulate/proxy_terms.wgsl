@@ -22,13 +22,16 @@ struct ProxyView {
     valid: bool,
 }
 
+// `proxygi_core::rules::BELOW_PLANE_TOLERANCE`.
+const BELOW_PLANE_TOLERANCE: f32 = 1e-4;
+
 // SHEXP's replacement rules (`proxygi_core::rules`): a proxy below the tangent plane, or one
 // containing p at or below its centre, is dropped; one straddling the plane is replaced by
 // the sphere from the plane to its top. Returns (centre, radius) with radius < 0 if dropped.
 fn apply_rules(p: vec3<f32>, n: vec3<f32>, c: vec3<f32>, r: f32) -> vec4<f32> {
     let offset = c - p;
     let h = dot(offset, n);
-    if h <= -r {
+    if h <= -r * (1.0 - BELOW_PLANE_TOLERANCE) {
         return vec4<f32>(c, -1.0);
     }
     if h <= 0.0 && dot(offset, offset) < r * r {
