@@ -96,6 +96,17 @@ fn bounds(series: &[Series], y_scale: YScale) -> ((f64, f64), (f64, f64)) {
     }
 }
 
+/// 1, 2 and 5 times the powers of ten within `[lo, hi]` (`0 < lo < hi`).
+fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let mut ticks = Vec::new();
+    let mut decade = 10f64.powf(lo.log10().floor());
+    while decade <= hi {
+        ticks.extend([1.0, 2.0, 5.0].map(|m| m * decade).into_iter().filter(|t| (lo..=hi).contains(t)));
+        decade *= 10.0;
+    }
+    ticks
+}
+
 fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, plotters::coord::Shift>,
     plot: &Plot<'_>,
@@ -117,7 +128,7 @@ where
             let mut chart = $chart;
             let log = plot.y_scale == YScale::Log;
             let y_format =
-                |v: &f64| if log { format!("{v:.0e}") } else { format!("{}", (v * 1e3).round() / 1e3) };
+                |v: &f64| if log { format!("{v:.1e}") } else { format!("{}", (v * 1e3).round() / 1e3) };
             chart
                 .configure_mesh()
                 .y_label_formatter(&y_format)
@@ -168,7 +179,11 @@ where
     }
     match plot.y_scale {
         YScale::Linear => finish!(builder.build_cartesian_2d(x0..x1, y0..y1).map_err(err)?),
-        YScale::Log => finish!(builder.build_cartesian_2d(x0..x1, (y0..y1).log_scale()).map_err(err)?),
+        // Explicit ticks: plotters labels a log axis only at powers of ten, which leaves a
+        // range within one decade (most error plots here) unlabelled.
+        YScale::Log => finish!(builder
+            .build_cartesian_2d(x0..x1, (y0..y1).log_scale().with_key_points(log_ticks(y0, y1)))
+            .map_err(err)?),
     }
     root.present().map_err(err)?;
     Ok(())
@@ -201,4 +216,25 @@ pub fn write_plots(path: &Path, plots: &[Plot<'_>], width: u32, height: u32) -> 
 /// As [`write_plots`].
 pub fn line_plot(path: &Path, plot: &Plot<'_>, width: u32, height: u32) -> anyhow::Result<()> {
     write_plots(path, std::slice::from_ref(plot), width, height)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn log_ticks_label_every_decade_at_1_2_5() {
+        let close = |a: &[f64], b: &[f64]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x / y - 1.0).abs() < 1e-12)
+        };
+        assert!(close(&log_ticks(0.0025, 0.033), &[0.005, 0.01, 0.02]), "{:?}", log_ticks(0.0025, 0.033));
+        assert!(close(
+            &log_ticks(1e-6, 1.0),
+            &[
+                1e-6, 2e-6, 5e-6, 1e-5, 2e-5, 5e-5, 1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 2e-2, 5e-2,
+                0.1, 0.2, 0.5, 1.0
+            ]
+        ));
+        assert!(log_ticks(3.0, 4.0).is_empty());
+    }
 }
