@@ -684,6 +684,59 @@ fn fallback_only_at_silhouettes_and_reshade_matches_cpu() {
     }
 }
 
+/// The reshade fallback culls proxies per workgroup against the box of its receiver points
+/// (`reshade.wgsl`). With 400 small proxies over the scene, most out of every fallback
+/// pixel's reach and some within it, the reshaded pixels still match `shade_point` over the
+/// whole list.
+#[test]
+fn reshade_culling_keeps_every_proxy_that_reaches() {
+    let mut scene = step_edge_scene();
+    for k in 0..400 {
+        let (gx, gy) = ((k % 20) as f32, (k / 20) as f32);
+        let center = Vec3::new(-1.5 + 0.15 * gx, -1.5 + 0.15 * gy, 0.05 + 0.01 * (k % 5) as f32);
+        scene.proxies.push(proxy(center, 0.012, Vec3::splat(0.6)));
+    }
+    let params = ShadeParams::default();
+    let display = UVec2::splat(64);
+    let lighting = lighting();
+    let r = run(&Run {
+        mode: AccumulationMode::new(Upsample::Bilateral, Fallback::Reshade),
+        display,
+        scale: 4,
+        ..default_run(&scene, params)
+    });
+    let mask = r.buffer("accumulate.upsample.fallback");
+    let mut points = Vec::new();
+    for (t, m) in mask.iter().enumerate() {
+        if m[0] != 1.0 {
+            continue;
+        }
+        let receiver = r.display[t].expect("fallback pixels have receivers");
+        let cpu = shade_point(receiver.p, receiver.n, &scene.proxies, &lighting, &params, &r.tables);
+        let err = max_rel3(r.direct[t], cpu.direct, cpu.unshadowed).max(max_rel3(
+            r.indirect[t],
+            cpu.indirect,
+            cpu.unshadowed,
+        ));
+        assert!(err < SHADE_TOL, "reshaded pixel {t} differs from the CPU by {err}");
+        points.push(receiver.p);
+    }
+    // Both kinds exist: proxies reaching some fallback pixel, which the culling must keep,
+    // and proxies reaching none, which it may drop.
+    let eta = params.eta_shadow.max(params.eta_indirect);
+    let reaching = scene
+        .proxies
+        .iter()
+        .filter(|q| points.iter().any(|p| (q.center - *p).length() < eta * q.radius))
+        .count();
+    eprintln!("{} reshaded pixels; {reaching} of {} proxies reach one", points.len(), scene.proxies.len());
+    assert!(points.len() > 50, "only {} fallback pixels", points.len());
+    assert!(
+        reaching > 2 && reaching < scene.proxies.len() / 2,
+        "{reaching} proxies reach: the culling is not exercised"
+    );
+}
+
 /// The bilinear interpolation of the coarse direct shade over samples with a receiver, as
 /// the `InterpolateShaded` fallback computes it.
 fn bilinear_coarse(r: &Readback, display: UVec2, scale: u32, i: usize, j: usize) -> [f32; 4] {

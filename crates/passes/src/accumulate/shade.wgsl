@@ -99,40 +99,63 @@ struct Shade {
     indirect: vec3<f32>,
 }
 
-// `shade_point` from scratch, looping over every proxy (the fallback for display pixels
-// that no coarse sample matches, PG07 section 4.2).
-fn shade_from_scratch(p: vec3<f32>, n: vec3<f32>) -> Shade {
+// The running sums of `shade_point` over the proxies added so far.
+struct ShadeSums {
+    log_sum: array<f32, 16>,
+    shadowing: bool,
+    indirect_sum: vec3<f32>,
+    omega_sum: f32,
+}
+
+fn no_proxies() -> ShadeSums {
+    return ShadeSums(array<f32, 16>(), false, vec3<f32>(0.0), 0.0);
+}
+
+// `sums` plus `proxy`'s terms at receiver p with normal n: its rotated log visibility where p
+// lies in its shadow sphere of influence, its indirect term where p lies in its indirect one.
+fn add_proxy(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, proxy: Proxy) -> ShadeSums {
     let indirect_on = INDIRECT_OPERATOR != OPERATOR_OFF;
     let log_needed = params.shadows != 0u || indirect_on;
-    var log_sum: array<f32, 16>;
-    var shadowing = false;
-    var indirect_sum = vec3<f32>(0.0);
-    var omega_sum = 0.0;
-    for (var i = 0u; i < params.proxy_count; i++) {
-        let proxy = proxies[i];
-        let in_shadow = log_needed && in_sphere_of_influence(p, proxy.center_radius, params.eta_shadow);
-        let in_indirect = indirect_on && in_sphere_of_influence(p, proxy.center_radius, params.eta_indirect);
-        if !(in_shadow || in_indirect) {
-            continue;
-        }
-        let view = proxy_view(p, n, proxy.center_radius);
-        if !view.valid {
-            continue;
-        }
-        if in_shadow {
-            log_sum = add16(log_sum, shadow_log(view));
-            shadowing = true;
-        }
-        if in_indirect {
-            let term = indirect_term(view, n, proxy.albedo.xyz);
-            omega_sum += term.w;
-            indirect_sum += term.xyz;
-        }
+    let in_shadow = log_needed && in_sphere_of_influence(p, proxy.center_radius, params.eta_shadow);
+    let in_indirect = indirect_on && in_sphere_of_influence(p, proxy.center_radius, params.eta_indirect);
+    if !(in_shadow || in_indirect) {
+        return sums;
     }
+    let view = proxy_view(p, n, proxy.center_radius);
+    if !view.valid {
+        return sums;
+    }
+    var out = sums;
+    if in_shadow {
+        out.log_sum = add16(out.log_sum, shadow_log(view));
+        out.shadowing = true;
+    }
+    if in_indirect {
+        let term = indirect_term(view, n, proxy.albedo.xyz);
+        out.omega_sum += term.w;
+        out.indirect_sum += term.xyz;
+    }
+    return out;
+}
+
+// The shade from the sums: O_p = exp*(sum of logs) (1 without shadowing proxies), the
+// direct term and the normalized indirect term. Calls `direct_irradiance`, so outside any
+// branch or loop (shade.wgsl's `load_transfer`).
+fn finish_shade(sums: ShadeSums, n: vec3<f32>) -> Shade {
     var occlusion = sh_one16();
-    if shadowing {
-        occlusion = exp_hyb16(log_sum);
+    if sums.shadowing {
+        occlusion = exp_hyb16(sums.log_sum);
     }
-    let xi = overlap_xi(occlusion[0], omega_sum);
-    return Shade(direct_irradiance(occlusion, n), indirect_sum * xi);
+    let xi = overlap_xi(occlusion[0], sums.omega_sum);
+    return Shade(direct_irradiance(occlusion, n), sums.indirect_sum * xi);
+}
+
+// `shade_point` from scratch, looping over every proxy (the vertex baseline; the reshade
+// fallback loops over the proxies it culled per workgroup).
+fn shade_from_scratch(p: vec3<f32>, n: vec3<f32>) -> Shade {
+    var sums = no_proxies();
+    for (var i = 0u; i < params.proxy_count; i++) {
+        sums = add_proxy(sums, p, n, proxies[i]);
+    }
+    return finish_shade(sums, n);
 }
