@@ -72,7 +72,18 @@ pub struct Speedup {
     pub speedup_vs_full: f64,
     /// The same by wall time.
     pub speedup_vs_full_wall: f64,
+    /// GPU ms of the passes that run at display resolution whatever `k` is
+    /// ([`DISPLAY_PASSES`]; 0 at `k = 1`, which has no upsampling).
+    pub display_passes_ms: f64,
+    /// `k = 1`'s frame over `display_passes_ms`: the speed-up that no receiver scale can
+    /// exceed while the display-resolution passes cost this much (none at `k = 1`).
+    pub speedup_bound: Option<f64>,
 }
+
+/// The passes whose cost does not shrink with the receiver scale: receiver setup at display
+/// resolution, the upsampling and its reshade fallback, and the composite.
+const DISPLAY_PASSES: [&str; 4] =
+    ["receivers.display", "accumulate.upsample", "accumulate.reshade", "composite"];
 
 /// The sampling error of one receiver scale against full-resolution shading.
 #[derive(Clone, Debug, Serialize)]
@@ -318,11 +329,20 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
         .iter()
         .filter(|r| r.sweep.starts_with("receiver_scale"))
         .filter_map(|r| {
-            full(r.width, r.sweep).map(|f| Speedup {
-                width: r.width,
-                receiver_scale: r.receiver_scale,
-                speedup_vs_full: f.frame_ms_median / r.frame_ms_median,
-                speedup_vs_full_wall: f.wall_ms_median / r.wall_ms_median,
+            full(r.width, r.sweep).map(|f| {
+                let display_passes_ms: f64 = if r.receiver_scale == 1 {
+                    0.0
+                } else {
+                    DISPLAY_PASSES.iter().filter_map(|p| r.passes_ms.get(*p)?.as_f64()).sum()
+                };
+                Speedup {
+                    width: r.width,
+                    receiver_scale: r.receiver_scale,
+                    speedup_vs_full: f.frame_ms_median / r.frame_ms_median,
+                    speedup_vs_full_wall: f.wall_ms_median / r.wall_ms_median,
+                    display_passes_ms,
+                    speedup_bound: (r.receiver_scale > 1).then(|| f.frame_ms_median / display_passes_ms),
+                }
             })
         })
         .collect();
@@ -418,10 +438,15 @@ fn print_table(report: &BenchReport) {
         );
     }
     println!("\nspeed-up over shading every pixel (PG07 at 512^2: 2.7x, 5.2x, 5.7x for k = 2, 4, 8):");
-    for s in &report.receiver_scale_speedups {
+    for s in report.receiver_scale_speedups.iter().filter(|s| s.receiver_scale > 1) {
         println!(
-            "  {}^2, k = {}: {:.2}x (GPU), {:.2}x (wall)",
-            s.width, s.receiver_scale, s.speedup_vs_full, s.speedup_vs_full_wall
+            "  {}^2, k = {}: {:.2}x (GPU), {:.2}x (wall); display-resolution passes {:.1} ms, so at most {:.2}x at any k",
+            s.width,
+            s.receiver_scale,
+            s.speedup_vs_full,
+            s.speedup_vs_full_wall,
+            s.display_passes_ms,
+            s.speedup_bound.unwrap_or(f64::NAN)
         );
     }
     let v = &report.vertex_baseline;
