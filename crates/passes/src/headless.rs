@@ -1,5 +1,6 @@
 //! Rendering one frame to a file without a window (`proxygi render`): an EXR with every
-//! layer of [`FrameLayers`] or a PNG of the tone-mapped image, chosen by the extension.
+//! layer of [`FrameLayers`](proxygi_scene::layers::FrameLayers) or a PNG of the tone-mapped
+//! image, chosen by the extension.
 //! Files are written atomically (a temporary file in the same folder, then a rename).
 
 use std::path::{Path, PathBuf};

@@ -73,7 +73,8 @@ pub struct Speedup {
     /// The same by wall time.
     pub speedup_vs_full_wall: f64,
     /// GPU ms of the passes that run at display resolution whatever `k` is
-    /// ([`DISPLAY_PASSES`]; 0 at `k = 1`, which has no upsampling).
+    /// (receivers.display, accumulate.upsample, accumulate.reshade, composite; 0 at `k = 1`,
+    /// which has no upsampling).
     pub display_passes_ms: f64,
     /// `k = 1`'s frame over `display_passes_ms`: the speed-up that no receiver scale can
     /// exceed while the display-resolution passes cost this much (none at `k = 1`).

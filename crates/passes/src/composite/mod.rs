@@ -175,7 +175,7 @@ enum Background {
     Image = 2,
 }
 
-/// The composite pipelines (one per [`Background`]).
+/// The composite pipelines (one per background: black, SH radiance, image).
 pub struct CompositePass {
     layout: wgpu::BindGroupLayout,
     module: wgpu::ShaderModule,

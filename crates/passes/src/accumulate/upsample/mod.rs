@@ -10,7 +10,7 @@
 //! below `fallback_threshold` it either shades the pixel from scratch with the whole proxy
 //! list ([`super::Fallback::Reshade`]: the upsampling appends the pixel to a list, and a
 //! compute pass dispatched indirectly over that list runs the full per-point shader for those
-//! pixels only) or interpolates the shaded coarse results bilinearly
+//! pixels only, over the proxies that reach its workgroup's box of receiver points) or interpolates the shaded coarse results bilinearly
 //! ([`super::Fallback::InterpolateShaded`]). The bilinear
 //! comparison mode uses `w^b` alone (samples without a receiver excluded) and falls back
 //! only where no sample has a receiver.
