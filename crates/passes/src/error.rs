@@ -57,3 +57,22 @@ pub enum RenderError {
     #[error(transparent)]
     Layers(#[from] proxygi_scene::layers::LayersError),
 }
+
+/// Runs `work` inside validation and out-of-memory error scopes; an error becomes
+/// [`RenderError::Device`].
+pub(crate) fn scoped<T>(
+    device: &wgpu::Device,
+    during: &'static str,
+    work: impl FnOnce() -> Result<T, RenderError>,
+) -> Result<T, RenderError> {
+    let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let result = work();
+    let validation = pollster::block_on(validation.pop());
+    let oom = pollster::block_on(oom.pop());
+    let value = result?;
+    match validation.or(oom) {
+        Some(error) => Err(RenderError::Device { during, message: error.to_string() }),
+        None => Ok(value),
+    }
+}

@@ -35,7 +35,7 @@ use proxygi_scene::{Camera, Scene, ScenePose};
 use crate::accumulate::{AccumulationFrame, AccumulationMode, Fallback, ProxyAccumulation, Upsample};
 use crate::buffers::{BufferKind, NamedBuffer};
 use crate::composite::{CompositePass, CompositeSettings, CompositeTargets, EnvironmentTexture};
-use crate::error::RenderError;
+use crate::error::{scoped, RenderError};
 use crate::gpu;
 use crate::readback;
 use crate::receivers::{receiver_size, ReceiverPass, ReceiverTargets, SceneMaterials};
@@ -169,25 +169,6 @@ pub struct Renderer {
 fn shading_tables() -> &'static ShadingTables {
     static TABLES: OnceLock<ShadingTables> = OnceLock::new();
     TABLES.get_or_init(|| proxygi_tables::generate(&proxygi_tables::TableSpec::default()))
-}
-
-/// Runs `work` inside validation and out-of-memory error scopes; an error becomes
-/// [`RenderError::Device`].
-fn scoped<T>(
-    device: &wgpu::Device,
-    during: &'static str,
-    work: impl FnOnce() -> Result<T, RenderError>,
-) -> Result<T, RenderError> {
-    let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-    let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
-    let result = work();
-    let validation = pollster::block_on(validation.pop());
-    let oom = pollster::block_on(oom.pop());
-    let value = result?;
-    match validation.or(oom) {
-        Some(error) => Err(RenderError::Device { during, message: error.to_string() }),
-        None => Ok(value),
-    }
 }
 
 impl Renderer {

@@ -29,7 +29,7 @@ mod bounding_mesh;
 mod exponentiate;
 mod fullscreen;
 pub(crate) mod gpu_data;
-mod gpu_tables;
+pub(crate) mod gpu_tables;
 mod indirect_splat;
 pub(crate) mod shader;
 mod shadow_splat;
@@ -239,7 +239,7 @@ pub struct ProxyAccumulation {
 }
 
 /// Group 0 of every pass: `params`, `lighting`, `shading_tables`, `proxies` (`common.wgsl`).
-fn globals_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+pub(crate) fn globals_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
     let entry = |binding, visibility, ty| wgpu::BindGroupLayoutEntry {
         binding,
         visibility,

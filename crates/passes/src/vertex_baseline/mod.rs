@@ -32,8 +32,9 @@ use proxygi_scene::receiver_mesh::ReceiverMesh;
 use crate::accumulate::gpu_data::{
     indirect_operator_constant, GpuLighting, GpuParams, GpuProxy, INDIRECT_OPERATOR,
 };
-use crate::accumulate::{shader, AccumulationMode};
-use crate::error::RenderError;
+use crate::accumulate::gpu_tables::GpuShadingTables;
+use crate::accumulate::{globals_layout, shader, AccumulationMode};
+use crate::error::{scoped, RenderError};
 use crate::readback;
 use crate::receivers::DEPTH_FORMAT;
 use crate::timing::PassTimer;
@@ -124,11 +125,9 @@ pub struct VertexBaseline {
     globals: wgpu::BindGroup,
     params_buffer: wgpu::Buffer,
     lighting_buffer: wgpu::Buffer,
-    tables_buffer: wgpu::Buffer,
+    tables: GpuShadingTables,
     proxies: wgpu::Buffer,
     proxy_capacity: u64,
-    base_tables: ShadingTables,
-    tables: ShadingTables,
     params: ShadeParams,
     mesh: MeshBuffers,
     mesh_group: wgpu::BindGroup,
@@ -139,32 +138,6 @@ pub struct VertexBaseline {
     raster_pipeline: wgpu::RenderPipeline,
     targets: Targets,
     timer: PassTimer,
-}
-
-/// Runs `work` in validation and out-of-memory error scopes ([`RenderError::Device`]).
-fn scoped<T>(
-    device: &wgpu::Device,
-    during: &'static str,
-    work: impl FnOnce() -> T,
-) -> Result<T, RenderError> {
-    let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-    let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
-    let value = work();
-    let validation = pollster::block_on(validation.pop());
-    let oom = pollster::block_on(oom.pop());
-    match validation.or(oom) {
-        Some(error) => Err(RenderError::Device { during, message: error.to_string() }),
-        None => Ok(value),
-    }
-}
-
-/// `tables` smoothly clamped as `params` ask (PG07 section 4.1), as the accumulation does.
-fn clamp_for(tables: &ShadingTables, params: &ShadeParams) -> ShadingTables {
-    if params.smooth_clamp {
-        proxygi_tables::smooth_clamp(tables, params.eta_shadow, params.eta_indirect)
-    } else {
-        tables.clone()
-    }
 }
 
 fn storage_entry(
@@ -224,7 +197,7 @@ impl VertexBaseline {
             return Err(RenderError::TooLarge { what: "the receiver mesh", bytes, max: limit });
         }
         scoped(device, "building the vertex baseline", || {
-            Self::build(device, queue, mesh, tables, params, lighting, size)
+            Ok(Self::build(device, queue, mesh, tables, params, lighting, size))
         })
     }
 
@@ -240,15 +213,8 @@ impl VertexBaseline {
         use wgpu::util::DeviceExt;
         let compute = wgpu::ShaderStages::COMPUTE;
         let read_only = wgpu::BufferBindingType::Storage { read_only: true };
-        let globals_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("vertex_baseline::globals_layout"),
-            entries: &[
-                storage_entry(0, compute | wgpu::ShaderStages::VERTEX, wgpu::BufferBindingType::Uniform),
-                storage_entry(1, compute, wgpu::BufferBindingType::Uniform),
-                storage_entry(2, compute, read_only),
-                storage_entry(3, compute, read_only),
-            ],
-        });
+        // The accumulation's group 0: the same `common.wgsl` bindings.
+        let globals_layout = globals_layout(device);
         let mesh_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("vertex_baseline::mesh_layout"),
             entries: &[
@@ -268,12 +234,7 @@ impl VertexBaseline {
         let params_buffer = uniform("vertex_baseline::params", std::mem::size_of::<GpuParams>() as u64);
         let lighting_buffer = uniform("vertex_baseline::lighting", std::mem::size_of::<GpuLighting>() as u64);
         queue.write_buffer(&lighting_buffer, 0, bytemuck::bytes_of(&GpuLighting::from(lighting)));
-        let clamped = clamp_for(tables, params);
-        let tables_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("vertex_baseline::shading_tables"),
-            contents: proxygi_tables::gpu::pack(&clamped).bytes(),
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-        });
+        let tables = GpuShadingTables::new(device, queue, tables, params);
         let proxy_capacity = 64;
         let proxies = proxy_buffer(device, proxy_capacity);
         let globals = Self::globals_bind_group(
@@ -281,7 +242,7 @@ impl VertexBaseline {
             &globals_layout,
             &params_buffer,
             &lighting_buffer,
-            &tables_buffer,
+            tables.buffer(),
             &proxies,
         );
 
@@ -340,11 +301,9 @@ impl VertexBaseline {
             globals,
             params_buffer,
             lighting_buffer,
-            tables_buffer,
+            tables,
             proxies,
             proxy_capacity,
-            base_tables: tables.clone(),
-            tables: clamped,
             params: *params,
             mesh: buffers,
             mesh_group,
@@ -477,13 +436,7 @@ impl VertexBaseline {
     /// New parameters and lighting; the tables are re-clamped and re-uploaded when the
     /// clamping changes.
     pub fn set_params(&mut self, queue: &wgpu::Queue, params: &ShadeParams, lighting: &Lighting) {
-        let reclamp = params.eta_shadow != self.params.eta_shadow
-            || params.eta_indirect != self.params.eta_indirect
-            || params.smooth_clamp != self.params.smooth_clamp;
-        if reclamp {
-            self.tables = clamp_for(&self.base_tables, params);
-            queue.write_buffer(&self.tables_buffer, 0, proxygi_tables::gpu::pack(&self.tables).bytes());
-        }
+        self.tables.update(queue, params);
         queue.write_buffer(&self.lighting_buffer, 0, bytemuck::bytes_of(&GpuLighting::from(lighting)));
         self.params = *params;
     }
@@ -492,7 +445,7 @@ impl VertexBaseline {
     /// reference must shade with to match.
     #[must_use]
     pub fn shading_tables(&self) -> &ShadingTables {
-        &self.tables
+        self.tables.clamped()
     }
 
     /// Vertices shaded per frame.
@@ -533,7 +486,7 @@ impl VertexBaseline {
                     &self.globals_layout,
                     &self.params_buffer,
                     &self.lighting_buffer,
-                    &self.tables_buffer,
+                    self.tables.buffer(),
                     &self.proxies,
                 );
             }
@@ -555,6 +508,7 @@ impl VertexBaseline {
             self.encode(&mut encoder, slot);
             self.timer.resolve(&mut encoder);
             queue.submit([encoder.finish()]);
+            Ok(())
         })
     }
 
