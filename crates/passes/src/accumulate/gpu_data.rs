@@ -146,3 +146,14 @@ impl GpuProxy {
     pub const INSTANCE_ATTRIBUTES: [wgpu::VertexAttribute; 2] =
         wgpu::vertex_attr_array![1 => Float32x4, 2 => Float32x4];
 }
+
+/// `CoarseSample` of `coarse_sample.wgsl`: one receiver-buffer sample as the resolve reads it
+/// (`words[j].xyz` = the exitance e_j; the `w` lanes hold the indirect irradiance, normal,
+/// depth and xi_p, in the order that file documents).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub(crate) struct GpuCoarseSample {
+    pub words: [[f32; 4]; 9],
+}
+
+const _: () = assert!(std::mem::size_of::<GpuCoarseSample>() == 144);

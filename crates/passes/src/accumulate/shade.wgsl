@@ -53,36 +53,43 @@ fn load_transfer(local_index: u32) {
     workgroupBarrier();
 }
 
-// Shadowed direct irradiance O . Ltilde(N), Ltilde = H(N) * L per channel (PG07 eq. 10,
-// order-4 products); with shadows off, 1 . Ltilde(N). H(N) = rot(g_cos, N) has bands 0-2
-// only (the clamped cosine's band 3 vanishes), so O . (H * L) = sum_ij O_i T_ij H_j with
-// the lighting's transfer T_ij = sum_k Gamma_ijk L_k (16 x 9 rgb, `GpuLighting::transfer`,
-// built once per lighting change): 144 rgb multiply-adds per pixel instead of three full
-// order-4 products. Needs `load_transfer` first. Branch-free (shadows off selects O = 1
-// arithmetically) and written out with constant indices: lavapipe is slow at indexing local
-// arrays with a variable.
-fn direct_irradiance(occlusion: array<f32, 16>, n: vec3<f32>) -> vec3<f32> {
+// The occlusion-weighted transfer e_j = sum_i O_i T_ij (j < 9, rgb; PG07 eq. 10): with the
+// lighting's transfer T_ij = sum_k Gamma_ijk L_k (16 x 9 rgb, `GpuLighting::transfer`, built
+// once per lighting change) and the clamped cosine H(N) = rot(g_cos, N), which has bands 0-2
+// only (its band 3 vanishes), O . Ltilde(N) = O . (H * L) = sum_j e_j H_j(N)
+// (`direct_from_exitance`). e is linear in O, so the resolve interpolates e in place of O
+// (`coarse_sample.wgsl`). With shadows off, O = 1. Needs `load_transfer` first. Branch-free
+// (shadows off selects O = 1 arithmetically) and written out with constant indices:
+// lavapipe is slow at indexing local arrays with a variable.
+fn exitance(occlusion: array<f32, 16>) -> array<vec3<f32>, 9> {
     let s = select(0.0, 1.0, params.shadows != 0u);
-    let o0 = s * occlusion[0] + (1.0 - s) * SQRT_4PI;
+    let o = scale16(s, occlusion);
+    let o0 = o[0] + (1.0 - s) * SQRT_4PI;
+    return array<vec3<f32>, 9>(
+        o0 * transfer[0].xyz + o[1] * transfer[9].xyz + o[2] * transfer[18].xyz + o[3] * transfer[27].xyz + o[4] * transfer[36].xyz + o[5] * transfer[45].xyz + o[6] * transfer[54].xyz + o[7] * transfer[63].xyz + o[8] * transfer[72].xyz + o[9] * transfer[81].xyz + o[10] * transfer[90].xyz + o[11] * transfer[99].xyz + o[12] * transfer[108].xyz + o[13] * transfer[117].xyz + o[14] * transfer[126].xyz + o[15] * transfer[135].xyz,
+        o0 * transfer[1].xyz + o[1] * transfer[10].xyz + o[2] * transfer[19].xyz + o[3] * transfer[28].xyz + o[4] * transfer[37].xyz + o[5] * transfer[46].xyz + o[6] * transfer[55].xyz + o[7] * transfer[64].xyz + o[8] * transfer[73].xyz + o[9] * transfer[82].xyz + o[10] * transfer[91].xyz + o[11] * transfer[100].xyz + o[12] * transfer[109].xyz + o[13] * transfer[118].xyz + o[14] * transfer[127].xyz + o[15] * transfer[136].xyz,
+        o0 * transfer[2].xyz + o[1] * transfer[11].xyz + o[2] * transfer[20].xyz + o[3] * transfer[29].xyz + o[4] * transfer[38].xyz + o[5] * transfer[47].xyz + o[6] * transfer[56].xyz + o[7] * transfer[65].xyz + o[8] * transfer[74].xyz + o[9] * transfer[83].xyz + o[10] * transfer[92].xyz + o[11] * transfer[101].xyz + o[12] * transfer[110].xyz + o[13] * transfer[119].xyz + o[14] * transfer[128].xyz + o[15] * transfer[137].xyz,
+        o0 * transfer[3].xyz + o[1] * transfer[12].xyz + o[2] * transfer[21].xyz + o[3] * transfer[30].xyz + o[4] * transfer[39].xyz + o[5] * transfer[48].xyz + o[6] * transfer[57].xyz + o[7] * transfer[66].xyz + o[8] * transfer[75].xyz + o[9] * transfer[84].xyz + o[10] * transfer[93].xyz + o[11] * transfer[102].xyz + o[12] * transfer[111].xyz + o[13] * transfer[120].xyz + o[14] * transfer[129].xyz + o[15] * transfer[138].xyz,
+        o0 * transfer[4].xyz + o[1] * transfer[13].xyz + o[2] * transfer[22].xyz + o[3] * transfer[31].xyz + o[4] * transfer[40].xyz + o[5] * transfer[49].xyz + o[6] * transfer[58].xyz + o[7] * transfer[67].xyz + o[8] * transfer[76].xyz + o[9] * transfer[85].xyz + o[10] * transfer[94].xyz + o[11] * transfer[103].xyz + o[12] * transfer[112].xyz + o[13] * transfer[121].xyz + o[14] * transfer[130].xyz + o[15] * transfer[139].xyz,
+        o0 * transfer[5].xyz + o[1] * transfer[14].xyz + o[2] * transfer[23].xyz + o[3] * transfer[32].xyz + o[4] * transfer[41].xyz + o[5] * transfer[50].xyz + o[6] * transfer[59].xyz + o[7] * transfer[68].xyz + o[8] * transfer[77].xyz + o[9] * transfer[86].xyz + o[10] * transfer[95].xyz + o[11] * transfer[104].xyz + o[12] * transfer[113].xyz + o[13] * transfer[122].xyz + o[14] * transfer[131].xyz + o[15] * transfer[140].xyz,
+        o0 * transfer[6].xyz + o[1] * transfer[15].xyz + o[2] * transfer[24].xyz + o[3] * transfer[33].xyz + o[4] * transfer[42].xyz + o[5] * transfer[51].xyz + o[6] * transfer[60].xyz + o[7] * transfer[69].xyz + o[8] * transfer[78].xyz + o[9] * transfer[87].xyz + o[10] * transfer[96].xyz + o[11] * transfer[105].xyz + o[12] * transfer[114].xyz + o[13] * transfer[123].xyz + o[14] * transfer[132].xyz + o[15] * transfer[141].xyz,
+        o0 * transfer[7].xyz + o[1] * transfer[16].xyz + o[2] * transfer[25].xyz + o[3] * transfer[34].xyz + o[4] * transfer[43].xyz + o[5] * transfer[52].xyz + o[6] * transfer[61].xyz + o[7] * transfer[70].xyz + o[8] * transfer[79].xyz + o[9] * transfer[88].xyz + o[10] * transfer[97].xyz + o[11] * transfer[106].xyz + o[12] * transfer[115].xyz + o[13] * transfer[124].xyz + o[14] * transfer[133].xyz + o[15] * transfer[142].xyz,
+        o0 * transfer[8].xyz + o[1] * transfer[17].xyz + o[2] * transfer[26].xyz + o[3] * transfer[35].xyz + o[4] * transfer[44].xyz + o[5] * transfer[53].xyz + o[6] * transfer[62].xyz + o[7] * transfer[71].xyz + o[8] * transfer[80].xyz + o[9] * transfer[89].xyz + o[10] * transfer[98].xyz + o[11] * transfer[107].xyz + o[12] * transfer[116].xyz + o[13] * transfer[125].xyz + o[14] * transfer[134].xyz + o[15] * transfer[143].xyz,
+    );
+}
+
+// Direct irradiance e . H(N) from an exitance `e` (`exitance`): 27 multiply-adds.
+fn direct_from_exitance(e: array<vec3<f32>, 9>, n: vec3<f32>) -> vec3<f32> {
     let h = rotate_zh4(vec4<f32>(COSINE_ZH, 0.0), n);
-    var u = vec3<f32>(0.0);
-    u += o0 * (h[0] * transfer[0].xyz + h[1] * transfer[1].xyz + h[2] * transfer[2].xyz + h[3] * transfer[3].xyz + h[4] * transfer[4].xyz + h[5] * transfer[5].xyz + h[6] * transfer[6].xyz + h[7] * transfer[7].xyz + h[8] * transfer[8].xyz);
-    u += (s * occlusion[1]) * (h[0] * transfer[9].xyz + h[1] * transfer[10].xyz + h[2] * transfer[11].xyz + h[3] * transfer[12].xyz + h[4] * transfer[13].xyz + h[5] * transfer[14].xyz + h[6] * transfer[15].xyz + h[7] * transfer[16].xyz + h[8] * transfer[17].xyz);
-    u += (s * occlusion[2]) * (h[0] * transfer[18].xyz + h[1] * transfer[19].xyz + h[2] * transfer[20].xyz + h[3] * transfer[21].xyz + h[4] * transfer[22].xyz + h[5] * transfer[23].xyz + h[6] * transfer[24].xyz + h[7] * transfer[25].xyz + h[8] * transfer[26].xyz);
-    u += (s * occlusion[3]) * (h[0] * transfer[27].xyz + h[1] * transfer[28].xyz + h[2] * transfer[29].xyz + h[3] * transfer[30].xyz + h[4] * transfer[31].xyz + h[5] * transfer[32].xyz + h[6] * transfer[33].xyz + h[7] * transfer[34].xyz + h[8] * transfer[35].xyz);
-    u += (s * occlusion[4]) * (h[0] * transfer[36].xyz + h[1] * transfer[37].xyz + h[2] * transfer[38].xyz + h[3] * transfer[39].xyz + h[4] * transfer[40].xyz + h[5] * transfer[41].xyz + h[6] * transfer[42].xyz + h[7] * transfer[43].xyz + h[8] * transfer[44].xyz);
-    u += (s * occlusion[5]) * (h[0] * transfer[45].xyz + h[1] * transfer[46].xyz + h[2] * transfer[47].xyz + h[3] * transfer[48].xyz + h[4] * transfer[49].xyz + h[5] * transfer[50].xyz + h[6] * transfer[51].xyz + h[7] * transfer[52].xyz + h[8] * transfer[53].xyz);
-    u += (s * occlusion[6]) * (h[0] * transfer[54].xyz + h[1] * transfer[55].xyz + h[2] * transfer[56].xyz + h[3] * transfer[57].xyz + h[4] * transfer[58].xyz + h[5] * transfer[59].xyz + h[6] * transfer[60].xyz + h[7] * transfer[61].xyz + h[8] * transfer[62].xyz);
-    u += (s * occlusion[7]) * (h[0] * transfer[63].xyz + h[1] * transfer[64].xyz + h[2] * transfer[65].xyz + h[3] * transfer[66].xyz + h[4] * transfer[67].xyz + h[5] * transfer[68].xyz + h[6] * transfer[69].xyz + h[7] * transfer[70].xyz + h[8] * transfer[71].xyz);
-    u += (s * occlusion[8]) * (h[0] * transfer[72].xyz + h[1] * transfer[73].xyz + h[2] * transfer[74].xyz + h[3] * transfer[75].xyz + h[4] * transfer[76].xyz + h[5] * transfer[77].xyz + h[6] * transfer[78].xyz + h[7] * transfer[79].xyz + h[8] * transfer[80].xyz);
-    u += (s * occlusion[9]) * (h[0] * transfer[81].xyz + h[1] * transfer[82].xyz + h[2] * transfer[83].xyz + h[3] * transfer[84].xyz + h[4] * transfer[85].xyz + h[5] * transfer[86].xyz + h[6] * transfer[87].xyz + h[7] * transfer[88].xyz + h[8] * transfer[89].xyz);
-    u += (s * occlusion[10]) * (h[0] * transfer[90].xyz + h[1] * transfer[91].xyz + h[2] * transfer[92].xyz + h[3] * transfer[93].xyz + h[4] * transfer[94].xyz + h[5] * transfer[95].xyz + h[6] * transfer[96].xyz + h[7] * transfer[97].xyz + h[8] * transfer[98].xyz);
-    u += (s * occlusion[11]) * (h[0] * transfer[99].xyz + h[1] * transfer[100].xyz + h[2] * transfer[101].xyz + h[3] * transfer[102].xyz + h[4] * transfer[103].xyz + h[5] * transfer[104].xyz + h[6] * transfer[105].xyz + h[7] * transfer[106].xyz + h[8] * transfer[107].xyz);
-    u += (s * occlusion[12]) * (h[0] * transfer[108].xyz + h[1] * transfer[109].xyz + h[2] * transfer[110].xyz + h[3] * transfer[111].xyz + h[4] * transfer[112].xyz + h[5] * transfer[113].xyz + h[6] * transfer[114].xyz + h[7] * transfer[115].xyz + h[8] * transfer[116].xyz);
-    u += (s * occlusion[13]) * (h[0] * transfer[117].xyz + h[1] * transfer[118].xyz + h[2] * transfer[119].xyz + h[3] * transfer[120].xyz + h[4] * transfer[121].xyz + h[5] * transfer[122].xyz + h[6] * transfer[123].xyz + h[7] * transfer[124].xyz + h[8] * transfer[125].xyz);
-    u += (s * occlusion[14]) * (h[0] * transfer[126].xyz + h[1] * transfer[127].xyz + h[2] * transfer[128].xyz + h[3] * transfer[129].xyz + h[4] * transfer[130].xyz + h[5] * transfer[131].xyz + h[6] * transfer[132].xyz + h[7] * transfer[133].xyz + h[8] * transfer[134].xyz);
-    u += (s * occlusion[15]) * (h[0] * transfer[135].xyz + h[1] * transfer[136].xyz + h[2] * transfer[137].xyz + h[3] * transfer[138].xyz + h[4] * transfer[139].xyz + h[5] * transfer[140].xyz + h[6] * transfer[141].xyz + h[7] * transfer[142].xyz + h[8] * transfer[143].xyz);
-    return u;
+    return h[0] * e[0] + h[1] * e[1] + h[2] * e[2] + h[3] * e[3] + h[4] * e[4] + h[5] * e[5] + h[6] * e[6]
+        + h[7] * e[7] + h[8] * e[8];
+}
+
+// Shadowed direct irradiance O . Ltilde(N), Ltilde = H(N) * L per channel (PG07 eq. 10,
+// order-4 products), through the exitance: 144 + 27 rgb multiply-adds per point instead of
+// three full order-4 products. Needs `load_transfer` first.
+fn direct_irradiance(occlusion: array<f32, 16>, n: vec3<f32>) -> vec3<f32> {
+    return direct_from_exitance(exitance(occlusion), n);
 }
 
 // xi_p = (1 - O_p)_0 / (omega_p / sqrt(4 pi)), clamped to [0, 1]; 1 without proxies.
