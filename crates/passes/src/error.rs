@@ -44,6 +44,9 @@ pub enum RenderError {
     /// wgpu reported a validation or out-of-memory error inside an error scope.
     #[error("GPU error while {during}: {message}")]
     Device { during: &'static str, message: String },
+    /// The layers of a frame rendered without capture were asked for.
+    #[error("the latest frame was rendered without its layers: call `Renderer::set_capture(true)` before rendering it")]
+    NotCaptured,
     /// Mapping a read-back buffer failed.
     #[error("reading {what} back from the GPU failed: {message}")]
     Readback { what: &'static str, message: String },

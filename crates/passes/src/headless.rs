@@ -85,6 +85,8 @@ pub fn render_to_file_with(
     let format = OutputFormat::from_path(out)?;
     let (device, queue) = (&gpu.device, &gpu.queue);
     let mut renderer = Renderer::new(device, queue, scene, settings)?;
+    // The EXR holds every layer; a PNG needs only the final image.
+    renderer.set_capture(format == OutputFormat::Exr);
     let pose = scene.pose_at(time);
     renderer.render(device, queue, &pose, &scene.camera)?;
     let timings = renderer.wait_timings(device);

@@ -6,13 +6,13 @@
 //!            receivers.display (raster, display res): position, N/z_p, albedo
 //!            receivers.coarse  (raster, display/k):   position, N/z_p       (PG07 sec. 4)
 //!                                 |
-//!  ScenePose.proxies --> accumulate (passes-B): splats, exp*, xi, upsampling
-//!                                 |                   (PG07 eq. 4, 10-12, sec. 4.2)
-//!                        direct, indirect irradiance (display res)
+//!  ScenePose.proxies --> accumulate: splats, exp*, xi, coarse samples (PG07 eq. 4, 10, 12)
 //!                                 |
-//!            composite: albedo/pi (direct + indirect), environment, tone map
+//!            resolve: upsampling (eq. 11, sec. 4.2), shading with the display normal,
+//!                     composite: albedo/pi (direct + indirect), environment, tone map
 //!                                 |
-//!                  beauty (Rgba32Float), display (Rgba8UnormSrgb)
+//!                  display (Rgba8Unorm, sRGB-encoded); beauty (Rgba32Float) and the
+//!                  direct/indirect layers on captured frames ([`Renderer::set_capture`])
 //! ```
 //!
 //! Settings changes rebuild only what they must: a new display size reallocates the
@@ -34,7 +34,7 @@ use proxygi_scene::{Camera, Scene, ScenePose};
 
 use crate::accumulate::{AccumulationFrame, AccumulationMode, Fallback, ProxyAccumulation, Upsample};
 use crate::buffers::{BufferKind, NamedBuffer};
-use crate::composite::{CompositePass, CompositeSettings, CompositeTargets, EnvironmentTexture};
+use crate::composite::{CompositeFrame, CompositeSettings, CompositeTargets, EnvironmentTexture};
 use crate::error::{scoped, RenderError};
 use crate::gpu;
 use crate::readback;
@@ -154,7 +154,6 @@ pub struct Renderer {
     skinning: SkinningPass,
     receivers: ReceiverPass,
     accumulation: ProxyAccumulation,
-    composite: CompositePass,
     scene: SceneResources,
     /// The scene's lighting with the settings' intensity and rotation applied.
     lighting: Lighting,
@@ -163,6 +162,8 @@ pub struct Renderer {
     output: CompositeTargets,
     timings: Vec<(String, f64)>,
     frame: u64,
+    /// Whether the latest frame was captured (its layers and intermediates are readable).
+    captured: bool,
 }
 
 /// The unclamped shading tables, generated once per process (they depend on nothing).
@@ -192,7 +193,6 @@ impl Renderer {
         scoped(device, "building the renderer", || {
             let skinning = SkinningPass::new(device);
             let receivers = ReceiverPass::new(device);
-            let composite = CompositePass::new(device);
             let mut accumulation = ProxyAccumulation::new(device, queue, shading_tables());
             let scene_resources = upload_scene(device, queue, &skinning, &receivers, scene)?;
             let size = settings.size();
@@ -210,11 +210,11 @@ impl Renderer {
                 skinning,
                 receivers,
                 accumulation,
-                composite,
                 scene: scene_resources,
                 lighting,
                 timings: Vec::new(),
                 frame: 0,
+                captured: false,
             })
         })
     }
@@ -355,27 +355,24 @@ impl Renderer {
                 (self.settings.upsample != Upsample::Full).then_some(&mut self.coarse),
                 &mut self.timer,
             );
-            let frame =
-                AccumulationFrame { coarse: &self.coarse, display: &self.display, proxies: &pose.proxies };
+            let frame = AccumulationFrame {
+                coarse: &self.coarse,
+                display: &self.display,
+                proxies: &pose.proxies,
+                composite: CompositeFrame {
+                    view: &view,
+                    environment: &self.scene.environment,
+                    sh: self.lighting.sh(),
+                    settings: &self.settings.composite(),
+                    targets: &self.output,
+                },
+            };
             self.accumulation.encode(device, queue, &mut encoder, &frame, &mut self.timer)?;
-            let outputs = self.accumulation.outputs();
-            self.composite.encode(
-                device,
-                queue,
-                &mut encoder,
-                &view,
-                &self.display,
-                (outputs.direct, outputs.indirect),
-                &self.scene.environment,
-                self.lighting.sh(),
-                &self.settings.composite(),
-                &self.output,
-                &mut self.timer,
-            );
             self.timer.resolve(&mut encoder);
             Ok(encoder.finish())
         })?;
         queue.submit([command_buffer]);
+        self.captured = self.accumulation.captures();
         if let Some(times) = self.timer.try_read_ms(device) {
             self.timings = times;
         }
@@ -387,6 +384,20 @@ impl Renderer {
             display_size: self.settings.size(),
             receiver_size: self.coarse.size,
         })
+    }
+
+    /// Whether the following frames write every intermediate image and the EXR layers (what
+    /// [`Self::buffers`] lists, [`Self::read_layers`] reads). Off by default, so that a normal
+    /// frame writes only the final image; the inspector turns it on while it shows or reads
+    /// an intermediate buffer, headless renders for the EXR layers.
+    pub fn set_capture(&mut self, capture: bool) {
+        self.accumulation.set_capture(capture);
+    }
+
+    /// Whether the latest frame was captured ([`Self::set_capture`]).
+    #[must_use]
+    pub fn captured(&self) -> bool {
+        self.captured
     }
 
     /// Per-pass GPU milliseconds of the latest frame whose timestamps have arrived (passes
@@ -403,7 +414,7 @@ impl Renderer {
         self.timings.clone()
     }
 
-    /// The tone-mapped sRGB result (`Rgba8UnormSrgb`), for egui.
+    /// The tone-mapped sRGB result (an `Rgba8UnormSrgb` view), for egui.
     #[must_use]
     pub fn final_view(&self) -> &wgpu::TextureView {
         &self.output.display_view
@@ -416,7 +427,8 @@ impl Renderer {
     }
 
     /// Every intermediate image of the frame, for the inspector: receivers, the
-    /// accumulation's buffers, and the outputs.
+    /// accumulation's buffers, and the outputs. All but the receivers, the summed logs and
+    /// the final image hold the latest captured frame's ([`Self::set_capture`]).
     #[must_use]
     pub fn buffers(&self) -> Vec<NamedBuffer> {
         let mut out = Vec::new();
@@ -477,7 +489,6 @@ impl Renderer {
             + self.receivers.gpu_bytes()
             + self.display.gpu_bytes()
             + self.coarse.gpu_bytes()
-            + self.composite.gpu_bytes()
             + self.output.gpu_bytes()
             + accumulation
     }
@@ -486,12 +497,16 @@ impl Renderer {
     /// indirect, irradiance, position and normal zero on the background).
     ///
     /// # Errors
-    /// [`RenderError::Readback`] when mapping fails.
+    /// [`RenderError::NotCaptured`] when the latest frame was not captured
+    /// ([`Self::set_capture`]), [`RenderError::Readback`] when mapping fails.
     pub fn read_layers(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
     ) -> Result<FrameLayers, RenderError> {
+        if !self.captured {
+            return Err(RenderError::NotCaptured);
+        }
         let outputs = self.accumulation.outputs();
         let beauty = readback::read_rgba32f(device, queue, &self.output.beauty, "the beauty")?;
         let position = readback::read_rgba32f(device, queue, &self.display.position, "the positions")?;

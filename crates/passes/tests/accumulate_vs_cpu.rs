@@ -23,8 +23,11 @@ use proxygi_core::{IndirectOperator, Proxy, ShadeParams, ShadingTables};
 use proxygi_passes::accumulate::{
     AccumulationFrame, AccumulationMode, Fallback, ProxyAccumulation, Upsample,
 };
+use proxygi_passes::composite::{CompositeFrame, CompositeSettings, CompositeTargets, EnvironmentTexture};
 use proxygi_passes::receivers::{receiver_from_display_clip, receiver_size};
+use proxygi_passes::view::FrameView;
 use proxygi_passes::{Gpu, PassTimer, ReceiverTargets};
+use proxygi_scene::Environment;
 
 const SQRT_4PI: f32 = 3.544_907_7;
 
@@ -178,7 +181,8 @@ fn receiver_targets(
     clip: Mat4,
     receivers: &[Option<Receiver>],
 ) -> ReceiverTargets {
-    let mut targets = ReceiverTargets::new(&gpu.device, name, size, scale, false);
+    // The display set has an albedo target (zero: the resolve's composite reads it).
+    let mut targets = ReceiverTargets::new(&gpu.device, name, size, scale, scale == 1);
     targets.clip_from_world = clip;
     let position: Vec<[f32; 4]> =
         receivers.iter().map(|r| r.map_or([0.0; 4], |r| r.p.extend(1.0).to_array())).collect();
@@ -378,9 +382,27 @@ fn run(run: &Run<'_>) -> Readback {
     let mut acc = ProxyAccumulation::new(&gpu.device, &gpu.queue, base_tables());
     acc.set_params(&gpu.device, &gpu.queue, &run.params, &lighting(), &run.mode);
     acc.resize(&gpu.device, coarse_size, run.display);
+    acc.set_capture(true);
     let mut timer = PassTimer::new(&gpu.device, &gpu.queue);
-    let frame =
-        AccumulationFrame { coarse: &coarse_targets, display: &display_targets, proxies: &run.scene.proxies };
+    let view = FrameView {
+        size: run.display,
+        clip_from_world: display_clip,
+        world_from_clip: display_clip.inverse(),
+        eye: camera.eye,
+        view_dir: camera.view_dir(),
+    };
+    let sh = *lighting().sh();
+    let environment = Environment { sh, image: None, intensity: 1.0, rotation_y_deg: 0.0 };
+    let environment = EnvironmentTexture::new(&gpu.device, &gpu.queue, &environment);
+    let targets = CompositeTargets::new(&gpu.device, run.display);
+    let settings =
+        CompositeSettings { exposure_ev: 0.0, env_intensity: 1.0, env_rotation_deg: 0.0, show_background: true };
+    let frame = AccumulationFrame {
+        coarse: &coarse_targets,
+        display: &display_targets,
+        proxies: &run.scene.proxies,
+        composite: CompositeFrame { view: &view, environment: &environment, sh: &sh, settings: &settings, targets: &targets },
+    };
     // The first frame includes pipeline compilation; the timings are each pass's fastest
     // of the later frames (the machine is shared: the minimum is the least noisy).
     let mut timings: Vec<(String, f64)> = Vec::new();

@@ -1,5 +1,5 @@
-//! The composite against CPU evaluations: receivers get `albedo * E / pi` for a known
-//! irradiance `E`, the background is the environment's radiance along the view ray (SH or
+//! The composite (inside the resolve) against CPU evaluations: receivers get
+//! `albedo * E / pi` for the frame's irradiance `E`, the background is the environment's radiance along the view ray (SH or
 //! rotated equirect image), and the display image is the ACES fit of the exposed radiance,
 //! sRGB-encoded.
 
@@ -8,32 +8,11 @@ mod common;
 use std::sync::Arc;
 
 use glam::{UVec2, Vec2, Vec3, Vec4};
-use proxygi_passes::composite::{CompositePass, CompositeSettings, CompositeTargets, EnvironmentTexture};
+use proxygi_passes::composite::CompositeSettings;
 use proxygi_passes::readback;
-use proxygi_passes::PassTimer;
+use proxygi_passes::view::FrameView;
+use proxygi_passes::{RenderSettings, Renderer};
 use proxygi_scene::{EnvImage, Environment, Scene};
-
-/// A constant `Rgba32Float` texture standing in for the accumulation's output.
-fn constant(gpu: &proxygi_passes::Gpu, size: UVec2, value: Vec3) -> wgpu::Texture {
-    let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("test.irradiance"),
-        size: wgpu::Extent3d { width: size.x, height: size.y, depth_or_array_layers: 1 },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::Rgba32Float,
-        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-        view_formats: &[],
-    });
-    let texels = vec![value.extend(1.0).to_array(); (size.x * size.y) as usize];
-    gpu.queue.write_texture(
-        texture.as_image_copy(),
-        bytemuck::cast_slice(&texels),
-        wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(16 * size.x), rows_per_image: None },
-        texture.size(),
-    );
-    texture
-}
 
 /// Reference tone map, written from Hill's published ACESFitted (row-major matrices).
 fn aces_fitted(c: Vec3) -> Vec3 {
@@ -60,47 +39,37 @@ fn srgb_byte(linear: f32) -> f32 {
 struct Composited {
     beauty: Vec<Vec4>,
     display: Vec<u8>,
-    position: Vec<Vec4>,
+    /// Direct plus indirect irradiance, 0 on the background.
+    irradiance: Vec<Vec3>,
+    /// 1 where a receiver covers the pixel.
+    coverage: Vec<f32>,
     view: proxygi_passes::view::FrameView,
 }
 
-fn composite(
-    gpu: &proxygi_passes::Gpu,
-    scene: &Scene,
-    size: UVec2,
-    e: Vec3,
-    settings: CompositeSettings,
-) -> Composited {
+/// One captured frame of `scene` with the composite `settings`, through the renderer (the
+/// composite runs inside the resolve).
+fn composite(gpu: &proxygi_passes::Gpu, scene: &Scene, size: UVec2, settings: CompositeSettings) -> Composited {
     let (device, queue) = (&gpu.device, &gpu.queue);
-    let receivers = common::rasterize(gpu, scene, size, 2);
-    let direct = constant(gpu, size, e * 0.75);
-    let indirect = constant(gpu, size, e * 0.25);
-    let views = [&direct, &indirect].map(|t| t.create_view(&Default::default()));
-    let environment = EnvironmentTexture::new(device, queue, &scene.environment);
-    let targets = CompositeTargets::new(device, size);
-    let mut pass = CompositePass::new(device);
-    let mut timer = PassTimer::new(device, queue);
-    let sh = scene.environment.sh.map(|c| c * settings.env_intensity);
-    let mut encoder = device.create_command_encoder(&Default::default());
-    pass.encode(
-        device,
-        queue,
-        &mut encoder,
-        &receivers.view,
-        &receivers.display,
-        (&views[0], &views[1]),
-        &environment,
-        &sh,
-        &settings,
-        &targets,
-        &mut timer,
-    );
-    queue.submit([encoder.finish()]);
+    let render = RenderSettings {
+        width: size.x,
+        height: size.y,
+        exposure: settings.exposure_ev,
+        env_intensity: settings.env_intensity,
+        env_rotation_deg: settings.env_rotation_deg,
+        show_background: settings.show_background,
+        ..RenderSettings::default()
+    };
+    let mut renderer = Renderer::new(device, queue, scene, &render).expect("renderer");
+    renderer.set_capture(true);
+    renderer.render(device, queue, &scene.pose_at(scene.time), &scene.camera).expect("frame");
+    let layers = renderer.read_layers(device, queue).expect("layers");
+    let beauty = renderer.buffers().into_iter().find(|b| b.name == "composite.beauty").expect("beauty buffer");
     Composited {
-        beauty: readback::read_rgba32f(device, queue, &targets.beauty, "beauty").unwrap(),
-        display: readback::read_texture_bytes(device, queue, &targets.display, "display").unwrap(),
-        position: readback::read_rgba32f(device, queue, &receivers.display.position, "p").unwrap(),
-        view: receivers.view,
+        beauty: readback::read_rgba32f(device, queue, &beauty.texture, "beauty").unwrap(),
+        display: renderer.read_rgba8(device, queue).unwrap(),
+        irradiance: layers.irradiance.clone(),
+        coverage: layers.alpha.clone(),
+        view: FrameView::new(&scene.camera, size).expect("view"),
     }
 }
 
@@ -120,21 +89,23 @@ fn receivers_get_albedo_times_irradiance_over_pi_and_the_tone_map_matches() {
     // Plane albedo 0.8, black sphere, constant environment radiance 1 (see spheres.json).
     let scene = Scene::builtin("spheres").expect("built-in spheres scene");
     let size = UVec2::new(48, 40);
-    let e = Vec3::new(1.0, 2.0, 3.0) * std::f32::consts::PI;
     let settings = CompositeSettings {
         exposure_ev: -1.0,
         env_intensity: 1.0,
         env_rotation_deg: 0.0,
         show_background: true,
     };
-    let out = composite(&gpu, &scene, size, e, settings);
+    let out = composite(&gpu, &scene, size, settings);
+    let positions = common::rasterize(&gpu, &scene, size, 2);
+    let position = readback::read_rgba32f(&gpu.device, &gpu.queue, &positions.display.position, "p").unwrap();
     let (mut receivers, mut background) = (0, 0);
-    for (i, (b, p)) in out.beauty.iter().zip(&out.position).enumerate() {
+    for (i, (b, p)) in out.beauty.iter().zip(&position).enumerate() {
+        assert_eq!(out.coverage[i], p.w, "pixel {i}: coverage");
         let expected = if p.w > 0.5 {
             receivers += 1;
             // On the plane (y = 0) 0.8 * E / pi, on the black sphere 0.
             if p.y.abs() < 1e-3 {
-                Vec3::new(0.8, 1.6, 2.4)
+                0.8 * out.irradiance[i] / std::f32::consts::PI
             } else {
                 Vec3::ZERO
             }
@@ -151,7 +122,8 @@ fn receivers_get_albedo_times_irradiance_over_pi_and_the_tone_map_matches() {
         for c in 0..3 {
             let want = srgb_byte(mapped[c]);
             let got = f32::from(out.display[4 * i + c]);
-            // The hardware sRGB encode rounds to nearest; allow one step for f32 paths.
+            // The shader's sRGB encode and unorm conversion round to nearest; allow one step
+            // for f32 paths.
             assert!((got - want).abs() <= 1.0, "pixel {i} channel {c}: {got} vs {want:.2}");
         }
         assert_eq!(out.display[4 * i + 3], 255);
@@ -184,12 +156,12 @@ fn background_is_the_rotated_equirect_image() {
         env_rotation_deg: 30.0,
         show_background: true,
     };
-    let out = composite(&gpu, &scene, size, Vec3::ZERO, settings);
+    let out = composite(&gpu, &scene, size, settings);
     let mut checked = 0;
     for y in 0..size.y {
         for x in 0..size.x {
             let i = (y * size.x + x) as usize;
-            if out.position[i].w > 0.5 {
+            if out.coverage[i] > 0.5 {
                 continue;
             }
             let d = view_ray(&out.view, x, y);
@@ -217,8 +189,8 @@ fn hidden_background_is_black() {
         env_rotation_deg: 0.0,
         show_background: false,
     };
-    let out = composite(&gpu, &scene, UVec2::new(32, 24), Vec3::ONE, settings);
-    let background: Vec<_> = out.beauty.iter().zip(&out.position).filter(|(_, p)| p.w < 0.5).collect();
+    let out = composite(&gpu, &scene, UVec2::new(32, 24), settings);
+    let background: Vec<_> = out.beauty.iter().zip(&out.coverage).filter(|(_, c)| **c < 0.5).collect();
     assert!(!background.is_empty());
     for (b, _) in background {
         assert_eq!(*b, Vec4::ZERO);
@@ -244,12 +216,12 @@ fn background_without_an_image_evaluates_the_sh_radiance() {
         env_rotation_deg: 0.0,
         show_background: true,
     };
-    let out = composite(&gpu, &scene, size, Vec3::ZERO, settings);
+    let out = composite(&gpu, &scene, size, settings);
     let mut checked = 0;
     for y in 0..size.y {
         for x in 0..size.x {
             let i = (y * size.x + x) as usize;
-            if out.position[i].w > 0.5 {
+            if out.coverage[i] > 0.5 {
                 continue;
             }
             let basis = proxygi_core::basis::sh16(view_ray(&out.view, x, y));

@@ -277,13 +277,11 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
     let scales = [1, 2, 4, 8];
     let configs: Vec<(&Scene, RenderSettings)> =
         scales.iter().map(|&k| (scene, settings(w, h, k, defaults))).collect();
-    let (subjects, vertex_time) = bench.sweep("receiver_scale", &configs, Some(&mut vertex))?;
+    let (mut subjects, vertex_time) = bench.sweep("receiver_scale", &configs, Some(&mut vertex))?;
     let frames: Vec<(u32, FrameLayers)> = scales
         .iter()
-        .zip(&subjects)
-        .map(|(&k, s)| {
-            s.renderer.read_layers(device, queue).map(|l| (k, l)).context("reading a benchmark frame")
-        })
+        .zip(subjects.iter_mut())
+        .map(|(&k, s)| s.read_layers(&gpu).map(|l| (k, l)).context("reading a benchmark frame"))
         .collect::<anyhow::Result<_>>()?;
     drop(subjects);
     let vertex_layers = vertex.baseline.read_layers(device, queue).context("reading the vertex baseline")?;

@@ -117,6 +117,20 @@ impl<'a> ImageSpaceSubject<'a> {
             Renderer::new(&gpu.device, &gpu.queue, scene, settings).context("creating the renderer")?;
         Ok(Self { renderer, scene, pose: scene.pose_at(scene.time) })
     }
+
+    /// Renders one more frame with capture on (timed frames write only the final image) and
+    /// reads its layers back.
+    ///
+    /// # Errors
+    /// The frame or the read-back fails.
+    pub fn read_layers(&mut self, gpu: &Gpu) -> anyhow::Result<FrameLayers> {
+        self.renderer.set_capture(true);
+        self.renderer
+            .render(&gpu.device, &gpu.queue, &self.pose, &self.scene.camera)
+            .context("rendering a captured frame")?;
+        self.renderer.set_capture(false);
+        self.renderer.read_layers(&gpu.device, &gpu.queue).context("reading a frame's layers")
+    }
 }
 
 impl TimedSubject for ImageSpaceSubject<'_> {
@@ -191,6 +205,7 @@ pub fn render_frame(
 ) -> anyhow::Result<RenderedFrame> {
     let (device, queue) = (&gpu.device, &gpu.queue);
     let mut renderer = Renderer::new(device, queue, scene, settings).context("creating the renderer")?;
+    renderer.set_capture(true);
     let pose = scene.pose_at(time);
     renderer.render(device, queue, &pose, &scene.camera).context("rendering a frame")?;
     let timings = renderer.wait_timings(device);

@@ -33,6 +33,9 @@ const INFLUENCE_FLASH_SECONDS: f64 = 1.5;
 /// The buffer the hover read-out uses while the viewport shows the final image (its
 /// linear radiance, rather than the tone-mapped bytes).
 const FINAL_READOUT_BUFFER: &str = "composite.beauty";
+/// The renderer's final image in its buffer list.
+const FINAL_BUFFER: &str = "composite.final";
+
 /// Name fragment of the SH group the glyph shows by default (the exponentiated `O_p`).
 const OCCLUSION_GROUP_HINT: &str = "occlusion";
 
@@ -45,6 +48,8 @@ struct FrameKey {
     right: Option<RenderSettings>,
     /// Bumped whenever the scene's geometry, proxies or lighting change.
     scene: u64,
+    /// Whether the frame writes its intermediate images (`Renderer::set_capture`).
+    capture: bool,
 }
 
 /// A display image registered with egui's renderer.
@@ -486,7 +491,24 @@ impl InspectorApp {
         }
     }
 
+    /// Whether frames must write their intermediate images: an intermediate buffer is shown,
+    /// or the glyph reads `O_p` at a picked pixel. Otherwise only the final image is drawn.
+    fn needs_capture(&self) -> bool {
+        self.settings.view.buffer.as_deref().is_some_and(|name| name != FINAL_BUFFER) || self.glyph.uv.is_some()
+    }
+
     fn save_exr(&mut self, path: &Path) {
+        let (device, queue) = (&self.gpu.device, &self.gpu.queue);
+        if !self.renderer.captured() {
+            // The shown frame wrote only the final image: draw it again with its layers.
+            self.renderer.set_capture(true);
+            let rendered = self.renderer.render(device, queue, &self.pose, &self.orbit.camera());
+            self.renderer.set_capture(self.needs_capture());
+            if let Err(e) = rendered {
+                self.errors.report("Saving the EXR", Some(path.to_owned()), &e);
+                return;
+            }
+        }
         let result = self
             .renderer
             .read_layers(&self.gpu.device, &self.gpu.queue)
@@ -672,6 +694,7 @@ impl InspectorApp {
             left: left.render_settings(width, height),
             right: compare.map(|mode| mode.side(&self.settings, true).render_settings(width, height)),
             scene: self.scene_generation,
+            capture: self.needs_capture(),
         };
         if compare.is_none() {
             self.compare = None;
@@ -679,6 +702,7 @@ impl InspectorApp {
         // Nothing changed since the last frame (paused, still camera): show it again.
         if self.last_frame_key.as_ref() != Some(&key) {
             self.last_frame_key = None;
+            self.renderer.set_capture(key.capture);
             let main = self
                 .renderer
                 .set_settings(&device, &queue, &key.left)
@@ -728,6 +752,7 @@ impl InspectorApp {
             None => Renderer::new(device, queue, &self.scene, settings)?,
         };
         let renderer = self.compare.insert(renderer);
+        renderer.set_capture(self.renderer.captured());
         renderer.render(device, queue, &self.pose, camera)?;
         self.compare_catalog = BufferCatalog::new(renderer.buffers());
         Ok(())

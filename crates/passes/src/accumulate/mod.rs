@@ -1,20 +1,24 @@
-//! Proxy accumulation: passes 2-8 of PG07 section 4 (NOTES.md section 3), from the receiver
-//! buffers to display-resolution direct and indirect irradiance.
+//! Proxy accumulation: passes 2-8 of PG07 section 4, from the receiver buffers to the final
+//! image at display resolution.
 //!
 //! ```text
 //!  receivers (coarse)  proxies
 //!        |                |
 //!        +--> shadow_splat ----> sum_i O_i^log (4 x Rgba32Float)      PG07 eq. 4, 8, sec. 4.1
 //!        +--> indirect_splat --> sum_i rho_i/pi I_i.H(N), omega_p      PG07 eq. 13-17
-//!                 exponentiate -> O_p = exp*(sum) (4 x Rgba32Float)     PG07 eq. 4 (HYB)
-//!                 coarse_shade (compute) -> O_p.Ltilde(N), xi_p, xi_p sum    PG07 eq. 10, 12
-//!  receivers (display) --> upsample (compute) -> direct, indirect at display res  eq. 11
+//!                 coarse_shade (compute) -> per texel one CoarseSample:   PG07 eq. 4, 10, 12
+//!                   O_p = exp*(sum), e = O_p T, xi_p, xi_p sum, N_p, z_p
+//!  receivers (display) --> resolve (compute): eq. 11 weights, e interpolated, e . H(N),
+//!                            composite -> final image (layers when captured)  sec. 4.2
 //!                            |  unmatched pixels (list, indirect dispatch)
-//!                            +--> reshade (compute): shade_point from scratch   sec. 4.2
+//!                            +--> reshade (compute): shade_point from scratch, composite
 //! ```
 //!
-//! With [`Upsample::Full`] the proxies are accumulated at display resolution and the coarse
-//! shading is the output (no upsampling). Every pass mirrors `proxygi_core::shader::shade_point`
+//! With [`Upsample::Full`] the proxies are accumulated at display resolution and the resolve
+//! reads one sample per pixel (receiver scale 1). Intermediate images (the summed logs are
+//! always drawn; `O_p`, the coarse and display-resolution layers, the weights) are written
+//! only on captured frames ([`ProxyAccumulation::set_capture`]), so a normal frame pays
+//! nothing for them. Every pass mirrors `proxygi_core::shader::shade_point`
 //! (same coverage oracle, replacement rules, smoothly clamped tables and order of
 //! operations), which the tests compare against texel by texel.
 //!
@@ -35,7 +39,7 @@ pub(crate) mod shader;
 mod shadow_splat;
 mod splat;
 mod target;
-mod upsample;
+mod resolve;
 mod variants;
 
 use glam::UVec2;
@@ -44,16 +48,17 @@ use proxygi_core::{Proxy, ShadeParams, ShadingTables};
 use thiserror::Error;
 
 use crate::buffers::{BufferKind, NamedBuffer};
+use crate::composite::CompositeFrame;
 use crate::receivers::ReceiverTargets;
 use crate::timing::PassTimer;
-use exponentiate::{CoarseShadeTargets, Exponentiate};
-use gpu_data::{GpuLighting, GpuParams, GpuProxy};
+use exponentiate::{CoarseShadeFrame, Exponentiate};
+use gpu_data::{GpuCoarseSample, GpuLighting, GpuParams, GpuProxy};
 use gpu_tables::GpuShadingTables;
 use indirect_splat::IndirectSplat;
 use shadow_splat::ShadowSplat;
 use splat::SplatMesh;
 use target::{textures_bind_group, textures_layout, Target};
-use upsample::{CoarseInputs, UpsampleTargets, Upsampler};
+use resolve::{Resolve, ResolveFrame};
 
 /// How the receiver-buffer results reach display resolution.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -110,7 +115,7 @@ impl AccumulationMode {
 }
 
 /// One frame's inputs.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy)]
 pub struct AccumulationFrame<'a> {
     /// Receivers at receiver-buffer resolution (unused with [`Upsample::Full`]).
     pub coarse: &'a ReceiverTargets,
@@ -118,10 +123,12 @@ pub struct AccumulationFrame<'a> {
     pub display: &'a ReceiverTargets,
     /// The proxies, world space.
     pub proxies: &'a [Proxy],
+    /// The final image's camera, environment, settings and targets.
+    pub composite: CompositeFrame<'a>,
 }
 
-/// The display-resolution results: `Rgba32Float`, irradiance in `rgb` (the units of
-/// `proxygi_core::shader::PointShade`), `a` = 1 where a receiver exists.
+/// The display-resolution layers of the latest captured frame: `Rgba32Float`, irradiance in
+/// `rgb` (the units of `proxygi_core::shader::PointShade`), `a` = 1 where a receiver exists.
 #[derive(Clone, Copy, Debug)]
 pub struct AccumulationOutputs<'a> {
     /// Shadowed direct irradiance `O_p . Ltilde(N)`.
@@ -147,6 +154,8 @@ pub enum AccumulationError {
 #[derive(Debug)]
 struct AccumTargets {
     size: UVec2,
+    /// One `GpuCoarseSample` per texel: what the resolve reads.
+    samples: wgpu::Buffer,
     log_sh: [Target; 4],
     indirect_sum: Target,
     occlusion: [Target; 4],
@@ -160,8 +169,16 @@ impl AccumTargets {
         let four = |name: &str, format| {
             std::array::from_fn(|i| Target::new(device, &format!("accumulate.{name}.{i}"), size, format))
         };
+        let texels = u64::from(size.x) * u64::from(size.y);
+        let samples = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("accumulate.coarse_samples"),
+            size: texels * std::mem::size_of::<GpuCoarseSample>() as u64,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
         Self {
             size,
+            samples,
             log_sh: four("log_sh", shadow_splat::FORMAT),
             indirect_sum: Target::new(device, "accumulate.indirect_sum", size, indirect_splat::FORMAT),
             occlusion: four("occlusion", exponentiate::FORMAT),
@@ -172,7 +189,7 @@ impl AccumTargets {
     }
 }
 
-/// Textures at display resolution (not allocated with [`Upsample::Full`]).
+/// Textures at display resolution: the captured layers and weights, the fallback list.
 #[derive(Debug)]
 struct DisplayTargets {
     size: UVec2,
@@ -187,11 +204,11 @@ impl DisplayTargets {
     fn new(device: &wgpu::Device, size: UVec2) -> Self {
         Self {
             size,
-            direct: Target::storage(device, "accumulate.upsampled.direct", size, upsample::FORMAT),
-            indirect: Target::storage(device, "accumulate.upsampled.indirect", size, upsample::FORMAT),
-            weights: Target::storage(device, "accumulate.upsample.weights", size, upsample::FORMAT),
-            mask: Target::storage(device, "accumulate.upsample.fallback", size, upsample::MASK_FORMAT),
-            fallback_list: upsample::fallback_list(device, u64::from(size.x) * u64::from(size.y)),
+            direct: Target::storage(device, "accumulate.upsampled.direct", size, resolve::FORMAT),
+            indirect: Target::storage(device, "accumulate.upsampled.indirect", size, resolve::FORMAT),
+            weights: Target::storage(device, "accumulate.upsample.weights", size, resolve::FORMAT),
+            mask: Target::storage(device, "accumulate.upsample.fallback", size, resolve::MASK_FORMAT),
+            fallback_list: resolve::fallback_list(device, u64::from(size.x) * u64::from(size.y)),
         }
     }
 }
@@ -229,11 +246,13 @@ pub struct ProxyAccumulation {
     shadow_splat: ShadowSplat,
     indirect_splat: IndirectSplat,
     exponentiate: Exponentiate,
-    upsampler: Upsampler,
+    resolve: Resolve,
     params: ShadeParams,
     mode: AccumulationMode,
     accum: AccumTargets,
-    display: Option<DisplayTargets>,
+    display: DisplayTargets,
+    /// Whether frames write the intermediate images ([`Self::set_capture`]).
+    capture: bool,
     receiver_size: UVec2,
     display_size: UVec2,
 }
@@ -302,7 +321,7 @@ impl ProxyAccumulation {
             shadow_splat: ShadowSplat::new(device, &splat_layout),
             indirect_splat: IndirectSplat::new(device, &splat_layout),
             exponentiate: Exponentiate::new(device, &globals_layout),
-            upsampler: Upsampler::new(device, &globals_layout),
+            resolve: Resolve::new(device, &globals_layout),
             mesh: SplatMesh::new(device),
             globals_layout,
             globals,
@@ -314,7 +333,8 @@ impl ProxyAccumulation {
             params,
             mode,
             accum: AccumTargets::new(device, one),
-            display: Some(DisplayTargets::new(device, one)),
+            display: DisplayTargets::new(device, one),
+            capture: false,
             receiver_size: one,
             display_size: one,
         }
@@ -373,11 +393,24 @@ impl ProxyAccumulation {
         if self.accum.size != accum_size {
             self.accum = AccumTargets::new(device, accum_size);
         }
-        if full {
-            self.display = None;
-        } else if self.display.as_ref().is_none_or(|d| d.size != self.display_size) {
-            self.display = Some(DisplayTargets::new(device, self.display_size));
+        if self.display.size != self.display_size {
+            self.display = DisplayTargets::new(device, self.display_size);
         }
+    }
+
+    /// Whether the following frames also write every intermediate image: `O_p`, the coarse
+    /// and display-resolution direct and indirect, `xi_p`, the upsampling weights and
+    /// fallback mask, the beauty. Off by default: a normal frame writes only the summed
+    /// logs and the final image. [`Self::outputs`] and [`Self::buffers`] hold the latest
+    /// captured frame's.
+    pub fn set_capture(&mut self, capture: bool) {
+        self.capture = capture;
+    }
+
+    /// Whether frames are captured ([`Self::set_capture`]).
+    #[must_use]
+    pub fn captures(&self) -> bool {
+        self.capture
     }
 
     /// The tables currently on the GPU (smoothly clamped for the current parameters): the
@@ -486,52 +519,51 @@ impl ProxyAccumulation {
             encoder,
             timer,
             &self.globals,
-            &accum.log_sh,
-            &accum.occlusion,
-            receivers,
-            &accum.indirect_sum,
-            CoarseShadeTargets { direct: &accum.direct, indirect: &accum.indirect, xi: &accum.xi },
+            &CoarseShadeFrame {
+                log_sh: &accum.log_sh,
+                indirect_sum: &accum.indirect_sum,
+                receivers,
+                samples: &accum.samples,
+                occlusion: &accum.occlusion,
+                direct: &accum.direct,
+                indirect: &accum.indirect,
+                xi: &accum.xi,
+                capture: self.capture,
+            },
         );
-        if let Some(display) = &self.display {
-            self.upsampler.encode(
-                device,
-                encoder,
-                timer,
-                &self.globals,
-                CoarseInputs {
-                    occlusion: &accum.occlusion,
-                    direct: &accum.direct,
-                    indirect: &accum.indirect,
-                    receivers: frame.coarse,
-                },
-                frame.display,
-                UpsampleTargets {
-                    direct: &display.direct,
-                    indirect: &display.indirect,
-                    weights: &display.weights,
-                    mask: &display.mask,
-                    fallback_list: &display.fallback_list,
-                },
-                (self.mode.fallback == Fallback::Reshade).then_some(self.params.indirect),
-            );
-        }
+        let display = &self.display;
+        self.resolve.encode(
+            device,
+            queue,
+            encoder,
+            timer,
+            &self.globals,
+            &ResolveFrame {
+                samples: &accum.samples,
+                coarse_size: accum.size,
+                display: frame.display,
+                composite: &frame.composite,
+                direct: &display.direct,
+                indirect: &display.indirect,
+                weights: &display.weights,
+                mask: &display.mask,
+                fallback_list: &display.fallback_list,
+                fallback: self.mode.fallback,
+                operator: self.params.indirect,
+                capture: self.capture,
+            },
+        );
         Ok(())
     }
 
-    /// The display-resolution direct and indirect irradiance of the latest frame.
+    /// The display-resolution direct and indirect irradiance of the latest captured frame.
     #[must_use]
     pub fn outputs(&self) -> AccumulationOutputs<'_> {
-        match &self.display {
-            Some(display) => {
-                AccumulationOutputs { direct: &display.direct.view, indirect: &display.indirect.view }
-            }
-            None => {
-                AccumulationOutputs { direct: &self.accum.direct.view, indirect: &self.accum.indirect.view }
-            }
-        }
+        AccumulationOutputs { direct: &self.display.direct.view, indirect: &self.display.indirect.view }
     }
 
-    /// Every intermediate texture, for the inspector.
+    /// Every intermediate texture, for the inspector (the latest captured frame's, but the
+    /// summed logs and indirect sums, which every frame draws).
     #[must_use]
     pub fn buffers(&self) -> Vec<NamedBuffer> {
         let a = &self.accum;
@@ -576,12 +608,13 @@ impl ProxyAccumulation {
             BufferKind::Scalar,
             "overlap normalization xi_p = (1 - O_p)_0 / (omega_p / sqrt(4 pi)) (PG07 eq. 12)",
         ));
-        if let Some(d) = &self.display {
+        {
+            let d = &self.display;
             out.push(NamedBuffer::new(
                 "accumulate.upsampled.direct",
                 &d.direct.texture,
                 BufferKind::Rgb,
-                "direct irradiance at display resolution, shaded from upsampled O_p (PG07 sec. 4.2)",
+                "direct irradiance at display resolution, e = O_p T upsampled and shaded with the display normal (PG07 sec. 4.2)",
             ));
             out.push(NamedBuffer::new(
                 "accumulate.upsampled.indirect",

@@ -13,13 +13,15 @@ const COMMON: &str = include_str!("common.wgsl");
 const SH: &str = include_str!("sh.wgsl");
 const PROXY_TERMS: &str = include_str!("proxy_terms.wgsl");
 const SHADE: &str = include_str!("shade.wgsl");
+/// The coarse samples the resolve reads (`CoarseSample`).
+const COARSE_SAMPLE: &str = include_str!("coarse_sample.wgsl");
 /// The splats' vertex stage and receiver bindings.
 pub(crate) const SPLAT: &str = include_str!("splat.wgsl");
 
 /// The full source of a pass: the shared snippets, then `parts`.
 #[must_use]
 pub(crate) fn source(parts: &[&str]) -> String {
-    [COMMON, SH, TABLES, PRODUCTS, PROXY_TERMS, SHADE]
+    [COMMON, SH, TABLES, PRODUCTS, PROXY_TERMS, SHADE, COARSE_SAMPLE]
         .iter()
         .chain(parts)
         .copied()
@@ -38,6 +40,7 @@ pub(crate) fn module(device: &wgpu::Device, label: &str, parts: &[&str]) -> wgpu
 
 #[cfg(test)]
 mod tests {
+    use super::super::resolve;
     use super::*;
 
     /// Every pass's module parses and validates with naga's default (WebGPU) capabilities.
@@ -48,8 +51,9 @@ mod tests {
             ("indirect_splat", &[SPLAT, super::super::indirect_splat::SHADER][..]),
             ("exponentiate", &[super::super::exponentiate::EXPONENTIATE_SHADER][..]),
             ("coarse_shade", &[super::super::exponentiate::COARSE_SHADE_SHADER][..]),
-            ("upsample", &[super::super::upsample::SHADER][..]),
-            ("reshade", &[super::super::upsample::RESHADE_SHADER][..]),
+            ("resolve", &resolve::parts(&[resolve::OUTPUTS, resolve::SHADER])[..]),
+            ("reshade", &resolve::parts(&[resolve::OUTPUTS, resolve::RESHADE_SHADER])[..]),
+            ("resolve_weights", &resolve::parts(&[resolve::WEIGHTS_SHADER])[..]),
         ] {
             let src = source(parts);
             let module = naga::front::wgsl::parse_str(&src)

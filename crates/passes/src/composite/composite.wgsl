@@ -1,9 +1,9 @@
-// Final image: outgoing radiance albedo / pi * (direct + indirect) where a receiver exists
-// (PG07 eq. 10 times the diffuse BRDF), the environment's radiance behind; then exposure,
-// a filmic tone map and sRGB encoding (by the Rgba8UnormSrgb target).
-//
-// Outputs: location 0 = linear beauty (rgb radiance, a = coverage), location 1 = display.
-// Keep in sync with composite/mod.rs (GpuComposite).
+// The final image's arithmetic (PG07 eq. 10 times the diffuse BRDF): outgoing radiance
+// albedo / pi * (direct + indirect) where a receiver exists, the environment's radiance
+// behind; then exposure, a filmic tone map and sRGB encoding. Functions only: the resolve
+// (`accumulate/resolve/`) declares `composite` (a `Composite` uniform), `env_image` and
+// `env_sampler` and calls `final_radiance` and `display_color` per display pixel.
+// Keep `Composite` in sync with composite/mod.rs (GpuComposite).
 
 struct Composite {
     world_from_clip: mat4x4<f32>,
@@ -12,19 +12,11 @@ struct Composite {
     // x = exposure scale 2^EV, y = background radiance scale, z = cos(rotation),
     // w = sin(rotation) of the environment about +Y.
     exposure_env: vec4<f32>,
-    // x = display width, y = height (pixels); zw unused.
+    // x = display width, y = height (pixels); z = receiver-buffer width, w = height (texels).
     size: vec4<f32>,
     // Order-4 SH radiance of the environment, rgb per coefficient (index l*l + l + m).
     sh: array<vec4<f32>, 16>,
 }
-
-@group(0) @binding(0) var<uniform> params: Composite;
-@group(0) @binding(1) var receiver_position: texture_2d<f32>;
-@group(0) @binding(2) var receiver_albedo: texture_2d<f32>;
-@group(0) @binding(3) var direct: texture_2d<f32>;
-@group(0) @binding(4) var indirect: texture_2d<f32>;
-@group(0) @binding(5) var env_image: texture_2d<f32>;
-@group(0) @binding(6) var env_sampler: sampler;
 
 const PI: f32 = 3.14159265358979;
 
@@ -35,39 +27,28 @@ override BACKGROUND: u32 = 2u;
 const BACKGROUND_BLACK: u32 = 0u;
 const BACKGROUND_SH: u32 = 1u;
 
-struct VertexOut {
-    @builtin(position) clip: vec4<f32>,
-}
-
-// One triangle covering the screen.
-@vertex
-fn vs(@builtin(vertex_index) index: u32) -> VertexOut {
-    let uv = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
-    return VertexOut(vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0));
-}
-
-// Real SH basis, bands 0-3, Condon-Shortley phase (NOTES.md section 8), summed term by
+// Real SH basis, bands 0-3, Condon-Shortley phase (the README's conventions), summed term by
 // term (a private array indexed in a loop spills to memory on some drivers).
 fn sh_radiance(d: vec3<f32>) -> vec3<f32> {
     let x = d.x;
     let y = d.y;
     let z = d.z;
-    var sum = params.sh[0].rgb * 0.2820947918;
-    sum += params.sh[1].rgb * (-0.4886025119 * y);
-    sum += params.sh[2].rgb * (0.4886025119 * z);
-    sum += params.sh[3].rgb * (-0.4886025119 * x);
-    sum += params.sh[4].rgb * (1.0925484306 * x * y);
-    sum += params.sh[5].rgb * (-1.0925484306 * y * z);
-    sum += params.sh[6].rgb * (0.3153915653 * (3.0 * z * z - 1.0));
-    sum += params.sh[7].rgb * (-1.0925484306 * x * z);
-    sum += params.sh[8].rgb * (0.5462742153 * (x * x - y * y));
-    sum += params.sh[9].rgb * (-0.5900435899 * y * (3.0 * x * x - y * y));
-    sum += params.sh[10].rgb * (2.8906114426 * x * y * z);
-    sum += params.sh[11].rgb * (-0.4570457995 * y * (5.0 * z * z - 1.0));
-    sum += params.sh[12].rgb * (0.3731763326 * z * (5.0 * z * z - 3.0));
-    sum += params.sh[13].rgb * (-0.4570457995 * x * (5.0 * z * z - 1.0));
-    sum += params.sh[14].rgb * (1.4453057213 * z * (x * x - y * y));
-    sum += params.sh[15].rgb * (-0.5900435899 * x * (x * x - 3.0 * y * y));
+    var sum = composite.sh[0].rgb * 0.2820947918;
+    sum += composite.sh[1].rgb * (-0.4886025119 * y);
+    sum += composite.sh[2].rgb * (0.4886025119 * z);
+    sum += composite.sh[3].rgb * (-0.4886025119 * x);
+    sum += composite.sh[4].rgb * (1.0925484306 * x * y);
+    sum += composite.sh[5].rgb * (-1.0925484306 * y * z);
+    sum += composite.sh[6].rgb * (0.3153915653 * (3.0 * z * z - 1.0));
+    sum += composite.sh[7].rgb * (-1.0925484306 * x * z);
+    sum += composite.sh[8].rgb * (0.5462742153 * (x * x - y * y));
+    sum += composite.sh[9].rgb * (-0.5900435899 * y * (3.0 * x * x - y * y));
+    sum += composite.sh[10].rgb * (2.8906114426 * x * y * z);
+    sum += composite.sh[11].rgb * (-0.4570457995 * y * (5.0 * z * z - 1.0));
+    sum += composite.sh[12].rgb * (0.3731763326 * z * (5.0 * z * z - 3.0));
+    sum += composite.sh[13].rgb * (-0.4570457995 * x * (5.0 * z * z - 1.0));
+    sum += composite.sh[14].rgb * (1.4453057213 * z * (x * x - y * y));
+    sum += composite.sh[15].rgb * (-0.5900435899 * x * (x * x - 3.0 * y * y));
     return max(sum, vec3<f32>(0.0));
 }
 
@@ -78,15 +59,15 @@ fn environment(d: vec3<f32>) -> vec3<f32> {
     if (BACKGROUND == BACKGROUND_SH) {
         return sh_radiance(d);
     }
-    let c = params.exposure_env.z;
-    let s = params.exposure_env.w;
+    let c = composite.exposure_env.z;
+    let s = composite.exposure_env.w;
     // R_y(-a) = [[c, 0, -s], [0, 1, 0], [s, 0, c]] applied to d.
     let src = vec3<f32>(c * d.x - s * d.z, d.y, s * d.x + c * d.z);
     let u = 0.5 + atan2(src.x, -src.z) / (2.0 * PI);
     let v = acos(clamp(src.y, -1.0, 1.0)) / PI;
     // Explicit LOD: the u seam would make implicit derivatives pick the smallest mip.
     return textureSampleLevel(env_image, env_sampler, vec2<f32>(u, v), 0.0).rgb
-        * params.exposure_env.y;
+        * composite.exposure_env.y;
 }
 
 // ACES filmic tone map, Stephen Hill's fit of the RRT + ODT ("ACESFitted", BakingLab,
@@ -112,35 +93,33 @@ fn aces_fitted(color: vec3<f32>) -> vec3<f32> {
     return clamp(output * rrt_and_odt_fit(input * color), vec3<f32>(0.0), vec3<f32>(1.0));
 }
 
-struct FragmentOut {
-    @location(0) beauty: vec4<f32>,
-    @location(1) display: vec4<f32>,
+// The standard sRGB transfer function (IEC 61966-2-1), per channel, for a linear value in
+// [0, 1]: the resolve writes an `Rgba8Unorm` storage texture that is shown through an
+// `Rgba8UnormSrgb` view (storage textures cannot be sRGB).
+fn srgb_encode(c: vec3<f32>) -> vec3<f32> {
+    let low = c * 12.92;
+    let high = 1.055 * pow(c, vec3<f32>(1.0 / 2.4)) - 0.055;
+    return select(high, low, c <= vec3<f32>(0.0031308));
 }
 
-@fragment
-fn fs(in: VertexOut) -> FragmentOut {
-    let pixel = vec2<i32>(in.clip.xy);
-    let position = textureLoad(receiver_position, pixel, 0);
-    var radiance: vec3<f32>;
-    var coverage = 0.0;
-    if (position.w > 0.5) {
-        let albedo = textureLoad(receiver_albedo, pixel, 0).rgb;
-        let irradiance = textureLoad(direct, pixel, 0).rgb + textureLoad(indirect, pixel, 0).rgb;
-        radiance = albedo * irradiance / PI;
-        coverage = 1.0;
-    } else if (BACKGROUND != BACKGROUND_BLACK) {
+// The radiance of display pixel `pixel`: albedo / pi * irradiance where it holds a receiver,
+// else the environment seen through the pixel centre (BACKGROUND).
+fn final_radiance(pixel: vec2<i32>, receiver: bool, albedo: vec3<f32>, irradiance: vec3<f32>) -> vec3<f32> {
+    var background = vec3<f32>(0.0);
+    if (BACKGROUND != BACKGROUND_BLACK) {
         // The view ray through the pixel centre.
         let ndc = vec2<f32>(
-            in.clip.x / params.size.x * 2.0 - 1.0,
-            1.0 - in.clip.y / params.size.y * 2.0,
+            (f32(pixel.x) + 0.5) / composite.size.x * 2.0 - 1.0,
+            1.0 - (f32(pixel.y) + 0.5) / composite.size.y * 2.0,
         );
         // A point on the ray at finite depth (the projection's far plane is at infinity).
-        let p = params.world_from_clip * vec4<f32>(ndc, 0.5, 1.0);
-        let d = normalize(p.xyz / p.w - params.eye.xyz);
-        radiance = environment(d);
-    } else {
-        radiance = vec3<f32>(0.0);
+        let p = composite.world_from_clip * vec4<f32>(ndc, 0.5, 1.0);
+        background = environment(normalize(p.xyz / p.w - composite.eye.xyz));
     }
-    let mapped = aces_fitted(radiance * params.exposure_env.x);
-    return FragmentOut(vec4<f32>(radiance, coverage), vec4<f32>(mapped, 1.0));
+    return select(background, albedo * irradiance / PI, receiver);
+}
+
+// The displayed colour of a radiance: exposure, ACES fit, sRGB encoding; alpha 1.
+fn display_color(radiance: vec3<f32>) -> vec4<f32> {
+    return vec4<f32>(srgb_encode(aces_fitted(radiance * composite.exposure_env.x)), 1.0);
 }

@@ -1,17 +1,24 @@
-// Shading at the receiver buffer (PG07 section 4, passes 5-6): direct = O_p . Ltilde(N_p)
-// (PG07 eq. 10), xi_p (eq. 12) and the normalized indirect irradiance xi_p sum_i (...).
-// A compute pass (see `load_transfer` in shade.wgsl for why), one thread per texel, writing
-// every texel of: direct (rgb, a = 1 where a receiver exists), indirect (likewise), xi (r).
+// Exponentiation and shading at the receiver buffer (PG07 section 4, passes 5-6), the raster
+// path's last coarse pass: O_p = exp*(sum_i O_i^log) with HYB (PG07 eq. 4), the exitance
+// e = O_p T that the resolve interpolates (`coarse_sample.wgsl`; direct = e . H(N_p),
+// PG07 eq. 10), xi_p (eq. 12) and the normalized indirect irradiance xi_p sum_i (...), into
+// one `CoarseSample` per texel. A compute pass (see `load_transfer` in shade.wgsl for why),
+// one thread per texel. With CAPTURE it also writes the inspector's coarse images: direct
+// (rgb, a = 1 where a receiver exists), indirect (likewise) and xi (r).
 
-@group(1) @binding(0) var occlusion0: texture_2d<f32>;
-@group(1) @binding(1) var occlusion1: texture_2d<f32>;
-@group(1) @binding(2) var occlusion2: texture_2d<f32>;
-@group(1) @binding(3) var occlusion3: texture_2d<f32>;
+@group(1) @binding(0) var log_sh0: texture_2d<f32>;
+@group(1) @binding(1) var log_sh1: texture_2d<f32>;
+@group(1) @binding(2) var log_sh2: texture_2d<f32>;
+@group(1) @binding(3) var log_sh3: texture_2d<f32>;
 @group(1) @binding(4) var receiver_normal_depth: texture_2d<f32>;
 @group(1) @binding(5) var indirect_sum: texture_2d<f32>;
-@group(1) @binding(6) var direct_out: texture_storage_2d<rgba32float, write>;
-@group(1) @binding(7) var indirect_out: texture_storage_2d<rgba32float, write>;
-@group(1) @binding(8) var xi_out: texture_storage_2d<r32float, write>;
+@group(1) @binding(6) var<storage, read_write> samples_out: array<CoarseSample>;
+@group(1) @binding(7) var direct_out: texture_storage_2d<rgba32float, write>;
+@group(1) @binding(8) var indirect_out: texture_storage_2d<rgba32float, write>;
+@group(1) @binding(9) var xi_out: texture_storage_2d<r32float, write>;
+
+// 1: also write `direct_out`, `indirect_out` and `xi_out`.
+override CAPTURE: u32 = 0u;
 
 @compute @workgroup_size(8, 8)
 fn coarse_shade(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation_index) local: u32) {
@@ -19,16 +26,27 @@ fn coarse_shade(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_inv
     let size = textureDimensions(receiver_normal_depth);
     let texel = vec2<i32>(min(id.xy, size - 1u));
     let normal_depth = textureLoad(receiver_normal_depth, texel, 0);
-    let a = textureLoad(occlusion0, texel, 0);
-    let o = sh16_from_vec4(a, textureLoad(occlusion1, texel, 0), textureLoad(occlusion2, texel, 0), textureLoad(occlusion3, texel, 0));
-    let direct = direct_irradiance(o, normal_depth.xyz);
+    let log_sum = sh16_from_vec4(
+        textureLoad(log_sh0, texel, 0),
+        textureLoad(log_sh1, texel, 0),
+        textureLoad(log_sh2, texel, 0),
+        textureLoad(log_sh3, texel, 0),
+    );
+    let o = exp_hyb16(log_sum);
+    let e = exitance(o);
     let sum = textureLoad(indirect_sum, texel, 0);
-    let xi = overlap_xi(a.x, sum.w);
+    let xi = overlap_xi(o[0], sum.w);
+    let indirect = sum.xyz * xi;
     if any(id.xy >= size) {
         return;
     }
     let receiver = is_receiver(normal_depth);
-    textureStore(direct_out, texel, select(vec4<f32>(0.0), vec4<f32>(direct, 1.0), receiver));
-    textureStore(indirect_out, texel, select(vec4<f32>(0.0), vec4<f32>(sum.xyz * xi, 1.0), receiver));
-    textureStore(xi_out, texel, vec4<f32>(select(0.0, xi, receiver), 0.0, 0.0, 0.0));
+    samples_out[u32(texel.y) * size.x + u32(texel.x)] =
+        coarse_sample(e, indirect, normal_depth.xyz, normal_depth.w, xi, receiver);
+    if CAPTURE != 0u {
+        let zero = vec4<f32>(0.0);
+        textureStore(direct_out, texel, select(zero, vec4<f32>(direct_from_exitance(e, normal_depth.xyz), 1.0), receiver));
+        textureStore(indirect_out, texel, select(zero, vec4<f32>(indirect, 1.0), receiver));
+        textureStore(xi_out, texel, vec4<f32>(select(0.0, xi, receiver), 0.0, 0.0, 0.0));
+    }
 }

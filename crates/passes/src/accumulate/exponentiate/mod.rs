@@ -1,17 +1,16 @@
-//! Exponentiation and coarse shading: passes 5-6 of NOTES.md section 3, at the resolution
-//! the proxies were accumulated at.
+//! Exponentiation and coarse shading: passes 5-6 of PG07 section 4, at the resolution the
+//! proxies were accumulated at (the raster path's last coarse passes).
 //!
-//! 1. `accumulate.exponentiate`: `O_p = exp*(sum_i O_i^log)` with SHEXP's HYB method (PG07
-//!    eq. 4; `proxygi_core::exp::exp_hyb16` step by step, the configured number of squarings)
-//!    into four `Rgba32Float` targets.
-//! 2. `accumulate.coarse_shade`: direct `O_p . Ltilde(N_p)`, `Ltilde = H(N) * L` (PG07 eq. 10,
-//!    order-4 products), `xi_p` (eq. 12) and the normalized indirect `xi_p sum_i (...)`. A
-//!    compute pass writing storage textures, so that it can keep the lighting's transfer
-//!    matrix in workgroup memory (`load_transfer` in `shade.wgsl`).
-//!
-//! Two passes because the six outputs would need 96 colour-attachment bytes per sample, over
-//! the 64 the device is asked for (four `Rgba32Float` targets), and because the coarse shading
-//! runs fastest as a compute pass.
+//! 1. `accumulate.coarse_shade`: `O_p = exp*(sum_i O_i^log)` with SHEXP's HYB method (PG07
+//!    eq. 4; `proxygi_core::exp::exp_hyb16` step by step, the configured number of
+//!    squarings), the exitance `e = O_p T` (`coarse_sample.wgsl`; direct `= e . H(N_p)`, PG07
+//!    eq. 10), `xi_p` (eq. 12) and the normalized indirect, written once per texel as a
+//!    `CoarseSample` for the resolve. A compute pass, so that it keeps the lighting's
+//!    transfer matrix in workgroup memory (`load_transfer` in `shade.wgsl`).
+//! 2. On captured frames only (the inspector shows or reads an intermediate), the coarse
+//!    images: `accumulate.exponentiate` writes `O_p` into four `Rgba32Float` targets (a
+//!    fragment pass: colour attachments, as the compute pass may write at most four storage
+//!    textures), and the coarse shading also writes direct, indirect and `xi_p`.
 
 use super::fullscreen;
 use super::target::{
@@ -37,19 +36,31 @@ pub(crate) const XI_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 /// Threads per workgroup side of the coarse shading (`@workgroup_size(8, 8)`).
 const SHADE_TILE: u32 = 8;
 
-/// What the coarse shading pass writes (storage textures).
-pub(crate) struct CoarseShadeTargets<'a> {
+/// The coarse shading's inputs and outputs.
+pub(crate) struct CoarseShadeFrame<'a> {
+    /// The accumulated log visibility, four coefficients per target.
+    pub log_sh: &'a [Target; 4],
+    /// The unnormalized indirect sums (rgb) and omega_p (a).
+    pub indirect_sum: &'a Target,
+    /// The receivers accumulated into.
+    pub receivers: &'a ReceiverTargets,
+    /// One `GpuCoarseSample` per receiver texel, written.
+    pub samples: &'a wgpu::Buffer,
+    /// The coarse images, written on captured frames only: `O_p`, direct, indirect, `xi_p`.
+    pub occlusion: &'a [Target; 4],
     pub direct: &'a Target,
     pub indirect: &'a Target,
     pub xi: &'a Target,
+    /// Whether this frame writes the coarse images.
+    pub capture: bool,
 }
 
-/// The two pipelines.
+/// The exponentiation pipeline and the coarse shading's two (`CAPTURE` 0 and 1).
 #[derive(Debug)]
 pub(crate) struct Exponentiate {
     exponentiate: wgpu::RenderPipeline,
     exponentiate_layout: wgpu::BindGroupLayout,
-    shade: wgpu::ComputePipeline,
+    shade: [wgpu::ComputePipeline; 2],
     shade_layout: wgpu::BindGroupLayout,
 }
 
@@ -57,7 +68,16 @@ impl Exponentiate {
     pub fn new(device: &wgpu::Device, globals: &wgpu::BindGroupLayout) -> Self {
         let exponentiate_layout = textures_layout(device, "exponentiate::textures_layout", 4);
         let mut types = vec![FLOAT_TEXTURE; 6];
-        types.extend([storage_texture(FORMAT), storage_texture(FORMAT), storage_texture(XI_FORMAT)]);
+        types.extend([
+            wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only: false },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            storage_texture(FORMAT),
+            storage_texture(FORMAT),
+            storage_texture(XI_FORMAT),
+        ]);
         let shade_layout =
             layout(device, "coarse_shade::textures_layout", wgpu::ShaderStages::COMPUTE, &types);
         let layout = |label: &str, textures: &wgpu::BindGroupLayout| {
@@ -76,36 +96,38 @@ impl Exponentiate {
             &[target.clone(), target.clone(), target.clone(), target.clone()],
             &[],
         );
-        let shade = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("coarse_shade::pipeline"),
-            layout: Some(&layout("coarse_shade::pipeline_layout", &shade_layout)),
-            module: &super::shader::module(device, "coarse_shade::shader", &[COARSE_SHADE_SHADER]),
-            entry_point: Some("coarse_shade"),
-            compilation_options: wgpu::PipelineCompilationOptions::default(),
-            cache: None,
+        let shade_pipeline_layout = layout("coarse_shade::pipeline_layout", &shade_layout);
+        let shade_module = super::shader::module(device, "coarse_shade::shader", &[COARSE_SHADE_SHADER]);
+        let shade = [0.0, 1.0].map(|capture| {
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("coarse_shade::pipeline"),
+                layout: Some(&shade_pipeline_layout),
+                module: &shade_module,
+                entry_point: Some("coarse_shade"),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants: &[("CAPTURE", capture)],
+                    ..Default::default()
+                },
+                cache: None,
+            })
         });
         Self { exponentiate, exponentiate_layout, shade, shade_layout }
     }
 
-    /// `log_sh` -> `occlusion`, then `occlusion`, `indirect_sum` -> `out`, at `receivers`.
-    #[allow(clippy::too_many_arguments)]
+    /// `log_sh`, `indirect_sum` -> the coarse samples (and, captured, the coarse images).
     pub fn encode(
         &self,
         device: &wgpu::Device,
         encoder: &mut wgpu::CommandEncoder,
         timer: &mut PassTimer,
         globals: &wgpu::BindGroup,
-        log_sh: &[Target; 4],
-        occlusion: &[Target; 4],
-        receivers: &ReceiverTargets,
-        indirect_sum: &Target,
-        out: CoarseShadeTargets<'_>,
+        frame: &CoarseShadeFrame<'_>,
     ) {
-        let views = log_sh.each_ref().map(|t| &t.view);
-        let textures =
-            textures_bind_group(device, "exponentiate::textures", &self.exponentiate_layout, &views);
-        {
-            let attachments = occlusion.each_ref().map(Target::clear_attachment);
+        if frame.capture {
+            let views = frame.log_sh.each_ref().map(|t| &t.view);
+            let textures =
+                textures_bind_group(device, "exponentiate::textures", &self.exponentiate_layout, &views);
+            let attachments = frame.occlusion.each_ref().map(Target::clear_attachment);
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some(EXPONENTIATE_LABEL),
                 color_attachments: &attachments,
@@ -116,35 +138,34 @@ impl Exponentiate {
             });
             fullscreen::draw(&mut pass, &self.exponentiate, globals, &textures);
         }
-        let [o0, o1, o2, o3] = occlusion.each_ref().map(|t| &t.view);
-        let views = [
-            o0,
-            o1,
-            o2,
-            o3,
-            &receivers.normal_depth_view,
-            &indirect_sum.view,
-            &out.direct.view,
-            &out.indirect.view,
-            &out.xi.view,
-        ];
+        // Without capture the images are bound but never written (CAPTURE = 0).
+        let [l0, l1, l2, l3] = frame.log_sh.each_ref().map(|t| wgpu::BindingResource::TextureView(&t.view));
+        let view = |v| wgpu::BindingResource::TextureView(v);
         let textures = bind_group(
             device,
             "coarse_shade::textures",
             &self.shade_layout,
-            views.iter().map(|v| wgpu::BindingResource::TextureView(v)).collect(),
+            vec![
+                l0,
+                l1,
+                l2,
+                l3,
+                view(&frame.receivers.normal_depth_view),
+                view(&frame.indirect_sum.view),
+                frame.samples.as_entire_binding(),
+                view(&frame.direct.view),
+                view(&frame.indirect.view),
+                view(&frame.xi.view),
+            ],
         );
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some(COARSE_SHADE_LABEL),
             timestamp_writes: timer.compute_writes(COARSE_SHADE_LABEL),
         });
-        pass.set_pipeline(&self.shade);
+        pass.set_pipeline(&self.shade[usize::from(frame.capture)]);
         pass.set_bind_group(0, globals, &[]);
         pass.set_bind_group(1, &textures, &[]);
-        pass.dispatch_workgroups(
-            receivers.size.x.div_ceil(SHADE_TILE),
-            receivers.size.y.div_ceil(SHADE_TILE),
-            1,
-        );
+        let size = frame.receivers.size;
+        pass.dispatch_workgroups(size.x.div_ceil(SHADE_TILE), size.y.div_ceil(SHADE_TILE), 1);
     }
 }

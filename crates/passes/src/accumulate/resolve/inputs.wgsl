@@ -1,0 +1,128 @@
+// The display-resolution resolve's inputs (group 1, `Resolve::inputs_layout` in mod.rs) and
+// the bilateral weights of PG07 eq. 11, shared by `resolve.wgsl`, `reshade.wgsl` and
+// `resolve_weights.wgsl`.
+
+@group(1) @binding(0) var<storage, read> coarse_samples: array<CoarseSample>;
+@group(1) @binding(1) var display_normal_depth: texture_2d<f32>;
+@group(1) @binding(2) var display_albedo: texture_2d<f32>;
+@group(1) @binding(3) var display_position: texture_2d<f32>;
+@group(1) @binding(4) var<uniform> composite: Composite;
+@group(1) @binding(5) var env_image: texture_2d<f32>;
+@group(1) @binding(6) var env_sampler: sampler;
+@group(1) @binding(7) var<storage, read_write> fallback_list: FallbackList;
+
+// Display pixels left to `reshade.wgsl`: the first three words are the indirect dispatch's
+// workgroup counts (x grows with the list; y = z = 1), then the count and the pixels
+// (x | y << 16). The header is reset from `LIST_HEADER` (mod.rs) every frame.
+struct FallbackList {
+    groups_x: atomic<u32>,
+    groups_y: u32,
+    groups_z: u32,
+    count: atomic<u32>,
+    pixels: array<u32>,
+}
+
+const UPSAMPLE_BILINEAR: u32 = 1u;
+
+// The fallback of unmatched display pixels (`Fallback`): 0 reshade from scratch, 1
+// interpolate the shaded coarse results.
+override FALLBACK: u32 = 0u;
+const FALLBACK_RESHADE: u32 = 0u;
+const FALLBACK_INTERPOLATE_SHADED: u32 = 1u;
+
+// One receiver-buffer sample, unpacked from its `CoarseSample`.
+struct CoarseTap {
+    e: array<vec3<f32>, 9>,
+    indirect: vec3<f32>,
+    n: vec3<f32>,
+    // Eye-space depth z_i; 0 where the texel holds no receiver.
+    z: f32,
+}
+
+// The receiver-buffer size in texels.
+fn coarse_size() -> vec2<i32> {
+    return vec2<i32>(composite.size.zw);
+}
+
+// The sample at receiver texel `texel` (inside the buffer).
+fn load_tap(texel: vec2<i32>) -> CoarseTap {
+    let w = coarse_samples[u32(texel.y * coarse_size().x + texel.x)].words;
+    return CoarseTap(
+        array<vec3<f32>, 9>(w[0].xyz, w[1].xyz, w[2].xyz, w[3].xyz, w[4].xyz, w[5].xyz, w[6].xyz, w[7].xyz, w[8].xyz),
+        vec3<f32>(w[0].w, w[1].w, w[2].w),
+        vec3<f32>(w[3].w, w[4].w, w[5].w),
+        w[6].w,
+    );
+}
+
+// x^32 by five squarings (pow(0, 32) is undefined in WGSL).
+fn pow32(x: f32) -> f32 {
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let x8 = x4 * x4;
+    let x16 = x8 * x8;
+    return x16 * x16;
+}
+
+// The weights of the 2x2 block (taps (0,0), (1,0), (0,1), (1,1)) at a display pixel.
+struct BlockWeights {
+    // Unnormalized w_i = w_i^b w_i^N w_i^z (PG07 eq. 11; w_i^b alone in bilinear mode).
+    w: vec4<f32>,
+    // The bilinear weights w_i^b, 0 for a tap without a receiver.
+    wb: vec4<f32>,
+}
+
+// Eq. 11 at a display pixel of normal n and depth z whose block position is f in [0, 1]^2,
+// against the taps' normals and depths `nz` (xyz = N_i, w = z_i). The depth weight is
+// eps / (eps + |z_p - z_i|), eq. 11's times eps = depth_epsilon z_p, so that every factor
+// lies in [0, 1] (the normalized interpolation is unchanged).
+fn block_weights(f: vec2<f32>, n: vec3<f32>, z: f32, nz: array<vec4<f32>, 4>) -> BlockWeights {
+    let eps = max(params.depth_epsilon * abs(z), 1e-6);
+    let bilinear = vec4<f32>((1.0 - f.x) * (1.0 - f.y), f.x * (1.0 - f.y), (1.0 - f.x) * f.y, f.x * f.y);
+    let has = vec4<f32>(
+        select(0.0, 1.0, nz[0].w > 0.0),
+        select(0.0, 1.0, nz[1].w > 0.0),
+        select(0.0, 1.0, nz[2].w > 0.0),
+        select(0.0, 1.0, nz[3].w > 0.0),
+    );
+    let wb = bilinear * has;
+    let wn = vec4<f32>(
+        pow32(max(dot(n, nz[0].xyz), 0.0)),
+        pow32(max(dot(n, nz[1].xyz), 0.0)),
+        pow32(max(dot(n, nz[2].xyz), 0.0)),
+        pow32(max(dot(n, nz[3].xyz), 0.0)),
+    );
+    let wz = eps / (eps + abs(vec4<f32>(z) - vec4<f32>(nz[0].w, nz[1].w, nz[2].w, nz[3].w)));
+    let w = select(wb * wn * wz, wb, params.upsample == UPSAMPLE_BILINEAR);
+    return BlockWeights(w, wb);
+}
+
+// Whether a display receiver with unnormalized weight sum `total` takes the fallback.
+fn takes_fallback(receiver: bool, total: f32) -> bool {
+    return receiver && select(total < params.fallback_threshold, total <= 0.0, params.upsample == UPSAMPLE_BILINEAR);
+}
+
+// 1 / total, or 0 when total is 0.
+fn safe_inverse(total: f32) -> f32 {
+    return select(0.0, 1.0 / total, total > 0.0);
+}
+
+// The receiver-buffer block whose 2x2 taps a display pixel interpolates: receiver texel
+// (i, j) is centred on display coordinates (i + 1/2) k, so display pixel x lies between
+// taps floor(u) and floor(u) + 1 with u = (x + 1/2)/k - 1/2, at fraction f = u - floor(u).
+// Block b (taps b and b + 1, clamped to the buffer) serves display pixels
+// k b + floor(k/2) .. k b + floor(k/2) + k - 1.
+fn block_origin(b: vec2<i32>, k: i32) -> vec2<i32> {
+    return k * b + vec2<i32>(k / 2);
+}
+
+// The four taps' texels of block b, clamped to the buffer.
+fn block_texels(b: vec2<i32>) -> array<vec2<i32>, 4> {
+    let last = coarse_size() - 1;
+    return array<vec2<i32>, 4>(
+        clamp(b, vec2<i32>(0), last),
+        clamp(b + vec2<i32>(1, 0), vec2<i32>(0), last),
+        clamp(b + vec2<i32>(0, 1), vec2<i32>(0), last),
+        clamp(b + vec2<i32>(1, 1), vec2<i32>(0), last),
+    );
+}

@@ -1,0 +1,31 @@
+// The resolve's own intermediates, on demand (captured frames only): per display pixel the
+// four unnormalized weights of its 2x2 block (PG07 eq. 11) and whether it took the fallback,
+// computed exactly as `resolve.wgsl` computes them. One thread per display pixel.
+
+@group(2) @binding(0) var weights_out: texture_storage_2d<rgba32float, write>;
+@group(2) @binding(1) var fallback_out: texture_storage_2d<r32float, write>;
+
+@compute @workgroup_size(8, 8)
+fn resolve_weights(@builtin(global_invocation_id) id: vec3<u32>) {
+    let k = i32(params.scale);
+    let display = vec2<i32>(textureDimensions(display_normal_depth));
+    let pixel = min(vec2<i32>(id.xy), display - 1);
+    let u = (vec2<f32>(pixel) + 0.5) / f32(k) - 0.5;
+    let b = vec2<i32>(floor(u));
+    let texels = block_texels(b);
+    let t0 = load_tap(texels[0]);
+    let t1 = load_tap(texels[1]);
+    let t2 = load_tap(texels[2]);
+    let t3 = load_tap(texels[3]);
+    let nz = array<vec4<f32>, 4>(vec4<f32>(t0.n, t0.z), vec4<f32>(t1.n, t1.z), vec4<f32>(t2.n, t2.z), vec4<f32>(t3.n, t3.z));
+    let normal_depth = textureLoad(display_normal_depth, pixel, 0);
+    let receiver = is_receiver(normal_depth);
+    let f = clamp(u - vec2<f32>(b), vec2<f32>(0.0), vec2<f32>(1.0));
+    let weights = block_weights(f, normal_depth.xyz, normal_depth.w, nz);
+    let total = weights.w.x + weights.w.y + weights.w.z + weights.w.w;
+    if any(vec2<i32>(id.xy) >= display) {
+        return;
+    }
+    textureStore(weights_out, pixel, select(vec4<f32>(0.0), weights.w, receiver));
+    textureStore(fallback_out, pixel, vec4<f32>(select(0.0, 1.0, takes_fallback(receiver, total)), 0.0, 0.0, 0.0));
+}
