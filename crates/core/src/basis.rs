@@ -1,8 +1,12 @@
-//! The real spherical-harmonics basis of the whole project (NOTES.md section 8).
+//! The real spherical-harmonics basis of the whole project, and its conventions in one place
+//! (docs/method.md section 2).
 //!
 //! Real orthonormal SH with the Condon-Shortley phase, evaluated directly on world-space unit
 //! vectors `(x, y, z)`; the polar axis of the basis is world +Z. Coefficient `(l, m)` lives at
-//! index `l*l + l + m` ([`sh_index`]); order `n` means bands `0..n`, `n*n` coefficients.
+//! index `l*l + l + m` ([`sh_index`]; its band is [`band_of`]); order `n` means bands `0..n`,
+//! `n*n` coefficients. [`band_factor`] (and [`BAND_FACTORS`] for bands 0-3) is the factor
+//! `sqrt(4 pi/(2l+1))` of PG07 eq. 7 and 8; [`SQRT_4PI`] is the DC coefficient of the
+//! constant 1 (PG07 eq. 3).
 //!
 //! With `z = cos(theta)`, `x + i y = sin(theta) e^{i phi}` and
 //! `K_lm = sqrt((2l+1)/(4 pi) * (l-|m|)!/(l+|m|)!)`:
@@ -19,6 +23,7 @@
 //! against it.
 
 use glam::{DVec3, Vec3};
+use std::f64::consts::PI;
 
 /// Highest order [`sh_eval`] supports (bands `0..MAX_ORDER`). Beyond it the factorial ratios
 /// in `K_lm` are still finite, but nothing in the project needs more and the recurrence is
@@ -30,6 +35,35 @@ pub const MAX_ORDER: usize = 16;
 pub const fn sh_index(l: u32, m: i32) -> usize {
     ((l * l + l) as i32 + m) as usize
 }
+
+/// Band `l` of the coefficient at index `i = l*l + l + m` (the inverse of [`sh_index`] in
+/// `l`): `floor(sqrt(i))`, exactly.
+#[inline]
+#[must_use]
+pub const fn band_of(i: usize) -> usize {
+    i.isqrt()
+}
+
+/// `sqrt(4 pi/(2l+1))`, the factor of PG07 eq. 7 (convolution with a zonal kernel,
+/// `(f conv g)_lm = sqrt(4 pi/(2l+1)) g_l f_lm`) and eq. 8 (rotation of a zonal function,
+/// `rot(g, z')_lm = sqrt(4 pi/(2l+1)) g_l y_lm(z')`), for any band `l`.
+#[must_use]
+pub fn band_factor(l: usize) -> f64 {
+    (4.0 * PI / (2 * l + 1) as f64).sqrt()
+}
+
+/// [`band_factor`] of bands 0-3, the bands the shader uses: `sqrt(4 pi)`, `sqrt(4 pi/3)`,
+/// `sqrt(4 pi/5)`, `sqrt(4 pi/7)`. The f32 paths use these rounded to f32 (`as f32`, correctly
+/// rounded, as the WGSL constants are).
+pub const BAND_FACTORS: [f64; 4] =
+    [3.544_907_701_811_032, 2.046_653_415_892_977, 1.585_330_919_042_404_3, 1.339_849_171_381_357_6];
+
+/// `sqrt(4 pi)`: the DC coefficient of the SH vector `1` of the constant function 1 (PG07
+/// eq. 3: `1 = (sqrt(4 pi), 0, ..., 0)`), so `omega_i = sqrt(4 pi) (V_i)_0`.
+pub const SQRT_4PI: f64 = BAND_FACTORS[0];
+
+/// `1/sqrt(4 pi) = y_00`: a DC coefficient `f_0` is the constant `f_0/sqrt(4 pi)`.
+pub const INV_SQRT_4PI: f64 = C0;
 
 /// Order (number of bands) of a coefficient vector of length `len`, if `len` is a square.
 #[must_use]
@@ -47,7 +81,7 @@ pub(crate) fn order_from_len(len: usize) -> usize {
     order_of_len(len).unwrap_or_else(|| panic!("SH vector length {len} is not a perfect square"))
 }
 
-// Normalization constants of bands 0-3 (NOTES.md section 8), as products sqrt(2) K_lm times
+// Normalization constants of bands 0-3 (docs/method.md section 2), as products sqrt(2) K_lm times
 // the integer coefficient of the Cartesian polynomial of P_l^m(z) sin^m(theta) cos/sin(m phi):
 //   y00        = sqrt(1/(4pi))                                   = 0.28209479177387814
 //   y1m        : sqrt(3/(4pi)) (-y, z, -x)                        = 0.4886025119029199
@@ -145,7 +179,7 @@ pub fn sh16_f64(d: DVec3) -> [f64; 16] {
 pub fn k_lm(l: usize, m: usize) -> f64 {
     // (l-m)!/(l+m)! as the reciprocal of the product (l-m+1) ... (l+m): no overflow.
     let ratio: f64 = ((l - m + 1)..=(l + m)).map(|k| 1.0 / k as f64).product();
-    ((2 * l + 1) as f64 / (4.0 * std::f64::consts::PI) * ratio).sqrt()
+    ((2 * l + 1) as f64 / (4.0 * PI) * ratio).sqrt()
 }
 
 /// All coefficients of order `order` (bands `0..order`) at the unit vector `d`, written to
@@ -207,7 +241,7 @@ mod tests {
     use super::*;
     use crate::quadrature::SphereQuadrature;
     use proptest::prelude::*;
-    use std::f64::consts::{PI, TAU};
+    use std::f64::consts::TAU;
 
     /// Gram matrix `integral y_i y_j` by a quadrature exact for degree `2(order-1)`.
     fn gram(order: usize, eval: impl Fn(DVec3) -> Vec<f64>) -> Vec<f64> {
@@ -250,6 +284,18 @@ mod tests {
         assert_identity(&gram(MAX_ORDER, |d| sh_eval_vec(MAX_ORDER, d)), MAX_ORDER * MAX_ORDER, 1e-12);
     }
 
+    // The f64 constants against the formula: rounding only. Their f32 roundings are within
+    // half an ulp (1.2e-7 at these magnitudes).
+    #[test]
+    fn band_factors_match_formula() {
+        for (l, f) in BAND_FACTORS.iter().enumerate() {
+            assert!((f - band_factor(l)).abs() < 1e-15, "band {l}");
+            assert!((f64::from(*f as f32) - band_factor(l)).abs() < 1.2e-7, "band {l}");
+        }
+        assert!((SQRT_4PI - (4.0 * PI).sqrt()).abs() < 1e-15);
+        assert!((INV_SQRT_4PI * SQRT_4PI - 1.0).abs() < 1e-15);
+    }
+
     #[test]
     fn index_matches_band_layout() {
         assert_eq!(sh_index(0, 0), 0);
@@ -257,6 +303,11 @@ mod tests {
         assert_eq!(sh_index(2, 2), 8);
         assert_eq!(sh_index(3, -3), 9);
         assert_eq!(sh_index(3, 3), 15);
+        for l in 0..MAX_ORDER as u32 {
+            for m in -(l as i32)..=l as i32 {
+                assert_eq!(band_of(sh_index(l, m)), l as usize);
+            }
+        }
         assert_eq!(order_of_len(16), Some(4));
         assert_eq!(order_of_len(10), None);
     }
@@ -317,7 +368,7 @@ mod tests {
             let (ya, yb) = (sh_eval_vec(MAX_ORDER, a), sh_eval_vec(MAX_ORDER, b));
             for l in 0..MAX_ORDER {
                 let dot: f64 = (l * l..(l + 1) * (l + 1)).map(|i| ya[i] * yb[i]).sum();
-                let want = (2 * l + 1) as f64 / (4.0 * std::f64::consts::PI) * crate::zonal::legendre_p(l, a.dot(b));
+                let want = (2 * l + 1) as f64 / (4.0 * PI) * crate::zonal::legendre_p(l, a.dot(b));
                 prop_assert!((dot - want).abs() < 1e-12, "band {l}: {dot} vs {want}");
             }
         }

@@ -1,4 +1,5 @@
-//! The expansion factor `eta` of the sphere of influence (PG07 section 4.1; NOTES.md section 3).
+//! The expansion factor `eta` of the sphere of influence (PG07 section 4.1; docs/method.md
+//! section 7).
 //!
 //! A proxy of radius `r` is splatted over receivers within `eta r` of its centre, i.e. where
 //! its half-angle sine `alpha = sin(theta) = r/d` is at least `1/eta`; smaller-looking proxies
@@ -45,11 +46,11 @@
 use glam::DVec3;
 use serde::Serialize;
 
+use crate::basis::{band_factor, k_lm};
 use crate::exp::{exp_reference, gaunt, sh_one};
-
 use crate::indirect::{d_exact, exact_operator};
 use crate::log::{log_visibility_zh, zh_along_z, zonal_part};
-use crate::zonal::{band_factor, clamped_cosine_zh, legendre_p, rotate_zh, sphere_visibility_zh};
+use crate::zonal::{clamped_cosine_zh, legendre_p, rotate_zh, sphere_visibility_zh};
 
 /// One expansion factor and where it comes from.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -130,8 +131,8 @@ pub struct EtaIndirectReport {
 /// is 1: ZH `s sqrt((2l+1)/(4 pi))` (a delta at +z projected), `s = 1 / sum_l delta_l g_l`.
 #[must_use]
 pub fn peakiest_light_zh(order: usize) -> Vec<f64> {
-    let delta: Vec<f64> =
-        (0..order).map(|l| ((2 * l + 1) as f64 / (4.0 * std::f64::consts::PI)).sqrt()).collect();
+    // y_l0(+z) = K_l0: the delta at +z projected.
+    let delta: Vec<f64> = (0..order).map(|l| k_lm(l, 0)).collect();
     let shade: f64 = delta.iter().zip(clamped_cosine_zh(order)).map(|(d, g)| d * g).sum();
     delta.iter().map(|d| d / shade).collect()
 }

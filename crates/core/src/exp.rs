@@ -1,5 +1,5 @@
 //! The SH exponential `exp*` of PG07 eq. 4 (`O_p ~= exp*(sum_i O_i^log)`), as SHEXP
-//! (Ren et al. 2006, section 5) defines and approximates it (NOTES.md section 6).
+//! (Ren et al. 2006, section 5) defines and approximates it (docs/method.md section 3).
 //!
 //! With `M_f` the (symmetric) product matrix of `f`, `(M_f)_ik = sum_j Gamma_ijk f_j`,
 //! `exp*(f) = exp(M_f) 1`, where `1 = (sqrt(4 pi), 0, ..., 0)` is the SH vector of the constant
@@ -20,17 +20,11 @@
 
 use std::sync::OnceLock;
 
-use crate::basis::order_from_len;
+use crate::basis::{order_from_len, INV_SQRT_4PI, SQRT_4PI};
 use crate::gaunt::{Gaunt, GAUNT_MAX_ORDER};
 use crate::lut::Lut;
 use crate::ol::OlTable;
 use crate::product::square16;
-
-/// `sqrt(4 pi)`: the DC coefficient of the constant function 1.
-pub const SQRT_4PI: f64 = 3.544_907_701_811_032;
-
-/// `1/sqrt(4 pi) = y_00`: a DC coefficient `f_0` is the constant `f_0/sqrt(4 pi)`.
-pub const INV_SQRT_4PI: f64 = 0.282_094_791_773_878_14;
 
 /// The Gaunt tensor of `order`, built once per process.
 ///

@@ -285,13 +285,13 @@ mod tests {
                 assert!((g.value(0, j, k) - want).abs() < 1e-15);
             }
         }
-        // Gamma_{10, 10, 20} = integral y10^2 y20 = sqrt(5/pi)/(2*... ) closed form:
-        // y10^2 = (3/(4pi)) z^2 and integral z^2 y20 = sqrt(5/(16pi)) * (3*4pi/5 - 4pi/3)
-        // = sqrt(5/(16pi)) * 16pi/15, so the entry is 3/(4pi) * sqrt(5/(16pi)) * 16pi/15.
+        // Gamma_{10, 10, 20} = integral y10^2 y20 in closed form: y10^2 = (3/(4pi)) z^2 and
+        // integral z^2 y20 = sqrt(5/(16pi)) * (3*4pi/5 - 4pi/3) = sqrt(5/(16pi)) * 16pi/15, so
+        // the entry is 3/(4pi) * sqrt(5/(16pi)) * 16pi/15 = 1/sqrt(5 pi).
         let want = 3.0 / (4.0 * PI) * (5.0 / (16.0 * PI)).sqrt() * 16.0 * PI / 15.0;
         assert!((g.value(2, 2, 6) - want).abs() < 1e-15);
         // Fully symmetric, and odd total degree vanishes (parity: l1 + l2 + l3 even).
-        let band = |i: usize| (i as f64).sqrt().floor() as usize;
+        let band = crate::basis::band_of;
         for &(i, j, k, v) in &g.entries {
             assert_eq!(g.value(j as usize, k as usize, i as usize), v);
             assert_eq!((band(i as usize) + band(j as usize) + band(k as usize)) % 2, 0);

@@ -22,7 +22,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::exp::{dc_free_norm, dc_isolate, INV_SQRT_4PI};
+use crate::basis::INV_SQRT_4PI;
+use crate::exp::{dc_free_norm, dc_isolate};
 use crate::log::{log_visibility_zh, zh_along_z};
 use crate::lut::Lut;
 use crate::zonal::sphere_occlusion_zh;

@@ -1,11 +1,12 @@
-//! The per-point shader of PG07 eq. 10 on the CPU: the reference the GPU passes are tested
-//! against, and the whole of the vertex-based (SHEXP-style) baseline.
+//! The per-point shader of PG07 eq. 10 on the CPU: the reference the GPU passes (the
+//! image-space accumulation and the vertex baseline alike) are tested against, and the
+//! evaluation's exact-visibility reference. Derivations: docs/method.md sections 3-7.
 //!
 //! For a receiver `p` with unit normal `N`:
 //!
-//! 1. **Coverage oracle** (PG07 section 4.1): proxy `i` contributes shadow iff
-//!    `|p - c_i| < eta_shadow r_i`, indirect light iff `|p - c_i| < eta_indirect r_i`. The
-//!    test uses the *original* sphere, because the GPU splats the original sphere of
+//! 1. **Coverage oracle** (PG07 section 4.1, [`crate::influence`]): proxy `i` contributes
+//!    shadow iff `|p - c_i| < eta_shadow r_i`, indirect light iff `|p - c_i| < eta_indirect r_i`.
+//!    The test uses the *original* sphere, because the GPU splats the original sphere of
 //!    influence; the replacement rules ([`crate::rules`], when enabled) then modify or drop the
 //!    proxy, and everything after uses the replaced sphere (for shadow and indirect alike; its
 //!    albedo stays the proxy's).
@@ -31,7 +32,9 @@
 //! [`shade_point`] is f32 in the GPU's order of operations; [`shade_point_f64`] runs the same
 //! algorithm on the same tables (sampled with [`Lut::sample_f64`]) in f64; [`shade_point_exact`]
 //! replaces the log/exp with exact per-proxy visibility products and the tables with exact
-//! per-proxy vectors, isolating the SH-truncation error from the exponential's.
+//! per-proxy vectors, isolating the SH-truncation error from the exponential's. Steps 1-2's
+//! geometry (oracle, rules, direction, `alpha`) is one function for all three
+//! ([`ProxyView`]).
 
 // The loops index several SH vectors and matrices by the same band/coefficient number, as the
 // formulas do; iterator chains would hide that.
@@ -39,32 +42,24 @@
 
 use glam::{DMat3, DQuat, DVec3, Mat3, Quat, Vec3};
 
-use crate::basis::{sh16_f64, sh9, sh9_f64};
+use crate::basis::{band_of, sh9, sh9_f64, BAND_FACTORS, SQRT_4PI};
 use crate::indirect::{
-    apply_exact, apply_exact_f32, d_exact, d_paper_fit, d_paper_fit_f32, exact_operator_packed, solid_angle,
-    xi, xi_f32, zh3_dot_rotated_f32, CLAMPED_COSINE_ZH3, ZH_ROTATION_SCALE3,
+    apply_exact, apply_exact_f64, d_exact, d_paper_fit, d_paper_fit_f64, exact_operator_packed, solid_angle,
+    xi, xi_f64, CLAMPED_COSINE_ZH3,
 };
+use crate::influence::{in_sphere_of_influence, in_sphere_of_influence_f64};
 use crate::lut::Lut;
 use crate::product::{mul16, mul16_f64, square16_f64};
 use crate::proxy::{IndirectOperator, Proxy, ShadeParams};
 use crate::rotation::ShRotation;
 use crate::rules::{apply_rules, apply_rules_f64};
 use crate::shading_tables::ShadingTables;
-use crate::zonal::{rotate_zh3, rotate_zh4, sphere_visibility_zh, zh_dot_rotated};
-
-/// `sqrt(4 pi / (2l + 1))` for bands 0-3 (PG07 eq. 7-8).
-const ZH_SCALE4: [f64; 4] = [
-    ZH_ROTATION_SCALE3[0],
-    ZH_ROTATION_SCALE3[1],
-    ZH_ROTATION_SCALE3[2],
-    1.339_849_171_381_357_6, // sqrt(4 pi / 7)
-];
-
-/// Band of each of the 16 coefficients.
-const BAND: [usize; 16] = [0, 1, 1, 1, 2, 2, 2, 2, 2, 3, 3, 3, 3, 3, 3, 3];
+use crate::zonal::{
+    rotate_zh3, rotate_zh4, rotate_zh4_f64, sphere_visibility_zh, zh3_dot_rotated, zh_dot_rotated,
+};
 
 /// Distant lighting: radiance `L` (order 4, RGB) and its irradiance `Lhat = L conv g_cos`
-/// (order 3, RGB; PG07 section 3), computed once.
+/// (order 3, RGB; PG07 section 3, eq. 7), computed once.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Lighting {
     sh: [Vec3; 16],
@@ -76,8 +71,8 @@ impl Lighting {
     #[must_use]
     pub fn new(sh: [Vec3; 16]) -> Self {
         let irradiance = std::array::from_fn(|k| {
-            let l = BAND[k];
-            sh[k] * (ZH_ROTATION_SCALE3[l] * CLAMPED_COSINE_ZH3[l]) as f32
+            let l = band_of(k);
+            sh[k] * (BAND_FACTORS[l] * CLAMPED_COSINE_ZH3[l]) as f32
         });
         Self { sh, irradiance }
     }
@@ -97,8 +92,8 @@ impl Lighting {
     /// Irradiance SH in f64, from the f64 radiance (not the rounded f32 `Lhat`).
     fn irradiance_f64(&self) -> [DVec3; 9] {
         std::array::from_fn(|k| {
-            let l = BAND[k];
-            self.sh[k].as_dvec3() * (ZH_ROTATION_SCALE3[l] * CLAMPED_COSINE_ZH3[l])
+            let l = band_of(k);
+            self.sh[k].as_dvec3() * (BAND_FACTORS[l] * CLAMPED_COSINE_ZH3[l])
         })
     }
 }
@@ -146,17 +141,68 @@ pub struct PointShadeF64 {
     pub unshadowed: DVec3,
 }
 
+/// One proxy as one receiver sees it (module doc, steps 1-2): the accumulations the coverage
+/// oracle admits it to, and the sphere it is shaded with after the replacement rules.
+struct ProxyView<V, S> {
+    /// Inside the shadow sphere of influence, and the log is needed (shadows, or indirect
+    /// light's `xi`).
+    in_shadow: bool,
+    /// Inside the indirect sphere of influence, and indirect light is on.
+    in_indirect: bool,
+    /// Unit direction from the receiver to the (replaced) centre; `N` where they coincide.
+    dir: V,
+    /// `sin(theta) = min(r/d, 1)` of the (replaced) sphere (PG07 eq. 1).
+    alpha: S,
+}
+
+/// [`ProxyView`] of the sphere `(center, radius)`, in the float type `$float` with its oracle
+/// and rules; `None` when the oracle rejects it or the rules drop it.
+macro_rules! proxy_view_impl {
+    ($p:expr, $n:expr, $center:expr, $radius:expr, $params:expr, $float:ty, $oracle:ident, $rules:ident) => {{
+        let (p, n, c0, r0, params): (_, _, _, $float, &ShadeParams) = ($p, $n, $center, $radius, $params);
+        let indirect_on = params.indirect != IndirectOperator::Off;
+        let log_needed = params.shadows || indirect_on;
+        let in_shadow = log_needed && $oracle(p, c0, r0, <$float>::from(params.eta_shadow));
+        let in_indirect = indirect_on && $oracle(p, c0, r0, <$float>::from(params.eta_indirect));
+        let sphere = if !(in_shadow || in_indirect) {
+            None
+        } else if params.replacement_rules {
+            $rules(p, n, c0, r0).resolve(c0, r0)
+        } else {
+            Some((c0, r0))
+        };
+        sphere.map(|(center, radius)| {
+            let offset = center - p;
+            let d = offset.length();
+            let dir = if d > 0.0 { offset / d } else { n };
+            ProxyView { in_shadow, in_indirect, dir, alpha: (radius / d).min(1.0) }
+        })
+    }};
+}
+
+/// [`ProxyView`] in f32, as the GPU's `proxy_view`.
+fn proxy_view(p: Vec3, n: Vec3, proxy: &Proxy, params: &ShadeParams) -> Option<ProxyView<Vec3, f32>> {
+    proxy_view_impl!(p, n, proxy.center, proxy.radius, params, f32, in_sphere_of_influence, apply_rules)
+}
+
+/// [`ProxyView`] in f64.
+fn proxy_view_f64(p: DVec3, n: DVec3, proxy: &Proxy, params: &ShadeParams) -> Option<ProxyView<DVec3, f64>> {
+    let (center, radius) = (proxy.center.as_dvec3(), f64::from(proxy.radius));
+    proxy_view_impl!(p, n, center, radius, params, f64, in_sphere_of_influence_f64, apply_rules_f64)
+}
+
 /// The SH vector of the constant 1 at order 4, f32.
 fn one16() -> [f32; 16] {
     let mut one = [0.0; 16];
-    one[0] = ZH_SCALE4[0] as f32;
+    one[0] = SQRT_4PI as f32;
     one
 }
 
-/// Eq. 8 for an order-4 ZH in f64.
-fn rotate_zh4_f64(zh: &[f64; 4], d: DVec3) -> [f64; 16] {
-    let y = sh16_f64(d);
-    std::array::from_fn(|k| ZH_SCALE4[BAND[k]] * zh[BAND[k]] * y[k])
+/// The SH vector of the constant 1 at order 4, f64.
+fn one16_f64() -> [f64; 16] {
+    let mut one = [0.0; 16];
+    one[0] = SQRT_4PI;
+    one
 }
 
 /// The order-4 clamped cosine `H(N)` (its band 3 vanishes).
@@ -173,7 +219,7 @@ fn clamped_cosine16_f64(n: DVec3) -> [f64; 16] {
 
 fn clamped_cosine9_f64(n: DVec3) -> [f64; 9] {
     let y = sh9_f64(n);
-    std::array::from_fn(|k| ZH_SCALE4[BAND[k]] * CLAMPED_COSINE_ZH3[BAND[k]] * y[k])
+    std::array::from_fn(|k| BAND_FACTORS[band_of(k)] * CLAMPED_COSINE_ZH3[band_of(k)] * y[k])
 }
 
 /// `(O . (H * L_r), O . (H * L_g), O . (H * L_b))` and `H . L`, f32.
@@ -207,7 +253,7 @@ fn band_sums(lhat: &[Vec3; 9], d: Vec3) -> [Vec3; 3] {
     let y = sh9(d);
     let mut b = [Vec3::ZERO; 3];
     for k in 0..9 {
-        b[BAND[k]] += lhat[k] * y[k];
+        b[band_of(k)] += lhat[k] * y[k];
     }
     b
 }
@@ -216,7 +262,7 @@ fn band_sums_f64(lhat: &[DVec3; 9], d: DVec3) -> [DVec3; 3] {
     let y = sh9_f64(d);
     let mut b = [DVec3::ZERO; 3];
     for k in 0..9 {
-        b[BAND[k]] += lhat[k] * y[k];
+        b[band_of(k)] += lhat[k] * y[k];
     }
     b
 }
@@ -239,7 +285,7 @@ fn exact_indirect(packed: &[f32; 16], lhat: &[Vec3; 9], d: Vec3, n: Vec3) -> Vec
     let mut out = [0.0f32; 3];
     for (c, o) in out.iter_mut().enumerate() {
         let lc: [f32; 9] = std::array::from_fn(|k| lhat[k][c]);
-        let radiance = apply_exact_f32(packed, &rotation.apply9(&lc));
+        let radiance = apply_exact(packed, &rotation.apply9(&lc));
         *o = (0..9).map(|k| radiance[k] * h[k]).sum();
     }
     Vec3::from(out)
@@ -254,7 +300,7 @@ fn exact_indirect_f64(packed: &[f64; 16], lhat: &[DVec3; 9], d: DVec3, n: DVec3)
         let lc: Vec<f64> = (0..9).map(|k| lhat[k][c]).collect();
         let canonical: [f64; 9] =
             rotation.apply(&lc).try_into().expect("order-3 rotation keeps 9 coefficients");
-        let radiance = apply_exact(packed, &canonical);
+        let radiance = apply_exact_f64(packed, &canonical);
         *o = (0..9).map(|k| radiance[k] * h[k]).sum();
     }
     DVec3::from(out)
@@ -263,17 +309,75 @@ fn exact_indirect_f64(packed: &[f64; 16], lhat: &[DVec3; 9], d: DVec3, n: DVec3)
 /// HYB exponential of [`crate::exp::exp_hyb16`] step by step in f64 (same table, sampled with
 /// [`Lut::sample_f64`]; squarings with [`crate::product::square16_f64`]).
 fn exp_hyb16_f64(f: &[f64; 16], squarings: u32, ol: &Lut<2>) -> [f64; 16] {
-    let dc = f[0] / ZH_SCALE4[0];
+    let dc = f[0] / SQRT_4PI;
     let norm = f[1..].iter().map(|v| v * v).sum::<f64>().sqrt();
     let s = 0.5f64.powi(squarings as i32);
     let [a, b] = ol.sample_f64(norm * s);
     let mut g: [f64; 16] = std::array::from_fn(|i| b * s * f[i]);
-    g[0] = a * ZH_SCALE4[0];
+    g[0] = a * SQRT_4PI;
     for _ in 0..squarings {
         g = square16_f64(&g);
     }
     let e = dc.exp();
     g.map(|v| e * v)
+}
+
+/// `I_i . H(N)` per channel (albedo- and `1/pi`-free) of the point-sampled (eq. 13) and
+/// averaged (eq. 14-15, with `D = d_of(alpha)`) operators, from the band sums of `Lhat` and
+/// the proxy's order-3 visibility `v`; the exact operator (eq. 16-17) from the packed
+/// `M = exact_m(alpha)`. f64.
+fn radiance_dot_h_f64(
+    operator: IndirectOperator,
+    lhat: &[DVec3; 9],
+    view: &ProxyView<DVec3, f64>,
+    n: DVec3,
+    v: &[f64; 3],
+    d_of: fn(f64) -> [f64; 3],
+    exact_m: impl FnOnce(f64) -> [f64; 16],
+) -> DVec3 {
+    let dir = view.dir;
+    match operator {
+        IndirectOperator::Off => DVec3::ZERO,
+        IndirectOperator::Point => {
+            let b = band_sums_f64(lhat, dir);
+            (b[0] - b[1] + b[2]) * zh_dot_rotated(v, dir, &CLAMPED_COSINE_ZH3, n)
+        }
+        IndirectOperator::Averaged => {
+            let b = band_sums_f64(lhat, dir);
+            let dz = d_of(view.alpha);
+            let k = (0..3).fold(DVec3::ZERO, |k, l| k + b[l] * (BAND_FACTORS[l] * dz[l]));
+            k * zh_dot_rotated(v, dir, &CLAMPED_COSINE_ZH3, n)
+        }
+        IndirectOperator::Exact => exact_indirect_f64(&exact_m(view.alpha), lhat, dir, n),
+    }
+}
+
+/// Steps 4-5's end in f64: the direct terms from `occlusion` (or `1` with shadows off) and the
+/// normalized indirect light.
+fn finish_f64(
+    log_sum: [f64; 16],
+    occlusion: [f64; 16],
+    indirect_sum: DVec3,
+    omega_sum: f64,
+    n: DVec3,
+    lighting: &Lighting,
+    params: &ShadeParams,
+) -> PointShadeF64 {
+    let h = clamped_cosine16_f64(n);
+    let one = one16_f64();
+    let (direct, unshadowed) =
+        direct_terms_f64(if params.shadows { &occlusion } else { &one }, &h, lighting.sh());
+    let xi = xi_f64(occlusion[0], omega_sum);
+    PointShadeF64 {
+        log_sum,
+        occlusion,
+        direct,
+        indirect_sum,
+        omega_sum,
+        xi,
+        indirect: indirect_sum * xi,
+        unshadowed,
+    }
 }
 
 /// The per-point shader in f32, in the GPU's order of operations (module doc). `n` must be
@@ -288,33 +392,15 @@ pub fn shade_point(
     params: &ShadeParams,
     tables: &ShadingTables,
 ) -> PointShade {
-    let indirect_on = params.indirect != IndirectOperator::Off;
-    let log_needed = params.shadows || indirect_on;
     let lhat = lighting.irradiance();
     let mut log_sum = [0.0f32; 16];
     let mut shadowing = 0usize;
     let mut indirect_sum = Vec3::ZERO;
     let mut omega_sum = 0.0f32;
     for proxy in proxies {
-        let dist = (proxy.center - p).length();
-        let in_shadow = log_needed && dist < params.eta_shadow * proxy.radius;
-        let in_indirect = indirect_on && dist < params.eta_indirect * proxy.radius;
-        if !(in_shadow || in_indirect) {
-            continue;
-        }
-        let (center, radius) = if params.replacement_rules {
-            match apply_rules(p, n, proxy.center, proxy.radius).resolve(proxy.center, proxy.radius) {
-                Some(sphere) => sphere,
-                None => continue,
-            }
-        } else {
-            (proxy.center, proxy.radius)
-        };
-        let offset = center - p;
-        let d = offset.length();
-        let dir = if d > 0.0 { offset / d } else { n };
-        let alpha = (radius / d).min(1.0);
-        if in_shadow {
+        let Some(view) = proxy_view(p, n, proxy, params) else { continue };
+        let (dir, alpha) = (view.dir, view.alpha);
+        if view.in_shadow {
             let zh = tables.log_visibility.sample(alpha);
             let rotated = rotate_zh4(zh, dir);
             for k in 0..16 {
@@ -322,23 +408,23 @@ pub fn shade_point(
             }
             shadowing += 1;
         }
-        if in_indirect {
+        if view.in_indirect {
             let v = tables.visibility.sample(alpha);
-            omega_sum += ZH_SCALE4[0] as f32 * v[0];
+            omega_sum += SQRT_4PI as f32 * v[0];
             let g = CLAMPED_COSINE_ZH3.map(|x| x as f32);
             let radiance_dot_h = match params.indirect {
                 IndirectOperator::Off => Vec3::ZERO,
                 IndirectOperator::Point => {
                     let b = band_sums(lhat, dir);
-                    (b[0] - b[1] + b[2]) * zh3_dot_rotated_f32(&v, &g, dir.dot(n))
+                    (b[0] - b[1] + b[2]) * zh3_dot_rotated(&v, &g, dir.dot(n))
                 }
                 IndirectOperator::Averaged => {
                     let b = band_sums(lhat, dir);
-                    let dz = d_paper_fit_f32(alpha);
-                    let k = b[0] * (ZH_SCALE4[0] as f32 * dz[0])
-                        + b[1] * (ZH_SCALE4[1] as f32 * dz[1])
-                        + b[2] * (ZH_SCALE4[2] as f32 * dz[2]);
-                    k * zh3_dot_rotated_f32(&v, &g, dir.dot(n))
+                    let dz = d_paper_fit(alpha);
+                    let k = b[0] * (BAND_FACTORS[0] as f32 * dz[0])
+                        + b[1] * (BAND_FACTORS[1] as f32 * dz[1])
+                        + b[2] * (BAND_FACTORS[2] as f32 * dz[2]);
+                    k * zh3_dot_rotated(&v, &g, dir.dot(n))
                 }
                 IndirectOperator::Exact => exact_indirect(&tables.exact_m.sample(alpha), lhat, dir, n),
             };
@@ -354,7 +440,7 @@ pub fn shade_point(
     let one = one16();
     let (direct, unshadowed) =
         direct_terms(if params.shadows { &occlusion } else { &one }, &h, lighting.sh());
-    let xi = xi_f32(occlusion[0], omega_sum);
+    let xi = xi(occlusion[0], omega_sum);
     PointShade {
         log_sum,
         occlusion,
@@ -377,80 +463,33 @@ pub fn shade_point_f64(
     params: &ShadeParams,
     tables: &ShadingTables,
 ) -> PointShadeF64 {
-    let indirect_on = params.indirect != IndirectOperator::Off;
-    let log_needed = params.shadows || indirect_on;
     let lhat = lighting.irradiance_f64();
     let mut log_sum = [0.0f64; 16];
     let mut shadowing = 0usize;
     let mut indirect_sum = DVec3::ZERO;
     let mut omega_sum = 0.0f64;
     for proxy in proxies {
-        let (c0, r0) = (proxy.center.as_dvec3(), f64::from(proxy.radius));
-        let dist = (c0 - p).length();
-        let in_shadow = log_needed && dist < f64::from(params.eta_shadow) * r0;
-        let in_indirect = indirect_on && dist < f64::from(params.eta_indirect) * r0;
-        if !(in_shadow || in_indirect) {
-            continue;
-        }
-        let (center, radius) = if params.replacement_rules {
-            match apply_rules_f64(p, n, c0, r0).resolve(c0, r0) {
-                Some(sphere) => sphere,
-                None => continue,
-            }
-        } else {
-            (c0, r0)
-        };
-        let offset = center - p;
-        let d = offset.length();
-        let dir = if d > 0.0 { offset / d } else { n };
-        let alpha = (radius / d).min(1.0);
-        if in_shadow {
-            let rotated = rotate_zh4_f64(&tables.log_visibility.sample_f64(alpha), dir);
+        let Some(view) = proxy_view_f64(p, n, proxy, params) else { continue };
+        if view.in_shadow {
+            let rotated = rotate_zh4_f64(&tables.log_visibility.sample_f64(view.alpha), view.dir);
             for k in 0..16 {
                 log_sum[k] += rotated[k];
             }
             shadowing += 1;
         }
-        if in_indirect {
-            let v = tables.visibility.sample_f64(alpha);
-            omega_sum += ZH_SCALE4[0] * v[0];
-            let radiance_dot_h = match params.indirect {
-                IndirectOperator::Off => DVec3::ZERO,
-                IndirectOperator::Point => {
-                    let b = band_sums_f64(&lhat, dir);
-                    (b[0] - b[1] + b[2]) * zh_dot_rotated(&v, dir, &CLAMPED_COSINE_ZH3, n)
-                }
-                IndirectOperator::Averaged => {
-                    let b = band_sums_f64(&lhat, dir);
-                    let dz = d_paper_fit(alpha);
-                    let k = (0..3).fold(DVec3::ZERO, |k, l| k + b[l] * (ZH_SCALE4[l] * dz[l]));
-                    k * zh_dot_rotated(&v, dir, &CLAMPED_COSINE_ZH3, n)
-                }
-                IndirectOperator::Exact => {
-                    exact_indirect_f64(&tables.exact_m.sample_f64(alpha), &lhat, dir, n)
-                }
-            };
+        if view.in_indirect {
+            let v = tables.visibility.sample_f64(view.alpha);
+            omega_sum += SQRT_4PI * v[0];
+            let radiance_dot_h =
+                radiance_dot_h_f64(params.indirect, &lhat, &view, n, &v, d_paper_fit_f64, |a| {
+                    tables.exact_m.sample_f64(a)
+                });
             indirect_sum += proxy.albedo.as_dvec3() * std::f64::consts::FRAC_1_PI * radiance_dot_h;
         }
     }
-    let mut one = [0.0f64; 16];
-    one[0] = ZH_SCALE4[0];
     let occlusion =
-        if shadowing > 0 { exp_hyb16_f64(&log_sum, params.exp_squarings, &tables.ol) } else { one };
-    let h = clamped_cosine16_f64(n);
-    let (direct, unshadowed) =
-        direct_terms_f64(if params.shadows { &occlusion } else { &one }, &h, lighting.sh());
-    let xi = xi(occlusion[0], omega_sum);
-    PointShadeF64 {
-        log_sum,
-        occlusion,
-        direct,
-        indirect_sum,
-        omega_sum,
-        xi,
-        indirect: indirect_sum * xi,
-        unshadowed,
-    }
+        if shadowing > 0 { exp_hyb16_f64(&log_sum, params.exp_squarings, &tables.ol) } else { one16_f64() };
+    finish_f64(log_sum, occlusion, indirect_sum, omega_sum, n, lighting, params)
 }
 
 /// Exact-visibility reference for error analysis (f64): the same oracle and rules as
@@ -469,74 +508,27 @@ pub fn shade_point_exact(
     lighting: &Lighting,
     params: &ShadeParams,
 ) -> PointShadeF64 {
-    let indirect_on = params.indirect != IndirectOperator::Off;
-    let visibility_needed = params.shadows || indirect_on;
     let lhat = lighting.irradiance_f64();
-    let mut occlusion = [0.0f64; 16];
-    occlusion[0] = ZH_SCALE4[0];
-    let one = occlusion;
+    let mut occlusion = one16_f64();
     let mut indirect_sum = DVec3::ZERO;
     let mut omega_sum = 0.0f64;
     for proxy in proxies {
-        let (c0, r0) = (proxy.center.as_dvec3(), f64::from(proxy.radius));
-        let dist = (c0 - p).length();
-        let in_shadow = visibility_needed && dist < f64::from(params.eta_shadow) * r0;
-        let in_indirect = indirect_on && dist < f64::from(params.eta_indirect) * r0;
-        if !(in_shadow || in_indirect) {
-            continue;
+        let Some(view) = proxy_view_f64(p, n, proxy, params) else { continue };
+        if view.in_shadow {
+            let cap = sphere_visibility_zh(4, view.alpha);
+            let env = [SQRT_4PI - cap[0], -cap[1], -cap[2], -cap[3]];
+            occlusion = mul16_f64(&occlusion, &rotate_zh4_f64(&env, view.dir));
         }
-        let (center, radius) = if params.replacement_rules {
-            match apply_rules_f64(p, n, c0, r0).resolve(c0, r0) {
-                Some(sphere) => sphere,
-                None => continue,
-            }
-        } else {
-            (c0, r0)
-        };
-        let offset = center - p;
-        let d = offset.length();
-        let dir = if d > 0.0 { offset / d } else { n };
-        let alpha = (radius / d).min(1.0);
-        if in_shadow {
-            let cap = sphere_visibility_zh(4, alpha);
-            let env = [ZH_SCALE4[0] - cap[0], -cap[1], -cap[2], -cap[3]];
-            occlusion = mul16_f64(&occlusion, &rotate_zh4_f64(&env, dir));
-        }
-        if in_indirect {
-            let cap = sphere_visibility_zh(3, alpha);
+        if view.in_indirect {
+            let cap = sphere_visibility_zh(3, view.alpha);
             let v = [cap[0], cap[1], cap[2]];
-            omega_sum += solid_angle(alpha);
-            let radiance_dot_h = match params.indirect {
-                IndirectOperator::Off => DVec3::ZERO,
-                IndirectOperator::Point => {
-                    let b = band_sums_f64(&lhat, dir);
-                    (b[0] - b[1] + b[2]) * zh_dot_rotated(&v, dir, &CLAMPED_COSINE_ZH3, n)
-                }
-                IndirectOperator::Averaged => {
-                    let b = band_sums_f64(&lhat, dir);
-                    let dz = d_exact(alpha);
-                    let k = (0..3).fold(DVec3::ZERO, |k, l| k + b[l] * (ZH_SCALE4[l] * dz[l]));
-                    k * zh_dot_rotated(&v, dir, &CLAMPED_COSINE_ZH3, n)
-                }
-                IndirectOperator::Exact => exact_indirect_f64(&exact_operator_packed(alpha), &lhat, dir, n),
-            };
+            omega_sum += solid_angle(view.alpha);
+            let radiance_dot_h =
+                radiance_dot_h_f64(params.indirect, &lhat, &view, n, &v, d_exact, exact_operator_packed);
             indirect_sum += proxy.albedo.as_dvec3() * std::f64::consts::FRAC_1_PI * radiance_dot_h;
         }
     }
-    let h = clamped_cosine16_f64(n);
-    let (direct, unshadowed) =
-        direct_terms_f64(if params.shadows { &occlusion } else { &one }, &h, lighting.sh());
-    let xi = xi(occlusion[0], omega_sum);
-    PointShadeF64 {
-        log_sum: [0.0; 16],
-        occlusion,
-        direct,
-        indirect_sum,
-        omega_sum,
-        xi,
-        indirect: indirect_sum * xi,
-        unshadowed,
-    }
+    finish_f64([0.0; 16], occlusion, indirect_sum, omega_sum, n, lighting, params)
 }
 
 #[cfg(test)]
@@ -638,7 +630,7 @@ mod tests {
         assert_eq!(with, without);
     }
 
-    // The identity the exact path relies on (indirect::apply_exact's doc):
+    // The identity the exact path relies on (indirect::apply_exact_f64's doc):
     // (R^-1 M R Lhat) . H(N) = (M R Lhat) . H(R N), here with the full inverse rotation and
     // eq. 8's H, against exact_indirect_f64. Orthogonal rotations: rounding only, 1e-12.
     #[test]
@@ -683,15 +675,8 @@ mod tests {
             let lc: Vec<f64> = lhat.iter().map(|v| v[c]).collect();
             assert!(((b[0] - b[1] + b[2])[c] - eval(&lc, -d)).abs() < 1e-13);
             let k: f64 = rot.iter().zip(&lc).map(|(a, b)| a * b).sum();
-            let from_bands = (0..3).map(|l| b[l][c] * ZH_SCALE4[l] * dz[l]).sum::<f64>();
+            let from_bands = (0..3).map(|l| b[l][c] * BAND_FACTORS[l] * dz[l]).sum::<f64>();
             assert!((k - from_bands).abs() < 1e-13);
-        }
-    }
-
-    #[test]
-    fn band_factors_match_zonal() {
-        for l in 0..4 {
-            assert!((ZH_SCALE4[l] - crate::zonal::band_factor(l)).abs() < 1e-15);
         }
     }
 }

@@ -4,11 +4,13 @@
 //! - Rotation to an axis `a`, PG07 eq. 8: `rot(g, a)_lm = sqrt(4 pi/(2l+1)) g_l y_lm(a)`.
 //! - Convolution, PG07 eq. 7: `(f conv g)_lm = sqrt(4 pi/(2l+1)) g_l f_lm`.
 //! - Clamped cosine `max(0, s_z)` (PG07 section 3, `H(N) = rot(g_cos, N)`).
-//! - Spherical cap `{s : s_z >= cos theta}` (NOTES.md section 7) and the proxy's visibility
-//!   `V_i` / occlusion `O_i = 1 - V_i` (PG07 section 3, NOTES.md section 1).
+//! - Spherical cap `{s : s_z >= cos theta}` and the proxy's visibility `V_i` / occlusion
+//!   `O_i = 1 - V_i` (PG07 section 3, eq. 3; docs/method.md sections 1-2).
 //! - The dot product of two rotated ZH by the addition theorem.
+//!
+//! The band factor `sqrt(4 pi/(2l+1))` of eq. 7-8 is [`crate::basis::band_factor`].
 
-use crate::basis::{order_from_len, sh16, sh9, sh_eval};
+use crate::basis::{band_factor, band_of, k_lm, order_from_len, sh16, sh16_f64, sh9, sh_eval, BAND_FACTORS};
 use glam::{DVec3, Vec3};
 use std::f64::consts::PI;
 use std::ops::Mul;
@@ -26,12 +28,6 @@ pub fn legendre_p(l: usize, x: f64) -> f64 {
         (p0, p1) = (p1, p2);
     }
     p1
-}
-
-/// `sqrt(4 pi/(2l+1))`, the factor of eqs. 7 and 8.
-#[must_use]
-pub fn band_factor(l: usize) -> f64 {
-    (4.0 * PI / (2 * l + 1) as f64).sqrt()
 }
 
 /// PG07 eq. 8: the SH vector (order `zh.len()`) of the zonal function `zh` rotated from +z
@@ -53,14 +49,14 @@ pub fn rotate_zh(zh: &[f64], axis: DVec3) -> Vec<f64> {
     out
 }
 
-/// `sqrt(4 pi/(2l+1))` for `l = 0..3`, rounded to f32.
-const BAND_FACTORS_F32: [f32; 4] = [3.544_907_7, 2.046_653_4, 1.585_330_9, 1.339_849_2];
+/// [`BAND_FACTORS`] rounded to f32, as the GPU's `ZH_SCALE`.
+const F: [f32; 4] =
+    [BAND_FACTORS[0] as f32, BAND_FACTORS[1] as f32, BAND_FACTORS[2] as f32, BAND_FACTORS[3] as f32];
 
 /// Eq. 8 for order 3 in f32: `rotate_zh(zh, axis)` with 9 + 9 multiplies after [`sh9`].
 #[inline]
 #[must_use]
 pub fn rotate_zh3(zh: [f32; 3], axis: Vec3) -> [f32; 9] {
-    const F: [f32; 4] = BAND_FACTORS_F32;
     let s = [zh[0] * F[0], zh[1] * F[1], zh[2] * F[2]];
     let y = sh9(axis);
     std::array::from_fn(|i| y[i] * s[band_of(i)])
@@ -70,21 +66,18 @@ pub fn rotate_zh3(zh: [f32; 3], axis: Vec3) -> [f32; 9] {
 #[inline]
 #[must_use]
 pub fn rotate_zh4(zh: [f32; 4], axis: Vec3) -> [f32; 16] {
-    const F: [f32; 4] = BAND_FACTORS_F32;
     let s = [zh[0] * F[0], zh[1] * F[1], zh[2] * F[2], zh[3] * F[3]];
     let y = sh16(axis);
     std::array::from_fn(|i| y[i] * s[band_of(i)])
 }
 
-/// Band `l` of index `i = l*l + l + m` for `i < 16`.
+/// Eq. 8 for order 4 in f64, with the constants [`BAND_FACTORS`] (the f64 twin of
+/// [`rotate_zh4`]; [`rotate_zh`] is the general-order form).
 #[inline]
-const fn band_of(i: usize) -> usize {
-    match i {
-        0 => 0,
-        1..=3 => 1,
-        4..=8 => 2,
-        _ => 3,
-    }
+#[must_use]
+pub fn rotate_zh4_f64(zh: &[f64; 4], axis: DVec3) -> [f64; 16] {
+    let y = sh16_f64(axis);
+    std::array::from_fn(|i| BAND_FACTORS[band_of(i)] * zh[band_of(i)] * y[i])
 }
 
 /// PG07 eq. 7: convolution of the SH vector `f` with the zonal kernel `g_zh`,
@@ -119,7 +112,7 @@ pub fn convolve_rgb(f: &[DVec3], g_zh: &[f64]) -> Vec<DVec3> {
 /// ZH of the clamped cosine `max(0, s_z)`, bands `0..order`:
 /// `g_l = 2 pi sqrt((2l+1)/(4 pi)) integral_0^1 z P_l(z) dz`, with the integral `1/2`,
 /// `1/3`, `0` for odd `l > 1`, and `(-1)^(l/2-1) (l-2)! / (2^l (l/2-1)! (l/2+1)!)` for even
-/// `l >= 2`. Bands 0-3: `[sqrt(pi)/2, sqrt(pi/3), sqrt(5 pi)/8, 0]` (NOTES.md section 8).
+/// `l >= 2`. Bands 0-3: `[sqrt(pi)/2, sqrt(pi/3), sqrt(5 pi)/8, 0]` (docs/method.md section 2).
 #[must_use]
 pub fn clamped_cosine_zh(order: usize) -> Vec<f64> {
     (0..order)
@@ -135,13 +128,13 @@ pub fn clamped_cosine_zh(order: usize) -> Vec<f64> {
                     sign * fact(l - 2) / (2f64.powi(l as i32) * fact(h - 1) * fact(h + 1))
                 }
             };
-            2.0 * PI * ((2 * l + 1) as f64 / (4.0 * PI)).sqrt() * moment
+            2.0 * PI * k_lm(l, 0) * moment
         })
         .collect()
 }
 
 /// ZH of the indicator of the cap `{s : s_z >= cos_theta}` (half-angle `theta`), bands
-/// `0..order` (NOTES.md section 7): `cap_0 = sqrt(pi) (1 - cos theta)` and
+/// `0..order` (docs/method.md section 2): `cap_0 = sqrt(pi) (1 - cos theta)` and
 /// `cap_l = sqrt(pi/(2l+1)) (P_{l-1}(cos theta) - P_{l+1}(cos theta))`, from
 /// `integral_c^1 P_l = (P_{l-1}(c) - P_{l+1}(c))/(2l+1)`.
 #[must_use]
@@ -173,7 +166,7 @@ pub fn sphere_visibility_zh(order: usize, sin_theta: f64) -> Vec<f64> {
 
 /// PG07's `O_i = 1 - V_i` for the same sphere: 1 for directions that see past the sphere
 /// to the environment, 0 for those it blocks. This is the blocker's shadowing function whose
-/// SH log SHEXP tabulates (NOTES.md section 7).
+/// SH log SHEXP tabulates (docs/method.md section 3).
 ///
 /// # Panics
 /// If `sin_theta` is outside `[0, 1]`.
@@ -185,7 +178,7 @@ pub fn sphere_occlusion_zh(order: usize, sin_theta: f64) -> Vec<f64> {
     }
     if let Some(dc) = o.first_mut() {
         // The constant 1 is (sqrt(4 pi), 0, ...).
-        *dc += (4.0 * PI).sqrt();
+        *dc += band_factor(0);
     }
     o
 }
@@ -198,6 +191,16 @@ pub fn sphere_occlusion_zh(order: usize, sin_theta: f64) -> Vec<f64> {
 pub fn zh_dot_rotated(g: &[f64], a: DVec3, h: &[f64], b: DVec3) -> f64 {
     let c = a.dot(b).clamp(-1.0, 1.0);
     g.iter().zip(h).enumerate().map(|(l, (g, h))| g * h * legendre_p(l, c)).sum()
+}
+
+/// Dot product of two order-3 ZH vectors rotated to unit axes `a` and `b` (PG07 eq. 8), f32,
+/// from `cos_angle = a . b`: by the addition theorem
+/// `rot(g, a) . rot(h, b) = sum_l g_l h_l P_l(a . b)` (the f64 form, any order, is
+/// [`zh_dot_rotated`]). The shader uses it for `V_i . H(N)`.
+#[must_use]
+pub fn zh3_dot_rotated(g: &[f32; 3], h: &[f32; 3], cos_angle: f32) -> f32 {
+    let c = cos_angle;
+    g[0] * h[0] + g[1] * h[1] * c + g[2] * h[2] * (1.5 * c * c - 0.5)
 }
 
 #[cfg(test)]
@@ -216,7 +219,7 @@ mod tests {
     #[test]
     fn f32_band_factors_match() {
         // Correctly rounded f32: within half an ulp (1.2e-7 at these magnitudes).
-        for (l, f) in BAND_FACTORS_F32.iter().enumerate() {
+        for (l, f) in F.iter().enumerate() {
             assert!((f64::from(*f) - band_factor(l)).abs() < 1.2e-7, "band {l}");
         }
         // And the fast path uses them: the DC term of a rotated ZH is g_0 itself.
@@ -294,10 +297,7 @@ mod tests {
         let zh: Vec<f64> = project(4, &q, |d| h(d.z))
             .iter()
             .enumerate()
-            .filter_map(|(i, &v)| {
-                let l = (i as f64).sqrt() as usize;
-                (i == l * l + l).then_some(v)
-            })
+            .filter_map(|(i, &v)| (i == crate::basis::sh_index(band_of(i) as u32, 0)).then_some(v))
             .collect();
         for axis in [DVec3::new(0.2, -0.9, 0.4).normalize(), -DVec3::Y, DVec3::Z] {
             let rotated = rotate_zh(&zh, axis);
@@ -353,6 +353,16 @@ mod tests {
             let v: f64 = rotate_zh(&g, a).iter().zip(sh_eval_vec(5, s)).map(|(c, y)| c * y).sum();
             let want: f64 = g.iter().enumerate().map(|(l, g)| g * ((2 * l + 1) as f64 / (4.0 * PI)).sqrt() * legendre_p(l, a.dot(s))).sum();
             prop_assert!((v - want).abs() < 1e-12);
+        }
+
+        // The f32 zonal dot against the f64 addition-theorem one: |terms| <= 1, so 1e-5.
+        #[test]
+        fn zh3_dot_f32_matches_zonal(t1 in 0.0..PI, p1 in 0.0..TAU, t2 in 0.0..PI, p2 in 0.0..TAU,
+                                    g in proptest::array::uniform3(-1.0..1.0f64), h in proptest::array::uniform3(-1.0..1.0f64)) {
+            let (da, db) = (unit(t1, p1), unit(t2, p2));
+            let want = zh_dot_rotated(&g, da, &h, db);
+            let got = zh3_dot_rotated(&g.map(|v| v as f32), &h.map(|v| v as f32), da.dot(db) as f32);
+            prop_assert!((f64::from(got) - want).abs() < 1e-5);
         }
     }
 }

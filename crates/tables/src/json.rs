@@ -2,7 +2,7 @@
 //! PG07's fit of `D(theta)` beside the exact one, and the solved expansion factors.
 
 use proxygi_core::eta::{solve_eta, solve_eta_indirect};
-use proxygi_core::indirect::{d_exact, d_paper_fit};
+use proxygi_core::indirect::{d_exact, d_paper_fit_f64};
 use proxygi_core::log::log_visibility_zh;
 use proxygi_core::ol::OlTable;
 use proxygi_core::zonal::sphere_visibility_zh;
@@ -30,7 +30,7 @@ pub fn tables_json(spec: &TableSpec) -> Value {
     let log: Vec<Vec<f64>> = sin_theta.iter().map(|&a| log_visibility_zh(4, a)).collect();
     let vis: Vec<Vec<f64>> = sin_theta.iter().map(|&a| sphere_visibility_zh(3, a)).collect();
     let d_ex: Vec<[f64; 3]> = sin_theta.iter().map(|&a| d_exact(a)).collect();
-    let d_fit: Vec<[f64; 3]> = sin_theta.iter().map(|&a| d_paper_fit(a)).collect();
+    let d_fit: Vec<[f64; 3]> = sin_theta.iter().map(|&a| d_paper_fit_f64(a)).collect();
     let ol = OlTable::fit(4, spec.ol_len);
     let norm: Vec<f64> = (0..ol.lut.len()).map(|k| f64::from(ol.lut.x(k))).collect();
     let a: Vec<f32> = ol.lut.values.iter().map(|v| v[0]).collect();

@@ -1,12 +1,12 @@
 //! PG07 Fig. 4: the linear and quadratic components of `D(theta)` (PG07 eq. 14) against
 //! `sin(theta)`, exact (`proxygi_core::indirect::d_exact`, the closed form) and the paper's
-//! polynomial fits (`d_paper_fit`), with the fits' relative squared errors
+//! polynomial fits (`d_paper_fit_f64`), with the fits' relative squared errors
 //! (`d_fit_relative_squared_error`: the mean over `sin(theta)` uniform in `(0, 1]` of
 //! `((D_l - fit_l) / D_l)^2`).
 
 use std::path::Path;
 
-use proxygi_core::indirect::{d_exact, d_fit_relative_squared_error, d_paper_fit};
+use proxygi_core::indirect::{d_exact, d_fit_relative_squared_error, d_paper_fit_f64};
 
 use super::plot::{write_plots, Plot, Series, YScale, PALETTE};
 use super::report::Report;
@@ -23,10 +23,13 @@ pub fn run(out: &Path, _options: &Options, report: &mut Report) -> anyhow::Resul
     let samples = 200;
     let a: Vec<f64> = (0..=samples).map(|i| i as f64 / samples as f64).collect();
     let curve = |l: usize, exact: bool| -> Vec<(f64, f64)> {
-        a.iter().map(|&x| (x, if exact { d_exact(x)[l] } else { d_paper_fit(x)[l] })).collect()
+        a.iter().map(|&x| (x, if exact { d_exact(x)[l] } else { d_paper_fit_f64(x)[l] })).collect()
     };
     let relative = |l: usize| -> Vec<(f64, f64)> {
-        a.iter().skip(1).map(|&x| (x, ((d_paper_fit(x)[l] - d_exact(x)[l]) / d_exact(x)[l]).abs())).collect()
+        a.iter()
+            .skip(1)
+            .map(|&x| (x, ((d_paper_fit_f64(x)[l] - d_exact(x)[l]) / d_exact(x)[l]).abs()))
+            .collect()
     };
     let series = |label: &str, points, colour, dashed| Series { label: label.into(), points, colour, dashed };
     let components = Plot {
@@ -54,7 +57,8 @@ pub fn run(out: &Path, _options: &Options, report: &mut Report) -> anyhow::Resul
     write_plots(&out.join("fig4_d_components.png"), &[components, errors], 640, 460)?;
 
     let measured = d_fit_relative_squared_error();
-    let max_abs = |l: usize| a.iter().map(|&x| (d_paper_fit(x)[l] - d_exact(x)[l]).abs()).fold(0.0, f64::max);
+    let max_abs =
+        |l: usize| a.iter().map(|&x| (d_paper_fit_f64(x)[l] - d_exact(x)[l]).abs()).fold(0.0, f64::max);
     report.section("Fig. 4: D(theta), exact vs the paper's polynomial fits");
     report.paragraph(
         "`D` from its closed form (`proxygi_core::indirect::d_exact`) against PG07's fits. Relative squared \
