@@ -27,4 +27,17 @@ fi
 if ! command -v cargo >/dev/null 2>&1; then
   echo "installing Rust with rustup" >&2
   curl --proto '=https' --tlsv1.2 -sSf https://sh.rustup.rs | sh -s -- -y --profile minimal --default-toolchain 1.95.0
+  . "$HOME/.cargo/env"
 fi
+
+# scripts/test.sh's gates need rustfmt and clippy, which rustup's minimal profile leaves out.
+for component in rustfmt clippy; do
+  tool="cargo-${component/rustfmt/fmt}"
+  command -v "$tool" >/dev/null 2>&1 && "$tool" --version >/dev/null 2>&1 && continue
+  if ! command -v rustup >/dev/null 2>&1; then
+    echo "proxygi's checks need $component; install it with your Rust toolchain" >&2
+    exit 1
+  fi
+  echo "installing the $component component" >&2
+  rustup component add "$component"
+done

@@ -1,10 +1,16 @@
 #!/usr/bin/env bash
-# The test suite, as CI runs it: unit and GPU tests on lavapipe, then the inspector in a
-# real window under Xvfb (it draws frames, saves the whole window and exits 0).
+# The test suite, as CI runs it: rustfmt and clippy, unit and GPU tests on lavapipe, then
+# the inspector in a real window under Xvfb (it draws frames, saves the whole window and
+# exits 0).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 . scripts/env.sh
+
+# The gates: formatting, then clippy with warnings denied (the lint set is the root
+# Cargo.toml's [workspace.lints]).
+cargo fmt --all -- --check
+cargo clippy --workspace --all-targets --locked -- -D warnings
 
 # Property tests draw their cases from a fixed seed, so a run is reproducible; set
 # PROPTEST_RNG_SEED to explore other cases.

@@ -1,5 +1,5 @@
-//! Benchmarks of the SH hot paths: the generated order-4 product and square (NOTES.md
-//! section 6), ZH rotation (PG07 eq. 8) and basis evaluation. Inputs are seeded.
+//! Benchmarks of the SH hot paths: the generated order-4 product and square (docs/method.md
+//! section 2), ZH rotation (PG07 eq. 8) and basis evaluation. Inputs are seeded.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use glam::Vec3;

@@ -1,5 +1,5 @@
 //! The SH triple-product (Gaunt) tensor `Gamma_ijk = integral y_i y_j y_k ds` and the dense
-//! reference product built on it (NOTES.md sections 1 and 6; SHEXP section 4).
+//! reference product built on it (docs/method.md section 2; SHEXP section 4).
 //!
 //! The SH product `f * g` is the projection of the pointwise product onto the same order,
 //! `(f * g)_i = sum_jk Gamma_ijk f_j g_k`, and `M_f` with `(M_f)_ik = sum_j Gamma_ijk f_j` is

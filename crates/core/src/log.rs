@@ -1,4 +1,4 @@
-//! The SH logarithm of one sphere blocker (SHEXP section 5; NOTES.md section 7): the vectors
+//! The SH logarithm of one sphere blocker (SHEXP section 5; docs/method.md section 3): the vectors
 //! `O_i^log` that PG07 eq. 4 sums and exponentiates.
 //!
 //! A blocker of half-angle `theta` along +z leaves the distant environment visible where it

@@ -1,4 +1,4 @@
-//! SHEXP's optimal-linear (OL) exponential table (SHEXP section 5; NOTES.md section 6), used by
+//! SHEXP's optimal-linear (OL) exponential table (SHEXP section 5; docs/method.md section 3), used by
 //! the OL and HYB exponentials of PG07 eq. 4 ([`crate::exp`]).
 //!
 //! OL approximates `exp*(fhat) ~= a 1 + b fhat` with `(a, b)` depending only on `|fhat|`. The

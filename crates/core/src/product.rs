@@ -1,4 +1,4 @@
-//! Fast SH products and squares of orders 3 and 4, f32 and f64 (NOTES.md section 6; SHEXP's
+//! Fast SH products and squares of orders 3 and 4, f32 and f64 (docs/method.md section 2; SHEXP's
 //! product series and HYB squaring, PG07 eq. 4).
 //!
 //! The kernels are straight-line code generated from the sparse Gaunt tensor by

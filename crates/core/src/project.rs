@@ -1,5 +1,5 @@
 //! Projection of spherical functions onto the SH basis, `f_lm = integral f(s) y_lm(s) ds`, and
-//! evaluation `f(s) = sum f_lm y_lm(s)` (NOTES.md section 1); equirectangular environment
+//! evaluation `f(s) = sum f_lm y_lm(s)` (PG07 eq. 5-6); equirectangular environment
 //! maps; windows against ringing.
 //!
 //! Equirect convention (whole project): direction `d` maps to

@@ -39,7 +39,7 @@ pub struct ShadeParams {
     pub eta_indirect: f32,
     /// Re-weight the tables smoothly to zero at `sin(theta) = 1/eta` (PG07 section 4.1).
     pub smooth_clamp: bool,
-    /// Apply SHEXP's self-shadowing replacement rules (NOTES.md section 7).
+    /// Apply SHEXP's self-shadowing replacement rules (docs/method.md section 4).
     pub replacement_rules: bool,
     /// Number of squarings in the HYB exponential.
     pub exp_squarings: u32,

@@ -1,5 +1,5 @@
 //! Exact quadrature on `[-1, 1]` and on the unit sphere, the f64 ground truth of every SH test
-//! and of the tables (projections `f_lm = integral f y_lm`, NOTES.md section 1).
+//! and of the tables (projections `f_lm = integral f y_lm`, PG07 eq. 5).
 
 use glam::DVec3;
 use std::f64::consts::{PI, TAU};

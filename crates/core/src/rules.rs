@@ -1,5 +1,5 @@
 //! SHEXP's self-shadowing replacement rules for a proxy near the receiver's tangent plane
-//! (NOTES.md section 7; PG07 section 3 and its conclusion).
+//! (docs/method.md section 4; PG07 section 3 and its conclusion).
 //!
 //! With receiver `p`, unit normal `n`, proxy centre `c`, radius `r` and signed height
 //! `h = (c - p) . n`, the checks run in this order:

@@ -33,8 +33,8 @@
 //! algorithm on the same tables (sampled with [`Lut::sample_f64`]) in f64; [`shade_point_exact`]
 //! replaces the log/exp with exact per-proxy visibility products and the tables with exact
 //! per-proxy vectors, isolating the SH-truncation error from the exponential's. Steps 1-2's
-//! geometry (oracle, rules, direction, `alpha`) is one function for all three
-//! ([`ProxyView`]).
+//! geometry (oracle, rules, direction, `alpha`) is one definition for all three
+//! (`proxy_view`, `proxy_view_f64`).
 
 // The loops index several SH vectors and matrices by the same band/coefficient number, as the
 // formulas do; iterator chains would hide that.

@@ -26,7 +26,7 @@ use proxygi_passes::accumulate::{
 use proxygi_passes::receivers::{receiver_from_display_clip, receiver_size};
 use proxygi_passes::{Gpu, PassTimer, ReceiverTargets};
 
-const SQRT_4PI: f32 = 3.544_907_7;
+const SQRT_4PI: f32 = proxygi_core::basis::SQRT_4PI as f32;
 
 /// The tolerance of the brief: 1e-3 of the unshadowed shade.
 const SHADE_TOL: f32 = 1e-3;
@@ -847,8 +847,8 @@ fn direct_from_occlusion(occlusion: &[f32; 16], n: Vec3, lighting: &Lighting) ->
     let g = proxygi_core::indirect::CLAMPED_COSINE_ZH3;
     let y = proxygi_core::basis::sh16(n);
     let h: [f32; 16] = std::array::from_fn(|k| {
-        let l = (k as f32).sqrt() as usize;
-        let scale = (4.0 * std::f64::consts::PI / (2 * l + 1) as f64).sqrt();
+        let l = proxygi_core::basis::band_of(k);
+        let scale = proxygi_core::basis::band_factor(l);
         if l < 3 {
             (scale * g[l]) as f32 * y[k]
         } else {

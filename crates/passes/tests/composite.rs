@@ -8,6 +8,7 @@ mod common;
 use std::sync::Arc;
 
 use glam::{UVec2, Vec2, Vec3, Vec4};
+use proxygi_core::tone_map::aces_fitted;
 use proxygi_passes::composite::{CompositePass, CompositeSettings, CompositeTargets, EnvironmentTexture};
 use proxygi_passes::readback;
 use proxygi_passes::PassTimer;
@@ -33,23 +34,6 @@ fn constant(gpu: &proxygi_passes::Gpu, size: UVec2, value: Vec3) -> wgpu::Textur
         texture.size(),
     );
     texture
-}
-
-/// Reference tone map, written from Hill's published ACESFitted (row-major matrices).
-fn aces_fitted(c: Vec3) -> Vec3 {
-    let input = [[0.59719, 0.35458, 0.04823], [0.07600, 0.90834, 0.01566], [0.02840, 0.13383, 0.83777]];
-    let output =
-        [[1.60475, -0.53108, -0.07367], [-0.10208, 1.10813, -0.00605], [-0.00327, -0.07276, 1.07602]];
-    let mul = |m: [[f32; 3]; 3], v: Vec3| {
-        Vec3::new(
-            m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z,
-            m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z,
-            m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z,
-        )
-    };
-    let v = mul(input, c);
-    let fit = (v * (v + 0.0245786) - 0.000090537) / (v * (0.983729 * v + 0.432_951) + 0.238081);
-    mul(output, fit).clamp(Vec3::ZERO, Vec3::ONE)
 }
 
 fn srgb_byte(linear: f32) -> f32 {

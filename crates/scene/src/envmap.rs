@@ -3,7 +3,7 @@
 //!
 //! Equirect mapping (project-wide): direction `d` sits at `u = 0.5 + atan2(d.x, -d.z)/(2 pi)`,
 //! `v = acos(d.y)/pi`, row 0 at the top (+Y). The SH convention is the core's (real,
-//! orthonormal, Condon-Shortley phase, index `l*l + l + m`, NOTES.md section 8); the
+//! orthonormal, Condon-Shortley phase, index `l*l + l + m`, docs/method.md section 2); the
 //! projection itself, with solid-angle weights per texel, is `proxygi_core::project`.
 //!
 //! Rotation: `rotation_y_deg = a` turns the environment by the right-handed rotation

@@ -138,7 +138,7 @@ mod tests {
         }
     }
 
-    /// The cap's ZH in closed form (NOTES.md section 7), written out independently.
+    /// The cap's ZH in closed form (docs/method.md section 2), written out independently.
     fn cap(l: usize, sin_theta: f64) -> f64 {
         let pi = std::f64::consts::PI;
         let c = (1.0 - sin_theta * sin_theta).sqrt();

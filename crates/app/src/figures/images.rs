@@ -2,15 +2,16 @@
 //! side by side with captions, magnified crops, and atomic PNG writing.
 //!
 //! The tone map is the composite pass's (`crates/passes/src/composite/composite.wgsl`):
-//! exposure, Stephen Hill's ACES fit, sRGB encoding, so figure images look like the
-//! renderer's output.
+//! exposure, Stephen Hill's ACES fit ([`proxygi_core::tone_map::aces_fitted`]), sRGB
+//! encoding, so figure images look like the renderer's output.
 
 use std::path::Path;
 
 use anyhow::Context;
-use glam::{Mat3, Vec3};
+use glam::Vec3;
 use image::{Rgb, RgbImage};
 use plotters::prelude::*;
+use proxygi_core::tone_map::aces_fitted;
 
 use super::plot::{ensure_font, FONT};
 
@@ -22,28 +23,6 @@ pub const PAPER_GREY: Rgb<u8> = Rgb([200, 200, 200]);
 const CAPTION: u32 = 22;
 /// Gap between panels, pixels.
 const GAP: u32 = 6;
-
-fn rrt_and_odt_fit(v: Vec3) -> Vec3 {
-    let a = v * (v + 0.024_578_6) - 0.000_090_537;
-    let b = v * (0.983_729 * v + 0.432_951) + 0.238_081;
-    a / b
-}
-
-/// The composite pass's ACES fit: linear sRGB in, display-referred linear in `[0, 1]` out.
-#[must_use]
-pub fn aces_fitted(colour: Vec3) -> Vec3 {
-    let input = Mat3::from_cols(
-        Vec3::new(0.597_19, 0.076_00, 0.028_40),
-        Vec3::new(0.354_58, 0.908_34, 0.133_83),
-        Vec3::new(0.048_23, 0.015_66, 0.837_77),
-    );
-    let output = Mat3::from_cols(
-        Vec3::new(1.604_75, -0.102_08, -0.003_27),
-        Vec3::new(-0.531_08, 1.108_13, -0.072_76),
-        Vec3::new(-0.073_67, -0.006_05, 1.076_02),
-    );
-    (output * rrt_and_odt_fit(input * colour)).clamp(Vec3::ZERO, Vec3::ONE)
-}
 
 /// sRGB encoding of one linear channel in `[0, 1]`, to 8 bits.
 #[must_use]

@@ -153,7 +153,7 @@ mod tests {
 
     #[test]
     fn evaluates_known_functions() {
-        // The constant 1 is sqrt(4 pi) y_00; y_10 = 0.4886 z (NOTES.md section 8).
+        // The constant 1 is sqrt(4 pi) y_00 (PG07 eq. 3); y_10 = 0.4886 z (docs/method.md section 2).
         let mut one = [0.0f32; 16];
         one[0] = (4.0 * PI).sqrt();
         assert!(latlong_scalar(&one, 8, 4).iter().all(|v| (v - 1.0).abs() < TOL));

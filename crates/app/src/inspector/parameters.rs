@@ -4,10 +4,11 @@
 //! - `eta` for shadows and for indirect light: the expansion factors of the spheres of
 //!   influence (PG07 section 4.1); the viewport draws those spheres while they change.
 //! - The receiver-buffer ratio (PG07 section 4: display / k per axis).
-//! - HYB squarings of the SH exponential (SHEXP, NOTES.md section 6).
+//! - HYB squarings of the SH exponential (PG07 eq. 4, SHEXP; docs/method.md section 3).
 //! - The indirect operator: point (eq. 13), averaged (eq. 14-15), exact (eq. 16-17).
 //! - Upsampling (bilateral eq. 11, bilinear, full) and the fallback for unmatched pixels.
-//! - Smooth clamping and the replacement rules (NOTES.md section 7); shadows and
+//! - Smooth clamping (PG07 section 4.1) and the replacement rules (docs/method.md sections 7
+//!   and 4); shadows and
 //!   indirect light on or off; exposure; environment intensity and rotation.
 
 use proxygi_core::IndirectOperator;

@@ -1,4 +1,4 @@
-//! Proxy accumulation: passes 2-8 of PG07 section 4 (NOTES.md section 3), from the receiver
+//! Proxy accumulation: steps 2-8 of PG07 section 4 (docs/method.md section 8), from the receiver
 //! buffers to display-resolution direct and indirect irradiance.
 //!
 //! ```text

@@ -1,5 +1,5 @@
 // The project's real SH basis (Condon-Shortley phase, index l*l + l + m, evaluated on
-// world-space unit vectors; NOTES.md section 8) and the zonal rotation of PG07 eq. 8.
+// world-space unit vectors; docs/method.md section 2) and the zonal rotation of PG07 eq. 8.
 // Keep in sync with `proxygi_core::basis::{sh9, sh16}` (same polynomials, same constants).
 
 const SH_C0: f32 = 0.28209479177387814;

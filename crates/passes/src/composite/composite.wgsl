@@ -46,7 +46,7 @@ fn vs(@builtin(vertex_index) index: u32) -> VertexOut {
     return VertexOut(vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0));
 }
 
-// Real SH basis, bands 0-3, Condon-Shortley phase (NOTES.md section 8), summed term by
+// Real SH basis, bands 0-3, Condon-Shortley phase (docs/method.md section 2), summed term by
 // term (a private array indexed in a loop spills to memory on some drivers).
 fn sh_radiance(d: vec3<f32>) -> vec3<f32> {
     let x = d.x;

@@ -6,7 +6,7 @@
 //! error from SH truncation error) or from the environment's source image
 //! ([`Environment::image_radiance`]: bilinear, intensity and rotation applied).
 //! Re-radiating surfaces are lit by the unshadowed irradiance `Lhat(n) = (L conv
-//! g_cos)(n)` (NOTES.md section 4; PG07 eq. 7 with the clamped-cosine ZH), from the SH in
+//! g_cos)(n)` (PG07 eq. 7 with the clamped-cosine ZH; docs/method.md section 6), from the SH in
 //! both modes, exactly as the GPU lights its proxies.
 
 use glam::{DVec3, Vec3};

@@ -19,7 +19,7 @@
 //!   front of the (slightly offset) receiver point, so a proxy containing the receiver
 //!   does not occlude it, and the part of a proxy below the receiver's tangent plane is
 //!   never sampled (the hemisphere excludes it). This is the exact integral that SHEXP's
-//!   replacement rules (NOTES.md section 7) approximate for proxies that cross the
+//!   replacement rules (docs/method.md section 4) approximate for proxies that cross the
 //!   tangent plane; for a receiver inside a proxy, the rules drop the proxy (`h <= 0`) or
 //!   shrink it to touch the plane, where the reference ignores it.
 

@@ -1,4 +1,4 @@
-//! Exponentiation and coarse shading: passes 5-6 of NOTES.md section 3, at the resolution
+//! Exponentiation and coarse shading: steps 5-6 of docs/method.md section 8, at the resolution
 //! the proxies were accumulated at.
 //!
 //! 1. `accumulate.exponentiate`: `O_p = exp*(sum_i O_i^log)` with SHEXP's HYB method (PG07

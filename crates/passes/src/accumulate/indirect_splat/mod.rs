@@ -1,4 +1,4 @@
-//! Indirect splat: PG07 section 4's indirect accumulation (pass 4 of NOTES.md section 3).
+//! Indirect splat: PG07 section 4's indirect accumulation (step 4 of docs/method.md section 8).
 //! Each proxy's indirect sphere of influence (`eta_indirect r`) is rasterized like the
 //! shadow's; receivers inside it add `rho_i/pi I_i . H(N_p)` (rgb) and `omega_i` (a) into one
 //! additively blended `Rgba32Float` target, with the point-sampled (PG07 eq. 13), averaged

@@ -1,4 +1,4 @@
-//! Shadow splat: PG07 section 4's shadow accumulation (pass 3 of NOTES.md section 3). Each
+//! Shadow splat: PG07 section 4's shadow accumulation (step 3 of docs/method.md section 8). Each
 //! proxy's shadow sphere of influence (`eta_shadow r`) is rasterized as its bounding mesh
 //! at receiver-buffer resolution; receivers inside it add the proxy's log-visibility ZH,
 //! sampled at `alpha = r/d` from the smoothly clamped table and rotated to `dhat` (PG07

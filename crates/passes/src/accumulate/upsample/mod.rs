@@ -1,5 +1,5 @@
-//! Bilateral upsampling to display resolution (PG07 section 4.2, eq. 11; pass 7-8 of NOTES.md
-//! section 3).
+//! Bilateral upsampling to display resolution (PG07 section 4.2, eq. 11; steps 7-8 of
+//! docs/method.md section 8).
 //!
 //! Each display pixel interpolates the 2x2 block of receiver-buffer samples around it with
 //! `w_i = w_i^b (N_p . N_i)^32 eps/(eps + |z_p - z_i|)` (bilinear, normal and depth weights;
