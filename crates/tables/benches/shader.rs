@@ -60,7 +60,9 @@ fn bench_shader(c: &mut Criterion) {
         ] {
             let params = ShadeParams { indirect: op, ..params };
             group.bench_with_input(BenchmarkId::new(format!("{op:?}"), count), &list, |b, list| {
-                b.iter(|| shade_point(black_box(Vec3::ZERO), black_box(n), list, &lighting, &params, &tables))
+                b.iter(|| {
+                    shade_point(black_box(Vec3::ZERO), black_box(n), list, &lighting, &params, &tables)
+                });
             });
         }
     }
