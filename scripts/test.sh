@@ -11,6 +11,10 @@ scripts/setup.sh
 # Cargo.toml's [workspace.lints]).
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets --locked -- -D warnings
+# fuzz/ is a workspace of its own (cargo-fuzz) and carries a copy of the lint set.
+lints() { awk '/^\[/ { inside = /^\[workspace\.lints/ } inside' "$1"; }
+diff <(lints Cargo.toml) <(lints fuzz/Cargo.toml) >/dev/null \
+  || { echo "fuzz/Cargo.toml's [workspace.lints] differs from Cargo.toml's" >&2; exit 1; }
 
 # Property tests draw their cases from a fixed seed, so a run is reproducible; set
 # PROPTEST_RNG_SEED to explore other cases.

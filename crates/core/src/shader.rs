@@ -352,32 +352,28 @@ fn radiance_dot_h_f64(
     }
 }
 
-/// Steps 4-5's end in f64: the direct terms from `occlusion` (or `1` with shadows off) and the
-/// normalized indirect light.
-fn finish_f64(
-    log_sum: [f64; 16],
-    occlusion: [f64; 16],
-    indirect_sum: DVec3,
-    omega_sum: f64,
-    n: DVec3,
-    lighting: &Lighting,
-    params: &ShadeParams,
-) -> PointShadeF64 {
-    let h = clamped_cosine16_f64(n);
-    let one = one16_f64();
-    let (direct, unshadowed) =
-        direct_terms_f64(if params.shadows { &occlusion } else { &one }, &h, lighting.sh());
-    let xi = xi_f64(occlusion[0], omega_sum);
-    PointShadeF64 {
-        log_sum,
-        occlusion,
-        direct,
-        indirect_sum,
-        omega_sum,
-        xi,
-        indirect: indirect_sum * xi,
-        unshadowed,
-    }
+/// Steps 4-5's end, the value of each shader: the direct terms from `occlusion` (or `1` with
+/// shadows off) and the normalized indirect light, as `$shade` (`PointShade` or
+/// `PointShadeF64`) with that precision's helpers.
+macro_rules! finish_impl {
+    ($shade:ident, $clamped_cosine:ident, $one:ident, $direct_terms:ident, $xi:ident,
+     $log_sum:expr, $occlusion:expr, $indirect_sum:expr, $omega_sum:expr, $n:expr, $lighting:expr, $params:expr) => {{
+        let (occlusion, indirect_sum, omega_sum) = ($occlusion, $indirect_sum, $omega_sum);
+        let (h, one) = ($clamped_cosine($n), $one());
+        let (direct, unshadowed) =
+            $direct_terms(if $params.shadows { &occlusion } else { &one }, &h, $lighting.sh());
+        let xi = $xi(occlusion[0], omega_sum);
+        $shade {
+            log_sum: $log_sum,
+            occlusion,
+            direct,
+            indirect_sum,
+            omega_sum,
+            xi,
+            indirect: indirect_sum * xi,
+            unshadowed,
+        }
+    }};
 }
 
 /// The per-point shader in f32, in the GPU's order of operations (module doc). `n` must be
@@ -436,21 +432,8 @@ pub fn shade_point(
     } else {
         one16()
     };
-    let h = clamped_cosine16(n);
-    let one = one16();
-    let (direct, unshadowed) =
-        direct_terms(if params.shadows { &occlusion } else { &one }, &h, lighting.sh());
-    let xi = xi(occlusion[0], omega_sum);
-    PointShade {
-        log_sum,
-        occlusion,
-        direct,
-        indirect_sum,
-        omega_sum,
-        xi,
-        indirect: indirect_sum * xi,
-        unshadowed,
-    }
+    finish_impl! { PointShade, clamped_cosine16, one16, direct_terms, xi,
+    log_sum, occlusion, indirect_sum, omega_sum, n, lighting, params }
 }
 
 /// [`shade_point`]'s algorithm in f64 on the same tables ([`Lut::sample_f64`]).
@@ -489,7 +472,8 @@ pub fn shade_point_f64(
     }
     let occlusion =
         if shadowing > 0 { exp_hyb16_f64(&log_sum, params.exp_squarings, &tables.ol) } else { one16_f64() };
-    finish_f64(log_sum, occlusion, indirect_sum, omega_sum, n, lighting, params)
+    finish_impl! { PointShadeF64, clamped_cosine16_f64, one16_f64, direct_terms_f64, xi_f64,
+    log_sum, occlusion, indirect_sum, omega_sum, n, lighting, params }
 }
 
 /// Exact-visibility reference for error analysis (f64): the same oracle and rules as
@@ -528,7 +512,8 @@ pub fn shade_point_exact(
             indirect_sum += proxy.albedo.as_dvec3() * std::f64::consts::FRAC_1_PI * radiance_dot_h;
         }
     }
-    finish_f64([0.0; 16], occlusion, indirect_sum, omega_sum, n, lighting, params)
+    finish_impl! { PointShadeF64, clamped_cosine16_f64, one16_f64, direct_terms_f64, xi_f64,
+    [0.0; 16], occlusion, indirect_sum, omega_sum, n, lighting, params }
 }
 
 #[cfg(test)]
