@@ -18,10 +18,6 @@
 //! of the proxy faces `-z` (towards `p`). PG07's polynomial fits ([`d_paper_fit`]) match
 //! [`d_exact`] with these signs, to their stated accuracy.
 
-// The loops index several SH vectors and matrices by the same band/coefficient number, as the
-// formulas do; iterator chains would hide that.
-#![allow(clippy::needless_range_loop)]
-
 use crate::quadrature::gauss_legendre;
 use std::f64::consts::PI;
 

@@ -1,9 +1,5 @@
 //! Brute-force cap integrals, the independent reference of the operator tests.
 
-// The loops index several SH vectors and matrices by the same band/coefficient number, as the
-// formulas do; iterator chains would hide that.
-#![allow(clippy::needless_range_loop)]
-
 use super::ZONAL_INDEX;
 use crate::basis::sh9_f64;
 use crate::quadrature::gauss_legendre;

@@ -2,10 +2,6 @@
 //! their error against the exact one (PG07 section 5's error analysis, Fig. 5; docs/method.md
 //! section 6.4).
 
-// The loops index several SH vectors and matrices by the same band/coefficient number, as the
-// formulas do; iterator chains would hide that.
-#![allow(clippy::needless_range_loop)]
-
 use super::{cap_zh3, d_exact, exact_operator, CLAMPED_COSINE_ZH3, ZONAL_INDEX};
 use crate::basis::{band_of, sh9_f64, BAND_FACTORS};
 use glam::DVec3;
