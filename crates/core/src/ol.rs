@@ -1,4 +1,4 @@
-//! SHEXP's optimal-linear (OL) exponential table (SHEXP section 5; NOTES.md section 6), used by
+//! SHEXP's optimal-linear (OL) exponential table (SHEXP section 5; docs/method.md section 3), used by
 //! the OL and HYB exponentials of PG07 eq. 4 ([`crate::exp`]).
 //!
 //! OL approximates `exp*(fhat) ~= a 1 + b fhat` with `(a, b)` depending only on `|fhat|`. The
@@ -22,7 +22,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::exp::{dc_free_norm, dc_isolate, INV_SQRT_4PI};
+use crate::basis::INV_SQRT_4PI;
+use crate::exp::{dc_free_norm, dc_isolate};
 use crate::log::{log_visibility_zh, zh_along_z};
 use crate::lut::Lut;
 use crate::zonal::sphere_occlusion_zh;

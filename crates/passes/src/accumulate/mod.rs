@@ -1,4 +1,4 @@
-//! Proxy accumulation: passes 2-8 of PG07 section 4, from the receiver buffers to the final
+//! Proxy accumulation: steps 2-8 of PG07 section 4 (docs/method.md section 8), from the receiver buffers to the final
 //! image at display resolution.
 //!
 //! ```text

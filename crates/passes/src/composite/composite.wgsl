@@ -27,7 +27,7 @@ override BACKGROUND: u32 = 2u;
 const BACKGROUND_BLACK: u32 = 0u;
 const BACKGROUND_SH: u32 = 1u;
 
-// Real SH basis, bands 0-3, Condon-Shortley phase (the README's conventions), summed term by
+// Real SH basis, bands 0-3, Condon-Shortley phase (docs/method.md section 2), summed term by
 // term (a private array indexed in a loop spills to memory on some drivers).
 fn sh_radiance(d: vec3<f32>) -> vec3<f32> {
     let x = d.x;

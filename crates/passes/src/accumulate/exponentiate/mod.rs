@@ -1,5 +1,5 @@
 //! Exponentiation and coarse shading: passes 5-6 of PG07 section 4, at the resolution the
-//! proxies were accumulated at (the raster path's last coarse passes).
+//! proxies were accumulated at (the raster path's last coarse passes; docs/method.md section 8).
 //!
 //! 1. `accumulate.coarse_shade`: `O_p = exp*(sum_i O_i^log)` with SHEXP's HYB method (PG07
 //!    eq. 4; `proxygi_core::exp::exp_hyb16` step by step, the configured number of
