@@ -3,7 +3,8 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use proxygi_core::IndirectOperator;
+use proxygi_core::{IndirectOperator, ShadeParams};
+use proxygi_passes::settings::{Accumulation, Fallback, RenderSettings, Upsample, MIN_RECEIVER_SCALE};
 
 /// Real-time soft global illumination from sphere proxies (Sloan et al., PG 2007).
 ///
@@ -68,13 +69,24 @@ pub struct ShReportArgs {
     pub seed: u64,
 }
 
-/// The indirect operator, as named on the command line.
+/// The indirect operator, as named on the command line (`proxygi_core` has no clap).
 #[derive(Debug, Clone, Copy, ValueEnum)]
 pub enum IndirectArg {
     Averaged,
     Point,
     Exact,
     Off,
+}
+
+impl From<IndirectOperator> for IndirectArg {
+    fn from(op: IndirectOperator) -> Self {
+        match op {
+            IndirectOperator::Averaged => Self::Averaged,
+            IndirectOperator::Point => Self::Point,
+            IndirectOperator::Exact => Self::Exact,
+            IndirectOperator::Off => Self::Off,
+        }
+    }
 }
 
 impl From<IndirectArg> for IndirectOperator {
@@ -88,21 +100,9 @@ impl From<IndirectArg> for IndirectOperator {
     }
 }
 
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum UpsampleArg {
-    Bilateral,
-    Bilinear,
-    Full,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum FallbackArg {
-    /// Shade the unmatched pixels from scratch with the whole proxy list.
-    Reshade,
-    /// Interpolate shaded results instead of occlusion vectors.
-    Interpolate,
-}
-
+/// `proxygi render`'s arguments. Every pass parameter defaults to [`RenderSettings`]'s
+/// and [`ShadeParams`]'s `Default`; only the display size and the receiver scale are the
+/// command's own choice.
 #[derive(Debug, Args)]
 pub struct RenderArgs {
     #[arg(long, default_value_t = 1024)]
@@ -110,48 +110,59 @@ pub struct RenderArgs {
     #[arg(long, default_value_t = 1024)]
     pub height: u32,
     /// Receiver buffer = display / scale per axis (any integer >= 1).
-    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=64))]
+    #[arg(long, default_value_t = 4, value_parser = receiver_scale_parser())]
     pub receiver_scale: u32,
     /// Scene time in seconds (default: the scene file's time).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub time: Option<f32>,
-    #[arg(long, default_value_t = 15.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = ShadeParams::default().eta_shadow)]
     pub eta_shadow: f32,
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = ShadeParams::default().eta_indirect)]
     pub eta_indirect: f32,
-    #[arg(long, value_enum, default_value_t = IndirectArg::Averaged)]
+    #[arg(long, value_enum, default_value_t = IndirectArg::from(ShadeParams::default().indirect))]
     pub indirect: IndirectArg,
-    #[arg(long, value_enum, default_value_t = UpsampleArg::Bilateral)]
-    pub upsample: UpsampleArg,
-    #[arg(long, value_enum, default_value_t = FallbackArg::Reshade)]
-    pub fallback: FallbackArg,
-    /// HYB squarings (default: the project's chosen default, see `proxygi sh-report`).
-    #[arg(long)]
-    pub exp_squarings: Option<u32>,
+    #[arg(long, value_enum, default_value_t = RenderSettings::default().accumulation)]
+    pub accumulation: Accumulation,
+    #[arg(long, value_enum, default_value_t = RenderSettings::default().upsample)]
+    pub upsample: Upsample,
+    #[arg(long, value_enum, default_value_t = RenderSettings::default().fallback)]
+    pub fallback: Fallback,
+    /// HYB squarings (see `proxygi sh-report`).
+    #[arg(long, default_value_t = ShadeParams::default().exp_squarings)]
+    pub exp_squarings: u32,
     /// Exposure in stops.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = RenderSettings::default().exposure)]
     pub exposure: f32,
     /// Output: .exr (all layers, linear) or .png (tone-mapped beauty).
     #[arg(long)]
     pub out: PathBuf,
 }
 
+/// The receiver scale's parser: the validator's lower bound, checked while parsing so the
+/// error names the flag.
+fn receiver_scale_parser() -> clap::builder::RangedU64ValueParser<u32> {
+    clap::value_parser!(u32).range(u64::from(MIN_RECEIVER_SCALE)..)
+}
+
 impl RenderArgs {
     /// The defaults of `proxygi render`, writing to `out`.
     #[must_use]
     pub fn headless_default(out: PathBuf) -> Self {
+        let settings = RenderSettings::default();
+        let params = settings.params;
         Self {
             width: 1024,
             height: 1024,
             receiver_scale: 4,
             time: None,
-            eta_shadow: 15.0,
-            eta_indirect: 10.0,
-            indirect: IndirectArg::Averaged,
-            upsample: UpsampleArg::Bilateral,
-            fallback: FallbackArg::Reshade,
-            exp_squarings: None,
-            exposure: 0.0,
+            eta_shadow: params.eta_shadow,
+            eta_indirect: params.eta_indirect,
+            indirect: params.indirect.into(),
+            accumulation: settings.accumulation,
+            upsample: settings.upsample,
+            fallback: settings.fallback,
+            exp_squarings: params.exp_squarings,
+            exposure: settings.exposure,
             out,
         }
     }
@@ -182,7 +193,7 @@ pub struct ReferenceArgs {
     /// Samples per pixel for each of the direct and indirect integrals.
     #[arg(long, default_value_t = 64)]
     pub spp: u32,
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub time: Option<f32>,
     #[arg(long, value_enum, default_value_t = GeometryArg::Real)]
     pub geometry: GeometryArg,

@@ -5,3 +5,4 @@ pub mod cli;
 pub mod commands;
 pub mod figures;
 pub mod inspector;
+pub mod runtime_dir;

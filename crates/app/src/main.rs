@@ -6,9 +6,12 @@ use clap::Parser;
 
 use proxygi_app::cli::{Cli, Command};
 use proxygi_app::commands;
+use proxygi_app::runtime_dir::RuntimeDir;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // Held until `main` returns, which removes the directory again.
+    let _runtime_dir = RuntimeDir::ensure();
     let result = match cli.command {
         None => commands::inspect::run(cli.scene, &cli.inspect),
         Some(Command::Tables(args)) => commands::tables::run(&args),

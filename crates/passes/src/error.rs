@@ -20,6 +20,9 @@ pub enum RenderError {
     /// A receiver scale of 0.
     #[error("receiver scale {scale} must be at least 1")]
     InvalidReceiverScale { scale: u32 },
+    /// Another setting outside the range the passes accept ([`crate::settings`]).
+    #[error("{name} must be {expected} (got {value})")]
+    InvalidSetting { name: &'static str, value: String, expected: String },
     /// A mesh index refers past the mesh's vertices.
     #[error("mesh `{mesh}`: index {index} refers past its {vertex_count} vertices")]
     IndexOutOfRange { mesh: String, index: u32, vertex_count: usize },

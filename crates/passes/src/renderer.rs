@@ -28,100 +28,21 @@ use glam::{DMat3, UVec2, Vec3};
 use proxygi_core::rotation::ShRotation;
 use proxygi_core::shader::Lighting;
 use proxygi_core::shading_tables::ShadingTables;
-use proxygi_core::ShadeParams;
 use proxygi_scene::layers::FrameLayers;
 use proxygi_scene::{Camera, Scene, ScenePose};
 
-use crate::accumulate::{AccumulationFrame, AccumulationMode, Fallback, ProxyAccumulation, Upsample};
+use crate::accumulate::{AccumulationFrame, ProxyAccumulation, Upsample};
 use crate::buffers::{BufferKind, NamedBuffer};
-use crate::composite::{CompositePass, CompositeSettings, CompositeTargets, EnvironmentTexture};
+use crate::composite::{CompositePass, CompositeTargets, EnvironmentTexture};
 use crate::error::{scoped, RenderError};
 use crate::gpu;
 use crate::readback;
-use crate::receivers::{receiver_size, ReceiverPass, ReceiverTargets, SceneMaterials};
+use crate::receivers::{ReceiverPass, ReceiverTargets, SceneMaterials};
 use crate::skinning::{SceneGeometry, SkinningPass};
 use crate::timing::PassTimer;
 use crate::view::FrameView;
 
-/// Everything a frame depends on besides the scene, pose and camera.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RenderSettings {
-    /// Display width, pixels.
-    pub width: u32,
-    /// Display height, pixels.
-    pub height: u32,
-    /// Display pixels per receiver-buffer texel per axis (PG07 uses 2 or 4); the receiver
-    /// buffer is `ceil(width / k) x ceil(height / k)`. Ignored with [`Upsample::Full`].
-    pub receiver_scale: u32,
-    /// The technique's parameters.
-    pub params: ShadeParams,
-    /// How receiver-buffer results reach display resolution.
-    pub upsample: Upsample,
-    /// What unmatched display pixels get.
-    pub fallback: Fallback,
-    /// Exposure, stops (radiance times `2^exposure` before the tone map).
-    pub exposure: f32,
-    /// Multiplier of the scene environment's radiance (lighting and background).
-    pub env_intensity: f32,
-    /// Extra rotation of the environment about +Y, degrees, on top of the scene's.
-    pub env_rotation_deg: f32,
-    /// Draw the environment behind the receivers (else black).
-    pub show_background: bool,
-}
-
-impl Default for RenderSettings {
-    fn default() -> Self {
-        Self {
-            width: 512,
-            height: 512,
-            receiver_scale: 2,
-            params: ShadeParams::default(),
-            upsample: Upsample::default(),
-            fallback: Fallback::default(),
-            exposure: 0.0,
-            env_intensity: 1.0,
-            env_rotation_deg: 0.0,
-            show_background: true,
-        }
-    }
-}
-
-impl RenderSettings {
-    /// The display size.
-    #[must_use]
-    pub fn size(&self) -> UVec2 {
-        UVec2::new(self.width, self.height)
-    }
-
-    /// The receiver-buffer size: display / `receiver_scale`, rounded up.
-    #[must_use]
-    pub fn receiver_size(&self) -> UVec2 {
-        receiver_size(self.size(), self.receiver_scale.max(1))
-    }
-
-    fn mode(&self) -> AccumulationMode {
-        AccumulationMode::new(self.upsample, self.fallback)
-    }
-
-    fn composite(&self) -> CompositeSettings {
-        CompositeSettings {
-            exposure_ev: self.exposure,
-            env_intensity: self.env_intensity,
-            env_rotation_deg: self.env_rotation_deg,
-            show_background: self.show_background,
-        }
-    }
-
-    fn validate(&self, max: u32) -> Result<(), RenderError> {
-        if !(1..=max).contains(&self.width) || !(1..=max).contains(&self.height) {
-            return Err(RenderError::InvalidSize { width: self.width, height: self.height, max });
-        }
-        if self.receiver_scale == 0 {
-            return Err(RenderError::InvalidReceiverScale { scale: self.receiver_scale });
-        }
-        Ok(())
-    }
-}
+pub use crate::settings::RenderSettings;
 
 /// What [`Renderer::render`] reports about the frame it submitted.
 #[derive(Clone, Debug, PartialEq)]
@@ -311,11 +232,7 @@ impl Renderer {
         if lighting_changed {
             self.lighting = lighting(&self.scene.sh, settings);
         }
-        if settings.params != old.params
-            || settings.upsample != old.upsample
-            || settings.fallback != old.fallback
-            || lighting_changed
-        {
+        if settings.params != old.params || settings.mode() != old.mode() || lighting_changed {
             self.accumulation.set_params(device, queue, &settings.params, &self.lighting, &settings.mode());
         }
         self.settings = *settings;
@@ -560,6 +477,13 @@ impl Renderer {
     #[must_use]
     pub fn settings(&self) -> &RenderSettings {
         &self.settings
+    }
+
+    /// The lighting the passes shade with: the scene's SH radiance with the settings'
+    /// intensity and rotation applied.
+    #[must_use]
+    pub fn lighting(&self) -> &Lighting {
+        &self.lighting
     }
 }
 

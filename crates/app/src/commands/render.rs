@@ -4,16 +4,18 @@ use std::path::Path;
 
 use anyhow::Context;
 use proxygi_core::ShadeParams;
-use proxygi_passes::accumulate::{Fallback, Upsample};
 use proxygi_passes::headless::render_to_file;
 use proxygi_passes::renderer::RenderSettings;
 
-use crate::cli::{FallbackArg, RenderArgs, UpsampleArg};
+use crate::cli::RenderArgs;
+
+/// The largest display side the command accepts before it has a device (the device's own
+/// limit is checked again when the renderer is built).
+const MAX_SIZE: u32 = 16384;
 
 /// The renderer's settings for the command-line arguments.
 #[must_use]
 pub fn settings_from_args(args: &RenderArgs) -> RenderSettings {
-    let defaults = ShadeParams::default();
     RenderSettings {
         width: args.width,
         height: args.height,
@@ -21,50 +23,32 @@ pub fn settings_from_args(args: &RenderArgs) -> RenderSettings {
         params: ShadeParams {
             eta_shadow: args.eta_shadow,
             eta_indirect: args.eta_indirect,
-            exp_squarings: args.exp_squarings.unwrap_or(defaults.exp_squarings),
+            exp_squarings: args.exp_squarings,
             indirect: args.indirect.into(),
-            ..defaults
+            ..ShadeParams::default()
         },
-        upsample: match args.upsample {
-            UpsampleArg::Bilateral => Upsample::Bilateral,
-            UpsampleArg::Bilinear => Upsample::Bilinear,
-            UpsampleArg::Full => Upsample::Full,
-        },
-        fallback: match args.fallback {
-            FallbackArg::Reshade => Fallback::Reshade,
-            FallbackArg::Interpolate => Fallback::InterpolateShaded,
-        },
+        accumulation: args.accumulation,
+        upsample: args.upsample,
+        fallback: args.fallback,
         exposure: args.exposure,
         ..RenderSettings::default()
     }
 }
 
-/// Checks what the GPU would otherwise reject late, with the argument's name.
-fn validate(args: &RenderArgs) -> anyhow::Result<()> {
-    anyhow::ensure!(
-        (1..=16384).contains(&args.width) && (1..=16384).contains(&args.height),
-        "--width and --height must be between 1 and 16384 (got {}x{})",
-        args.width,
-        args.height
-    );
-    for (name, eta) in [("--eta-shadow", args.eta_shadow), ("--eta-indirect", args.eta_indirect)] {
-        anyhow::ensure!(eta.is_finite() && eta > 1.0, "{name} must be a finite number > 1 (got {eta})");
-    }
-    anyhow::ensure!(args.exposure.is_finite(), "--exposure must be finite");
-    if let Some(k) = args.exp_squarings {
-        anyhow::ensure!(k <= 8, "--exp-squarings must be at most 8 (got {k})");
-    }
+/// Checks the arguments with the renderer's validator, before the scene is loaded.
+fn validate(args: &RenderArgs) -> anyhow::Result<RenderSettings> {
     if let Some(t) = args.time {
-        anyhow::ensure!(t.is_finite(), "--time must be finite");
+        anyhow::ensure!(t.is_finite(), "--time must be finite (got {t})");
     }
-    Ok(())
+    let settings = settings_from_args(args);
+    settings.validate(MAX_SIZE).context("invalid render settings")?;
+    Ok(settings)
 }
 
 pub fn run(scene: Option<&Path>, args: &RenderArgs) -> anyhow::Result<()> {
-    validate(args)?;
+    let settings = validate(args)?;
     let scene = super::load_scene(scene)?;
     let time = args.time.unwrap_or(scene.time);
-    let settings = settings_from_args(args);
     let summary = render_to_file(&scene, time, &settings, &args.out)
         .with_context(|| format!("cannot render {}", args.out.display()))?;
     eprintln!(

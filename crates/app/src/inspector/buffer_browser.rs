@@ -186,6 +186,22 @@ pub struct HoverReadout {
     pub values: Vec<Result<Vec<f32>, String>>,
 }
 
+impl HoverReadout {
+    /// One line for the viewport: the entry, the texel and every value.
+    #[must_use]
+    pub fn line(&self) -> String {
+        let values: Vec<String> = self
+            .values
+            .iter()
+            .map(|v| match v {
+                Ok(v) => v.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>().join(" "),
+                Err(e) => e.clone(),
+            })
+            .collect();
+        format!("{} ({}, {}): {}", self.entry, self.texel.0, self.texel.1, values.join(" | "))
+    }
+}
+
 fn format_values(values: &[f32]) -> String {
     let parts: Vec<String> = values.iter().map(|v| format!("{v:.5}")).collect();
     parts.join(", ")

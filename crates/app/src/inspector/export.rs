@@ -1,10 +1,91 @@
 //! Exports: PNG screenshots of the whole window (from eframe's screenshot callback) and,
-//! through the renderer, EXR frames with every layer.
+//! through the renderer, EXR frames with every layer; [`ExportPanel`] is their panel.
 //!
 //! Files are written atomically: into a temporary file beside the target, then renamed,
 //! so a crash or a full disk never leaves a truncated image under the requested name.
 
 use std::path::{Path, PathBuf};
+
+use proxygi_passes::Renderer;
+
+use super::errors::ErrorLog;
+use super::screenshot::{PendingScreenshot, ScreenshotStatus};
+
+/// The export panel: the two file names, the screenshot on its way, the last result.
+pub struct ExportPanel {
+    png_path: String,
+    exr_path: String,
+    pending: Option<PendingScreenshot>,
+    status: Option<String>,
+}
+
+impl Default for ExportPanel {
+    fn default() -> Self {
+        Self {
+            png_path: "proxygi-screenshot.png".into(),
+            exr_path: "proxygi-frame.exr".into(),
+            pending: None,
+            status: None,
+        }
+    }
+}
+
+impl ExportPanel {
+    /// Whether a screenshot is on its way.
+    #[must_use]
+    pub fn busy(&self) -> bool {
+        self.pending.is_some()
+    }
+
+    /// Draws the panel; "Save EXR" reads the latest frame of `renderer` back at once.
+    pub fn ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        renderer: &Renderer,
+        errors: &mut ErrorLog,
+    ) {
+        ui.horizontal(|ui| {
+            ui.add(egui::TextEdit::singleline(&mut self.png_path).desired_width(200.0));
+            if ui.button("Save PNG (window)").clicked() && self.pending.is_none() {
+                let path = PathBuf::from(self.png_path.trim());
+                self.pending = Some(PendingScreenshot::request(ui.ctx(), path));
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.add(egui::TextEdit::singleline(&mut self.exr_path).desired_width(200.0));
+            if ui.button("Save EXR (all layers)").clicked() {
+                let path = PathBuf::from(self.exr_path.trim());
+                let result = renderer
+                    .read_layers(device, queue)
+                    .map_err(anyhow::Error::from)
+                    .and_then(|layers| layers.write_exr(&path).map_err(anyhow::Error::from));
+                match result {
+                    Ok(()) => self.status = Some(format!("Saved {}", path.display())),
+                    Err(e) => errors.report("Saving the EXR", Some(path), &*e),
+                }
+            }
+        });
+        if let Some(status) = &self.status {
+            ui.weak(status);
+        }
+    }
+
+    /// Finishes a requested screenshot once the window delivered it.
+    pub fn poll(&mut self, errors: &mut ErrorLog) {
+        let Some(pending) = &mut self.pending else { return };
+        match pending.poll() {
+            ScreenshotStatus::Waiting => return,
+            ScreenshotStatus::Saved(path) => self.status = Some(format!("Saved {}", path.display())),
+            ScreenshotStatus::Failed(e) => errors.report("Saving the screenshot", None, &e),
+            ScreenshotStatus::TimedOut => {
+                errors.report_message("Saving the screenshot", None, "no screenshot arrived from the window");
+            }
+        }
+        self.pending = None;
+    }
+}
 
 /// Why an export failed.
 #[derive(Debug, thiserror::Error)]

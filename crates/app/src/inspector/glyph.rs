@@ -4,14 +4,20 @@
 //!
 //! Each function is evaluated on the CPU with `proxygi_core::basis::sh16` on an
 //! equirectangular grid in the project's convention (direction `d` maps to `u = 0.5 +
-//! atan2(d.x, -d.z) / 2pi`, `v = acos(d.y) / pi`, row 0 at +Y).
+//! atan2(d.x, -d.z) / 2pi`, `v = acos(d.y) / pi`, row 0 at +Y). [`GlyphPanel`] is the
+//! panel: the pixel picked in the viewport, the read-back of its SH vector, the images.
 
 use std::f32::consts::PI;
 
 use glam::Vec3;
 use proxygi_core::basis::sh16;
 
+use super::buffer_browser::{BufferCatalog, EntryKind};
 use super::colormap::Colormap;
+use super::readback::{tag_of, texel_at, TexelProbe, TexelSource};
+
+/// Name fragment of the SH group the glyph shows by default (the exponentiated `O_p`).
+const OCCLUSION_GROUP_HINT: &str = "occlusion";
 
 /// Glyph image width in texels (height is half of it).
 pub const GLYPH_WIDTH: usize = 96;
@@ -122,6 +128,162 @@ impl Glyph {
             visible: rgb_image(&visible, w, h, lighting_max),
             occlusion_range,
             lighting_max,
+        }
+    }
+}
+
+/// The SH glyph panel's state.
+#[derive(Default)]
+pub struct GlyphPanel {
+    /// SH group shown.
+    group: Option<String>,
+    /// Picked point, as viewport uv.
+    uv: Option<egui::Vec2>,
+    probe: TexelProbe,
+    /// Coefficients at the picked texel, and the texel.
+    values: Option<([f32; 16], (u32, u32))>,
+    textures: Option<[egui::TextureHandle; 3]>,
+    /// Range of `O_p` and max of `L` over the glyph grid.
+    numbers: Option<((f32, f32), f32)>,
+    error: Option<String>,
+}
+
+impl GlyphPanel {
+    /// The SH vector read at the picked pixel and its texel.
+    #[must_use]
+    pub fn values(&self) -> Option<([f32; 16], (u32, u32))> {
+        self.values
+    }
+
+    /// Whether a read-back is in flight.
+    #[must_use]
+    pub fn busy(&self) -> bool {
+        self.probe.busy()
+    }
+
+    /// Picks the pixel at viewport `uv`; its values are read on the next request.
+    pub fn pick(&mut self, uv: egui::Vec2) {
+        self.uv = Some(uv);
+        self.values = None;
+    }
+
+    /// Forgets the picked pixel (a new scene).
+    pub fn clear(&mut self) {
+        self.uv = None;
+        self.values = None;
+    }
+
+    /// Starts reading the shown group at the picked pixel of the main renderer's `catalog`.
+    pub fn request(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, catalog: &BufferCatalog) {
+        let (Some(uv), Some(group)) = (self.uv, self.group.as_deref()) else { return };
+        if self.probe.busy() {
+            return;
+        }
+        let Some(textures) = catalog.entry(group).and_then(|e| catalog.sh_textures(e)) else { return };
+        let (x, y) = texel_at(uv, textures[0].width(), textures[0].height());
+        let sources = textures.map(|t| TexelSource { texture: t, layer: 0 });
+        self.probe.request(device, queue, tag_of(group), x, y, &sources);
+    }
+
+    /// Collects a finished read-back and draws the glyph of it under `lighting` (the
+    /// renderer's, [`proxygi_passes::Renderer::lighting`]).
+    pub fn poll(&mut self, ctx: &egui::Context, device: &wgpu::Device, lighting: &[Vec3; 16]) {
+        let Some(result) = self.probe.poll(device) else { return };
+        if self.group.as_deref().map(tag_of) != Some(result.tag) {
+            return;
+        }
+        let mut o_p = [0.0f32; 16];
+        let mut error = None;
+        for (k, value) in result.values.iter().enumerate() {
+            match value {
+                Ok(v) => {
+                    for (c, x) in v.iter().take(4).enumerate() {
+                        o_p[4 * k + c] = *x;
+                    }
+                }
+                Err(e) => error = Some(e.to_string()),
+            }
+        }
+        self.error = error;
+        if self.error.is_none() && self.uv.is_some() {
+            self.values = Some((o_p, (result.x, result.y)));
+            self.update_images(ctx, &o_p, lighting);
+        }
+    }
+
+    fn update_images(&mut self, ctx: &egui::Context, o_p: &[f32; 16], lighting: &[Vec3; 16]) {
+        let glyph = Glyph::new(o_p, lighting);
+        self.numbers = Some((glyph.occlusion_range, glyph.lighting_max));
+        let images = [glyph.occlusion, glyph.lighting, glyph.visible];
+        match &mut self.textures {
+            Some(textures) => {
+                for (t, image) in textures.iter_mut().zip(images) {
+                    t.set(image, egui::TextureOptions::NEAREST);
+                }
+            }
+            None => {
+                let [a, b, c] = images;
+                self.textures = Some([
+                    ctx.load_texture("glyph_occlusion", a, egui::TextureOptions::NEAREST),
+                    ctx.load_texture("glyph_lighting", b, egui::TextureOptions::NEAREST),
+                    ctx.load_texture("glyph_visible", c, egui::TextureOptions::NEAREST),
+                ]);
+            }
+        }
+    }
+
+    /// Draws the panel: the SH group picker and the glyph of the picked pixel.
+    pub fn ui(&mut self, ui: &mut egui::Ui, catalog: &BufferCatalog) {
+        let groups: Vec<&str> = catalog
+            .entries
+            .iter()
+            .filter(|e| matches!(e.kind, EntryKind::Sh16(_)))
+            .map(|e| e.name.as_str())
+            .collect();
+        if self.group.as_deref().is_none_or(|g| !groups.contains(&g)) {
+            let default = groups.iter().find(|g| g.contains(OCCLUSION_GROUP_HINT)).or_else(|| groups.first());
+            self.group = default.map(|g| (*g).to_owned());
+        }
+        egui::ComboBox::from_label("SH vector").selected_text(self.group.clone().unwrap_or_default()).show_ui(
+            ui,
+            |ui| {
+                for g in &groups {
+                    ui.selectable_value(&mut self.group, Some((*g).to_owned()), *g);
+                }
+            },
+        );
+        let Some((_, texel)) = self.values else {
+            ui.weak("Click a pixel in the viewport to see O_p and the lighting there.");
+            if let Some(e) = &self.error {
+                ui.colored_label(ui.visuals().error_fg_color, e);
+            }
+            return;
+        };
+        ui.label(format!("texel ({}, {}) of the receiver buffer", texel.0, texel.1));
+        if let (Some(textures), Some(((lo, hi), lmax))) = (&self.textures, self.numbers) {
+            let size = egui::vec2(GLYPH_WIDTH as f32 * 2.0, GLYPH_HEIGHT as f32 * 2.0);
+            let captions = [
+                format!("O_p (viridis over [0, 1]; range {lo:.3} .. {hi:.3})"),
+                format!("L (white = {lmax:.3})"),
+                "O_p · L: the lighting the pixel sees".to_owned(),
+            ];
+            for (texture, caption) in textures.iter().zip(captions) {
+                ui.label(caption);
+                ui.add(egui::Image::new(egui::load::SizedTexture::new(texture.id(), size)));
+            }
+        }
+    }
+
+    /// Marks the picked pixel in the viewport `rect`.
+    pub fn paint_crosshair(&self, painter: &egui::Painter, rect: egui::Rect) {
+        let Some(uv) = self.uv else { return };
+        let at = rect.min + uv * rect.size();
+        let stroke = egui::Stroke::new(1.5, egui::Color32::from_rgb(255, 60, 200));
+        for (a, b) in
+            [(egui::vec2(-9.0, 0.0), egui::vec2(-3.0, 0.0)), (egui::vec2(3.0, 0.0), egui::vec2(9.0, 0.0))]
+        {
+            painter.line_segment([at + a, at + b], stroke);
+            painter.line_segment([at + a.yx(), at + b.yx()], stroke);
         }
     }
 }

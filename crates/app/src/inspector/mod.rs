@@ -14,6 +14,7 @@ pub mod device;
 pub mod errors;
 pub mod export;
 pub mod files;
+pub mod frame;
 pub mod glyph;
 pub mod navigation;
 pub mod orbit;
@@ -23,6 +24,7 @@ pub mod readback;
 pub mod scene_panel;
 pub mod screenshot;
 pub mod settings;
+pub mod texel_format;
 pub mod timings;
 pub mod viewport;
 pub mod visualize;
@@ -62,7 +64,7 @@ impl InspectorOptions {
 /// automated run cannot be loaded, or the screenshot cannot be written.
 pub fn run(options: InspectorOptions) -> anyhow::Result<()> {
     let outcome: Arc<Mutex<Option<anyhow::Result<()>>>> = Arc::new(Mutex::new(None));
-    let startup_scene = app::startup_scene(&options)?;
+    let startup_scene = scene_panel::startup_scene(&options)?;
     let native_options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("proxygi inspector")

@@ -6,13 +6,20 @@
 //! - The receiver-buffer ratio (PG07 section 4: display / k per axis).
 //! - HYB squarings of the SH exponential (SHEXP, NOTES.md section 6).
 //! - The indirect operator: point (eq. 13), averaged (eq. 14-15), exact (eq. 16-17).
+//! - Accumulation: raster splatting of bounding meshes (PG07 section 4.1) or tiled compute.
 //! - Upsampling (bilateral eq. 11, bilinear, full) and the fallback for unmatched pixels.
 //! - Smooth clamping and the replacement rules (NOTES.md section 7); shadows and
 //!   indirect light on or off; exposure; environment intensity and rotation.
 
 use proxygi_core::IndirectOperator;
+use proxygi_passes::settings::{
+    Accumulation, Fallback, Upsample, MAX_EXP_SQUARINGS, MIN_ETA, MIN_RECEIVER_SCALE,
+};
 
-use super::settings::{FallbackMode, InspectorSettings, UpsampleMode, MAX_RECEIVER_SCALE};
+use super::settings::{InspectorSettings, MAX_RECEIVER_SCALE};
+
+/// Largest `eta` the sliders offer (the renderer accepts any finite value >= 1).
+const MAX_ETA_SLIDER: f32 = 40.0;
 
 /// What changed this frame that needs more than a new `RenderSettings`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -34,18 +41,25 @@ pub fn operator_label(op: IndirectOperator) -> &'static str {
     }
 }
 
-fn upsample_label(mode: UpsampleMode) -> &'static str {
-    match mode {
-        UpsampleMode::Bilateral => "bilateral (eq. 11)",
-        UpsampleMode::Bilinear => "bilinear",
-        UpsampleMode::Full => "full resolution",
+fn accumulation_label(method: Accumulation) -> &'static str {
+    match method {
+        Accumulation::Raster => "raster splats (sec. 4.1)",
+        Accumulation::Tiled => "tiled compute",
     }
 }
 
-fn fallback_label(mode: FallbackMode) -> &'static str {
+fn upsample_label(mode: Upsample) -> &'static str {
     match mode {
-        FallbackMode::Reshade => "reshade from all proxies",
-        FallbackMode::InterpolateShaded => "interpolate shaded",
+        Upsample::Bilateral => "bilateral (eq. 11)",
+        Upsample::Bilinear => "bilinear",
+        Upsample::Full => "full resolution",
+    }
+}
+
+fn fallback_label(mode: Fallback) -> &'static str {
+    match mode {
+        Fallback::Reshade => "reshade from all proxies",
+        Fallback::InterpolateShaded => "interpolate shaded",
     }
 }
 
@@ -55,14 +69,14 @@ pub fn parameters_ui(ui: &mut egui::Ui, s: &mut InspectorSettings) -> ParameterC
     egui::Grid::new("parameters_grid").num_columns(2).show(ui, |ui| {
         let label = ui.label("η shadow");
         changes.eta_shadow = ui
-            .add(egui::Slider::new(&mut s.shade.eta_shadow, 1.0..=40.0).step_by(0.1))
+            .add(egui::Slider::new(&mut s.shade.eta_shadow, MIN_ETA..=MAX_ETA_SLIDER).step_by(0.1))
             .labelled_by(label.id)
             .changed();
         ui.end_row();
 
         let label = ui.label("η indirect");
         changes.eta_indirect = ui
-            .add(egui::Slider::new(&mut s.shade.eta_indirect, 1.0..=40.0).step_by(0.1))
+            .add(egui::Slider::new(&mut s.shade.eta_indirect, MIN_ETA..=MAX_ETA_SLIDER).step_by(0.1))
             .labelled_by(label.id)
             .changed();
         ui.end_row();
@@ -72,13 +86,13 @@ pub fn parameters_ui(ui: &mut egui::Ui, s: &mut InspectorSettings) -> ParameterC
             for k in [1, 2, 4, 8] {
                 ui.selectable_value(&mut s.receiver_scale, k, format!("{k}"));
             }
-            ui.add(egui::DragValue::new(&mut s.receiver_scale).range(1..=MAX_RECEIVER_SCALE).prefix("1/"))
+            ui.add(egui::DragValue::new(&mut s.receiver_scale).range(MIN_RECEIVER_SCALE..=MAX_RECEIVER_SCALE).prefix("1/"))
                 .labelled_by(label.id);
         });
         ui.end_row();
 
         let label = ui.label("HYB squarings");
-        ui.add(egui::Slider::new(&mut s.shade.exp_squarings, 0..=8)).labelled_by(label.id);
+        ui.add(egui::Slider::new(&mut s.shade.exp_squarings, 0..=MAX_EXP_SQUARINGS)).labelled_by(label.id);
         ui.end_row();
 
         let label = ui.label("indirect operator");
@@ -98,11 +112,23 @@ pub fn parameters_ui(ui: &mut egui::Ui, s: &mut InspectorSettings) -> ParameterC
             .labelled_by(label.id);
         ui.end_row();
 
+        let label = ui.label("accumulation");
+        egui::ComboBox::from_id_salt("accumulation")
+            .selected_text(accumulation_label(s.accumulation))
+            .show_ui(ui, |ui| {
+                for method in [Accumulation::Raster, Accumulation::Tiled] {
+                    ui.selectable_value(&mut s.accumulation, method, accumulation_label(method));
+                }
+            })
+            .response
+            .labelled_by(label.id);
+        ui.end_row();
+
         let label = ui.label("upsampling");
         egui::ComboBox::from_id_salt("upsample_mode")
             .selected_text(upsample_label(s.upsample))
             .show_ui(ui, |ui| {
-                for mode in [UpsampleMode::Bilateral, UpsampleMode::Bilinear, UpsampleMode::Full] {
+                for mode in [Upsample::Bilateral, Upsample::Bilinear, Upsample::Full] {
                     ui.selectable_value(&mut s.upsample, mode, upsample_label(mode));
                 }
             })
@@ -114,7 +140,7 @@ pub fn parameters_ui(ui: &mut egui::Ui, s: &mut InspectorSettings) -> ParameterC
         egui::ComboBox::from_id_salt("fallback_mode")
             .selected_text(fallback_label(s.fallback))
             .show_ui(ui, |ui| {
-                for mode in [FallbackMode::Reshade, FallbackMode::InterpolateShaded] {
+                for mode in [Fallback::Reshade, Fallback::InterpolateShaded] {
                     ui.selectable_value(&mut s.fallback, mode, fallback_label(mode));
                 }
             })

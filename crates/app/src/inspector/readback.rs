@@ -1,5 +1,6 @@
 //! Asynchronous read-back of single texels, like RenderDoc's texture viewer: the hover
-//! read-out of the buffer browser and the SH glyph's `O_p` at a picked pixel.
+//! read-out of the buffer browser ([`Readouts`], with the range fitted to the shown buffer)
+//! and the SH glyph's `O_p` at a picked pixel.
 //!
 //! A request copies one texel of each source texture into its own small mappable
 //! buffer and maps them without waiting; [`TexelProbe::poll`] returns the decoded values
@@ -8,6 +9,16 @@
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
+
+use super::buffer_browser::{BufferCatalog, CatalogEntry, EntryKind, HoverReadout};
+use super::colormap::Colormap;
+use super::errors::ErrorLog;
+use super::settings::BufferView;
+use super::texel_format::{decode_texel, texel_layout};
+
+/// The buffer the hover read-out uses while the viewport shows the final image (its
+/// linear radiance, rather than the tone-mapped bytes).
+const FINAL_READOUT_BUFFER: &str = "composite.beauty";
 
 /// One texture (and array layer) to read a texel from.
 #[derive(Clone, Copy, Debug)]
@@ -344,74 +355,154 @@ impl RangeFit {
     }
 }
 
-/// Scalar encodings of the formats the probe decodes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Scalar {
-    F32,
-    F16,
-    Unorm8,
-    U32,
-    I32,
+/// The viewport's read-backs: the values of the hovered texel of the shown buffer, and
+/// its display range fitted to its values (continuously with "auto", once with "Fit").
+#[derive(Default)]
+pub struct Readouts {
+    hover_probe: TexelProbe,
+    hover: Option<HoverReadout>,
+    range_fit: RangeFit,
+    fit_once: bool,
 }
 
-/// `(bytes per texel, channels, scalar)` of a decodable format.
-fn texel_layout(format: wgpu::TextureFormat) -> Option<(u32, usize, Scalar)> {
-    use wgpu::TextureFormat as F;
-    Some(match format {
-        F::R32Float | F::Depth32Float => (4, 1, Scalar::F32),
-        F::Rg32Float => (8, 2, Scalar::F32),
-        F::Rgba32Float => (16, 4, Scalar::F32),
-        F::R16Float => (2, 1, Scalar::F16),
-        F::Rg16Float => (4, 2, Scalar::F16),
-        F::Rgba16Float => (8, 4, Scalar::F16),
-        F::R8Unorm => (1, 1, Scalar::Unorm8),
-        F::Rg8Unorm => (2, 2, Scalar::Unorm8),
-        F::Rgba8Unorm | F::Rgba8UnormSrgb | F::Bgra8Unorm | F::Bgra8UnormSrgb => (4, 4, Scalar::Unorm8),
-        F::R32Uint => (4, 1, Scalar::U32),
-        F::Rg32Uint => (8, 2, Scalar::U32),
-        F::Rgba32Uint => (16, 4, Scalar::U32),
-        F::R32Sint => (4, 1, Scalar::I32),
-        F::Rgba32Sint => (16, 4, Scalar::I32),
-        _ => return None,
-    })
-}
-
-/// Decodes the first texel of `bytes` in `format` into one `f32` per channel (stored
-/// values: sRGB formats are not linearized, BGRA is reordered to RGBA).
-///
-/// # Errors
-/// [`ProbeError::Format`] for formats without a decoder or too few bytes.
-pub fn decode_texel(format: wgpu::TextureFormat, bytes: &[u8]) -> TexelValue {
-    let (size, channels, scalar) = texel_layout(format).ok_or(ProbeError::Format(format))?;
-    let bytes = bytes.get(..size as usize).ok_or(ProbeError::Format(format))?;
-    let width = size as usize / channels;
-    let mut values: Vec<f32> = bytes
-        .chunks_exact(width)
-        .map(|c| match scalar {
-            Scalar::F32 => f32::from_le_bytes([c[0], c[1], c[2], c[3]]),
-            Scalar::F16 => f16_to_f32(u16::from_le_bytes([c[0], c[1]])),
-            Scalar::Unorm8 => f32::from(c[0]) / 255.0,
-            Scalar::U32 => u32::from_le_bytes([c[0], c[1], c[2], c[3]]) as f32,
-            Scalar::I32 => i32::from_le_bytes([c[0], c[1], c[2], c[3]]) as f32,
-        })
-        .collect();
-    if matches!(format, wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb) {
-        values.swap(0, 2);
+impl Readouts {
+    /// Whether a read-back is in flight (the app keeps repainting until it lands).
+    #[must_use]
+    pub fn busy(&self) -> bool {
+        self.hover_probe.busy() || self.range_fit.busy()
     }
-    Ok(values)
+
+    /// The hovered texel's values, as last read back.
+    #[must_use]
+    pub fn hover(&self) -> Option<&HoverReadout> {
+        self.hover.as_ref()
+    }
+
+    /// Forgets the hovered values (another buffer is shown).
+    pub fn clear_hover(&mut self) {
+        self.hover = None;
+    }
+
+    /// Fits the range to the shown buffer once, on the next [`Self::poll`].
+    pub fn fit_once(&mut self) {
+        self.fit_once = true;
+    }
+
+    /// Starts reading the texel under viewport `uv` of the buffer `view` shows in
+    /// `catalog` (nothing while a read is in flight).
+    pub fn request_hover(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        catalog: &BufferCatalog,
+        view: &BufferView,
+        uv: egui::Vec2,
+    ) {
+        if self.hover_probe.busy() {
+            return;
+        }
+        let Some(entry) = readout_entry(catalog, view) else { return };
+        let textures: Vec<&wgpu::Texture> = match &entry.kind {
+            EntryKind::Single(i) => vec![&catalog.buffers[*i].texture],
+            EntryKind::Sh16(_) => catalog.sh_textures(entry).map(Vec::from).unwrap_or_default(),
+        };
+        let Some(first) = textures.first() else { return };
+        let (x, y) = texel_at(uv, first.width(), first.height());
+        let sources: Vec<TexelSource<'_>> = textures.iter().map(|t| TexelSource { texture: t, layer: 0 }).collect();
+        self.hover_probe.request(device, queue, tag_of(&entry.name), x, y, &sources);
+    }
+
+    /// Collects finished read-backs of the main renderer's `catalog`, applies a fitted
+    /// range to `view`, and starts the next fit when one is due.
+    pub fn poll(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        catalog: &BufferCatalog,
+        view: &mut BufferView,
+        errors: &mut ErrorLog,
+    ) {
+        if let Some(result) = self.hover_probe.poll(device) {
+            let entry = readout_entry(catalog, view).map(|e| e.name.clone());
+            if let Some(name) = entry.filter(|n| tag_of(n) == result.tag) {
+                self.hover = Some(HoverReadout {
+                    entry: name,
+                    texel: (result.x, result.y),
+                    values: result.values.into_iter().map(|v| v.map_err(|e| e.to_string())).collect(),
+                });
+            }
+        }
+        if let Some(result) = self.range_fit.poll(device) {
+            match result {
+                Ok(fitted) if view.buffer.as_deref().map(tag_of) == Some(fitted.tag) => apply_fit(&fitted, view),
+                Ok(_) => {}
+                Err(e) => errors.report("Fitting the range", None, &e),
+            }
+        }
+        if !(view.auto_range || self.fit_once) || self.range_fit.busy() {
+            return;
+        }
+        let Some(name) = view.buffer.clone() else { return };
+        let Some(entry) = catalog.entry(&name) else { return };
+        let (texture, _) = catalog.source(entry, view);
+        self.fit_once = false;
+        if let Err(e) = self.range_fit.request(device, queue, tag_of(&name), texture, 0) {
+            view.auto_range = false;
+            errors.report("Fitting the range", None, &e);
+        }
+    }
 }
 
-/// IEEE 754 binary16 to binary32 (exact: every half is a float).
-fn f16_to_f32(bits: u16) -> f32 {
-    let sign = if bits & 0x8000 != 0 { -1.0 } else { 1.0 };
-    let exponent = i32::from((bits >> 10) & 0x1f);
-    let mantissa = f32::from(bits & 0x3ff);
-    match exponent {
-        0 => sign * mantissa * 2f32.powi(-24),
-        31 if mantissa == 0.0 => sign * f32::INFINITY,
-        31 => f32::NAN,
-        e => sign * (1.0 + mantissa / 1024.0) * 2f32.powi(e - 15),
+/// The entry whose values the hover read-out shows.
+fn readout_entry<'a>(catalog: &'a BufferCatalog, view: &BufferView) -> Option<&'a CatalogEntry> {
+    catalog.entry(view.buffer.as_deref().unwrap_or(FINAL_READOUT_BUFFER))
+}
+
+/// Sets `view`'s range to the fitted ranges of the channels it shows.
+fn apply_fit(fitted: &FittedRange, view: &mut BufferView) {
+    let channel = if view.rgb { None } else { Some((view.coefficient % 4) as usize) };
+    let ranges: Vec<(f32, f32)> = match channel {
+        Some(c) => fitted.channels.get(c).copied().flatten().into_iter().collect(),
+        None => fitted.channels.iter().take(3).copied().flatten().collect(),
+    };
+    if let (Some(lo), Some(hi)) =
+        (ranges.iter().map(|r| r.0).reduce(f32::min), ranges.iter().map(|r| r.1).reduce(f32::max))
+    {
+        (view.min, view.max) = fitted_range(lo, hi, view.colormap);
     }
+}
+
+/// The display range for values in `[lo, hi]`: a diverging map gets a range symmetric
+/// about 0 when the values change sign (so 0 stays white); an empty range is widened.
+fn fitted_range(lo: f32, hi: f32, colormap: Colormap) -> (f32, f32) {
+    let (lo, hi) = if colormap == Colormap::Diverging && lo < 0.0 && hi > 0.0 {
+        let m = lo.abs().max(hi);
+        (-m, m)
+    } else {
+        (lo, hi)
+    };
+    if hi > lo {
+        (lo, hi)
+    } else {
+        (lo, lo + 1e-6_f32.max(lo.abs() * 1e-6))
+    }
+}
+
+/// Texel `(x, y)` under viewport uv in a `width` x `height` buffer.
+#[must_use]
+pub fn texel_at(uv: egui::Vec2, width: u32, height: u32) -> (u32, u32) {
+    let x = (uv.x.clamp(0.0, 1.0) * width as f32) as u32;
+    let y = (uv.y.clamp(0.0, 1.0) * height as f32) as u32;
+    (x.min(width.saturating_sub(1)), y.min(height.saturating_sub(1)))
+}
+
+/// A stable tag for a buffer name (to match read-back results to requests).
+#[must_use]
+pub fn tag_of(name: &str) -> u64 {
+    use std::hash::{Hash as _, Hasher as _};
+    let mut hasher = std::collections::hash_map::DefaultHasher::new();
+    name.hash(&mut hasher);
+    hasher.finish()
 }
 
 #[cfg(test)]
@@ -480,36 +571,18 @@ mod tests {
     }
 
     #[test]
-    fn halves_decode_exactly() {
-        // Bit patterns from the IEEE 754 binary16 definition.
-        assert_eq!(f16_to_f32(0x3c00), 1.0);
-        assert_eq!(f16_to_f32(0xc000), -2.0);
-        assert_eq!(f16_to_f32(0x3555), 0.333_251_95);
-        assert_eq!(f16_to_f32(0x0001), 2f32.powi(-24), "smallest subnormal");
-        assert_eq!(f16_to_f32(0x7bff), 65504.0, "largest finite");
-        assert_eq!(f16_to_f32(0x7c00), f32::INFINITY);
-        assert!(f16_to_f32(0x7e00).is_nan());
+    fn fitted_ranges_are_symmetric_for_signed_diverging_views() {
+        assert_eq!(fitted_range(-0.5, 2.0, Colormap::Diverging), (-2.0, 2.0));
+        assert_eq!(fitted_range(0.5, 2.0, Colormap::Diverging), (0.5, 2.0), "one sign: as is");
+        assert_eq!(fitted_range(-0.5, 2.0, Colormap::Viridis), (-0.5, 2.0));
+        let (lo, hi) = fitted_range(3.0, 3.0, Colormap::Grey);
+        assert!(lo == 3.0 && hi > lo, "a constant buffer still gets a range");
     }
 
     #[test]
-    fn texels_decode_per_format() {
-        let mut bytes = Vec::new();
-        for v in [1.5f32, -2.0, 0.25, 8.0] {
-            bytes.extend_from_slice(&v.to_le_bytes());
-        }
-        assert_eq!(decode_texel(wgpu::TextureFormat::Rgba32Float, &bytes), Ok(vec![1.5, -2.0, 0.25, 8.0]));
-        assert_eq!(decode_texel(wgpu::TextureFormat::R32Float, &bytes), Ok(vec![1.5]));
-        assert_eq!(
-            decode_texel(wgpu::TextureFormat::Bgra8Unorm, &[0, 51, 255, 255]),
-            Ok(vec![1.0, 0.2, 0.0, 1.0])
-        );
-        assert_eq!(
-            decode_texel(wgpu::TextureFormat::Rgba16Float, &[0, 0x3c, 0, 0xc0, 0, 0, 0, 0x3c]),
-            Ok(vec![1.0, -2.0, 0.0, 1.0])
-        );
-        assert_eq!(
-            decode_texel(wgpu::TextureFormat::Depth24Plus, &bytes),
-            Err(ProbeError::Format(wgpu::TextureFormat::Depth24Plus))
-        );
+    fn texels_under_the_cursor_stay_inside_the_buffer() {
+        assert_eq!(texel_at(egui::vec2(0.0, 0.0), 10, 4), (0, 0));
+        assert_eq!(texel_at(egui::vec2(0.55, 0.5), 10, 4), (5, 2));
+        assert_eq!(texel_at(egui::vec2(1.0, 1.0), 10, 4), (9, 3), "the far edge maps to the last texel");
     }
 }

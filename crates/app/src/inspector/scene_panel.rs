@@ -1,11 +1,139 @@
 //! The scene panel: built-in scenes and files, the lighting, the animation clock, and the
-//! proxies (PG07 section 3) with their overlays, selection and radius.
+//! proxies (PG07 section 3) with their overlays, selection and radius; [`SceneState`] is
+//! the scene it shows, restored at startup from the command line or the saved settings.
 
-use proxygi_core::Proxy;
-use proxygi_scene::Scene;
+use std::path::{Path, PathBuf};
 
+use proxygi_scene::{load_environment, Environment, Scene, SceneError, ScenePose};
+
+use super::errors::ErrorLog;
 use super::files::FileKind;
-use super::settings::InspectorSettings;
+use super::settings::{InspectorSettings, SceneSource};
+use super::InspectorOptions;
+
+/// Where the startup scene comes from: the command line's `--scene`, loaded before the
+/// window opens.
+pub type StartupScene = Option<(PathBuf, Result<Scene, SceneError>)>;
+
+/// Loads the scene the options name. An automated run fails here on a bad file (so the
+/// command exits non-zero); an interactive run shows the error in the window.
+///
+/// # Errors
+/// The loader's error, for automated runs only.
+pub fn startup_scene(options: &InspectorOptions) -> anyhow::Result<StartupScene> {
+    let Some(path) = &options.scene else { return Ok(None) };
+    let loaded = Scene::load(path);
+    if options.is_automated() {
+        if let Err(e) = loaded {
+            return Err(e.into());
+        }
+    }
+    Ok(Some((path.clone(), loaded)))
+}
+
+/// The scene a persisted source names, if it can still be loaded.
+fn load_source(source: &SceneSource) -> Result<Scene, SceneError> {
+    match source {
+        SceneSource::Default => Ok(Scene::default_scene()),
+        SceneSource::Builtin(name) => Ok(Scene::builtin(name).unwrap_or_else(Scene::default_scene)),
+        SceneSource::File(path) => Scene::load(path),
+    }
+}
+
+/// The scene shown, where its lighting comes from, the animation clock and the pose.
+pub struct SceneState {
+    /// The scene, with the environment file's lighting when one is open.
+    pub scene: Scene,
+    /// The scene's own lighting, restored by "Scene lighting".
+    own_environment: Environment,
+    /// The environment file lighting the scene instead of its own.
+    pub environment_file: Option<PathBuf>,
+    /// One label per proxy.
+    pub labels: Vec<String>,
+    /// The animation clock.
+    pub clock: Clock,
+    /// The pose at the clock's time (see [`Self::update_pose`]).
+    pub pose: ScenePose,
+}
+
+impl SceneState {
+    /// `scene` under its own lighting, at its time.
+    #[must_use]
+    pub fn new(scene: Scene) -> Self {
+        let clock = Clock { time: scene.time, duration: scene.animation_duration() };
+        Self {
+            own_environment: scene.environment.clone(),
+            environment_file: None,
+            labels: scene.proxy_labels(),
+            pose: scene.pose_at(clock.time),
+            clock,
+            scene,
+        }
+    }
+
+    /// The scene the inspector starts with: the command line's, else the one `settings`
+    /// saved, with the saved environment file. A scene or environment that fails to load
+    /// is reported, and `settings` fall back to the default scene or its own lighting.
+    #[must_use]
+    pub fn restore(startup: StartupScene, settings: &mut InspectorSettings, errors: &mut ErrorLog) -> Self {
+        let scene = match startup {
+            Some((path, Ok(scene))) => {
+                settings.scene = SceneSource::File(path);
+                settings.camera = None;
+                scene
+            }
+            Some((path, Err(e))) => {
+                errors.report("Opening scene", Some(path), &e);
+                settings.scene = SceneSource::Default;
+                settings.camera = None;
+                Scene::default_scene()
+            }
+            None => load_source(&settings.scene).unwrap_or_else(|e| {
+                errors.report("Reopening the last scene", Some(e.path().to_owned()), &e);
+                settings.scene = SceneSource::Default;
+                settings.camera = None;
+                Scene::default_scene()
+            }),
+        };
+        let mut state = Self::new(scene);
+        if let Some(path) = settings.environment.clone() {
+            match load_environment(&path, 1.0, 0.0) {
+                Ok(env) => {
+                    state.scene.set_environment(env);
+                    state.environment_file = Some(path);
+                }
+                Err(e) => {
+                    errors.report("Reopening the environment", Some(path), &e);
+                    settings.environment = None;
+                }
+            }
+        }
+        state
+    }
+
+    /// The lighting of environment file `path`, or the scene's own for `None`.
+    ///
+    /// # Errors
+    /// The loader's, for an unreadable file.
+    pub fn environment(&self, path: Option<&Path>) -> Result<Environment, SceneError> {
+        match path {
+            Some(p) => load_environment(p, 1.0, 0.0),
+            None => Ok(self.own_environment.clone()),
+        }
+    }
+
+    /// Whether proxy `index` is one of the scene's spheres ("sphere K"), which are
+    /// geometry too.
+    #[must_use]
+    pub fn is_scene_sphere(&self, index: usize) -> bool {
+        self.labels.get(index).is_some_and(|l| l.starts_with("sphere ") && !l.contains('/'))
+    }
+
+    /// Poses the scene at the clock's time.
+    pub fn update_pose(&mut self) {
+        self.pose = self.scene.pose_at(self.clock.time);
+    }
+}
 
 /// The animation clock.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -39,17 +167,14 @@ pub struct SceneActions {
 }
 
 /// Draws the panel.
-#[allow(clippy::too_many_arguments)]
 pub fn scene_ui(
     ui: &mut egui::Ui,
-    scene: &Scene,
-    environment_file: Option<&std::path::Path>,
+    shown: &mut SceneState,
     settings: &mut InspectorSettings,
-    clock: &mut Clock,
-    labels: &[String],
-    proxies: &[Proxy],
     selected: &mut Option<usize>,
 ) -> SceneActions {
+    let SceneState { scene, environment_file, labels, clock, pose, .. } = shown;
+    let proxies = &pose.proxies;
     let mut actions = SceneActions::default();
     ui.label(format!("Scene: {} ({})", scene.name, scene.source().display()));
     if let Some(description) = scene.description() {
@@ -71,7 +196,7 @@ pub fn scene_ui(
             actions.browse = Some(FileKind::Environment);
         }
     });
-    match environment_file {
+    match environment_file.as_deref() {
         Some(path) => {
             ui.horizontal(|ui| {
                 ui.label(format!("Lighting: {}", path.display()));

@@ -3,12 +3,15 @@
 //!
 //! Everything the parameter panel edits lives here, so the UI state -> render settings
 //! mapping is a pure function, testable without a window: [`InspectorSettings::render_settings`].
+//! The renderer validates what it gets ([`RenderSettings::validate`]); defaults and bounds
+//! come from `proxygi_passes::settings`.
 
 use std::path::PathBuf;
 
 use proxygi_core::{IndirectOperator, ShadeParams};
-use proxygi_passes::accumulate::{Fallback, Upsample};
-use proxygi_passes::renderer::RenderSettings;
+use proxygi_passes::settings::{
+    Accumulation, Fallback, RenderSettings, Upsample, MAX_EXP_SQUARINGS, MIN_ETA, MIN_RECEIVER_SCALE,
+};
 use serde::{Deserialize, Serialize};
 
 use super::colormap::Colormap;
@@ -16,28 +19,6 @@ use super::orbit::OrbitCamera;
 
 /// Largest receiver-buffer ratio the slider offers (any integer >= 1 is valid).
 pub const MAX_RECEIVER_SCALE: u32 = 32;
-
-/// How coarse receiver results reach display resolution (PG07 section 4.2).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub enum UpsampleMode {
-    /// Bilateral 2x2 interpolation, PG07 eq. 11.
-    #[default]
-    Bilateral,
-    /// Plain bilinear interpolation (PG07 Fig. 7's comparison).
-    Bilinear,
-    /// Shade every display pixel (no receiver buffer).
-    Full,
-}
-
-/// What upsampling does with pixels whose four bilateral weights vanish.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub enum FallbackMode {
-    /// Shade them from scratch with all proxies.
-    #[default]
-    Reshade,
-    /// Interpolate shaded results instead of vectors.
-    InterpolateShaded,
-}
 
 /// Split-screen comparisons: the left half renders with the first mode, the right half
 /// with the second.
@@ -75,15 +56,15 @@ impl CompareMode {
     pub fn side(self, base: &InspectorSettings, right: bool) -> InspectorSettings {
         let mut s = base.clone();
         match (self, right) {
-            (Self::BilateralVsBilinear, false) => s.upsample = UpsampleMode::Bilateral,
-            (Self::BilateralVsBilinear, true) => s.upsample = UpsampleMode::Bilinear,
+            (Self::BilateralVsBilinear, false) => s.upsample = Upsample::Bilateral,
+            (Self::BilateralVsBilinear, true) => s.upsample = Upsample::Bilinear,
             (Self::AveragedVsExact, false) | (Self::PointVsAveraged, true) => {
                 s.shade.indirect = IndirectOperator::Averaged;
             }
             (Self::AveragedVsExact, true) => s.shade.indirect = IndirectOperator::Exact,
             (Self::PointVsAveraged, false) => s.shade.indirect = IndirectOperator::Point,
             (Self::ReceiverVsFull, false) => {}
-            (Self::ReceiverVsFull, true) => s.upsample = UpsampleMode::Full,
+            (Self::ReceiverVsFull, true) => s.upsample = Upsample::Full,
         }
         s
     }
@@ -160,10 +141,12 @@ pub struct InspectorSettings {
     pub shade: ShadeParams,
     /// Receiver-buffer ratio: the coarse buffer is display / `receiver_scale` per axis.
     pub receiver_scale: u32,
+    /// How proxies are accumulated.
+    pub accumulation: Accumulation,
     /// Upsampling mode.
-    pub upsample: UpsampleMode,
+    pub upsample: Upsample,
     /// Fallback for unmatched pixels.
-    pub fallback: FallbackMode,
+    pub fallback: Fallback,
     /// Exposure in stops (the image is scaled by `2^exposure_ev` before tone mapping).
     pub exposure_ev: f32,
     /// Environment map file, `None` for the scene's own lighting.
@@ -196,16 +179,18 @@ pub struct InspectorSettings {
 
 impl Default for InspectorSettings {
     fn default() -> Self {
+        let render = RenderSettings::default();
         Self {
-            shade: ShadeParams::default(),
-            receiver_scale: 2,
-            upsample: UpsampleMode::default(),
-            fallback: FallbackMode::default(),
-            exposure_ev: 0.0,
+            shade: render.params,
+            receiver_scale: render.receiver_scale,
+            accumulation: render.accumulation,
+            upsample: render.upsample,
+            fallback: render.fallback,
+            exposure_ev: render.exposure,
             environment: None,
-            env_intensity: 1.0,
-            env_rotation_deg: 0.0,
-            show_background: true,
+            env_intensity: render.env_intensity,
+            env_rotation_deg: render.env_rotation_deg,
+            show_background: render.show_background,
             overlay: OverlaySettings::default(),
             playing: true,
             speed: 1.0,
@@ -247,17 +232,11 @@ impl InspectorSettings {
         RenderSettings {
             width,
             height,
-            receiver_scale: self.receiver_scale.max(1),
+            receiver_scale: self.receiver_scale,
             params: self.shade,
-            upsample: match self.upsample {
-                UpsampleMode::Bilateral => Upsample::Bilateral,
-                UpsampleMode::Bilinear => Upsample::Bilinear,
-                UpsampleMode::Full => Upsample::Full,
-            },
-            fallback: match self.fallback {
-                FallbackMode::Reshade => Fallback::Reshade,
-                FallbackMode::InterpolateShaded => Fallback::InterpolateShaded,
-            },
+            accumulation: self.accumulation,
+            upsample: self.upsample,
+            fallback: self.fallback,
             exposure: self.exposure_ev,
             env_intensity: self.env_intensity,
             env_rotation_deg: self.env_rotation_deg,
@@ -265,19 +244,22 @@ impl InspectorSettings {
         }
     }
 
-    /// Clamps every field into the range the UI and the renderer accept.
+    /// Clamps every field into the range the UI offers and the renderer accepts (restored
+    /// settings may come from an older version or a hand-edited file); a non-finite
+    /// number takes its default.
     #[must_use]
     pub fn sanitized(mut self) -> Self {
+        let defaults = Self::default();
         let finite_or = |v: f32, d: f32| if v.is_finite() { v } else { d };
-        self.receiver_scale = self.receiver_scale.max(1);
-        self.shade.eta_shadow = finite_or(self.shade.eta_shadow, 15.0).max(1.0);
-        self.shade.eta_indirect = finite_or(self.shade.eta_indirect, 10.0).max(1.0);
-        self.shade.exp_squarings = self.shade.exp_squarings.min(8);
-        self.exposure_ev = finite_or(self.exposure_ev, 0.0).clamp(-16.0, 16.0);
-        self.env_intensity = finite_or(self.env_intensity, 1.0).max(0.0);
-        self.env_rotation_deg = finite_or(self.env_rotation_deg, 0.0).rem_euclid(360.0);
-        self.speed = finite_or(self.speed, 1.0).clamp(0.0, 8.0);
-        self.divider = finite_or(self.divider, 0.5).clamp(0.0, 1.0);
+        self.receiver_scale = self.receiver_scale.max(MIN_RECEIVER_SCALE);
+        self.shade.eta_shadow = finite_or(self.shade.eta_shadow, defaults.shade.eta_shadow).max(MIN_ETA);
+        self.shade.eta_indirect = finite_or(self.shade.eta_indirect, defaults.shade.eta_indirect).max(MIN_ETA);
+        self.shade.exp_squarings = self.shade.exp_squarings.min(MAX_EXP_SQUARINGS);
+        self.exposure_ev = finite_or(self.exposure_ev, defaults.exposure_ev).clamp(-16.0, 16.0);
+        self.env_intensity = finite_or(self.env_intensity, defaults.env_intensity).max(0.0);
+        self.env_rotation_deg = finite_or(self.env_rotation_deg, defaults.env_rotation_deg).rem_euclid(360.0);
+        self.speed = finite_or(self.speed, defaults.speed).clamp(0.0, 8.0);
+        self.divider = finite_or(self.divider, defaults.divider).clamp(0.0, 1.0);
         self.view.coefficient = self.view.coefficient.min(15);
         self
     }
@@ -307,8 +289,9 @@ mod tests {
     fn render_settings_carry_every_panel_value() {
         let mut s = InspectorSettings {
             receiver_scale: 3,
-            upsample: UpsampleMode::Bilinear,
-            fallback: FallbackMode::InterpolateShaded,
+            accumulation: Accumulation::Tiled,
+            upsample: Upsample::Bilinear,
+            fallback: Fallback::InterpolateShaded,
             exposure_ev: -1.5,
             env_intensity: 2.0,
             env_rotation_deg: 90.0,
@@ -321,9 +304,10 @@ mod tests {
         assert_eq!((r.width, r.height, r.receiver_scale), (640, 360, 3));
         assert_eq!(r.params, s.shade);
         assert_eq!((r.upsample, r.fallback), (Upsample::Bilinear, Fallback::InterpolateShaded));
+        assert_eq!(r.accumulation, Accumulation::Tiled);
         assert_eq!((r.exposure, r.env_intensity, r.env_rotation_deg), (-1.5, 2.0, 90.0));
         assert!(!r.show_background);
-        let full = InspectorSettings { upsample: UpsampleMode::Full, fallback: FallbackMode::Reshade, ..s };
+        let full = InspectorSettings { upsample: Upsample::Full, fallback: Fallback::Reshade, ..s };
         let r = full.render_settings(1, 1);
         assert_eq!((r.upsample, r.fallback), (Upsample::Full, Fallback::Reshade));
     }
@@ -342,6 +326,24 @@ mod tests {
         assert_eq!(s.divider, 1.0);
         assert_eq!(s.exposure_ev, 0.0);
         assert_eq!(s.shade.eta_shadow, 1.0);
+    }
+
+    #[test]
+    fn sanitized_settings_pass_the_renderers_validator() {
+        let mut s = InspectorSettings {
+            receiver_scale: 0,
+            exposure_ev: f32::INFINITY,
+            env_intensity: -3.0,
+            env_rotation_deg: f32::NAN,
+            ..Default::default()
+        };
+        s.shade.eta_shadow = 0.25;
+        s.shade.eta_indirect = f32::NAN;
+        s.shade.exp_squarings = 99;
+        assert!(s.render_settings(64, 64).validate(64).is_err());
+        let r = s.sanitized().render_settings(64, 64);
+        assert!(r.validate(64).is_ok(), "{:?}", r.validate(64));
+        assert_eq!(r.params.eta_indirect, ShadeParams::default().eta_indirect, "NaN takes the default");
     }
 
     #[test]

@@ -55,59 +55,7 @@ use splat::SplatMesh;
 use target::{textures_bind_group, textures_layout, Target};
 use upsample::{CoarseInputs, UpsampleTargets, Upsampler};
 
-/// How the receiver-buffer results reach display resolution.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub enum Upsample {
-    /// PG07 eq. 11: bilinear, normal and depth weights; occlusion vectors interpolated and
-    /// shaded with the display normal.
-    #[default]
-    Bilateral,
-    /// Plain bilinear weights (the comparison of PG07 Fig. 7).
-    Bilinear,
-    /// No upsampling: accumulate and shade at display resolution.
-    Full,
-}
-
-/// What display pixels without a matching coarse sample get (PG07 section 4.2). The
-/// discriminants are the upsampling's WGSL constant `FALLBACK`.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub enum Fallback {
-    /// Shade from scratch with the whole proxy list.
-    #[default]
-    Reshade = 0,
-    /// Interpolate the shaded coarse results bilinearly instead of the vectors.
-    InterpolateShaded = 1,
-}
-
-/// The upsampling mode and its constants.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AccumulationMode {
-    /// Bilateral, bilinear or full resolution.
-    pub upsample: Upsample,
-    /// The fallback of unmatched display pixels.
-    pub fallback: Fallback,
-    /// `eps` of eq. 11's depth weight as a fraction of the display pixel's depth `z_p`.
-    pub depth_epsilon: f32,
-    /// A display pixel takes the fallback when its unnormalized weights (each in `[0, 1]`)
-    /// sum below this.
-    pub fallback_threshold: f32,
-}
-
-impl Default for AccumulationMode {
-    fn default() -> Self {
-        Self::new(Upsample::default(), Fallback::default())
-    }
-}
-
-impl AccumulationMode {
-    /// `upsample` and `fallback` with the default constants: `eps = 0.01 z_p` (a smooth
-    /// surface's neighbouring samples differ by a few percent of the depth even at grazing
-    /// angles, a silhouette by far more) and a fallback threshold of 0.05.
-    #[must_use]
-    pub fn new(upsample: Upsample, fallback: Fallback) -> Self {
-        Self { upsample, fallback, depth_epsilon: 0.01, fallback_threshold: 0.05 }
-    }
-}
+pub use crate::settings::{Accumulation, AccumulationMode, Fallback, Upsample};
 
 /// One frame's inputs.
 #[derive(Clone, Copy, Debug)]
@@ -444,6 +392,8 @@ impl ProxyAccumulation {
             self.resize(device, frame.coarse.size, frame.display.size);
         }
         let count = self.upload_proxies(device, queue, frame.proxies)?;
+        // TILED: no tiled compute path yet; `Accumulation::Tiled` splats like `Raster` below.
+        let (Accumulation::Raster | Accumulation::Tiled) = self.mode.accumulation;
         let full = self.mode.upsample == Upsample::Full;
         let receivers = if full { frame.display } else { frame.coarse };
         let scale = if full { 1 } else { (frame.coarse.scale / frame.display.scale).max(1) };

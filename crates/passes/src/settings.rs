@@ -1,0 +1,281 @@
+//! The renderer's parameters, defined once for every front end (`proxygi render`, the
+//! inspector, the figures and the benchmark): how proxies are accumulated, how the receiver
+//! buffer reaches display resolution (PG07 sections 4.1-4.2), [`RenderSettings`], and the
+//! one validator, [`RenderSettings::validate`], with the bounds it checks.
+//!
+//! The choices derive serde (the inspector persists them) and, with this crate's `clap`
+//! feature, `clap::ValueEnum` (the command line's `--accumulation`, `--upsample` and
+//! `--fallback`), so no front end redefines them. Defaults come only from the `Default`
+//! impls here and [`ShadeParams::default`].
+
+use glam::UVec2;
+use proxygi_core::ShadeParams;
+use serde::{Deserialize, Serialize};
+
+use crate::composite::CompositeSettings;
+use crate::error::RenderError;
+use crate::receivers::receiver_size;
+
+/// Smallest receiver scale: one display pixel per receiver texel.
+pub const MIN_RECEIVER_SCALE: u32 = 1;
+/// Smallest expansion factor: at 1 a sphere of influence is the proxy itself, and the
+/// smoothly clamped tables are zero outside it (PG07 section 4.1).
+pub const MIN_ETA: f32 = 1.0;
+/// Most squarings of the HYB exponential (SHEXP); each halves the argument of the
+/// optimal-linear step, and 8 already reaches f32 rounding.
+pub const MAX_EXP_SQUARINGS: u32 = 8;
+
+/// How proxies are accumulated into the receiver buffer: the paper's bounding-mesh raster
+/// splatting (PG07 section 4.1) or tiled compute accumulation.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum Accumulation {
+    /// Instanced bounding meshes of the spheres of influence, blended additively.
+    #[default]
+    Raster,
+    /// A compute pass per screen tile over the proxies whose spheres reach it.
+    Tiled,
+}
+
+/// How the receiver-buffer results reach display resolution.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum Upsample {
+    /// PG07 eq. 11: bilinear, normal and depth weights; occlusion vectors interpolated and
+    /// shaded with the display normal.
+    #[default]
+    Bilateral,
+    /// Plain bilinear weights (the comparison of PG07 Fig. 7).
+    Bilinear,
+    /// No upsampling: accumulate and shade at display resolution.
+    Full,
+}
+
+/// What display pixels without a matching coarse sample get (PG07 section 4.2). The
+/// discriminants are the upsampling's WGSL constant `FALLBACK`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum Fallback {
+    /// Shade the unmatched pixels from scratch with the whole proxy list.
+    #[default]
+    Reshade = 0,
+    /// Interpolate the shaded coarse results bilinearly instead of the vectors.
+    #[cfg_attr(feature = "clap", value(name = "interpolate"))]
+    InterpolateShaded = 1,
+}
+
+/// The accumulation method, the upsampling mode and its constants.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AccumulationMode {
+    /// Raster splatting or tiled compute.
+    pub accumulation: Accumulation,
+    /// Bilateral, bilinear or full resolution.
+    pub upsample: Upsample,
+    /// The fallback of unmatched display pixels.
+    pub fallback: Fallback,
+    /// `eps` of eq. 11's depth weight as a fraction of the display pixel's depth `z_p`.
+    pub depth_epsilon: f32,
+    /// A display pixel takes the fallback when its unnormalized weights (each in `[0, 1]`)
+    /// sum below this.
+    pub fallback_threshold: f32,
+}
+
+impl Default for AccumulationMode {
+    fn default() -> Self {
+        Self::new(Upsample::default(), Fallback::default())
+    }
+}
+
+impl AccumulationMode {
+    /// `upsample` and `fallback` with the default accumulation and constants: `eps = 0.01
+    /// z_p` (a smooth surface's neighbouring samples differ by a few percent of the depth
+    /// even at grazing angles, a silhouette by far more) and a fallback threshold of 0.05.
+    #[must_use]
+    pub fn new(upsample: Upsample, fallback: Fallback) -> Self {
+        Self {
+            accumulation: Accumulation::default(),
+            upsample,
+            fallback,
+            depth_epsilon: 0.01,
+            fallback_threshold: 0.05,
+        }
+    }
+}
+
+/// Everything a frame depends on besides the scene, pose and camera.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RenderSettings {
+    /// Display width, pixels.
+    pub width: u32,
+    /// Display height, pixels.
+    pub height: u32,
+    /// Display pixels per receiver-buffer texel per axis (PG07 uses 2 or 4); the receiver
+    /// buffer is `ceil(width / k) x ceil(height / k)`. Ignored with [`Upsample::Full`].
+    pub receiver_scale: u32,
+    /// The technique's parameters.
+    pub params: ShadeParams,
+    /// How proxies are accumulated.
+    pub accumulation: Accumulation,
+    /// How receiver-buffer results reach display resolution.
+    pub upsample: Upsample,
+    /// What unmatched display pixels get.
+    pub fallback: Fallback,
+    /// Exposure, stops (radiance times `2^exposure` before the tone map).
+    pub exposure: f32,
+    /// Multiplier of the scene environment's radiance (lighting and background).
+    pub env_intensity: f32,
+    /// Extra rotation of the environment about +Y, degrees, on top of the scene's.
+    pub env_rotation_deg: f32,
+    /// Draw the environment behind the receivers (else black).
+    pub show_background: bool,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        Self {
+            width: 512,
+            height: 512,
+            receiver_scale: 2,
+            params: ShadeParams::default(),
+            accumulation: Accumulation::default(),
+            upsample: Upsample::default(),
+            fallback: Fallback::default(),
+            exposure: 0.0,
+            env_intensity: 1.0,
+            env_rotation_deg: 0.0,
+            show_background: true,
+        }
+    }
+}
+
+impl RenderSettings {
+    /// The display size.
+    #[must_use]
+    pub fn size(&self) -> UVec2 {
+        UVec2::new(self.width, self.height)
+    }
+
+    /// The receiver-buffer size: display / `receiver_scale`, rounded up.
+    ///
+    /// # Panics
+    /// If `receiver_scale` is 0, which [`Self::validate`] rejects.
+    #[must_use]
+    pub fn receiver_size(&self) -> UVec2 {
+        receiver_size(self.size(), self.receiver_scale)
+    }
+
+    /// Checks every field against what the passes accept; `max_size` is the largest
+    /// display side (the device's `max_texture_dimension_2d`). The renderer calls it for
+    /// every new setting, front ends before they start work.
+    ///
+    /// # Errors
+    /// [`RenderError::InvalidSize`], [`RenderError::InvalidReceiverScale`], and
+    /// [`RenderError::InvalidSetting`] naming the first other field out of range.
+    pub fn validate(&self, max_size: u32) -> Result<(), RenderError> {
+        if !(1..=max_size).contains(&self.width) || !(1..=max_size).contains(&self.height) {
+            return Err(RenderError::InvalidSize { width: self.width, height: self.height, max: max_size });
+        }
+        if self.receiver_scale < MIN_RECEIVER_SCALE {
+            return Err(RenderError::InvalidReceiverScale { scale: self.receiver_scale });
+        }
+        let p = &self.params;
+        for (name, eta) in [("eta_shadow", p.eta_shadow), ("eta_indirect", p.eta_indirect)] {
+            if !(eta.is_finite() && eta >= MIN_ETA) {
+                return Err(invalid(name, eta, format!("a finite number >= {MIN_ETA}")));
+            }
+        }
+        if p.exp_squarings > MAX_EXP_SQUARINGS {
+            return Err(invalid("exp_squarings", p.exp_squarings, format!("at most {MAX_EXP_SQUARINGS}")));
+        }
+        if !(self.env_intensity.is_finite() && self.env_intensity >= 0.0) {
+            return Err(invalid("env_intensity", self.env_intensity, "a finite number >= 0".into()));
+        }
+        for (name, value) in [("exposure", self.exposure), ("env_rotation_deg", self.env_rotation_deg)] {
+            if !value.is_finite() {
+                return Err(invalid(name, value, "a finite number".into()));
+            }
+        }
+        Ok(())
+    }
+
+    pub(crate) fn mode(&self) -> AccumulationMode {
+        AccumulationMode { accumulation: self.accumulation, ..AccumulationMode::new(self.upsample, self.fallback) }
+    }
+
+    pub(crate) fn composite(&self) -> CompositeSettings {
+        CompositeSettings {
+            exposure_ev: self.exposure,
+            env_intensity: self.env_intensity,
+            env_rotation_deg: self.env_rotation_deg,
+            show_background: self.show_background,
+        }
+    }
+}
+
+fn invalid(name: &'static str, value: impl std::fmt::Display, expected: String) -> RenderError {
+    RenderError::InvalidSetting { name, value: value.to_string(), expected }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rejected(settings: &RenderSettings) -> String {
+        settings.validate(4096).expect_err("invalid settings pass").to_string()
+    }
+
+    #[test]
+    fn the_defaults_are_valid() {
+        assert!(RenderSettings::default().validate(4096).is_ok());
+        let extremes = RenderSettings {
+            width: 1,
+            height: 4096,
+            receiver_scale: 1000,
+            params: ShadeParams { eta_shadow: MIN_ETA, eta_indirect: 1000.0, exp_squarings: 8, ..Default::default() },
+            exposure: -40.0,
+            env_intensity: 0.0,
+            ..Default::default()
+        };
+        assert!(extremes.validate(4096).is_ok(), "{:?}", extremes.validate(4096));
+    }
+
+    #[test]
+    fn each_bad_field_is_named() {
+        let ok = RenderSettings::default();
+        assert!(matches!(
+            RenderSettings { height: 4097, ..ok }.validate(4096),
+            Err(RenderError::InvalidSize { max: 4096, .. })
+        ));
+        assert!(matches!(
+            RenderSettings { receiver_scale: 0, ..ok }.validate(4096),
+            Err(RenderError::InvalidReceiverScale { scale: 0 })
+        ));
+        let eta = |eta_shadow| RenderSettings { params: ShadeParams { eta_shadow, ..ok.params }, ..ok };
+        assert_eq!(rejected(&eta(0.5)), "eta_shadow must be a finite number >= 1 (got 0.5)");
+        assert_eq!(rejected(&eta(f32::NAN)), "eta_shadow must be a finite number >= 1 (got NaN)");
+        let indirect = RenderSettings { params: ShadeParams { eta_indirect: 0.0, ..ok.params }, ..ok };
+        assert!(rejected(&indirect).starts_with("eta_indirect "));
+        let squarings = RenderSettings { params: ShadeParams { exp_squarings: 9, ..ok.params }, ..ok };
+        assert_eq!(rejected(&squarings), "exp_squarings must be at most 8 (got 9)");
+        assert!(rejected(&RenderSettings { exposure: f32::INFINITY, ..ok }).starts_with("exposure "));
+        assert!(rejected(&RenderSettings { env_intensity: -1.0, ..ok }).starts_with("env_intensity "));
+        assert!(rejected(&RenderSettings { env_rotation_deg: f32::NAN, ..ok }).starts_with("env_rotation_deg "));
+    }
+
+    #[test]
+    fn the_mode_carries_the_choices() {
+        let settings = RenderSettings {
+            accumulation: Accumulation::Tiled,
+            upsample: Upsample::Bilinear,
+            fallback: Fallback::InterpolateShaded,
+            ..Default::default()
+        };
+        let mode = settings.mode();
+        assert_eq!(
+            (mode.accumulation, mode.upsample, mode.fallback),
+            (Accumulation::Tiled, Upsample::Bilinear, Fallback::InterpolateShaded)
+        );
+        let defaults = AccumulationMode::default();
+        assert_eq!((mode.depth_epsilon, mode.fallback_threshold), (defaults.depth_epsilon, defaults.fallback_threshold));
+    }
+}
