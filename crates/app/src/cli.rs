@@ -140,8 +140,8 @@ pub struct RenderArgs {
 
 /// The receiver scale's parser: the validator's lower bound, checked while parsing so the
 /// error names the flag.
-fn receiver_scale_parser() -> clap::builder::RangedU64ValueParser<u32> {
-    clap::value_parser!(u32).range(u64::from(MIN_RECEIVER_SCALE)..)
+fn receiver_scale_parser() -> clap::builder::RangedI64ValueParser<u32> {
+    clap::value_parser!(u32).range(i64::from(MIN_RECEIVER_SCALE)..)
 }
 
 impl RenderArgs {
@@ -264,6 +264,41 @@ mod tests {
         }
     }
 
+    fn render_args(args: &[&str]) -> RenderArgs {
+        let cli = Cli::try_parse_from([&["proxygi", "render"][..], args, &["--out", "x.exr"]].concat())
+            .unwrap_or_else(|e| panic!("{args:?}: {e}"));
+        let Some(Command::Render(parsed)) = cli.command else { panic!("not a render command") };
+        parsed
+    }
+
+    #[test]
+    fn negative_numbers_are_values() {
+        let parsed = render_args(&["--time", "-5", "--exposure", "-1.5", "--eta-shadow", "-2"]);
+        assert_eq!((parsed.time, parsed.exposure, parsed.eta_shadow), (Some(-5.0), -1.5, -2.0));
+        let cli = Cli::try_parse_from(["proxygi", "reference", "--time", "-0.25", "--out", "r.exr"]).unwrap();
+        let Some(Command::Reference(reference)) = cli.command else { panic!("not a reference command") };
+        assert_eq!(reference.time, Some(-0.25));
+    }
+
+    #[test]
+    fn pass_choices_parse_into_the_passes_types() {
+        let parsed = render_args(&["--accumulation", "tiled", "--upsample", "full", "--fallback", "interpolate"]);
+        assert_eq!(
+            (parsed.accumulation, parsed.upsample, parsed.fallback),
+            (Accumulation::Tiled, Upsample::Full, Fallback::InterpolateShaded)
+        );
+        let defaults = render_args(&[]);
+        let settings = RenderSettings::default();
+        assert_eq!(
+            (defaults.accumulation, defaults.upsample, defaults.fallback),
+            (settings.accumulation, settings.upsample, settings.fallback)
+        );
+        assert_eq!(
+            (defaults.eta_shadow, defaults.eta_indirect, defaults.exp_squarings),
+            (settings.params.eta_shadow, settings.params.eta_indirect, settings.params.exp_squarings)
+        );
+    }
+
     #[test]
     fn bad_values_are_rejected_by_name() {
         let err = Cli::try_parse_from(["proxygi", "render", "--receiver-scale", "0", "--out", "x.png"])
@@ -274,5 +309,9 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("--indirect"), "{err}");
+        let err = Cli::try_parse_from(["proxygi", "render", "--accumulation", "splat", "--out", "x.png"])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("--accumulation") && err.contains("raster"), "{err}");
     }
 }

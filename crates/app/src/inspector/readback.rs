@@ -14,7 +14,7 @@ use super::buffer_browser::{BufferCatalog, CatalogEntry, EntryKind, HoverReadout
 use super::colormap::Colormap;
 use super::errors::ErrorLog;
 use super::settings::BufferView;
-use super::texel_format::{decode_texel, texel_layout};
+use super::texel_format::{decode_texel, texel_size};
 
 /// The buffer the hover read-out uses while the viewport shows the final image (its
 /// linear radiance, rather than the tone-mapped bytes).
@@ -194,7 +194,7 @@ fn copy_texel(
     let aspect =
         if format.has_depth_aspect() { wgpu::TextureAspect::DepthOnly } else { wgpu::TextureAspect::All };
     // Checked before copying, so an unsupported format never reaches wgpu validation.
-    let texel_bytes = texel_layout(format).ok_or(ProbeError::Format(format))?.0;
+    let texel_bytes = texel_size(format).ok_or(ProbeError::Format(format))?.0;
     if format.block_copy_size(Some(aspect)) != Some(texel_bytes) {
         return Err(ProbeError::Format(format));
     }
@@ -273,7 +273,7 @@ impl RangeFit {
             return Ok(false);
         }
         let format = texture.format();
-        let (texel_bytes, _, _) = texel_layout(format).ok_or(ProbeError::Format(format))?;
+        let (texel_bytes, _) = texel_size(format).ok_or(ProbeError::Format(format))?;
         if !texture.usage().contains(wgpu::TextureUsages::COPY_SRC) {
             return Err(ProbeError::NotCopyable);
         }
@@ -333,8 +333,8 @@ impl RangeFit {
         let result =
             pending.buffer.get_mapped_range(..).map_err(|e| ProbeError::Map(e.to_string())).and_then(
                 |bytes| {
-                    let (texel_bytes, channels, _) =
-                        texel_layout(pending.format).ok_or(ProbeError::Format(pending.format))?;
+                    let (texel_bytes, channels) =
+                        texel_size(pending.format).ok_or(ProbeError::Format(pending.format))?;
                     let mut ranges: Vec<Option<(f32, f32)>> = vec![None; channels];
                     for row in 0..pending.height as usize {
                         let start = row * pending.padded_row as usize;

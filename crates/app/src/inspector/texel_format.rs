@@ -14,7 +14,7 @@ enum Scalar {
 }
 
 /// `(bytes per texel, channels, scalar)` of a decodable format.
-pub(super) fn texel_layout(format: wgpu::TextureFormat) -> Option<(u32, usize, Scalar)> {
+fn texel_layout(format: wgpu::TextureFormat) -> Option<(u32, usize, Scalar)> {
     use wgpu::TextureFormat as F;
     Some(match format {
         F::R32Float | F::Depth32Float => (4, 1, Scalar::F32),
@@ -33,6 +33,12 @@ pub(super) fn texel_layout(format: wgpu::TextureFormat) -> Option<(u32, usize, S
         F::Rgba32Sint => (16, 4, Scalar::I32),
         _ => return None,
     })
+}
+
+/// `(bytes per texel, channels)` of a format [`decode_texel`] decodes.
+#[must_use]
+pub fn texel_size(format: wgpu::TextureFormat) -> Option<(u32, usize)> {
+    texel_layout(format).map(|(bytes, channels, _)| (bytes, channels))
 }
 
 /// Decodes the first texel of `bytes` in `format` into one `f32` per channel (stored
