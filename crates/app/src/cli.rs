@@ -282,7 +282,8 @@ mod tests {
 
     #[test]
     fn pass_choices_parse_into_the_passes_types() {
-        let parsed = render_args(&["--accumulation", "tiled", "--upsample", "full", "--fallback", "interpolate"]);
+        let parsed =
+            render_args(&["--accumulation", "tiled", "--upsample", "full", "--fallback", "interpolate"]);
         assert_eq!(
             (parsed.accumulation, parsed.upsample, parsed.fallback),
             (Accumulation::Tiled, Upsample::Full, Fallback::InterpolateShaded)

@@ -7,9 +7,7 @@ use std::process::{Command, Output};
 
 fn proxygi(args: &[&str]) -> Command {
     let mut command = Command::new(env!("CARGO_BIN_EXE_proxygi"));
-    command
-        .args(args)
-        .env("WGPU_BACKEND", std::env::var("WGPU_BACKEND").unwrap_or_else(|_| "vulkan".into()));
+    command.args(args).env("WGPU_BACKEND", std::env::var("WGPU_BACKEND").unwrap_or_else(|_| "vulkan".into()));
     command
 }
 

@@ -12,7 +12,7 @@ use egui_kittest::kittest::Queryable as _;
 use egui_kittest::Harness;
 use proxygi_app::inspector::overlay::{ray_sphere, Projector};
 use proxygi_app::inspector::{device, InspectorApp, InspectorOptions};
-use proxygi_passes::accumulate::Upsample;
+use proxygi_passes::accumulate::{Accumulation, Upsample};
 
 /// Window size of the harness, points: the two side panels and a small viewport (every
 /// frame renders the pipeline on the test device, so the viewport is kept small).
@@ -117,6 +117,21 @@ fn receiver_ratio_and_upsampling_reach_the_renderer() {
     harness.get_by_label("bilinear").click();
     harness.run_steps(2);
     assert_eq!(harness.state().render_settings().upsample, Upsample::Bilinear);
+}
+
+#[test]
+fn accumulation_method_reaches_the_renderer() {
+    let mut harness = harness();
+    harness.get_by_label("Scene").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().render_settings().accumulation, Accumulation::Raster, "the default");
+    harness.get_by_value("raster splats (sec. 4.1)").click();
+    harness.run_steps(3);
+    harness.get_by_label("tiled compute").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().settings().accumulation, Accumulation::Tiled);
+    assert_eq!(harness.state().render_settings().accumulation, Accumulation::Tiled);
+    assert!(harness.state().errors().problems().is_empty(), "{:?}", harness.state().errors().problems());
 }
 
 #[test]

@@ -199,7 +199,10 @@ impl RenderSettings {
     }
 
     pub(crate) fn mode(&self) -> AccumulationMode {
-        AccumulationMode { accumulation: self.accumulation, ..AccumulationMode::new(self.upsample, self.fallback) }
+        AccumulationMode {
+            accumulation: self.accumulation,
+            ..AccumulationMode::new(self.upsample, self.fallback)
+        }
     }
 
     pub(crate) fn composite(&self) -> CompositeSettings {
@@ -231,7 +234,12 @@ mod tests {
             width: 1,
             height: 4096,
             receiver_scale: 1000,
-            params: ShadeParams { eta_shadow: MIN_ETA, eta_indirect: 1000.0, exp_squarings: 8, ..Default::default() },
+            params: ShadeParams {
+                eta_shadow: MIN_ETA,
+                eta_indirect: 1000.0,
+                exp_squarings: 8,
+                ..Default::default()
+            },
             exposure: -40.0,
             env_intensity: 0.0,
             ..Default::default()
@@ -259,7 +267,9 @@ mod tests {
         assert_eq!(rejected(&squarings), "exp_squarings must be at most 8 (got 9)");
         assert!(rejected(&RenderSettings { exposure: f32::INFINITY, ..ok }).starts_with("exposure "));
         assert!(rejected(&RenderSettings { env_intensity: -1.0, ..ok }).starts_with("env_intensity "));
-        assert!(rejected(&RenderSettings { env_rotation_deg: f32::NAN, ..ok }).starts_with("env_rotation_deg "));
+        assert!(
+            rejected(&RenderSettings { env_rotation_deg: f32::NAN, ..ok }).starts_with("env_rotation_deg ")
+        );
     }
 
     #[test]
@@ -276,6 +286,9 @@ mod tests {
             (Accumulation::Tiled, Upsample::Bilinear, Fallback::InterpolateShaded)
         );
         let defaults = AccumulationMode::default();
-        assert_eq!((mode.depth_epsilon, mode.fallback_threshold), (defaults.depth_epsilon, defaults.fallback_threshold));
+        assert_eq!(
+            (mode.depth_epsilon, mode.fallback_threshold),
+            (defaults.depth_epsilon, defaults.fallback_threshold)
+        );
     }
 }

@@ -322,7 +322,8 @@ impl InspectorApp {
         if let Some((main, compare)) = ids {
             match compare {
                 Some(right) => {
-                    let labels = self.settings.compare_mode.label().split_once(" | ").unwrap_or(("left", "right"));
+                    let labels =
+                        self.settings.compare_mode.label().split_once(" | ").unwrap_or(("left", "right"));
                     self.settings.divider = split_ui(ui, rect, main, right, self.settings.divider, labels);
                 }
                 None => paint_image(&painter, rect, main),
@@ -343,7 +344,8 @@ impl InspectorApp {
 
         if let Some(pos) = response.hover_pos() {
             let uv = (pos - rect.min) / rect.size();
-            let right = self.settings.compare && self.frames.compare().is_some() && uv.x > self.settings.divider;
+            let right =
+                self.settings.compare && self.frames.compare().is_some() && uv.x > self.settings.divider;
             let gpu = &self.gpu;
             let catalog = self.frames.catalog(right);
             self.readouts.request_hover(&gpu.device, &gpu.queue, catalog, &self.settings.view, uv);

@@ -102,7 +102,12 @@ impl Frames {
     ///
     /// # Errors
     /// The renderer's, when it cannot be built on this device or with these settings.
-    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, scene: &Scene, settings: &RenderSettings) -> Result<Self, RenderError> {
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+        settings: &RenderSettings,
+    ) -> Result<Self, RenderError> {
         let renderer = Renderer::new(device, queue, scene, settings)?;
         Ok(Self {
             catalog: BufferCatalog::new(renderer.buffers()),
@@ -145,7 +150,12 @@ impl Frames {
     ///
     /// # Errors
     /// The renderer's; the previous scene stays.
-    pub fn set_scene(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, scene: &Scene) -> Result<(), RenderError> {
+    pub fn set_scene(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+    ) -> Result<(), RenderError> {
         self.renderer.set_scene(device, queue, scene)?;
         self.compare = None;
         self.invalidate();
@@ -176,7 +186,8 @@ impl Frames {
             time: request.time,
             camera: request.camera,
             left: left.render_settings(request.width, request.height),
-            right: compare.map(|mode| mode.side(settings, true).render_settings(request.width, request.height)),
+            right: compare
+                .map(|mode| mode.side(settings, true).render_settings(request.width, request.height)),
         };
         if compare.is_none() {
             self.compare = None;
@@ -254,7 +265,11 @@ impl Frames {
 
     /// The texture and visualize parameters of what the viewport shows, from the main or
     /// the comparison renderer.
-    fn shown_source(&self, settings: &InspectorSettings, right: bool) -> Option<(&wgpu::Texture, VisualizeParams)> {
+    fn shown_source(
+        &self,
+        settings: &InspectorSettings,
+        right: bool,
+    ) -> Option<(&wgpu::Texture, VisualizeParams)> {
         let (catalog, renderer) = if right {
             (&self.compare_catalog, self.compare.as_ref()?)
         } else {

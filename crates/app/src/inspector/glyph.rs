@@ -244,14 +244,13 @@ impl GlyphPanel {
             let default = groups.iter().find(|g| g.contains(OCCLUSION_GROUP_HINT)).or_else(|| groups.first());
             self.group = default.map(|g| (*g).to_owned());
         }
-        egui::ComboBox::from_label("SH vector").selected_text(self.group.clone().unwrap_or_default()).show_ui(
-            ui,
-            |ui| {
+        egui::ComboBox::from_label("SH vector")
+            .selected_text(self.group.clone().unwrap_or_default())
+            .show_ui(ui, |ui| {
                 for g in &groups {
                     ui.selectable_value(&mut self.group, Some((*g).to_owned()), *g);
                 }
-            },
-        );
+            });
         let Some((_, texel)) = self.values else {
             ui.weak("Click a pixel in the viewport to see O_p and the lighting there.");
             if let Some(e) = &self.error {

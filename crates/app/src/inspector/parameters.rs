@@ -86,8 +86,12 @@ pub fn parameters_ui(ui: &mut egui::Ui, s: &mut InspectorSettings) -> ParameterC
             for k in [1, 2, 4, 8] {
                 ui.selectable_value(&mut s.receiver_scale, k, format!("{k}"));
             }
-            ui.add(egui::DragValue::new(&mut s.receiver_scale).range(MIN_RECEIVER_SCALE..=MAX_RECEIVER_SCALE).prefix("1/"))
-                .labelled_by(label.id);
+            ui.add(
+                egui::DragValue::new(&mut s.receiver_scale)
+                    .range(MIN_RECEIVER_SCALE..=MAX_RECEIVER_SCALE)
+                    .prefix("1/"),
+            )
+            .labelled_by(label.id);
         });
         ui.end_row();
 

@@ -408,7 +408,8 @@ impl Readouts {
         };
         let Some(first) = textures.first() else { return };
         let (x, y) = texel_at(uv, first.width(), first.height());
-        let sources: Vec<TexelSource<'_>> = textures.iter().map(|t| TexelSource { texture: t, layer: 0 }).collect();
+        let sources: Vec<TexelSource<'_>> =
+            textures.iter().map(|t| TexelSource { texture: t, layer: 0 }).collect();
         self.hover_probe.request(device, queue, tag_of(&entry.name), x, y, &sources);
     }
 
@@ -434,7 +435,9 @@ impl Readouts {
         }
         if let Some(result) = self.range_fit.poll(device) {
             match result {
-                Ok(fitted) if view.buffer.as_deref().map(tag_of) == Some(fitted.tag) => apply_fit(&fitted, view),
+                Ok(fitted) if view.buffer.as_deref().map(tag_of) == Some(fitted.tag) => {
+                    apply_fit(&fitted, view)
+                }
                 Ok(_) => {}
                 Err(e) => errors.report("Fitting the range", None, &e),
             }

@@ -253,7 +253,8 @@ impl InspectorSettings {
         let finite_or = |v: f32, d: f32| if v.is_finite() { v } else { d };
         self.receiver_scale = self.receiver_scale.max(MIN_RECEIVER_SCALE);
         self.shade.eta_shadow = finite_or(self.shade.eta_shadow, defaults.shade.eta_shadow).max(MIN_ETA);
-        self.shade.eta_indirect = finite_or(self.shade.eta_indirect, defaults.shade.eta_indirect).max(MIN_ETA);
+        self.shade.eta_indirect =
+            finite_or(self.shade.eta_indirect, defaults.shade.eta_indirect).max(MIN_ETA);
         self.shade.exp_squarings = self.shade.exp_squarings.min(MAX_EXP_SQUARINGS);
         self.exposure_ev = finite_or(self.exposure_ev, defaults.exposure_ev).clamp(-16.0, 16.0);
         self.env_intensity = finite_or(self.env_intensity, defaults.env_intensity).max(0.0);
