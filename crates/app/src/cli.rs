@@ -115,16 +115,21 @@ pub struct RenderArgs {
     /// Scene time in seconds (default: the scene file's time).
     #[arg(long, allow_negative_numbers = true)]
     pub time: Option<f32>,
+    /// Expansion factor of the shadow spheres of influence (>= 1, PG07 section 4.1).
     #[arg(long, allow_negative_numbers = true, default_value_t = ShadeParams::default().eta_shadow)]
     pub eta_shadow: f32,
+    /// Expansion factor of the indirect spheres of influence (>= 1).
     #[arg(long, allow_negative_numbers = true, default_value_t = ShadeParams::default().eta_indirect)]
     pub eta_indirect: f32,
     #[arg(long, value_enum, default_value_t = IndirectArg::from(ShadeParams::default().indirect))]
     pub indirect: IndirectArg,
+    /// How proxies are accumulated into the receiver buffer.
     #[arg(long, value_enum, default_value_t = RenderSettings::default().accumulation)]
     pub accumulation: Accumulation,
+    /// How the receiver buffer reaches display resolution.
     #[arg(long, value_enum, default_value_t = RenderSettings::default().upsample)]
     pub upsample: Upsample,
+    /// What display pixels without a matching receiver sample get.
     #[arg(long, value_enum, default_value_t = RenderSettings::default().fallback)]
     pub fallback: Fallback,
     /// HYB squarings (see `proxygi sh-report`).
