@@ -1,10 +1,103 @@
 //! Exports: PNG screenshots of the whole window (from eframe's screenshot callback) and,
-//! through the renderer, EXR frames with every layer.
+//! through the renderer, EXR frames with every layer; [`ExportPanel`] is their panel.
 //!
 //! Files are written atomically: into a temporary file beside the target, then renamed,
 //! so a crash or a full disk never leaves a truncated image under the requested name.
 
 use std::path::{Path, PathBuf};
+
+use proxygi_passes::Renderer;
+
+use super::errors::ErrorLog;
+use super::screenshot::{PendingScreenshot, ScreenshotStatus};
+
+/// The export panel: the two file names, the screenshot on its way, the last result.
+pub struct ExportPanel {
+    png_path: String,
+    exr_path: String,
+    pending: Option<PendingScreenshot>,
+    /// An EXR to write from the next captured frame (the shown frame may hold only its
+    /// final image: `Renderer::set_capture`).
+    pending_exr: Option<PathBuf>,
+    status: Option<String>,
+}
+
+impl Default for ExportPanel {
+    fn default() -> Self {
+        Self {
+            png_path: "proxygi-screenshot.png".into(),
+            exr_path: "proxygi-frame.exr".into(),
+            pending: None,
+            pending_exr: None,
+            status: None,
+        }
+    }
+}
+
+impl ExportPanel {
+    /// Whether a screenshot is on its way.
+    #[must_use]
+    pub fn busy(&self) -> bool {
+        self.pending.is_some()
+    }
+
+    /// Draws the panel; "Save EXR" asks for a captured frame, which [`Self::save_exr`]
+    /// writes.
+    pub fn ui(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            ui.add(egui::TextEdit::singleline(&mut self.png_path).desired_width(200.0));
+            if ui.button("Save PNG (window)").clicked() && self.pending.is_none() {
+                let path = PathBuf::from(self.png_path.trim());
+                self.pending = Some(PendingScreenshot::request(ui.ctx(), path));
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.add(egui::TextEdit::singleline(&mut self.exr_path).desired_width(200.0));
+            if ui.button("Save EXR (all layers)").clicked() {
+                self.pending_exr = Some(PathBuf::from(self.exr_path.trim()));
+            }
+        });
+        if let Some(status) = &self.status {
+            ui.weak(status);
+        }
+    }
+
+    /// Whether an EXR waits for a captured frame.
+    #[must_use]
+    pub fn wants_capture(&self) -> bool {
+        self.pending_exr.is_some()
+    }
+
+    /// Writes the requested EXR from `renderer`'s latest frame once that frame was captured.
+    pub fn save_exr(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, renderer: &Renderer, errors: &mut ErrorLog) {
+        if !renderer.captured() {
+            return;
+        }
+        let Some(path) = self.pending_exr.take() else { return };
+        let result = renderer
+            .read_layers(device, queue)
+            .map_err(anyhow::Error::from)
+            .and_then(|layers| layers.write_exr(&path).map_err(anyhow::Error::from));
+        match result {
+            Ok(()) => self.status = Some(format!("Saved {}", path.display())),
+            Err(e) => errors.report("Saving the EXR", Some(path), &*e),
+        }
+    }
+
+    /// Finishes a requested screenshot once the window delivered it.
+    pub fn poll(&mut self, errors: &mut ErrorLog) {
+        let Some(pending) = &mut self.pending else { return };
+        match pending.poll() {
+            ScreenshotStatus::Waiting => return,
+            ScreenshotStatus::Saved(path) => self.status = Some(format!("Saved {}", path.display())),
+            ScreenshotStatus::Failed(e) => errors.report("Saving the screenshot", None, &e),
+            ScreenshotStatus::TimedOut => {
+                errors.report_message("Saving the screenshot", None, "no screenshot arrived from the window");
+            }
+        }
+        self.pending = None;
+    }
+}
 
 /// Why an export failed.
 #[derive(Debug, thiserror::Error)]
