@@ -427,7 +427,7 @@ fn run(run: &Run<'_>) -> Readback {
     let direct = read_texture(gpu, outputs.direct.texture());
     let indirect = read_texture(gpu, outputs.indirect.texture());
     if let Some(error) = pollster::block_on(scope.pop()) {
-        panic!("wgpu validation error: {error}");
+        panic!("wgpu validation error: {error:?}");
     }
     Readback { coarse, display, buffers, direct, indirect, tables: acc.shading_tables().clone(), timings }
 }

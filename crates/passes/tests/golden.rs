@@ -80,10 +80,10 @@ fn compare_golden(name: &str, width: u32, height: u32, rgba: &[u8]) {
     );
 }
 
-/// Both goldens from one renderer (pipeline compilation dominates a test's time), which
-/// also exercises `set_scene` and `set_settings` between frames.
-#[test]
-fn golden_frames() {
+/// The golden frames `(name, width, height, rgba)`, all from one renderer (pipeline
+/// compilation dominates a test's time), which also exercises `set_scene` and
+/// `set_settings` between frames.
+fn golden_frames() -> Vec<(&'static str, u32, u32, Vec<u8>)> {
     let gpu = common::gpu();
     let (device, queue) = (&gpu.device, &gpu.queue);
     let default_scene = Scene::default_scene();
@@ -91,8 +91,7 @@ fn golden_frames() {
         RenderSettings { width: 128, height: 128, receiver_scale: 2, ..RenderSettings::default() };
     let mut renderer = Renderer::new(device, queue, &default_scene, &bilateral).expect("renderer");
     renderer.render(device, queue, &default_scene.pose_at(1.0), &default_scene.camera).expect("frame");
-    let rgba = renderer.read_rgba8(device, queue).expect("readback");
-    compare_golden("default_128_bilateral_k2", 128, 128, &rgba);
+    let first = renderer.read_rgba8(device, queue).expect("readback");
 
     let spheres = Scene::builtin("spheres").expect("built-in spheres scene");
     let full =
@@ -100,6 +99,58 @@ fn golden_frames() {
     renderer.set_scene(device, queue, &spheres).expect("scene");
     renderer.set_settings(device, queue, &full).expect("settings");
     renderer.render(device, queue, &spheres.pose_at(0.0), &spheres.camera).expect("frame");
-    let rgba = renderer.read_rgba8(device, queue).expect("readback");
-    compare_golden("spheres_128x96_full", 128, 96, &rgba);
+    let second = renderer.read_rgba8(device, queue).expect("readback");
+    vec![("default_128_bilateral_k2", 128, 128, first), ("spheres_128x96_full", 128, 96, second)]
+}
+
+#[test]
+fn golden_frames_match() {
+    for (name, width, height, rgba) in golden_frames() {
+        compare_golden(name, width, height, &rgba);
+    }
+}
+
+/// The sRGB decoding of an 8-bit value.
+fn linear(byte: u8) -> f64 {
+    let c = f64::from(byte) / 255.0;
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// The one-pass resolve (issue: a display-resolution resolve) against the frames of the
+/// path it replaced (separate upsampling and composite passes), kept in
+/// `tests/golden/before_resolve/`: the same scenes and settings must give the same image
+/// within the 8-bit rounding of the sRGB encoding, which moved from the render target's
+/// hardware encode into the shader (exact formula, round to nearest). Stated tolerances:
+/// every channel within 1 of 255, relative RMSE of the linear values <= 0.5%, FLIP mean
+/// <= 0.02 (FLIP weighs one-level steps in dark pixels; the previous path's own golden
+/// limit is 0.01).
+#[test]
+fn the_resolve_changes_the_previous_frames_only_by_rounding() {
+    let dir = golden_dir().join("before_resolve");
+    for (name, width, height, rgba) in golden_frames() {
+        let path = dir.join(format!("{name}.png"));
+        let reference = image::open(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display())).to_rgb8();
+        let actual = rgb(&rgba);
+        let worst = reference.as_raw().iter().zip(&actual).map(|(a, b)| a.abs_diff(*b)).max().unwrap_or(0);
+        assert!(worst <= 1, "{name}: a channel differs by {worst} of 255 from the previous path");
+        let (mut error, mut total) = (0.0, 0.0);
+        for (a, b) in reference.as_raw().iter().zip(&actual) {
+            error += (linear(*a) - linear(*b)).powi(2);
+            total += linear(*a).powi(2);
+        }
+        let relative_rmse = (error / total).sqrt();
+        assert!(relative_rmse <= 0.005, "{name}: relative RMSE {relative_rmse:.5} against the previous path");
+        let flip = nv_flip::flip(
+            nv_flip::FlipImageRgb8::with_data(width, height, reference.as_raw()),
+            nv_flip::FlipImageRgb8::with_data(width, height, &actual),
+            nv_flip::DEFAULT_PIXELS_PER_DEGREE,
+        );
+        let mean = nv_flip::FlipPool::from_image(&flip).mean();
+        eprintln!("{name}: against the previous path: max step {worst}, relative RMSE {relative_rmse:.5}, FLIP mean {mean:.5}");
+        assert!(mean <= 0.02, "{name}: FLIP mean {mean:.4} against the previous path");
+    }
 }

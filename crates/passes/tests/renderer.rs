@@ -25,9 +25,9 @@ fn frame_timings_layers_and_input_errors() {
     // The non-blocking path: once the GPU is idle, the next frame picks the times up.
     let _ = device.poll(wgpu::PollType::wait_indefinitely());
     renderer.render(device, queue, &scene.pose_at(1.0), &scene.camera).expect("frame");
-    assert!(renderer.timings().iter().any(|(name, _)| name == "composite"), "{:?}", renderer.timings());
+    assert!(renderer.timings().iter().any(|(name, _)| name == "accumulate.resolve"), "{:?}", renderer.timings());
     let timings = renderer.wait_timings(device);
-    for pass in ["skinning", "receivers.display", "receivers.coarse", "composite"] {
+    for pass in ["skinning", "receivers.display", "receivers.coarse", "accumulate.resolve"] {
         let ms = timings.iter().find(|(name, _)| name == pass).map(|(_, ms)| *ms);
         assert!(ms.is_some_and(|ms| ms >= 0.0 && ms.is_finite()), "{pass}: {timings:?}");
     }
@@ -49,6 +49,12 @@ fn frame_timings_layers_and_input_errors() {
     let sh: Vec<_> = buffers.iter().filter(|b| matches!(b.kind, BufferKind::Sh16 { .. })).collect();
     assert!(sh.len() >= 4, "the 16 log-SH coefficients take four textures");
 
+    // A normal frame writes only the final image; a captured one every layer.
+    assert!(!renderer.captured());
+    assert!(matches!(renderer.read_layers(device, queue), Err(RenderError::NotCaptured)));
+    renderer.set_capture(true);
+    renderer.render(device, queue, &scene.pose_at(1.0), &scene.camera).expect("captured frame");
+    assert!(renderer.captured());
     let layers = renderer.read_layers(device, queue).expect("layers");
     let covered = layers.alpha.iter().filter(|a| **a == 1.0).count();
     assert!(covered > 100 && covered < layers.pixel_count(), "{covered} covered pixels");
@@ -91,7 +97,7 @@ fn frame_timings_layers_and_input_errors() {
     let stats = renderer
         .render(device, queue, &scene.pose_at(0.0), &scene.camera)
         .expect("a good frame after the bad ones");
-    assert_eq!(stats.frame, 3, "refused frames are not counted");
+    assert_eq!(stats.frame, 4, "refused frames are not counted");
 }
 
 #[test]

@@ -265,7 +265,6 @@ impl InspectorApp {
             ui.add(egui::Slider::new(&mut self.settings.divider, 0.0..=1.0).text("divider"));
         });
         egui::CollapsingHeader::new("Export").default_open(false).show(ui, |ui| {
-            let gpu = &self.gpu;
             self.export.ui(ui);
         });
     }

@@ -94,6 +94,8 @@ impl CompositeTargets {
             beauty_view: beauty.create_view(&wgpu::TextureViewDescriptor::default()),
             display_view: display.create_view(&wgpu::TextureViewDescriptor {
                 format: Some(DISPLAY_VIEW_FORMAT),
+                // sRGB formats cannot be storage bound: this view is for sampling only.
+                usage: Some(wgpu::TextureUsages::TEXTURE_BINDING),
                 ..Default::default()
             }),
             display_storage_view: display.create_view(&wgpu::TextureViewDescriptor::default()),

@@ -9,18 +9,8 @@
 @group(1) @binding(4) var<uniform> composite: Composite;
 @group(1) @binding(5) var env_image: texture_2d<f32>;
 @group(1) @binding(6) var env_sampler: sampler;
-@group(1) @binding(7) var<storage, read_write> fallback_list: FallbackList;
-
-// Display pixels left to `reshade.wgsl`: the first three words are the indirect dispatch's
-// workgroup counts (x grows with the list; y = z = 1), then the count and the pixels
-// (x | y << 16). The header is reset from `LIST_HEADER` (mod.rs) every frame.
-struct FallbackList {
-    groups_x: atomic<u32>,
-    groups_y: u32,
-    groups_z: u32,
-    count: atomic<u32>,
-    pixels: array<u32>,
-}
+// Binding 7 is the fallback list: written by `resolve.wgsl` (read_write, atomic), read by
+// `reshade.wgsl` (read only, as the reshade's indirect dispatch also reads it).
 
 const UPSAMPLE_BILINEAR: u32 = 1u;
 

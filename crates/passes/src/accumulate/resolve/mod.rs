@@ -107,12 +107,14 @@ type ResolveKey = (Fallback, Background, bool);
 #[derive(Debug)]
 pub(crate) struct Resolve {
     inputs_layout: wgpu::BindGroupLayout,
+    reshade_inputs_layout: wgpu::BindGroupLayout,
     outputs_layout: wgpu::BindGroupLayout,
     weights_layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
     module: wgpu::ShaderModule,
     pipelines: HashMap<ResolveKey, wgpu::ComputePipeline>,
     reshade_module: wgpu::ShaderModule,
+    reshade_layout: wgpu::PipelineLayout,
     /// Index: capture.
     reshade: [PerOperator<wgpu::ComputePipeline>; 2],
     weights: wgpu::ComputePipeline,
@@ -129,11 +131,13 @@ impl Resolve {
             min_binding_size: None,
         };
         let compute = wgpu::ShaderStages::COMPUTE;
-        let inputs_layout = layout(
-            device,
-            "resolve::inputs_layout",
-            compute,
-            &[
+        // The reshade reads the fallback list (its indirect dispatch too), the resolve writes it.
+        let inputs_layout = |label, list_read_only| {
+            layout(
+                device,
+                label,
+                compute,
+                &[
                 storage(true),
                 FLOAT_TEXTURE,
                 FLOAT_TEXTURE,
@@ -149,10 +153,13 @@ impl Resolve {
                     view_dimension: wgpu::TextureViewDimension::D2,
                     multisampled: false,
                 },
-                wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                storage(false),
-            ],
-        );
+                    wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    storage(list_read_only),
+                ],
+            )
+        };
+        let reshade_inputs_layout = inputs_layout("reshade::inputs_layout", true);
+        let inputs_layout = inputs_layout("resolve::inputs_layout", false);
         let outputs_layout = layout(
             device,
             "resolve::outputs_layout",
@@ -170,16 +177,16 @@ impl Resolve {
             compute,
             &[storage_texture(FORMAT), storage_texture(MASK_FORMAT)],
         );
-        let pipeline_layout = |label, outputs| {
+        let pipeline_layout = |label, inputs, outputs| {
             device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some(label),
-                bind_group_layouts: &[Some(globals), Some(&inputs_layout), Some(outputs)],
+                bind_group_layouts: &[Some(globals), Some(inputs), Some(outputs)],
                 immediate_size: 0,
             })
         };
         let weights = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("resolve_weights::pipeline"),
-            layout: Some(&pipeline_layout("resolve_weights::pipeline_layout", &weights_layout)),
+            layout: Some(&pipeline_layout("resolve_weights::pipeline_layout", &inputs_layout, &weights_layout)),
             module: &super::shader::module(device, "resolve_weights::shader", &parts(&[WEIGHTS_SHADER])),
             entry_point: Some("resolve_weights"),
             compilation_options: wgpu::PipelineCompilationOptions::default(),
@@ -206,10 +213,12 @@ impl Resolve {
             usage: wgpu::BufferUsages::COPY_SRC,
         });
         Self {
-            pipeline_layout: pipeline_layout("resolve::pipeline_layout", &outputs_layout),
+            pipeline_layout: pipeline_layout("resolve::pipeline_layout", &inputs_layout, &outputs_layout),
+            reshade_layout: pipeline_layout("reshade::pipeline_layout", &reshade_inputs_layout, &outputs_layout),
             module: super::shader::module(device, "resolve::shader", &parts(&[OUTPUTS, SHADER])),
             reshade_module: super::shader::module(device, "reshade::shader", &parts(&[OUTPUTS, RESHADE_SHADER])),
             inputs_layout,
+            reshade_inputs_layout,
             outputs_layout,
             weights_layout,
             pipelines: HashMap::new(),
@@ -241,21 +250,25 @@ impl Resolve {
             .albedo_view
             .as_ref()
             .expect("the resolve reads the display receivers, which have albedo");
-        let inputs = bind_group(
-            device,
-            "resolve::inputs",
-            &self.inputs_layout,
-            vec![
-                frame.samples.as_entire_binding(),
-                view(&frame.display.normal_depth_view),
-                view(albedo),
-                view(&frame.display.position_view),
-                self.uniform.as_entire_binding(),
-                view(&composite.environment.view),
-                wgpu::BindingResource::Sampler(&self.sampler),
-                frame.fallback_list.as_entire_binding(),
-            ],
-        );
+        let inputs = |label, layout| {
+            bind_group(
+                device,
+                label,
+                layout,
+                vec![
+                    frame.samples.as_entire_binding(),
+                    view(&frame.display.normal_depth_view),
+                    view(albedo),
+                    view(&frame.display.position_view),
+                    self.uniform.as_entire_binding(),
+                    view(&composite.environment.view),
+                    wgpu::BindingResource::Sampler(&self.sampler),
+                    frame.fallback_list.as_entire_binding(),
+                ],
+            )
+        };
+        let reshade_inputs = inputs("reshade::inputs", &self.reshade_inputs_layout);
+        let inputs = inputs("resolve::inputs", &self.inputs_layout);
         let outputs = bind_group(
             device,
             "resolve::outputs",
@@ -318,7 +331,7 @@ impl Resolve {
         if frame.fallback != Fallback::Reshade {
             return;
         }
-        let (module, layout) = (&self.reshade_module, &self.pipeline_layout);
+        let (module, layout) = (&self.reshade_module, &self.reshade_layout);
         let capture = f64::from(u32::from(frame.capture));
         let pipeline = self.reshade[usize::from(frame.capture)].get(frame.operator, |operator| {
             // Reshaded pixels are receivers: no background.
@@ -339,7 +352,7 @@ impl Resolve {
         });
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, globals, &[]);
-        pass.set_bind_group(1, &inputs, &[]);
+        pass.set_bind_group(1, &reshade_inputs, &[]);
         pass.set_bind_group(2, &outputs, &[]);
         pass.dispatch_workgroups_indirect(frame.fallback_list, 0);
     }

@@ -10,6 +10,17 @@
 // the loop over every proxy, bit for bit. Without it the cost was pixels x proxies (1.5 s at
 // 2,000 proxies on lavapipe, where the skipped proxies' code runs anyway, masked).
 
+@group(1) @binding(7) var<storage, read> fallback_pixels: FallbackPixels;
+
+// `FallbackList` of `resolve.wgsl`, read only.
+struct FallbackPixels {
+    groups_x: u32,
+    groups_y: u32,
+    groups_z: u32,
+    count: u32,
+    pixels: array<u32>,
+}
+
 // The workgroup's bounding box of receiver points (reduced in place), the chunk's test
 // results and survivors.
 var<workgroup> box_lo: array<vec3<f32>, SHADE_GROUP>;
@@ -27,8 +38,8 @@ fn reshade(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocati
     load_transfer(local);
     // The dispatch covers the list, so count >= 1 here; the surplus threads shade the last
     // pixel again and store nothing.
-    let count = atomicLoad(&fallback_list.count);
-    let packed = fallback_list.pixels[min(id.x, count - 1u)];
+    let count = fallback_pixels.count;
+    let packed = fallback_pixels.pixels[min(id.x, count - 1u)];
     let texel = vec2<i32>(i32(packed & 0xffffu), i32(packed >> 16u));
     let p = textureLoad(display_position, texel, 0).xyz;
     let n = textureLoad(display_normal_depth, texel, 0).xyz;

@@ -16,6 +16,20 @@
 // Fallback pixels (Reshade) are appended to a list that `reshade.wgsl` shades from scratch
 // afterwards, overwriting what this pass stored for them.
 
+@group(1) @binding(7) var<storage, read_write> fallback_list: FallbackList;
+
+// Display pixels left to `reshade.wgsl`: the first three words are the indirect dispatch's
+// workgroup counts (x grows with the list; y = z = 1), then the count and the pixels
+// (x | y << 16). The header is reset from `LIST_HEADER` (mod.rs) every frame. Keep in sync
+// with `FallbackPixels` of `reshade.wgsl`.
+struct FallbackList {
+    groups_x: atomic<u32>,
+    groups_y: u32,
+    groups_z: u32,
+    count: atomic<u32>,
+    pixels: array<u32>,
+}
+
 @compute @workgroup_size(8, 8)
 fn resolve(@builtin(global_invocation_id) id: vec3<u32>) {
     let k = i32(params.scale);
