@@ -152,8 +152,42 @@ impl GpuProxy {
 /// depth and xi_p, in the order that file documents).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
-pub(crate) struct GpuCoarseSample {
+pub struct GpuCoarseSample {
+    /// The nine words as stored.
     pub words: [[f32; 4]; 9],
 }
 
 const _: () = assert!(std::mem::size_of::<GpuCoarseSample>() == 144);
+
+impl GpuCoarseSample {
+    /// The exitance `e_j = sum_i O_i T_ij`, `j < 9` (rgb): the direct irradiance is
+    /// `e . H(N)` (PG07 eq. 10).
+    #[must_use]
+    pub fn exitance(&self) -> [Vec3; 9] {
+        self.words.map(|w| Vec3::new(w[0], w[1], w[2]))
+    }
+
+    /// The normalized indirect irradiance `xi_p sum_i (...)` (PG07 eq. 12).
+    #[must_use]
+    pub fn indirect(&self) -> Vec3 {
+        Vec3::new(self.words[0][3], self.words[1][3], self.words[2][3])
+    }
+
+    /// The receiver's unit normal.
+    #[must_use]
+    pub fn normal(&self) -> Vec3 {
+        Vec3::new(self.words[3][3], self.words[4][3], self.words[5][3])
+    }
+
+    /// The receiver's eye-space depth (0 where the texel holds no receiver).
+    #[must_use]
+    pub fn depth(&self) -> f32 {
+        self.words[6][3]
+    }
+
+    /// The overlap normalization `xi_p` (PG07 eq. 12).
+    #[must_use]
+    pub fn xi(&self) -> f32 {
+        self.words[7][3]
+    }
+}

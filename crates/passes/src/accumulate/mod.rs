@@ -13,6 +13,11 @@
 //!                            +--> reshade (compute): shade_point from scratch   sec. 4.2
 //! ```
 //!
+//! With [`Accumulation::Tiled`] the four passes from `shadow_splat` to `coarse_shade` are one
+//! compute pass, `accumulate.tiled` (`tiled`): per 8 x 8 tile, the proxies culled against the
+//! tile's receiver points, summed in registers, exponentiated and shaded, written once as
+//! coarse samples, plus the [`Intermediates`] asked for.
+//!
 //! With [`Upsample::Full`] the proxies are accumulated at display resolution and the coarse
 //! shading is the output (no upsampling). Every pass mirrors `proxygi_core::shader::shade_point`
 //! (same coverage oracle, replacement rules, smoothly clamped tables and order of
@@ -35,6 +40,7 @@ pub(crate) mod shader;
 mod shadow_splat;
 mod splat;
 mod target;
+mod tiled;
 mod upsample;
 mod variants;
 
@@ -54,6 +60,25 @@ use shadow_splat::ShadowSplat;
 use splat::SplatMesh;
 use target::{textures_bind_group, textures_layout, Target};
 use upsample::{CoarseInputs, UpsampleTargets, Upsampler};
+
+pub use gpu_data::GpuCoarseSample;
+pub use tiled::Intermediates;
+use tiled::{IntermediateTargets, TiledAccumulation, TiledInputs};
+
+/// How the proxies are accumulated at the accumulation resolution.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Accumulation {
+    /// PG07 section 4's raster splatting, the reference method: bounding meshes of the spheres
+    /// of influence blended into four `Rgba32Float` targets, then exponentiation and coarse
+    /// shading.
+    #[default]
+    Raster,
+    /// The tiled compute accumulation (`accumulate.tiled`): per screen tile, the proxies
+    /// culled against the tile's receivers, summed in registers, exponentiated and shaded in
+    /// one pass that writes the coarse samples ([`ProxyAccumulation::coarse_samples_buffer`])
+    /// and the textures of the selected [`Intermediates`] only.
+    Tiled,
+}
 
 /// How the receiver-buffer results reach display resolution.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -141,6 +166,14 @@ pub enum AccumulationError {
         /// Proxies that fit.
         max: u64,
     },
+    /// The coarse-sample buffer does not fit one storage-buffer binding of the device.
+    #[error("{texels} coarse samples exceed the device's limit of {max} per frame")]
+    TooManySamples {
+        /// Texels at the accumulation resolution.
+        texels: u64,
+        /// Samples that fit.
+        max: u64,
+    },
 }
 
 /// Textures at the accumulation resolution (receiver buffer, or display when full).
@@ -153,22 +186,47 @@ struct AccumTargets {
     direct: Target,
     indirect: Target,
     xi: Target,
+    /// `GpuCoarseSample` per texel, `y * width + x`; allocated on first use, as it fits a
+    /// storage binding only up to about 1000 x 1000 texels with WebGPU's default limits.
+    coarse_samples: Option<wgpu::Buffer>,
 }
 
 impl AccumTargets {
     fn new(device: &wgpu::Device, size: UVec2) -> Self {
+        // Storage textures too: the tiled accumulation writes them on demand.
         let four = |name: &str, format| {
-            std::array::from_fn(|i| Target::new(device, &format!("accumulate.{name}.{i}"), size, format))
+            std::array::from_fn(|i| Target::storage(device, &format!("accumulate.{name}.{i}"), size, format))
         };
         Self {
             size,
             log_sh: four("log_sh", shadow_splat::FORMAT),
-            indirect_sum: Target::new(device, "accumulate.indirect_sum", size, indirect_splat::FORMAT),
+            indirect_sum: Target::storage(device, "accumulate.indirect_sum", size, indirect_splat::FORMAT),
             occlusion: four("occlusion", exponentiate::FORMAT),
             direct: Target::storage(device, "accumulate.shade.direct", size, exponentiate::FORMAT),
             indirect: Target::storage(device, "accumulate.shade.indirect", size, exponentiate::FORMAT),
             xi: Target::storage(device, "accumulate.xi", size, exponentiate::XI_FORMAT),
+            coarse_samples: None,
         }
+    }
+
+    /// The coarse-sample buffer, allocated on first use.
+    fn coarse_samples(&mut self, device: &wgpu::Device) -> Result<wgpu::Buffer, AccumulationError> {
+        let stride = std::mem::size_of::<GpuCoarseSample>() as u64;
+        let limits = device.limits();
+        let max = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size) / stride;
+        let texels = u64::from(self.size.x) * u64::from(self.size.y);
+        if texels > max {
+            return Err(AccumulationError::TooManySamples { texels, max });
+        }
+        let buffer = self.coarse_samples.get_or_insert_with(|| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("accumulate.coarse_samples"),
+                size: texels * stride,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            })
+        });
+        Ok(buffer.clone())
     }
 }
 
@@ -229,6 +287,9 @@ pub struct ProxyAccumulation {
     shadow_splat: ShadowSplat,
     indirect_splat: IndirectSplat,
     exponentiate: Exponentiate,
+    tiled: TiledAccumulation,
+    accumulation: Accumulation,
+    intermediates: Intermediates,
     upsampler: Upsampler,
     params: ShadeParams,
     mode: AccumulationMode,
@@ -302,6 +363,9 @@ impl ProxyAccumulation {
             shadow_splat: ShadowSplat::new(device, &splat_layout),
             indirect_splat: IndirectSplat::new(device, &splat_layout),
             exponentiate: Exponentiate::new(device, &globals_layout),
+            tiled: TiledAccumulation::new(device, &globals_layout),
+            accumulation: Accumulation::default(),
+            intermediates: Intermediates::default(),
             upsampler: Upsampler::new(device, &globals_layout),
             mesh: SplatMesh::new(device),
             globals_layout,
@@ -356,6 +420,15 @@ impl ProxyAccumulation {
         self.params = *params;
         self.mode = *mode;
         self.allocate(device);
+    }
+
+    /// Selects the accumulation method and, for [`Accumulation::Tiled`], which intermediate
+    /// textures it also writes (the group holding the buffer the inspector shows or reads
+    /// back, [`Intermediates::writing`]; [`Intermediates::None`] in a normal frame). The raster
+    /// path writes every intermediate regardless.
+    pub fn set_accumulation(&mut self, accumulation: Accumulation, intermediates: Intermediates) {
+        self.accumulation = accumulation;
+        self.intermediates = intermediates;
     }
 
     /// Sizes the targets for a receiver buffer of `receiver_size` and a display of
@@ -430,8 +503,14 @@ impl ProxyAccumulation {
     /// Encodes the frame's passes. Reallocates the targets first when the frame's receivers
     /// differ in size from those given to [`Self::resize`].
     ///
+    /// With [`Accumulation::Tiled`], the accumulation-resolution textures that the upsampling
+    /// and [`Self::outputs`] (with [`Upsample::Full`]) read are written only as far as the
+    /// selected [`Intermediates`] include them; the coarse samples are always written.
+    ///
     /// # Errors
-    /// [`AccumulationError::TooManyProxies`] when the proxies do not fit one storage binding.
+    /// [`AccumulationError::TooManyProxies`] when the proxies do not fit one storage binding;
+    /// [`AccumulationError::TooManySamples`] when, with [`Accumulation::Tiled`], the coarse
+    /// samples do not.
     pub fn encode(
         &mut self,
         device: &wgpu::Device,
@@ -450,6 +529,64 @@ impl ProxyAccumulation {
         let gpu_params = GpuParams::new(&self.params, &self.mode, receivers.clip_from_world, count, scale);
         queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&gpu_params));
 
+        if self.accumulation == Accumulation::Tiled {
+            let coarse_samples = self.accum.coarse_samples(device)?;
+            let accum = &self.accum;
+            let inputs = TiledInputs {
+                globals: &self.globals,
+                receivers,
+                coarse_samples: &coarse_samples,
+                targets: IntermediateTargets {
+                    log_sh: &accum.log_sh,
+                    occlusion: &accum.occlusion,
+                    indirect_sum: &accum.indirect_sum,
+                    direct: &accum.direct,
+                    indirect: &accum.indirect,
+                    xi: &accum.xi,
+                },
+                operator: self.params.indirect,
+            };
+            self.tiled.encode(device, encoder, timer, &inputs, self.intermediates);
+        } else {
+            self.encode_raster(device, encoder, timer, receivers, count);
+        }
+        let accum = &self.accum;
+        if let Some(display) = &self.display {
+            self.upsampler.encode(
+                device,
+                encoder,
+                timer,
+                &self.globals,
+                CoarseInputs {
+                    occlusion: &accum.occlusion,
+                    direct: &accum.direct,
+                    indirect: &accum.indirect,
+                    receivers: frame.coarse,
+                },
+                frame.display,
+                UpsampleTargets {
+                    direct: &display.direct,
+                    indirect: &display.indirect,
+                    weights: &display.weights,
+                    mask: &display.mask,
+                    fallback_list: &display.fallback_list,
+                },
+                (self.mode.fallback == Fallback::Reshade).then_some(self.params.indirect),
+            );
+        }
+        Ok(())
+    }
+
+    /// PG07 section 4's raster path into the accumulation targets: shadow splat, indirect
+    /// splat, exponentiation, coarse shading.
+    fn encode_raster(
+        &mut self,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        timer: &mut PassTimer,
+        receivers: &ReceiverTargets,
+        count: u32,
+    ) {
         // As `shade_point`: the log is accumulated for xi even with shadows off.
         let log_needed = self.params.shadows || self.params.indirect != proxygi_core::IndirectOperator::Off;
         let splat_receivers = textures_bind_group(
@@ -492,30 +629,29 @@ impl ProxyAccumulation {
             &accum.indirect_sum,
             CoarseShadeTargets { direct: &accum.direct, indirect: &accum.indirect, xi: &accum.xi },
         );
-        if let Some(display) = &self.display {
-            self.upsampler.encode(
-                device,
-                encoder,
-                timer,
-                &self.globals,
-                CoarseInputs {
-                    occlusion: &accum.occlusion,
-                    direct: &accum.direct,
-                    indirect: &accum.indirect,
-                    receivers: frame.coarse,
-                },
-                frame.display,
-                UpsampleTargets {
-                    direct: &display.direct,
-                    indirect: &display.indirect,
-                    weights: &display.weights,
-                    mask: &display.mask,
-                    fallback_list: &display.fallback_list,
-                },
-                (self.mode.fallback == Fallback::Reshade).then_some(self.params.indirect),
-            );
-        }
-        Ok(())
+    }
+
+    /// The coarse samples of the latest tiled frame (`GpuCoarseSample` per accumulation texel,
+    /// `y * width + x`; `STORAGE | COPY_SRC`), or `None` before the first tiled frame at the
+    /// current size.
+    #[must_use]
+    pub fn coarse_samples_buffer(&self) -> Option<&wgpu::Buffer> {
+        self.accum.coarse_samples.as_ref()
+    }
+
+    /// Reads [`Self::coarse_samples_buffer`] back (blocking), row-major; empty when it does not
+    /// exist.
+    ///
+    /// # Errors
+    /// [`crate::RenderError::Readback`] when mapping fails.
+    pub fn read_coarse_samples(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+    ) -> Result<Vec<GpuCoarseSample>, crate::RenderError> {
+        let Some(buffer) = self.coarse_samples_buffer() else { return Ok(Vec::new()) };
+        let bytes = crate::readback::read_buffer(device, queue, buffer, "the coarse samples")?;
+        Ok(bytemuck::pod_collect_to_vec(&bytes))
     }
 
     /// The display-resolution direct and indirect irradiance of the latest frame.

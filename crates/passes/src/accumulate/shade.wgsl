@@ -145,14 +145,21 @@ fn add_proxy(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, proxy: Proxy) -> Shade
     return out;
 }
 
-// The shade from the sums: O_p = exp*(sum of logs) (1 without shadowing proxies), the
-// direct term and the normalized indirect term. Calls `direct_irradiance`, so outside any
-// branch or loop (shade.wgsl's `load_transfer`).
-fn finish_shade(sums: ShadeSums, n: vec3<f32>) -> Shade {
+// O_p = exp*(sum of logs) from the sums (PG07 eq. 4, HYB); the exact 1 vector without
+// shadowing proxies, as `shade_point`.
+fn sums_occlusion(sums: ShadeSums) -> array<f32, 16> {
     var occlusion = sh_one16();
     if sums.shadowing {
         occlusion = exp_hyb16(sums.log_sum);
     }
+    return occlusion;
+}
+
+// The shade from the sums: O_p (`sums_occlusion`), the direct term and the normalized
+// indirect term. Calls `direct_irradiance`, so outside any branch or loop (shade.wgsl's
+// `load_transfer`).
+fn finish_shade(sums: ShadeSums, n: vec3<f32>) -> Shade {
+    let occlusion = sums_occlusion(sums);
     let xi = overlap_xi(occlusion[0], sums.omega_sum);
     return Shade(direct_irradiance(occlusion, n), sums.indirect_sum * xi);
 }

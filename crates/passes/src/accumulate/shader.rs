@@ -15,6 +15,11 @@ const PROXY_TERMS: &str = include_str!("proxy_terms.wgsl");
 const SHADE: &str = include_str!("shade.wgsl");
 /// The splats' vertex stage and receiver bindings.
 pub(crate) const SPLAT: &str = include_str!("splat.wgsl");
+/// Per-workgroup proxy culling of the compute passes that loop over the proxies (the tiled
+/// accumulation, the reshade fallback).
+pub(crate) const CULL: &str = include_str!("cull.wgsl");
+/// `CoarseSample`, the per-texel output of the coarse stage that the display resolve reads.
+pub(crate) const COARSE_SAMPLE: &str = include_str!("coarse_sample.wgsl");
 
 /// The full source of a pass: the shared snippets, then `parts`.
 #[must_use]
@@ -49,7 +54,8 @@ mod tests {
             ("exponentiate", &[super::super::exponentiate::EXPONENTIATE_SHADER][..]),
             ("coarse_shade", &[super::super::exponentiate::COARSE_SHADE_SHADER][..]),
             ("upsample", &[super::super::upsample::SHADER][..]),
-            ("reshade", &[super::super::upsample::RESHADE_SHADER][..]),
+            ("reshade", &[CULL, super::super::upsample::RESHADE_SHADER][..]),
+            ("tiled", &[CULL, COARSE_SAMPLE, super::super::tiled::SHADER][..]),
         ] {
             let src = source(parts);
             let module = naga::front::wgsl::parse_str(&src)

@@ -10,12 +10,8 @@ pub(crate) struct Target {
 }
 
 impl Target {
-    /// A `size` texture of `format`, renderable, sampleable and copyable (for read-back).
-    pub fn new(device: &wgpu::Device, label: &str, size: UVec2, format: wgpu::TextureFormat) -> Self {
-        Self::with_usage(device, label, size, format, wgpu::TextureUsages::empty())
-    }
-
-    /// [`Self::new`] that compute passes may also write as a storage texture.
+    /// A `size` texture of `format`, renderable, sampleable, copyable (for read-back) and
+    /// writable by compute passes as a storage texture.
     pub fn storage(device: &wgpu::Device, label: &str, size: UVec2, format: wgpu::TextureFormat) -> Self {
         Self::with_usage(device, label, size, format, wgpu::TextureUsages::STORAGE_BINDING)
     }

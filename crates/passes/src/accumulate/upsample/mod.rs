@@ -161,7 +161,11 @@ impl Upsampler {
         Self {
             pipelines,
             textures_layout,
-            reshade_module: super::shader::module(device, "reshade::shader", &[RESHADE_SHADER]),
+            reshade_module: super::shader::module(
+                device,
+                "reshade::shader",
+                &[super::shader::CULL, RESHADE_SHADER],
+            ),
             reshade_layout,
             reshade_textures_layout,
             reshade: PerOperator::default(),

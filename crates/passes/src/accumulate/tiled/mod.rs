@@ -1,0 +1,282 @@
+//! Tiled compute accumulation (issue 10 item 2; beyond PG07, what engines do for capsule
+//! shadows): the shadow splat, indirect splat, exponentiation and coarse shading of PG07
+//! section 4 as one compute pass, `accumulate.tiled`, at the accumulation resolution.
+//!
+//! One workgroup per 8 x 8 tile of the receiver buffer bounds its receiver points with a box,
+//! culls the proxies against it (does the larger sphere of influence `eta r` reach the box?)
+//! 64 at a time, and loops each texel over the survivors only, in index order, accumulating
+//! the log-SH and indirect sums in registers (`culled_sums` of `cull.wgsl`, shared with the
+//! reshade fallback). Then per texel: `O_p = exp*(sum)` (HYB, PG07 eq. 4), `xi_p` (eq. 12),
+//! the normalized indirect and the exitance `e = O_p T` of the direct term (eq. 10), written
+//! once into the coarse-sample buffer (`coarse_sample.wgsl`). The coverage oracle, replacement
+//! rules, clamped tables and order of operations are `shade.wgsl`'s `add_proxy` and
+//! `proxygi_core::shader::shade_point`'s; the cost is proportional to the covered
+//! (tile, proxy) pairs; there is no bounding-mesh rasterization and no blending.
+//!
+//! **Intermediates on demand.** A normal frame ([`Intermediates::None`]) writes only the
+//! coarse samples. A pipeline variant per [`Intermediates`] group also writes that group's
+//! textures (at most four storage textures per stage, the core WebGPU limit), so the inspector
+//! can show, and tests read back, the summed log vectors, `O_p` or the indirect sum, shaded
+//! direct and indirect and `xi_p`, under the raster path's names, while nothing is paid for
+//! them otherwise. Pipelines exist per (intermediates, indirect operator) and are built on
+//! first use.
+
+use proxygi_core::IndirectOperator;
+
+use super::target::{storage_texture, Target, FLOAT_TEXTURE};
+use super::variants::PerOperator;
+use crate::receivers::ReceiverTargets;
+use crate::timing::PassTimer;
+
+/// The pass's WGSL (after the shared snippets, `cull.wgsl` and `coarse_sample.wgsl`).
+pub(crate) const SHADER: &str = include_str!("tiled.wgsl");
+
+/// Label of the pass (and its timings).
+pub(crate) const LABEL: &str = "accumulate.tiled";
+
+/// Texels per tile side (`@workgroup_size(8, 8)`, `SHADE_GROUP` = 64 invocations).
+const TILE: u32 = 8;
+
+/// Which intermediate buffers the tiled accumulation writes besides the coarse samples: at
+/// most four storage textures, so one group per frame. Names are those of
+/// [`super::ProxyAccumulation::buffers`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Intermediates {
+    /// The coarse samples only (a normal frame).
+    #[default]
+    None,
+    /// `accumulate.log_sh.{0..3}`: the summed log visibility `sum_i O_i^log` (PG07 eq. 4).
+    LogSh,
+    /// `accumulate.occlusion.{0..3}`: `O_p = exp*(sum_i O_i^log)` (PG07 eq. 4, HYB).
+    Occlusion,
+    /// `accumulate.indirect_sum` (`sum_i rho_i/pi I_i . H(N)`, `omega_p`), `accumulate.shade.direct`,
+    /// `accumulate.shade.indirect` and `accumulate.xi` (PG07 eq. 10, 12).
+    Shading,
+}
+
+impl Intermediates {
+    /// Every group, in the order of their pipelines.
+    pub const ALL: [Self; 4] = [Self::None, Self::LogSh, Self::Occlusion, Self::Shading];
+
+    /// The names of the buffers this group writes.
+    #[must_use]
+    pub fn buffer_names(self) -> &'static [&'static str] {
+        match self {
+            Self::None => &[],
+            Self::LogSh => {
+                &["accumulate.log_sh.0", "accumulate.log_sh.1", "accumulate.log_sh.2", "accumulate.log_sh.3"]
+            }
+            Self::Occlusion => &[
+                "accumulate.occlusion.0",
+                "accumulate.occlusion.1",
+                "accumulate.occlusion.2",
+                "accumulate.occlusion.3",
+            ],
+            Self::Shading => &[
+                "accumulate.indirect_sum",
+                "accumulate.shade.direct",
+                "accumulate.shade.indirect",
+                "accumulate.xi",
+            ],
+        }
+    }
+
+    /// The group that writes the buffer `name` (what the inspector asks for while it shows or
+    /// reads back `name`); `None` for buffers the tiled pass does not write.
+    #[must_use]
+    pub fn writing(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|group| group.buffer_names().contains(&name))
+    }
+
+    fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The WGSL entry point of the group.
+    fn entry_point(self) -> &'static str {
+        match self {
+            Self::None => "tiled",
+            Self::LogSh => "tiled_log_sh",
+            Self::Occlusion => "tiled_occlusion",
+            Self::Shading => "tiled_shading",
+        }
+    }
+
+    /// The group's storage textures: WGSL binding and format, in the order of
+    /// [`IntermediateTargets::views`].
+    fn outputs(self) -> &'static [(u32, wgpu::TextureFormat)] {
+        use wgpu::TextureFormat::{R32Float, Rgba32Float};
+        match self {
+            Self::None => &[],
+            Self::LogSh => &[(3, Rgba32Float), (4, Rgba32Float), (5, Rgba32Float), (6, Rgba32Float)],
+            Self::Occlusion => &[(7, Rgba32Float), (8, Rgba32Float), (9, Rgba32Float), (10, Rgba32Float)],
+            Self::Shading => &[(11, Rgba32Float), (12, Rgba32Float), (13, Rgba32Float), (14, R32Float)],
+        }
+    }
+}
+
+/// The intermediate textures at the accumulation resolution (storage textures), written as
+/// [`Intermediates`] asks.
+pub(crate) struct IntermediateTargets<'a> {
+    pub log_sh: &'a [Target; 4],
+    pub occlusion: &'a [Target; 4],
+    pub indirect_sum: &'a Target,
+    pub direct: &'a Target,
+    pub indirect: &'a Target,
+    pub xi: &'a Target,
+}
+
+impl IntermediateTargets<'_> {
+    /// The views `group` writes, in the order of its bindings.
+    fn views(&self, group: Intermediates) -> Vec<&wgpu::TextureView> {
+        match group {
+            Intermediates::None => Vec::new(),
+            Intermediates::LogSh => self.log_sh.iter().map(|t| &t.view).collect(),
+            Intermediates::Occlusion => self.occlusion.iter().map(|t| &t.view).collect(),
+            Intermediates::Shading => {
+                vec![&self.indirect_sum.view, &self.direct.view, &self.indirect.view, &self.xi.view]
+            }
+        }
+    }
+}
+
+/// One frame's inputs and outputs of the tiled accumulation.
+pub(crate) struct TiledInputs<'a> {
+    /// Group 0 (`common.wgsl`): parameters, lighting, tables, proxies.
+    pub globals: &'a wgpu::BindGroup,
+    /// The receivers accumulated into (the receiver buffer, or the display when full).
+    pub receivers: &'a ReceiverTargets,
+    /// The coarse samples, `receivers.size.x * receivers.size.y` of them (`GpuCoarseSample`).
+    pub coarse_samples: &'a wgpu::Buffer,
+    /// Where the intermediates go.
+    pub targets: IntermediateTargets<'a>,
+    /// The indirect operator (one pipeline each).
+    pub operator: IndirectOperator,
+}
+
+/// The tiled accumulation's pipelines, one per ([`Intermediates`], operator), built on first
+/// use.
+#[derive(Debug)]
+pub(crate) struct TiledAccumulation {
+    module: wgpu::ShaderModule,
+    layouts: [wgpu::BindGroupLayout; 4],
+    pipeline_layouts: [wgpu::PipelineLayout; 4],
+    pipelines: [PerOperator<wgpu::ComputePipeline>; 4],
+}
+
+impl TiledAccumulation {
+    /// `globals_layout`: group 0 of the accumulation passes.
+    pub fn new(device: &wgpu::Device, globals_layout: &wgpu::BindGroupLayout) -> Self {
+        let module = super::shader::module(
+            device,
+            "tiled::shader",
+            &[super::shader::CULL, super::shader::COARSE_SAMPLE, SHADER],
+        );
+        let layouts = Intermediates::ALL.map(|group| {
+            let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
+                binding,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty,
+                count: None,
+            };
+            let coarse_samples = wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only: false },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            };
+            // Receiver position, normal and depth, coarse samples; then the group's textures.
+            let mut entries =
+                vec![entry(0, FLOAT_TEXTURE), entry(1, FLOAT_TEXTURE), entry(2, coarse_samples)];
+            entries.extend(
+                group.outputs().iter().map(|&(binding, format)| entry(binding, storage_texture(format))),
+            );
+            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("tiled::textures_layout"),
+                entries: &entries,
+            })
+        });
+        let pipeline_layouts = layouts.each_ref().map(|layout| {
+            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("tiled::pipeline_layout"),
+                bind_group_layouts: &[Some(globals_layout), Some(layout)],
+                immediate_size: 0,
+            })
+        });
+        Self { module, layouts, pipeline_layouts, pipelines: Default::default() }
+    }
+
+    /// Accumulates, shades and writes the coarse samples of `inputs.receivers`, and the
+    /// textures of `intermediates`, in one compute pass timed as `accumulate.tiled`.
+    pub fn encode(
+        &mut self,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        timer: &mut PassTimer,
+        inputs: &TiledInputs<'_>,
+        intermediates: Intermediates,
+    ) {
+        let slot = intermediates.index();
+        let (module, layout) = (&self.module, &self.pipeline_layouts[slot]);
+        let pipeline = self.pipelines[slot].get(inputs.operator, |constants| {
+            crate::gpu::create_compute_pipeline(
+                device,
+                &wgpu::ComputePipelineDescriptor {
+                    label: Some("tiled::pipeline"),
+                    layout: Some(layout),
+                    module,
+                    entry_point: Some(intermediates.entry_point()),
+                    compilation_options: wgpu::PipelineCompilationOptions { constants, ..Default::default() },
+                    cache: None,
+                },
+            )
+        });
+        let views = inputs.targets.views(intermediates);
+        let mut entries = vec![
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(&inputs.receivers.position_view),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: wgpu::BindingResource::TextureView(&inputs.receivers.normal_depth_view),
+            },
+            wgpu::BindGroupEntry { binding: 2, resource: inputs.coarse_samples.as_entire_binding() },
+        ];
+        entries.extend(intermediates.outputs().iter().zip(views).map(|(&(binding, _), view)| {
+            wgpu::BindGroupEntry { binding, resource: wgpu::BindingResource::TextureView(view) }
+        }));
+        let textures = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("tiled::textures"),
+            layout: &self.layouts[slot],
+            entries: &entries,
+        });
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some(LABEL),
+            timestamp_writes: timer.compute_writes(LABEL),
+        });
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, inputs.globals, &[]);
+        pass.set_bind_group(1, &textures, &[]);
+        let size = inputs.receivers.size;
+        pass.dispatch_workgroups(size.x.div_ceil(TILE), size.y.div_ceil(TILE), 1);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every buffer name maps back to the one group that writes it, and the groups' textures
+    /// match their bindings in number (at most four storage textures per stage).
+    #[test]
+    fn groups_name_their_buffers_and_bindings() {
+        for group in Intermediates::ALL {
+            assert_eq!(group.buffer_names().len(), group.outputs().len());
+            assert!(group.outputs().len() <= 4);
+            for name in group.buffer_names() {
+                assert_eq!(Intermediates::writing(name), Some(group));
+            }
+        }
+        assert_eq!(Intermediates::writing("accumulate.upsampled.direct"), None);
+    }
+}

@@ -1,0 +1,506 @@
+//! The tiled compute accumulation (`accumulate.tiled`, [`Accumulation::Tiled`]) against the
+//! CPU reference shader `proxygi_core::shader::shade_point` and against PG07's raster path,
+//! texel by texel at the accumulation resolution.
+//!
+//! Receivers are the default scene's, rasterized by the receiver pass at a receiver-buffer size
+//! that is not a multiple of the 8 x 8 tiles (the edge tiles' surplus invocations must store
+//! nothing), and read back; the proxies are the scene's or synthetic ones placed on those
+//! receivers. Every intermediate buffer is read through the on-demand [`Intermediates`]
+//! groups, and the coarse samples through [`ProxyAccumulation::read_coarse_samples`].
+//!
+//! Tolerances are those of `accumulate_vs_cpu.rs` for the raster path: the GPU runs the CPU
+//! shader's f32 algorithm step by step, so only rounding differs. Shaded quantities are
+//! compared relative to the texel's unshadowed direct irradiance `H(N) . L` (within 1e-3),
+//! `O_p` coefficient-wise relative to `sqrt(4 pi)`, the log vector relative to the larger of
+//! that and its own magnitude, `omega_p` relative to `4 pi`, `xi_p` absolutely.
+
+mod common;
+
+use std::collections::HashMap;
+use std::sync::OnceLock;
+
+use glam::{UVec2, Vec3};
+use proxygi_core::shader::{shade_point, Lighting};
+use proxygi_core::{IndirectOperator, Proxy, ShadeParams, ShadingTables};
+use proxygi_passes::accumulate::{
+    Accumulation, AccumulationFrame, AccumulationMode, GpuCoarseSample, Intermediates, ProxyAccumulation,
+};
+use proxygi_passes::{readback, Gpu, PassTimer};
+use proxygi_scene::Scene;
+
+const SQRT_4PI: f32 = 3.544_907_7;
+
+/// 1e-3 of the unshadowed shade, as for the raster path.
+const SHADE_TOL: f32 = 1e-3;
+
+/// Texels per tile side of `accumulate.tiled`.
+const TILE: usize = 8;
+
+fn gpu() -> &'static Gpu {
+    static GPU: OnceLock<Gpu> = OnceLock::new();
+    GPU.get_or_init(common::gpu)
+}
+
+fn base_tables() -> &'static ShadingTables {
+    static TABLES: OnceLock<ShadingTables> = OnceLock::new();
+    TABLES.get_or_init(|| proxygi_tables::generate(&proxygi_tables::TableSpec::default()))
+}
+
+/// A positive lighting environment with energy in every band, tinted per channel.
+fn lighting() -> Lighting {
+    let coefficients =
+        [3.0, 0.9, 1.4, -0.6, 0.3, -0.4, 0.5, 0.2, -0.25, 0.1, -0.15, 0.2, 0.12, -0.08, 0.1, 0.05];
+    Lighting::new(std::array::from_fn(|k| {
+        Vec3::new(1.0, 0.8 + 0.02 * k as f32, 0.6 + 0.03 * k as f32) * coefficients[k]
+    }))
+}
+
+/// One receiver texel: world position, unit normal, eye-space depth.
+#[derive(Clone, Copy, Debug)]
+struct Receiver {
+    p: Vec3,
+    n: Vec3,
+    depth: f32,
+}
+
+/// The default scene's receivers at one size, on the GPU and read back.
+struct Receivers {
+    gpu: common::Receivers,
+    size: UVec2,
+    /// The accumulation-resolution texels, row-major.
+    texels: Vec<Option<Receiver>>,
+    /// The scene's proxies at its time.
+    proxies: Vec<Proxy>,
+}
+
+/// The default scene rasterized at `display` pixels, receiver buffer `display / scale`.
+fn receivers(display: UVec2, scale: u32) -> Receivers {
+    let gpu = gpu();
+    let scene = Scene::default_scene();
+    let rasterized = common::rasterize(gpu, &scene, display, scale);
+    let coarse = &rasterized.coarse;
+    let position = readback::read_rgba32f(&gpu.device, &gpu.queue, &coarse.position, "positions").unwrap();
+    let normal_depth =
+        readback::read_rgba32f(&gpu.device, &gpu.queue, &coarse.normal_depth, "normals").unwrap();
+    let texels = position
+        .iter()
+        .zip(&normal_depth)
+        .map(|(p, nd)| (nd.w > 0.0).then(|| Receiver { p: p.truncate(), n: nd.truncate(), depth: nd.w }))
+        .collect();
+    let size = coarse.size;
+    Receivers { gpu: rasterized, size, texels, proxies: scene.pose_at(scene.time).proxies }
+}
+
+/// What one frame wrote at the accumulation resolution.
+struct Frame {
+    samples: Vec<GpuCoarseSample>,
+    /// The textures read back, by buffer name, 4 floats per texel.
+    textures: HashMap<String, Vec<[f32; 4]>>,
+    tables: ShadingTables,
+}
+
+impl Frame {
+    fn texture(&self, name: &str) -> Option<&[[f32; 4]]> {
+        self.textures.get(name).map(Vec::as_slice)
+    }
+
+    /// The 16 coefficients of `prefix.0..3` at texel `t`, if those textures were read.
+    fn sh16(&self, prefix: &str, t: usize) -> Option<[f32; 16]> {
+        let parts: Vec<_> = (0..4).map(|i| self.texture(&format!("{prefix}.{i}"))).collect::<Option<_>>()?;
+        Some(std::array::from_fn(|k| parts[k / 4][t][k % 4]))
+    }
+}
+
+fn read_texture(texture: &wgpu::Texture) -> Vec<[f32; 4]> {
+    let gpu = gpu();
+    match texture.format() {
+        wgpu::TextureFormat::Rgba32Float => {
+            readback::read_rgba32f(&gpu.device, &gpu.queue, texture, "a buffer")
+                .unwrap()
+                .into_iter()
+                .map(|v| v.to_array())
+                .collect()
+        }
+        wgpu::TextureFormat::R32Float => {
+            let bytes = readback::read_texture_bytes(&gpu.device, &gpu.queue, texture, "a buffer").unwrap();
+            bytemuck::pod_collect_to_vec::<u8, f32>(&bytes).into_iter().map(|v| [v, 0.0, 0.0, 0.0]).collect()
+        }
+        other => panic!("unexpected format {other:?}"),
+    }
+}
+
+/// Renders two frames (the first builds the pipelines) with `accumulation` and reads back the
+/// coarse samples and the textures `intermediates` writes (all of them for the raster path).
+fn run(
+    r: &Receivers,
+    proxies: &[Proxy],
+    params: &ShadeParams,
+    accumulation: Accumulation,
+    intermediates: Intermediates,
+) -> Frame {
+    let gpu = gpu();
+    let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let mut acc = ProxyAccumulation::new(&gpu.device, &gpu.queue, base_tables());
+    acc.set_params(&gpu.device, &gpu.queue, params, &lighting(), &AccumulationMode::default());
+    acc.set_accumulation(accumulation, intermediates);
+    let mut timer = PassTimer::new(&gpu.device, &gpu.queue);
+    let frame = AccumulationFrame { coarse: &r.gpu.coarse, display: &r.gpu.display, proxies };
+    for _ in 0..2 {
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        acc.encode(&gpu.device, &gpu.queue, &mut encoder, &frame, &mut timer).expect("encode");
+        timer.resolve(&mut encoder);
+        gpu.queue.submit([encoder.finish()]);
+        let names: Vec<String> = timer.read_ms(&gpu.device).into_iter().map(|(name, _)| name).collect();
+        if accumulation == Accumulation::Tiled {
+            assert!(names.iter().any(|n| n == "accumulate.tiled"), "{names:?}");
+            assert!(!names.iter().any(|n| n.contains("splat")), "the tiled frame splatted: {names:?}");
+        }
+    }
+    let wanted =
+        |name: &str| accumulation == Accumulation::Raster || intermediates.buffer_names().contains(&name);
+    let textures = acc
+        .buffers()
+        .into_iter()
+        .filter(|b| wanted(&b.name) && b.name.starts_with("accumulate.") && !b.name.contains("upsample"))
+        .map(|b| (b.name.clone(), read_texture(&b.texture)))
+        .collect();
+    let samples = acc.read_coarse_samples(&gpu.device, &gpu.queue).expect("coarse samples");
+    if let Some(error) = pollster::block_on(scope.pop()) {
+        panic!("wgpu validation error: {error}");
+    }
+    Frame { samples, textures, tables: acc.shading_tables().clone() }
+}
+
+/// The tiled frame of every [`Intermediates`] group; the coarse samples must not depend on
+/// the group.
+fn run_tiled_all(r: &Receivers, proxies: &[Proxy], params: &ShadeParams) -> Frame {
+    let mut frames = Intermediates::ALL
+        .into_iter()
+        .map(|group| (group, run(r, proxies, params, Accumulation::Tiled, group)));
+    let (_, mut merged) = frames.next().expect("four groups");
+    assert!(merged.textures.is_empty(), "Intermediates::None wrote textures");
+    for (group, frame) in frames {
+        assert!(
+            frame.samples == merged.samples,
+            "{group:?}: the coarse samples differ from a normal frame's"
+        );
+        assert_eq!(frame.textures.len(), group.buffer_names().len(), "{group:?}");
+        merged.textures.extend(frame.textures);
+    }
+    merged
+}
+
+/// The clamped cosine `H(N)`, bands 0-2 (PG07 eq. 8).
+fn clamped_cosine9(n: Vec3) -> [f32; 9] {
+    proxygi_core::zonal::rotate_zh3(proxygi_core::indirect::CLAMPED_COSINE_ZH3.map(|g| g as f32), n)
+}
+
+/// `e . H(N)`: the direct irradiance of a coarse sample (PG07 eq. 10 through the exitance).
+fn sample_direct(sample: &GpuCoarseSample, n: Vec3) -> Vec3 {
+    let h = clamped_cosine9(n);
+    sample.exitance().iter().zip(h).map(|(e, h)| *e * h).sum()
+}
+
+/// Largest errors of one comparison, each relative to its stated scale; `None` where the
+/// quantity was not read back.
+#[derive(Debug, Default)]
+struct Errors {
+    log_sum: Option<f32>,
+    occlusion: Option<f32>,
+    direct: Option<f32>,
+    indirect_sum: Option<f32>,
+    omega: Option<f32>,
+    xi: Option<f32>,
+    indirect: Option<f32>,
+    sample_direct: f32,
+    sample_indirect: f32,
+    sample_xi: f32,
+    texels: usize,
+    /// What the proxies do at all, on the CPU (so that the comparisons can fail): the largest
+    /// darkening `(H(N) . L - direct) / H(N) . L` and indirect `indirect / H(N) . L`.
+    shadow_signal: f32,
+    indirect_signal: f32,
+}
+
+fn worse(slot: &mut Option<f32>, v: f32) {
+    *slot = Some(slot.unwrap_or(0.0).max(v));
+}
+
+fn max_rel3(gpu: Vec3, cpu: Vec3, scale: Vec3) -> f32 {
+    (0..3).map(|c| (gpu[c] - cpu[c]).abs() / scale[c].abs().max(1e-6)).fold(0.0, f32::max)
+}
+
+fn rgb(texel: [f32; 4]) -> Vec3 {
+    Vec3::new(texel[0], texel[1], texel[2])
+}
+
+/// Compares `frame` with `shade_point` at every receiver of `r`; checks the samples' normal
+/// and depth and that texels without a receiver hold zeros.
+fn compare_with_cpu(r: &Receivers, frame: &Frame, proxies: &[Proxy], params: &ShadeParams) -> Errors {
+    assert_eq!(frame.samples.len(), r.texels.len(), "one coarse sample per texel");
+    let lighting = lighting();
+    let mut e = Errors::default();
+    for (t, receiver) in r.texels.iter().enumerate() {
+        let sample = &frame.samples[t];
+        let Some(receiver) = receiver else {
+            assert_eq!(*sample, GpuCoarseSample { words: [[0.0; 4]; 9] }, "texel {t} has no receiver");
+            for (name, texels) in &frame.textures {
+                assert_eq!(texels[t], [0.0; 4], "{name} at texel {t} without a receiver");
+            }
+            continue;
+        };
+        assert_eq!((sample.normal(), sample.depth()), (receiver.n, receiver.depth), "texel {t}");
+        let cpu = shade_point(receiver.p, receiver.n, proxies, &lighting, params, &frame.tables);
+        if let Some(log) = frame.sh16("accumulate.log_sh", t) {
+            let scale = cpu.log_sum.iter().map(|v| v.abs()).fold(SQRT_4PI, f32::max);
+            for (gpu, cpu) in log.iter().zip(&cpu.log_sum) {
+                worse(&mut e.log_sum, (gpu - cpu).abs() / scale);
+            }
+        }
+        if let Some(occlusion) = frame.sh16("accumulate.occlusion", t) {
+            for (gpu, cpu) in occlusion.iter().zip(&cpu.occlusion) {
+                worse(&mut e.occlusion, (gpu - cpu).abs() / SQRT_4PI);
+            }
+        }
+        if let Some(direct) = frame.texture("accumulate.shade.direct") {
+            worse(&mut e.direct, max_rel3(rgb(direct[t]), cpu.direct, cpu.unshadowed));
+            assert_eq!(direct[t][3], 1.0);
+        }
+        if let Some(sum) = frame.texture("accumulate.indirect_sum") {
+            worse(&mut e.indirect_sum, max_rel3(rgb(sum[t]), cpu.indirect_sum, cpu.unshadowed));
+            worse(&mut e.omega, (sum[t][3] - cpu.omega_sum).abs() / (4.0 * std::f32::consts::PI));
+        }
+        if let Some(xi) = frame.texture("accumulate.xi") {
+            worse(&mut e.xi, (xi[t][0] - cpu.xi).abs());
+        }
+        if let Some(indirect) = frame.texture("accumulate.shade.indirect") {
+            worse(&mut e.indirect, max_rel3(rgb(indirect[t]), cpu.indirect, cpu.unshadowed));
+        }
+        e.sample_direct =
+            e.sample_direct.max(max_rel3(sample_direct(sample, receiver.n), cpu.direct, cpu.unshadowed));
+        e.sample_indirect = e.sample_indirect.max(max_rel3(sample.indirect(), cpu.indirect, cpu.unshadowed));
+        e.sample_xi = e.sample_xi.max((sample.xi() - cpu.xi).abs());
+        e.shadow_signal = e.shadow_signal.max(max_rel3(cpu.direct, cpu.unshadowed, cpu.unshadowed));
+        e.indirect_signal = e.indirect_signal.max(max_rel3(cpu.indirect, Vec3::ZERO, cpu.unshadowed));
+        e.texels += 1;
+    }
+    e
+}
+
+/// Every error below `tol`; every texture-based one present when `all_textures`.
+fn assert_within(e: &Errors, what: &str, tol: f32, all_textures: bool) {
+    eprintln!("{what}: {e:?}");
+    assert!(e.texels > 100, "{what}: only {} receivers", e.texels);
+    for (name, v) in [
+        ("log_sum", e.log_sum),
+        ("occlusion", e.occlusion),
+        ("direct", e.direct),
+        ("indirect_sum", e.indirect_sum),
+        ("omega", e.omega),
+        ("xi", e.xi),
+        ("indirect", e.indirect),
+        ("sample direct", Some(e.sample_direct)),
+        ("sample indirect", Some(e.sample_indirect)),
+        ("sample xi", Some(e.sample_xi)),
+    ] {
+        match v {
+            Some(v) => assert!(v < tol, "{what}: {name} differs by {v} (relative), tolerance {tol}"),
+            None => assert!(!all_textures, "{what}: {name} was not read back"),
+        }
+    }
+}
+
+/// The proxies shadow and light the receivers far above the tolerance, so a dropped or
+/// doubled proxy shows.
+fn assert_signal(e: &Errors) {
+    assert!(e.shadow_signal > 0.3 && e.indirect_signal > 0.3, "the proxies hardly matter: {e:?}");
+}
+
+/// The default scene's size for these tests: a 75 x 55 receiver buffer (display 150 x 110,
+/// scale 2), 10 x 7 tiles of which the last column and row are partial.
+fn default_receivers() -> &'static Receivers {
+    static RECEIVERS: OnceLock<Receivers> = OnceLock::new();
+    RECEIVERS.get_or_init(|| receivers(UVec2::new(150, 110), 2))
+}
+
+#[test]
+fn default_scene_matches_cpu_in_every_intermediates_group() {
+    let r = default_receivers();
+    assert_eq!(r.size, UVec2::new(75, 55));
+    let params = ShadeParams::default();
+    let frame = run_tiled_all(r, &r.proxies, &params);
+    let e = compare_with_cpu(r, &frame, &r.proxies, &params);
+    assert_within(&e, "default scene", SHADE_TOL, true);
+    assert_signal(&e);
+}
+
+#[test]
+fn each_operator_and_variant_matches_cpu() {
+    let r = default_receivers();
+    let defaults = ShadeParams::default();
+    for params in [
+        ShadeParams { indirect: IndirectOperator::Point, ..defaults },
+        ShadeParams { indirect: IndirectOperator::Exact, ..defaults },
+        ShadeParams { indirect: IndirectOperator::Off, ..defaults },
+        ShadeParams { replacement_rules: false, ..defaults },
+        ShadeParams { shadows: false, ..defaults },
+        ShadeParams { smooth_clamp: false, exp_squarings: 4, eta_shadow: 9.0, eta_indirect: 6.0, ..defaults },
+    ] {
+        let mut frame = run(r, &r.proxies, &params, Accumulation::Tiled, Intermediates::Occlusion);
+        let shading = run(r, &r.proxies, &params, Accumulation::Tiled, Intermediates::Shading);
+        assert!(shading.samples == frame.samples);
+        frame.textures.extend(shading.textures);
+        assert_within(
+            &compare_with_cpu(r, &frame, &r.proxies, &params),
+            &format!("{params:?}"),
+            SHADE_TOL,
+            false,
+        );
+    }
+}
+
+/// The tiled pass and PG07's raster path agree on every intermediate at every receiver. Both
+/// run the same f32 per-proxy code in the same (index) order, but the raster path sums
+/// through the blender and exponentiates texels without a shadowing proxy too (`shade_point`
+/// keeps the exact 1 vector there): the tolerance is the CPU comparison's.
+#[test]
+fn tiled_matches_the_raster_path() {
+    let r = default_receivers();
+    let params = ShadeParams::default();
+    let tiled = run_tiled_all(r, &r.proxies, &params);
+    let raster = run(r, &r.proxies, &params, Accumulation::Raster, Intermediates::None);
+    let mut worst: HashMap<&str, f32> = HashMap::new();
+    for (t, receiver) in r.texels.iter().enumerate() {
+        let Some(receiver) = receiver else { continue };
+        // Scales: SH coefficients against sqrt(4 pi) (or the log's own size), shaded
+        // quantities against the unshadowed shade, omega against 4 pi.
+        let unshadowed = shade_point(receiver.p, receiver.n, &[], &lighting(), &params, &tiled.tables).direct;
+        for name in Intermediates::ALL.iter().flat_map(|g| g.buffer_names()) {
+            let (a, b) = (tiled.texture(name).unwrap()[t], raster.texture(name).unwrap()[t]);
+            let err = if name.contains("log_sh") || name.contains("occlusion") {
+                let scale = a.iter().map(|v| v.abs()).fold(SQRT_4PI, f32::max);
+                (0..4).map(|c| (a[c] - b[c]).abs() / scale).fold(0.0, f32::max)
+            } else if *name == "accumulate.xi" {
+                (a[0] - b[0]).abs()
+            } else {
+                let omega = if *name == "accumulate.indirect_sum" {
+                    (a[3] - b[3]).abs() / (4.0 * std::f32::consts::PI)
+                } else {
+                    assert_eq!(a[3], b[3], "{name} alpha at texel {t}");
+                    0.0
+                };
+                max_rel3(rgb(a), rgb(b), unshadowed).max(omega)
+            };
+            let w = worst.entry(name).or_default();
+            *w = w.max(err);
+        }
+    }
+    eprintln!("tiled vs raster: {worst:?}");
+    assert_eq!(worst.len(), 12);
+    for (name, err) in &worst {
+        assert!(*err < SHADE_TOL, "{name}: tiled and raster differ by {err}");
+    }
+}
+
+/// A deterministic pseudo-random sequence in [0, 1).
+fn uniform(state: &mut u64) -> f32 {
+    *state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+    (*state >> 40) as f32 / (1u64 << 24) as f32
+}
+
+/// `count` small proxies resting on receivers of `r` (centre 1.2 radii above a random receiver
+/// point, so each darkens the receivers below it strongly: dropping one would show far above
+/// the tolerance), every third one instead lifted 40 radii off the surface, beyond every
+/// receiver's reach (culled everywhere).
+fn proxies_on_receivers(r: &Receivers, count: usize, radius: f32) -> Vec<Proxy> {
+    let points: Vec<Receiver> = r.texels.iter().flatten().copied().collect();
+    let mut state = 7;
+    (0..count)
+        .map(|k| {
+            let at = points[(uniform(&mut state) * points.len() as f32) as usize % points.len()];
+            let lift = if k % 3 == 2 { 40.0 } else { 1.2 };
+            Proxy {
+                center: at.p + at.n * (lift * radius),
+                radius,
+                albedo: Vec3::new(uniform(&mut state), 0.5, uniform(&mut state)),
+            }
+        })
+        .collect()
+}
+
+/// The (tile, proxy) pairs the culling keeps, counted on the CPU with the same test (boxes of
+/// each tile's receiver points, the larger sphere of influence), and how many proxies reach
+/// at least one tile.
+fn covered_pairs(r: &Receivers, proxies: &[Proxy], params: &ShadeParams) -> (usize, usize) {
+    let (w, h) = (r.size.x as usize, r.size.y as usize);
+    let eta = params.eta_shadow.max(params.eta_indirect);
+    let mut pairs = 0;
+    let mut reaching = vec![false; proxies.len()];
+    for ty in (0..h).step_by(TILE) {
+        for tx in (0..w).step_by(TILE) {
+            let points: Vec<Vec3> = (ty..(ty + TILE).min(h))
+                .flat_map(|y| (tx..(tx + TILE).min(w)).map(move |x| y * w + x))
+                .filter_map(|t| r.texels[t].map(|q| q.p))
+                .collect();
+            let Some(first) = points.first() else { continue };
+            let (lo, hi) = points.iter().fold((*first, *first), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
+            for (k, q) in proxies.iter().enumerate() {
+                if (q.center - q.center.clamp(lo, hi)).length() < eta * q.radius {
+                    pairs += 1;
+                    reaching[k] = true;
+                }
+            }
+        }
+    }
+    (pairs, reaching.iter().filter(|r| **r).count())
+}
+
+/// Many proxies, each reaching a few tiles only: the culled loop of every tile agrees with
+/// `shade_point`'s brute-force loop over the whole list at every receiver.
+#[test]
+fn culling_keeps_every_proxy_that_reaches_a_tile() {
+    let r = default_receivers();
+    let params = ShadeParams::default();
+    let proxies = proxies_on_receivers(r, 300, 0.01);
+    let (pairs, reaching) = covered_pairs(r, &proxies, &params);
+    let tiles = r.size.x.div_ceil(TILE as u32) as usize * r.size.y.div_ceil(TILE as u32) as usize;
+    eprintln!(
+        "{pairs} covered (tile, proxy) pairs of {}; {reaching} of {} proxies reach a tile",
+        tiles * proxies.len(),
+        proxies.len()
+    );
+    // The culling is exercised both ways: most pairs are culled, most proxies survive somewhere.
+    assert!(pairs * 4 < tiles * proxies.len(), "{pairs} pairs: the culling drops too little to be tested");
+    assert!(reaching > proxies.len() / 2 && reaching < proxies.len(), "{reaching} proxies reach a tile");
+    let mut frame = run(r, &proxies, &params, Accumulation::Tiled, Intermediates::LogSh);
+    frame.textures.extend(run(r, &proxies, &params, Accumulation::Tiled, Intermediates::Shading).textures);
+    let e = compare_with_cpu(r, &frame, &proxies, &params);
+    assert_within(&e, "300 small proxies", SHADE_TOL, false);
+    assert_signal(&e);
+}
+
+/// A crowd-sized list: 2,000 proxies over the default scene's receivers.
+#[test]
+fn two_thousand_proxies_match_cpu() {
+    let r = default_receivers();
+    let params = ShadeParams::default();
+    let mut proxies = r.proxies.clone();
+    proxies.extend(proxies_on_receivers(r, 2000 - proxies.len(), 0.02));
+    assert_eq!(proxies.len(), 2000);
+    let frame = run(r, &proxies, &params, Accumulation::Tiled, Intermediates::Occlusion);
+    let e = compare_with_cpu(r, &frame, &proxies, &params);
+    assert_within(&e, "2,000 proxies", SHADE_TOL, false);
+    assert_signal(&e);
+}
+
+/// Without proxies: the exact unshadowed shade and no indirect light.
+#[test]
+fn no_proxies_give_the_unshadowed_shade() {
+    let r = default_receivers();
+    let params = ShadeParams::default();
+    let frame = run(r, &[], &params, Accumulation::Tiled, Intermediates::Shading);
+    assert_within(&compare_with_cpu(r, &frame, &[], &params), "no proxies", SHADE_TOL, false);
+    for sample in &frame.samples {
+        assert_eq!(sample.indirect(), Vec3::ZERO);
+    }
+}
