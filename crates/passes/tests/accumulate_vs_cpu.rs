@@ -395,13 +395,23 @@ fn run(run: &Run<'_>) -> Readback {
     let environment = Environment { sh, image: None, intensity: 1.0, rotation_y_deg: 0.0 };
     let environment = EnvironmentTexture::new(&gpu.device, &gpu.queue, &environment);
     let targets = CompositeTargets::new(&gpu.device, run.display);
-    let settings =
-        CompositeSettings { exposure_ev: 0.0, env_intensity: 1.0, env_rotation_deg: 0.0, show_background: true };
+    let settings = CompositeSettings {
+        exposure_ev: 0.0,
+        env_intensity: 1.0,
+        env_rotation_deg: 0.0,
+        show_background: true,
+    };
     let frame = AccumulationFrame {
         coarse: &coarse_targets,
         display: &display_targets,
         proxies: &run.scene.proxies,
-        composite: CompositeFrame { view: &view, environment: &environment, sh: &sh, settings: &settings, targets: &targets },
+        composite: CompositeFrame {
+            view: &view,
+            environment: &environment,
+            sh: &sh,
+            settings: &settings,
+            targets: &targets,
+        },
     };
     // The first frame includes pipeline compilation; the timings are each pass's fastest
     // of the later frames (the machine is shared: the minimum is the least noisy).

@@ -32,7 +32,12 @@ struct Composited {
 
 /// One captured frame of `scene` with the composite `settings`, through the renderer (the
 /// composite runs inside the resolve).
-fn composite(gpu: &proxygi_passes::Gpu, scene: &Scene, size: UVec2, settings: CompositeSettings) -> Composited {
+fn composite(
+    gpu: &proxygi_passes::Gpu,
+    scene: &Scene,
+    size: UVec2,
+    settings: CompositeSettings,
+) -> Composited {
     let (device, queue) = (&gpu.device, &gpu.queue);
     let render = RenderSettings {
         width: size.x,
@@ -47,7 +52,8 @@ fn composite(gpu: &proxygi_passes::Gpu, scene: &Scene, size: UVec2, settings: Co
     renderer.set_capture(true);
     renderer.render(device, queue, &scene.pose_at(scene.time), &scene.camera).expect("frame");
     let layers = renderer.read_layers(device, queue).expect("layers");
-    let beauty = renderer.buffers().into_iter().find(|b| b.name == "composite.beauty").expect("beauty buffer");
+    let beauty =
+        renderer.buffers().into_iter().find(|b| b.name == "composite.beauty").expect("beauty buffer");
     Composited {
         beauty: readback::read_rgba32f(device, queue, &beauty.texture, "beauty").unwrap(),
         display: renderer.read_rgba8(device, queue).unwrap(),

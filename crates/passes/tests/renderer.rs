@@ -25,7 +25,11 @@ fn frame_timings_layers_and_input_errors() {
     // The non-blocking path: once the GPU is idle, the next frame picks the times up.
     let _ = device.poll(wgpu::PollType::wait_indefinitely());
     renderer.render(device, queue, &scene.pose_at(1.0), &scene.camera).expect("frame");
-    assert!(renderer.timings().iter().any(|(name, _)| name == "accumulate.resolve"), "{:?}", renderer.timings());
+    assert!(
+        renderer.timings().iter().any(|(name, _)| name == "accumulate.resolve"),
+        "{:?}",
+        renderer.timings()
+    );
     let timings = renderer.wait_timings(device);
     for pass in ["skinning", "receivers.display", "receivers.coarse", "accumulate.resolve"] {
         let ms = timings.iter().find(|(name, _)| name == pass).map(|(_, ms)| *ms);

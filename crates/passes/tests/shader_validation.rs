@@ -2,26 +2,33 @@
 //! GPU needed.
 //!
 //! Most files are whole modules. Some are assembled from shared snippets the way their
-//! Rust modules assemble them (`accumulate/shader.rs`, `vertex_baseline/mod.rs`): the
-//! accumulation's prelude (its `common`, `sh`, `proxy_terms`, `shade` plus
-//! `proxygi-tables`' `tables.wgsl` and `proxygi-core`'s generated `product_gen.wgsl`), then
-//! `splat.wgsl` for the splat passes, then the file. A file is validated alone, else with
-//! the prelude, else with the prelude and `splat.wgsl`, and fails when none of these
-//! validates (or when it declares no entry point). The snippets are validated as the
-//! prelude and as prelude + splat.
+//! Rust modules assemble them (`accumulate/shader.rs`, `accumulate/resolve/mod.rs`,
+//! `vertex_baseline/mod.rs`): the accumulation's prelude (its `common`, `sh`, `proxy_terms`,
+//! `shade`, `coarse_sample` plus `proxygi-tables`' `tables.wgsl` and `proxygi-core`'s
+//! generated `product_gen.wgsl`), then the pass's snippets (`splat.wgsl` for the splats,
+//! `cull.wgsl` for the passes that cull proxies, the composite and the resolve's inputs and
+//! outputs for the resolve passes), then the file. A file is validated with each of these
+//! assemblies in turn and fails when none validates (or when it declares no entry point).
+//! The snippets are validated as the prelude with every snippet.
 
 use std::path::{Path, PathBuf};
 
 const SRC: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/src");
-const ACCUMULATE_PRELUDE: [&str; 6] = [
+const ACCUMULATE_PRELUDE: [&str; 7] = [
     "src/accumulate/common.wgsl",
     "src/accumulate/sh.wgsl",
     "../tables/src/tables.wgsl",
     "../core/src/product_gen.wgsl",
     "src/accumulate/proxy_terms.wgsl",
     "src/accumulate/shade.wgsl",
+    "src/accumulate/coarse_sample.wgsl",
 ];
 const SPLAT: &str = "src/accumulate/splat.wgsl";
+const CULL: &str = "src/accumulate/cull.wgsl";
+/// The resolve passes' snippets, in their modules' order.
+const COMPOSITE: &str = "src/composite/composite.wgsl";
+const RESOLVE_INPUTS: &str = "src/accumulate/resolve/inputs.wgsl";
+const RESOLVE_OUTPUTS: &str = "src/accumulate/resolve/outputs.wgsl";
 
 fn wgsl_files(dir: &Path, out: &mut Vec<PathBuf>) {
     let entries = std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
@@ -56,21 +63,37 @@ fn validate(source: &str, needs_entry_point: bool) -> Result<(), String> {
         .map_err(|e| e.emit_to_string(source))
 }
 
+/// The prelude followed by `snippets`.
+fn with_prelude<'a>(snippets: &[&'a str]) -> Vec<&'a str> {
+    ACCUMULATE_PRELUDE.iter().chain(snippets).copied().collect()
+}
+
 /// Validates `file` (crate-relative, `/`-separated); see the module docs.
 fn check(file: &str) -> Result<(), String> {
-    let mut prelude = ACCUMULATE_PRELUDE.to_vec();
-    let mut splat = ACCUMULATE_PRELUDE.to_vec();
-    splat.push(SPLAT);
-    if ACCUMULATE_PRELUDE.contains(&file) || file == SPLAT {
-        validate(&join(&prelude), false).map_err(|e| format!("as the prelude: {e}"))?;
-        return validate(&join(&splat), false).map_err(|e| format!("as prelude + splat: {e}"));
+    let snippets: [&str; 5] = [SPLAT, CULL, COMPOSITE, RESOLVE_INPUTS, RESOLVE_OUTPUTS];
+    if ACCUMULATE_PRELUDE.contains(&file) || snippets.contains(&file) {
+        validate(&join(&with_prelude(&[SPLAT])), false).map_err(|e| format!("as prelude + splat: {e}"))?;
+        let resolve = with_prelude(&[CULL, COMPOSITE, RESOLVE_INPUTS, RESOLVE_OUTPUTS]);
+        return validate(&join(&resolve), false).map_err(|e| format!("as prelude + resolve snippets: {e}"));
     }
-    prelude.push(file);
-    splat.push(file);
+    let assemblies: [(&str, Vec<&str>); 7] = [
+        ("alone", vec![]),
+        ("with the prelude", with_prelude(&[])),
+        ("with prelude + splat", with_prelude(&[SPLAT])),
+        ("with prelude + cull", with_prelude(&[CULL])),
+        ("with prelude + composite + inputs", with_prelude(&[COMPOSITE, RESOLVE_INPUTS])),
+        (
+            "with prelude + composite + inputs + outputs",
+            with_prelude(&[COMPOSITE, RESOLVE_INPUTS, RESOLVE_OUTPUTS]),
+        ),
+        (
+            "with prelude + composite + inputs + outputs + cull",
+            with_prelude(&[COMPOSITE, RESOLVE_INPUTS, RESOLVE_OUTPUTS, CULL]),
+        ),
+    ];
     let mut errors = Vec::new();
-    for (how, parts) in
-        [("alone", vec![file]), ("with the prelude", prelude), ("with prelude + splat", splat)]
-    {
+    for (how, mut parts) in assemblies {
+        parts.push(file);
         match validate(&join(&parts), true) {
             Ok(()) => return Ok(()),
             Err(err) => errors.push(format!("{how}: {err}")),

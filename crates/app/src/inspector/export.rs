@@ -69,7 +69,13 @@ impl ExportPanel {
     }
 
     /// Writes the requested EXR from `renderer`'s latest frame once that frame was captured.
-    pub fn save_exr(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, renderer: &Renderer, errors: &mut ErrorLog) {
+    pub fn save_exr(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        renderer: &Renderer,
+        errors: &mut ErrorLog,
+    ) {
         if !renderer.captured() {
             return;
         }

@@ -1,36 +1,53 @@
 // One receiver-buffer sample as the display-resolution resolve reads it (PG07 section 4.2),
 // written once per receiver texel by the coarse stage (the raster path's `coarse_shade`, or
 // the tiled accumulation), in a storage buffer indexed `y * width + x`. Keep in sync with
-// `GpuCoarseSample` in `gpu_data.rs`.
+// `GpuCoarseSample` in `gpu_data.rs`. The receiver's normal and depth, which the bilateral
+// weights need, stay in its receiver texture (`normal_depth`).
 //
 // The direct term is stored as the occlusion-weighted transfer e_j = sum_i O_i T_ij (j < 9,
 // bands 0-2, rgb): the clamped cosine H(N) has no band 3, so O_p . Ltilde(N) = e . H(N)
 // exactly, and e is linear in O_p, so interpolating e between samples is interpolating O_p
 // (what PG07 eq. 11 interpolates) exactly, with 27 multiply-adds per display pixel instead of
-// 144 x 3. `words[j].xyz` = e_j; the nine `w` lanes hold the rest:
-//   w0..w2  the normalized indirect irradiance xi_p sum_i (...) (rgb, PG07 eq. 12)
-//   w3..w5  the receiver's unit normal N_p
-//   w6      its eye-space depth z_p (0 where the texel holds no receiver)
-//   w7      xi_p (PG07 eq. 12)
-//   w8      0
+// 144 x 3. Then the normalized indirect irradiance xi_p sum_i (...) (rgb, PG07 eq. 12). The
+// 30 floats are packed in order into eight vec4 (the last two lanes 0): 128 bytes, so a
+// 1024 x 1024 buffer fits WebGPU's default 128 MiB storage binding.
 struct CoarseSample {
-    words: array<vec4<f32>, 9>,
+    words: array<vec4<f32>, 8>,
 }
 
-// The sample of a receiver with exitance `e`, normalized indirect irradiance `indirect`,
-// normal `n`, depth `z` and overlap normalization `xi`; the zero sample where `receiver` is
-// false (so every texel is written without a branch).
-fn coarse_sample(e: array<vec3<f32>, 9>, indirect: vec3<f32>, n: vec3<f32>, z: f32, xi: f32, receiver: bool) -> CoarseSample {
+// The sample of a receiver with exitance `e` and normalized indirect irradiance `indirect`;
+// the zero sample where `receiver` is false (so every texel is written without a branch).
+fn coarse_sample(e: array<vec3<f32>, 9>, indirect: vec3<f32>, receiver: bool) -> CoarseSample {
     let m = select(0.0, 1.0, receiver);
-    return CoarseSample(array<vec4<f32>, 9>(
-        m * vec4<f32>(e[0], indirect.x),
-        m * vec4<f32>(e[1], indirect.y),
-        m * vec4<f32>(e[2], indirect.z),
-        m * vec4<f32>(e[3], n.x),
-        m * vec4<f32>(e[4], n.y),
-        m * vec4<f32>(e[5], n.z),
-        m * vec4<f32>(e[6], z),
-        m * vec4<f32>(e[7], xi),
-        m * vec4<f32>(e[8], 0.0),
+    return CoarseSample(array<vec4<f32>, 8>(
+        m * vec4<f32>(e[0], e[1].x),
+        m * vec4<f32>(e[1].yz, e[2].xy),
+        m * vec4<f32>(e[2].z, e[3]),
+        m * vec4<f32>(e[4], e[5].x),
+        m * vec4<f32>(e[5].yz, e[6].xy),
+        m * vec4<f32>(e[6].z, e[7]),
+        m * vec4<f32>(e[8], indirect.x),
+        m * vec4<f32>(indirect.yz, 0.0, 0.0),
     ));
+}
+
+// The exitance of a sample (`coarse_sample`'s packing undone).
+fn sample_exitance(s: CoarseSample) -> array<vec3<f32>, 9> {
+    let w = s.words;
+    return array<vec3<f32>, 9>(
+        w[0].xyz,
+        vec3<f32>(w[0].w, w[1].xy),
+        vec3<f32>(w[1].zw, w[2].x),
+        w[2].yzw,
+        w[3].xyz,
+        vec3<f32>(w[3].w, w[4].xy),
+        vec3<f32>(w[4].zw, w[5].x),
+        w[5].yzw,
+        w[6].xyz,
+    );
+}
+
+// The normalized indirect irradiance of a sample.
+fn sample_indirect(s: CoarseSample) -> vec3<f32> {
+    return vec3<f32>(s.words[6].w, s.words[7].xy);
 }

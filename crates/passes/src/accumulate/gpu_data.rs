@@ -147,13 +147,35 @@ impl GpuProxy {
         wgpu::vertex_attr_array![1 => Float32x4, 2 => Float32x4];
 }
 
-/// `CoarseSample` of `coarse_sample.wgsl`: one receiver-buffer sample as the resolve reads it
-/// (`words[j].xyz` = the exitance e_j; the `w` lanes hold the indirect irradiance, normal,
-/// depth and xi_p, in the order that file documents).
+/// `CoarseSample` of `coarse_sample.wgsl`: one receiver-buffer sample as the resolve reads it,
+/// the exitance `e_j` (27 floats) then the normalized indirect irradiance (3), packed in order
+/// into eight vec4.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
-pub(crate) struct GpuCoarseSample {
-    pub words: [[f32; 4]; 9],
+pub struct GpuCoarseSample {
+    pub words: [[f32; 4]; 8],
 }
 
-const _: () = assert!(std::mem::size_of::<GpuCoarseSample>() == 144);
+const _: () = assert!(std::mem::size_of::<GpuCoarseSample>() == 128);
+
+impl GpuCoarseSample {
+    /// The 30 packed floats.
+    fn floats(&self) -> [f32; 32] {
+        bytemuck::cast(self.words)
+    }
+
+    /// The exitance `e_j = sum_i O_i T_ij`, `j < 9` (rgb): the direct irradiance is
+    /// `e . H(N)` (PG07 eq. 10).
+    #[must_use]
+    pub fn exitance(&self) -> [Vec3; 9] {
+        let f = self.floats();
+        std::array::from_fn(|j| Vec3::new(f[3 * j], f[3 * j + 1], f[3 * j + 2]))
+    }
+
+    /// The normalized indirect irradiance `xi_p sum_i (...)` (PG07 eq. 12).
+    #[must_use]
+    pub fn indirect(&self) -> Vec3 {
+        let f = self.floats();
+        Vec3::new(f[27], f[28], f[29])
+    }
+}

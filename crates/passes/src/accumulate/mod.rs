@@ -35,11 +35,12 @@ mod fullscreen;
 pub(crate) mod gpu_data;
 pub(crate) mod gpu_tables;
 mod indirect_splat;
+mod resolve;
 pub(crate) mod shader;
 mod shadow_splat;
 mod splat;
 mod target;
-mod resolve;
+mod tiled;
 mod variants;
 
 use glam::UVec2;
@@ -52,13 +53,15 @@ use crate::composite::CompositeFrame;
 use crate::receivers::ReceiverTargets;
 use crate::timing::PassTimer;
 use exponentiate::{CoarseShadeFrame, Exponentiate};
-use gpu_data::{GpuCoarseSample, GpuLighting, GpuParams, GpuProxy};
+pub use gpu_data::GpuCoarseSample;
+use gpu_data::{GpuLighting, GpuParams, GpuProxy};
 use gpu_tables::GpuShadingTables;
 use indirect_splat::IndirectSplat;
+use resolve::{Resolve, ResolveFrame};
 use shadow_splat::ShadowSplat;
 use splat::SplatMesh;
 use target::{textures_bind_group, textures_layout, Target};
-use resolve::{Resolve, ResolveFrame};
+use tiled::{IntermediateTargets, Intermediates, TiledAccumulation, TiledInputs};
 
 pub use crate::settings::{Accumulation, AccumulationMode, Fallback, Upsample};
 
@@ -96,6 +99,17 @@ pub enum AccumulationError {
         /// Proxies that fit.
         max: u64,
     },
+    /// The coarse-sample buffer does not fit one storage-buffer binding of the device.
+    #[error(
+        "a receiver buffer of {texels} texels exceeds this device's limit of {max} coarse samples per \
+         frame (its largest storage binding): use a larger receiver scale or a smaller frame"
+    )]
+    TooManySamples {
+        /// Texels at the accumulation resolution.
+        texels: u64,
+        /// Samples that fit.
+        max: u64,
+    },
 }
 
 /// Textures at the accumulation resolution (receiver buffer, or display when full).
@@ -114,27 +128,47 @@ struct AccumTargets {
 
 impl AccumTargets {
     fn new(device: &wgpu::Device, size: UVec2) -> Self {
+        // Storage textures too: the tiled accumulation writes them on demand.
         let four = |name: &str, format| {
-            std::array::from_fn(|i| Target::new(device, &format!("accumulate.{name}.{i}"), size, format))
+            std::array::from_fn(|i| Target::storage(device, &format!("accumulate.{name}.{i}"), size, format))
         };
-        let texels = u64::from(size.x) * u64::from(size.y);
+        // Sized to fit one storage binding (`check_samples` refuses larger frames first).
+        let stride = std::mem::size_of::<GpuCoarseSample>() as u64;
+        let texels = (u64::from(size.x) * u64::from(size.y)).min(max_samples(device));
         let samples = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("accumulate.coarse_samples"),
-            size: texels * std::mem::size_of::<GpuCoarseSample>() as u64,
-            usage: wgpu::BufferUsages::STORAGE,
+            size: texels * stride,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
         Self {
             size,
             samples,
             log_sh: four("log_sh", shadow_splat::FORMAT),
-            indirect_sum: Target::new(device, "accumulate.indirect_sum", size, indirect_splat::FORMAT),
+            indirect_sum: Target::storage(device, "accumulate.indirect_sum", size, indirect_splat::FORMAT),
             occlusion: four("occlusion", exponentiate::FORMAT),
             direct: Target::storage(device, "accumulate.shade.direct", size, exponentiate::FORMAT),
             indirect: Target::storage(device, "accumulate.shade.indirect", size, exponentiate::FORMAT),
             xi: Target::storage(device, "accumulate.xi", size, exponentiate::XI_FORMAT),
         }
     }
+
+    /// [`AccumulationError::TooManySamples`] when the coarse samples of this size do not fit
+    /// one storage binding of `device`.
+    fn check_samples(&self, device: &wgpu::Device) -> Result<(), AccumulationError> {
+        let (texels, max) = (u64::from(self.size.x) * u64::from(self.size.y), max_samples(device));
+        if texels > max {
+            return Err(AccumulationError::TooManySamples { texels, max });
+        }
+        Ok(())
+    }
+}
+
+/// The coarse samples one storage binding of `device` holds.
+fn max_samples(device: &wgpu::Device) -> u64 {
+    let limits = device.limits();
+    limits.max_storage_buffer_binding_size.min(limits.max_buffer_size)
+        / std::mem::size_of::<GpuCoarseSample>() as u64
 }
 
 /// Textures at display resolution: the captured layers and weights, the fallback list.
@@ -194,6 +228,7 @@ pub struct ProxyAccumulation {
     shadow_splat: ShadowSplat,
     indirect_splat: IndirectSplat,
     exponentiate: Exponentiate,
+    tiled: TiledAccumulation,
     resolve: Resolve,
     params: ShadeParams,
     mode: AccumulationMode,
@@ -269,6 +304,7 @@ impl ProxyAccumulation {
             shadow_splat: ShadowSplat::new(device, &splat_layout),
             indirect_splat: IndirectSplat::new(device, &splat_layout),
             exponentiate: Exponentiate::new(device, &globals_layout),
+            tiled: TiledAccumulation::new(device, &globals_layout),
             resolve: Resolve::new(device, &globals_layout),
             mesh: SplatMesh::new(device),
             globals_layout,
@@ -412,7 +448,8 @@ impl ProxyAccumulation {
     /// differ in size from those given to [`Self::resize`].
     ///
     /// # Errors
-    /// [`AccumulationError::TooManyProxies`] when the proxies do not fit one storage binding.
+    /// [`AccumulationError::TooManyProxies`] when the proxies do not fit one storage binding;
+    /// [`AccumulationError::TooManySamples`] when the coarse samples do not.
     pub fn encode(
         &mut self,
         device: &wgpu::Device,
@@ -424,15 +461,53 @@ impl ProxyAccumulation {
         if frame.coarse.size != self.receiver_size || frame.display.size != self.display_size {
             self.resize(device, frame.coarse.size, frame.display.size);
         }
+        self.accum.check_samples(device)?;
         let count = self.upload_proxies(device, queue, frame.proxies)?;
-        // TILED: no tiled compute path yet; `Accumulation::Tiled` splats like `Raster` below.
-        let (Accumulation::Raster | Accumulation::Tiled) = self.mode.accumulation;
         let full = self.mode.upsample == Upsample::Full;
         let receivers = if full { frame.display } else { frame.coarse };
         let scale = if full { 1 } else { (frame.coarse.scale / frame.display.scale).max(1) };
         let gpu_params = GpuParams::new(&self.params, &self.mode, receivers.clip_from_world, count, scale);
         queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&gpu_params));
 
+        match self.mode.accumulation {
+            Accumulation::Raster => self.encode_raster(device, encoder, timer, receivers, count),
+            Accumulation::Tiled => self.encode_tiled(device, encoder, timer, receivers),
+        }
+        let (accum, display) = (&self.accum, &self.display);
+        self.resolve.encode(
+            device,
+            queue,
+            encoder,
+            timer,
+            &self.globals,
+            &ResolveFrame {
+                samples: &accum.samples,
+                coarse: receivers,
+                display: frame.display,
+                composite: &frame.composite,
+                direct: &display.direct,
+                indirect: &display.indirect,
+                weights: &display.weights,
+                mask: &display.mask,
+                fallback_list: &display.fallback_list,
+                fallback: self.mode.fallback,
+                operator: self.params.indirect,
+                capture: self.capture,
+            },
+        );
+        Ok(())
+    }
+
+    /// PG07 section 4's raster path into the coarse samples: shadow splat, indirect splat,
+    /// then exponentiation and coarse shading.
+    fn encode_raster(
+        &mut self,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        timer: &mut PassTimer,
+        receivers: &ReceiverTargets,
+        count: u32,
+    ) {
         // As `shade_point`: the log is accumulated for xi even with shadows off.
         let log_needed = self.params.shadows || self.params.indirect != proxygi_core::IndirectOperator::Off;
         let splat_receivers = textures_bind_group(
@@ -481,29 +556,51 @@ impl ProxyAccumulation {
                 capture: self.capture,
             },
         );
-        let display = &self.display;
-        self.resolve.encode(
-            device,
-            queue,
-            encoder,
-            timer,
-            &self.globals,
-            &ResolveFrame {
-                samples: &accum.samples,
-                coarse_size: accum.size,
-                display: frame.display,
-                composite: &frame.composite,
-                direct: &display.direct,
-                indirect: &display.indirect,
-                weights: &display.weights,
-                mask: &display.mask,
-                fallback_list: &display.fallback_list,
-                fallback: self.mode.fallback,
-                operator: self.params.indirect,
-                capture: self.capture,
+    }
+
+    /// The tiled compute accumulation into the coarse samples; a captured frame runs it once
+    /// per group of intermediate textures (at most four storage textures per pass).
+    fn encode_tiled(
+        &mut self,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        timer: &mut PassTimer,
+        receivers: &ReceiverTargets,
+    ) {
+        let accum = &self.accum;
+        let inputs = TiledInputs {
+            globals: &self.globals,
+            receivers,
+            coarse_samples: &accum.samples,
+            targets: IntermediateTargets {
+                log_sh: &accum.log_sh,
+                occlusion: &accum.occlusion,
+                indirect_sum: &accum.indirect_sum,
+                direct: &accum.direct,
+                indirect: &accum.indirect,
+                xi: &accum.xi,
             },
-        );
-        Ok(())
+            operator: self.params.indirect,
+        };
+        let groups: &[Intermediates] =
+            if self.capture { &Intermediates::CAPTURED } else { &[Intermediates::None] };
+        for &group in groups {
+            self.tiled.encode(device, encoder, timer, &inputs, group);
+        }
+    }
+
+    /// The coarse samples of the latest frame (`GpuCoarseSample` per accumulation texel,
+    /// `y * width + x`), read back (blocking).
+    ///
+    /// # Errors
+    /// [`crate::RenderError::Readback`] when mapping fails.
+    pub fn read_coarse_samples(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+    ) -> Result<Vec<GpuCoarseSample>, crate::RenderError> {
+        let bytes = crate::readback::read_buffer(device, queue, &self.accum.samples, "the coarse samples")?;
+        Ok(bytemuck::pod_collect_to_vec(&bytes))
     }
 
     /// The display-resolution direct and indirect irradiance of the latest captured frame.

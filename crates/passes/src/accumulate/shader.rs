@@ -17,6 +17,9 @@ const SHADE: &str = include_str!("shade.wgsl");
 const COARSE_SAMPLE: &str = include_str!("coarse_sample.wgsl");
 /// The splats' vertex stage and receiver bindings.
 pub(crate) const SPLAT: &str = include_str!("splat.wgsl");
+/// Per-workgroup proxy culling of the compute passes that loop over the proxies (the tiled
+/// accumulation, the reshade fallback).
+pub(crate) const CULL: &str = include_str!("cull.wgsl");
 
 /// The full source of a pass: the shared snippets, then `parts`.
 #[must_use]
@@ -52,8 +55,9 @@ mod tests {
             ("exponentiate", &[super::super::exponentiate::EXPONENTIATE_SHADER][..]),
             ("coarse_shade", &[super::super::exponentiate::COARSE_SHADE_SHADER][..]),
             ("resolve", &resolve::parts(&[resolve::OUTPUTS, resolve::SHADER])[..]),
-            ("reshade", &resolve::parts(&[resolve::OUTPUTS, resolve::RESHADE_SHADER])[..]),
+            ("reshade", &resolve::parts(&[resolve::OUTPUTS, CULL, resolve::RESHADE_SHADER])[..]),
             ("resolve_weights", &resolve::parts(&[resolve::WEIGHTS_SHADER])[..]),
+            ("tiled", &[CULL, super::super::tiled::SHADER][..]),
         ] {
             let src = source(parts);
             let module = naga::front::wgsl::parse_str(&src)

@@ -12,7 +12,7 @@ struct Composite {
     // x = exposure scale 2^EV, y = background radiance scale, z = cos(rotation),
     // w = sin(rotation) of the environment about +Y.
     exposure_env: vec4<f32>,
-    // x = display width, y = height (pixels); z = receiver-buffer width, w = height (texels).
+    // x = display width, y = height (pixels); zw unused.
     size: vec4<f32>,
     // Order-4 SH radiance of the environment, rgb per coefficient (index l*l + l + m).
     sh: array<vec4<f32>, 16>,

@@ -208,8 +208,8 @@ impl CompositeFrame<'_> {
         }
     }
 
-    /// The uniform of composite.wgsl for a receiver buffer of `coarse_size` texels.
-    pub(crate) fn uniform(&self, coarse_size: UVec2) -> GpuComposite {
+    /// The uniform of composite.wgsl.
+    pub(crate) fn uniform(&self) -> GpuComposite {
         let rotation = self.environment.rotation_rad + self.settings.env_rotation_deg.to_radians();
         let size = self.targets.size;
         GpuComposite {
@@ -221,7 +221,7 @@ impl CompositeFrame<'_> {
                 rotation.cos(),
                 rotation.sin(),
             ],
-            size: [size.x as f32, size.y as f32, coarse_size.x as f32, coarse_size.y as f32],
+            size: [size.x as f32, size.y as f32, 0.0, 0.0],
             sh: self.sh.map(|c| c.extend(0.0).to_array()),
         }
     }

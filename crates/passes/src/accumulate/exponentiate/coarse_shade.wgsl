@@ -1,8 +1,8 @@
 // Exponentiation and shading at the receiver buffer (PG07 section 4, passes 5-6), the raster
 // path's last coarse pass: O_p = exp*(sum_i O_i^log) with HYB (PG07 eq. 4), the exitance
 // e = O_p T that the resolve interpolates (`coarse_sample.wgsl`; direct = e . H(N_p),
-// PG07 eq. 10), xi_p (eq. 12) and the normalized indirect irradiance xi_p sum_i (...), into
-// one `CoarseSample` per texel. A compute pass (see `load_transfer` in shade.wgsl for why),
+// PG07 eq. 10) and the normalized indirect irradiance xi_p sum_i (...) (eq. 12), into one
+// `CoarseSample` per texel. A compute pass (see `load_transfer` in shade.wgsl for why),
 // one thread per texel. With CAPTURE it also writes the inspector's coarse images: direct
 // (rgb, a = 1 where a receiver exists), indirect (likewise) and xi (r).
 
@@ -41,8 +41,7 @@ fn coarse_shade(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_inv
         return;
     }
     let receiver = is_receiver(normal_depth);
-    samples_out[u32(texel.y) * size.x + u32(texel.x)] =
-        coarse_sample(e, indirect, normal_depth.xyz, normal_depth.w, xi, receiver);
+    samples_out[u32(texel.y) * size.x + u32(texel.x)] = coarse_sample(e, indirect, receiver);
     if CAPTURE != 0u {
         let zero = vec4<f32>(0.0);
         textureStore(direct_out, texel, select(zero, vec4<f32>(direct_from_exitance(e, normal_depth.xyz), 1.0), receiver));

@@ -9,6 +9,8 @@
 @group(1) @binding(4) var<uniform> composite: Composite;
 @group(1) @binding(5) var env_image: texture_2d<f32>;
 @group(1) @binding(6) var env_sampler: sampler;
+// The receivers the coarse samples were accumulated at: N_i, z_i of eq. 11.
+@group(1) @binding(8) var coarse_normal_depth: texture_2d<f32>;
 // Binding 7 is the fallback list: written by `resolve.wgsl` (read_write, atomic), read by
 // `reshade.wgsl` (read only, as the reshade's indirect dispatch also reads it).
 
@@ -31,18 +33,14 @@ struct CoarseTap {
 
 // The receiver-buffer size in texels.
 fn coarse_size() -> vec2<i32> {
-    return vec2<i32>(composite.size.zw);
+    return vec2<i32>(textureDimensions(coarse_normal_depth));
 }
 
 // The sample at receiver texel `texel` (inside the buffer).
 fn load_tap(texel: vec2<i32>) -> CoarseTap {
-    let w = coarse_samples[u32(texel.y * coarse_size().x + texel.x)].words;
-    return CoarseTap(
-        array<vec3<f32>, 9>(w[0].xyz, w[1].xyz, w[2].xyz, w[3].xyz, w[4].xyz, w[5].xyz, w[6].xyz, w[7].xyz, w[8].xyz),
-        vec3<f32>(w[0].w, w[1].w, w[2].w),
-        vec3<f32>(w[3].w, w[4].w, w[5].w),
-        w[6].w,
-    );
+    let s = coarse_samples[u32(texel.y * coarse_size().x + texel.x)];
+    let normal_depth = textureLoad(coarse_normal_depth, texel, 0);
+    return CoarseTap(sample_exitance(s), sample_indirect(s), normal_depth.xyz, normal_depth.w);
 }
 
 // x^32 by five squarings (pow(0, 32) is undefined in WGSL).

@@ -79,9 +79,10 @@ pub(crate) fn fallback_list(device: &wgpu::Device, pixels: u64) -> wgpu::Buffer 
 
 /// One frame of the resolve.
 pub(crate) struct ResolveFrame<'a> {
-    /// The coarse samples, `coarse_size.x * coarse_size.y` of them.
+    /// The coarse samples, one per texel of `coarse`.
     pub samples: &'a wgpu::Buffer,
-    pub coarse_size: UVec2,
+    /// The receivers the samples were accumulated at (their normals and depths).
+    pub coarse: &'a ReceiverTargets,
     /// The display receivers (normal, depth, albedo; positions for the reshade).
     pub display: &'a ReceiverTargets,
     /// The final image's settings and targets.
@@ -138,23 +139,24 @@ impl Resolve {
                 label,
                 compute,
                 &[
-                storage(true),
-                FLOAT_TEXTURE,
-                FLOAT_TEXTURE,
-                FLOAT_TEXTURE,
-                wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                // Filtering an Rgba32Float texture needs FLOAT32_FILTERABLE (required).
-                wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                    view_dimension: wgpu::TextureViewDimension::D2,
-                    multisampled: false,
-                },
+                    storage(true),
+                    FLOAT_TEXTURE,
+                    FLOAT_TEXTURE,
+                    FLOAT_TEXTURE,
+                    wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    // Filtering an Rgba32Float texture needs FLOAT32_FILTERABLE (required).
+                    wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
                     wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
                     storage(list_read_only),
+                    FLOAT_TEXTURE,
                 ],
             )
         };
@@ -186,7 +188,11 @@ impl Resolve {
         };
         let weights = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("resolve_weights::pipeline"),
-            layout: Some(&pipeline_layout("resolve_weights::pipeline_layout", &inputs_layout, &weights_layout)),
+            layout: Some(&pipeline_layout(
+                "resolve_weights::pipeline_layout",
+                &inputs_layout,
+                &weights_layout,
+            )),
             module: &super::shader::module(device, "resolve_weights::shader", &parts(&[WEIGHTS_SHADER])),
             entry_point: Some("resolve_weights"),
             compilation_options: wgpu::PipelineCompilationOptions::default(),
@@ -214,9 +220,17 @@ impl Resolve {
         });
         Self {
             pipeline_layout: pipeline_layout("resolve::pipeline_layout", &inputs_layout, &outputs_layout),
-            reshade_layout: pipeline_layout("reshade::pipeline_layout", &reshade_inputs_layout, &outputs_layout),
+            reshade_layout: pipeline_layout(
+                "reshade::pipeline_layout",
+                &reshade_inputs_layout,
+                &outputs_layout,
+            ),
             module: super::shader::module(device, "resolve::shader", &parts(&[OUTPUTS, SHADER])),
-            reshade_module: super::shader::module(device, "reshade::shader", &parts(&[OUTPUTS, RESHADE_SHADER])),
+            reshade_module: super::shader::module(
+                device,
+                "reshade::shader",
+                &parts(&[OUTPUTS, super::shader::CULL, RESHADE_SHADER]),
+            ),
             inputs_layout,
             reshade_inputs_layout,
             outputs_layout,
@@ -242,7 +256,7 @@ impl Resolve {
         frame: &ResolveFrame<'_>,
     ) {
         let composite = frame.composite;
-        queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&composite.uniform(frame.coarse_size)));
+        queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&composite.uniform()));
         encoder.copy_buffer_to_buffer(&self.list_header, 0, frame.fallback_list, 0, self.list_header.size());
         let view = wgpu::BindingResource::TextureView;
         let albedo = frame
@@ -264,6 +278,7 @@ impl Resolve {
                     view(&composite.environment.view),
                     wgpu::BindingResource::Sampler(&self.sampler),
                     frame.fallback_list.as_entire_binding(),
+                    view(&frame.coarse.normal_depth_view),
                 ],
             )
         };
@@ -293,7 +308,10 @@ impl Resolve {
                 layout: Some(layout),
                 module,
                 entry_point: Some("resolve"),
-                compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants: &constants,
+                    ..Default::default()
+                },
                 cache: None,
             })
         });
@@ -307,7 +325,7 @@ impl Resolve {
             pass.set_bind_group(1, &inputs, &[]);
             pass.set_bind_group(2, &outputs, &[]);
             // One thread per block, blocks -1 ..= coarse size - 1 per axis (`resolve.wgsl`).
-            let blocks = frame.coarse_size + UVec2::ONE;
+            let blocks = frame.coarse.size + UVec2::ONE;
             pass.dispatch_workgroups(blocks.x.div_ceil(TILE), blocks.y.div_ceil(TILE), 1);
         }
         if frame.capture {
@@ -342,7 +360,10 @@ impl Resolve {
                 layout: Some(layout),
                 module,
                 entry_point: Some("reshade"),
-                compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants: &constants,
+                    ..Default::default()
+                },
                 cache: None,
             })
         });
