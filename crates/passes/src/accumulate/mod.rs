@@ -458,21 +458,7 @@ impl ProxyAccumulation {
         frame: &AccumulationFrame<'_>,
         timer: &mut PassTimer,
     ) -> Result<(), AccumulationError> {
-        if frame.coarse.size != self.receiver_size || frame.display.size != self.display_size {
-            self.resize(device, frame.coarse.size, frame.display.size);
-        }
-        self.accum.check_samples(device)?;
-        let count = self.upload_proxies(device, queue, frame.proxies)?;
-        let full = self.mode.upsample == Upsample::Full;
-        let receivers = if full { frame.display } else { frame.coarse };
-        let scale = if full { 1 } else { (frame.coarse.scale / frame.display.scale).max(1) };
-        let gpu_params = GpuParams::new(&self.params, &self.mode, receivers.clip_from_world, count, scale);
-        queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&gpu_params));
-
-        match self.mode.accumulation {
-            Accumulation::Raster => self.encode_raster(device, encoder, timer, receivers, count),
-            Accumulation::Tiled => self.encode_tiled(device, encoder, timer, receivers),
-        }
+        let receivers = self.encode_coarse(device, queue, encoder, frame, timer)?;
         let (accum, display) = (&self.accum, &self.display);
         self.resolve.encode(
             device,
@@ -496,6 +482,38 @@ impl ProxyAccumulation {
             },
         );
         Ok(())
+    }
+
+    /// The accumulation passes only: everything [`Self::encode`] encodes before the
+    /// display-resolution resolve (the raster splats, exponentiation and coarse shading, or the
+    /// tiled pass), into the coarse samples. For benchmarks of the accumulation alone; returns
+    /// the receivers accumulated into.
+    ///
+    /// # Errors
+    /// As [`Self::encode`].
+    pub fn encode_coarse<'a>(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        frame: &AccumulationFrame<'a>,
+        timer: &mut PassTimer,
+    ) -> Result<&'a ReceiverTargets, AccumulationError> {
+        if frame.coarse.size != self.receiver_size || frame.display.size != self.display_size {
+            self.resize(device, frame.coarse.size, frame.display.size);
+        }
+        self.accum.check_samples(device)?;
+        let count = self.upload_proxies(device, queue, frame.proxies)?;
+        let full = self.mode.upsample == Upsample::Full;
+        let receivers = if full { frame.display } else { frame.coarse };
+        let scale = if full { 1 } else { (frame.coarse.scale / frame.display.scale).max(1) };
+        let gpu_params = GpuParams::new(&self.params, &self.mode, receivers.clip_from_world, count, scale);
+        queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&gpu_params));
+        match self.mode.accumulation {
+            Accumulation::Raster => self.encode_raster(device, encoder, timer, receivers, count),
+            Accumulation::Tiled => self.encode_tiled(device, encoder, timer, receivers),
+        }
+        Ok(receivers)
     }
 
     /// PG07 section 4's raster path into the coarse samples: shadow splat, indirect splat,
