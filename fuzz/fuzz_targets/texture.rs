@@ -1,5 +1,5 @@
 //! Fuzz target: `FuzzTarget::Texture` (corpus in `fuzz/corpus/texture/`, replayed by
-//! `crates/scene/tests/fuzz_corpus.rs`). Errors are fine; panics and hangs are bugs.
+//! `crates/scene/tests/fuzz_corpus.rs`). Errors are fine; panics (caught or not) and hangs are bugs.
 
 #![no_main]
 
@@ -7,5 +7,5 @@ use libfuzzer_sys::fuzz_target;
 use proxygi_scene::fuzzing::FuzzTarget;
 
 fuzz_target!(|data: &[u8]| {
-    let _ = FuzzTarget::Texture.run(data);
+    FuzzTarget::Texture.fuzz(data);
 });

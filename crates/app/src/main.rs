@@ -21,7 +21,8 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
-            eprintln!("proxygi: error: {err:#}");
+            // One line, each cause once (thiserror messages often repeat their source).
+            eprintln!("proxygi: error: {}", proxygi_app::inspector::errors::chain(err.as_ref()));
             ExitCode::FAILURE
         }
     }

@@ -73,7 +73,7 @@ fn gpu_skinning_matches_cpu_on_the_default_scene() {
 #[test]
 fn gpu_skinning_matches_cpu_on_cesium_man() {
     let gpu = common::gpu();
-    let path = common::data_dir().join("gltf/skinned/CesiumMan.glb");
+    let path = common::assets_dir().join("models/CesiumMan.glb");
     let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     check_scene(&gpu, &scene, &[0.0, 0.5, 1.3]);
 }

@@ -60,4 +60,13 @@ impl FuzzTarget {
             Self::Texture => crate::texture::decode_texture(bytes, name).map(drop),
         }
     }
+
+    /// What a fuzz target runs: [`Self::run`], panicking when a decoder panicked. The
+    /// loaders catch such panics (and keep them quiet), so without this the fuzzer would
+    /// never see them; errors are the expected outcome and pass.
+    pub fn fuzz(self, bytes: &[u8]) {
+        if let Err(err @ SceneError::Panic { .. }) = self.run(bytes) {
+            panic!("{err}");
+        }
+    }
 }

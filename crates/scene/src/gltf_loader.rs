@@ -2,7 +2,8 @@
 //! hierarchy, base colour factor and texture, skins, and translation/rotation/scale
 //! animation channels.
 //!
-//! The gltf crate parses and validates the JSON; buffer and image data are fetched here so
+//! The gltf crate parses and validates the JSON, after the crate's `gltf_indices` module has checked
+//! that every index in it is in range; buffer and image data are fetched here so
 //! that every declared size is checked against [`crate::limits`] before anything is
 //! allocated, and every accessor is checked (type, count, byte range) before the crate's
 //! readers touch it. Not read: morph targets, cameras, lights, KHR_texture_transform,
@@ -17,6 +18,7 @@ use gltf::accessor::{DataType, Dimensions};
 use gltf::mesh::Mode;
 
 use crate::animation::{Channel, Clip, Interpolation, Property, Trs};
+use crate::gltf_indices::check_indices;
 use crate::asset::{compose_hierarchy, topological_order, Binding, Model, Node, Primitive, Skin};
 use crate::limits::{self, check_size, MAX_BYTES, MAX_ELEMENTS};
 use crate::mesh_util::{fill_missing_normals, normalize_weights};
@@ -49,9 +51,13 @@ impl<'a> Loader<'a> {
         if bytes.starts_with(b"glTF") {
             check_glb_header(bytes, path)?;
         }
-        let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| SceneError::gltf(path, e.to_string()))?;
+        let gltf = gltf::Gltf::from_slice_without_validation(bytes)
+            .map_err(|e| SceneError::gltf(path, e.to_string()))?;
         let mut blob = gltf.blob;
-        let doc = gltf.document;
+        // gltf-json's validation indexes some lists unchecked: check every index first.
+        let json = gltf.document.into_json();
+        check_indices(&json, path)?;
+        let doc = gltf::Document::from_json(json).map_err(|e| SceneError::gltf(path, e.to_string()))?;
         let mut loader = Self { doc, buffers: Vec::new(), base_dir, path };
         let mut buffers = Vec::new();
         for buffer in loader.doc.buffers() {

@@ -14,6 +14,7 @@ pub mod asset;
 pub mod envmap;
 mod error;
 pub mod fuzzing;
+mod gltf_indices;
 pub mod gltf_loader;
 pub mod layers;
 pub mod limits;

@@ -1,9 +1,11 @@
 //! Size limits checked before anything is allocated, and the last line of defence against
 //! panics inside third-party decoders.
 
+use std::cell::{Cell, RefCell};
 use std::fs;
 use std::panic::{self, AssertUnwindSafe};
 use std::path::Path;
+use std::sync::Once;
 
 use crate::SceneError;
 
@@ -44,12 +46,21 @@ pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>, SceneError> {
 /// Runs a decoder, turning a panic inside it into [`SceneError::Panic`] naming `path`.
 ///
 /// Our own code validates its inputs; this only guards against bugs in third-party crates.
-/// The default panic hook still prints the panic message to stderr.
-pub(crate) fn catch_panics<T>(
+/// While `decode` runs on this thread, a panic on it prints nothing: the process's panic
+/// hook (the default one prints the message and a backtrace hint) is skipped for it, and the
+/// panic's message and location end up in the error instead, which the caller prints as one
+/// line. The hook is wrapped once per process and the quiet region is per thread, so panics
+/// elsewhere (other threads, other tests running in parallel) are reported as before.
+/// Panics on worker threads a decoder spawns are not quiet.
+pub fn catch_panics<T>(
     path: &Path,
     decode: impl FnOnce() -> Result<T, SceneError>,
 ) -> Result<T, SceneError> {
-    match panic::catch_unwind(AssertUnwindSafe(decode)) {
+    install_quiet_hook();
+    let outer = QUIET.with(|q| q.replace(true));
+    let result = panic::catch_unwind(AssertUnwindSafe(decode));
+    QUIET.with(|q| q.set(outer));
+    match result {
         Ok(result) => result,
         Err(payload) => {
             let message = payload
@@ -57,9 +68,36 @@ pub(crate) fn catch_panics<T>(
                 .map(|s| (*s).to_string())
                 .or_else(|| payload.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown panic payload".to_string());
+            let message = match CAUGHT_AT.with(RefCell::take) {
+                Some(location) => format!("{message} (at {location})"),
+                None => message,
+            };
             Err(SceneError::Panic { path: path.to_path_buf(), message })
         }
     }
+}
+
+thread_local! {
+    /// Whether this thread is inside [`catch_panics`].
+    static QUIET: Cell<bool> = const { Cell::new(false) };
+    /// Where the last quiet panic on this thread happened.
+    static CAUGHT_AT: RefCell<Option<String>> = const { RefCell::new(None) };
+}
+
+/// Wraps the process's panic hook (once): inside [`catch_panics`] it records the panic's
+/// location instead of calling the previous hook.
+fn install_quiet_hook() {
+    static INSTALL: Once = Once::new();
+    INSTALL.call_once(|| {
+        let previous = panic::take_hook();
+        panic::set_hook(Box::new(move |info| {
+            if QUIET.with(Cell::get) {
+                CAUGHT_AT.with(|at| *at.borrow_mut() = info.location().map(ToString::to_string));
+            } else {
+                previous(info);
+            }
+        }));
+    });
 }
 
 #[cfg(test)]
@@ -74,6 +112,20 @@ mod tests {
         assert!(matches!(err, SceneError::Panic { .. }));
         let text = err.to_string();
         assert!(text.contains("broken.glb") && text.contains("index out of bounds"), "{text}");
+        // The panic's location is in the message (this file), and the error is one line.
+        assert!(text.contains("limits.rs:") && !text.contains('\n'), "{text}");
+    }
+
+    #[test]
+    fn the_quiet_region_ends_with_the_call_and_nests() {
+        let path = Path::new("nested.glb");
+        let result: Result<(), _> = catch_panics(path, || {
+            let inner: Result<(), _> = catch_panics(path, || panic!("inner"));
+            assert!(QUIET.with(Cell::get), "still quiet after the inner call");
+            inner
+        });
+        assert!(result.unwrap_err().to_string().contains("inner"));
+        assert!(!QUIET.with(Cell::get), "the quiet region ended");
     }
 
     #[test]

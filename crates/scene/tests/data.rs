@@ -1,5 +1,6 @@
-//! Tests on the staged models and environment maps in `../shared/data` (SOURCES.md). They
-//! fail with a clear message when that folder is missing.
+//! Tests on the shipped models and environment maps (`assets/` and `tests/data/`, each with
+//! its SOURCES.md), and on the full data set when `PROXYGI_EXTENDED_DATA` names it (the
+//! extended run; without it the binary says once that it did not run).
 
 mod common;
 
@@ -11,7 +12,7 @@ use proxygi_scene::{load_environment, load_gltf, posed_triangles, Scene};
 
 fn files_under(dir: &Path, ext: &str) -> Vec<PathBuf> {
     let mut out = Vec::new();
-    for entry in std::fs::read_dir(dir).unwrap() {
+    for entry in std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display())) {
         let path = entry.unwrap().path();
         if path.is_dir() {
             out.extend(files_under(&path, ext));
@@ -23,15 +24,36 @@ fn files_under(dir: &Path, ext: &str) -> Vec<PathBuf> {
     out
 }
 
-#[test]
-fn every_model_loads_as_a_scene() {
-    let data = data_dir();
-    let mut models = files_under(&data.join("gltf"), "glb");
-    models.extend(files_under(&data.join("gltf"), "gltf"));
-    models.extend(files_under(&data.join("obj"), "obj"));
-    assert_eq!(models.len(), 9, "SOURCES.md lists 6 glTF and 3 OBJ models: {models:?}");
+/// Every `.glb`, `.gltf` and `.obj` file under each of `dirs`.
+fn models_under(dirs: &[PathBuf]) -> Vec<PathBuf> {
+    let mut models = Vec::new();
+    for dir in dirs {
+        for ext in ["glb", "gltf", "obj"] {
+            models.extend(files_under(dir, ext));
+        }
+    }
+    models
+}
+
+/// Every `.exr` and `.hdr` file under each of `dirs`.
+fn env_maps_under(dirs: &[PathBuf]) -> Vec<PathBuf> {
+    let mut maps = Vec::new();
+    for dir in dirs {
+        maps.extend(files_under(dir, "exr"));
+        maps.extend(files_under(dir, "hdr"));
+    }
+    maps
+}
+
+/// The shipped models: the examples' (`assets/models`) and the tests' (`tests/data/models`).
+fn shipped_models() -> Vec<PathBuf> {
+    models_under(&[assets_dir().join("models"), test_data_dir().join("models")])
+}
+
+/// Each model loads as a scene with triangles, proxies and finite, unit-normal posed meshes.
+fn check_models_load_as_scenes(models: &[PathBuf]) {
     for path in models {
-        let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let scene = Scene::load(path).unwrap_or_else(|e| panic!("{e}"));
         let triangles: usize = scene.meshes.iter().map(|m| m.indices.len() / 3).sum();
         assert!(triangles > 2, "{}: {triangles} triangles", path.display());
         let pose = scene.pose_at(0.3);
@@ -44,14 +66,10 @@ fn every_model_loads_as_a_scene() {
     }
 }
 
-#[test]
-fn every_environment_map_loads_and_projects() {
-    let data = data_dir();
-    let mut maps = files_under(&data.join("env"), "exr");
-    maps.extend(files_under(&data.join("env"), "hdr"));
-    assert_eq!(maps.len(), 16, "SOURCES.md lists 14 EXR and 2 HDR maps: {maps:?}");
+/// Each map is a 2:1 equirect whose SH projection is finite with a positive DC term.
+fn check_env_maps_project(maps: &[PathBuf]) {
     for path in maps {
-        let env = load_environment(&path, 1.0, 0.0).unwrap_or_else(|e| panic!("{e}"));
+        let env = load_environment(path, 1.0, 0.0).unwrap_or_else(|e| panic!("{e}"));
         let image = env.image.as_ref().unwrap();
         assert_eq!(image.width, 2 * image.height, "{}: equirect is 2:1", path.display());
         assert!(env.sh.iter().all(|c| c.is_finite()), "{}", path.display());
@@ -61,10 +79,63 @@ fn every_environment_map_loads_and_projects() {
 }
 
 #[test]
+fn every_shipped_model_loads_as_a_scene() {
+    let models = shipped_models();
+    let names: Vec<_> = models.iter().map(|p| p.file_name().unwrap().to_string_lossy().into_owned()).collect();
+    // The loader paths: GLB with a JPEG (CesiumMan) and a PNG (Fox) texture, skinned and
+    // static GLB, glTF JSON with data-URI buffers (SimpleSkin), OBJ.
+    assert_eq!(
+        names,
+        ["CesiumMan.glb", "Fox.glb", "CornellBox.glb", "RiggedFigure.glb", "RiggedSimple.glb", "SimpleSkin.gltf", "bunny_1k.obj"],
+        "assets/SOURCES.md and tests/data/SOURCES.md list these models"
+    );
+    check_models_load_as_scenes(&models);
+}
+
+#[test]
+fn every_model_of_the_extended_set_loads_as_a_scene() {
+    let Some(data) = extended_data_dir() else { return };
+    let models = models_under(&[data.join("gltf"), data.join("obj")]);
+    assert_eq!(models.len(), 9, "SOURCES.md lists 6 glTF and 3 OBJ models: {models:?}");
+    check_models_load_as_scenes(&models);
+}
+
+#[test]
+fn every_shipped_environment_map_loads_and_projects() {
+    let maps = env_maps_under(&[assets_dir().join("skies"), test_data_dir().join("skies")]);
+    // DWAB and ZIP OpenEXR, Radiance HDR.
+    assert_eq!(maps.len(), 5, "assets/SOURCES.md and tests/data/SOURCES.md list 4 EXR and 1 HDR maps: {maps:?}");
+    check_env_maps_project(&maps);
+}
+
+#[test]
+fn every_environment_map_of_the_extended_set_loads_and_projects() {
+    let Some(data) = extended_data_dir() else { return };
+    let maps = env_maps_under(&[data.join("env")]);
+    assert_eq!(maps.len(), 16, "SOURCES.md lists 14 EXR and 2 HDR maps: {maps:?}");
+    check_env_maps_project(&maps);
+}
+
+#[test]
+fn the_dwab_studio_and_its_downscaled_zip_copy_agree() {
+    // studio_256x128_float_zip.exr is studio.exr box-filtered 4x4 (tests/data/SOURCES.md).
+    // A box filter changes order-4 SH only by the texel-size blur of each basis function,
+    // O((4 dtheta)^2): measured 4.1e-4 of the DC term's length at worst.
+    let skies = test_data_dir().join("skies");
+    let dwab = load_environment(&skies.join("studio.exr"), 1.0, 0.0).unwrap();
+    let zip = load_environment(&skies.join("studio_256x128_float_zip.exr"), 1.0, 0.0).unwrap();
+    assert_eq!(zip.image.as_ref().unwrap().width, 256);
+    let worst = dwab.sh.iter().zip(&zip.sh).map(|(a, b)| (*a - *b).length()).fold(0.0, f32::max);
+    println!("worst SH difference {:.3e} of the DC term", worst / dwab.sh[0].length());
+    assert!(worst <= 1e-3 * dwab.sh[0].length(), "{worst}");
+}
+
+#[test]
 fn the_dwab_and_zip_encodings_of_studio_agree() {
     // The ZIP half-float file is a lossless re-encode of the DWAB decode (SOURCES.md), so
     // both must project to the same SH up to half-float rounding (relative 1e-3).
-    let data = data_dir().join("env/exr");
+    let Some(data) = extended_data_dir() else { return };
+    let data = data.join("env/exr");
     let dwab = load_environment(&data.join("blender_world_dwab/studio.exr"), 1.0, 0.0).unwrap();
     let zip = load_environment(&data.join("zip/studio_1024x512_half_zip.exr"), 1.0, 0.0).unwrap();
     for (a, b) in dwab.sh.iter().zip(&zip.sh) {
@@ -104,13 +175,13 @@ fn max_distance(a: &[Vec3], b: &[Vec3]) -> f32 {
 
 #[test]
 fn cesium_man_and_fox_animate_and_their_proxies_follow_the_joints() {
-    let data = data_dir();
+    let models = assets_dir().join("models");
     for (file, animation) in [("CesiumMan.glb", None), ("Fox.glb", Some("Walk"))] {
         let json = match animation {
             Some(a) => format!(r#"{{"meshes": [{{"path": "{file}", "animation": "{a}"}}]}}"#),
             None => format!(r#"{{"meshes": [{{"path": "{file}"}}]}}"#),
         };
-        let scene = Scene::from_json_str(&json, &data.join("gltf/skinned"), "test.json").unwrap();
+        let scene = Scene::from_json_str(&json, &models, "test.json").unwrap();
         let duration = scene.animation_duration();
         assert!(duration > 0.5, "{file}: duration {duration}");
         let times = [0.0, 0.13 * duration, 0.41 * duration, 0.77 * duration];
@@ -126,7 +197,7 @@ fn cesium_man_and_fox_animate_and_their_proxies_follow_the_joints() {
         assert!(max_distance(&positions_at(&scene, times[2]), &again) < 1e-3 * scene_size(&scene), "{file}");
 
         // Each proxy keeps its distance to its joint's origin: it is rigid in the joint's frame.
-        let model = load_gltf(&data.join("gltf/skinned").join(file)).unwrap();
+        let model = load_gltf(&models.join(file)).unwrap();
         let labels = scene.proxy_labels();
         let joint_origin = |t: f32, label: &str| -> Vec3 {
             let node_name = label.split_once('/').unwrap().1.rsplit_once(' ').unwrap().0;
@@ -165,7 +236,7 @@ fn simple_skin_matches_its_keyframes() {
     // 1.5 s -> 90 deg, 2.0 s -> 45 deg, 2.5 s -> 0. Both inverse bind matrices are
     // translate(-0.5, -1, 0) and joint 0 sits at (0, 1, 0), so a vertex bound fully to
     // joint 1 at bind position p lands at (0, 1, 0) + R_z(a) (p - (0.5, 1, 0)).
-    let scene = Scene::load(&data_dir().join("gltf/skinned/SimpleSkin.gltf")).unwrap();
+    let scene = Scene::load(&test_data_dir().join("models/SimpleSkin.gltf")).unwrap();
     let mesh = scene.meshes.iter().position(|m| m.name.contains("mesh 0")).unwrap();
     let top =
         scene.meshes[mesh].vertices.iter().position(|v| v.position == Vec3::new(0.0, 2.0, 0.0)).unwrap();
@@ -192,7 +263,6 @@ fn simple_skin_matches_its_keyframes() {
 
 #[test]
 fn every_scene_in_assets_loads() {
-    let _ = data_dir();
     let scenes = files_under(&assets_dir().join("scenes"), "json");
     assert!(scenes.len() >= 6, "{scenes:?}");
     for path in scenes {
@@ -208,9 +278,9 @@ fn fitted_and_rigged_proxies_cover_their_characters() {
     // Fit reports at the scene time (voxel estimates, 64 voxels along the longest side).
     // Each case's thresholds sit about 3 points from its measured values (in the comments),
     // so a regression of the fit or of the rigs shows up.
-    let data = data_dir();
+    let models = assets_dir().join("models");
     let rigs = assets_dir().join("rigs");
-    let cesium = format!("{}/gltf/skinned/CesiumMan.glb", data.display());
+    let cesium = format!("{}/CesiumMan.glb", models.display());
     let cases = [
         // Measured 0.881 covered, 0.254 overshoot.
         (format!(r#"{{"meshes": [{{"path": "{cesium}"}}]}}"#), "CesiumMan auto", 0.85, 0.29),
@@ -226,7 +296,7 @@ fn fitted_and_rigged_proxies_cover_their_characters() {
         ),
         // Measured 0.883, 0.222.
         (
-            format!(r#"{{"meshes": [{{"path": "{}/gltf/skinned/Fox.glb"}}]}}"#, data.display()),
+            format!(r#"{{"meshes": [{{"path": "{}/Fox.glb"}}]}}"#, models.display()),
             "Fox auto",
             0.85,
             0.25,

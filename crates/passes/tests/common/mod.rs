@@ -1,4 +1,4 @@
-//! Helpers shared by the GPU tests: the device, the test-data folder, small readbacks.
+//! Helpers shared by the GPU tests: the device, the assets folder, small readbacks.
 //!
 //! GPU tests never skip: without an adapter they fail, naming the package to install.
 
@@ -18,15 +18,9 @@ pub fn gpu() -> Gpu {
     })
 }
 
-/// `/work/shared/data`, resolved from this crate; panics when it is missing.
-pub fn data_dir() -> PathBuf {
-    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data"));
-    assert!(
-        dir.is_dir(),
-        "test data folder {} is missing (the shared data set of the project)",
-        dir.display()
-    );
-    dir
+/// The repository's `assets/` folder (the example scenes' models and skies).
+pub fn assets_dir() -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets"))
 }
 
 /// Where tests write images for people to look at: `target/test-output/passes`.

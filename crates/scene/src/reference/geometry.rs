@@ -390,9 +390,9 @@ mod tests {
     /// The same on the Stanford bunny (1000 triangles), rays aimed at its bounding box.
     #[test]
     fn bvh_matches_brute_force_on_bunny() {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/obj/bunny_1k.obj");
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data/models/bunny_1k.obj");
         let (models, _) = tobj::load_obj(path, &tobj::GPU_LOAD_OPTIONS)
-            .unwrap_or_else(|e| panic!("test data {path} is missing or unreadable: {e}"));
+            .unwrap_or_else(|e| panic!("shipped test data {path} is missing or unreadable: {e}"));
         let mut builder = GeometryBuilder::new();
         let mut triangles = 0;
         let mut meshes = Vec::new();

@@ -12,15 +12,39 @@ pub fn temp_dir(name: &str) -> PathBuf {
     dir
 }
 
-/// `../shared/data`, or a panic saying it is missing.
-pub fn data_dir() -> PathBuf {
-    let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data")).to_path_buf();
+/// The repository's `tests/data/` folder: the small shipped test set (its SOURCES.md).
+pub fn test_data_dir() -> PathBuf {
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data")).to_path_buf()
+}
+
+/// The environment variable naming the full data set's folder (with SOURCES.md); `.ci/run`
+/// sets it when `../shared/data` exists beside the repository.
+pub const EXTENDED_DATA_VAR: &str = "PROXYGI_EXTENDED_DATA";
+
+/// The full data set named by [`EXTENDED_DATA_VAR`], or `None` when the variable is unset:
+/// then this test binary says once, on the terminal, that the extended tests did not run.
+/// Panics when the variable names a folder without SOURCES.md.
+pub fn extended_data_dir() -> Option<PathBuf> {
+    static NOTICE: std::sync::Once = std::sync::Once::new();
+    let Some(dir) = std::env::var_os(EXTENDED_DATA_VAR) else {
+        NOTICE.call_once(|| {
+            // Straight to stderr: the test harness captures eprintln! of passing tests.
+            use std::io::Write as _;
+            let _ = writeln!(
+                std::io::stderr(),
+                "note: the extended data set was not run: set {EXTENDED_DATA_VAR} to the full data \
+                 folder (.ci/run sets it when ../shared/data exists)"
+            );
+        });
+        return None;
+    };
+    let dir = PathBuf::from(dir);
     assert!(
         dir.join("SOURCES.md").is_file(),
-        "test data missing: expected ../shared/data (with SOURCES.md) beside the repository, at {}",
+        "{EXTENDED_DATA_VAR}={} is not the data set: it has no SOURCES.md",
         dir.display()
     );
-    dir
+    Some(dir)
 }
 
 /// The repository's `assets/` folder.

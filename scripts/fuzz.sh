@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# Runs every cargo-fuzz target in fuzz/ for a bounded time: scripts/fuzz.sh [seconds per
+# target] (default 30). Installs cargo-fuzz (pinned) and the nightly toolchain when missing.
+#
+# Fails on any crash (a panic, caught by the loaders or not, or a sanitizer report), hang
+# (an input running longer than -timeout) or out-of-memory (-rss_limit_mb). Each failing
+# input is saved under fuzz/artifacts/<target>/ and the command that replays it is printed.
+# The checked-in corpus fuzz/corpus/<target>/ seeds each run and is left unchanged (the
+# replay test crates/scene/tests/fuzz_corpus.rs keeps those inputs fixed); what the fuzzer
+# adds goes to a scratch folder under fuzz/target/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+[ -f "$HOME/.cargo/env" ] && . "$HOME/.cargo/env"
+
+seconds="${1:-30}"
+case "$seconds" in '' | *[!0-9]*) echo "usage: scripts/fuzz.sh [seconds per target]" >&2; exit 2 ;; esac
+CARGO_FUZZ_VERSION=0.13.2
+TIMEOUT_S=10      # one input running longer than this is a hang
+RSS_LIMIT_MB=2048 # the fuzzer's memory above this (or one allocation above it) is an OOM
+
+if [ "$(cargo fuzz --version 2>/dev/null)" != "cargo-fuzz $CARGO_FUZZ_VERSION" ]; then
+  echo "fuzz: installing cargo-fuzz $CARGO_FUZZ_VERSION"
+  cargo install cargo-fuzz --version "$CARGO_FUZZ_VERSION" --locked
+fi
+if ! rustup run nightly rustc --version >/dev/null 2>&1; then
+  echo "fuzz: installing the nightly toolchain"
+  rustup toolchain install nightly --profile minimal
+fi
+fuzz=(cargo +nightly fuzz)
+
+targets=$("${fuzz[@]}" list)
+echo "fuzz: building $(echo "$targets" | wc -w) targets (release, AddressSanitizer)"
+"${fuzz[@]}" build -O
+
+scratch=fuzz/target/scratch-corpus
+failed=()
+summary=()
+for target in $targets; do
+  artifacts="fuzz/artifacts/$target"
+  mkdir -p "$scratch/$target" "$artifacts"
+  log="fuzz/target/fuzz-$target.log"
+  before=$(ls "$artifacts")
+  echo "fuzz: $target for ${seconds}s"
+  # libFuzzer writes new inputs to the first corpus folder (the scratch one) and only reads
+  # the others; cargo fuzz saves failing inputs under fuzz/artifacts/<target>/.
+  set +e
+  "${fuzz[@]}" run -O "$target" "$scratch/$target" "fuzz/corpus/$target" -- \
+    -max_total_time="$seconds" -timeout="$TIMEOUT_S" -rss_limit_mb="$RSS_LIMIT_MB" \
+    -print_final_stats=1 >"$log" 2>&1
+  rc=$?
+  set -e
+  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)
+  summary+=("$target: ${runs:-?} runs in ${seconds}s, exit $rc")
+  if [ "$rc" -ne 0 ]; then
+    failed+=("$target")
+    echo "fuzz: $target FAILED (exit $rc); the fuzzer's report:" >&2
+    grep -E "^(==[0-9]+==|thread '|panicked at|SUMMARY:|.*deadly signal|.*-timeout|.*out-of-memory)" "$log" \
+      | head -n 20 >&2 || tail -n 40 "$log" >&2
+    for input in $(ls "$artifacts"); do
+      if ! grep -qxF "$input" <<<"$before"; then
+        echo "  saved $artifacts/$input; replay: cargo +nightly fuzz run -O $target $artifacts/$input" >&2
+      fi
+    done
+    echo "  full log: $log" >&2
+  fi
+done
+
+echo "fuzz summary:"
+printf '  %s\n' "${summary[@]}"
+if [ "${#failed[@]}" -ne 0 ]; then
+  echo "fuzz: failing targets: ${failed[*]}" >&2
+  exit 1
+fi
+echo "fuzz: no crash, hang or out-of-memory in $(echo "$targets" | wc -w) targets"
