@@ -51,8 +51,8 @@ fn cases() -> Vec<Case> {
     cases
 }
 
-fn scratch() -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("proxygi-finite-sweep-{}", std::process::id()));
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("proxygi-finite-sweep-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
@@ -71,6 +71,12 @@ fn render(args: &[String], out: &Path) -> FrameLayers {
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(output.status.success(), "render {args:?} failed:\n{stderr}");
     FrameLayers::read_exr(out).unwrap_or_else(|e| panic!("{}: {e}", out.display()))
+}
+
+/// The distinct RGB colours of a PNG.
+fn png_colours(path: &Path) -> std::collections::BTreeSet<[u8; 3]> {
+    let image = image::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())).to_rgb8();
+    image.pixels().map(|p| p.0).collect()
 }
 
 /// The first non-finite sample of each layer, by name.
@@ -97,7 +103,7 @@ fn non_finite_layers(frame: &FrameLayers) -> Vec<String> {
 
 #[test]
 fn every_layer_is_finite_at_the_extremes_of_every_parameter() {
-    let dir = scratch();
+    let dir = scratch("layers");
     let mut failures = Vec::new();
     for (index, case) in cases().iter().enumerate() {
         let out = dir.join(format!("case-{index}.exr"));
@@ -105,10 +111,33 @@ fn every_layer_is_finite_at_the_extremes_of_every_parameter() {
         let (width, height) = (frame.width, frame.height);
         let covered = frame.alpha.iter().filter(|&&a| a > 0.5).count();
         println!("{} {:?}: {width}x{height}, {covered} covered pixels", case.label, case.args);
+        // Every case frames part of the scene (at 1x1, the mannequin under the centre), so
+        // "finite" is about shaded surfaces, not an empty background.
+        assert!(covered > 0, "{} {:?}: no surface in the frame", case.label, case.args);
         let bad = non_finite_layers(&frame);
         if !bad.is_empty() {
             failures.push(format!("{} {:?}: {}", case.label, case.args, bad.join("; ")));
         }
     }
     assert!(failures.is_empty(), "non-finite layers:\n{}", failures.join("\n"));
+}
+
+#[test]
+fn a_huge_exposure_saturates_to_white_instead_of_nan_black() {
+    // Every pixel of the default scene has some radiance, so 2^100 times it is far past
+    // the tone map's white point. An unbounded ACES fit computes inf / inf = NaN there,
+    // which the clamp turns into black.
+    let dir = scratch("exposure");
+    for stops in ["20", "100", "127"] {
+        let png = dir.join(format!("exposure-{stops}.png"));
+        let output = Command::new(env!("CARGO_BIN_EXE_proxygi"))
+            .args(["render", "--width", "16", "--height", "12", "--exposure", stops, "--out"])
+            .arg(&png)
+            .env("WGPU_BACKEND", std::env::var("WGPU_BACKEND").unwrap_or_else(|_| "vulkan".into()))
+            .output()
+            .expect("the proxygi binary runs");
+        assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+        let colours = png_colours(&png);
+        assert_eq!(colours.into_iter().collect::<Vec<_>>(), [[255, 255, 255]], "exposure {stops}");
+    }
 }

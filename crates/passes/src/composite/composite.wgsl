@@ -109,7 +109,10 @@ fn aces_fitted(color: vec3<f32>) -> vec3<f32> {
         vec3<f32>(-0.53108, 1.10813, -0.07276),
         vec3<f32>(-0.07367, -0.00605, 1.07602),
     );
-    return clamp(output * rrt_and_odt_fit(input * color), vec3<f32>(0.0), vec3<f32>(1.0));
+    // The fit is constant to f32 precision past 1e15; the bound keeps v * v finite, so a huge
+    // exposure saturates to white instead of giving inf / inf = NaN (black).
+    let bounded = min(color, vec3<f32>(1e15));
+    return clamp(output * rrt_and_odt_fit(input * bounded), vec3<f32>(0.0), vec3<f32>(1.0));
 }
 
 struct FragmentOut {
