@@ -54,8 +54,10 @@ for target in $targets; do
   if [ "$rc" -ne 0 ]; then
     failed+=("$target")
     echo "fuzz: $target FAILED (exit $rc); the fuzzer's report:" >&2
-    grep -E "^(==[0-9]+==|thread '|panicked at|SUMMARY:|.*deadly signal|.*-timeout|.*out-of-memory)" "$log" \
-      | head -n 20 >&2 || tail -n 40 "$log" >&2
+    # The sanitizer's or libFuzzer's verdict (crash, timeout, out-of-memory), and each
+    # panic with its message on the next line.
+    report=$(awk '/^==[0-9]+==|^SUMMARY:/ { print } /panicked at/ { print; getline; print }' "$log" | head -n 20)
+    if [ -n "$report" ]; then echo "$report" >&2; else tail -n 40 "$log" >&2; fi
     for input in $(ls "$artifacts"); do
       if ! grep -qxF "$input" <<<"$before"; then
         echo "  saved $artifacts/$input; replay: cargo +nightly fuzz run -O $target $artifacts/$input" >&2

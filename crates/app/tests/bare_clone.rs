@@ -55,7 +55,17 @@ fn every_example_scene_renders_from_a_copy_of_assets_with_nothing_beside_it() {
     for scene in &scenes {
         let out = outside.join(format!("{}.exr", scene.file_stem().unwrap().to_string_lossy()));
         let output = proxygi(
-            &["render", "--scene", scene.to_str().unwrap(), "--width", "32", "--height", "24", "--out", out.to_str().unwrap()],
+            &[
+                "render",
+                "--scene",
+                scene.to_str().unwrap(),
+                "--width",
+                "32",
+                "--height",
+                "24",
+                "--out",
+                out.to_str().unwrap(),
+            ],
             &outside,
         );
         let stderr = String::from_utf8_lossy(&output.stderr);
@@ -74,7 +84,8 @@ fn a_missing_model_is_reported_once_with_its_cause() {
     let scene = outside.join("scene.json");
     std::fs::write(&scene, r#"{"meshes": [{"path": "no-such-model.glb"}]}"#).unwrap();
     let out = outside.join("out.exr");
-    let output = proxygi(&["render", "--scene", scene.to_str().unwrap(), "--out", out.to_str().unwrap()], &outside);
+    let output =
+        proxygi(&["render", "--scene", scene.to_str().unwrap(), "--out", out.to_str().unwrap()], &outside);
     assert!(!output.status.success());
     let stderr = String::from_utf8_lossy(&output.stderr);
     let line = stderr.lines().find(|l| l.contains("no-such-model.glb")).unwrap_or_else(|| panic!("{stderr}"));

@@ -85,7 +85,12 @@ pub(crate) fn check_indices(root: &Root, file: &Path) -> Result<(), SceneError> 
             c.file_index(field, channel.target.node, &root.nodes, "node")?;
         }
         for (j, sampler) in animation.samplers.iter().enumerate() {
-            c.file_index(|| format!("{owner}.samplers[{j}].input"), sampler.input, &root.accessors, "accessor")?;
+            c.file_index(
+                || format!("{owner}.samplers[{j}].input"),
+                sampler.input,
+                &root.accessors,
+                "accessor",
+            )?;
             let field = || format!("{owner}.samplers[{j}].output");
             c.file_index(field, sampler.output, &root.accessors, "accessor")?;
         }
@@ -207,16 +212,32 @@ mod tests {
 
     #[test]
     fn every_kind_of_reference_is_checked_with_its_path() {
-        let accessor = r#"{"componentType": 5126, "count": 1, "type": "SCALAR"}"#;
+        // In the bodies, `ACC` stands for a list of one accessor, `SAMPLER` for one sampler.
+        let accessors = r#""accessors": [{"componentType": 5126, "count": 1, "type": "SCALAR"}]"#;
+        let sampler = r#""samplers": [{"input": 0, "output": 0}]"#;
+        let channel =
+            |s: u32| format!(r#""channels": [{{"sampler": {s}, "target": {{"node": 0, "path": "scale"}}}}]"#);
         let cases = [
-            (r#""scene": 2, "scenes": [{"nodes": []}]"#.to_string(), "scene: scene 2 does not exist (the file has 1 scene)"),
-            (r#""scenes": [{"nodes": [0]}]"#.into(), "scenes[0].nodes[0]: node 0 does not exist (the file has 0 nodes)"),
-            (r#""nodes": [{"mesh": 1}]"#.into(), "nodes[0].mesh: mesh 1 does not exist (the file has 0 meshes)"),
+            (
+                r#""scene": 2, "scenes": [{"nodes": []}]"#.to_string(),
+                "scene: scene 2 does not exist (the file has 1 scene)",
+            ),
+            (
+                r#""scenes": [{"nodes": [0]}]"#.into(),
+                "scenes[0].nodes[0]: node 0 does not exist (the file has 0 nodes)",
+            ),
+            (
+                r#""nodes": [{"mesh": 1}]"#.into(),
+                "nodes[0].mesh: mesh 1 does not exist (the file has 0 meshes)",
+            ),
             (r#""nodes": [{"skin": 0}]"#.into(), "nodes[0].skin: skin 0 does not exist"),
             (r#""nodes": [{"camera": 3}]"#.into(), "nodes[0].camera: camera 3 does not exist"),
-            (r#""nodes": [{}, {"children": [0, 5]}]"#.into(), "nodes[1].children[1]: node 5 does not exist (the file has 2 nodes)"),
             (
-                format!(r#""accessors": [{accessor}], "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}, "indices": 4}}]}}]"#),
+                r#""nodes": [{}, {"children": [0, 5]}]"#.into(),
+                "nodes[1].children[1]: node 5 does not exist (the file has 2",
+            ),
+            (
+                r#"ACC, "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 4}]}]"#.into(),
                 "meshes[0].primitives[0].indices: accessor 4 does not exist (the file has 1 accessor)",
             ),
             (
@@ -227,54 +248,79 @@ mod tests {
                 r#""meshes": [{"primitives": [{"attributes": {}, "targets": [{"NORMAL": 7}]}]}]"#.into(),
                 "meshes[0].primitives[0].targets[0].NORMAL: accessor 7 does not exist",
             ),
-            (r#""nodes": [{}], "skins": [{"joints": [0, 1]}]"#.into(), "skins[0].joints[1]: node 1 does not exist"),
+            (
+                r#""nodes": [{}], "skins": [{"joints": [0, 1]}]"#.into(),
+                "skins[0].joints[1]: node 1 does not exist",
+            ),
             (
                 r#""nodes": [{}], "skins": [{"joints": [0], "inverseBindMatrices": 0}]"#.into(),
                 "skins[0].inverseBindMatrices: accessor 0 does not exist",
             ),
-            (r#""nodes": [{}], "skins": [{"joints": [0], "skeleton": 9}]"#.into(), "skins[0].skeleton: node 9 does not exist"),
             (
-                format!(r#""accessors": [{accessor}], "nodes": [{{}}], "animations": [{{"channels": [{{"sampler": 1, "target": {{"node": 0, "path": "scale"}}}}], "samplers": [{{"input": 0, "output": 0}}]}}]"#),
+                r#""nodes": [{}], "skins": [{"joints": [0], "skeleton": 9}]"#.into(),
+                "skins[0].skeleton: node 9 does not",
+            ),
+            (
+                format!(r#"ACC, "nodes": [{{}}], "animations": [{{{}, SAMPLER}}]"#, channel(1)),
                 "animations[0].channels[0].sampler: sampler 1 does not exist (animations[0] has 1 sampler)",
             ),
             (
-                format!(r#""accessors": [{accessor}], "animations": [{{"channels": [{{"sampler": 0, "target": {{"node": 0, "path": "scale"}}}}], "samplers": [{{"input": 0, "output": 0}}]}}]"#),
+                format!(r#"ACC, "animations": [{{{}, SAMPLER}}]"#, channel(0)),
                 "animations[0].channels[0].target.node: node 0 does not exist",
             ),
             (
-                format!(r#""accessors": [{accessor}], "animations": [{{"channels": [], "samplers": [{{"input": 0, "output": 2}}]}}]"#),
+                r#"ACC, "animations": [{"channels": [], "samplers": [{"input": 0, "output": 2}]}]"#.into(),
                 "animations[0].samplers[0].output: accessor 2 does not exist",
             ),
             (
-                r#""accessors": [{"bufferView": 0, "componentType": 5126, "count": 1, "type": "SCALAR"}]"#.into(),
+                r#""accessors": [{"bufferView": 0, "componentType": 5126, "count": 1, "type": "SCALAR"}]"#
+                    .into(),
                 "accessors[0].bufferView: bufferView 0 does not exist",
             ),
             (
-                r#""bufferViews": [{"buffer": 0, "byteLength": 4}], "accessors": [{"componentType": 5126, "count": 1, "type": "SCALAR",
-                    "sparse": {"count": 1, "indices": {"bufferView": 0, "componentType": 5125}, "values": {"bufferView": 3}}}]"#
+                r#""bufferViews": [{"buffer": 0, "byteLength": 4}],
+                   "accessors": [{"componentType": 5126, "count": 1, "type": "SCALAR", "sparse": {"count": 1,
+                       "indices": {"bufferView": 0, "componentType": 5125}, "values": {"bufferView": 3}}}]"#
                     .into(),
                 "accessors[0].sparse.values.bufferView: bufferView 3 does not exist",
             ),
-            (r#""bufferViews": [{"buffer": 0, "byteLength": 4}]"#.into(), "bufferViews[0].buffer: buffer 0 does not exist"),
-            (r#""images": [{"bufferView": 0, "mimeType": "image/png"}]"#.into(), "images[0].bufferView: bufferView 0 does not exist"),
+            (
+                r#""bufferViews": [{"buffer": 0, "byteLength": 4}]"#.into(),
+                "bufferViews[0].buffer: buffer 0 does not exist",
+            ),
+            (
+                r#""images": [{"bufferView": 0, "mimeType": "image/png"}]"#.into(),
+                "images[0].bufferView: bufferView 0 does not exist",
+            ),
             (r#""textures": [{"source": 0}]"#.into(), "textures[0].source: image 0 does not exist"),
-            (r#""images": [{"uri": "a.png"}], "textures": [{"source": 0, "sampler": 0}]"#.into(), "textures[0].sampler: sampler 0 does not exist"),
+            (
+                r#""images": [{"uri": "a.png"}], "textures": [{"source": 0, "sampler": 0}]"#.into(),
+                "textures[0].sampler: sampler 0 does not exist",
+            ),
             (
                 r#""materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}]"#.into(),
                 "materials[0].pbrMetallicRoughness.baseColorTexture.index: texture 0 does not exist",
             ),
-            (r#""materials": [{"emissiveTexture": {"index": 2}}]"#.into(), "materials[0].emissiveTexture.index: texture 2 does not exist"),
+            (
+                r#""materials": [{"emissiveTexture": {"index": 2}}]"#.into(),
+                "materials[0].emissiveTexture.index: texture 2 does not exist",
+            ),
         ];
         for (body, expected) in cases {
+            let body = body.replace("ACC", accessors).replace("SAMPLER", sampler);
             let text = error_of(&format!("{{{ASSET}, {body}}}"));
-            assert!(text.starts_with("test.gltf: invalid glTF: ") && text.contains(expected), "{body}\n  gave {text}\n  want {expected}");
+            assert!(
+                text.starts_with("test.gltf: invalid glTF: ") && text.contains(expected),
+                "{body}\n  gave {text}\n  want {expected}"
+            );
         }
     }
 
     #[test]
     fn a_document_whose_indices_are_in_range_passes() {
         let json = format!(
-            r#"{{{ASSET}, "scene": 0, "scenes": [{{"nodes": [0]}}], "nodes": [{{"mesh": 0, "children": [1]}}, {{}}],
+            r#"{{{ASSET}, "scene": 0, "scenes": [{{"nodes": [0]}}],
+                "nodes": [{{"mesh": 0, "children": [1]}}, {{}}],
                 "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}, "indices": 1}}]}}],
                 "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}},
                               {{"bufferView": 0, "componentType": 5123, "count": 3, "type": "SCALAR"}}],

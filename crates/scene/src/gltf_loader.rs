@@ -18,8 +18,8 @@ use gltf::accessor::{DataType, Dimensions};
 use gltf::mesh::Mode;
 
 use crate::animation::{Channel, Clip, Interpolation, Property, Trs};
-use crate::gltf_indices::check_indices;
 use crate::asset::{compose_hierarchy, topological_order, Binding, Model, Node, Primitive, Skin};
+use crate::gltf_indices::check_indices;
 use crate::limits::{self, check_size, MAX_BYTES, MAX_ELEMENTS};
 use crate::mesh_util::{fill_missing_normals, normalize_weights};
 use crate::model::{SkinnedVertex, Texture};

@@ -52,10 +52,7 @@ pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>, SceneError> {
 /// line. The hook is wrapped once per process and the quiet region is per thread, so panics
 /// elsewhere (other threads, other tests running in parallel) are reported as before.
 /// Panics on worker threads a decoder spawns are not quiet.
-pub fn catch_panics<T>(
-    path: &Path,
-    decode: impl FnOnce() -> Result<T, SceneError>,
-) -> Result<T, SceneError> {
+pub fn catch_panics<T>(path: &Path, decode: impl FnOnce() -> Result<T, SceneError>) -> Result<T, SceneError> {
     install_quiet_hook();
     let outer = QUIET.with(|q| q.replace(true));
     let result = panic::catch_unwind(AssertUnwindSafe(decode));

@@ -81,12 +81,21 @@ fn check_env_maps_project(maps: &[PathBuf]) {
 #[test]
 fn every_shipped_model_loads_as_a_scene() {
     let models = shipped_models();
-    let names: Vec<_> = models.iter().map(|p| p.file_name().unwrap().to_string_lossy().into_owned()).collect();
+    let names: Vec<_> =
+        models.iter().map(|p| p.file_name().unwrap().to_string_lossy().into_owned()).collect();
     // The loader paths: GLB with a JPEG (CesiumMan) and a PNG (Fox) texture, skinned and
     // static GLB, glTF JSON with data-URI buffers (SimpleSkin), OBJ.
     assert_eq!(
         names,
-        ["CesiumMan.glb", "Fox.glb", "CornellBox.glb", "RiggedFigure.glb", "RiggedSimple.glb", "SimpleSkin.gltf", "bunny_1k.obj"],
+        [
+            "CesiumMan.glb",
+            "Fox.glb",
+            "CornellBox.glb",
+            "RiggedFigure.glb",
+            "RiggedSimple.glb",
+            "SimpleSkin.gltf",
+            "bunny_1k.obj"
+        ],
         "assets/SOURCES.md and tests/data/SOURCES.md list these models"
     );
     check_models_load_as_scenes(&models);
@@ -104,7 +113,11 @@ fn every_model_of_the_extended_set_loads_as_a_scene() {
 fn every_shipped_environment_map_loads_and_projects() {
     let maps = env_maps_under(&[assets_dir().join("skies"), test_data_dir().join("skies")]);
     // DWAB and ZIP OpenEXR, Radiance HDR.
-    assert_eq!(maps.len(), 5, "assets/SOURCES.md and tests/data/SOURCES.md list 4 EXR and 1 HDR maps: {maps:?}");
+    assert_eq!(
+        maps.len(),
+        5,
+        "assets/SOURCES.md and tests/data/SOURCES.md list 4 EXR and 1 HDR maps: {maps:?}"
+    );
     check_env_maps_project(&maps);
 }
 
@@ -295,12 +308,7 @@ fn fitted_and_rigged_proxies_cover_their_characters() {
             0.31,
         ),
         // Measured 0.883, 0.222.
-        (
-            format!(r#"{{"meshes": [{{"path": "{}/Fox.glb"}}]}}"#, models.display()),
-            "Fox auto",
-            0.85,
-            0.25,
-        ),
+        (format!(r#"{{"meshes": [{{"path": "{}/Fox.glb"}}]}}"#, models.display()), "Fox auto", 0.85, 0.25),
         // Measured 0.747, 0.271: 16 spheres on flat and slender ellipsoids.
         (r#"{"meshes": [{"builtin": "mannequin"}]}"#.to_string(), "mannequin rig", 0.72, 0.30),
         // Measured 0.899, 0.341 (31 spheres).
