@@ -207,7 +207,23 @@ fn malformed_gltf_json() {
 #[test]
 fn gltf_referencing_a_missing_mesh() {
     let err = gltf_err(br#"{"asset": {"version": "2.0"}, "nodes": [{"mesh": 3}]}"#);
-    assert_mentions(&err.to_string(), "bad.glb", &["invalid glTF"]);
+    assert_mentions(&err.to_string(), "bad.glb", &["invalid glTF", "nodes[0].mesh: mesh 3 does not exist"]);
+}
+
+#[test]
+fn gltf_with_a_misspelled_accessors_key_is_an_error_naming_the_json_path() {
+    // The gltf fuzz target's crash: the unknown key "accesorss" is ignored, so the file has
+    // no accessors, and gltf-json's validation indexed the empty list (a panic). The index
+    // check reports it before that validation runs.
+    let json =
+        triangle_json(&data_uri_buffer(&triangle_bin(), 44), 3, "").replace("\"accessors\"", "\"accesorss\"");
+    let err = gltf_err(json.as_bytes());
+    assert!(matches!(err, SceneError::Gltf { .. }), "{err:?}");
+    assert_eq!(
+        err.to_string(),
+        "bad.glb: invalid glTF: meshes[0].primitives[0].attributes.POSITION: accessor 0 does not exist \
+         (the file has 0 accessors)"
+    );
 }
 
 #[test]
