@@ -4,7 +4,9 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use proxygi_core::{IndirectOperator, ShadeParams};
-use proxygi_passes::settings::{Accumulation, Fallback, RenderSettings, Upsample, MIN_RECEIVER_SCALE};
+use proxygi_passes::settings::{
+    Accumulation, CoarseReceivers, Fallback, RenderSettings, Upsample, MIN_RECEIVER_SCALE,
+};
 
 /// Real-time soft global illumination from sphere proxies (Sloan et al., PG 2007).
 ///
@@ -126,6 +128,10 @@ pub struct RenderArgs {
     /// How proxies are accumulated into the receiver buffer.
     #[arg(long, value_enum, default_value_t = RenderSettings::default().accumulation)]
     pub accumulation: Accumulation,
+    /// Where the receiver buffer's receivers come from: reduced from the display G-buffer or
+    /// rasterized a second time (PG07).
+    #[arg(long, value_enum, default_value_t = RenderSettings::default().coarse_receivers)]
+    pub coarse_receivers: CoarseReceivers,
     /// How the receiver buffer reaches display resolution.
     #[arg(long, value_enum, default_value_t = RenderSettings::default().upsample)]
     pub upsample: Upsample,
@@ -164,6 +170,7 @@ impl RenderArgs {
             eta_indirect: params.eta_indirect,
             indirect: params.indirect.into(),
             accumulation: settings.accumulation,
+            coarse_receivers: settings.coarse_receivers,
             upsample: settings.upsample,
             fallback: settings.fallback,
             exp_squarings: params.exp_squarings,

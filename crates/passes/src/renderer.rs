@@ -262,6 +262,7 @@ impl Renderer {
                 .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("renderer::frame") });
             self.skinning.encode(&mut encoder, &self.scene.geometry, &mut self.timer);
             self.receivers.encode(
+                device,
                 queue,
                 &mut encoder,
                 &self.scene.geometry,
@@ -269,7 +270,8 @@ impl Renderer {
                 &view,
                 &mut self.display,
                 // Full resolution accumulates into the display receivers.
-                (self.settings.upsample != Upsample::Full).then_some(&mut self.coarse),
+                (self.settings.upsample != Upsample::Full)
+                    .then_some((&mut self.coarse, self.settings.coarse_receivers)),
                 &mut self.timer,
             );
             let frame = AccumulationFrame {

@@ -102,6 +102,18 @@ impl AccumulationMode {
     }
 }
 
+/// Where the receiver buffer's receivers come from (PG07 section 4).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum CoarseReceivers {
+    /// Reduced from the display G-buffer: each texel takes the display pixel nearest its
+    /// cell's centre (`receivers/reduce.wgsl`), one copy per texel.
+    #[default]
+    Reduce,
+    /// Every mesh rasterized a second time at receiver-buffer resolution, as PG07 does.
+    Raster,
+}
+
 /// Everything a frame depends on besides the scene, pose and camera.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RenderSettings {
@@ -116,6 +128,9 @@ pub struct RenderSettings {
     pub params: ShadeParams,
     /// How proxies are accumulated.
     pub accumulation: Accumulation,
+    /// Where the receiver buffer's receivers come from.
+    #[serde(default)]
+    pub coarse_receivers: CoarseReceivers,
     /// How receiver-buffer results reach display resolution.
     pub upsample: Upsample,
     /// What unmatched display pixels get.
@@ -138,6 +153,7 @@ impl Default for RenderSettings {
             receiver_scale: 2,
             params: ShadeParams::default(),
             accumulation: Accumulation::default(),
+            coarse_receivers: CoarseReceivers::default(),
             upsample: Upsample::default(),
             fallback: Fallback::default(),
             exposure: 0.0,

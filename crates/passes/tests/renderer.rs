@@ -31,7 +31,7 @@ fn frame_timings_layers_and_input_errors() {
         renderer.timings()
     );
     let timings = renderer.wait_timings(device);
-    for pass in ["skinning", "receivers.display", "receivers.coarse", "accumulate.resolve"] {
+    for pass in ["skinning", "receivers.display", "receivers.reduce", "accumulate.resolve"] {
         let ms = timings.iter().find(|(name, _)| name == pass).map(|(_, ms)| *ms);
         assert!(ms.is_some_and(|ms| ms >= 0.0 && ms.is_finite()), "{pass}: {timings:?}");
     }

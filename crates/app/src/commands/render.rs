@@ -28,6 +28,7 @@ pub fn settings_from_args(args: &RenderArgs) -> RenderSettings {
             ..ShadeParams::default()
         },
         accumulation: args.accumulation,
+        coarse_receivers: args.coarse_receivers,
         upsample: args.upsample,
         fallback: args.fallback,
         exposure: args.exposure,

@@ -3,12 +3,15 @@
 //! (`Upsample::Full`). Metrics over the covered pixels: relative RMSE and RMSE of the
 //! irradiance (linear), and mean FLIP of the final tone-mapped images (background included);
 //! crops where bilinear upsampling at 64x errs most (silhouettes), FLIP maps beside them.
+//! Then the coarse receivers' source: reduced from the display G-buffer (the default) against
+//! rasterized at receiver-buffer resolution (PG07), with bilateral upsampling.
 
 use std::path::Path;
 
 use image::RgbImage;
 use proxygi_passes::accumulate::Upsample;
 use proxygi_passes::renderer::RenderSettings;
+use proxygi_passes::settings::CoarseReceivers;
 
 use super::fig6_vertex::worst_window;
 use super::frames::{render_frame, RenderedFrame};
@@ -166,5 +169,33 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
     );
     report.image("Fig. 7 crops", "fig7_upsampling.png");
     report.image("Fig. 7 errors", "fig7_error.png");
+
+    // The coarse receivers' source, bilateral upsampling (the reduced rows repeat the
+    // bilateral rows above: the reduction is the default).
+    let mut rows = Vec::new();
+    for scale in SCALES {
+        for (source, name) in [(CoarseReceivers::Reduce, "reduce"), (CoarseReceivers::Raster, "raster")] {
+            let settings =
+                RenderSettings { coarse_receivers: source, ..settings(Upsample::Bilateral, scale) };
+            let frame = render_frame(&ctx.gpu, scene, scene.time, &settings)?;
+            let mask = covered(&[&frame.layers, &full.layers]);
+            let irradiance = ErrorSums::of(&frame.layers.irradiance, &full.layers.irradiance, &mask);
+            let (flip_mean, _) = flip(&frame.rgb8, &full.rgb8, size, size);
+            let key = format!("fig7.coarse_{name}_{scale}");
+            rows.push(vec![
+                format!("{}x (scale {scale})", scale * scale),
+                name.to_owned(),
+                report.value(&format!("{key}.rel_rmse"), irradiance.relative_rmse()),
+                report.value(&format!("{key}.flip"), flip_mean),
+            ]);
+        }
+    }
+    report.section("Fig. 7 (beyond PG07): coarse receivers reduced from the display G-buffer");
+    report.paragraph(
+        "Bilateral upsampling with the receiver buffer's receivers reduced from the display receivers (each texel \
+         takes the display pixel nearest its cell's centre; no second rasterization of the scene) or rasterized at \
+         receiver-buffer resolution as PG07 does, against shading every display pixel.",
+    );
+    report.table(&["fewer samples", "coarse receivers", "irradiance rel. RMSE", "mean FLIP"], &rows);
     Ok(())
 }

@@ -14,7 +14,7 @@
 
 use proxygi_core::IndirectOperator;
 use proxygi_passes::settings::{
-    Accumulation, Fallback, Upsample, MAX_EXP_SQUARINGS, MIN_ETA, MIN_RECEIVER_SCALE,
+    Accumulation, CoarseReceivers, Fallback, Upsample, MAX_EXP_SQUARINGS, MIN_ETA, MIN_RECEIVER_SCALE,
 };
 
 use super::settings::{InspectorSettings, MAX_RECEIVER_SCALE};
@@ -46,6 +46,13 @@ fn accumulation_label(method: Accumulation) -> &'static str {
     match method {
         Accumulation::Raster => "raster splats (sec. 4.1)",
         Accumulation::Tiled => "tiled compute",
+    }
+}
+
+fn coarse_receivers_label(source: CoarseReceivers) -> &'static str {
+    match source {
+        CoarseReceivers::Reduce => "reduced from display",
+        CoarseReceivers::Raster => "rasterized (sec. 4)",
     }
 }
 
@@ -123,6 +130,18 @@ pub fn parameters_ui(ui: &mut egui::Ui, s: &mut InspectorSettings) -> ParameterC
             .show_ui(ui, |ui| {
                 for method in [Accumulation::Raster, Accumulation::Tiled] {
                     ui.selectable_value(&mut s.accumulation, method, accumulation_label(method));
+                }
+            })
+            .response
+            .labelled_by(label.id);
+        ui.end_row();
+
+        let label = ui.label("coarse receivers");
+        egui::ComboBox::from_id_salt("coarse_receivers")
+            .selected_text(coarse_receivers_label(s.coarse_receivers))
+            .show_ui(ui, |ui| {
+                for source in [CoarseReceivers::Reduce, CoarseReceivers::Raster] {
+                    ui.selectable_value(&mut s.coarse_receivers, source, coarse_receivers_label(source));
                 }
             })
             .response

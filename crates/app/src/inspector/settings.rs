@@ -10,7 +10,8 @@ use std::path::PathBuf;
 
 use proxygi_core::{IndirectOperator, ShadeParams};
 use proxygi_passes::settings::{
-    Accumulation, Fallback, RenderSettings, Upsample, MAX_EXP_SQUARINGS, MIN_ETA, MIN_RECEIVER_SCALE,
+    Accumulation, CoarseReceivers, Fallback, RenderSettings, Upsample, MAX_EXP_SQUARINGS, MIN_ETA,
+    MIN_RECEIVER_SCALE,
 };
 use serde::{Deserialize, Serialize};
 
@@ -143,6 +144,9 @@ pub struct InspectorSettings {
     pub receiver_scale: u32,
     /// How proxies are accumulated.
     pub accumulation: Accumulation,
+    /// Where the receiver buffer's receivers come from.
+    #[serde(default)]
+    pub coarse_receivers: CoarseReceivers,
     /// Upsampling mode.
     pub upsample: Upsample,
     /// Fallback for unmatched pixels.
@@ -184,6 +188,7 @@ impl Default for InspectorSettings {
             shade: render.params,
             receiver_scale: render.receiver_scale,
             accumulation: render.accumulation,
+            coarse_receivers: render.coarse_receivers,
             upsample: render.upsample,
             fallback: render.fallback,
             exposure_ev: render.exposure,
@@ -235,6 +240,7 @@ impl InspectorSettings {
             receiver_scale: self.receiver_scale,
             params: self.shade,
             accumulation: self.accumulation,
+            coarse_receivers: self.coarse_receivers,
             upsample: self.upsample,
             fallback: self.fallback,
             exposure: self.exposure_ev,

@@ -1,7 +1,9 @@
 //! Receiver setup (PG07 section 4): rasterize every mesh, depth-tested, into world
-//! position and `(N_p, z_p)` buffers at display resolution and at the receiver-buffer
-//! resolution (rasterized at that resolution directly, so receiver texels sample the
-//! surfaces at their own centres, as PG07 does), plus albedo at display resolution.
+//! position and `(N_p, z_p)` buffers at display resolution, plus albedo, and the
+//! receiver-buffer resolution's receivers: reduced from the display buffers
+//! ([`CoarseReceivers::Reduce`], `reduce.wgsl`: the display pixel nearest each cell's
+//! centre) or rasterized at that resolution directly ([`CoarseReceivers::Raster`], so receiver
+//! texels sample the surfaces at their own centres, as PG07 does).
 
 mod materials;
 mod targets;
@@ -15,6 +17,7 @@ pub use targets::{
     receiver_from_display_clip, receiver_size, ReceiverTargets, ALBEDO_FORMAT, DEPTH_FORMAT, RECEIVER_FORMAT,
 };
 
+use crate::settings::CoarseReceivers;
 use crate::skinning::{SceneGeometry, SKINNED_STRIDE};
 use crate::timing::PassTimer;
 use crate::view::FrameView;
@@ -54,6 +57,108 @@ pub struct ReceiverPass {
     coarse_pipeline: wgpu::RenderPipeline,
     display_camera: CameraBinding,
     coarse_camera: CameraBinding,
+    reduce: ReducePass,
+}
+
+/// Label (and timing name) of the reduction.
+const REDUCE_LABEL: &str = "receivers.reduce";
+
+/// The reduction of the display receivers to the receiver buffer (`reduce.wgsl`).
+struct ReducePass {
+    layout: wgpu::BindGroupLayout,
+    pipeline: wgpu::ComputePipeline,
+    /// `Reduce` of reduce.wgsl: the scale k, padded to 16 bytes.
+    params: wgpu::Buffer,
+}
+
+impl ReducePass {
+    fn new(device: &wgpu::Device) -> Self {
+        let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty,
+            count: None,
+        };
+        let texture = wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: false },
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        };
+        let storage = wgpu::BindingType::StorageTexture {
+            access: wgpu::StorageTextureAccess::WriteOnly,
+            format: RECEIVER_FORMAT,
+            view_dimension: wgpu::TextureViewDimension::D2,
+        };
+        let uniform = wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        };
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("receivers::reduce_layout"),
+            entries: &[
+                entry(0, uniform),
+                entry(1, texture),
+                entry(2, texture),
+                entry(3, storage),
+                entry(4, storage),
+            ],
+        });
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("receivers::reduce_pipeline"),
+            layout: Some(&device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("receivers::reduce_pipeline_layout"),
+                bind_group_layouts: &[Some(&layout)],
+                immediate_size: 0,
+            })),
+            module: &device.create_shader_module(wgpu::include_wgsl!("reduce.wgsl")),
+            entry_point: Some("reduce_receivers"),
+            compilation_options: wgpu::PipelineCompilationOptions::default(),
+            cache: None,
+        });
+        let params = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("receivers::reduce_params"),
+            size: 16,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Self { layout, pipeline, params }
+    }
+
+    /// `coarse` reduced from `display`.
+    fn encode(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        display: &ReceiverTargets,
+        coarse: &ReceiverTargets,
+        timer: &mut PassTimer,
+    ) {
+        queue.write_buffer(&self.params, 0, bytemuck::cast_slice(&[coarse.scale, 0, 0, 0]));
+        let view = |binding, view| wgpu::BindGroupEntry {
+            binding,
+            resource: wgpu::BindingResource::TextureView(view),
+        };
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("receivers::reduce"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: self.params.as_entire_binding() },
+                view(1, &display.position_view),
+                view(2, &display.normal_depth_view),
+                view(3, &coarse.position_view),
+                view(4, &coarse.normal_depth_view),
+            ],
+        });
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some(REDUCE_LABEL),
+            timestamp_writes: timer.compute_writes(REDUCE_LABEL),
+        });
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &bind_group, &[]);
+        pass.dispatch_workgroups(coarse.size.x.div_ceil(8), coarse.size.y.div_ceil(8), 1);
+    }
 }
 
 impl ReceiverPass {
@@ -214,6 +319,7 @@ impl ReceiverPass {
             coarse_pipeline,
             display_camera: camera("receivers::display_camera"),
             coarse_camera: camera("receivers::coarse_camera"),
+            reduce: ReducePass::new(device),
         }
     }
 
@@ -228,37 +334,49 @@ impl ReceiverPass {
         SceneMaterials::new(device, queue, &self.material_layout, &self.sampler, meshes)
     }
 
-    /// GPU bytes of the camera uniforms.
+    /// GPU bytes of the uniforms.
     #[must_use]
     pub fn gpu_bytes(&self) -> u64 {
-        self.display_camera.buffer.size() + self.coarse_camera.buffer.size()
+        self.display_camera.buffer.size() + self.coarse_camera.buffer.size() + self.reduce.params.size()
     }
 
     /// Rasterizes the skinned `geometry` into `display` (with albedo) and, when given,
-    /// `coarse` (the renderer leaves it out when it shades at full resolution), and records in
-    /// each the transform it was rasterized with.
+    /// fills `coarse` (the renderer leaves it out when it shades at full resolution) from
+    /// `source`, and records in each the transform its texels correspond to.
     #[allow(clippy::too_many_arguments)]
     pub fn encode(
         &self,
+        device: &wgpu::Device,
         queue: &wgpu::Queue,
         encoder: &mut wgpu::CommandEncoder,
         geometry: &SceneGeometry,
         materials: &SceneMaterials,
         view: &FrameView,
         display: &mut ReceiverTargets,
-        coarse: Option<&mut ReceiverTargets>,
+        coarse: Option<(&mut ReceiverTargets, CoarseReceivers)>,
         timer: &mut PassTimer,
     ) {
         display.clip_from_world = view.clip_from_world;
         let camera = GpuCamera::new(display.clip_from_world, view.eye, view.view_dir);
         queue.write_buffer(&self.display_camera.buffer, 0, bytemuck::bytes_of(&camera));
         self.draw(encoder, geometry, materials, display, &self.display_camera, "receivers.display", timer);
-        if let Some(coarse) = coarse {
-            coarse.clip_from_world =
-                receiver_from_display_clip(view.size, coarse.scale) * view.clip_from_world;
-            let camera = GpuCamera::new(coarse.clip_from_world, view.eye, view.view_dir);
-            queue.write_buffer(&self.coarse_camera.buffer, 0, bytemuck::bytes_of(&camera));
-            self.draw(encoder, geometry, materials, coarse, &self.coarse_camera, "receivers.coarse", timer);
+        let Some((coarse, source)) = coarse else { return };
+        coarse.clip_from_world = receiver_from_display_clip(view.size, coarse.scale) * view.clip_from_world;
+        match source {
+            CoarseReceivers::Reduce => self.reduce.encode(device, queue, encoder, display, coarse, timer),
+            CoarseReceivers::Raster => {
+                let camera = GpuCamera::new(coarse.clip_from_world, view.eye, view.view_dir);
+                queue.write_buffer(&self.coarse_camera.buffer, 0, bytemuck::bytes_of(&camera));
+                self.draw(
+                    encoder,
+                    geometry,
+                    materials,
+                    coarse,
+                    &self.coarse_camera,
+                    "receivers.coarse",
+                    timer,
+                );
+            }
         }
     }
 

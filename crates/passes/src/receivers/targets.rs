@@ -103,6 +103,8 @@ impl ReceiverTargets {
             | wgpu::TextureUsages::RENDER_ATTACHMENT
             | wgpu::TextureUsages::COPY_SRC
             | wgpu::TextureUsages::COPY_DST;
+        // The coarse set may be reduced from the display set by a compute pass.
+        let receiver_usage = colour_usage | wgpu::TextureUsages::STORAGE_BINDING;
         let make = |what: &str, format, usage| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(&format!("{name}.{what}")),
@@ -115,8 +117,8 @@ impl ReceiverTargets {
                 view_formats: &[],
             })
         };
-        let position = make("position", RECEIVER_FORMAT, colour_usage);
-        let normal_depth = make("normal_depth", RECEIVER_FORMAT, colour_usage);
+        let position = make("position", RECEIVER_FORMAT, receiver_usage);
+        let normal_depth = make("normal_depth", RECEIVER_FORMAT, receiver_usage);
         let albedo = with_albedo.then(|| make("albedo", ALBEDO_FORMAT, colour_usage));
         let depth = make(
             "depth",

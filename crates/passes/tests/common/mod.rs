@@ -54,14 +54,16 @@ pub fn rasterize(gpu: &Gpu, scene: &proxygi_scene::Scene, size: glam::UVec2, sca
     skinning.write_pose(device, queue, &mut geometry, &pose).expect("the pose fits");
     let mut encoder = device.create_command_encoder(&Default::default());
     skinning.encode(&mut encoder, &geometry, &mut timer);
+    // The coarse receivers rasterized at their own resolution, as PG07 does.
     receivers.encode(
+        device,
         queue,
         &mut encoder,
         &geometry,
         &materials,
         &view,
         &mut display,
-        Some(&mut coarse),
+        Some((&mut coarse, proxygi_passes::settings::CoarseReceivers::Raster)),
         &mut timer,
     );
     queue.submit([encoder.finish()]);
