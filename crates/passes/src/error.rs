@@ -41,9 +41,25 @@ pub enum RenderError {
     /// The scene is larger than one buffer may be on this device.
     #[error("{what} needs {bytes} bytes, more than this device's {max}-byte buffers")]
     TooLarge { what: &'static str, bytes: u64, max: u64 },
-    /// The proxy accumulation refused the frame (too many proxies).
-    #[error(transparent)]
-    Accumulation(#[from] crate::accumulate::AccumulationError),
+    /// The proxy list does not fit one storage-buffer binding of the device.
+    #[error("{count} proxies exceed the device's limit of {max} per frame")]
+    TooManyProxies {
+        /// Proxies given.
+        count: usize,
+        /// Proxies that fit.
+        max: u64,
+    },
+    /// The coarse samples do not fit one storage-buffer binding of the device.
+    #[error(
+        "a receiver buffer of {texels} texels exceeds this device's limit of {max} coarse samples per \
+         frame (its largest storage binding): use a larger receiver scale or a smaller frame"
+    )]
+    TooManySamples {
+        /// Texels at the accumulation resolution.
+        texels: u64,
+        /// Samples that fit.
+        max: u64,
+    },
     /// wgpu reported a validation or out-of-memory error inside an error scope.
     #[error("GPU error while {during}: {message}")]
     Device { during: &'static str, message: String },

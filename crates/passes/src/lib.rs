@@ -16,6 +16,7 @@ pub mod readback;
 pub mod receivers;
 pub mod renderer;
 pub mod settings;
+mod shading_inputs;
 pub mod skinning;
 pub mod timing;
 pub mod vertex_baseline;

@@ -19,6 +19,7 @@ use std::path::PathBuf;
 
 use proxygi_passes::accumulate::Upsample;
 use proxygi_passes::renderer::{RenderSettings, Renderer};
+use proxygi_passes::settings::CoarseReceivers;
 use proxygi_scene::Scene;
 
 const MEAN_LIMIT: f32 = 0.01;
@@ -80,15 +81,20 @@ fn compare_golden(name: &str, width: u32, height: u32, rgba: &[u8]) {
     );
 }
 
-/// The golden frames `(name, width, height, rgba)`, all from one renderer (pipeline
-/// compilation dominates a test's time), which also exercises `set_scene` and
-/// `set_settings` between frames.
-fn golden_frames() -> Vec<(&'static str, u32, u32, Vec<u8>)> {
+/// The golden frames `(name, width, height, rgba)` with the coarse receivers from `source`,
+/// all from one renderer (pipeline compilation dominates a test's time), which also
+/// exercises `set_scene` and `set_settings` between frames.
+fn golden_frames(source: CoarseReceivers) -> Vec<(&'static str, u32, u32, Vec<u8>)> {
     let gpu = common::gpu();
     let (device, queue) = (&gpu.device, &gpu.queue);
     let default_scene = Scene::default_scene();
-    let bilateral =
-        RenderSettings { width: 128, height: 128, receiver_scale: 2, ..RenderSettings::default() };
+    let bilateral = RenderSettings {
+        width: 128,
+        height: 128,
+        receiver_scale: 2,
+        coarse_receivers: source,
+        ..RenderSettings::default()
+    };
     let mut renderer = Renderer::new(device, queue, &default_scene, &bilateral).expect("renderer");
     renderer.render(device, queue, &default_scene.pose_at(1.0), &default_scene.camera).expect("frame");
     let first = renderer.read_rgba8(device, queue).expect("readback");
@@ -105,7 +111,7 @@ fn golden_frames() -> Vec<(&'static str, u32, u32, Vec<u8>)> {
 
 #[test]
 fn golden_frames_match() {
-    for (name, width, height, rgba) in golden_frames() {
+    for (name, width, height, rgba) in golden_frames(CoarseReceivers::default()) {
         compare_golden(name, width, height, &rgba);
     }
 }
@@ -122,7 +128,8 @@ fn linear(byte: u8) -> f64 {
 
 /// The one-pass resolve (issue: a display-resolution resolve) against the frames of the
 /// path it replaced (separate upsampling and composite passes), kept in
-/// `tests/golden/before_resolve/`: the same scenes and settings must give the same image
+/// `tests/golden/before_resolve/` (rendered with the coarse receivers rasterized, as then):
+/// the same scenes and settings must give the same image
 /// within the 8-bit rounding of the sRGB encoding, which moved from the render target's
 /// hardware encode into the shader (exact formula, round to nearest). Stated tolerances:
 /// every channel within 1 of 255, relative RMSE of the linear values <= 0.5%, FLIP mean
@@ -131,7 +138,7 @@ fn linear(byte: u8) -> f64 {
 #[test]
 fn the_resolve_changes_the_previous_frames_only_by_rounding() {
     let dir = golden_dir().join("before_resolve");
-    for (name, width, height, rgba) in golden_frames() {
+    for (name, width, height, rgba) in golden_frames(CoarseReceivers::Raster) {
         let path = dir.join(format!("{name}.png"));
         let reference = image::open(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display())).to_rgb8();
         let actual = rgb(&rgba);

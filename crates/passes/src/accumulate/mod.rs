@@ -41,21 +41,21 @@ mod shadow_splat;
 mod splat;
 mod target;
 mod tiled;
-mod variants;
+pub(crate) mod variants;
 
 use glam::UVec2;
 use proxygi_core::shader::Lighting;
 use proxygi_core::{Proxy, ShadeParams, ShadingTables};
-use thiserror::Error;
 
 use crate::buffers::{BufferKind, NamedBuffer};
 use crate::composite::CompositeFrame;
+use crate::error::RenderError;
 use crate::receivers::ReceiverTargets;
+use crate::shading_inputs::ShadingInputs;
 use crate::timing::PassTimer;
 use exponentiate::{CoarseShadeFrame, Exponentiate};
 pub use gpu_data::GpuCoarseSample;
-use gpu_data::{GpuLighting, GpuParams, GpuProxy};
-use gpu_tables::GpuShadingTables;
+use gpu_data::GpuParams;
 use indirect_splat::IndirectSplat;
 use resolve::{Resolve, ResolveFrame};
 use shadow_splat::ShadowSplat;
@@ -86,30 +86,6 @@ pub struct AccumulationOutputs<'a> {
     pub direct: &'a wgpu::TextureView,
     /// Indirect irradiance `xi_p sum_i rho_i/pi I_i . H(N)`.
     pub indirect: &'a wgpu::TextureView,
-}
-
-/// Errors of [`ProxyAccumulation::encode`].
-#[derive(Debug, Error)]
-pub enum AccumulationError {
-    /// The proxy list does not fit one storage-buffer binding of the device.
-    #[error("{count} proxies exceed the device's limit of {max} per frame")]
-    TooManyProxies {
-        /// Proxies given.
-        count: usize,
-        /// Proxies that fit.
-        max: u64,
-    },
-    /// The coarse-sample buffer does not fit one storage-buffer binding of the device.
-    #[error(
-        "a receiver buffer of {texels} texels exceeds this device's limit of {max} coarse samples per \
-         frame (its largest storage binding): use a larger receiver scale or a smaller frame"
-    )]
-    TooManySamples {
-        /// Texels at the accumulation resolution.
-        texels: u64,
-        /// Samples that fit.
-        max: u64,
-    },
 }
 
 /// Textures at the accumulation resolution (receiver buffer, or display when full).
@@ -153,12 +129,12 @@ impl AccumTargets {
         }
     }
 
-    /// [`AccumulationError::TooManySamples`] when the coarse samples of this size do not fit
-    /// one storage binding of `device`.
-    fn check_samples(&self, device: &wgpu::Device) -> Result<(), AccumulationError> {
+    /// [`RenderError::TooManySamples`] when the coarse samples of this size do not fit one
+    /// storage binding of `device`.
+    fn check_samples(&self, device: &wgpu::Device) -> Result<(), RenderError> {
         let (texels, max) = (u64::from(self.size.x) * u64::from(self.size.y), max_samples(device));
         if texels > max {
-            return Err(AccumulationError::TooManySamples { texels, max });
+            return Err(RenderError::TooManySamples { texels, max });
         }
         Ok(())
     }
@@ -195,34 +171,10 @@ impl DisplayTargets {
     }
 }
 
-/// The proxy list on the GPU (storage buffer and splat instance buffer), grown as needed.
-#[derive(Debug)]
-struct ProxyBuffer {
-    buffer: wgpu::Buffer,
-    capacity: u64,
-}
-
-impl ProxyBuffer {
-    fn new(device: &wgpu::Device, capacity: u64) -> Self {
-        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("accumulate::proxies"),
-            size: capacity * std::mem::size_of::<GpuProxy>() as u64,
-            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        Self { buffer, capacity }
-    }
-}
-
 /// The accumulation passes, their targets and their uniforms.
 #[derive(Debug)]
 pub struct ProxyAccumulation {
-    globals_layout: wgpu::BindGroupLayout,
-    globals: wgpu::BindGroup,
-    params_buffer: wgpu::Buffer,
-    lighting_buffer: wgpu::Buffer,
-    tables: GpuShadingTables,
-    proxies: ProxyBuffer,
+    inputs: ShadingInputs,
     receivers_layout: wgpu::BindGroupLayout,
     mesh: SplatMesh,
     shadow_splat: ShadowSplat,
@@ -240,28 +192,6 @@ pub struct ProxyAccumulation {
     display_size: UVec2,
 }
 
-/// Group 0 of every pass: `params`, `lighting`, `shading_tables`, `proxies` (`common.wgsl`).
-pub(crate) fn globals_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
-    let entry = |binding, visibility, ty| wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility,
-        ty: wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None },
-        count: None,
-    };
-    let storage = wgpu::BufferBindingType::Storage { read_only: true };
-    // Storage buffers stay out of the vertex stage (the splats read proxies as instances).
-    let per_pixel = wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE;
-    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("accumulate::globals_layout"),
-        entries: &[
-            entry(0, wgpu::ShaderStages::VERTEX | per_pixel, wgpu::BufferBindingType::Uniform),
-            entry(1, per_pixel, wgpu::BufferBindingType::Uniform),
-            entry(2, per_pixel, storage),
-            entry(3, per_pixel, storage),
-        ],
-    })
-}
-
 impl ProxyAccumulation {
     /// Builds the pipelines and uploads `tables` (the unclamped tables of
     /// `proxygi_tables::generate`; they are smoothly clamped here for the parameters given to
@@ -272,47 +202,23 @@ impl ProxyAccumulation {
     pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, tables: &ShadingTables) -> Self {
         let params = ShadeParams::default();
         let mode = AccumulationMode::default();
-        let globals_layout = globals_layout(device);
+        let inputs = ShadingInputs::new(device, queue, tables, &params);
+        let globals_layout = inputs.layout();
         let receivers_layout = textures_layout(device, "splat::receivers_layout", 2);
         let splat_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("splat::pipeline_layout"),
-            bind_group_layouts: &[Some(&globals_layout), Some(&receivers_layout)],
+            bind_group_layouts: &[Some(globals_layout), Some(&receivers_layout)],
             immediate_size: 0,
         });
-        let uniform = |label, size| {
-            device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size,
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            })
-        };
-        let params_buffer = uniform("accumulate::params", std::mem::size_of::<GpuParams>() as u64);
-        let lighting_buffer = uniform("accumulate::lighting", std::mem::size_of::<GpuLighting>() as u64);
-        let tables = GpuShadingTables::new(device, queue, tables, &params);
-        let proxies = ProxyBuffer::new(device, 64);
-        let globals = Self::globals_bind_group(
-            device,
-            &globals_layout,
-            &params_buffer,
-            &lighting_buffer,
-            &tables,
-            &proxies,
-        );
         let one = UVec2::ONE;
         Self {
             shadow_splat: ShadowSplat::new(device, &splat_layout),
             indirect_splat: IndirectSplat::new(device, &splat_layout),
-            exponentiate: Exponentiate::new(device, &globals_layout),
-            tiled: TiledAccumulation::new(device, &globals_layout),
-            resolve: Resolve::new(device, &globals_layout),
+            exponentiate: Exponentiate::new(device, globals_layout),
+            tiled: TiledAccumulation::new(device, globals_layout),
+            resolve: Resolve::new(device, globals_layout),
             mesh: SplatMesh::new(device),
-            globals_layout,
-            globals,
-            params_buffer,
-            lighting_buffer,
-            tables,
-            proxies,
+            inputs,
             receivers_layout,
             params,
             mode,
@@ -322,26 +228,6 @@ impl ProxyAccumulation {
             receiver_size: one,
             display_size: one,
         }
-    }
-
-    fn globals_bind_group(
-        device: &wgpu::Device,
-        layout: &wgpu::BindGroupLayout,
-        params: &wgpu::Buffer,
-        lighting: &wgpu::Buffer,
-        tables: &GpuShadingTables,
-        proxies: &ProxyBuffer,
-    ) -> wgpu::BindGroup {
-        device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("accumulate::globals"),
-            layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: lighting.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: tables.buffer().as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 3, resource: proxies.buffer.as_entire_binding() },
-            ],
-        })
     }
 
     /// Sets the technique's parameters, the lighting and the upsampling mode. Re-uploads the
@@ -355,8 +241,7 @@ impl ProxyAccumulation {
         lighting: &Lighting,
         mode: &AccumulationMode,
     ) {
-        self.tables.update(queue, params);
-        queue.write_buffer(&self.lighting_buffer, 0, bytemuck::bytes_of(&GpuLighting::from(lighting)));
+        self.inputs.set_params(queue, params, lighting);
         self.params = *params;
         self.mode = *mode;
         self.allocate(device);
@@ -401,55 +286,22 @@ impl ProxyAccumulation {
     /// ones a CPU reference must shade with to match the passes.
     #[must_use]
     pub fn shading_tables(&self) -> &ShadingTables {
-        self.tables.clamped()
+        self.inputs.shading_tables()
     }
 
     /// How many times the tables were uploaded since [`Self::new`] (1 plus one per change of
     /// `eta_shadow`, `eta_indirect` or `smooth_clamp`).
     #[must_use]
     pub fn table_uploads(&self) -> u32 {
-        self.tables.uploads()
-    }
-
-    /// Uploads the proxies, growing the buffer (and rebuilding the globals) when needed.
-    fn upload_proxies(
-        &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        proxies: &[Proxy],
-    ) -> Result<u32, AccumulationError> {
-        let stride = std::mem::size_of::<GpuProxy>() as u64;
-        let limits = device.limits();
-        let max = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size) / stride;
-        let count = proxies.len() as u64;
-        if count > max {
-            return Err(AccumulationError::TooManyProxies { count: proxies.len(), max });
-        }
-        if count > self.proxies.capacity {
-            self.proxies = ProxyBuffer::new(device, count.next_power_of_two().min(max));
-            self.globals = Self::globals_bind_group(
-                device,
-                &self.globals_layout,
-                &self.params_buffer,
-                &self.lighting_buffer,
-                &self.tables,
-                &self.proxies,
-            );
-        }
-        if !proxies.is_empty() {
-            let gpu: Vec<GpuProxy> = proxies.iter().map(GpuProxy::from).collect();
-            queue.write_buffer(&self.proxies.buffer, 0, bytemuck::cast_slice(&gpu));
-        }
-        // `count <= max`, and `max` fits u32 for every real device; saturate regardless.
-        Ok(u32::try_from(count).unwrap_or(u32::MAX))
+        self.inputs.table_uploads()
     }
 
     /// Encodes the frame's passes. Reallocates the targets first when the frame's receivers
     /// differ in size from those given to [`Self::resize`].
     ///
     /// # Errors
-    /// [`AccumulationError::TooManyProxies`] when the proxies do not fit one storage binding;
-    /// [`AccumulationError::TooManySamples`] when the coarse samples do not.
+    /// [`RenderError::TooManyProxies`] when the proxies do not fit one storage binding;
+    /// [`RenderError::TooManySamples`] when the coarse samples do not.
     pub fn encode(
         &mut self,
         device: &wgpu::Device,
@@ -457,7 +309,7 @@ impl ProxyAccumulation {
         encoder: &mut wgpu::CommandEncoder,
         frame: &AccumulationFrame<'_>,
         timer: &mut PassTimer,
-    ) -> Result<(), AccumulationError> {
+    ) -> Result<(), RenderError> {
         let receivers = self.encode_coarse(device, queue, encoder, frame, timer)?;
         let (accum, display) = (&self.accum, &self.display);
         self.resolve.encode(
@@ -465,7 +317,7 @@ impl ProxyAccumulation {
             queue,
             encoder,
             timer,
-            &self.globals,
+            self.inputs.bind_group(),
             &ResolveFrame {
                 samples: &accum.samples,
                 coarse: receivers,
@@ -498,17 +350,17 @@ impl ProxyAccumulation {
         encoder: &mut wgpu::CommandEncoder,
         frame: &AccumulationFrame<'a>,
         timer: &mut PassTimer,
-    ) -> Result<&'a ReceiverTargets, AccumulationError> {
+    ) -> Result<&'a ReceiverTargets, RenderError> {
         if frame.coarse.size != self.receiver_size || frame.display.size != self.display_size {
             self.resize(device, frame.coarse.size, frame.display.size);
         }
         self.accum.check_samples(device)?;
-        let count = self.upload_proxies(device, queue, frame.proxies)?;
+        let count = self.inputs.upload_proxies(device, queue, frame.proxies)?;
         let full = self.mode.upsample == Upsample::Full;
         let receivers = if full { frame.display } else { frame.coarse };
         let scale = if full { 1 } else { (frame.coarse.scale / frame.display.scale).max(1) };
         let gpu_params = GpuParams::new(&self.params, &self.mode, receivers.clip_from_world, count, scale);
-        queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&gpu_params));
+        self.inputs.write_params(queue, &gpu_params);
         match self.mode.accumulation {
             Accumulation::Raster => self.encode_raster(device, encoder, timer, receivers, count),
             Accumulation::Tiled => self.encode_tiled(device, encoder, timer, receivers),
@@ -538,22 +390,22 @@ impl ProxyAccumulation {
         self.shadow_splat.encode(
             encoder,
             timer,
-            &self.globals,
+            self.inputs.bind_group(),
             &splat_receivers,
             &accum.log_sh,
             &self.mesh,
-            &self.proxies.buffer,
+            self.inputs.proxy_buffer(),
             if log_needed { count } else { 0 },
         );
         self.indirect_splat.encode(
             device,
             encoder,
             timer,
-            &self.globals,
+            self.inputs.bind_group(),
             &splat_receivers,
             &accum.indirect_sum,
             &self.mesh,
-            &self.proxies.buffer,
+            self.inputs.proxy_buffer(),
             count,
             self.params.indirect,
         );
@@ -561,7 +413,7 @@ impl ProxyAccumulation {
             device,
             encoder,
             timer,
-            &self.globals,
+            self.inputs.bind_group(),
             &CoarseShadeFrame {
                 log_sh: &accum.log_sh,
                 indirect_sum: &accum.indirect_sum,
@@ -587,7 +439,7 @@ impl ProxyAccumulation {
     ) {
         let accum = &self.accum;
         let inputs = TiledInputs {
-            globals: &self.globals,
+            globals: self.inputs.bind_group(),
             receivers,
             coarse_samples: &accum.samples,
             targets: IntermediateTargets {
@@ -611,12 +463,12 @@ impl ProxyAccumulation {
     /// `y * width + x`), read back (blocking).
     ///
     /// # Errors
-    /// [`crate::RenderError::Readback`] when mapping fails.
+    /// [`RenderError::Readback`] when mapping fails.
     pub fn read_coarse_samples(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-    ) -> Result<Vec<GpuCoarseSample>, crate::RenderError> {
+    ) -> Result<Vec<GpuCoarseSample>, RenderError> {
         let bytes = crate::readback::read_buffer(device, queue, &self.accum.samples, "the coarse samples")?;
         Ok(bytemuck::pod_collect_to_vec(&bytes))
     }

@@ -25,18 +25,17 @@
 
 use glam::{UVec2, Vec3};
 use proxygi_core::shader::Lighting;
-use proxygi_core::{IndirectOperator, Proxy, ShadeParams, ShadingTables};
+use proxygi_core::{Proxy, ShadeParams, ShadingTables};
 use proxygi_scene::layers::FrameLayers;
 use proxygi_scene::receiver_mesh::ReceiverMesh;
 
-use crate::accumulate::gpu_data::{
-    indirect_operator_constant, GpuLighting, GpuParams, GpuProxy, INDIRECT_OPERATOR,
-};
-use crate::accumulate::gpu_tables::GpuShadingTables;
-use crate::accumulate::{globals_layout, shader, AccumulationMode};
+use crate::accumulate::gpu_data::GpuParams;
+use crate::accumulate::variants::PerOperator;
+use crate::accumulate::{shader, AccumulationMode};
 use crate::error::{scoped, RenderError};
 use crate::readback;
 use crate::receivers::DEPTH_FORMAT;
+use crate::shading_inputs::ShadingInputs;
 use crate::timing::PassTimer;
 use crate::view::FrameView;
 
@@ -121,20 +120,14 @@ struct MeshBuffers {
 /// The vertex-based baseline: pipelines, the receiver mesh, its per-vertex shading and the
 /// rasterized layers of the latest frame.
 pub struct VertexBaseline {
-    globals_layout: wgpu::BindGroupLayout,
-    globals: wgpu::BindGroup,
-    params_buffer: wgpu::Buffer,
-    lighting_buffer: wgpu::Buffer,
-    tables: GpuShadingTables,
-    proxies: wgpu::Buffer,
-    proxy_capacity: u64,
+    inputs: ShadingInputs,
     params: ShadeParams,
     mesh: MeshBuffers,
     mesh_group: wgpu::BindGroup,
     module: wgpu::ShaderModule,
     shade_layout: wgpu::PipelineLayout,
     /// The per-vertex shading pipeline per indirect operator, built on first use.
-    shade_pipelines: [Option<wgpu::ComputePipeline>; 4],
+    shade_pipelines: PerOperator<wgpu::ComputePipeline>,
     raster_pipeline: wgpu::RenderPipeline,
     targets: Targets,
     timer: PassTimer,
@@ -157,15 +150,6 @@ fn storage_entry(
 fn storage_limit(device: &wgpu::Device) -> u64 {
     let limits = device.limits();
     limits.max_storage_buffer_binding_size.min(limits.max_buffer_size)
-}
-
-fn proxy_buffer(device: &wgpu::Device, capacity: u64) -> wgpu::Buffer {
-    device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("vertex_baseline::proxies"),
-        size: capacity * std::mem::size_of::<GpuProxy>() as u64,
-        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    })
 }
 
 impl VertexBaseline {
@@ -214,7 +198,9 @@ impl VertexBaseline {
         let compute = wgpu::ShaderStages::COMPUTE;
         let read_only = wgpu::BufferBindingType::Storage { read_only: true };
         // The accumulation's group 0: the same `common.wgsl` bindings.
-        let globals_layout = globals_layout(device);
+        let mut inputs = ShadingInputs::new(device, queue, tables, params);
+        inputs.set_params(queue, params, lighting);
+        let globals_layout = inputs.layout();
         let mesh_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("vertex_baseline::mesh_layout"),
             entries: &[
@@ -223,29 +209,6 @@ impl VertexBaseline {
                 storage_entry(2, compute, wgpu::BufferBindingType::Storage { read_only: false }),
             ],
         });
-        let uniform = |label, size| {
-            device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size,
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            })
-        };
-        let params_buffer = uniform("vertex_baseline::params", std::mem::size_of::<GpuParams>() as u64);
-        let lighting_buffer = uniform("vertex_baseline::lighting", std::mem::size_of::<GpuLighting>() as u64);
-        queue.write_buffer(&lighting_buffer, 0, bytemuck::bytes_of(&GpuLighting::from(lighting)));
-        let tables = GpuShadingTables::new(device, queue, tables, params);
-        let proxy_capacity = 64;
-        let proxies = proxy_buffer(device, proxy_capacity);
-        let globals = Self::globals_bind_group(
-            device,
-            &globals_layout,
-            &params_buffer,
-            &lighting_buffer,
-            tables.buffer(),
-            &proxies,
-        );
-
         let vec4s = |label, values: &[Vec3], w: f32, usage| {
             let data: Vec<[f32; 4]> = values.iter().map(|v| v.extend(w).to_array()).collect();
             device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -292,53 +255,22 @@ impl VertexBaseline {
         });
         let shade_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("vertex_baseline::shade_layout"),
-            bind_group_layouts: &[Some(&globals_layout), Some(&mesh_layout)],
+            bind_group_layouts: &[Some(globals_layout), Some(&mesh_layout)],
             immediate_size: 0,
         });
-        let raster_pipeline = Self::raster_pipeline(device, &module, &globals_layout);
+        let raster_pipeline = Self::raster_pipeline(device, &module, globals_layout);
         Self {
-            globals_layout,
-            globals,
-            params_buffer,
-            lighting_buffer,
-            tables,
-            proxies,
-            proxy_capacity,
+            inputs,
             params: *params,
             mesh: buffers,
             mesh_group,
             module,
             shade_layout,
-            shade_pipelines: [None, None, None, None],
+            shade_pipelines: PerOperator::default(),
             raster_pipeline,
             targets: Targets::new(device, size),
             timer: PassTimer::new(device, queue),
         }
-    }
-
-    /// Builds the shading pipeline of the current operator unless it exists; returns its slot.
-    fn ensure_shade_pipeline(&mut self, device: &wgpu::Device, op: IndirectOperator) -> usize {
-        let value = indirect_operator_constant(op);
-        // The constant is 0..=3 by construction.
-        let slot = value as usize;
-        if self.shade_pipelines[slot].is_none() {
-            let constants = [(INDIRECT_OPERATOR, value)];
-            self.shade_pipelines[slot] = Some(crate::gpu::create_compute_pipeline(
-                device,
-                &wgpu::ComputePipelineDescriptor {
-                    label: Some("vertex_baseline::shade_pipeline"),
-                    layout: Some(&self.shade_layout),
-                    module: &self.module,
-                    entry_point: Some("shade_vertices"),
-                    compilation_options: wgpu::PipelineCompilationOptions {
-                        constants: &constants,
-                        ..Default::default()
-                    },
-                    cache: None,
-                },
-            ));
-        }
-        slot
     }
 
     fn raster_pipeline(
@@ -413,31 +345,10 @@ impl VertexBaseline {
         )
     }
 
-    fn globals_bind_group(
-        device: &wgpu::Device,
-        layout: &wgpu::BindGroupLayout,
-        params: &wgpu::Buffer,
-        lighting: &wgpu::Buffer,
-        tables: &wgpu::Buffer,
-        proxies: &wgpu::Buffer,
-    ) -> wgpu::BindGroup {
-        device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("vertex_baseline::globals"),
-            layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: lighting.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: tables.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 3, resource: proxies.as_entire_binding() },
-            ],
-        })
-    }
-
     /// New parameters and lighting; the tables are re-clamped and re-uploaded when the
     /// clamping changes.
     pub fn set_params(&mut self, queue: &wgpu::Queue, params: &ShadeParams, lighting: &Lighting) {
-        self.tables.update(queue, params);
-        queue.write_buffer(&self.lighting_buffer, 0, bytemuck::bytes_of(&GpuLighting::from(lighting)));
+        self.inputs.set_params(queue, params, lighting);
         self.params = *params;
     }
 
@@ -445,7 +356,7 @@ impl VertexBaseline {
     /// reference must shade with to match.
     #[must_use]
     pub fn shading_tables(&self) -> &ShadingTables {
-        self.tables.clamped()
+        self.inputs.shading_tables()
     }
 
     /// Vertices shaded per frame.
@@ -459,7 +370,7 @@ impl VertexBaseline {
     /// with [`Self::wait_timings`].
     ///
     /// # Errors
-    /// [`RenderError::TooLarge`] for a proxy list beyond one storage binding, and
+    /// [`RenderError::TooManyProxies`] for a proxy list beyond one storage binding, and
     /// [`RenderError::Device`] for GPU errors.
     pub fn render(
         &mut self,
@@ -468,60 +379,46 @@ impl VertexBaseline {
         proxies: &[Proxy],
         view: &FrameView,
     ) -> Result<(), RenderError> {
-        let stride = std::mem::size_of::<GpuProxy>() as u64;
-        let limit = storage_limit(device);
-        let count = proxies.len() as u64;
-        if count * stride > limit {
-            return Err(RenderError::TooLarge { what: "the proxy list", bytes: count * stride, max: limit });
-        }
         scoped(device, "rendering the vertex baseline", || {
+            let count = self.inputs.upload_proxies(device, queue, proxies)?;
             if view.size != self.targets.size {
                 self.targets = Targets::new(device, view.size);
             }
-            if count > self.proxy_capacity {
-                self.proxy_capacity = count.next_power_of_two();
-                self.proxies = proxy_buffer(device, self.proxy_capacity);
-                self.globals = Self::globals_bind_group(
-                    device,
-                    &self.globals_layout,
-                    &self.params_buffer,
-                    &self.lighting_buffer,
-                    self.tables.buffer(),
-                    &self.proxies,
-                );
-            }
-            let gpu: Vec<GpuProxy> = proxies.iter().map(GpuProxy::from).collect();
-            queue.write_buffer(&self.proxies, 0, bytemuck::cast_slice(&gpu));
-            // `count * 32` fits a storage binding, so `count` fits u32.
-            let params = GpuParams::new(
-                &self.params,
-                &AccumulationMode::default(),
-                view.clip_from_world,
-                count as u32,
-                1,
-            );
-            queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&params));
+            let params =
+                GpuParams::new(&self.params, &AccumulationMode::default(), view.clip_from_world, count, 1);
+            self.inputs.write_params(queue, &params);
             let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("vertex_baseline::frame"),
             });
-            let slot = self.ensure_shade_pipeline(device, self.params.indirect);
-            self.encode(&mut encoder, slot);
+            self.encode(device, &mut encoder);
             self.timer.resolve(&mut encoder);
             queue.submit([encoder.finish()]);
             Ok(())
         })
     }
 
-    fn encode(&mut self, encoder: &mut wgpu::CommandEncoder, slot: usize) {
+    fn encode(&mut self, device: &wgpu::Device, encoder: &mut wgpu::CommandEncoder) {
+        let (layout, module) = (&self.shade_layout, &self.module);
+        let pipeline = self.shade_pipelines.get(self.params.indirect, |constants| {
+            crate::gpu::create_compute_pipeline(
+                device,
+                &wgpu::ComputePipelineDescriptor {
+                    label: Some("vertex_baseline::shade_pipeline"),
+                    layout: Some(layout),
+                    module,
+                    entry_point: Some("shade_vertices"),
+                    compilation_options: wgpu::PipelineCompilationOptions { constants, ..Default::default() },
+                    cache: None,
+                },
+            )
+        });
         {
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some("vertex.shade"),
                 timestamp_writes: self.timer.compute_writes("vertex.shade"),
             });
-            if let Some(pipeline) = &self.shade_pipelines[slot] {
-                pass.set_pipeline(pipeline);
-            }
-            pass.set_bind_group(0, &self.globals, &[]);
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, self.inputs.bind_group(), &[]);
             pass.set_bind_group(1, &self.mesh_group, &[]);
             pass.dispatch_workgroups(self.mesh.vertex_count.div_ceil(WORKGROUP), 1, 1);
         }
@@ -553,7 +450,7 @@ impl VertexBaseline {
             multiview_mask: None,
         });
         pass.set_pipeline(&self.raster_pipeline);
-        pass.set_bind_group(0, &self.globals, &[]);
+        pass.set_bind_group(0, self.inputs.bind_group(), &[]);
         pass.set_vertex_buffer(0, self.mesh.positions.slice(..));
         pass.set_vertex_buffer(1, self.mesh.normals.slice(..));
         pass.set_vertex_buffer(2, self.mesh.albedo.slice(..));

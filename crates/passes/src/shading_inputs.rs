@@ -1,0 +1,174 @@
+//! The inputs every shading method binds as group 0 (`accumulate/common.wgsl`): the
+//! technique's parameters, the lighting, the smoothly clamped shading tables and the proxy
+//! list, with the bind group over them. One home for PG07's raster splatting, the tiled
+//! accumulation, the reshade fallback and the vertex baseline.
+
+use proxygi_core::shader::Lighting;
+use proxygi_core::{Proxy, ShadeParams, ShadingTables};
+
+use crate::accumulate::gpu_data::{GpuLighting, GpuParams, GpuProxy};
+use crate::accumulate::gpu_tables::GpuShadingTables;
+use crate::error::RenderError;
+
+/// Group 0's layout: `params`, `lighting`, `shading_tables`, `proxies` (`common.wgsl`).
+fn layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+    let entry = |binding, visibility, ty| wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None },
+        count: None,
+    };
+    let storage = wgpu::BufferBindingType::Storage { read_only: true };
+    // Storage buffers stay out of the vertex stage (the splats read proxies as instances).
+    let per_pixel = wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE;
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("shading_inputs::layout"),
+        entries: &[
+            entry(0, wgpu::ShaderStages::VERTEX | per_pixel, wgpu::BufferBindingType::Uniform),
+            entry(1, per_pixel, wgpu::BufferBindingType::Uniform),
+            entry(2, per_pixel, storage),
+            entry(3, per_pixel, storage),
+        ],
+    })
+}
+
+/// The proxy list on the GPU (storage buffer and splat instance buffer), grown as needed.
+#[derive(Debug)]
+struct ProxyBuffer {
+    buffer: wgpu::Buffer,
+    capacity: u64,
+}
+
+impl ProxyBuffer {
+    fn new(device: &wgpu::Device, capacity: u64) -> Self {
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("shading_inputs::proxies"),
+            size: capacity * std::mem::size_of::<GpuProxy>() as u64,
+            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Self { buffer, capacity }
+    }
+}
+
+/// Group 0 of every shading pass and the buffers behind it.
+#[derive(Debug)]
+pub(crate) struct ShadingInputs {
+    layout: wgpu::BindGroupLayout,
+    bind_group: wgpu::BindGroup,
+    params: wgpu::Buffer,
+    lighting: wgpu::Buffer,
+    tables: GpuShadingTables,
+    proxies: ProxyBuffer,
+}
+
+impl ShadingInputs {
+    /// The buffers for `tables` (unclamped, as `proxygi_tables::generate` makes them;
+    /// smoothly clamped here for `params`), zero lighting and room for 64 proxies.
+    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, tables: &ShadingTables, params: &ShadeParams) -> Self {
+        let uniform = |label, size| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        };
+        let layout = layout(device);
+        let params_buffer = uniform("shading_inputs::params", std::mem::size_of::<GpuParams>() as u64);
+        let lighting = uniform("shading_inputs::lighting", std::mem::size_of::<GpuLighting>() as u64);
+        let tables = GpuShadingTables::new(device, queue, tables, params);
+        let proxies = ProxyBuffer::new(device, 64);
+        let bind_group = bind_group(device, &layout, &params_buffer, &lighting, &tables, &proxies);
+        Self { layout, bind_group, params: params_buffer, lighting, tables, proxies }
+    }
+
+    /// Group 0's layout, for the passes' pipeline layouts.
+    pub fn layout(&self) -> &wgpu::BindGroupLayout {
+        &self.layout
+    }
+
+    /// Group 0.
+    pub fn bind_group(&self) -> &wgpu::BindGroup {
+        &self.bind_group
+    }
+
+    /// The proxy list (also the splats' instance buffer).
+    pub fn proxy_buffer(&self) -> &wgpu::Buffer {
+        &self.proxies.buffer
+    }
+
+    /// New parameters and lighting: the tables are re-clamped and re-uploaded only when
+    /// `eta_shadow`, `eta_indirect` or `smooth_clamp` changed.
+    pub fn set_params(&mut self, queue: &wgpu::Queue, params: &ShadeParams, lighting: &Lighting) {
+        self.tables.update(queue, params);
+        queue.write_buffer(&self.lighting, 0, bytemuck::bytes_of(&GpuLighting::from(lighting)));
+    }
+
+    /// The frame's `Params` uniform.
+    pub fn write_params(&self, queue: &wgpu::Queue, params: &GpuParams) {
+        queue.write_buffer(&self.params, 0, bytemuck::bytes_of(params));
+    }
+
+    /// Uploads the proxies, growing the buffer (and rebuilding the bind group) when needed;
+    /// returns their count.
+    ///
+    /// # Errors
+    /// [`RenderError::TooManyProxies`] when they do not fit one storage binding.
+    pub fn upload_proxies(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        proxies: &[Proxy],
+    ) -> Result<u32, RenderError> {
+        let stride = std::mem::size_of::<GpuProxy>() as u64;
+        let limits = device.limits();
+        let max = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size) / stride;
+        let count = proxies.len() as u64;
+        if count > max {
+            return Err(RenderError::TooManyProxies { count: proxies.len(), max });
+        }
+        if count > self.proxies.capacity {
+            self.proxies = ProxyBuffer::new(device, count.next_power_of_two().min(max));
+            self.bind_group =
+                bind_group(device, &self.layout, &self.params, &self.lighting, &self.tables, &self.proxies);
+        }
+        if !proxies.is_empty() {
+            let gpu: Vec<GpuProxy> = proxies.iter().map(GpuProxy::from).collect();
+            queue.write_buffer(&self.proxies.buffer, 0, bytemuck::cast_slice(&gpu));
+        }
+        // `count <= max`, and `max` fits u32 for every real device; saturate regardless.
+        Ok(u32::try_from(count).unwrap_or(u32::MAX))
+    }
+
+    /// The tables on the GPU (smoothly clamped for the current parameters): the ones a CPU
+    /// reference must shade with to match the passes.
+    pub fn shading_tables(&self) -> &ShadingTables {
+        self.tables.clamped()
+    }
+
+    /// How many times the tables were uploaded (1 plus one per change of the clamping).
+    pub fn table_uploads(&self) -> u32 {
+        self.tables.uploads()
+    }
+}
+
+fn bind_group(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    params: &wgpu::Buffer,
+    lighting: &wgpu::Buffer,
+    tables: &GpuShadingTables,
+    proxies: &ProxyBuffer,
+) -> wgpu::BindGroup {
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("shading_inputs::bind_group"),
+        layout,
+        entries: &[
+            wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 1, resource: lighting.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 2, resource: tables.buffer().as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 3, resource: proxies.buffer.as_entire_binding() },
+        ],
+    })
+}
