@@ -125,6 +125,28 @@ pub fn describe(info: &wgpu::AdapterInfo) -> String {
     format!("{} on {:?}", info.name, info.backend)
 }
 
+/// A single-level, single-sample 2D texture of `size` texels.
+#[must_use]
+pub fn texture_2d(
+    device: &wgpu::Device,
+    label: &str,
+    size: glam::UVec2,
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+    view_formats: &[wgpu::TextureFormat],
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d { width: size.x, height: size.y, depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage,
+        view_formats,
+    })
+}
+
 /// GPU bytes of `texture` (all mips and layers; block-compressed formats by block).
 #[must_use]
 pub fn texture_bytes(texture: &wgpu::Texture) -> u64 {

@@ -65,7 +65,12 @@ pub(crate) struct ShadingInputs {
 impl ShadingInputs {
     /// The buffers for `tables` (unclamped, as `proxygi_tables::generate` makes them;
     /// smoothly clamped here for `params`), zero lighting and room for 64 proxies.
-    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, tables: &ShadingTables, params: &ShadeParams) -> Self {
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        tables: &ShadingTables,
+        params: &ShadeParams,
+    ) -> Self {
         let uniform = |label, size| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),

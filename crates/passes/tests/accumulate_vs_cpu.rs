@@ -15,6 +15,8 @@
 //! magnitude (logs of many overlapping proxies grow large, and f32 sums keep relative, not
 //! absolute, accuracy).
 
+mod common;
+
 use std::sync::OnceLock;
 
 use glam::{Mat4, UVec2, Vec2, Vec3, Vec4};
@@ -36,11 +38,7 @@ const SHADE_TOL: f32 = 1e-3;
 
 fn gpu() -> &'static Gpu {
     static GPU: OnceLock<Gpu> = OnceLock::new();
-    GPU.get_or_init(|| {
-        Gpu::new_headless().unwrap_or_else(|e| {
-            panic!("no usable GPU adapter: {e}; install `mesa-vulkan-drivers libvulkan1` (lavapipe)")
-        })
-    })
+    GPU.get_or_init(common::gpu)
 }
 
 fn base_tables() -> &'static ShadingTables {
@@ -191,57 +189,6 @@ fn receiver_targets(
     write_texture(&gpu.queue, &targets.position, size, &position);
     write_texture(&gpu.queue, &targets.normal_depth, size, &normal_depth);
     targets
-}
-
-/// Reads a float texture (`Rgba32Float` or `R32Float`) back as 4 floats per texel.
-fn read_texture(gpu: &Gpu, texture: &wgpu::Texture) -> Vec<[f32; 4]> {
-    let (w, h) = (texture.width(), texture.height());
-    let channels = match texture.format() {
-        wgpu::TextureFormat::R32Float => 1,
-        wgpu::TextureFormat::Rgba32Float => 4,
-        other => panic!("unexpected format {other:?}"),
-    };
-    let row = (w * 4 * channels).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
-    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("test::readback"),
-        size: u64::from(row * h),
-        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-        mapped_at_creation: false,
-    });
-    let mut encoder =
-        gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("test::readback") });
-    encoder.copy_texture_to_buffer(
-        wgpu::TexelCopyTextureInfo {
-            texture,
-            mip_level: 0,
-            origin: wgpu::Origin3d::ZERO,
-            aspect: wgpu::TextureAspect::All,
-        },
-        wgpu::TexelCopyBufferInfo {
-            buffer: &buffer,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(row),
-                rows_per_image: Some(h),
-            },
-        },
-        wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-    );
-    gpu.queue.submit([encoder.finish()]);
-    buffer.slice(..).map_async(wgpu::MapMode::Read, |r| r.expect("mapping the read-back buffer"));
-    gpu.device.poll(wgpu::PollType::wait_indefinitely()).expect("poll");
-    let data = buffer.slice(..).get_mapped_range().expect("mapped range");
-    let floats: &[f32] = bytemuck::cast_slice(&data);
-    let mut out = Vec::with_capacity((w * h) as usize);
-    for j in 0..h {
-        for i in 0..w {
-            let base = (j * row / 4 + i * channels) as usize;
-            let mut t = [0.0; 4];
-            t[..channels as usize].copy_from_slice(&floats[base..base + channels as usize]);
-            out.push(t);
-        }
-    }
-    out
 }
 
 /// A positive lighting environment with energy in every band: a strong constant, a lobe
@@ -431,11 +378,14 @@ fn run(run: &Run<'_>) -> Readback {
             }
         }
     }
-    let buffers =
-        acc.buffers().into_iter().map(|b| (b.name.clone(), read_texture(gpu, &b.texture))).collect();
+    let buffers = acc
+        .buffers()
+        .into_iter()
+        .map(|b| (b.name.clone(), common::read_float_texture(gpu, &b.texture)))
+        .collect();
     let outputs = acc.outputs();
-    let direct = read_texture(gpu, outputs.direct.texture());
-    let indirect = read_texture(gpu, outputs.indirect.texture());
+    let direct = common::read_float_texture(gpu, outputs.direct.texture());
+    let indirect = common::read_float_texture(gpu, outputs.indirect.texture());
     if let Some(error) = pollster::block_on(scope.pop()) {
         panic!("wgpu validation error: {error:?}");
     }

@@ -129,24 +129,6 @@ impl Frame {
     }
 }
 
-fn read_texture(texture: &wgpu::Texture) -> Vec<[f32; 4]> {
-    let gpu = gpu();
-    match texture.format() {
-        wgpu::TextureFormat::Rgba32Float => {
-            readback::read_rgba32f(&gpu.device, &gpu.queue, texture, "a buffer")
-                .unwrap()
-                .into_iter()
-                .map(|v| v.to_array())
-                .collect()
-        }
-        wgpu::TextureFormat::R32Float => {
-            let bytes = readback::read_texture_bytes(&gpu.device, &gpu.queue, texture, "a buffer").unwrap();
-            bytemuck::pod_collect_to_vec::<u8, f32>(&bytes).into_iter().map(|v| [v, 0.0, 0.0, 0.0]).collect()
-        }
-        other => panic!("unexpected format {other:?}"),
-    }
-}
-
 /// Renders two frames (the first builds the pipelines) with `accumulation` and reads back the
 /// coarse samples and, when `capture`, every intermediate texture.
 fn run(
@@ -197,7 +179,7 @@ fn run(
         .buffers()
         .into_iter()
         .filter(|b| capture && INTERMEDIATES.contains(&b.name.as_str()))
-        .map(|b| (b.name.clone(), read_texture(&b.texture)))
+        .map(|b| (b.name.clone(), common::read_float_texture(gpu, &b.texture)))
         .collect();
     let samples = acc.read_coarse_samples(&gpu.device, &gpu.queue).expect("coarse samples");
     if let Some(error) = pollster::block_on(scope.pop()) {

@@ -73,19 +73,11 @@ impl CompositeTargets {
     /// Allocates both targets.
     #[must_use]
     pub fn new(device: &wgpu::Device, size: UVec2) -> Self {
+        let usage = wgpu::TextureUsages::STORAGE_BINDING
+            | wgpu::TextureUsages::TEXTURE_BINDING
+            | wgpu::TextureUsages::COPY_SRC;
         let make = |label, format, view_formats: &[wgpu::TextureFormat]| {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size: wgpu::Extent3d { width: size.x, height: size.y, depth_or_array_layers: 1 },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage: wgpu::TextureUsages::STORAGE_BINDING
-                    | wgpu::TextureUsages::TEXTURE_BINDING
-                    | wgpu::TextureUsages::COPY_SRC,
-                view_formats,
-            })
+            crate::gpu::texture_2d(device, label, size, format, usage, view_formats)
         };
         let beauty = make("composite.beauty", BEAUTY_FORMAT, &[]);
         let display = make("composite.display", DISPLAY_FORMAT, &[DISPLAY_VIEW_FORMAT]);

@@ -106,16 +106,7 @@ impl ReceiverTargets {
         // The coarse set may be reduced from the display set by a compute pass.
         let receiver_usage = colour_usage | wgpu::TextureUsages::STORAGE_BINDING;
         let make = |what: &str, format, usage| {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(&format!("{name}.{what}")),
-                size: wgpu::Extent3d { width: size.x, height: size.y, depth_or_array_layers: 1 },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage,
-                view_formats: &[],
-            })
+            crate::gpu::texture_2d(device, &format!("{name}.{what}"), size, format, usage, &[])
         };
         let position = make("position", RECEIVER_FORMAT, receiver_usage);
         let normal_depth = make("normal_depth", RECEIVER_FORMAT, receiver_usage);

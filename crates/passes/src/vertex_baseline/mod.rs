@@ -84,18 +84,8 @@ struct Targets {
 
 impl Targets {
     fn new(device: &wgpu::Device, size: UVec2) -> Self {
-        let make = |label: &str, format, usage| {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size: wgpu::Extent3d { width: size.x, height: size.y, depth_or_array_layers: 1 },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage,
-                view_formats: &[],
-            })
-        };
+        let make =
+            |label: &str, format, usage| crate::gpu::texture_2d(device, label, size, format, usage, &[]);
         let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
         let colour = ["direct", "indirect", "position", "normal"]
             .map(|name| make(&format!("vertex_baseline.{name}"), FORMAT, usage));

@@ -69,3 +69,28 @@ pub fn rasterize(gpu: &Gpu, scene: &proxygi_scene::Scene, size: glam::UVec2, sca
     queue.submit([encoder.finish()]);
     Receivers { display, coarse, view }
 }
+
+/// Reads a float texture (`Rgba32Float` or `R32Float`) back as 4 floats per texel (`R32Float`
+/// padded with zeros).
+///
+/// # Panics
+/// On another format or a failed read-back.
+
+pub fn read_float_texture(gpu: &Gpu, texture: &wgpu::Texture) -> Vec<[f32; 4]> {
+    use proxygi_passes::readback;
+    match texture.format() {
+        wgpu::TextureFormat::Rgba32Float => {
+            readback::read_rgba32f(&gpu.device, &gpu.queue, texture, "a buffer")
+                .expect("read-back")
+                .into_iter()
+                .map(|v| v.to_array())
+                .collect()
+        }
+        wgpu::TextureFormat::R32Float => {
+            let bytes = readback::read_texture_bytes(&gpu.device, &gpu.queue, texture, "a buffer")
+                .expect("read-back");
+            bytemuck::pod_collect_to_vec::<u8, f32>(&bytes).into_iter().map(|v| [v, 0.0, 0.0, 0.0]).collect()
+        }
+        other => panic!("unexpected format {other:?}"),
+    }
+}

@@ -43,6 +43,17 @@ fn load_tap(texel: vec2<i32>) -> CoarseTap {
     return CoarseTap(sample_exitance(s), sample_indirect(s), normal_depth.xyz, normal_depth.w);
 }
 
+// The normals and depths (xyz = N_i, w = z_i) of block b's four taps.
+fn block_normal_depths(b: vec2<i32>) -> array<vec4<f32>, 4> {
+    let t = block_texels(b);
+    return array<vec4<f32>, 4>(
+        textureLoad(coarse_normal_depth, t[0], 0),
+        textureLoad(coarse_normal_depth, t[1], 0),
+        textureLoad(coarse_normal_depth, t[2], 0),
+        textureLoad(coarse_normal_depth, t[3], 0),
+    );
+}
+
 // x^32 by five squarings (pow(0, 32) is undefined in WGSL).
 fn pow32(x: f32) -> f32 {
     let x2 = x * x;

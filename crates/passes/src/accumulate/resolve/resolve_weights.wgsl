@@ -12,12 +12,7 @@ fn resolve_weights(@builtin(global_invocation_id) id: vec3<u32>) {
     let pixel = min(vec2<i32>(id.xy), display - 1);
     let u = (vec2<f32>(pixel) + 0.5) / f32(k) - 0.5;
     let b = vec2<i32>(floor(u));
-    let texels = block_texels(b);
-    let t0 = load_tap(texels[0]);
-    let t1 = load_tap(texels[1]);
-    let t2 = load_tap(texels[2]);
-    let t3 = load_tap(texels[3]);
-    let nz = array<vec4<f32>, 4>(vec4<f32>(t0.n, t0.z), vec4<f32>(t1.n, t1.z), vec4<f32>(t2.n, t2.z), vec4<f32>(t3.n, t3.z));
+    let nz = block_normal_depths(b);
     let normal_depth = textureLoad(display_normal_depth, pixel, 0);
     let receiver = is_receiver(normal_depth);
     let f = clamp(u - vec2<f32>(b), vec2<f32>(0.0), vec2<f32>(1.0));
