@@ -76,23 +76,74 @@ fn bench_quick_json_has_the_documented_shape() {
         let passes = run["passes_ms"].as_object().expect("passes_ms is an object");
         assert!(!passes.is_empty() && passes.values().all(finite), "{run}");
     }
-    // Receiver scales 1, 2, 4, 8 at one display size.
+    for run in runs {
+        assert!(["raster", "tiled"].contains(&run["accumulation"].as_str().unwrap_or("")), "{run}");
+        assert!(finite(&run["wall_ms_median"]), "{run}");
+    }
+    // Receiver scales 1, 2, 4, 8 at one display size, each with both accumulations.
     let first = &runs[0];
-    let scales: Vec<u64> = runs
-        .iter()
-        .filter(|r| {
-            r["width"] == first["width"] && r["height"] == first["height"] && r["sweep"] == "receiver_scale"
-        })
-        .filter_map(|r| r["receiver_scale"].as_u64())
-        .collect();
-    assert_eq!(scales, [1, 2, 4, 8]);
-    let proxies: Vec<u64> =
-        runs.iter().filter(|r| r["sweep"] == "proxies").filter_map(|r| r["proxies"].as_u64()).collect();
-    assert!(proxies.len() >= 2 && proxies.windows(2).all(|w| w[0] < w[1]), "{proxies:?}");
+    for method in ["raster", "tiled"] {
+        let scales: Vec<u64> = runs
+            .iter()
+            .filter(|r| {
+                r["width"] == first["width"]
+                    && r["height"] == first["height"]
+                    && r["sweep"] == "receiver_scale"
+                    && r["accumulation"] == method
+            })
+            .filter_map(|r| r["receiver_scale"].as_u64())
+            .collect();
+        assert_eq!(scales, [1, 2, 4, 8], "{method}");
+        let proxies: Vec<u64> = runs
+            .iter()
+            .filter(|r| r["sweep"] == "proxies" && r["accumulation"] == method)
+            .filter_map(|r| r["proxies"].as_u64())
+            .collect();
+        assert!(proxies.len() >= 2 && proxies.windows(2).all(|w| w[0] < w[1]), "{method}: {proxies:?}");
+        assert!(proxies.last().is_some_and(|&n| n >= 2000), "{method}: {proxies:?}");
+        assert!(
+            runs.iter().any(|r| r["sweep"] == "crowd" && r["accumulation"] == method),
+            "no {method} crowd run"
+        );
+    }
     let v = &doc["vertex_baseline"];
     assert!(v["vertices"].as_u64().is_some_and(|n| n > 1000), "{v}");
     assert!(
-        finite(&v["frame_ms_median"]) && finite(&v["image_space_frame_ms_median"]) && finite(&v["speedup"]),
+        finite(&v["frame_ms_median"])
+            && finite(&v["wall_ms_median"])
+            && finite(&v["image_space_frame_ms_median"])
+            && finite(&v["image_space_wall_ms_median"])
+            && finite(&v["speedup"]),
         "{v}"
     );
+    let a = &doc["accumulation_comparison"];
+    for key in ["width", "height", "proxies"] {
+        assert!(a[key].as_u64().is_some_and(|n| n > 0), "accumulation_comparison lacks {key}: {a}");
+    }
+    assert_eq!(a["receiver_scale"].as_u64(), Some(1), "{a}");
+    for key in ["raster_ms_median", "tiled_ms_median", "speedup"] {
+        assert!(finite(&a[key]), "accumulation_comparison.{key}: {a}");
+    }
+    let c = &doc["crowd"];
+    assert_eq!(c["mannequins"].as_u64(), Some(20), "{c}");
+    for key in ["raster_ms_median", "tiled_ms_median", "raster_fps", "tiled_fps"] {
+        assert!(finite(&c[key]), "crowd.{key}: {c}");
+    }
+    let ratios = doc["ratios"].as_object().expect("ratios is an object");
+    assert!(
+        ["raster", "tiled"].contains(&ratios["default_accumulation"].as_str().unwrap_or("")),
+        "{ratios:?}"
+    );
+    for key in [
+        "k4_speedup_over_k1_raster",
+        "k4_speedup_over_k1_tiled",
+        "k4_speedup_over_k1_default",
+        "image_space_k4_speedup_over_vertex",
+        "tiled_speedup_over_raster_accumulation",
+        "proxies_2000_over_10_time_ratio_k4_raster",
+        "proxies_2000_over_10_time_ratio_k4_tiled",
+        "proxies_2000_over_10_time_ratio_k4_default",
+    ] {
+        assert!(ratios.get(key).is_some_and(finite), "ratios.{key}: {ratios:?}");
+    }
 }

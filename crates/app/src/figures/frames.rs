@@ -9,11 +9,18 @@
 //! compute passes miss the compute work (measured: shading 60,000 vertices against 33 proxies
 //! adds about 250 ms of wall time and nothing to its pass's timestamps), so comparisons that
 //! involve compute passes need the wall time there.
+//!
+//! Besides whole frames, [`AccumulationSubject`] times the proxy accumulation alone (raster
+//! splatting or tiled compute into the coarse samples) on receivers rasterized once.
 
 use std::time::Instant;
 
 use anyhow::Context;
+use proxygi_core::ShadingTables;
+use proxygi_passes::accumulate::{Accumulation, AccumulationFrame, AccumulationMode, ProxyAccumulation};
+use proxygi_passes::composite::{CompositeFrame, CompositeSettings, CompositeTargets, EnvironmentTexture};
 use proxygi_passes::renderer::{RenderSettings, Renderer};
+use proxygi_passes::timing::PassTimer;
 use proxygi_passes::vertex_baseline::VertexBaseline;
 use proxygi_passes::view::FrameView;
 use proxygi_passes::Gpu;
@@ -155,6 +162,118 @@ impl TimedSubject for VertexSubject {
             .render(&gpu.device, &gpu.queue, &self.pose.proxies, &self.view)
             .context("rendering a vertex-baseline frame")?;
         Ok(self.baseline.wait_timings(&gpu.device))
+    }
+}
+
+/// A scene's receivers rasterized once (one frame of a renderer), and what an accumulation
+/// frame reads beside them, for [`AccumulationSubject`]s to accumulate into again and again.
+pub struct ReceiverSnapshot {
+    renderer: Renderer,
+    settings: RenderSettings,
+    pose: ScenePose,
+    view: FrameView,
+    environment: EnvironmentTexture,
+    targets: CompositeTargets,
+    composite: CompositeSettings,
+}
+
+impl ReceiverSnapshot {
+    /// Renders one frame of `scene` at its own time with `settings` and keeps its receivers.
+    ///
+    /// # Errors
+    /// Renderer creation, the camera or the frame fails.
+    pub fn new(gpu: &Gpu, scene: &Scene, settings: &RenderSettings) -> anyhow::Result<Self> {
+        let (device, queue) = (&gpu.device, &gpu.queue);
+        let mut renderer = Renderer::new(device, queue, scene, settings).context("creating the renderer")?;
+        let pose = scene.pose_at(scene.time);
+        renderer.render(device, queue, &pose, &scene.camera).context("rasterizing the receivers")?;
+        renderer.wait_timings(device);
+        Ok(Self {
+            view: FrameView::new(&scene.camera, settings.size()).context("the scene camera")?,
+            environment: EnvironmentTexture::new(device, queue, &scene.environment),
+            targets: CompositeTargets::new(device, settings.size()),
+            composite: CompositeSettings {
+                exposure_ev: settings.exposure,
+                env_intensity: settings.env_intensity,
+                env_rotation_deg: settings.env_rotation_deg,
+                show_background: settings.show_background,
+            },
+            renderer,
+            settings: *settings,
+            pose,
+        })
+    }
+
+    /// The proxies accumulated.
+    #[must_use]
+    pub fn proxies(&self) -> usize {
+        self.pose.proxies.len()
+    }
+
+    /// The settings of the frame the receivers come from.
+    #[must_use]
+    pub fn settings(&self) -> &RenderSettings {
+        &self.settings
+    }
+}
+
+/// The accumulation passes alone ([`ProxyAccumulation::encode_coarse`]: the raster splats,
+/// exponentiation and coarse shading, or the tiled pass) into a snapshot's receivers: a frame
+/// encodes them, submits, and waits for their timestamps.
+pub struct AccumulationSubject<'s> {
+    snapshot: &'s ReceiverSnapshot,
+    accumulation: ProxyAccumulation,
+    timer: PassTimer,
+}
+
+impl<'s> AccumulationSubject<'s> {
+    /// `method` accumulating into `snapshot`'s receivers with its settings' parameters;
+    /// `tables` are the unclamped shading tables (`proxygi_tables::generate`).
+    #[must_use]
+    pub fn new(
+        gpu: &Gpu,
+        snapshot: &'s ReceiverSnapshot,
+        tables: &ShadingTables,
+        method: Accumulation,
+    ) -> Self {
+        let (device, queue) = (&gpu.device, &gpu.queue);
+        let settings = &snapshot.settings;
+        let mut accumulation = ProxyAccumulation::new(device, queue, tables);
+        let renderer = &snapshot.renderer;
+        accumulation.resize(device, renderer.coarse_receivers().size, renderer.display_receivers().size);
+        let mode = AccumulationMode {
+            accumulation: method,
+            ..AccumulationMode::new(settings.upsample, settings.fallback)
+        };
+        accumulation.set_params(device, queue, &settings.params, renderer.lighting(), &mode);
+        Self { snapshot, accumulation, timer: PassTimer::new(device, queue) }
+    }
+}
+
+impl TimedSubject for AccumulationSubject<'_> {
+    fn frame(&mut self, gpu: &Gpu) -> anyhow::Result<Vec<(String, f64)>> {
+        let (device, queue) = (&gpu.device, &gpu.queue);
+        let s = self.snapshot;
+        let frame = AccumulationFrame {
+            coarse: s.renderer.coarse_receivers(),
+            display: s.renderer.display_receivers(),
+            proxies: &s.pose.proxies,
+            composite: CompositeFrame {
+                view: &s.view,
+                environment: &s.environment,
+                sh: s.renderer.lighting().sh(),
+                settings: &s.composite,
+                targets: &s.targets,
+            },
+        };
+        let mut encoder = device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("bench::accumulation") });
+        self.accumulation
+            .encode_coarse(device, queue, &mut encoder, &frame, &mut self.timer)
+            .context("encoding the accumulation passes")?;
+        self.timer.resolve(&mut encoder);
+        queue.submit([encoder.finish()]);
+        Ok(self.timer.read_ms(device))
     }
 }
 

@@ -1,25 +1,32 @@
-//! `proxygi bench`: GPU time per pass and per frame (timestamp queries; warm-up frames, then
-//! repetitions; min and median) of the image-space technique against
+//! `proxygi bench`: GPU time per pass and wall time per frame (timestamp queries; warm-up
+//! frames, then repetitions; min and median) of the image-space technique, with both
+//! accumulations (PG07's raster splatting and tiled compute) where they are compared:
 //!
 //! * the receiver ratio `k` = 1 (shading every display pixel), 2, 4, 8 at one display size
 //!   (PG07 section 6: 31, 84, 160, 176 fps at 512^2 for full, 256^2, 128^2, 64^2 receivers),
-//! * the number of proxies (crowds of mannequins, 10 to 2,000 proxies),
-//! * the expansion factor `eta`,
-//! * the display resolution,
+//!   both accumulations, with the vertex baseline in the same rounds,
+//! * the accumulation passes alone at `k = 1` (`ProxyAccumulation::encode_coarse` on
+//!   receivers rasterized once), raster against tiled,
+//! * the number of proxies (crowds of mannequins, 10 to 2,000 proxies), both accumulations,
+//! * PG07's crowd: 20 walking mannequins, both accumulations,
+//! * the expansion factor `eta` and the display resolution (the default accumulation),
 //!
 //! and the vertex-based baseline (PG07 Fig. 6) on the same device: its time per frame, the
 //! image-space method's with a 256^2 receiver buffer, and the speed ratio at equal quality
 //! (the coarsest receiver buffer whose sampling error against full-resolution shading is at
-//! most the vertex method's). Performance is measured, never asserted. Progress goes to
-//! stderr; `--json` prints one JSON document on stdout.
+//! most the vertex method's). The ratios of issue 10 close the report ([`report::Ratios`]).
+//! Performance is measured, never asserted. Progress goes to stderr; `--json` prints one
+//! JSON document on stdout.
+
+pub mod report;
 
 use std::path::Path;
 
 use anyhow::Context;
 use glam::UVec2;
 use proxygi_core::shader::Lighting;
-use proxygi_core::ShadeParams;
-use proxygi_passes::accumulate::Upsample;
+use proxygi_core::{ShadeParams, ShadingTables};
+use proxygi_passes::accumulate::{Accumulation, Upsample};
 use proxygi_passes::renderer::RenderSettings;
 use proxygi_passes::vertex_baseline::VertexBaseline;
 use proxygi_passes::view::FrameView;
@@ -29,116 +36,24 @@ use proxygi_scene::receiver_mesh::{
     build_receiver_mesh, ReceiverMesh, ReceiverMeshSpec, DEFAULT_TARGET_VERTICES,
 };
 use proxygi_scene::Scene;
-use serde::Serialize;
 
 use crate::cli::BenchArgs;
 use crate::figures::frames::{
-    time_interleaved, FrameTiming, ImageSpaceSubject, Repetitions, TimedSubject, VertexSubject,
+    time_interleaved, AccumulationSubject, FrameTiming, ImageSpaceSubject, ReceiverSnapshot, Repetitions,
+    TimedSubject, VertexSubject,
 };
 use crate::figures::metrics::{covered, ErrorSums};
-use crate::figures::scenes;
+use crate::figures::scenes::{self, MANNEQUIN_PROXIES};
+use report::{
+    accumulation_name, passes_map, print_table, AccumulationComparison, BenchReport, CrowdRun, Ratios, Run,
+    SamplingError, Speedup, VertexComparison, DISPLAY_PASSES, RATIO_PROXIES, RATIO_SCALE,
+};
 
-/// One timed configuration.
-#[derive(Clone, Debug, Serialize)]
-pub struct Run {
-    /// Which sweep it belongs to: `receiver_scale`, `receiver_scale_512`, `proxies`, `eta`,
-    /// `resolution`.
-    pub sweep: &'static str,
-    pub scene: String,
-    pub width: u32,
-    pub height: u32,
-    pub receiver_scale: u32,
-    /// `full` (shading every display pixel) or `bilateral`.
-    pub upsample: &'static str,
-    pub proxies: usize,
-    pub eta_shadow: f32,
-    pub eta_indirect: f32,
-    /// Median milliseconds per pass.
-    pub passes_ms: serde_json::Map<String, serde_json::Value>,
-    pub frame_ms_min: f64,
-    pub frame_ms_median: f64,
-    /// `1000 / frame_ms_median`.
-    pub fps_median: f64,
-    /// Wall time per frame: encode, submit, wait for the GPU (see `figures::frames`).
-    pub wall_ms_min: f64,
-    pub wall_ms_median: f64,
-}
+/// Both accumulations, in the order the sweeps run them.
+const METHODS: [Accumulation; 2] = [Accumulation::Raster, Accumulation::Tiled];
 
-/// Receiver scale against its speed-up over `k = 1`.
-#[derive(Clone, Debug, Serialize)]
-pub struct Speedup {
-    pub width: u32,
-    pub receiver_scale: u32,
-    pub speedup_vs_full: f64,
-    /// The same by wall time.
-    pub speedup_vs_full_wall: f64,
-    /// GPU ms of the passes that run at display resolution whatever `k` is
-    /// (receivers.display, accumulate.upsample, accumulate.reshade, composite; 0 at `k = 1`,
-    /// which has no upsampling).
-    pub display_passes_ms: f64,
-    /// `k = 1`'s frame over `display_passes_ms`: the speed-up that no receiver scale can
-    /// exceed while the display-resolution passes cost this much (none at `k = 1`).
-    pub speedup_bound: Option<f64>,
-}
-
-/// The passes whose cost does not shrink with the receiver scale: receiver setup at display
-/// resolution, the upsampling and its reshade fallback, and the composite.
-const DISPLAY_PASSES: [&str; 4] =
-    ["receivers.display", "accumulate.upsample", "accumulate.reshade", "composite"];
-
-/// The sampling error of one receiver scale against full-resolution shading.
-#[derive(Clone, Debug, Serialize)]
-pub struct SamplingError {
-    pub receiver_scale: u32,
-    /// Relative RMSE of the irradiance over the pixels both cover.
-    pub rel_rmse_vs_full: f64,
-}
-
-/// The vertex baseline against the image-space method.
-#[derive(Clone, Debug, Serialize)]
-pub struct VertexComparison {
-    pub vertices: usize,
-    pub width: u32,
-    pub height: u32,
-    pub passes_ms: serde_json::Map<String, serde_json::Value>,
-    pub frame_ms_min: f64,
-    pub frame_ms_median: f64,
-    pub wall_ms_median: f64,
-    /// The image-space run it is compared with (256^2 receiver buffer).
-    pub image_space_receiver_scale: u32,
-    pub image_space_frame_ms_median: f64,
-    pub image_space_wall_ms_median: f64,
-    /// `frame_ms_median / image_space_frame_ms_median` (GPU timestamps).
-    pub speedup: f64,
-    /// The same by wall time (the fair measure on lavapipe, whose compute timestamps miss
-    /// the compute work).
-    pub speedup_wall: f64,
-    /// The vertex method's relative RMSE against full-resolution shading.
-    pub rel_rmse_vs_full: f64,
-    pub image_space_errors: Vec<SamplingError>,
-    /// The coarsest receiver scale at most as wrong as the vertex method.
-    pub equal_quality_receiver_scale: u32,
-    /// Vertex time over the image-space time at that scale (GPU timestamps).
-    pub equal_quality_speedup: f64,
-    /// The same by wall time.
-    pub equal_quality_speedup_wall: f64,
-}
-
-/// The whole benchmark.
-#[derive(Clone, Debug, Serialize)]
-pub struct BenchReport {
-    pub adapter: String,
-    pub scene: String,
-    pub warmup: u32,
-    pub repetitions: u32,
-    pub runs: Vec<Run>,
-    pub receiver_scale_speedups: Vec<Speedup>,
-    pub vertex_baseline: VertexComparison,
-}
-
-fn passes_map(t: &FrameTiming) -> serde_json::Map<String, serde_json::Value> {
-    t.passes_ms.iter().map(|(n, ms)| (n.clone(), serde_json::json!(ms))).collect()
-}
+/// Walking mannequins of the crowd run (PG07: 20 characters at 85 fps).
+const CROWD_MANNEQUINS: usize = 20;
 
 /// The receiver scale giving a 256^2 receiver buffer (PG07's default) at `width`.
 fn paper_scale(width: u32) -> u32 {
@@ -164,6 +79,10 @@ impl Bench<'_> {
         configs: &[(&'s Scene, RenderSettings)],
         extra: Option<&mut (dyn TimedSubject + '_)>,
     ) -> anyhow::Result<(Subjects<'s>, Option<FrameTiming>)> {
+        eprintln!(
+            "timing {sweep}: {} configurations, interleaved",
+            configs.len() + usize::from(extra.is_some())
+        );
         let mut subjects: Subjects<'s> = configs
             .iter()
             .map(|(scene, settings)| ImageSpaceSubject::new(self.gpu, scene, settings))
@@ -185,6 +104,7 @@ impl Bench<'_> {
                 width: settings.width,
                 height: settings.height,
                 receiver_scale: settings.receiver_scale,
+                accumulation: accumulation_name(settings.accumulation),
                 upsample: if settings.upsample == Upsample::Full { "full" } else { "bilateral" },
                 proxies: subject.pose.proxies.len(),
                 eta_shadow: settings.params.eta_shadow,
@@ -197,10 +117,11 @@ impl Bench<'_> {
                 wall_ms_median: t.wall_ms_median,
             };
             eprintln!(
-                "  {sweep:<18} {:>4}x{:<4} k={} {:>5} proxies eta={:>4}: GPU {:8.2} ms median, {:8.2} min ({:.1} fps), wall {:8.2} ms",
+                "  {sweep:<18} {:>4}x{:<4} k={} {:<6} {:>5} proxies eta={:>4}: GPU {:8.2} ms median, {:8.2} min ({:.1} fps), wall {:8.2} ms",
                 run.width,
                 run.height,
                 run.receiver_scale,
+                run.accumulation,
                 run.proxies,
                 run.eta_shadow,
                 run.frame_ms_median,
@@ -212,19 +133,47 @@ impl Bench<'_> {
         }
         Ok((subjects, extra_timing))
     }
+
+    /// The run of `sweep` at `k` with `method`.
+    fn find(&self, sweep: &str, k: u32, method: Accumulation) -> anyhow::Result<&Run> {
+        let name = accumulation_name(method);
+        self.runs
+            .iter()
+            .find(|r| r.sweep == sweep && r.receiver_scale == k && r.accumulation == name)
+            .with_context(|| format!("no {sweep} run at k = {k} with {name} accumulation"))
+    }
 }
 
 /// Settings of one benchmark frame: `k = 1` shades every pixel, larger `k` upsample
 /// bilaterally.
-fn settings(width: u32, height: u32, k: u32, params: ShadeParams) -> RenderSettings {
+fn settings(
+    width: u32,
+    height: u32,
+    k: u32,
+    params: ShadeParams,
+    accumulation: Accumulation,
+) -> RenderSettings {
     RenderSettings {
         width,
         height,
         receiver_scale: k,
         upsample: if k == 1 { Upsample::Full } else { Upsample::Bilateral },
         params,
+        accumulation,
         ..RenderSettings::default()
     }
+}
+
+/// `settings` of every `(k, accumulation)` pair, `k` major.
+fn both_methods<'s>(
+    scene: &'s Scene,
+    (w, h): (u32, u32),
+    scales: &[u32],
+) -> Vec<(&'s Scene, RenderSettings)> {
+    scales
+        .iter()
+        .flat_map(|&k| METHODS.map(|m| (scene, settings(w, h, k, ShadeParams::default(), m))))
+        .collect()
 }
 
 /// The display size of the main sweeps.
@@ -243,6 +192,36 @@ fn validate(args: &BenchArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Times the accumulation passes alone, raster and tiled in turn, on `scene`'s receivers at
+/// `k = 1` rasterized once.
+fn compare_accumulations(
+    gpu: &Gpu,
+    scene: &Scene,
+    (w, h): (u32, u32),
+    tables: &ShadingTables,
+    reps: Repetitions,
+) -> anyhow::Result<AccumulationComparison> {
+    eprintln!("timing the accumulation passes alone: {w}x{h}, k = 1, raster and tiled interleaved");
+    let snapshot = ReceiverSnapshot::new(
+        gpu,
+        scene,
+        &settings(w, h, 1, ShadeParams::default(), Accumulation::default()),
+    )
+    .context("rasterizing the receivers of the accumulation comparison")?;
+    let mut raster = AccumulationSubject::new(gpu, &snapshot, tables, Accumulation::Raster);
+    let mut tiled = AccumulationSubject::new(gpu, &snapshot, tables, Accumulation::Tiled);
+    let timings = time_interleaved(gpu, &mut [&mut raster, &mut tiled], reps)?;
+    let [raster, tiled] = timings.as_slice() else {
+        anyhow::bail!("expected two accumulation timings, got {}", timings.len());
+    };
+    let comparison = AccumulationComparison::new((w, h), snapshot.proxies(), raster, tiled);
+    eprintln!(
+        "  accumulation       {w:>4}x{h:<4} k=1 {:>5} proxies: raster wall {:8.2} ms, tiled wall {:8.2} ms ({:.2}x)",
+        comparison.proxies, comparison.raster_ms_median, comparison.tiled_ms_median, comparison.speedup
+    );
+    Ok(comparison)
+}
+
 /// Runs every sweep.
 ///
 /// # Errors
@@ -250,7 +229,8 @@ fn validate(args: &BenchArgs) -> anyhow::Result<()> {
 pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
     let gpu = Gpu::new_headless().context("creating the GPU device")?;
     let adapter = proxygi_passes::gpu::describe(&gpu.info);
-    eprintln!("proxygi bench on {adapter}");
+    let adapter_type = format!("{:?}", gpu.info.device_type);
+    eprintln!("proxygi bench on {adapter} ({adapter_type})");
     let reps = if args.quick {
         Repetitions { warmup: args.warmup.unwrap_or(1), timed: args.reps.unwrap_or(2) }
     } else {
@@ -258,14 +238,16 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
     };
     let (w, h) = display_size(args);
     let defaults = ShadeParams::default();
+    let default_method = Accumulation::default();
     let mut bench = Bench { gpu: &gpu, reps, runs: Vec::new() };
     let (device, queue) = (&gpu.device, &gpu.queue);
 
-    // Receiver ratio, with the vertex baseline timed in the same rounds; each renderer's
-    // last frame is kept for the equal-quality comparison.
+    // Receiver ratio with both accumulations, the vertex baseline timed in the same rounds;
+    // the default accumulation's last frames are kept for the equal-quality comparison.
     let pose = scene.pose_at(scene.time);
     let target = if args.quick { 16_000 } else { DEFAULT_TARGET_VERTICES };
     let spec = ReceiverMeshSpec { target_vertices: target, ..ReceiverMeshSpec::default() };
+    eprintln!("building the vertex baseline's receiver mesh ({target} vertices)");
     let mesh = build_receiver_mesh(scene, &pose, &spec).context("building the receiver mesh")?;
     let tables = proxygi_tables::generate(&proxygi_tables::TableSpec::default());
     let lighting = Lighting::new(scene.environment.sh);
@@ -275,13 +257,15 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
         .context("creating the vertex baseline")?;
     let mut vertex = VertexSubject { baseline, pose, view };
     let scales = [1, 2, 4, 8];
-    let configs: Vec<(&Scene, RenderSettings)> =
-        scales.iter().map(|&k| (scene, settings(w, h, k, defaults))).collect();
+    let configs = both_methods(scene, (w, h), &scales);
     let (mut subjects, vertex_time) = bench.sweep("receiver_scale", &configs, Some(&mut vertex))?;
-    let frames: Vec<(u32, FrameLayers)> = scales
-        .iter()
-        .zip(subjects.iter_mut())
-        .map(|(&k, s)| s.read_layers(&gpu).map(|l| (k, l)).context("reading a benchmark frame"))
+    let frames: Vec<(u32, FrameLayers)> = subjects
+        .iter_mut()
+        .zip(&configs)
+        .filter(|(_, (_, s))| s.accumulation == default_method)
+        .map(|(subject, (_, s))| {
+            subject.read_layers(&gpu).map(|l| (s.receiver_scale, l)).context("reading a benchmark frame")
+        })
         .collect::<anyhow::Result<_>>()?;
     drop(subjects);
     let vertex_layers = vertex.baseline.read_layers(device, queue).context("reading the vertex baseline")?;
@@ -295,40 +279,80 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
     drop(vertex);
 
     if !args.quick && (w, h) != (512, 512) {
-        let configs: Vec<_> = scales.iter().map(|&k| (scene, settings(512, 512, k, defaults))).collect();
-        bench.sweep("receiver_scale_512", &configs, None)?;
+        bench.sweep("receiver_scale_512", &both_methods(scene, (512, 512), &scales), None)?;
     }
+    let accumulation_comparison = compare_accumulations(&gpu, scene, (w, h), &tables, reps)?;
+
     let k = paper_scale(w);
     let etas: &[f32] = if args.quick { &[5.0, 15.0] } else { &[5.0, 10.0, 15.0, 20.0] };
     let configs: Vec<_> = etas
         .iter()
         .map(|&eta| {
-            (
-                scene,
-                settings(w, h, k, ShadeParams { eta_shadow: eta, eta_indirect: eta * 2.0 / 3.0, ..defaults }),
-            )
+            let params = ShadeParams { eta_shadow: eta, eta_indirect: eta * 2.0 / 3.0, ..defaults };
+            (scene, settings(w, h, k, params, default_method))
         })
         .collect();
     bench.sweep("eta", &configs, None)?;
     let sizes: &[u32] = if args.quick { &[64, 128] } else { &[256, 512, 1024, 2048] };
-    let configs: Vec<_> = sizes.iter().map(|&s| (scene, settings(s, s, 4, defaults))).collect();
+    let configs: Vec<_> =
+        sizes.iter().map(|&s| (scene, settings(s, s, RATIO_SCALE, defaults, default_method))).collect();
     bench.sweep("resolution", &configs, None)?;
-    let counts: &[usize] = if args.quick { &[10, 50] } else { &[10, 50, 200, 500, 1000, 2000] };
+
+    let (few, many) = RATIO_PROXIES;
+    let counts: &[usize] = if args.quick { &[few, many] } else { &[few, 50, 200, 500, 1000, many] };
     let crowds: Vec<Scene> = counts.iter().map(|&n| scenes::crowd(n)).collect::<anyhow::Result<_>>()?;
-    let configs: Vec<_> = crowds.iter().map(|c| (c, settings(w, h, k, defaults))).collect();
+    let configs: Vec<_> = crowds.iter().flat_map(|c| both_methods(c, (w, h), &[RATIO_SCALE])).collect();
     bench.sweep("proxies", &configs, None)?;
+
+    let crowd_scene = scenes::crowd(CROWD_MANNEQUINS * MANNEQUIN_PROXIES)?;
+    bench.sweep("crowd", &both_methods(&crowd_scene, (w, h), &[k]), None)?;
+    let (raster, tiled) =
+        (bench.find("crowd", k, Accumulation::Raster)?, bench.find("crowd", k, Accumulation::Tiled)?);
+    let crowd = CrowdRun {
+        mannequins: CROWD_MANNEQUINS,
+        proxies: raster.proxies,
+        width: w,
+        height: h,
+        receiver_scale: k,
+        raster_ms_median: raster.wall_ms_median,
+        tiled_ms_median: tiled.wall_ms_median,
+        raster_fps: 1000.0 / raster.wall_ms_median,
+        tiled_fps: 1000.0 / tiled.wall_ms_median,
+    };
 
     let vertex_baseline =
         vertex_comparison(&mesh, (w, h), &vertex_time, &vertex_layers, &frames, &bench.runs)?;
-    let full = |width: u32, sweep: &str| {
-        bench.runs.iter().find(|r| r.sweep == sweep && r.width == width && r.receiver_scale == 1)
+    let receiver_scale_speedups = speedups(&bench.runs);
+    let ratios = Ratios::of(&bench.runs, &vertex_baseline, &accumulation_comparison)?;
+    Ok(BenchReport {
+        adapter,
+        adapter_type,
+        scene: scene.name.clone(),
+        warmup: reps.warmup,
+        repetitions: reps.timed,
+        runs: bench.runs,
+        receiver_scale_speedups,
+        vertex_baseline,
+        accumulation_comparison,
+        crowd,
+        ratios,
+    })
+}
+
+/// Each receiver-scale run's speed-up over `k = 1` at its display size with its accumulation.
+fn speedups(runs: &[Run]) -> Vec<Speedup> {
+    let full = |r: &Run| {
+        runs.iter().find(|f| {
+            f.sweep == r.sweep
+                && f.width == r.width
+                && f.accumulation == r.accumulation
+                && f.receiver_scale == 1
+        })
     };
-    let receiver_scale_speedups = bench
-        .runs
-        .iter()
+    runs.iter()
         .filter(|r| r.sweep.starts_with("receiver_scale"))
         .filter_map(|r| {
-            full(r.width, r.sweep).map(|f| {
+            full(r).map(|f| {
                 let display_passes_ms: f64 = if r.receiver_scale == 1 {
                     0.0
                 } else {
@@ -337,6 +361,7 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
                 Speedup {
                     width: r.width,
                     receiver_scale: r.receiver_scale,
+                    accumulation: r.accumulation,
                     speedup_vs_full: f.frame_ms_median / r.frame_ms_median,
                     speedup_vs_full_wall: f.wall_ms_median / r.wall_ms_median,
                     display_passes_ms,
@@ -344,16 +369,7 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
                 }
             })
         })
-        .collect();
-    Ok(BenchReport {
-        adapter,
-        scene: scene.name.clone(),
-        warmup: reps.warmup,
-        repetitions: reps.timed,
-        runs: bench.runs,
-        receiver_scale_speedups,
-        vertex_baseline,
-    })
+        .collect()
 }
 
 /// Relative RMSE of the irradiance of `a` against `b` over the pixels both cover.
@@ -378,7 +394,10 @@ fn vertex_comparison(
             rel_rmse_vs_full: if *k == 1 { 0.0 } else { sampling_error(l, full) },
         })
         .collect();
-    let run_at = |k: u32| runs.iter().find(|r| r.sweep == "receiver_scale" && r.receiver_scale == k);
+    let method = accumulation_name(Accumulation::default());
+    let run_at = |k: u32| {
+        runs.iter().find(|r| r.sweep == "receiver_scale" && r.receiver_scale == k && r.accumulation == method)
+    };
     let equal = image_space_errors
         .iter()
         .filter(|e| e.rel_rmse_vs_full <= vertex_error)
@@ -397,6 +416,7 @@ fn vertex_comparison(
         frame_ms_median: t.frame_ms_median,
         wall_ms_median: t.wall_ms_median,
         image_space_receiver_scale: k,
+        image_space_accumulation: method,
         image_space_frame_ms_median: image.frame_ms_median,
         image_space_wall_ms_median: image.wall_ms_median,
         speedup: t.frame_ms_median / image.frame_ms_median,
@@ -407,64 +427,6 @@ fn vertex_comparison(
         equal_quality_speedup: t.frame_ms_median / equal_run.frame_ms_median,
         equal_quality_speedup_wall: t.wall_ms_median / equal_run.wall_ms_median,
     })
-}
-
-/// The table for people.
-fn print_table(report: &BenchReport) {
-    println!(
-        "proxygi bench: {} ({}), {} warm-up + {} timed frames per run",
-        report.scene, report.adapter, report.warmup, report.repetitions
-    );
-    println!(
-        "{:<18} {:>9} {:>3} {:>7} {:>5} {:>10} {:>10} {:>8} {:>10}  passes (median GPU ms)",
-        "sweep", "size", "k", "proxies", "eta", "GPU med ms", "GPU min ms", "GPU fps", "wall ms"
-    );
-    for r in &report.runs {
-        let passes: Vec<String> =
-            r.passes_ms.iter().map(|(n, v)| format!("{n} {:.2}", v.as_f64().unwrap_or(f64::NAN))).collect();
-        println!(
-            "{:<18} {:>9} {:>3} {:>7} {:>5} {:>10.2} {:>10.2} {:>8.1} {:>10.2}  {}",
-            r.sweep,
-            format!("{}x{}", r.width, r.height),
-            r.receiver_scale,
-            r.proxies,
-            r.eta_shadow,
-            r.frame_ms_median,
-            r.frame_ms_min,
-            r.fps_median,
-            r.wall_ms_median,
-            passes.join(", ")
-        );
-    }
-    println!("\nspeed-up over shading every pixel (PG07 at 512^2: 2.7x, 5.2x, 5.7x for k = 2, 4, 8):");
-    for s in report.receiver_scale_speedups.iter().filter(|s| s.receiver_scale > 1) {
-        println!(
-            "  {}^2, k = {}: {:.2}x (GPU), {:.2}x (wall); display-resolution passes {:.1} ms, so at most {:.2}x at any k",
-            s.width,
-            s.receiver_scale,
-            s.speedup_vs_full,
-            s.speedup_vs_full_wall,
-            s.display_passes_ms,
-            s.speedup_bound.unwrap_or(f64::NAN)
-        );
-    }
-    let v = &report.vertex_baseline;
-    println!(
-        "\nvertex baseline: {} vertices, GPU {:.2} ms / wall {:.2} ms median; image space (k = {}) GPU {:.2} ms / wall {:.2} ms: \
-         {:.2}x (GPU) / {:.2}x (wall) faster (PG07: about 2x)",
-        v.vertices,
-        v.frame_ms_median,
-        v.wall_ms_median,
-        v.image_space_receiver_scale,
-        v.image_space_frame_ms_median,
-        v.image_space_wall_ms_median,
-        v.speedup,
-        v.speedup_wall
-    );
-    println!(
-        "equal quality (sampling error vs full resolution, vertex {:.4}): k = {}, {:.2}x (GPU) / {:.2}x (wall) faster",
-        v.rel_rmse_vs_full, v.equal_quality_receiver_scale, v.equal_quality_speedup, v.equal_quality_speedup_wall
-    );
 }
 
 pub fn run(scene: Option<&Path>, args: &BenchArgs) -> anyhow::Result<()> {
