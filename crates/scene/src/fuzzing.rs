@@ -64,6 +64,9 @@ impl FuzzTarget {
     /// What a fuzz target runs: [`Self::run`], panicking when a decoder panicked. The
     /// loaders catch such panics (and keep them quiet), so without this the fuzzer would
     /// never see them; errors are the expected outcome and pass.
+    ///
+    /// # Panics
+    /// When a decoder panicked on `bytes` (a bug the fuzzer reports).
     pub fn fuzz(self, bytes: &[u8]) {
         if let Err(err @ SceneError::Panic { .. }) = self.run(bytes) {
             panic!("{err}");

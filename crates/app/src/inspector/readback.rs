@@ -436,7 +436,7 @@ impl Readouts {
         if let Some(result) = self.range_fit.poll(device) {
             match result {
                 Ok(fitted) if view.buffer.as_deref().map(tag_of) == Some(fitted.tag) => {
-                    apply_fit(&fitted, view)
+                    apply_fit(&fitted, view);
                 }
                 Ok(_) => {}
                 Err(e) => errors.report("Fitting the range", None, &e),

@@ -75,7 +75,6 @@ pub fn rasterize(gpu: &Gpu, scene: &proxygi_scene::Scene, size: glam::UVec2, sca
 ///
 /// # Panics
 /// On another format or a failed read-back.
-
 pub fn read_float_texture(gpu: &Gpu, texture: &wgpu::Texture) -> Vec<[f32; 4]> {
     use proxygi_passes::readback;
     match texture.format() {
