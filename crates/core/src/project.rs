@@ -19,16 +19,7 @@ use std::ops::Mul;
 /// If `order > MAX_ORDER`.
 #[must_use]
 pub fn project(order: usize, quad: &SphereQuadrature, f: impl Fn(DVec3) -> f64) -> Vec<f64> {
-    let mut out = vec![0.0; order * order];
-    let mut y = vec![0.0; order * order];
-    for (&d, &w) in quad.dirs.iter().zip(&quad.weights) {
-        sh_eval(order, d, &mut y);
-        let v = w * f(d);
-        for (o, y) in out.iter_mut().zip(&y) {
-            *o += v * y;
-        }
-    }
-    out
+    project_values(order, quad, f)
 }
 
 /// [`project`] for an RGB function.
@@ -37,11 +28,20 @@ pub fn project(order: usize, quad: &SphereQuadrature, f: impl Fn(DVec3) -> f64) 
 /// If `order > MAX_ORDER`.
 #[must_use]
 pub fn project_rgb(order: usize, quad: &SphereQuadrature, f: impl Fn(DVec3) -> DVec3) -> Vec<DVec3> {
-    let mut out = vec![DVec3::ZERO; order * order];
+    project_values(order, quad, f)
+}
+
+/// `sum_q w_q f(d_q) y_i(d_q)` for values of any type that scale by a weight and add: the
+/// quadrature projection of [`project`] and [`project_rgb`].
+fn project_values<T>(order: usize, quad: &SphereQuadrature, f: impl Fn(DVec3) -> T) -> Vec<T>
+where
+    T: Copy + Default + std::ops::AddAssign + std::ops::Mul<f64, Output = T>,
+{
+    let mut out = vec![T::default(); order * order];
     let mut y = vec![0.0; order * order];
     for (&d, &w) in quad.dirs.iter().zip(&quad.weights) {
         sh_eval(order, d, &mut y);
-        let v = w * f(d);
+        let v = f(d) * w;
         for (o, y) in out.iter_mut().zip(&y) {
             *o += v * *y;
         }

@@ -317,7 +317,8 @@ impl InspectorApp {
             camera,
             width,
             height,
-            capture: self.needs_capture(),
+            // The hover read-out reads the linear layers of the shown frame.
+            capture: self.needs_capture() || response.hover_pos().is_some(),
         };
         let ids = self.frames.show(&self.gpu, &request, &mut self.errors);
         self.export.save_exr(&self.gpu.device, &self.gpu.queue, self.frames.renderer(), &mut self.errors);
@@ -375,7 +376,8 @@ impl InspectorApp {
     }
 
     /// Whether frames must write their intermediate images: an intermediate buffer is shown,
-    /// the glyph reads `O_p` at a picked pixel, or an EXR waits to be written.
+    /// the glyph reads `O_p` at a picked pixel, or an EXR waits to be written (and, in
+    /// [`Self::viewport_ui`], while the pointer's read-out reads the shown frame).
     fn needs_capture(&self) -> bool {
         self.settings.view.buffer.as_deref().is_some_and(|name| name != FINAL_BUFFER)
             || self.glyph.picked()

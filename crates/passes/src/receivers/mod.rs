@@ -60,6 +60,29 @@ pub struct ReceiverPass {
     reduce: ReducePass,
 }
 
+/// How receiver surfaces are rasterized (here and by the vertex baseline): triangle lists,
+/// two-sided, as open meshes (planes) are seen from both sides.
+pub(crate) const SURFACE_PRIMITIVES: wgpu::PrimitiveState = wgpu::PrimitiveState {
+    topology: wgpu::PrimitiveTopology::TriangleList,
+    strip_index_format: None,
+    front_face: wgpu::FrontFace::Ccw,
+    cull_mode: None,
+    unclipped_depth: false,
+    polygon_mode: wgpu::PolygonMode::Fill,
+    conservative: false,
+};
+
+/// The depth test of receiver surfaces: nearest wins, written.
+pub(crate) fn surface_depth() -> wgpu::DepthStencilState {
+    wgpu::DepthStencilState {
+        format: DEPTH_FORMAT,
+        depth_write_enabled: Some(true),
+        depth_compare: Some(wgpu::CompareFunction::Less),
+        stencil: wgpu::StencilState::default(),
+        bias: wgpu::DepthBiasState::default(),
+    }
+}
+
 /// Label (and timing name) of the reduction.
 const REDUCE_LABEL: &str = "receivers.reduce";
 
@@ -260,20 +283,8 @@ impl ReceiverPass {
                         compilation_options: wgpu::PipelineCompilationOptions::default(),
                         buffers: &buffers,
                     },
-                    primitive: wgpu::PrimitiveState {
-                        topology: wgpu::PrimitiveTopology::TriangleList,
-                        front_face: wgpu::FrontFace::Ccw,
-                        // Two-sided: open meshes (planes) are seen from both sides.
-                        cull_mode: None,
-                        ..wgpu::PrimitiveState::default()
-                    },
-                    depth_stencil: Some(wgpu::DepthStencilState {
-                        format: DEPTH_FORMAT,
-                        depth_write_enabled: Some(true),
-                        depth_compare: Some(wgpu::CompareFunction::Less),
-                        stencil: wgpu::StencilState::default(),
-                        bias: wgpu::DepthBiasState::default(),
-                    }),
+                    primitive: SURFACE_PRIMITIVES,
+                    depth_stencil: Some(surface_depth()),
                     multisample: wgpu::MultisampleState::default(),
                     fragment: Some(wgpu::FragmentState {
                         module: &module,

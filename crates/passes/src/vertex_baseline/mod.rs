@@ -34,7 +34,7 @@ use crate::accumulate::variants::PerOperator;
 use crate::accumulate::{shader, AccumulationMode};
 use crate::error::{scoped, RenderError};
 use crate::readback;
-use crate::receivers::DEPTH_FORMAT;
+use crate::receivers::{surface_depth, DEPTH_FORMAT, SURFACE_PRIMITIVES};
 use crate::shading_inputs::ShadingInputs;
 use crate::timing::PassTimer;
 use crate::view::FrameView;
@@ -171,96 +171,84 @@ impl VertexBaseline {
             return Err(RenderError::TooLarge { what: "the receiver mesh", bytes, max: limit });
         }
         scoped(device, "building the vertex baseline", || {
-            Ok(Self::build(device, queue, mesh, tables, params, lighting, size))
-        })
-    }
+            use wgpu::util::DeviceExt;
+            let compute = wgpu::ShaderStages::COMPUTE;
+            let read_only = wgpu::BufferBindingType::Storage { read_only: true };
+            // The accumulation's group 0: the same `common.wgsl` bindings.
+            let mut inputs = ShadingInputs::new(device, queue, tables, params);
+            inputs.set_params(queue, params, lighting);
+            let globals_layout = inputs.layout();
+            let mesh_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("vertex_baseline::mesh_layout"),
+                entries: &[
+                    storage_entry(0, compute, read_only),
+                    storage_entry(1, compute, read_only),
+                    storage_entry(2, compute, wgpu::BufferBindingType::Storage { read_only: false }),
+                ],
+            });
+            let vec4s = |label, values: &[Vec3], w: f32, usage| {
+                let data: Vec<[f32; 4]> = values.iter().map(|v| v.extend(w).to_array()).collect();
+                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(label),
+                    contents: bytemuck::cast_slice(&data),
+                    usage,
+                })
+            };
+            let vertex_storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::VERTEX;
+            let buffers = MeshBuffers {
+                positions: vec4s("vertex_baseline::positions", &mesh.positions, 1.0, vertex_storage),
+                normals: vec4s("vertex_baseline::normals", &mesh.normals, 0.0, vertex_storage),
+                albedo: vec4s("vertex_baseline::albedo", &mesh.albedo, 1.0, wgpu::BufferUsages::VERTEX),
+                indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("vertex_baseline::indices"),
+                    contents: bytemuck::cast_slice(&mesh.indices),
+                    usage: wgpu::BufferUsages::INDEX,
+                }),
+                shades: device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("vertex_baseline::shades"),
+                    size: (mesh.vertex_count() as u64).max(1) * SHADE_STRIDE,
+                    usage: wgpu::BufferUsages::STORAGE
+                        | wgpu::BufferUsages::VERTEX
+                        | wgpu::BufferUsages::COPY_SRC,
+                    mapped_at_creation: false,
+                }),
+                // Checked against u32::MAX in `new`.
+                vertex_count: mesh.vertex_count() as u32,
+                index_count: mesh.indices.len() as u32,
+            };
+            let mesh_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("vertex_baseline::mesh"),
+                layout: &mesh_layout,
+                entries: &[
+                    wgpu::BindGroupEntry { binding: 0, resource: buffers.positions.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 1, resource: buffers.normals.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 2, resource: buffers.shades.as_entire_binding() },
+                ],
+            });
 
-    fn build(
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        mesh: &ReceiverMesh,
-        tables: &ShadingTables,
-        params: &ShadeParams,
-        lighting: &Lighting,
-        size: UVec2,
-    ) -> Self {
-        use wgpu::util::DeviceExt;
-        let compute = wgpu::ShaderStages::COMPUTE;
-        let read_only = wgpu::BufferBindingType::Storage { read_only: true };
-        // The accumulation's group 0: the same `common.wgsl` bindings.
-        let mut inputs = ShadingInputs::new(device, queue, tables, params);
-        inputs.set_params(queue, params, lighting);
-        let globals_layout = inputs.layout();
-        let mesh_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("vertex_baseline::mesh_layout"),
-            entries: &[
-                storage_entry(0, compute, read_only),
-                storage_entry(1, compute, read_only),
-                storage_entry(2, compute, wgpu::BufferBindingType::Storage { read_only: false }),
-            ],
-        });
-        let vec4s = |label, values: &[Vec3], w: f32, usage| {
-            let data: Vec<[f32; 4]> = values.iter().map(|v| v.extend(w).to_array()).collect();
-            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents: bytemuck::cast_slice(&data),
-                usage,
+            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("vertex_baseline::shader"),
+                source: wgpu::ShaderSource::Wgsl(shader_source().into()),
+            });
+            let shade_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("vertex_baseline::shade_layout"),
+                bind_group_layouts: &[Some(globals_layout), Some(&mesh_layout)],
+                immediate_size: 0,
+            });
+            let raster_pipeline = Self::raster_pipeline(device, &module, globals_layout);
+            Ok(Self {
+                inputs,
+                params: *params,
+                mesh: buffers,
+                mesh_group,
+                module,
+                shade_layout,
+                shade_pipelines: PerOperator::default(),
+                raster_pipeline,
+                targets: Targets::new(device, size),
+                timer: PassTimer::new(device, queue),
             })
-        };
-        let vertex_storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::VERTEX;
-        let buffers = MeshBuffers {
-            positions: vec4s("vertex_baseline::positions", &mesh.positions, 1.0, vertex_storage),
-            normals: vec4s("vertex_baseline::normals", &mesh.normals, 0.0, vertex_storage),
-            albedo: vec4s("vertex_baseline::albedo", &mesh.albedo, 1.0, wgpu::BufferUsages::VERTEX),
-            indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("vertex_baseline::indices"),
-                contents: bytemuck::cast_slice(&mesh.indices),
-                usage: wgpu::BufferUsages::INDEX,
-            }),
-            shades: device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("vertex_baseline::shades"),
-                size: (mesh.vertex_count() as u64).max(1) * SHADE_STRIDE,
-                usage: wgpu::BufferUsages::STORAGE
-                    | wgpu::BufferUsages::VERTEX
-                    | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
-            }),
-            // Checked against u32::MAX in `new`.
-            vertex_count: mesh.vertex_count() as u32,
-            index_count: mesh.indices.len() as u32,
-        };
-        let mesh_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("vertex_baseline::mesh"),
-            layout: &mesh_layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: buffers.positions.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: buffers.normals.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: buffers.shades.as_entire_binding() },
-            ],
-        });
-
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("vertex_baseline::shader"),
-            source: wgpu::ShaderSource::Wgsl(shader_source().into()),
-        });
-        let shade_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("vertex_baseline::shade_layout"),
-            bind_group_layouts: &[Some(globals_layout), Some(&mesh_layout)],
-            immediate_size: 0,
-        });
-        let raster_pipeline = Self::raster_pipeline(device, &module, globals_layout);
-        Self {
-            inputs,
-            params: *params,
-            mesh: buffers,
-            mesh_group,
-            module,
-            shade_layout,
-            shade_pipelines: PerOperator::default(),
-            raster_pipeline,
-            targets: Targets::new(device, size),
-            timer: PassTimer::new(device, queue),
-        }
+        })
     }
 
     fn raster_pipeline(
@@ -308,20 +296,9 @@ impl VertexBaseline {
                     compilation_options: wgpu::PipelineCompilationOptions::default(),
                     buffers: &buffers,
                 },
-                primitive: wgpu::PrimitiveState {
-                    topology: wgpu::PrimitiveTopology::TriangleList,
-                    front_face: wgpu::FrontFace::Ccw,
-                    // Two-sided, as the image-space method's receivers.
-                    cull_mode: None,
-                    ..wgpu::PrimitiveState::default()
-                },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(true),
-                    depth_compare: Some(wgpu::CompareFunction::Less),
-                    stencil: wgpu::StencilState::default(),
-                    bias: wgpu::DepthBiasState::default(),
-                }),
+                // As the image-space method's receivers: two-sided, depth-tested.
+                primitive: SURFACE_PRIMITIVES,
+                depth_stencil: Some(surface_depth()),
                 multisample: wgpu::MultisampleState::default(),
                 fragment: Some(wgpu::FragmentState {
                     module,
