@@ -80,7 +80,7 @@ fn exitance(occlusion: array<f32, 16>) -> array<vec3<f32>, 9> {
 
 // Direct irradiance e . H(N) from an exitance `e` (`exitance`): 27 multiply-adds.
 fn direct_from_exitance(e: array<vec3<f32>, 9>, n: vec3<f32>) -> vec3<f32> {
-    let h = rotate_zh4(vec4<f32>(COSINE_ZH, 0.0), n);
+    let h = clamped_cosine9(n);
     return h[0] * e[0] + h[1] * e[1] + h[2] * e[2] + h[3] * e[3] + h[4] * e[4] + h[5] * e[5] + h[6] * e[6]
         + h[7] * e[7] + h[8] * e[8];
 }

@@ -2,7 +2,8 @@
 // albedo / pi * (direct + indirect) where a receiver exists, the environment's radiance
 // behind; then exposure, a filmic tone map and sRGB encoding. Functions only: the resolve
 // (`accumulate/resolve/`) declares `composite` (a `Composite` uniform), `env_image` and
-// `env_sampler` and calls `final_radiance` and `display_color` per display pixel.
+// `env_sampler`, copies `composite` into `frame_composite`, and calls `final_radiance` and
+// `display_color` per display pixel.
 // Keep `Composite` in sync with composite/mod.rs (GpuComposite).
 
 struct Composite {
@@ -17,6 +18,12 @@ struct Composite {
     // Order-4 SH radiance of the environment, rgb per coefficient (index l*l + l + m).
     sh: array<vec4<f32>, 16>,
 }
+
+// A private copy of the `composite` uniform, made once per invocation before any loop
+// (`frame_composite = composite;`) by the entry points that composite: llvmpipe turns a
+// uniform load inside control flow into a per-lane gather, and the resolve composites in a
+// loop over its block of pixels. On GPUs the copy is a few registers.
+var<private> frame_composite: Composite;
 
 const PI: f32 = 3.14159265358979;
 
@@ -33,22 +40,22 @@ fn sh_radiance(d: vec3<f32>) -> vec3<f32> {
     let x = d.x;
     let y = d.y;
     let z = d.z;
-    var sum = composite.sh[0].rgb * 0.2820947918;
-    sum += composite.sh[1].rgb * (-0.4886025119 * y);
-    sum += composite.sh[2].rgb * (0.4886025119 * z);
-    sum += composite.sh[3].rgb * (-0.4886025119 * x);
-    sum += composite.sh[4].rgb * (1.0925484306 * x * y);
-    sum += composite.sh[5].rgb * (-1.0925484306 * y * z);
-    sum += composite.sh[6].rgb * (0.3153915653 * (3.0 * z * z - 1.0));
-    sum += composite.sh[7].rgb * (-1.0925484306 * x * z);
-    sum += composite.sh[8].rgb * (0.5462742153 * (x * x - y * y));
-    sum += composite.sh[9].rgb * (-0.5900435899 * y * (3.0 * x * x - y * y));
-    sum += composite.sh[10].rgb * (2.8906114426 * x * y * z);
-    sum += composite.sh[11].rgb * (-0.4570457995 * y * (5.0 * z * z - 1.0));
-    sum += composite.sh[12].rgb * (0.3731763326 * z * (5.0 * z * z - 3.0));
-    sum += composite.sh[13].rgb * (-0.4570457995 * x * (5.0 * z * z - 1.0));
-    sum += composite.sh[14].rgb * (1.4453057213 * z * (x * x - y * y));
-    sum += composite.sh[15].rgb * (-0.5900435899 * x * (x * x - 3.0 * y * y));
+    var sum = frame_composite.sh[0].rgb * 0.2820947918;
+    sum += frame_composite.sh[1].rgb * (-0.4886025119 * y);
+    sum += frame_composite.sh[2].rgb * (0.4886025119 * z);
+    sum += frame_composite.sh[3].rgb * (-0.4886025119 * x);
+    sum += frame_composite.sh[4].rgb * (1.0925484306 * x * y);
+    sum += frame_composite.sh[5].rgb * (-1.0925484306 * y * z);
+    sum += frame_composite.sh[6].rgb * (0.3153915653 * (3.0 * z * z - 1.0));
+    sum += frame_composite.sh[7].rgb * (-1.0925484306 * x * z);
+    sum += frame_composite.sh[8].rgb * (0.5462742153 * (x * x - y * y));
+    sum += frame_composite.sh[9].rgb * (-0.5900435899 * y * (3.0 * x * x - y * y));
+    sum += frame_composite.sh[10].rgb * (2.8906114426 * x * y * z);
+    sum += frame_composite.sh[11].rgb * (-0.4570457995 * y * (5.0 * z * z - 1.0));
+    sum += frame_composite.sh[12].rgb * (0.3731763326 * z * (5.0 * z * z - 3.0));
+    sum += frame_composite.sh[13].rgb * (-0.4570457995 * x * (5.0 * z * z - 1.0));
+    sum += frame_composite.sh[14].rgb * (1.4453057213 * z * (x * x - y * y));
+    sum += frame_composite.sh[15].rgb * (-0.5900435899 * x * (x * x - 3.0 * y * y));
     return max(sum, vec3<f32>(0.0));
 }
 
@@ -59,15 +66,15 @@ fn environment(d: vec3<f32>) -> vec3<f32> {
     if (BACKGROUND == BACKGROUND_SH) {
         return sh_radiance(d);
     }
-    let c = composite.exposure_env.z;
-    let s = composite.exposure_env.w;
+    let c = frame_composite.exposure_env.z;
+    let s = frame_composite.exposure_env.w;
     // R_y(-a) = [[c, 0, -s], [0, 1, 0], [s, 0, c]] applied to d.
     let src = vec3<f32>(c * d.x - s * d.z, d.y, s * d.x + c * d.z);
     let u = 0.5 + atan2(src.x, -src.z) / (2.0 * PI);
     let v = acos(clamp(src.y, -1.0, 1.0)) / PI;
     // Explicit LOD: the u seam would make implicit derivatives pick the smallest mip.
     return textureSampleLevel(env_image, env_sampler, vec2<f32>(u, v), 0.0).rgb
-        * composite.exposure_env.y;
+        * frame_composite.exposure_env.y;
 }
 
 // ACES filmic tone map, Stephen Hill's fit of the RRT + ODT ("ACESFitted", BakingLab,
@@ -112,17 +119,17 @@ fn final_radiance(pixel: vec2<i32>, receiver: bool, albedo: vec3<f32>, irradianc
     if (BACKGROUND != BACKGROUND_BLACK) {
         // The view ray through the pixel centre.
         let ndc = vec2<f32>(
-            (f32(pixel.x) + 0.5) / composite.size.x * 2.0 - 1.0,
-            1.0 - (f32(pixel.y) + 0.5) / composite.size.y * 2.0,
+            (f32(pixel.x) + 0.5) / frame_composite.size.x * 2.0 - 1.0,
+            1.0 - (f32(pixel.y) + 0.5) / frame_composite.size.y * 2.0,
         );
         // A point on the ray at finite depth (the projection's far plane is at infinity).
-        let p = composite.world_from_clip * vec4<f32>(ndc, 0.5, 1.0);
-        background = environment(normalize(p.xyz / p.w - composite.eye.xyz));
+        let p = frame_composite.world_from_clip * vec4<f32>(ndc, 0.5, 1.0);
+        background = environment(normalize(p.xyz / p.w - frame_composite.eye.xyz));
     }
     return select(background, albedo * irradiance / PI, receiver);
 }
 
 // The displayed colour of a radiance: exposure, ACES fit, sRGB encoding; alpha 1.
 fn display_color(radiance: vec3<f32>) -> vec4<f32> {
-    return vec4<f32>(srgb_encode(aces_fitted(radiance * composite.exposure_env.x)), 1.0);
+    return vec4<f32>(srgb_encode(aces_fitted(radiance * frame_composite.exposure_env.x)), 1.0);
 }

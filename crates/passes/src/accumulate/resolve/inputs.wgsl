@@ -71,12 +71,27 @@ struct BlockWeights {
     wb: vec4<f32>,
 }
 
+// The upsampling's constants, read from `params` once per invocation (outside the resolve's
+// loop over its pixels: see `frame_composite` in composite.wgsl).
+struct Upsampling {
+    // eps of eq. 11's depth weight as a fraction of z_p.
+    depth_epsilon: f32,
+    // Weight sum below which a pixel takes the fallback.
+    fallback_threshold: f32,
+    // Plain bilinear weights (the comparison mode).
+    bilinear: bool,
+}
+
+fn upsampling() -> Upsampling {
+    return Upsampling(params.depth_epsilon, params.fallback_threshold, params.upsample == UPSAMPLE_BILINEAR);
+}
+
 // Eq. 11 at a display pixel of normal n and depth z whose block position is f in [0, 1]^2,
 // against the taps' normals and depths `nz` (xyz = N_i, w = z_i). The depth weight is
 // eps / (eps + |z_p - z_i|), eq. 11's times eps = depth_epsilon z_p, so that every factor
 // lies in [0, 1] (the normalized interpolation is unchanged).
-fn block_weights(f: vec2<f32>, n: vec3<f32>, z: f32, nz: array<vec4<f32>, 4>) -> BlockWeights {
-    let eps = max(params.depth_epsilon * abs(z), 1e-6);
+fn block_weights(f: vec2<f32>, n: vec3<f32>, z: f32, nz: array<vec4<f32>, 4>, u: Upsampling) -> BlockWeights {
+    let eps = max(u.depth_epsilon * abs(z), 1e-6);
     let bilinear = vec4<f32>((1.0 - f.x) * (1.0 - f.y), f.x * (1.0 - f.y), (1.0 - f.x) * f.y, f.x * f.y);
     let has = vec4<f32>(
         select(0.0, 1.0, nz[0].w > 0.0),
@@ -92,13 +107,13 @@ fn block_weights(f: vec2<f32>, n: vec3<f32>, z: f32, nz: array<vec4<f32>, 4>) ->
         pow32(max(dot(n, nz[3].xyz), 0.0)),
     );
     let wz = eps / (eps + abs(vec4<f32>(z) - vec4<f32>(nz[0].w, nz[1].w, nz[2].w, nz[3].w)));
-    let w = select(wb * wn * wz, wb, params.upsample == UPSAMPLE_BILINEAR);
+    let w = select(wb * wn * wz, wb, u.bilinear);
     return BlockWeights(w, wb);
 }
 
 // Whether a display receiver with unnormalized weight sum `total` takes the fallback.
-fn takes_fallback(receiver: bool, total: f32) -> bool {
-    return receiver && select(total < params.fallback_threshold, total <= 0.0, params.upsample == UPSAMPLE_BILINEAR);
+fn takes_fallback(receiver: bool, total: f32, u: Upsampling) -> bool {
+    return receiver && select(total < u.fallback_threshold, total <= 0.0, u.bilinear);
 }
 
 // 1 / total, or 0 when total is 0.

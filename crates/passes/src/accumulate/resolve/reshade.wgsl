@@ -21,6 +21,7 @@ struct FallbackPixels {
 @compute @workgroup_size(SHADE_GROUP)
 fn reshade(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation_index) local: u32) {
     load_transfer(local);
+    frame_composite = composite;
     // The dispatch covers the list, so count >= 1 here; the surplus threads shade the last
     // pixel again and store nothing.
     let count = fallback_pixels.count;

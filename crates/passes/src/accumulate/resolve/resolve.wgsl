@@ -32,6 +32,9 @@ struct FallbackList {
 
 @compute @workgroup_size(8, 8)
 fn resolve(@builtin(global_invocation_id) id: vec3<u32>) {
+    // Everything uniform is read here, outside the loop over the block's pixels.
+    frame_composite = composite;
+    let upsampling = upsampling();
     let k = i32(params.scale);
     let display = vec2<i32>(textureDimensions(display_normal_depth));
     // Thread (0, 0) serves block (-1, -1): the display pixels before the first tap centre.
@@ -63,7 +66,7 @@ fn resolve(@builtin(global_invocation_id) id: vec3<u32>) {
             let receiver = is_receiver(normal_depth);
             let u = (vec2<f32>(pixel) + 0.5) / f32(k) - 0.5;
             let f = clamp(u - vec2<f32>(b), vec2<f32>(0.0), vec2<f32>(1.0));
-            let weights = block_weights(f, n, normal_depth.w, nz);
+            let weights = block_weights(f, n, normal_depth.w, nz, upsampling);
             let total = weights.w.x + weights.w.y + weights.w.z + weights.w.w;
             let w = weights.w * safe_inverse(total);
             var e: array<vec3<f32>, 9>;
@@ -79,7 +82,7 @@ fn resolve(@builtin(global_invocation_id) id: vec3<u32>) {
             var direct = direct_from_exitance(e, n);
             var indirect = w.x * t0.indirect + w.y * t1.indirect + w.z * t2.indirect + w.w * t3.indirect;
 
-            let fallback = takes_fallback(receiver, total);
+            let fallback = takes_fallback(receiver, total, upsampling);
             if FALLBACK == FALLBACK_INTERPOLATE_SHADED {
                 let wb = weights.wb * safe_inverse(weights.wb.x + weights.wb.y + weights.wb.z + weights.wb.w);
                 let shaded_direct = wb.x * coarse_direct[0] + wb.y * coarse_direct[1] + wb.z * coarse_direct[2] + wb.w * coarse_direct[3];

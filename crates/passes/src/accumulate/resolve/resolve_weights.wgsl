@@ -16,11 +16,12 @@ fn resolve_weights(@builtin(global_invocation_id) id: vec3<u32>) {
     let normal_depth = textureLoad(display_normal_depth, pixel, 0);
     let receiver = is_receiver(normal_depth);
     let f = clamp(u - vec2<f32>(b), vec2<f32>(0.0), vec2<f32>(1.0));
-    let weights = block_weights(f, normal_depth.xyz, normal_depth.w, nz);
+    let upsampling = upsampling();
+    let weights = block_weights(f, normal_depth.xyz, normal_depth.w, nz, upsampling);
     let total = weights.w.x + weights.w.y + weights.w.z + weights.w.w;
     if any(vec2<i32>(id.xy) >= display) {
         return;
     }
     textureStore(weights_out, pixel, select(vec4<f32>(0.0), weights.w, receiver));
-    textureStore(fallback_out, pixel, vec4<f32>(select(0.0, 1.0, takes_fallback(receiver, total)), 0.0, 0.0, 0.0));
+    textureStore(fallback_out, pixel, vec4<f32>(select(0.0, 1.0, takes_fallback(receiver, total, upsampling)), 0.0, 0.0, 0.0));
 }
