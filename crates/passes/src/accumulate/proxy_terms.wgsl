@@ -6,6 +6,42 @@
 // `proxygi_core::rules::apply_rules`, `proxygi_core::indirect`'s f32 helpers): same oracle,
 // same rules, same tables, same order of operations.
 
+// The per-dispatch inputs of the per-proxy terms, loaded once by `proxy_constants` before a
+// loop over proxies and passed to the `_with` functions: on lavapipe a uniform-buffer load
+// inside a loop is a per-lane gather on every iteration (llvmpipe scalarises uniform loads
+// only outside control flow), and the nine irradiance coefficients alone were nine gathers
+// per (receiver, proxy) pair, the two tables' descriptors eight more. On GPUs this is merely loop-invariant code motion.
+struct ProxyConstants {
+    // Expansion factors of the spheres of influence (PG07 section 4.1).
+    eta_shadow: f32,
+    eta_indirect: f32,
+    // The log visibility is accumulated: for the shadows, or for xi_p (PG07 eq. 12) when the
+    // indirect term is on (as `shade_point`).
+    log_needed: bool,
+    indirect_on: bool,
+    // SHEXP's replacement rules apply.
+    rules: bool,
+    // Irradiance Lhat = L conv g_cos (`Lighting::irradiance`).
+    irradiance: array<vec4<f32>, 9>,
+    // Where the log-visibility and visibility tables lie in `shading_tables.data`.
+    log_visibility: LutDesc,
+    visibility: LutDesc,
+}
+
+fn proxy_constants() -> ProxyConstants {
+    let indirect_on = INDIRECT_OPERATOR != OPERATOR_OFF;
+    return ProxyConstants(
+        params.eta_shadow,
+        params.eta_indirect,
+        params.shadows != 0u || indirect_on,
+        indirect_on,
+        params.replacement_rules != 0u,
+        lighting.irradiance,
+        shading_tables.log_visibility,
+        shading_tables.visibility,
+    );
+}
+
 // Order-3 clamped-cosine ZH g_l: [sqrt(pi)/2, sqrt(pi/3), sqrt(5 pi)/8].
 const COSINE_ZH: vec3<f32> = vec3<f32>(0.886226925452758, 1.0233267079464885, 0.49541591220075166);
 // sqrt(4 pi/(2l+1)) g_l for l = 0, 1, 2: pi, 2 pi/3, pi/4.
@@ -43,10 +79,10 @@ fn apply_rules(p: vec3<f32>, n: vec3<f32>, c: vec3<f32>, r: f32) -> vec4<f32> {
     return vec4<f32>(c, r);
 }
 
-// The (replaced) sphere as seen from p.
-fn proxy_view(p: vec3<f32>, n: vec3<f32>, center_radius: vec4<f32>) -> ProxyView {
+// The (replaced) sphere as seen from p (`rules`: apply the replacement rules).
+fn proxy_view_with(p: vec3<f32>, n: vec3<f32>, center_radius: vec4<f32>, rules: bool) -> ProxyView {
     var sphere = center_radius;
-    if params.replacement_rules != 0u {
+    if rules {
         sphere = apply_rules(p, n, center_radius.xyz, center_radius.w);
         if sphere.w < 0.0 {
             return ProxyView(n, 0.0, false);
@@ -64,6 +100,11 @@ fn proxy_view(p: vec3<f32>, n: vec3<f32>, center_radius: vec4<f32>) -> ProxyView
     return ProxyView(dir, alpha, true);
 }
 
+// `proxy_view_with` under the frame's rules flag.
+fn proxy_view(p: vec3<f32>, n: vec3<f32>, center_radius: vec4<f32>) -> ProxyView {
+    return proxy_view_with(p, n, center_radius, params.replacement_rules != 0u);
+}
+
 // Eq. 8 for an order-4 ZH: rot(g, d)_lm = sqrt(4 pi/(2l+1)) g_l y_lm(d).
 fn rotate_zh4(zh: vec4<f32>, d: vec3<f32>) -> array<f32, 16> {
     let y = sh16(d);
@@ -76,9 +117,29 @@ fn rotate_zh4(zh: vec4<f32>, d: vec3<f32>) -> array<f32, 16> {
     );
 }
 
-// The rotated log-visibility vector O_i^log of one proxy (PG07 eq. 4, 8).
+// ZH (z0, z1, z2, z3) of the log visibility for sin(theta) = `sin_theta`: tables.wgsl's
+// `lut_sample_log_visibility` with the table's descriptor `desc` passed in.
+fn log_visibility_zh(desc: LutDesc, sin_theta: f32) -> vec4<f32> {
+    let c = lut_coord(desc, 4u, sin_theta);
+    return vec4<f32>(lut_lerp(c, 4u, 0u), lut_lerp(c, 4u, 1u), lut_lerp(c, 4u, 2u), lut_lerp(c, 4u, 3u));
+}
+
+// ZH (z0, z1, z2) of the blocker's own visibility (cap): tables.wgsl's
+// `lut_sample_visibility` with the table's descriptor `desc` passed in.
+fn visibility_zh(desc: LutDesc, sin_theta: f32) -> vec3<f32> {
+    let c = lut_coord(desc, 3u, sin_theta);
+    return vec3<f32>(lut_lerp(c, 3u, 0u), lut_lerp(c, 3u, 1u), lut_lerp(c, 3u, 2u));
+}
+
+// The rotated log-visibility vector O_i^log of one proxy (PG07 eq. 4, 8), from the
+// log-visibility table `desc` (`ProxyConstants::log_visibility`).
+fn shadow_log_with(view: ProxyView, desc: LutDesc) -> array<f32, 16> {
+    return rotate_zh4(log_visibility_zh(desc, view.alpha), view.dir);
+}
+
+// `shadow_log_with` from the bound tables.
 fn shadow_log(view: ProxyView) -> array<f32, 16> {
-    return rotate_zh4(lut_sample_log_visibility(view.alpha), view.dir);
+    return shadow_log_with(view, shading_tables.log_visibility);
 }
 
 // `zh3_dot_rotated`: rot(g, a) . rot(h, b) = sum_l g_l h_l P_l(a . b).
@@ -87,9 +148,8 @@ fn zh3_dot(g: vec3<f32>, h: vec3<f32>, c: f32) -> f32 {
 }
 
 // Band sums b_l = sum_m y_lm(d) Lhat_lm (rgb), so that Lhat(-d) = b_0 - b_1 + b_2.
-fn band_sums(d: vec3<f32>) -> array<vec3<f32>, 3> {
+fn band_sums(d: vec3<f32>, l: array<vec4<f32>, 9>) -> array<vec3<f32>, 3> {
     let y = sh9(d);
-    let l = lighting.irradiance;
     return array<vec3<f32>, 3>(
         l[0].xyz * y[0],
         l[1].xyz * y[1] + l[2].xyz * y[2] + l[3].xyz * y[3],
@@ -176,10 +236,9 @@ fn exact_channel(m: array<vec4<f32>, 4>, lhat: array<f32, 9>, r: mat3x3<f32>, h:
 }
 
 // Eq. 17 per channel, with any rotation R taking d to +z.
-fn exact_indirect(m: array<vec4<f32>, 4>, d: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+fn exact_indirect(m: array<vec4<f32>, 4>, d: vec3<f32>, n: vec3<f32>, l: array<vec4<f32>, 9>) -> vec3<f32> {
     let r = to_canonical(d);
     let h = clamped_cosine9(r * n);
-    let l = lighting.irradiance;
     return vec3<f32>(
         exact_channel(m, array<f32, 9>(l[0].x, l[1].x, l[2].x, l[3].x, l[4].x, l[5].x, l[6].x, l[7].x, l[8].x), r, h),
         exact_channel(m, array<f32, 9>(l[0].y, l[1].y, l[2].y, l[3].y, l[4].y, l[5].y, l[6].y, l[7].y, l[8].y), r, h),
@@ -187,28 +246,35 @@ fn exact_indirect(m: array<vec4<f32>, 4>, d: vec3<f32>, n: vec3<f32>) -> vec3<f3
     );
 }
 
-// `rho_i/pi I_i . H(N)` (rgb) and `omega_i` (w) of one proxy, with the selected operator.
-fn indirect_term(view: ProxyView, n: vec3<f32>, albedo: vec3<f32>) -> vec4<f32> {
-    let v = lut_sample_visibility(view.alpha);
+// `rho_i/pi I_i . H(N)` (rgb) and `omega_i` (w) of one proxy, with the selected operator,
+// under the lighting and tables of `c` (`proxy_constants`).
+fn indirect_term_with(view: ProxyView, n: vec3<f32>, albedo: vec3<f32>, c: ProxyConstants) -> vec4<f32> {
+    let l = c.irradiance;
+    let v = visibility_zh(c.visibility, view.alpha);
     let omega = SQRT_4PI * v.x;
     var radiance_dot_h = vec3<f32>(0.0);
     switch INDIRECT_OPERATOR {
         case OPERATOR_POINT: {
-            let b = band_sums(view.dir);
+            let b = band_sums(view.dir, l);
             radiance_dot_h = (b[0] - b[1] + b[2]) * zh3_dot(v, COSINE_ZH, dot(view.dir, n));
         }
         case OPERATOR_AVERAGED: {
-            let b = band_sums(view.dir);
+            let b = band_sums(view.dir, l);
             let dz = d_paper_fit(view.alpha);
             let k = b[0] * (ZH_SCALE.x * dz.x) + b[1] * (ZH_SCALE.y * dz.y) + b[2] * (ZH_SCALE.z * dz.z);
             radiance_dot_h = k * zh3_dot(v, COSINE_ZH, dot(view.dir, n));
         }
         case OPERATOR_EXACT: {
-            radiance_dot_h = exact_indirect(lut_sample_exact_m(view.alpha), view.dir, n);
+            radiance_dot_h = exact_indirect(lut_sample_exact_m(view.alpha), view.dir, n, l);
         }
         default: {}
     }
     return vec4<f32>(albedo * INV_PI * radiance_dot_h, omega);
+}
+
+// `indirect_term_with` under the frame's lighting and tables.
+fn indirect_term(view: ProxyView, n: vec3<f32>, albedo: vec3<f32>) -> vec4<f32> {
+    return indirect_term_with(view, n, albedo, proxy_constants());
 }
 
 // The coverage oracle on the original sphere: |p - c| < eta r.

@@ -118,27 +118,54 @@ fn no_proxies() -> ShadeSums {
     return ShadeSums(array<f32, 16>(), false, vec3<f32>(0.0), 0.0);
 }
 
+// `sums` plus the proxy's rotated log visibility at receiver p with normal n (PG07 eq. 4, 8)
+// where p lies in its shadow sphere of influence and the rules keep it (`c` from
+// `proxy_constants`, loaded before the loop).
+fn add_shadow(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, center_radius: vec4<f32>, c: ProxyConstants) -> ShadeSums {
+    let in_shadow = in_sphere_of_influence(p, center_radius, c.eta_shadow);
+    let view = proxy_view_with(p, n, center_radius, c.rules);
+    var out = sums;
+    if in_shadow && view.valid {
+        out.log_sum = add16(out.log_sum, shadow_log_with(view, c.log_visibility));
+        out.shadowing = true;
+    }
+    return out;
+}
+
+// `sums` plus `proxy`'s indirect term and omega_i at p (PG07 eq. 12-17) where p lies in its
+// indirect sphere of influence and the rules keep it.
+fn add_indirect(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, proxy: Proxy, c: ProxyConstants) -> ShadeSums {
+    let in_indirect = in_sphere_of_influence(p, proxy.center_radius, c.eta_indirect);
+    let view = proxy_view_with(p, n, proxy.center_radius, c.rules);
+    var out = sums;
+    if in_indirect && view.valid {
+        let term = indirect_term_with(view, n, proxy.albedo.xyz, c);
+        out.omega_sum += term.w;
+        out.indirect_sum += term.xyz;
+    }
+    return out;
+}
+
 // `sums` plus `proxy`'s terms at receiver p with normal n: its rotated log visibility where p
-// lies in its shadow sphere of influence, its indirect term where p lies in its indirect one.
-fn add_proxy(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, proxy: Proxy) -> ShadeSums {
-    let indirect_on = INDIRECT_OPERATOR != OPERATOR_OFF;
-    let log_needed = params.shadows != 0u || indirect_on;
-    let in_shadow = log_needed && in_sphere_of_influence(p, proxy.center_radius, params.eta_shadow);
-    let in_indirect = indirect_on && in_sphere_of_influence(p, proxy.center_radius, params.eta_indirect);
+// lies in its shadow sphere of influence, its indirect term where p lies in its indirect one
+// (`c` from `proxy_constants`, loaded before the loop).
+fn add_proxy(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, proxy: Proxy, c: ProxyConstants) -> ShadeSums {
+    let in_shadow = c.log_needed && in_sphere_of_influence(p, proxy.center_radius, c.eta_shadow);
+    let in_indirect = c.indirect_on && in_sphere_of_influence(p, proxy.center_radius, c.eta_indirect);
     if !(in_shadow || in_indirect) {
         return sums;
     }
-    let view = proxy_view(p, n, proxy.center_radius);
+    let view = proxy_view_with(p, n, proxy.center_radius, c.rules);
     if !view.valid {
         return sums;
     }
     var out = sums;
     if in_shadow {
-        out.log_sum = add16(out.log_sum, shadow_log(view));
+        out.log_sum = add16(out.log_sum, shadow_log_with(view, c.log_visibility));
         out.shadowing = true;
     }
     if in_indirect {
-        let term = indirect_term(view, n, proxy.albedo.xyz);
+        let term = indirect_term_with(view, n, proxy.albedo.xyz, c);
         out.omega_sum += term.w;
         out.indirect_sum += term.xyz;
     }
@@ -167,9 +194,10 @@ fn finish_shade(sums: ShadeSums, n: vec3<f32>) -> Shade {
 // `shade_point` from scratch, looping over every proxy (the vertex baseline; the reshade
 // fallback loops over the proxies it culled per workgroup).
 fn shade_from_scratch(p: vec3<f32>, n: vec3<f32>) -> Shade {
+    let c = proxy_constants();
     var sums = no_proxies();
     for (var i = 0u; i < params.proxy_count; i++) {
-        sums = add_proxy(sums, p, n, proxies[i]);
+        sums = add_proxy(sums, p, n, proxies[i], c);
     }
     return finish_shade(sums, n);
 }

@@ -3,14 +3,15 @@
 //! section 4 as one compute pass, `accumulate.tiled`, at the accumulation resolution.
 //!
 //! One workgroup per 8 x 8 tile of the receiver buffer bounds its receiver points with a box,
-//! culls the proxies against it (does the larger sphere of influence `eta r` reach the box?)
-//! 64 at a time, and loops each texel over the survivors only, in index order, accumulating
-//! the log-SH and indirect sums in registers (`culled_sums` of `cull.wgsl`, shared with the
-//! reshade fallback). Then per texel: `O_p = exp*(sum)` (HYB, PG07 eq. 4), `xi_p` (eq. 12),
+//! culls the proxies against it 64 at a time (does the shadow sphere of influence `eta_s r`
+//! reach the box, does the indirect one `eta_i r`?), and loops each texel over the survivors
+//! only, in index order, accumulating the log-SH sum over the shadow survivors and the
+//! indirect sums over the indirect ones, in registers (`culled_sums` of `cull.wgsl`, shared
+//! with the reshade fallback). Then per texel: `O_p = exp*(sum)` (HYB, PG07 eq. 4), `xi_p` (eq. 12),
 //! the normalized indirect and the exitance `e = O_p T` of the direct term (eq. 10), written
 //! once into the coarse-sample buffer (`coarse_sample.wgsl`). The coverage oracle, replacement
-//! rules, clamped tables and order of operations are `shade.wgsl`'s `add_proxy` and
-//! `proxygi_core::shader::shade_point`'s; the cost is proportional to the covered
+//! rules, clamped tables and order of operations are `shade.wgsl`'s `add_shadow` and
+//! `add_indirect` and `proxygi_core::shader::shade_point`'s; the cost is proportional to the covered
 //! (tile, proxy) pairs; there is no bounding-mesh rasterization and no blending.
 //!
 //! **Intermediates on demand.** A normal frame ([`Intermediates::None`]) writes only the

@@ -2,9 +2,11 @@
 // exponentiation, coarse shading) fused into one compute pass over the receiver buffer, without
 // bounding meshes or blending. One workgroup per 8 x 8 tile of receiver texels (SHADE_GROUP
 // invocations): it culls the proxies against the box of its receiver points (`culled_sums` of
-// cull.wgsl) and every invocation sums its texel's terms in registers over the survivors, in
-// index order, with `add_proxy` (the coverage oracle |p - c| < eta r, SHEXP's replacement rules,
-// the rotated log visibility of PG07 eq. 4 and 8, the indirect term of eq. 13-17 with omega_i).
+// cull.wgsl), once per sphere of influence, and every invocation sums its texel's terms in
+// registers over the survivors, in index order: the rotated log visibility of PG07 eq. 4 and 8
+// over the shadow survivors (`add_shadow`), the indirect term of eq. 13-17 with omega_i over
+// the indirect ones (`add_indirect`), each behind the coverage oracle |p - c| < eta r and
+// SHEXP's replacement rules.
 // Then, per texel: O_p = exp*(sum) (HYB, eq. 4), xi_p (eq. 12), the normalized indirect
 // xi_p sum_i (...), the exitance e = O_p T of the direct term O_p . Ltilde(N) (eq. 10), written
 // once as the texel's `CoarseSample` (coarse_sample.wgsl) at `y * width + x`.
