@@ -18,15 +18,31 @@ CARGO_FUZZ_VERSION=0.13.2
 TIMEOUT_S=10      # one input running longer than this is a hang
 RSS_LIMIT_MB=2048 # the fuzzer's memory above this (or one allocation above it) is an OOM
 
+# libfuzzer-sys compiles libFuzzer (C++).
+if ! command -v c++ >/dev/null 2>&1; then
+  if [ "$(id -u)" -ne 0 ]; then
+    echo "fuzz: a C++ compiler is needed to build libFuzzer: run as root apt-get install -y g++" >&2
+    exit 1
+  fi
+  echo "fuzz: installing g++ (libFuzzer is C++)"
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends g++ \
+    || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends g++; }
+fi
 if [ "$(cargo fuzz --version 2>/dev/null)" != "cargo-fuzz $CARGO_FUZZ_VERSION" ]; then
   echo "fuzz: installing cargo-fuzz $CARGO_FUZZ_VERSION"
   cargo install cargo-fuzz --version "$CARGO_FUZZ_VERSION" --locked
 fi
-if ! rustup run nightly rustc --version >/dev/null 2>&1; then
-  echo "fuzz: installing the nightly toolchain"
-  rustup toolchain install nightly --profile minimal
+# cargo-fuzz passes -Z flags (the sanitizer, coverage instrumentation): nightly, or stable
+# with RUSTC_BOOTSTRAP=1 where no nightly can be downloaded (stable ships the sanitizer
+# runtimes too).
+if rustup run nightly rustc --version >/dev/null 2>&1 \
+  || { echo "fuzz: installing the nightly toolchain" && rustup toolchain install nightly --profile minimal; }; then
+  fuzz=(cargo +nightly fuzz)
+else
+  echo "fuzz: no nightly toolchain could be installed; using stable with RUSTC_BOOTSTRAP=1" >&2
+  export RUSTC_BOOTSTRAP=1
+  fuzz=(cargo fuzz)
 fi
-fuzz=(cargo +nightly fuzz)
 
 targets=$("${fuzz[@]}" list)
 echo "fuzz: building $(echo "$targets" | wc -w) targets (release, AddressSanitizer)"

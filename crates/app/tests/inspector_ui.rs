@@ -124,13 +124,13 @@ fn accumulation_method_reaches_the_renderer() {
     let mut harness = harness();
     harness.get_by_label("Scene").click();
     harness.run_steps(2);
-    assert_eq!(harness.state().render_settings().accumulation, Accumulation::Raster, "the default");
-    harness.get_by_value("raster splats (sec. 4.1)").click();
+    assert_eq!(harness.state().render_settings().accumulation, Accumulation::Tiled, "the default");
+    harness.get_by_value("tiled compute").click();
     harness.run_steps(3);
-    harness.get_by_label("tiled compute").click();
+    harness.get_by_label("raster splats (sec. 4.1)").click();
     harness.run_steps(2);
-    assert_eq!(harness.state().settings().accumulation, Accumulation::Tiled);
-    assert_eq!(harness.state().render_settings().accumulation, Accumulation::Tiled);
+    assert_eq!(harness.state().settings().accumulation, Accumulation::Raster);
+    assert_eq!(harness.state().render_settings().accumulation, Accumulation::Raster);
     assert!(harness.state().errors().problems().is_empty(), "{:?}", harness.state().errors().problems());
 }
 

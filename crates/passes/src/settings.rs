@@ -30,10 +30,14 @@ pub const MAX_EXP_SQUARINGS: u32 = 8;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Accumulation {
-    /// Instanced bounding meshes of the spheres of influence, blended additively.
-    #[default]
+    /// Instanced bounding meshes of the spheres of influence, blended additively (PG07's
+    /// method, the reference).
     Raster,
-    /// A compute pass per screen tile over the proxies whose spheres reach it.
+    /// A compute pass per screen tile over the proxies whose spheres reach it. The default:
+    /// `proxygi bench` measured it faster than `Raster` in whole frames on lavapipe at the
+    /// default scene for every receiver scale, and level with it at 2,000 proxies and in
+    /// the 20-mannequin crowd.
+    #[default]
     Tiled,
 }
 

@@ -19,7 +19,7 @@ use std::path::PathBuf;
 
 use proxygi_passes::accumulate::Upsample;
 use proxygi_passes::renderer::{RenderSettings, Renderer};
-use proxygi_passes::settings::CoarseReceivers;
+use proxygi_passes::settings::{Accumulation, CoarseReceivers};
 use proxygi_scene::Scene;
 
 const MEAN_LIMIT: f32 = 0.01;
@@ -81,10 +81,14 @@ fn compare_golden(name: &str, width: u32, height: u32, rgba: &[u8]) {
     );
 }
 
-/// The golden frames `(name, width, height, rgba)` with the coarse receivers from `source`,
-/// all from one renderer (pipeline compilation dominates a test's time), which also
-/// exercises `set_scene` and `set_settings` between frames.
-fn golden_frames(source: CoarseReceivers) -> Vec<(&'static str, u32, u32, Vec<u8>)> {
+/// The golden frames `(name, width, height, rgba)` with the coarse receivers from `source`
+/// and the proxies accumulated by `accumulation`, all from one renderer (pipeline
+/// compilation dominates a test's time), which also exercises `set_scene` and
+/// `set_settings` between frames.
+fn golden_frames(
+    source: CoarseReceivers,
+    accumulation: Accumulation,
+) -> Vec<(&'static str, u32, u32, Vec<u8>)> {
     let gpu = common::gpu();
     let (device, queue) = (&gpu.device, &gpu.queue);
     let default_scene = Scene::default_scene();
@@ -93,6 +97,7 @@ fn golden_frames(source: CoarseReceivers) -> Vec<(&'static str, u32, u32, Vec<u8
         height: 128,
         receiver_scale: 2,
         coarse_receivers: source,
+        accumulation,
         ..RenderSettings::default()
     };
     let mut renderer = Renderer::new(device, queue, &default_scene, &bilateral).expect("renderer");
@@ -100,8 +105,13 @@ fn golden_frames(source: CoarseReceivers) -> Vec<(&'static str, u32, u32, Vec<u8
     let first = renderer.read_rgba8(device, queue).expect("readback");
 
     let spheres = Scene::builtin("spheres").expect("built-in spheres scene");
-    let full =
-        RenderSettings { width: 128, height: 96, upsample: Upsample::Full, ..RenderSettings::default() };
+    let full = RenderSettings {
+        width: 128,
+        height: 96,
+        upsample: Upsample::Full,
+        accumulation,
+        ..RenderSettings::default()
+    };
     renderer.set_scene(device, queue, &spheres).expect("scene");
     renderer.set_settings(device, queue, &full).expect("settings");
     renderer.render(device, queue, &spheres.pose_at(0.0), &spheres.camera).expect("frame");
@@ -111,7 +121,7 @@ fn golden_frames(source: CoarseReceivers) -> Vec<(&'static str, u32, u32, Vec<u8
 
 #[test]
 fn golden_frames_match() {
-    for (name, width, height, rgba) in golden_frames(CoarseReceivers::default()) {
+    for (name, width, height, rgba) in golden_frames(CoarseReceivers::default(), Accumulation::default()) {
         compare_golden(name, width, height, &rgba);
     }
 }
@@ -128,7 +138,8 @@ fn linear(byte: u8) -> f64 {
 
 /// The one-pass resolve (issue: a display-resolution resolve) against the frames of the
 /// path it replaced (separate upsampling and composite passes), kept in
-/// `tests/golden/before_resolve/` (rendered with the coarse receivers rasterized, as then):
+/// `tests/golden/before_resolve/` (rendered with the coarse receivers rasterized and the
+/// raster accumulation, as then):
 /// the same scenes and settings must give the same image
 /// within the 8-bit rounding of the sRGB encoding, which moved from the render target's
 /// hardware encode into the shader (exact formula, round to nearest). Stated tolerances:
@@ -138,7 +149,7 @@ fn linear(byte: u8) -> f64 {
 #[test]
 fn the_resolve_changes_the_previous_frames_only_by_rounding() {
     let dir = golden_dir().join("before_resolve");
-    for (name, width, height, rgba) in golden_frames(CoarseReceivers::Raster) {
+    for (name, width, height, rgba) in golden_frames(CoarseReceivers::Raster, Accumulation::Raster) {
         let path = dir.join(format!("{name}.png"));
         let reference = image::open(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display())).to_rgb8();
         let actual = rgb(&rgba);

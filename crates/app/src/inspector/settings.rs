@@ -296,7 +296,7 @@ mod tests {
     fn render_settings_carry_every_panel_value() {
         let mut s = InspectorSettings {
             receiver_scale: 3,
-            accumulation: Accumulation::Tiled,
+            accumulation: Accumulation::Raster,
             upsample: Upsample::Bilinear,
             fallback: Fallback::InterpolateShaded,
             exposure_ev: -1.5,
@@ -311,7 +311,7 @@ mod tests {
         assert_eq!((r.width, r.height, r.receiver_scale), (640, 360, 3));
         assert_eq!(r.params, s.shade);
         assert_eq!((r.upsample, r.fallback), (Upsample::Bilinear, Fallback::InterpolateShaded));
-        assert_eq!(r.accumulation, Accumulation::Tiled);
+        assert_eq!(r.accumulation, Accumulation::Raster);
         assert_eq!((r.exposure, r.env_intensity, r.env_rotation_deg), (-1.5, 2.0, 90.0));
         assert!(!r.show_background);
         let full = InspectorSettings { upsample: Upsample::Full, fallback: Fallback::Reshade, ..s };
