@@ -125,6 +125,20 @@ pub fn describe(info: &wgpu::AdapterInfo) -> String {
     format!("{} on {:?}", info.name, info.backend)
 }
 
+/// A colour attachment of `view` that clears to zero and keeps what the pass writes.
+#[must_use]
+pub fn clear_attachment(view: &wgpu::TextureView) -> wgpu::RenderPassColorAttachment<'_> {
+    wgpu::RenderPassColorAttachment {
+        view,
+        depth_slice: None,
+        resolve_target: None,
+        ops: wgpu::Operations {
+            load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+            store: wgpu::StoreOp::Store,
+        },
+    }
+}
+
 /// A single-level, single-sample 2D texture of `size` texels.
 #[must_use]
 pub fn texture_2d(

@@ -147,6 +147,18 @@ fn background_is_the_rotated_equirect_image() {
         show_background: true,
     };
     let out = composite(&gpu, &scene, size, settings);
+    // The texel spacing is 2 pi / 256 rad: the image varies by at most ~0.025 between
+    // neighbouring texels, so 0.03 separates filtering from a wrong rotation (errors of
+    // order 1).
+    check_background(&out, size, 0.03, |d| {
+        // Rotation 90 + 30 degrees about +Y in total, intensity 2 * 0.5 = 1.
+        Vec3::splat(1.5) + glam::Quat::from_rotation_y(-120f32.to_radians()) * d
+    });
+}
+
+/// Every background pixel of `out` (more than 100 of them) shows `expected(view ray)`
+/// within `tolerance`.
+fn check_background(out: &Composited, size: UVec2, tolerance: f32, expected: impl Fn(Vec3) -> Vec3) {
     let mut checked = 0;
     for y in 0..size.y {
         for x in 0..size.x {
@@ -154,15 +166,9 @@ fn background_is_the_rotated_equirect_image() {
             if out.coverage[i] > 0.5 {
                 continue;
             }
-            let d = view_ray(&out.view, x, y);
-            // Rotation 90 + 30 degrees about +Y in total, intensity 2 * 0.5 = 1.
-            let src = glam::Quat::from_rotation_y(-120f32.to_radians()) * d;
-            let expected = Vec3::splat(1.5) + src;
-            // The texel spacing is 2 pi / 256 rad: the image varies by at most ~0.025
-            // between neighbouring texels, so 0.03 separates filtering from a wrong
-            // rotation (errors of order 1).
+            let want = expected(view_ray(&out.view, x, y));
             let got = out.beauty[i].truncate();
-            assert!((got - expected).abs().max_element() < 0.03, "pixel ({x}, {y}): {got} vs {expected}");
+            assert!((got - want).abs().max_element() < tolerance, "pixel ({x}, {y}): {got} vs {want}");
             checked += 1;
         }
     }
@@ -207,21 +213,10 @@ fn background_without_an_image_evaluates_the_sh_radiance() {
         show_background: true,
     };
     let out = composite(&gpu, &scene, size, settings);
-    let mut checked = 0;
-    for y in 0..size.y {
-        for x in 0..size.x {
-            let i = (y * size.x + x) as usize;
-            if out.coverage[i] > 0.5 {
-                continue;
-            }
-            let basis = proxygi_core::basis::sh16(view_ray(&out.view, x, y));
-            let expected =
-                scene.environment.sh.iter().zip(basis).map(|(c, b)| *c * b).sum::<Vec3>().max(Vec3::ZERO);
-            // f32 sums of 16 terms of order 1: 1e-4 absolute.
-            let got = out.beauty[i].truncate();
-            assert!((got - expected).abs().max_element() < 1e-4, "pixel ({x}, {y}): {got} vs {expected}");
-            checked += 1;
-        }
-    }
-    assert!(checked > 100, "only {checked} background pixels");
+    // f32 sums of 16 terms of order 1: 1e-4 absolute.
+    let radiance = |d| {
+        let basis = proxygi_core::basis::sh16(d);
+        scene.environment.sh.iter().zip(basis).map(|(c, b)| *c * b).sum::<Vec3>().max(Vec3::ZERO)
+    };
+    check_background(&out, size, 1e-4, radiance);
 }

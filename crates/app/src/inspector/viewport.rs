@@ -97,25 +97,12 @@ pub fn paint_overlays(
 ) {
     for (i, p) in proxies.iter().enumerate() {
         let selected = request.selected == Some(i);
-        if let Some(eta) = request.shadow_eta {
-            paint_sphere(
-                painter,
-                projector,
-                p.center,
-                eta * p.radius,
-                false,
-                egui::Stroke::new(1.0, SHADOW_COLOR.gamma_multiply(0.7)),
-            );
-        }
-        if let Some(eta) = request.indirect_eta {
-            paint_sphere(
-                painter,
-                projector,
-                p.center,
-                eta * p.radius,
-                false,
-                egui::Stroke::new(1.0, INDIRECT_COLOR.gamma_multiply(0.7)),
-            );
+        // The spheres of influence (eta r, PG07 section 4.1), outlines only.
+        for (eta, color) in [(request.shadow_eta, SHADOW_COLOR), (request.indirect_eta, INDIRECT_COLOR)] {
+            if let Some(eta) = eta {
+                let stroke = egui::Stroke::new(1.0, color.gamma_multiply(0.7));
+                paint_sphere(painter, projector, p.center, eta * p.radius, false, stroke);
+            }
         }
         if request.proxies || selected {
             let (color, width) = if selected { (SELECTED_COLOR, 2.0) } else { (PROXY_COLOR, 1.0) };

@@ -34,15 +34,7 @@ impl Target {
 
     /// An attachment that clears to zero and keeps what the pass writes.
     pub fn clear_attachment(&self) -> Option<wgpu::RenderPassColorAttachment<'_>> {
-        Some(wgpu::RenderPassColorAttachment {
-            view: &self.view,
-            depth_slice: None,
-            resolve_target: None,
-            ops: wgpu::Operations {
-                load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                store: wgpu::StoreOp::Store,
-            },
-        })
+        Some(crate::gpu::clear_attachment(&self.view))
     }
 }
 

@@ -402,17 +402,7 @@ impl ReceiverPass {
         label: &'static str,
         timer: &mut PassTimer,
     ) {
-        let clear = |view| {
-            Some(wgpu::RenderPassColorAttachment {
-                view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                    store: wgpu::StoreOp::Store,
-                },
-            })
-        };
+        let clear = |view| Some(crate::gpu::clear_attachment(view));
         let mut attachments = vec![clear(&targets.position_view), clear(&targets.normal_depth_view)];
         // Targets with albedo take the display pipeline (three outputs).
         let pipeline = match &targets.albedo_view {

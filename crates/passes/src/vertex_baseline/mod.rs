@@ -389,17 +389,7 @@ impl VertexBaseline {
             pass.set_bind_group(1, &self.mesh_group, &[]);
             pass.dispatch_workgroups(self.mesh.vertex_count.div_ceil(WORKGROUP), 1, 1);
         }
-        let clear = |view| {
-            Some(wgpu::RenderPassColorAttachment {
-                view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                    store: wgpu::StoreOp::Store,
-                },
-            })
-        };
+        let clear = |view| Some(crate::gpu::clear_attachment(view));
         let attachments: Vec<_> = self.targets.views.iter().map(clear).collect();
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("vertex.raster"),
