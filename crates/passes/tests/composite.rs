@@ -63,6 +63,17 @@ fn composite(
     }
 }
 
+/// Composite settings: exposure (stops), environment intensity and extra rotation (degrees),
+/// background shown.
+fn settings(
+    exposure_ev: f32,
+    env_intensity: f32,
+    env_rotation_deg: f32,
+    show_background: bool,
+) -> CompositeSettings {
+    CompositeSettings { exposure_ev, env_intensity, env_rotation_deg, show_background }
+}
+
 /// The world direction through the centre of display pixel `(x, y)`.
 fn view_ray(view: &proxygi_passes::view::FrameView, x: u32, y: u32) -> Vec3 {
     let ndc = Vec2::new(
@@ -79,12 +90,7 @@ fn receivers_get_albedo_times_irradiance_over_pi_and_the_tone_map_matches() {
     // Plane albedo 0.8, black sphere, constant environment radiance 1 (see spheres.json).
     let scene = Scene::builtin("spheres").expect("built-in spheres scene");
     let size = UVec2::new(48, 40);
-    let settings = CompositeSettings {
-        exposure_ev: -1.0,
-        env_intensity: 1.0,
-        env_rotation_deg: 0.0,
-        show_background: true,
-    };
+    let settings = settings(-1.0, 1.0, 0.0, true);
     let out = composite(&gpu, &scene, size, settings);
     let positions = common::rasterize(&gpu, &scene, size, 2);
     let position = readback::read_rgba32f(&gpu.device, &gpu.queue, &positions.display.position, "p").unwrap();
@@ -140,12 +146,7 @@ fn background_is_the_rotated_equirect_image() {
     scene.environment =
         Environment { sh: scene.environment.sh, image: Some(image), intensity: 2.0, rotation_y_deg: 90.0 };
     let size = UVec2::new(40, 30);
-    let settings = CompositeSettings {
-        exposure_ev: 0.0,
-        env_intensity: 0.5,
-        env_rotation_deg: 30.0,
-        show_background: true,
-    };
+    let settings = settings(0.0, 0.5, 30.0, true);
     let out = composite(&gpu, &scene, size, settings);
     // The texel spacing is 2 pi / 256 rad: the image varies by at most ~0.025 between
     // neighbouring texels, so 0.03 separates filtering from a wrong rotation (errors of
@@ -179,12 +180,7 @@ fn check_background(out: &Composited, size: UVec2, tolerance: f32, expected: imp
 fn hidden_background_is_black() {
     let gpu = common::gpu();
     let scene = Scene::builtin("spheres").expect("built-in spheres scene");
-    let settings = CompositeSettings {
-        exposure_ev: 0.0,
-        env_intensity: 1.0,
-        env_rotation_deg: 0.0,
-        show_background: false,
-    };
+    let settings = settings(0.0, 1.0, 0.0, false);
     let out = composite(&gpu, &scene, UVec2::new(32, 24), settings);
     let background: Vec<_> = out.beauty.iter().zip(&out.coverage).filter(|(_, c)| **c < 0.5).collect();
     assert!(!background.is_empty());
@@ -206,12 +202,7 @@ fn background_without_an_image_evaluates_the_sh_radiance() {
     scene.environment.sh[0] = Vec3::new(8.0, 7.0, 6.0);
     scene.environment.image = None;
     let size = UVec2::new(40, 30);
-    let settings = CompositeSettings {
-        exposure_ev: 0.0,
-        env_intensity: 1.0,
-        env_rotation_deg: 0.0,
-        show_background: true,
-    };
+    let settings = settings(0.0, 1.0, 0.0, true);
     let out = composite(&gpu, &scene, size, settings);
     // f32 sums of 16 terms of order 1: 1e-4 absolute.
     let radiance = |d| {

@@ -72,6 +72,49 @@ pub(crate) const SURFACE_PRIMITIVES: wgpu::PrimitiveState = wgpu::PrimitiveState
     conservative: false,
 };
 
+/// What names a surface pipeline.
+pub(crate) struct SurfacePipeline<'a> {
+    pub label: &'a str,
+    pub layout: &'a wgpu::PipelineLayout,
+    pub module: &'a wgpu::ShaderModule,
+    /// The vertex and fragment entry points.
+    pub entry_points: (&'a str, &'a str),
+}
+
+/// A pipeline rasterizing receiver surfaces ([`SURFACE_PRIMITIVES`], [`surface_depth`]) from
+/// `buffers` into `targets` (here and in the vertex baseline).
+pub(crate) fn surface_pipeline(
+    device: &wgpu::Device,
+    names: SurfacePipeline<'_>,
+    buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
+    targets: &[Option<wgpu::ColorTargetState>],
+) -> wgpu::RenderPipeline {
+    crate::gpu::create_render_pipeline(
+        device,
+        &wgpu::RenderPipelineDescriptor {
+            label: Some(names.label),
+            layout: Some(names.layout),
+            vertex: wgpu::VertexState {
+                module: names.module,
+                entry_point: Some(names.entry_points.0),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                buffers,
+            },
+            primitive: SURFACE_PRIMITIVES,
+            depth_stencil: Some(surface_depth()),
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: names.module,
+                entry_point: Some(names.entry_points.1),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                targets,
+            }),
+            multiview_mask: None,
+            cache: None,
+        },
+    )
+}
+
 /// The depth test of receiver surfaces: nearest wins, written.
 pub(crate) fn surface_depth() -> wgpu::DepthStencilState {
     wgpu::DepthStencilState {
@@ -272,29 +315,16 @@ impl ReceiverPass {
         let display_targets = [target(RECEIVER_FORMAT), target(RECEIVER_FORMAT), target(ALBEDO_FORMAT)];
         let coarse_targets = [target(RECEIVER_FORMAT), target(RECEIVER_FORMAT)];
         let pipeline = |label, entry_point, targets: &[Option<wgpu::ColorTargetState>]| {
-            crate::gpu::create_render_pipeline(
+            surface_pipeline(
                 device,
-                &wgpu::RenderPipelineDescriptor {
-                    label: Some(label),
-                    layout: Some(&layout),
-                    vertex: wgpu::VertexState {
-                        module: &module,
-                        entry_point: Some("vs"),
-                        compilation_options: wgpu::PipelineCompilationOptions::default(),
-                        buffers: &buffers,
-                    },
-                    primitive: SURFACE_PRIMITIVES,
-                    depth_stencil: Some(surface_depth()),
-                    multisample: wgpu::MultisampleState::default(),
-                    fragment: Some(wgpu::FragmentState {
-                        module: &module,
-                        entry_point: Some(entry_point),
-                        compilation_options: wgpu::PipelineCompilationOptions::default(),
-                        targets,
-                    }),
-                    multiview_mask: None,
-                    cache: None,
+                SurfacePipeline {
+                    label,
+                    layout: &layout,
+                    module: &module,
+                    entry_points: ("vs", entry_point),
                 },
+                &buffers,
+                targets,
             )
         };
         let display_pipeline = pipeline("receivers::display_pipeline", "fs_display", &display_targets);

@@ -34,7 +34,7 @@ use crate::accumulate::variants::PerOperator;
 use crate::accumulate::{shader, AccumulationMode};
 use crate::error::{scoped, RenderError};
 use crate::readback;
-use crate::receivers::{surface_depth, DEPTH_FORMAT, SURFACE_PRIMITIVES};
+use crate::receivers::{surface_pipeline, SurfacePipeline, DEPTH_FORMAT};
 use crate::shading_inputs::ShadingInputs;
 use crate::timing::PassTimer;
 use crate::view::FrameView;
@@ -285,30 +285,17 @@ impl VertexBaseline {
         ];
         let target =
             Some(wgpu::ColorTargetState { format: FORMAT, blend: None, write_mask: wgpu::ColorWrites::ALL });
-        crate::gpu::create_render_pipeline(
+        // As the image-space method's receivers: two-sided, depth-tested.
+        surface_pipeline(
             device,
-            &wgpu::RenderPipelineDescriptor {
-                label: Some("vertex_baseline::raster_pipeline"),
-                layout: Some(&layout),
-                vertex: wgpu::VertexState {
-                    module,
-                    entry_point: Some("raster_vs"),
-                    compilation_options: wgpu::PipelineCompilationOptions::default(),
-                    buffers: &buffers,
-                },
-                // As the image-space method's receivers: two-sided, depth-tested.
-                primitive: SURFACE_PRIMITIVES,
-                depth_stencil: Some(surface_depth()),
-                multisample: wgpu::MultisampleState::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module,
-                    entry_point: Some("raster_fs"),
-                    compilation_options: wgpu::PipelineCompilationOptions::default(),
-                    targets: &[target.clone(), target.clone(), target.clone(), target],
-                }),
-                multiview_mask: None,
-                cache: None,
+            SurfacePipeline {
+                label: "vertex_baseline::raster_pipeline",
+                layout: &layout,
+                module,
+                entry_points: ("raster_vs", "raster_fs"),
             },
+            &buffers,
+            &[target.clone(), target.clone(), target.clone(), target],
         )
     }
 
