@@ -21,8 +21,10 @@ struct Params {
     _pad0: u32,
     // 0 bilateral (eq. 11), 1 bilinear.
     upsample: u32,
-    // Explicit padding (the fallback is the pipeline constant FALLBACK of upsample.wgsl).
-    _pad1: u32,
+    // Display pixels by which receiver texel centres sit from (i + 1/2) scale along each
+    // axis (`ReceiverTargets::sample_offset`: 0 when rasterized, -1/2 when reduced at even
+    // scales).
+    sample_offset: f32,
     // Display pixels per accumulation texel per axis.
     scale: u32,
     // eps of eq. 11's depth weight, as a fraction of the target's depth z_p.

@@ -41,7 +41,7 @@ pub(crate) struct GpuParams {
     pub replacement_rules: u32,
     pub _pad0: u32,
     pub upsample: u32,
-    pub _pad1: u32,
+    pub sample_offset: f32,
     pub scale: u32,
     pub depth_epsilon: f32,
     pub fallback_threshold: f32,
@@ -51,13 +51,15 @@ const _: () = assert!(std::mem::size_of::<GpuParams>() == 112);
 
 impl GpuParams {
     /// The uniform for `params` and `mode`, accumulating into receivers rasterized with
-    /// `clip_from_world` at `scale` display pixels per texel.
+    /// `clip_from_world` at `scale` display pixels per texel, whose texel centres sit
+    /// `sample_offset` display pixels from `(i + 1/2) scale` (`ReceiverTargets::sample_offset`).
     pub fn new(
         params: &ShadeParams,
         mode: &AccumulationMode,
         clip_from_world: Mat4,
         proxy_count: u32,
         scale: u32,
+        sample_offset: f32,
     ) -> Self {
         Self {
             clip_from_world: clip_from_world.to_cols_array(),
@@ -72,7 +74,7 @@ impl GpuParams {
                 Upsample::Bilateral | Upsample::Full => 0,
                 Upsample::Bilinear => 1,
             },
-            _pad1: 0,
+            sample_offset,
             scale,
             depth_epsilon: mode.depth_epsilon,
             fallback_threshold: mode.fallback_threshold,

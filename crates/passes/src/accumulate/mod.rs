@@ -359,7 +359,14 @@ impl ProxyAccumulation {
         let full = self.mode.upsample == Upsample::Full;
         let receivers = if full { frame.display } else { frame.coarse };
         let scale = if full { 1 } else { (frame.coarse.scale / frame.display.scale).max(1) };
-        let gpu_params = GpuParams::new(&self.params, &self.mode, receivers.clip_from_world, count, scale);
+        let gpu_params = GpuParams::new(
+            &self.params,
+            &self.mode,
+            receivers.clip_from_world,
+            count,
+            scale,
+            receivers.sample_offset,
+        );
         self.inputs.write_params(queue, &gpu_params);
         match self.mode.accumulation {
             Accumulation::Raster => self.encode_raster(device, encoder, timer, receivers, count),

@@ -126,6 +126,18 @@ pub(crate) fn surface_depth() -> wgpu::DepthStencilState {
     }
 }
 
+/// The clip-space translation moving display position `x` to `x - offset` pixels along each
+/// axis (so that texel centres placed at `(i + 1/2) k` land on the samples at
+/// `(i + 1/2) k + offset`).
+fn display_shift(display: glam::UVec2, offset: f32) -> Mat4 {
+    let d = display.as_vec2();
+    // NDC x grows with the pixel column, NDC y shrinks with the row; in clip units (times w).
+    let mut m = Mat4::IDENTITY;
+    m.w_axis.x = -2.0 * offset / d.x;
+    m.w_axis.y = 2.0 * offset / d.y;
+    m
+}
+
 /// Label (and timing name) of the reduction.
 const REDUCE_LABEL: &str = "receivers.reduce";
 
@@ -402,7 +414,14 @@ impl ReceiverPass {
         queue.write_buffer(&self.display_camera.buffer, 0, bytemuck::bytes_of(&camera));
         self.draw(encoder, geometry, materials, display, &self.display_camera, "receivers.display", timer);
         let Some((coarse, source)) = coarse else { return };
-        coarse.clip_from_world = receiver_from_display_clip(view.size, coarse.scale) * view.clip_from_world;
+        // Texel centres at display position (i + 1/2) k + sample_offset (`reduce.wgsl`).
+        coarse.sample_offset = match source {
+            CoarseReceivers::Reduce if coarse.scale % 2 == 0 => -0.5,
+            CoarseReceivers::Reduce | CoarseReceivers::Raster => 0.0,
+        };
+        coarse.clip_from_world = receiver_from_display_clip(view.size, coarse.scale)
+            * display_shift(view.size, coarse.sample_offset)
+            * view.clip_from_world;
         match source {
             CoarseReceivers::Reduce => self.reduce.encode(device, queue, encoder, display, coarse, timer),
             CoarseReceivers::Raster => {

@@ -78,6 +78,10 @@ pub struct ReceiverTargets {
     /// The transform these receivers were rasterized with in the latest frame (for the
     /// receiver buffer it includes [`receiver_from_display_clip`]).
     pub clip_from_world: Mat4,
+    /// Display pixels by which texel `i`'s sample sits from `(i + 1/2) scale` along each axis:
+    /// 0 when rasterized at this resolution; -1/2 when reduced from the display at an even
+    /// scale (the display pixel nearest a cell's centre then lies up and left of it).
+    pub sample_offset: f32,
     pub position: wgpu::Texture,
     pub position_view: wgpu::TextureView,
     pub normal_depth: wgpu::Texture,
@@ -121,6 +125,7 @@ impl ReceiverTargets {
             size,
             scale,
             clip_from_world: Mat4::IDENTITY,
+            sample_offset: 0.0,
             position_view: view(&position),
             normal_depth_view: view(&normal_depth),
             albedo_view: albedo.as_ref().map(view),

@@ -338,8 +338,14 @@ impl VertexBaseline {
             if view.size != self.targets.size {
                 self.targets = Targets::new(device, view.size);
             }
-            let params =
-                GpuParams::new(&self.params, &AccumulationMode::default(), view.clip_from_world, count, 1);
+            let params = GpuParams::new(
+                &self.params,
+                &AccumulationMode::default(),
+                view.clip_from_world,
+                count,
+                1,
+                0.0,
+            );
             self.inputs.write_params(queue, &params);
             let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("vertex_baseline::frame"),

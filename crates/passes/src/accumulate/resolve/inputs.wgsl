@@ -80,10 +80,17 @@ struct Upsampling {
     fallback_threshold: f32,
     // Plain bilinear weights (the comparison mode).
     bilinear: bool,
+    // Display pixels by which texel centres sit from (i + 1/2) k (`block_position`).
+    sample_offset: f32,
 }
 
 fn upsampling() -> Upsampling {
-    return Upsampling(params.depth_epsilon, params.fallback_threshold, params.upsample == UPSAMPLE_BILINEAR);
+    return Upsampling(
+        params.depth_epsilon,
+        params.fallback_threshold,
+        params.upsample == UPSAMPLE_BILINEAR,
+        params.sample_offset,
+    );
 }
 
 // Eq. 11 at a display pixel of normal n and depth z whose block position is f in [0, 1]^2,
@@ -122,12 +129,17 @@ fn safe_inverse(total: f32) -> f32 {
 }
 
 // The receiver-buffer block whose 2x2 taps a display pixel interpolates: receiver texel
-// (i, j) is centred on display coordinates (i + 1/2) k, so display pixel x lies between
-// taps floor(u) and floor(u) + 1 with u = (x + 1/2)/k - 1/2, at fraction f = u - floor(u).
-// Block b (taps b and b + 1, clamped to the buffer) serves display pixels
-// k b + floor(k/2) .. k b + floor(k/2) + k - 1.
-fn block_origin(b: vec2<i32>, k: i32) -> vec2<i32> {
-    return k * b + vec2<i32>(k / 2);
+// (i, j) is centred on display coordinates c_i = (i + 1/2) k + o (o = params.sample_offset),
+// so display pixel x (centre x + 1/2) lies between taps floor(u) and floor(u) + 1 with
+// u = (x + 1/2 - o)/k - 1/2, at fraction f = u - floor(u).
+fn block_position(pixel: vec2<i32>, k: i32, o: f32) -> vec2<f32> {
+    return (vec2<f32>(pixel) + 0.5 - o) / f32(k) - 0.5;
+}
+
+// Block b (taps b and b + 1, clamped to the buffer) serves the display pixels x with
+// floor(u) = b: from ceil(k (b + 1/2) - 1/2 + o) on, k of them (k b + floor(k/2) for o = 0).
+fn block_origin(b: vec2<i32>, k: i32, o: f32) -> vec2<i32> {
+    return vec2<i32>(ceil(f32(k) * (vec2<f32>(b) + 0.5) - 0.5 + o));
 }
 
 // The four taps' texels of block b, clamped to the buffer.

@@ -39,7 +39,7 @@ fn resolve(@builtin(global_invocation_id) id: vec3<u32>) {
     let display = vec2<i32>(textureDimensions(display_normal_depth));
     // Thread (0, 0) serves block (-1, -1): the display pixels before the first tap centre.
     let b = vec2<i32>(id.xy) - 1;
-    let origin = block_origin(b, k);
+    let origin = block_origin(b, k, upsampling.sample_offset);
     let texels = block_texels(b);
     let t0 = load_tap(texels[0]);
     let t1 = load_tap(texels[1]);
@@ -64,7 +64,7 @@ fn resolve(@builtin(global_invocation_id) id: vec3<u32>) {
             let normal_depth = textureLoad(display_normal_depth, pixel, 0);
             let n = normal_depth.xyz;
             let receiver = is_receiver(normal_depth);
-            let u = (vec2<f32>(pixel) + 0.5) / f32(k) - 0.5;
+            let u = block_position(pixel, k, upsampling.sample_offset);
             let f = clamp(u - vec2<f32>(b), vec2<f32>(0.0), vec2<f32>(1.0));
             let weights = block_weights(f, n, normal_depth.w, nz, upsampling);
             let total = weights.w.x + weights.w.y + weights.w.z + weights.w.w;

@@ -10,13 +10,13 @@ fn resolve_weights(@builtin(global_invocation_id) id: vec3<u32>) {
     let k = i32(params.scale);
     let display = vec2<i32>(textureDimensions(display_normal_depth));
     let pixel = min(vec2<i32>(id.xy), display - 1);
-    let u = (vec2<f32>(pixel) + 0.5) / f32(k) - 0.5;
+    let upsampling = upsampling();
+    let u = block_position(pixel, k, upsampling.sample_offset);
     let b = vec2<i32>(floor(u));
     let nz = block_normal_depths(b);
     let normal_depth = textureLoad(display_normal_depth, pixel, 0);
     let receiver = is_receiver(normal_depth);
     let f = clamp(u - vec2<f32>(b), vec2<f32>(0.0), vec2<f32>(1.0));
-    let upsampling = upsampling();
     let weights = block_weights(f, normal_depth.xyz, normal_depth.w, nz, upsampling);
     let total = weights.w.x + weights.w.y + weights.w.z + weights.w.w;
     if any(vec2<i32>(id.xy) >= display) {
