@@ -59,7 +59,7 @@ use gpu_data::GpuParams;
 use indirect_splat::IndirectSplat;
 use resolve::{Resolve, ResolveFrame};
 use shadow_splat::ShadowSplat;
-use splat::SplatMesh;
+use splat::{SplatFrame, SplatMesh};
 use target::{textures_bind_group, textures_layout, Target};
 use tiled::{IntermediateTargets, Intermediates, TiledAccumulation, TiledInputs};
 
@@ -394,26 +394,20 @@ impl ProxyAccumulation {
             &[&receivers.position_view, &receivers.normal_depth_view],
         );
         let accum = &self.accum;
-        self.shadow_splat.encode(
-            encoder,
-            timer,
-            self.inputs.bind_group(),
-            &splat_receivers,
-            &accum.log_sh,
-            &self.mesh,
-            self.inputs.proxy_buffer(),
-            if log_needed { count } else { 0 },
-        );
+        let splats = |count| SplatFrame {
+            globals: self.inputs.bind_group(),
+            receivers: &splat_receivers,
+            mesh: &self.mesh,
+            proxies: self.inputs.proxy_buffer(),
+            count,
+        };
+        self.shadow_splat.encode(encoder, timer, &splats(if log_needed { count } else { 0 }), &accum.log_sh);
         self.indirect_splat.encode(
             device,
             encoder,
             timer,
-            self.inputs.bind_group(),
-            &splat_receivers,
+            &splats(count),
             &accum.indirect_sum,
-            &self.mesh,
-            self.inputs.proxy_buffer(),
-            count,
             self.params.indirect,
         );
         self.exponentiate.encode(

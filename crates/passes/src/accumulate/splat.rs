@@ -95,3 +95,23 @@ pub(crate) fn pipeline(
         cache: None,
     })
 }
+
+/// What both splats draw with: group 0 and the receivers (group 1), the bounding mesh, and
+/// `count` proxies as its instances.
+pub(crate) struct SplatFrame<'a> {
+    pub globals: &'a wgpu::BindGroup,
+    pub receivers: &'a wgpu::BindGroup,
+    pub mesh: &'a SplatMesh,
+    pub proxies: &'a wgpu::Buffer,
+    pub count: u32,
+}
+
+impl SplatFrame<'_> {
+    /// Draws the instanced bounding meshes with `pipeline` into `pass`.
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, pipeline: &wgpu::RenderPipeline) {
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, self.globals, &[]);
+        pass.set_bind_group(1, self.receivers, &[]);
+        self.mesh.draw(pass, self.proxies, self.count);
+    }
+}

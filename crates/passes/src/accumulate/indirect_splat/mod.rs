@@ -7,7 +7,7 @@
 
 use proxygi_core::IndirectOperator;
 
-use super::splat::{self, SplatMesh};
+use super::splat::{self, SplatFrame};
 use super::target::{color_target, Target};
 use super::variants::PerOperator;
 use crate::timing::PassTimer;
@@ -38,21 +38,16 @@ impl IndirectSplat {
 
     /// Clears `sum` and, unless `op` is off, splats the first `count` proxies of `proxies`
     /// into it with `op`'s pipeline (built on first use).
-    #[allow(clippy::too_many_arguments)]
     pub fn encode(
         &mut self,
         device: &wgpu::Device,
         encoder: &mut wgpu::CommandEncoder,
         timer: &mut PassTimer,
-        globals: &wgpu::BindGroup,
-        receivers: &wgpu::BindGroup,
+        frame: &SplatFrame<'_>,
         sum: &Target,
-        mesh: &SplatMesh,
-        proxies: &wgpu::Buffer,
-        count: u32,
         op: IndirectOperator,
     ) {
-        let pipeline = (op != IndirectOperator::Off && count > 0).then(|| {
+        let pipeline = (op != IndirectOperator::Off && frame.count > 0).then(|| {
             self.pipelines.get(op, |constants| {
                 splat::pipeline(
                     device,
@@ -73,10 +68,7 @@ impl IndirectSplat {
             multiview_mask: None,
         });
         if let Some(pipeline) = pipeline {
-            pass.set_pipeline(pipeline);
-            pass.set_bind_group(0, globals, &[]);
-            pass.set_bind_group(1, receivers, &[]);
-            mesh.draw(&mut pass, proxies, count);
+            frame.draw(&mut pass, pipeline);
         }
     }
 }

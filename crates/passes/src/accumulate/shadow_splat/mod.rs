@@ -5,7 +5,7 @@
 //! eq. 4 and 8; SHEXP's replacement rules first), into four additively blended
 //! `Rgba32Float` targets: `sum_i O_i^log`, 16 coefficients.
 
-use super::splat::{self, SplatMesh};
+use super::splat::{self, SplatFrame};
 use super::target::{color_target, Target};
 use crate::timing::PassTimer;
 
@@ -41,17 +41,12 @@ impl ShadowSplat {
     }
 
     /// Clears `log_sh` and, when `draw`, splats the first `count` proxies of `proxies` into it.
-    #[allow(clippy::too_many_arguments)]
     pub fn encode(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         timer: &mut PassTimer,
-        globals: &wgpu::BindGroup,
-        receivers: &wgpu::BindGroup,
+        frame: &SplatFrame<'_>,
         log_sh: &[Target; 4],
-        mesh: &SplatMesh,
-        proxies: &wgpu::Buffer,
-        count: u32,
     ) {
         let attachments = log_sh.each_ref().map(Target::clear_attachment);
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -62,11 +57,8 @@ impl ShadowSplat {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        if count > 0 {
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, globals, &[]);
-            pass.set_bind_group(1, receivers, &[]);
-            mesh.draw(&mut pass, proxies, count);
+        if frame.count > 0 {
+            frame.draw(&mut pass, &self.pipeline);
         }
     }
 }
