@@ -65,11 +65,16 @@ fn a_missing_scene_is_a_clear_error_and_writes_nothing() {
     let dir = scratch("missing");
     let out_png = dir.join("out.png");
     let out = proxygi(&["render", "--scene", "no/such/scene.json", "--out", out_png.to_str().unwrap()]);
+    assert_refused(&out, "no/such/scene.json", &out_png);
+}
+
+/// `out` failed with an error naming `what`, no panic, and `output` was not written.
+fn assert_refused(out: &std::process::Output, what: &str, output: &std::path::Path) {
     assert!(!out.status.success());
-    let err = stderr(&out);
-    assert!(err.contains("no/such/scene.json"), "{err}");
+    let err = stderr(out);
+    assert!(err.contains(what), "{err}");
     assert!(!err.contains("panicked"), "{err}");
-    assert!(!out_png.exists());
+    assert!(!output.exists());
 }
 
 #[test]
@@ -79,11 +84,7 @@ fn a_broken_scene_file_names_the_file_and_writes_nothing() {
     std::fs::write(&scene, r#"{"camera": {"eye": [0, 1, 5], "target": [0, 0, 0], "up": [0, 1, 0], "fov_y_deg": 40.0}, "spheres": [{"center": [0, 1, 0], "radius": -1.0, "albedo": [1, 1, 1]}]"#).unwrap();
     let out_exr = dir.join("out.exr");
     let out = proxygi(&["reference", "--scene", scene.to_str().unwrap(), "--out", out_exr.to_str().unwrap()]);
-    assert!(!out.status.success());
-    let err = stderr(&out);
-    assert!(err.contains("broken.json"), "{err}");
-    assert!(!err.contains("panicked"), "{err}");
-    assert!(!out_exr.exists());
+    assert_refused(&out, "broken.json", &out_exr);
 }
 
 #[test]

@@ -1,5 +1,6 @@
-//! Full-screen pipelines of the per-pixel passes (exponentiation, coarse shading,
-//! upsampling): one triangle, `fullscreen_vs` of `common.wgsl`, fragment `fs`.
+//! The accumulation's render pipelines: full-screen passes (one triangle, `fullscreen_vs` of
+//! `common.wgsl`, fragment `fs`: the exponentiation of captured frames) and the splats'
+//! instanced bounding meshes (`splat.rs`), which share [`render_pipeline`].
 
 /// A full-screen pipeline with fragment `fs` of `module` and the pipeline `constants`,
 /// writing `targets` (no blending).
@@ -11,17 +12,40 @@ pub(crate) fn pipeline(
     targets: &[Option<wgpu::ColorTargetState>],
     constants: &[(&str, f64)],
 ) -> wgpu::RenderPipeline {
+    let geometry =
+        Geometry { vertex_entry: "fullscreen_vs", buffers: &[], primitive: wgpu::PrimitiveState::default() };
+    render_pipeline(device, label, layout, module, &geometry, targets, constants)
+}
+
+/// What the accumulation's render pipelines (full-screen and splats) differ in.
+pub(crate) struct Geometry<'a> {
+    pub vertex_entry: &'a str,
+    pub buffers: &'a [Option<wgpu::VertexBufferLayout<'a>>],
+    pub primitive: wgpu::PrimitiveState,
+}
+
+/// A render pipeline of `module`'s vertex entry of `geometry` and fragment `fs`, with the
+/// pipeline `constants` for both stages, no depth, into `targets`.
+pub(crate) fn render_pipeline(
+    device: &wgpu::Device,
+    label: &str,
+    layout: &wgpu::PipelineLayout,
+    module: &wgpu::ShaderModule,
+    geometry: &Geometry<'_>,
+    targets: &[Option<wgpu::ColorTargetState>],
+    constants: &[(&str, f64)],
+) -> wgpu::RenderPipeline {
     let options = wgpu::PipelineCompilationOptions { constants, ..Default::default() };
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(label),
         layout: Some(layout),
         vertex: wgpu::VertexState {
             module,
-            entry_point: Some("fullscreen_vs"),
+            entry_point: Some(geometry.vertex_entry),
             compilation_options: options.clone(),
-            buffers: &[],
+            buffers: geometry.buffers,
         },
-        primitive: wgpu::PrimitiveState::default(),
+        primitive: geometry.primitive,
         depth_stencil: None,
         multisample: wgpu::MultisampleState::default(),
         fragment: Some(wgpu::FragmentState {

@@ -51,49 +51,31 @@ pub(crate) fn pipeline(
     targets: &[Option<wgpu::ColorTargetState>],
     constants: &[(&str, f64)],
 ) -> wgpu::RenderPipeline {
-    let options = wgpu::PipelineCompilationOptions { constants, ..Default::default() };
     let mesh_attributes = wgpu::vertex_attr_array![0 => Float32x3];
-    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some(label),
-        layout: Some(layout),
-        vertex: wgpu::VertexState {
-            module,
-            entry_point: Some("vs"),
-            compilation_options: options.clone(),
-            buffers: &[
-                Some(wgpu::VertexBufferLayout {
-                    array_stride: 12,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &mesh_attributes,
-                }),
-                Some(wgpu::VertexBufferLayout {
-                    array_stride: std::mem::size_of::<GpuProxy>() as u64,
-                    step_mode: wgpu::VertexStepMode::Instance,
-                    attributes: &GpuProxy::INSTANCE_ATTRIBUTES,
-                }),
-            ],
-        },
-        primitive: wgpu::PrimitiveState {
-            topology: wgpu::PrimitiveTopology::TriangleList,
-            strip_index_format: None,
-            front_face: wgpu::FrontFace::Ccw,
-            // Back faces only: exactly one per covered pixel, the eye inside or not.
-            cull_mode: Some(wgpu::Face::Front),
-            unclipped_depth: false,
-            polygon_mode: wgpu::PolygonMode::Fill,
-            conservative: false,
-        },
-        depth_stencil: None,
-        multisample: wgpu::MultisampleState::default(),
-        fragment: Some(wgpu::FragmentState {
-            module,
-            entry_point: Some("fs"),
-            compilation_options: options,
-            targets,
+    let buffers = [
+        Some(wgpu::VertexBufferLayout {
+            array_stride: 12,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &mesh_attributes,
         }),
-        multiview_mask: None,
-        cache: None,
-    })
+        Some(wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<GpuProxy>() as u64,
+            step_mode: wgpu::VertexStepMode::Instance,
+            attributes: &GpuProxy::INSTANCE_ATTRIBUTES,
+        }),
+    ];
+    let primitive = wgpu::PrimitiveState {
+        topology: wgpu::PrimitiveTopology::TriangleList,
+        strip_index_format: None,
+        front_face: wgpu::FrontFace::Ccw,
+        // Back faces only: exactly one per covered pixel, the eye inside or not.
+        cull_mode: Some(wgpu::Face::Front),
+        unclipped_depth: false,
+        polygon_mode: wgpu::PolygonMode::Fill,
+        conservative: false,
+    };
+    let geometry = super::fullscreen::Geometry { vertex_entry: "vs", buffers: &buffers, primitive };
+    super::fullscreen::render_pipeline(device, label, layout, module, &geometry, targets, constants)
 }
 
 /// What both splats draw with: group 0 and the receivers (group 1), the bounding mesh, and
