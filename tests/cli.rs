@@ -100,38 +100,14 @@ fn reference_and_render_write_the_shared_exr_layout() {
     let dir = scratch("layout");
     let scene = assets("scenes/spheres.json");
     let reference = dir.join("ref.exr");
-    let out = proxygi(&[
-        "reference",
-        "--scene",
-        &scene,
-        "--width",
-        "24",
-        "--height",
-        "16",
-        "--spp",
-        "4",
-        "--geometry",
-        "proxies",
-        "--out",
-        reference.to_str().unwrap(),
-    ]);
-    assert!(out.status.success(), "{}", stderr(&out));
     let render = dir.join("gpu.exr");
-    let out = proxygi(&[
-        "render",
-        "--scene",
-        &scene,
-        "--width",
-        "24",
-        "--height",
-        "16",
-        "--receiver-scale",
-        "1",
-        "--upsample",
-        "full",
-        "--out",
-        render.to_str().unwrap(),
-    ]);
+    // The same scene and frame size for both commands.
+    let frame = ["--scene", scene.as_str(), "--width", "24", "--height", "16"];
+    let reference_args = ["--spp", "4", "--geometry", "proxies", "--out", reference.to_str().unwrap()];
+    let out = proxygi(&[&["reference"][..], &frame, &reference_args].concat());
+    assert!(out.status.success(), "{}", stderr(&out));
+    let render_args = ["--receiver-scale", "1", "--upsample", "full", "--out", render.to_str().unwrap()];
+    let out = proxygi(&[&["render"][..], &frame, &render_args].concat());
     assert!(out.status.success(), "{}", stderr(&out));
     let a = proxygi_scene::layers::FrameLayers::read_exr(&reference).unwrap();
     let b = proxygi_scene::layers::FrameLayers::read_exr(&render).unwrap();
