@@ -267,11 +267,12 @@ impl ProxyAccumulation {
         }
     }
 
-    /// Whether the following frames also write every intermediate image: `O_p`, the coarse
-    /// and display-resolution direct and indirect, `xi_p`, the upsampling weights and
-    /// fallback mask, the beauty. Off by default: a normal frame writes only the summed
-    /// logs and the final image. [`Self::outputs`] and [`Self::buffers`] hold the latest
-    /// captured frame's.
+    /// Whether the following frames also write every intermediate image: the summed logs
+    /// and indirect sums (which the raster splats draw anyway), `O_p`, the coarse and
+    /// display-resolution direct and indirect, `xi_p`, the upsampling weights and fallback
+    /// mask, the beauty. Off by default: a normal frame writes only the coarse samples and
+    /// the final image. [`Self::outputs`] and [`Self::buffers`] hold the latest captured
+    /// frame's.
     pub fn set_capture(&mut self, capture: bool) {
         self.capture = capture;
     }
@@ -480,8 +481,8 @@ impl ProxyAccumulation {
         AccumulationOutputs { direct: &self.display.direct.view, indirect: &self.display.indirect.view }
     }
 
-    /// Every intermediate texture, for the inspector (the latest captured frame's, but the
-    /// summed logs and indirect sums, which every frame draws).
+    /// Every intermediate texture, for the inspector: the latest captured frame's
+    /// ([`Self::set_capture`]).
     #[must_use]
     pub fn buffers(&self) -> Vec<NamedBuffer> {
         let a = &self.accum;
