@@ -346,8 +346,8 @@ impl Renderer {
     }
 
     /// Every intermediate image of the frame, for the inspector: receivers, the
-    /// accumulation's buffers, and the outputs. All but the receivers, the summed logs and
-    /// the final image hold the latest captured frame's ([`Self::set_capture`]).
+    /// accumulation's buffers, and the outputs. All but the receivers and the final image
+    /// hold the latest captured frame's ([`Self::set_capture`]).
     #[must_use]
     pub fn buffers(&self) -> Vec<NamedBuffer> {
         let mut out = Vec::new();
