@@ -52,8 +52,9 @@ pub fn required_features() -> wgpu::Features {
 }
 
 /// Limits to request from an adapter with `adapter_limits`: the WebGPU defaults, with
-/// [`COLOR_ATTACHMENT_BYTES`] colour-attachment bytes per sample, and the adapter's
-/// largest 2D texture (for large offline renders).
+/// [`COLOR_ATTACHMENT_BYTES`] colour-attachment bytes per sample, the adapter's largest 2D
+/// texture (for large offline renders), and its largest buffer and storage binding (the
+/// coarse samples of full-resolution frames: 128 bytes per pixel).
 #[must_use]
 pub fn required_limits(adapter_limits: &wgpu::Limits) -> wgpu::Limits {
     let defaults = wgpu::Limits::default();
@@ -62,6 +63,10 @@ pub fn required_limits(adapter_limits: &wgpu::Limits) -> wgpu::Limits {
         max_texture_dimension_2d: adapter_limits
             .max_texture_dimension_2d
             .max(defaults.max_texture_dimension_2d),
+        max_storage_buffer_binding_size: adapter_limits
+            .max_storage_buffer_binding_size
+            .max(defaults.max_storage_buffer_binding_size),
+        max_buffer_size: adapter_limits.max_buffer_size.max(defaults.max_buffer_size),
         ..defaults
     }
 }
@@ -255,10 +260,15 @@ mod tests {
 
     #[test]
     fn required_limits_raise_attachment_bytes_and_keep_webgpu_defaults() {
-        let adapter = wgpu::Limits { max_texture_dimension_2d: 16384, ..wgpu::Limits::default() };
+        let adapter = wgpu::Limits {
+            max_texture_dimension_2d: 16384,
+            max_storage_buffer_binding_size: 1 << 31,
+            ..wgpu::Limits::default()
+        };
         let limits = required_limits(&adapter);
         assert_eq!(limits.max_color_attachment_bytes_per_sample, 64);
         assert_eq!(limits.max_texture_dimension_2d, 16384);
+        assert_eq!(limits.max_storage_buffer_binding_size, 1 << 31);
         assert_eq!(limits.max_bind_groups, wgpu::Limits::default().max_bind_groups);
     }
 }
