@@ -212,7 +212,30 @@ pub fn create_compute_pipeline(
     device.create_compute_pipeline(desc)
 }
 
-/// How many pipelines this process created through the two functions above.
+/// A compute pipeline of `module`'s `entry_point` with the pipeline-overridable `constants`,
+/// through [`create_compute_pipeline`] (counted).
+pub(crate) fn compute_pipeline(
+    device: &wgpu::Device,
+    label: &str,
+    layout: &wgpu::PipelineLayout,
+    module: &wgpu::ShaderModule,
+    entry_point: &str,
+    constants: &[(&str, f64)],
+) -> wgpu::ComputePipeline {
+    create_compute_pipeline(
+        device,
+        &wgpu::ComputePipelineDescriptor {
+            label: Some(label),
+            layout: Some(layout),
+            module,
+            entry_point: Some(entry_point),
+            compilation_options: wgpu::PipelineCompilationOptions { constants, ..Default::default() },
+            cache: None,
+        },
+    )
+}
+
+/// How many pipelines this process created through the functions above.
 #[must_use]
 pub fn pipelines_created() -> u64 {
     PIPELINES_CREATED.load(Ordering::Relaxed)

@@ -36,27 +36,30 @@ pub(crate) fn render_pipeline(
     constants: &[(&str, f64)],
 ) -> wgpu::RenderPipeline {
     let options = wgpu::PipelineCompilationOptions { constants, ..Default::default() };
-    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some(label),
-        layout: Some(layout),
-        vertex: wgpu::VertexState {
-            module,
-            entry_point: Some(geometry.vertex_entry),
-            compilation_options: options.clone(),
-            buffers: geometry.buffers,
+    crate::gpu::create_render_pipeline(
+        device,
+        &wgpu::RenderPipelineDescriptor {
+            label: Some(label),
+            layout: Some(layout),
+            vertex: wgpu::VertexState {
+                module,
+                entry_point: Some(geometry.vertex_entry),
+                compilation_options: options.clone(),
+                buffers: geometry.buffers,
+            },
+            primitive: geometry.primitive,
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module,
+                entry_point: Some("fs"),
+                compilation_options: options,
+                targets,
+            }),
+            multiview_mask: None,
+            cache: None,
         },
-        primitive: geometry.primitive,
-        depth_stencil: None,
-        multisample: wgpu::MultisampleState::default(),
-        fragment: Some(wgpu::FragmentState {
-            module,
-            entry_point: Some("fs"),
-            compilation_options: options,
-            targets,
-        }),
-        multiview_mask: None,
-        cache: None,
-    })
+    )
 }
 
 /// Runs `pipeline` over the whole of the pass's targets.

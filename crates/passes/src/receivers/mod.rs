@@ -182,18 +182,18 @@ impl ReducePass {
                 entry(4, storage),
             ],
         });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("receivers::reduce_pipeline"),
-            layout: Some(&device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        let pipeline = crate::gpu::compute_pipeline(
+            device,
+            "receivers::reduce_pipeline",
+            &device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("receivers::reduce_pipeline_layout"),
                 bind_group_layouts: &[Some(&layout)],
                 immediate_size: 0,
-            })),
-            module: &device.create_shader_module(wgpu::include_wgsl!("reduce.wgsl")),
-            entry_point: Some("reduce_receivers"),
-            compilation_options: wgpu::PipelineCompilationOptions::default(),
-            cache: None,
-        });
+            }),
+            &device.create_shader_module(wgpu::include_wgsl!("reduce.wgsl")),
+            "reduce_receivers",
+            &[],
+        );
         let params = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("receivers::reduce_params"),
             size: 16,

@@ -99,17 +99,14 @@ impl Exponentiate {
         let shade_pipeline_layout = layout("coarse_shade::pipeline_layout", &shade_layout);
         let shade_module = super::shader::module(device, "coarse_shade::shader", &[COARSE_SHADE_SHADER]);
         let shade = [0.0, 1.0].map(|capture| {
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some("coarse_shade::pipeline"),
-                layout: Some(&shade_pipeline_layout),
-                module: &shade_module,
-                entry_point: Some("coarse_shade"),
-                compilation_options: wgpu::PipelineCompilationOptions {
-                    constants: &[("CAPTURE", capture)],
-                    ..Default::default()
-                },
-                cache: None,
-            })
+            crate::gpu::compute_pipeline(
+                device,
+                "coarse_shade::pipeline",
+                &shade_pipeline_layout,
+                &shade_module,
+                "coarse_shade",
+                &[("CAPTURE", capture)],
+            )
         });
         Self { exponentiate, exponentiate_layout, shade, shade_layout }
     }

@@ -31,6 +31,7 @@ use super::target::{bind_group, layout, storage_texture, Target, FLOAT_TEXTURE};
 use super::variants::PerOperator;
 use super::Fallback;
 use crate::composite::{Background, CompositeFrame, GpuComposite, DISPLAY_FORMAT};
+use crate::gpu::compute_pipeline;
 use crate::receivers::ReceiverTargets;
 use crate::timing::PassTimer;
 
@@ -186,18 +187,14 @@ impl Resolve {
                 immediate_size: 0,
             })
         };
-        let weights = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("resolve_weights::pipeline"),
-            layout: Some(&pipeline_layout(
-                "resolve_weights::pipeline_layout",
-                &inputs_layout,
-                &weights_layout,
-            )),
-            module: &super::shader::module(device, "resolve_weights::shader", &parts(&[WEIGHTS_SHADER])),
-            entry_point: Some("resolve_weights"),
-            compilation_options: wgpu::PipelineCompilationOptions::default(),
-            cache: None,
-        });
+        let weights = compute_pipeline(
+            device,
+            "resolve_weights::pipeline",
+            &pipeline_layout("resolve_weights::pipeline_layout", &inputs_layout, &weights_layout),
+            &super::shader::module(device, "resolve_weights::shader", &parts(&[WEIGHTS_SHADER])),
+            "resolve_weights",
+            &[],
+        );
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("resolve::environment_sampler"),
             // Longitude wraps, latitude clamps at the poles.
@@ -303,17 +300,7 @@ impl Resolve {
                 ("BACKGROUND", f64::from(key.1 as u32)),
                 ("CAPTURE", f64::from(u32::from(key.2))),
             ];
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some("resolve::pipeline"),
-                layout: Some(layout),
-                module,
-                entry_point: Some("resolve"),
-                compilation_options: wgpu::PipelineCompilationOptions {
-                    constants: &constants,
-                    ..Default::default()
-                },
-                cache: None,
-            })
+            compute_pipeline(device, "resolve::pipeline", layout, module, "resolve", &constants)
         });
         {
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
@@ -355,17 +342,7 @@ impl Resolve {
             // Reshaded pixels are receivers: no background.
             let mut constants = operator.to_vec();
             constants.extend([("CAPTURE", capture), ("BACKGROUND", f64::from(Background::Black as u32))]);
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some("reshade::pipeline"),
-                layout: Some(layout),
-                module,
-                entry_point: Some("reshade"),
-                compilation_options: wgpu::PipelineCompilationOptions {
-                    constants: &constants,
-                    ..Default::default()
-                },
-                cache: None,
-            })
+            compute_pipeline(device, "reshade::pipeline", layout, module, "reshade", &constants)
         });
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some(RESHADE_LABEL),

@@ -211,16 +211,13 @@ impl TiledAccumulation {
         let slot = intermediates.index();
         let (module, layout) = (&self.module, &self.pipeline_layouts[slot]);
         let pipeline = self.pipelines[slot].get(inputs.operator, |constants| {
-            crate::gpu::create_compute_pipeline(
+            crate::gpu::compute_pipeline(
                 device,
-                &wgpu::ComputePipelineDescriptor {
-                    label: Some("tiled::pipeline"),
-                    layout: Some(layout),
-                    module,
-                    entry_point: Some(intermediates.entry_point()),
-                    compilation_options: wgpu::PipelineCompilationOptions { constants, ..Default::default() },
-                    cache: None,
-                },
+                "tiled::pipeline",
+                layout,
+                module,
+                intermediates.entry_point(),
+                constants,
             )
         });
         let views = inputs.targets.views(intermediates);
