@@ -7,9 +7,14 @@
 //! view, image, texture, material or scene uses, and reports the first one out of range
 //! with its JSON path, e.g. `meshes[0].primitives[0].attributes.POSITION: accessor 0 does
 //! not exist (the file has 0 accessors)`.
+//!
+//! It also checks the one enumerated field that gltf-json's validation skips but the gltf
+//! crate unwraps: an animation channel's `target.path` (`Animation::validate` never visits
+//! its channels' targets, so `"path": "translqtion"` reached `Checked::unwrap`).
 
 use std::path::Path;
 
+use gltf::json::validation::Checked;
 use gltf::json::{texture, Index, Root};
 
 use crate::SceneError;
@@ -83,6 +88,15 @@ pub(crate) fn check_indices(root: &Root, file: &Path) -> Result<(), SceneError> 
             c.index(field, channel.sampler, &animation.samplers, "sampler", &owner)?;
             let field = || format!("{owner}.channels[{j}].target.node");
             c.file_index(field, channel.target.node, &root.nodes, "node")?;
+            if let Checked::Invalid = channel.target.path {
+                return Err(SceneError::gltf(
+                    file,
+                    format!(
+                        "{owner}.channels[{j}].target.path: not one of \"translation\", \"rotation\", \
+                         \"scale\", \"weights\""
+                    ),
+                ));
+            }
         }
         for (j, sampler) in animation.samplers.iter().enumerate() {
             c.file_index(
@@ -267,6 +281,12 @@ mod tests {
             (
                 format!(r#"ACC, "animations": [{{{}, SAMPLER}}]"#, channel(0)),
                 "animations[0].channels[0].target.node: node 0 does not exist",
+            ),
+            (
+                format!(r#"ACC, "nodes": [{{}}], "animations": [{{{}, SAMPLER}}]"#, channel(0))
+                    .replace("scale", "translqtion"),
+                "animations[0].channels[0].target.path: not one of \"translation\", \"rotation\", \
+                 \"scale\", \"weights\"",
             ),
             (
                 r#"ACC, "animations": [{"channels": [], "samplers": [{"input": 0, "output": 2}]}]"#.into(),

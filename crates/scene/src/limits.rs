@@ -13,6 +13,10 @@ use crate::SceneError;
 pub const MAX_BYTES: u64 = 1 << 30;
 /// Largest image width or height, texels (textures and environment maps).
 pub const MAX_IMAGE_SIDE: u64 = 16384;
+/// Largest image, texels (8192 x 4096, the largest equirect environment in common use).
+/// A decoder allocates the whole image before it reads the pixels, so this bounds what a
+/// small file can make it allocate: 384 MiB of f32 RGB for an environment map.
+pub const MAX_IMAGE_TEXELS: u64 = 1 << 25;
 /// Largest vertex or index count of one mesh primitive.
 pub const MAX_ELEMENTS: u64 = 1 << 25;
 /// Largest number of spheres, planes or mesh instances in one scene file.
@@ -30,6 +34,7 @@ pub(crate) fn check_size(path: &Path, what: &str, size: u64, limit: u64) -> Resu
 pub(crate) fn check_image_size(path: &Path, width: u64, height: u64) -> Result<(), SceneError> {
     check_size(path, "image width", width, MAX_IMAGE_SIDE)?;
     check_size(path, "image height", height, MAX_IMAGE_SIDE)?;
+    check_size(path, "image texel count", width * height, MAX_IMAGE_TEXELS)?;
     if width == 0 || height == 0 {
         return Err(SceneError::image(path, format!("image is empty ({width} x {height})")));
     }
@@ -130,6 +135,9 @@ mod tests {
         let err = check_image_size(Path::new("huge.png"), 100_000, 100_000).unwrap_err();
         let text = err.to_string();
         assert!(text.contains("huge.png") && text.contains("100000") && text.contains("16384"), "{text}");
-        assert!(check_image_size(Path::new("ok.png"), 16384, 8192).is_ok());
+        assert!(check_image_size(Path::new("ok.png"), 8192, 4096).is_ok());
+        assert!(check_image_size(Path::new("tall.png"), 2048, 16384).is_ok());
+        let err = check_image_size(Path::new("big.png"), 16384, 8192).unwrap_err().to_string();
+        assert!(err.contains("texel count") && err.contains("134217728"), "{err}");
     }
 }

@@ -324,6 +324,21 @@ fn exr_header_declaring_100000_by_100000_texels() {
 }
 
 #[test]
+fn exr_header_declaring_16384_by_16384_texels() {
+    // Each side is within MAX_IMAGE_SIDE, the whole (3 GiB of f32 RGB) is not: the decoder
+    // would allocate it before finding the pixels missing (found by the env_image fuzzer).
+    let dir = temp_dir("huge-square-exr");
+    let mut bytes = small_exr(&dir, 16, 8, (1.0, 1.0, 1.0));
+    let key = b"dataWindow\0box2i\0";
+    let at = bytes.windows(key.len()).position(|w| w == key).unwrap() + key.len() + 4;
+    bytes[at + 8..at + 12].copy_from_slice(&16_383i32.to_le_bytes());
+    bytes[at + 12..at + 16].copy_from_slice(&16_383i32.to_le_bytes());
+    let err = decode_exr(&bytes, Path::new("square.exr")).unwrap_err();
+    assert!(matches!(err, SceneError::TooLarge { .. }), "{err:?}");
+    assert_mentions(&err.to_string(), "square.exr", &["image texel count", "268435456", "33554432"]);
+}
+
+#[test]
 fn truncated_hdr() {
     let bytes = small_hdr(32, 16);
     let err = decode_hdr(&bytes[..bytes.len() / 2], Path::new("cut.hdr")).unwrap_err();
@@ -345,6 +360,14 @@ fn hdr_header_declaring_100000_by_100000_texels() {
     let err = load_environment(&path, 1.0, 0.0).unwrap_err();
     assert!(matches!(err, SceneError::TooLarge { .. }), "{err:?}");
     assert_mentions(&err.to_string(), "huge.hdr", &["image width", "100000", "16384"]);
+}
+
+#[test]
+fn hdr_header_declaring_16384_by_16384_texels() {
+    let bytes = b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 16384 +X 16384\n\x02\x02";
+    let err = decode_hdr(bytes, Path::new("square.hdr")).unwrap_err();
+    assert!(matches!(err, SceneError::TooLarge { .. }), "{err:?}");
+    assert_mentions(&err.to_string(), "square.hdr", &["image texel count", "268435456"]);
 }
 
 #[test]
