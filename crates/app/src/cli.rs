@@ -3,7 +3,8 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use proxygi_core::{IndirectOperator, ShadeParams};
+use proxygi_core::indirect::Normalization;
+use proxygi_core::{IndirectOperator, RuleSet, ShadeParams};
 use proxygi_passes::settings::{
     Accumulation, CoarseReceivers, Fallback, RenderSettings, Upsample, MIN_RECEIVER_SCALE,
 };
@@ -102,6 +103,64 @@ impl From<IndirectArg> for IndirectOperator {
     }
 }
 
+/// The replacement rules, as named on the command line (`proxygi_core` has no clap).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum RulesArg {
+    /// No rules.
+    Off,
+    /// SHEXP's rules at every receiver (PG07).
+    Paper,
+    /// The paper's rules only on a proxy's own object and inside it (docs/method.md section 4).
+    ReceiverAware,
+}
+
+impl From<RuleSet> for RulesArg {
+    fn from(rules: RuleSet) -> Self {
+        match rules {
+            RuleSet::Off => Self::Off,
+            RuleSet::Paper => Self::Paper,
+            RuleSet::ReceiverAware => Self::ReceiverAware,
+        }
+    }
+}
+
+impl From<RulesArg> for RuleSet {
+    fn from(a: RulesArg) -> Self {
+        match a {
+            RulesArg::Off => RuleSet::Off,
+            RulesArg::Paper => RuleSet::Paper,
+            RulesArg::ReceiverAware => RuleSet::ReceiverAware,
+        }
+    }
+}
+
+/// The overlap normalization of the indirect light, as named on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum NormalizationArg {
+    /// PG07 eq. 12: solid angles.
+    SolidAngle,
+    /// Projected (cosine-weighted) solid angles (docs/method.md section 6.5).
+    Projected,
+}
+
+impl From<Normalization> for NormalizationArg {
+    fn from(n: Normalization) -> Self {
+        match n {
+            Normalization::SolidAngle => Self::SolidAngle,
+            Normalization::Projected => Self::Projected,
+        }
+    }
+}
+
+impl From<NormalizationArg> for Normalization {
+    fn from(a: NormalizationArg) -> Self {
+        match a {
+            NormalizationArg::SolidAngle => Normalization::SolidAngle,
+            NormalizationArg::Projected => Normalization::Projected,
+        }
+    }
+}
+
 /// `proxygi render`'s arguments. Every pass parameter defaults to [`RenderSettings`]'s
 /// and [`ShadeParams`]'s `Default`; only the display size and the receiver scale are the
 /// command's own choice.
@@ -125,6 +184,12 @@ pub struct RenderArgs {
     pub eta_indirect: f32,
     #[arg(long, value_enum, default_value_t = IndirectArg::from(ShadeParams::default().indirect))]
     pub indirect: IndirectArg,
+    /// The self-shadowing replacement rules.
+    #[arg(long, value_enum, default_value_t = RulesArg::from(ShadeParams::default().rules))]
+    pub rules: RulesArg,
+    /// The overlap normalization of the indirect light.
+    #[arg(long, value_enum, default_value_t = NormalizationArg::from(ShadeParams::default().normalization))]
+    pub normalization: NormalizationArg,
     /// How proxies are accumulated into the receiver buffer.
     #[arg(long, value_enum, default_value_t = RenderSettings::default().accumulation)]
     pub accumulation: Accumulation,
@@ -169,6 +234,8 @@ impl RenderArgs {
             eta_shadow: params.eta_shadow,
             eta_indirect: params.eta_indirect,
             indirect: params.indirect.into(),
+            rules: params.rules.into(),
+            normalization: params.normalization.into(),
             accumulation: settings.accumulation,
             coarse_receivers: settings.coarse_receivers,
             upsample: settings.upsample,

@@ -33,5 +33,6 @@ pub mod tone_map;
 pub mod zonal;
 
 pub use lut::Lut;
-pub use proxy::{IndirectOperator, Proxy, ShadeParams};
+pub use proxy::{same_object, IndirectOperator, ObjectId, Proxy, ShadeParams, MAX_OBJECT_ID, NO_OBJECT};
+pub use rules::RuleSet;
 pub use shading_tables::ShadingTables;

@@ -4,6 +4,27 @@
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
+use crate::indirect::Normalization;
+use crate::rules::RuleSet;
+
+/// Which object of a scene a proxy approximates or a receiver lies on (a scene sphere, a
+/// mesh instance, a plane); [`NO_OBJECT`] for none. The receiver-aware rules
+/// ([`RuleSet::ReceiverAware`]) tell a receiver on a proxy's own object by it. On the GPU it
+/// travels as an `f32`, exact below 2^24.
+pub type ObjectId = u32;
+
+/// The object id of a receiver or proxy that belongs to no object: never "own".
+pub const NO_OBJECT: ObjectId = 0;
+
+/// Largest object id the GPU carries exactly (as an `f32`).
+pub const MAX_OBJECT_ID: ObjectId = 1 << 24;
+
+/// Whether a receiver on `receiver` lies on the object of a proxy on `proxy`.
+#[must_use]
+pub fn same_object(receiver: ObjectId, proxy: ObjectId) -> bool {
+    receiver != NO_OBJECT && receiver == proxy
+}
+
 /// A sphere proxy (PG07 section 3): it blocks the environment and re-radiates it.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Proxy {
@@ -13,6 +34,9 @@ pub struct Proxy {
     pub radius: f32,
     /// Diffuse albedo of the proxy's surface, for re-radiated light (PG07 Fig. 9).
     pub albedo: Vec3,
+    /// The object the proxy approximates ([`ObjectId`]).
+    #[serde(default)]
+    pub object: ObjectId,
 }
 
 /// Which indirect-radiance operator each proxy uses (PG07 section 5).
@@ -39,14 +63,16 @@ pub struct ShadeParams {
     pub eta_indirect: f32,
     /// Re-weight the tables smoothly to zero at `sin(theta) = 1/eta` (PG07 section 4.1).
     pub smooth_clamp: bool,
-    /// Apply SHEXP's self-shadowing replacement rules (docs/method.md section 4).
-    pub replacement_rules: bool,
+    /// The self-shadowing replacement rules (docs/method.md section 4).
+    pub rules: RuleSet,
     /// Number of squarings in the HYB exponential.
     pub exp_squarings: u32,
     /// Accumulate and apply proxy shadows.
     pub shadows: bool,
     /// The indirect operator (or `Off`).
     pub indirect: IndirectOperator,
+    /// The overlap normalization of the indirect light (PG07 eq. 12, or its projected form).
+    pub normalization: Normalization,
 }
 
 impl Default for ShadeParams {
@@ -55,10 +81,11 @@ impl Default for ShadeParams {
             eta_shadow: 15.0,
             eta_indirect: 10.0,
             smooth_clamp: true,
-            replacement_rules: true,
+            rules: RuleSet::Paper,
             exp_squarings: 6,
             shadows: true,
             indirect: IndirectOperator::Averaged,
+            normalization: Normalization::SolidAngle,
         }
     }
 }

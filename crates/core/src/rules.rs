@@ -1,5 +1,6 @@
 //! SHEXP's self-shadowing replacement rules for a proxy near the receiver's tangent plane
-//! (docs/method.md section 4; PG07 section 3 and its conclusion).
+//! (docs/method.md section 4; PG07 section 3 and its conclusion), and the receiver-aware
+//! rule set that applies them only where self-shadowing needs them ([`RuleSet`]).
 //!
 //! With receiver `p`, unit normal `n`, proxy centre `c`, radius `r` and signed height
 //! `h = (c - p) . n`, the checks run in this order:
@@ -31,6 +32,56 @@
 //! artifacts PG07's conclusion names.
 
 use glam::{DVec3, Vec3};
+use serde::{Deserialize, Serialize};
+
+/// Which rules decide what a proxy near a receiver's tangent plane contributes.
+///
+/// The paper's rules exist for self-shadowing: a receiver on a character's surface lies on
+/// or inside the character's own proxies, whose caps would otherwise black out its sky. But
+/// they also fire for every proxy that merely crosses a receiver's tangent plane from
+/// elsewhere, e.g. a sphere sunk into the ground seen from the ground beside it, and there
+/// they replace what the receiver sees with a smaller sphere. From such a receiver the
+/// directions to the proxy's part below the plane lie below the horizon, where the clamped
+/// cosine is zero, so the unchanged sphere already shows exactly its visible part.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RuleSet {
+    /// No rules: every proxy the oracle admits is used unchanged.
+    Off,
+    /// SHEXP's rules (module doc) at every receiver, as PG07.
+    #[default]
+    Paper,
+    /// Only a proxy entirely below the tangent plane is dropped everywhere (it blocks
+    /// nothing above the horizon); the paper's rules apply where the receiver lies on the
+    /// proxy's own object or on or inside the proxy (within [`BELOW_PLANE_TOLERANCE`] of
+    /// its radius); every other proxy is kept unchanged.
+    ReceiverAware,
+}
+
+impl RuleSet {
+    /// Every rule set, in the order reports list them.
+    pub const ALL: [RuleSet; 3] = [Self::Off, Self::Paper, Self::ReceiverAware];
+
+    /// The name used by the command line, scene files and reports (`serde`'s).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Off => "off",
+            Self::Paper => "paper",
+            Self::ReceiverAware => "receiver_aware",
+        }
+    }
+
+    /// The index the GPU's `params.rules` carries (`proxy_terms.wgsl`).
+    #[must_use]
+    pub fn gpu_index(self) -> u32 {
+        match self {
+            Self::Off => 0,
+            Self::Paper => 1,
+            Self::ReceiverAware => 2,
+        }
+    }
+}
 
 /// Relative tolerance of check 1: proxies with `h <= -r (1 - tolerance)` count as below the
 /// tangent plane (module doc). Far above f32 rounding (about 1e-7), far below anything
@@ -75,6 +126,54 @@ macro_rules! apply_rules_impl {
             RuleOutcome::Keep
         }
     }};
+}
+
+macro_rules! rule_set_impl {
+    ($set:expr, $p:expr, $n:expr, $center:expr, $radius:expr, $own:expr, $tolerance:expr, $paper:ident) => {{
+        let (p, n, c, r) = ($p, $n, $center, $radius);
+        match $set {
+            RuleSet::Off => RuleOutcome::Keep,
+            RuleSet::Paper => $paper(p, n, c, r),
+            RuleSet::ReceiverAware => {
+                let offset = c - p;
+                let reach = r * (1.0 + $tolerance);
+                if offset.dot(n) <= -r * (1.0 - $tolerance) {
+                    RuleOutcome::Ignored
+                } else if $own || offset.length_squared() < reach * reach {
+                    $paper(p, n, c, r)
+                } else {
+                    RuleOutcome::Keep
+                }
+            }
+        }
+    }};
+}
+
+/// What rule set `set` makes of the proxy `(center, radius)` at receiver `p` with unit
+/// normal `n`, in f32 as the GPU; `own`: the receiver lies on the proxy's own object.
+#[must_use]
+pub fn apply_rule_set(
+    set: RuleSet,
+    p: Vec3,
+    n: Vec3,
+    center: Vec3,
+    radius: f32,
+    own: bool,
+) -> RuleOutcome<Vec3, f32> {
+    rule_set_impl!(set, p, n, center, radius, own, BELOW_PLANE_TOLERANCE, apply_rules)
+}
+
+/// [`apply_rule_set`] in f64.
+#[must_use]
+pub fn apply_rule_set_f64(
+    set: RuleSet,
+    p: DVec3,
+    n: DVec3,
+    center: DVec3,
+    radius: f64,
+    own: bool,
+) -> RuleOutcome<DVec3, f64> {
+    rule_set_impl!(set, p, n, center, radius, own, f64::from(BELOW_PLANE_TOLERANCE), apply_rules_f64)
 }
 
 /// The replacement rules (module doc) in f32, as the GPU applies them. `n` must be unit length.
@@ -189,6 +288,45 @@ mod tests {
         }
         // The tolerance is what ignores these: rounding lifts h above -r for some of them.
         assert!(above > 0, "no receiver had h > -r; the test exercises nothing");
+    }
+
+    #[test]
+    fn receiver_aware_keeps_a_sunk_sphere_seen_from_beside_it() {
+        // The ground beside a sphere sunk to 40% of its radius: the paper replaces it.
+        let c = P + DVec3::new(3.0, 0.0, -0.4);
+        assert!(matches!(apply_rules_f64(P, DVec3::Z, c, 1.0), RuleOutcome::Replaced(..)));
+        let aware = |own| apply_rule_set_f64(RuleSet::ReceiverAware, P, DVec3::Z, c, 1.0, own);
+        assert_eq!(aware(false), RuleOutcome::Keep);
+        assert_eq!(aware(true), apply_rules_f64(P, DVec3::Z, c, 1.0), "its own object: the paper's rule");
+        assert_eq!(apply_rule_set_f64(RuleSet::Off, P, DVec3::Z, c, 1.0, true), RuleOutcome::Keep);
+        assert_eq!(
+            apply_rule_set_f64(RuleSet::Paper, P, DVec3::Z, c, 1.0, false),
+            apply_rules_f64(P, DVec3::Z, c, 1.0)
+        );
+    }
+
+    #[test]
+    fn receiver_aware_drops_below_the_plane_and_applies_the_paper_inside() {
+        let below = P + DVec3::new(2.0, 0.0, -1.5);
+        let aware = |c, own| apply_rule_set_f64(RuleSet::ReceiverAware, P, DVec3::Z, c, 1.0, own);
+        assert_eq!(aware(below, false), RuleOutcome::Ignored);
+        // Inside the proxy, or on its surface, of another object: still the paper's rules.
+        for c in
+            [P + DVec3::new(0.2, 0.0, -0.1), P + DVec3::new(0.2, 0.1, 0.3), P + DVec3::new(1.0, 0.0, 0.0)]
+        {
+            assert_eq!(aware(c, false), apply_rules_f64(P, DVec3::Z, c, 1.0), "c = {c}");
+        }
+        // f32 agrees with f64.
+        let c = Vec3::new(3.3, -0.2, 0.1);
+        let a = apply_rule_set(RuleSet::ReceiverAware, P.as_vec3(), Vec3::Z, c, 1.0, false);
+        assert_eq!(a, RuleOutcome::Keep);
+    }
+
+    #[test]
+    fn rule_set_names_are_serde_names() {
+        for set in RuleSet::ALL {
+            assert_eq!(serde_json::to_string(&set).unwrap(), format!("\"{}\"", set.name()));
+        }
     }
 
     fn effective(p: DVec3, n: DVec3, c: DVec3, r: f64) -> (DVec3, f64) {

@@ -7,9 +7,10 @@
 //! 1. **Coverage oracle** (PG07 section 4.1, [`crate::influence`]): proxy `i` contributes
 //!    shadow iff `|p - c_i| < eta_shadow r_i`, indirect light iff `|p - c_i| < eta_indirect r_i`.
 //!    The test uses the *original* sphere, because the GPU splats the original sphere of
-//!    influence; the replacement rules ([`crate::rules`], when enabled) then modify or drop the
-//!    proxy, and everything after uses the replaced sphere (for shadow and indirect alike; its
-//!    albedo stays the proxy's).
+//!    influence; the replacement rules ([`crate::rules`], per `params.rules`) then modify or
+//!    drop the proxy, and everything after uses the replaced sphere (for shadow and indirect
+//!    alike; its albedo stays the proxy's). The receiver-aware rules also need the object
+//!    the receiver lies on (`object`, [`crate::ObjectId`]).
 //! 2. **Shadow accumulation** (eq. 4): with `d = |c - p|`, `dhat = (c - p)/d` (`N` if `d = 0`)
 //!    and `alpha = min(r/d, 1)`, add `rot(log_visibility(alpha), dhat)` (eq. 8) to a 16-vector.
 //! 3. **Exponential**: `O_p = exp_hyb16(sum, exp_squarings, ol)`; the exact 1 vector when no
@@ -18,7 +19,9 @@
 //!    SH product, [`crate::product::mul16`]); with shadows off, `1 . Ltilde(N) = H(N) . L`.
 //! 5. **Indirect** (eq. 12-17): each proxy within `eta_indirect r` adds
 //!    `rho_i/pi I_i . H(N)` (RGB) and `omega_i`; `I_p . H(N) = xi_p sum_i (...)`,
-//!    `xi_p = (1 - O_p)_0 / (omega_p / sqrt(4 pi))` ([`crate::indirect::xi`]). `O_p` is
+//!    `xi_p = (1 - O_p)_0 / (omega_p / sqrt(4 pi))` ([`crate::indirect::xi`]; with
+//!    [`Normalization::Projected`], `omega_i` is the projected `V_i . H(N)` and
+//!    `xi_p = (pi - O_p . H(N)) / omega_p`, [`crate::indirect::xi_projected`]). `O_p` is
 //!    computed for `xi` even when shadows are off (step 3 then runs but step 4 ignores it).
 //!    `omega_i` is `sqrt(4 pi) V_0` of the (smooth-clamped) visibility table: it equals eq. 2
 //!    up to table interpolation wherever the clamp is inactive, and fades with `V_i` where it
@@ -45,14 +48,14 @@ use glam::{DMat3, DQuat, DVec3, Mat3, Quat, Vec3};
 use crate::basis::{band_of, sh9, sh9_f64, BAND_FACTORS, SQRT_4PI};
 use crate::indirect::{
     apply_exact, apply_exact_f64, d_exact, d_paper_fit, d_paper_fit_f64, exact_operator_packed, solid_angle,
-    xi, xi_f64, CLAMPED_COSINE_ZH3,
+    xi, xi_f64, xi_projected, xi_projected_f64, Normalization, CLAMPED_COSINE_ZH3,
 };
 use crate::influence::{in_sphere_of_influence, in_sphere_of_influence_f64};
 use crate::lut::Lut;
 use crate::product::{mul16, mul16_f64, square16_f64};
-use crate::proxy::{IndirectOperator, Proxy, ShadeParams};
+use crate::proxy::{same_object, IndirectOperator, ObjectId, Proxy, ShadeParams};
 use crate::rotation::ShRotation;
-use crate::rules::{apply_rules, apply_rules_f64};
+use crate::rules::{apply_rule_set, apply_rule_set_f64};
 use crate::shading_tables::ShadingTables;
 use crate::zonal::{
     rotate_zh3, rotate_zh4, rotate_zh4_f64, sphere_visibility_zh, zh3_dot_rotated, zh_dot_rotated,
@@ -110,9 +113,10 @@ pub struct PointShade {
     pub direct: Vec3,
     /// `sum_i rho_i/pi I_i . H(N)` before normalization.
     pub indirect_sum: Vec3,
-    /// `omega_p = sum_i omega_i`, steradians.
+    /// `omega_p = sum_i omega_i`, steradians; with [`Normalization::Projected`] the summed
+    /// projected solid angles `sum_i V_i . H(N)` instead.
     pub omega_sum: f32,
-    /// The overlap normalization `xi_p` (eq. 12).
+    /// The overlap normalization `xi_p` (eq. 12, or its projected form).
     pub xi: f32,
     /// Indirect irradiance `xi_p indirect_sum`.
     pub indirect: Vec3,
@@ -158,7 +162,7 @@ struct ProxyView<V, S> {
 /// [`ProxyView`] of the sphere `(center, radius)`, in the float type `$float` with its oracle
 /// and rules; `None` when the oracle rejects it or the rules drop it.
 macro_rules! proxy_view_impl {
-    ($p:expr, $n:expr, $center:expr, $radius:expr, $params:expr, $float:ty, $oracle:ident, $rules:ident) => {{
+    ($p:expr, $n:expr, $center:expr, $radius:expr, $own:expr, $params:expr, $float:ty, $oracle:ident, $rules:ident) => {{
         let (p, n, c0, r0, params): (_, _, _, $float, &ShadeParams) = ($p, $n, $center, $radius, $params);
         let indirect_on = params.indirect != IndirectOperator::Off;
         let log_needed = params.shadows || indirect_on;
@@ -166,10 +170,8 @@ macro_rules! proxy_view_impl {
         let in_indirect = indirect_on && $oracle(p, c0, r0, <$float>::from(params.eta_indirect));
         let sphere = if !(in_shadow || in_indirect) {
             None
-        } else if params.replacement_rules {
-            $rules(p, n, c0, r0).resolve(c0, r0)
         } else {
-            Some((c0, r0))
+            $rules(params.rules, p, n, c0, r0, $own).resolve(c0, r0)
         };
         sphere.map(|(center, radius)| {
             let offset = center - p;
@@ -180,15 +182,39 @@ macro_rules! proxy_view_impl {
     }};
 }
 
-/// [`ProxyView`] in f32, as the GPU's `proxy_view`.
-fn proxy_view(p: Vec3, n: Vec3, proxy: &Proxy, params: &ShadeParams) -> Option<ProxyView<Vec3, f32>> {
-    proxy_view_impl!(p, n, proxy.center, proxy.radius, params, f32, in_sphere_of_influence, apply_rules)
+/// [`ProxyView`] in f32, as the GPU's `proxy_view`, for a receiver on object `object`.
+fn proxy_view(
+    p: Vec3,
+    n: Vec3,
+    object: ObjectId,
+    proxy: &Proxy,
+    params: &ShadeParams,
+) -> Option<ProxyView<Vec3, f32>> {
+    let own = same_object(object, proxy.object);
+    proxy_view_impl!(
+        p,
+        n,
+        proxy.center,
+        proxy.radius,
+        own,
+        params,
+        f32,
+        in_sphere_of_influence,
+        apply_rule_set
+    )
 }
 
 /// [`ProxyView`] in f64.
-fn proxy_view_f64(p: DVec3, n: DVec3, proxy: &Proxy, params: &ShadeParams) -> Option<ProxyView<DVec3, f64>> {
+fn proxy_view_f64(
+    p: DVec3,
+    n: DVec3,
+    object: ObjectId,
+    proxy: &Proxy,
+    params: &ShadeParams,
+) -> Option<ProxyView<DVec3, f64>> {
     let (center, radius) = (proxy.center.as_dvec3(), f64::from(proxy.radius));
-    proxy_view_impl!(p, n, center, radius, params, f64, in_sphere_of_influence_f64, apply_rules_f64)
+    let own = same_object(object, proxy.object);
+    proxy_view_impl!(p, n, center, radius, own, params, f64, in_sphere_of_influence_f64, apply_rule_set_f64)
 }
 
 /// The SH vector of the constant 1 at order 4, f32.
@@ -356,13 +382,18 @@ fn radiance_dot_h_f64(
 /// shadows off) and the normalized indirect light, as `$shade` (`PointShade` or
 /// `PointShadeF64`) with that precision's helpers.
 macro_rules! finish_impl {
-    ($shade:ident, $clamped_cosine:ident, $one:ident, $direct_terms:ident, $xi:ident,
+    ($shade:ident, $clamped_cosine:ident, $one:ident, $direct_terms:ident, $xi:ident, $xi_projected:ident,
      $log_sum:expr, $occlusion:expr, $indirect_sum:expr, $omega_sum:expr, $n:expr, $lighting:expr, $params:expr) => {{
         let (occlusion, indirect_sum, omega_sum) = ($occlusion, $indirect_sum, $omega_sum);
         let (h, one) = ($clamped_cosine($n), $one());
         let (direct, unshadowed) =
             $direct_terms(if $params.shadows { &occlusion } else { &one }, &h, $lighting.sh());
-        let xi = $xi(occlusion[0], omega_sum);
+        let xi = match $params.normalization {
+            Normalization::SolidAngle => $xi(occlusion[0], omega_sum),
+            Normalization::Projected => {
+                $xi_projected(occlusion.iter().zip(&h).map(|(o, h)| o * h).sum(), omega_sum)
+            }
+        };
         $shade {
             log_sum: $log_sum,
             occlusion,
@@ -376,13 +407,14 @@ macro_rules! finish_impl {
     }};
 }
 
-/// The per-point shader in f32, in the GPU's order of operations (module doc). `n` must be
-/// unit length; `tables` must already be smooth-clamped for `params`' `eta` values (the
+/// The per-point shader in f32, in the GPU's order of operations (module doc), at a receiver
+/// `p` on object `object` ([`crate::NO_OBJECT`] for none). `n` must be unit length; `tables` must already be smooth-clamped for `params`' `eta` values (the
 /// caller's job, as for the GPU upload).
 #[must_use]
 pub fn shade_point(
     p: Vec3,
     n: Vec3,
+    object: ObjectId,
     proxies: &[Proxy],
     lighting: &Lighting,
     params: &ShadeParams,
@@ -394,7 +426,7 @@ pub fn shade_point(
     let mut indirect_sum = Vec3::ZERO;
     let mut omega_sum = 0.0f32;
     for proxy in proxies {
-        let Some(view) = proxy_view(p, n, proxy, params) else { continue };
+        let Some(view) = proxy_view(p, n, object, proxy, params) else { continue };
         let (dir, alpha) = (view.dir, view.alpha);
         if view.in_shadow {
             let zh = tables.log_visibility.sample(alpha);
@@ -406,8 +438,11 @@ pub fn shade_point(
         }
         if view.in_indirect {
             let v = tables.visibility.sample(alpha);
-            omega_sum += SQRT_4PI as f32 * v[0];
             let g = CLAMPED_COSINE_ZH3.map(|x| x as f32);
+            omega_sum += match params.normalization {
+                Normalization::SolidAngle => SQRT_4PI as f32 * v[0],
+                Normalization::Projected => zh3_dot_rotated(&v, &g, dir.dot(n)),
+            };
             let radiance_dot_h = match params.indirect {
                 IndirectOperator::Off => Vec3::ZERO,
                 IndirectOperator::Point => {
@@ -432,7 +467,7 @@ pub fn shade_point(
     } else {
         one16()
     };
-    finish_impl! { PointShade, clamped_cosine16, one16, direct_terms, xi,
+    finish_impl! { PointShade, clamped_cosine16, one16, direct_terms, xi, xi_projected,
     log_sum, occlusion, indirect_sum, omega_sum, n, lighting, params }
 }
 
@@ -441,6 +476,7 @@ pub fn shade_point(
 pub fn shade_point_f64(
     p: DVec3,
     n: DVec3,
+    object: ObjectId,
     proxies: &[Proxy],
     lighting: &Lighting,
     params: &ShadeParams,
@@ -452,7 +488,7 @@ pub fn shade_point_f64(
     let mut indirect_sum = DVec3::ZERO;
     let mut omega_sum = 0.0f64;
     for proxy in proxies {
-        let Some(view) = proxy_view_f64(p, n, proxy, params) else { continue };
+        let Some(view) = proxy_view_f64(p, n, object, proxy, params) else { continue };
         if view.in_shadow {
             let rotated = rotate_zh4_f64(&tables.log_visibility.sample_f64(view.alpha), view.dir);
             for k in 0..16 {
@@ -462,7 +498,10 @@ pub fn shade_point_f64(
         }
         if view.in_indirect {
             let v = tables.visibility.sample_f64(view.alpha);
-            omega_sum += SQRT_4PI * v[0];
+            omega_sum += match params.normalization {
+                Normalization::SolidAngle => SQRT_4PI * v[0],
+                Normalization::Projected => zh_dot_rotated(&v, view.dir, &CLAMPED_COSINE_ZH3, n),
+            };
             let radiance_dot_h =
                 radiance_dot_h_f64(params.indirect, &lhat, &view, n, &v, d_paper_fit_f64, |a| {
                     tables.exact_m.sample_f64(a)
@@ -472,7 +511,7 @@ pub fn shade_point_f64(
     }
     let occlusion =
         if shadowing > 0 { exp_hyb16_f64(&log_sum, params.exp_squarings, &tables.ol) } else { one16_f64() };
-    finish_impl! { PointShadeF64, clamped_cosine16_f64, one16_f64, direct_terms_f64, xi_f64,
+    finish_impl! { PointShadeF64, clamped_cosine16_f64, one16_f64, direct_terms_f64, xi_f64, xi_projected_f64,
     log_sum, occlusion, indirect_sum, omega_sum, n, lighting, params }
 }
 
@@ -488,6 +527,7 @@ pub fn shade_point_f64(
 pub fn shade_point_exact(
     p: DVec3,
     n: DVec3,
+    object: ObjectId,
     proxies: &[Proxy],
     lighting: &Lighting,
     params: &ShadeParams,
@@ -497,7 +537,7 @@ pub fn shade_point_exact(
     let mut indirect_sum = DVec3::ZERO;
     let mut omega_sum = 0.0f64;
     for proxy in proxies {
-        let Some(view) = proxy_view_f64(p, n, proxy, params) else { continue };
+        let Some(view) = proxy_view_f64(p, n, object, proxy, params) else { continue };
         if view.in_shadow {
             let cap = sphere_visibility_zh(4, view.alpha);
             let env = [SQRT_4PI - cap[0], -cap[1], -cap[2], -cap[3]];
@@ -506,13 +546,16 @@ pub fn shade_point_exact(
         if view.in_indirect {
             let cap = sphere_visibility_zh(3, view.alpha);
             let v = [cap[0], cap[1], cap[2]];
-            omega_sum += solid_angle(view.alpha);
+            omega_sum += match params.normalization {
+                Normalization::SolidAngle => solid_angle(view.alpha),
+                Normalization::Projected => zh_dot_rotated(&v, view.dir, &CLAMPED_COSINE_ZH3, n),
+            };
             let radiance_dot_h =
                 radiance_dot_h_f64(params.indirect, &lhat, &view, n, &v, d_exact, exact_operator_packed);
             indirect_sum += proxy.albedo.as_dvec3() * std::f64::consts::FRAC_1_PI * radiance_dot_h;
         }
     }
-    finish_impl! { PointShadeF64, clamped_cosine16_f64, one16_f64, direct_terms_f64, xi_f64,
+    finish_impl! { PointShadeF64, clamped_cosine16_f64, one16_f64, direct_terms_f64, xi_f64, xi_projected_f64,
     [0.0; 16], occlusion, indirect_sum, omega_sum, n, lighting, params }
 }
 
@@ -522,6 +565,7 @@ mod tests {
     use crate::indirect::{exact_operator, unpack_exact_operator};
     use crate::project::eval;
     use crate::zonal::rotate_zh;
+    use crate::NO_OBJECT;
 
     /// Tables whose entries do not matter (tests without proxies in range).
     fn dummy_tables() -> ShadingTables {
@@ -586,8 +630,9 @@ mod tests {
         let tables = dummy_tables();
         let params = ShadeParams::default();
         for n in [Vec3::Z, Vec3::new(0.3, -0.5, 0.2).normalize(), Vec3::NEG_X] {
-            let shade = shade_point(Vec3::ZERO, n, &[], &lighting, &params, &tables);
-            let shade64 = shade_point_f64(DVec3::ZERO, n.as_dvec3(), &[], &lighting, &params, &tables);
+            let shade = shade_point(Vec3::ZERO, n, NO_OBJECT, &[], &lighting, &params, &tables);
+            let shade64 =
+                shade_point_f64(DVec3::ZERO, n.as_dvec3(), NO_OBJECT, &[], &lighting, &params, &tables);
             for c in 0..3 {
                 let lhat: Vec<f64> = lighting.irradiance_f64().iter().map(|v| v[c]).collect();
                 let want = eval(&lhat, n.as_dvec3());
@@ -599,7 +644,7 @@ mod tests {
             assert_eq!(shade.indirect, Vec3::ZERO);
             assert_eq!(shade.xi, 1.0);
             assert_eq!(shade.occlusion, one16());
-            let exact = shade_point_exact(DVec3::ZERO, n.as_dvec3(), &[], &lighting, &params);
+            let exact = shade_point_exact(DVec3::ZERO, n.as_dvec3(), NO_OBJECT, &[], &lighting, &params);
             assert!((exact.direct - shade64.direct).length() < 1e-12);
         }
     }
@@ -608,10 +653,11 @@ mod tests {
     #[test]
     fn proxies_outside_the_oracle_are_skipped() {
         let lighting = test_lighting();
-        let far = Proxy { center: Vec3::new(0.0, 0.0, 16.0), radius: 1.0, albedo: Vec3::ONE };
+        let far =
+            Proxy { center: Vec3::new(0.0, 0.0, 16.0), radius: 1.0, albedo: Vec3::ONE, object: NO_OBJECT };
         let params = ShadeParams::default();
-        let with = shade_point(Vec3::ZERO, Vec3::Z, &[far], &lighting, &params, &dummy_tables());
-        let without = shade_point(Vec3::ZERO, Vec3::Z, &[], &lighting, &params, &dummy_tables());
+        let with = shade_point(Vec3::ZERO, Vec3::Z, NO_OBJECT, &[far], &lighting, &params, &dummy_tables());
+        let without = shade_point(Vec3::ZERO, Vec3::Z, NO_OBJECT, &[], &lighting, &params, &dummy_tables());
         assert_eq!(with, without);
     }
 

@@ -360,7 +360,7 @@ impl Renderer {
                 format!("receivers.{name}.position"),
                 &set.position,
                 BufferKind::Position,
-                "receiver position p (world), w = 1 where a surface is (PG07 sec. 4)",
+                "receiver position p (world), w = the surface's object id (> 0) where one is (PG07 sec. 4)",
             ));
             out.push(NamedBuffer::new(
                 format!("receivers.{name}.normal_depth"),

@@ -20,6 +20,7 @@ mod accumulation;
 mod common;
 
 use accumulation::*;
+use proxygi_core::RuleSet;
 
 #[test]
 fn overlapping_and_self_shadowing_proxies_on_a_plane_match_cpu() {
@@ -73,7 +74,7 @@ fn each_indirect_operator_matches_cpu() {
 fn variants_without_rules_shadows_or_clamping_match_cpu() {
     let scene = plane_scene();
     for params in [
-        ShadeParams { replacement_rules: false, ..ShadeParams::default() },
+        ShadeParams { rules: RuleSet::Off, ..ShadeParams::default() },
         ShadeParams { shadows: false, ..ShadeParams::default() },
         ShadeParams {
             smooth_clamp: false,

@@ -96,7 +96,8 @@ fn receivers_get_albedo_times_irradiance_over_pi_and_the_tone_map_matches() {
     let position = readback::read_rgba32f(&gpu.device, &gpu.queue, &positions.display.position, "p").unwrap();
     let (mut receivers, mut background) = (0, 0);
     for (i, (b, p)) in out.beauty.iter().zip(&position).enumerate() {
-        assert_eq!(out.coverage[i], p.w, "pixel {i}: coverage");
+        // position.w is the surface's object id (> 0) where there is one.
+        assert_eq!(out.coverage[i], if p.w > 0.0 { 1.0 } else { 0.0 }, "pixel {i}: coverage");
         let expected = if p.w > 0.5 {
             receivers += 1;
             // On the plane (y = 0) 0.8 * E / pi, on the black sphere 0.

@@ -16,6 +16,8 @@ struct Hit {
     position: DVec3,
     normal: DVec3,
     inside: f64,
+    /// The render mesh hit ([`PosedMesh::mesh`]).
+    mesh: usize,
 }
 
 /// Closest ray-triangle hit over all meshes (Moller-Trumbore in f64).
@@ -49,7 +51,7 @@ fn ray_cast(meshes: &[PosedMesh], origin: DVec3, dir: DVec3) -> Option<Hit> {
                 // pass flips such normals to the visible side.
                 normal = -normal;
             }
-            let hit = Hit { position: origin + dir * t, normal, inside: w.min(u).min(v) };
+            let hit = Hit { position: origin + dir * t, normal, inside: w.min(u).min(v), mesh: mesh.mesh };
             best = Some((t, hit));
         }
     }
@@ -95,8 +97,16 @@ fn rasterize(gpu: &proxygi_passes::Gpu, scene: &Scene, size: UVec2, scale: u32) 
 /// the margin covers grazing triangles). Normals within 2e-3 (interpolated f32 unit
 /// vectors, normalized per pixel). Depth consistent with the position to the same
 /// tolerance. Hits within 1e-3 (barycentric) of a triangle edge are skipped: there the
-/// rasterizer's tie-breaking may pick the neighbour.
-fn check_texel(meshes: &[PosedMesh], view: &FrameView, pixel: Vec2, position: Vec4, nd: Vec4) -> bool {
+/// rasterizer's tie-breaking may pick the neighbour. The position's w must be the hit
+/// mesh's object id (`RenderMesh::object`).
+fn check_texel(
+    scene: &Scene,
+    meshes: &[PosedMesh],
+    view: &FrameView,
+    pixel: Vec2,
+    position: Vec4,
+    nd: Vec4,
+) -> bool {
     let (eye, dir) = pixel_ray(view, pixel);
     match ray_cast(meshes, eye, dir) {
         None => {
@@ -107,7 +117,9 @@ fn check_texel(meshes: &[PosedMesh], view: &FrameView, pixel: Vec2, position: Ve
         Some(hit) if hit.inside < 1e-3 => false,
         Some(hit) => {
             let distance = (hit.position - eye).length();
-            assert_eq!(position.w, 1.0, "pixel {pixel}: CPU hit {:?}, GPU background", hit.position);
+            assert!(position.w > 0.0, "pixel {pixel}: CPU hit {:?}, GPU background", hit.position);
+            let object = scene.meshes[hit.mesh].object;
+            assert_eq!(position.w, object as f32, "pixel {pixel}: object id, mesh {}", hit.mesh);
             let dp = (position.truncate().as_dvec3() - hit.position).length();
             assert!(dp <= 2e-4 * distance, "pixel {pixel}: GPU {position} CPU {:?}", hit.position);
             let dn = (nd.truncate().as_dvec3() - hit.normal).length();
@@ -138,6 +150,7 @@ fn receivers_match_cpu_ray_casts_at_both_resolutions() {
                 let centre = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
                 if scale == 1 {
                     checked += usize::from(check_texel(
+                        &scene,
                         &meshes,
                         &frame.view,
                         centre,
@@ -153,6 +166,7 @@ fn receivers_match_cpu_ray_casts_at_both_resolutions() {
                 let t = (j * frame.coarse_size.x + i) as usize;
                 let pixel = (Vec2::new(i as f32, j as f32) + 0.5) * scale as f32;
                 checked += usize::from(check_texel(
+                    &scene,
                     &meshes,
                     &frame.view,
                     pixel,

@@ -17,6 +17,8 @@
 
 mod common;
 
+use proxygi_core::indirect::Normalization;
+use proxygi_core::{ObjectId, RuleSet, NO_OBJECT};
 use std::collections::HashMap;
 use std::sync::OnceLock;
 
@@ -79,6 +81,8 @@ fn lighting() -> Lighting {
 struct Receiver {
     p: Vec3,
     n: Vec3,
+    /// The object id the receivers store in position.w.
+    object: ObjectId,
 }
 
 /// The default scene's receivers at one size, on the GPU and read back.
@@ -103,7 +107,9 @@ fn receivers(display: UVec2, scale: u32) -> Receivers {
     let texels = position
         .iter()
         .zip(&normal_depth)
-        .map(|(p, nd)| (nd.w > 0.0).then(|| Receiver { p: p.truncate(), n: nd.truncate() }))
+        .map(|(p, nd)| {
+            (nd.w > 0.0).then(|| Receiver { p: p.truncate(), n: nd.truncate(), object: p.w as ObjectId })
+        })
         .collect();
     let size = coarse.size;
     Receivers { gpu: rasterized, size, texels, proxies: scene.pose_at(scene.time).proxies }
@@ -256,7 +262,8 @@ fn compare_with_cpu(r: &Receivers, frame: &Frame, proxies: &[Proxy], params: &Sh
             }
             continue;
         };
-        let cpu = shade_point(receiver.p, receiver.n, proxies, &lighting, params, &frame.tables);
+        let cpu =
+            shade_point(receiver.p, receiver.n, receiver.object, proxies, &lighting, params, &frame.tables);
         if let Some(log) = frame.sh16("accumulate.log_sh", t) {
             let scale = cpu.log_sum.iter().map(|v| v.abs()).fold(SQRT_4PI, f32::max);
             for (gpu, cpu) in log.iter().zip(&cpu.log_sum) {
@@ -338,6 +345,34 @@ fn default_scene_matches_cpu_in_every_intermediates_group() {
     assert_signal(&e);
 }
 
+/// The receiver-aware rules (`RuleSet::ReceiverAware`) against `shade_point` with the object
+/// ids the receivers store (the raster path is compared with the tiled one in
+/// `tiled_matches_the_raster_path`): the default scene has proxies that cross the ground's
+/// tangent plane (the mannequins' feet) and receivers on the proxies' own objects, so the
+/// rule set changes some texels and keeps the paper's rules on others.
+#[test]
+fn receiver_aware_rules_match_cpu() {
+    let r = default_receivers();
+    let paper = ShadeParams::default();
+    let aware = ShadeParams { rules: RuleSet::ReceiverAware, ..paper };
+    let frame = run(r, &r.proxies, &aware, Accumulation::Tiled, true);
+    assert_within(&compare_with_cpu(r, &frame, &r.proxies, &aware), "receiver-aware", SHADE_TOL, false);
+    let lighting = lighting();
+    let (mut changed, mut own) = (0, 0);
+    for receiver in r.texels.iter().flatten() {
+        let shade = |params| {
+            shade_point(receiver.p, receiver.n, receiver.object, &r.proxies, &lighting, params, &frame.tables)
+                .direct
+        };
+        let (a, b) = (shade(&paper), shade(&aware));
+        changed += usize::from((a - b).length() > 1e-3 * a.length().max(1e-6));
+        own += usize::from(r.proxies.iter().any(|q| q.object == receiver.object));
+    }
+    eprintln!("receiver-aware: {changed} texels changed, {own} on a proxy's own object");
+    assert!(changed > 0, "the receiver-aware rules changed no texel of the default scene");
+    assert!(own > 0, "no receiver lies on a proxy's own object");
+}
+
 #[test]
 fn each_operator_and_variant_matches_cpu() {
     let r = default_receivers();
@@ -346,7 +381,14 @@ fn each_operator_and_variant_matches_cpu() {
         ShadeParams { indirect: IndirectOperator::Point, ..defaults },
         ShadeParams { indirect: IndirectOperator::Exact, ..defaults },
         ShadeParams { indirect: IndirectOperator::Off, ..defaults },
-        ShadeParams { replacement_rules: false, ..defaults },
+        ShadeParams { rules: RuleSet::Off, ..defaults },
+        ShadeParams { rules: RuleSet::ReceiverAware, ..defaults },
+        ShadeParams { normalization: Normalization::Projected, ..defaults },
+        ShadeParams {
+            normalization: Normalization::Projected,
+            indirect: IndirectOperator::Exact,
+            ..defaults
+        },
         ShadeParams { shadows: false, ..defaults },
         ShadeParams { smooth_clamp: false, exp_squarings: 4, eta_shadow: 9.0, eta_indirect: 6.0, ..defaults },
     ] {
@@ -363,11 +405,26 @@ fn each_operator_and_variant_matches_cpu() {
 /// The tiled pass and PG07's raster path agree on every intermediate at every receiver. Both
 /// run the same f32 per-proxy code in the same (index) order, but the raster path sums
 /// through the blender and exponentiates texels without a shadowing proxy too (`shade_point`
-/// keeps the exact 1 vector there): the tolerance is the CPU comparison's.
+/// keeps the exact 1 vector there): the tolerance is the CPU comparison's. Under the paper's
+/// settings, the receiver-aware rules (object ids through both paths' receivers and proxy
+/// instances) and the projected normalization (omega_i through the raster path's blended
+/// target).
 #[test]
 fn tiled_matches_the_raster_path() {
+    let defaults = ShadeParams::default();
+    for params in [
+        defaults,
+        ShadeParams { rules: RuleSet::ReceiverAware, ..defaults },
+        ShadeParams { normalization: Normalization::Projected, ..defaults },
+    ] {
+        tiled_and_raster_agree(&params);
+    }
+}
+
+/// Both accumulation paths under `params`, intermediate by intermediate.
+fn tiled_and_raster_agree(params: &ShadeParams) {
     let r = default_receivers();
-    let params = ShadeParams::default();
+    let params = *params;
     let tiled = run_tiled_all(r, &r.proxies, &params);
     let raster = run(r, &r.proxies, &params, Accumulation::Raster, true);
     let mut worst: HashMap<&str, f32> = HashMap::new();
@@ -375,7 +432,8 @@ fn tiled_matches_the_raster_path() {
         let Some(receiver) = receiver else { continue };
         // Scales: SH coefficients against sqrt(4 pi) (or the log's own size), shaded
         // quantities against the unshadowed shade, omega against 4 pi.
-        let unshadowed = shade_point(receiver.p, receiver.n, &[], &lighting(), &params, &tiled.tables).direct;
+        let unshadowed =
+            shade_point(receiver.p, receiver.n, NO_OBJECT, &[], &lighting(), &params, &tiled.tables).direct;
         for name in INTERMEDIATES {
             let (a, b) = (tiled.texture(name).unwrap()[t], raster.texture(name).unwrap()[t]);
             let err = if name.contains("log_sh") || name.contains("occlusion") {
@@ -396,10 +454,10 @@ fn tiled_matches_the_raster_path() {
             *w = w.max(err);
         }
     }
-    eprintln!("tiled vs raster: {worst:?}");
+    eprintln!("tiled vs raster, {params:?}: {worst:?}");
     assert_eq!(worst.len(), 12);
     for (name, err) in &worst {
-        assert!(*err < SHADE_TOL, "{name}: tiled and raster differ by {err}");
+        assert!(*err < SHADE_TOL, "{name}: tiled and raster differ by {err} ({params:?})");
     }
 }
 
@@ -424,6 +482,7 @@ fn proxies_on_receivers(r: &Receivers, count: usize, radius: f32) -> Vec<Proxy> 
                 center: at.p + at.n * (lift * radius),
                 radius,
                 albedo: Vec3::new(uniform(&mut state), 0.5, uniform(&mut state)),
+                object: NO_OBJECT,
             }
         })
         .collect()

@@ -8,6 +8,7 @@ mod accumulation;
 mod common;
 
 use accumulation::*;
+use proxygi_core::NO_OBJECT;
 
 /// At scale 1 every display pixel sits on one coarse sample with bilinear weight 1: the
 /// bilateral result must equal full-resolution shading up to the rounding of `w / w`.
@@ -88,6 +89,7 @@ fn fallback_only_at_silhouettes_and_reshade_matches_cpu() {
                         let cpu = shade_point(
                             receiver.p,
                             receiver.n,
+                            NO_OBJECT,
                             &scene.proxies,
                             &lighting,
                             &params,
@@ -146,7 +148,8 @@ fn reshade_culling_keeps_every_proxy_that_reaches() {
             continue;
         }
         let receiver = r.display[t].expect("fallback pixels have receivers");
-        let cpu = shade_point(receiver.p, receiver.n, &scene.proxies, &lighting, &params, &r.tables);
+        let cpu =
+            shade_point(receiver.p, receiver.n, NO_OBJECT, &scene.proxies, &lighting, &params, &r.tables);
         let err = max_rel3(r.direct[t], cpu.direct, cpu.unshadowed).max(max_rel3(
             r.indirect[t],
             cpu.indirect,

@@ -13,6 +13,7 @@ mod common;
 
 use glam::{UVec2, Vec3};
 use proxygi_core::shader::{shade_point, Lighting};
+use proxygi_core::NO_OBJECT;
 use proxygi_core::{IndirectOperator, ShadeParams};
 use proxygi_passes::vertex_baseline::VertexBaseline;
 use proxygi_passes::view::FrameView;
@@ -62,6 +63,7 @@ fn vertex_shades_match_the_cpu_shader() {
             let cpu = shade_point(
                 mesh.positions[i],
                 mesh.normals[i],
+                NO_OBJECT,
                 &pose.proxies,
                 &lighting,
                 &params,
@@ -123,7 +125,8 @@ fn flat_ground_rasterizes_the_unshadowed_irradiance() {
     baseline.render(device, queue, &[], &view).expect("a frame renders");
     let layers = baseline.read_layers(device, queue).expect("the layers read back");
     let want =
-        shade_point(Vec3::ZERO, Vec3::Y, &[], &lighting, &params, baseline.shading_tables()).unshadowed;
+        shade_point(Vec3::ZERO, Vec3::Y, NO_OBJECT, &[], &lighting, &params, baseline.shading_tables())
+            .unshadowed;
     let covered = layers.alpha.iter().filter(|a| **a > 0.5).count();
     assert!(covered > layers.pixel_count() / 2, "the ground fills most of the view ({covered} pixels)");
     for i in (0..layers.pixel_count()).filter(|&i| layers.alpha[i] > 0.5) {

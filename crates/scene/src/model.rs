@@ -8,7 +8,7 @@
 use std::sync::Arc;
 
 use glam::{Mat4, Vec2, Vec3};
-use proxygi_core::Proxy;
+use proxygi_core::{ObjectId, Proxy};
 
 /// Camera, as in the scene file.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -88,6 +88,9 @@ pub struct RenderMesh {
     pub texture: Option<Arc<Texture>>,
     /// Index of the palette (see [`ScenePose::palettes`]) that skins this mesh.
     pub palette: usize,
+    /// The scene object the mesh belongs to (a plane, a sphere, a mesh instance): the
+    /// receiver-aware rules tell a receiver on a proxy's own object by it.
+    pub object: ObjectId,
 }
 
 /// The scene at one instant: what changes from frame to frame.

@@ -21,7 +21,7 @@
 //! factor (textures are not sampled; the baseline shades irradiance).
 
 use glam::{DVec2, Vec3};
-use proxygi_core::Proxy;
+use proxygi_core::{ObjectId, Proxy};
 use spade::{DelaunayTriangulation, Point2, Triangulation};
 
 use crate::model::{RenderMesh, ScenePose};
@@ -71,6 +71,8 @@ pub struct ReceiverMesh {
     pub normals: Vec<Vec3>,
     /// Linear albedo per vertex.
     pub albedo: Vec<Vec3>,
+    /// The object each vertex lies on ([`RenderMesh::object`](crate::RenderMesh::object)).
+    pub objects: Vec<ObjectId>,
     /// Triangles, counter-clockwise seen from the side the normals point to.
     pub indices: Vec<u32>,
     /// How many of the vertices (the first ones) belong to re-meshed planes.
@@ -224,29 +226,32 @@ pub fn build_receiver_mesh(
     let mut others = Vec::new();
     for (mesh, p) in scene.meshes.iter().zip(&posed) {
         match Plane::of(mesh, &p.positions, &p.normals) {
-            Some(plane) => planes.push(plane),
-            None => others.push(p),
+            Some(plane) => planes.push((plane, mesh.object)),
+            None => others.push((p, mesh.object)),
         }
     }
-    let other_vertices: usize = others.iter().map(|m| m.positions.len()).sum();
+    let other_vertices: usize = others.iter().map(|(m, _)| m.positions.len()).sum();
     let ground_budget = spec.target_vertices.saturating_sub(other_vertices).max(4 * planes.len());
     let trees: Vec<Quadtree<'_>> =
-        planes.iter().map(|plane| Quadtree { plane, proxies: &pose.proxies, lambda: 1.0 }).collect();
+        planes.iter().map(|(plane, _)| Quadtree { plane, proxies: &pose.proxies, lambda: 1.0 }).collect();
     let ground_points = calibrated_points(trees, ground_budget, spec.calibration_steps);
 
     let mut mesh = ReceiverMesh {
         positions: Vec::new(),
         normals: Vec::new(),
         albedo: Vec::new(),
+        objects: Vec::new(),
         indices: Vec::new(),
         ground_vertices: 0,
     };
-    for (plane, points) in planes.iter().zip(ground_points) {
+    for ((plane, object), points) in planes.iter().zip(ground_points) {
         append_plane(&mut mesh, plane, points)?;
+        mesh.objects.resize(mesh.positions.len(), *object);
     }
     mesh.ground_vertices = mesh.positions.len();
-    for posed in others {
+    for (posed, object) in others {
         let base = index(mesh.positions.len())?;
+        mesh.objects.extend(std::iter::repeat_n(object, posed.positions.len()));
         mesh.positions.extend(&posed.positions);
         mesh.normals.extend(posed.normals.iter().map(|n| n.try_normalize().unwrap_or(Vec3::Y)));
         mesh.albedo.extend(std::iter::repeat_n(posed.albedo, posed.positions.len()));

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use glam::{Mat4, Vec3};
-use proxygi_core::Proxy;
+use proxygi_core::{ObjectId, Proxy};
 
 use crate::asset::{uniform_scale, Binding, Model};
 use crate::envmap::{environment_from_image, environment_from_sh, load_env_image};
@@ -51,6 +51,8 @@ pub struct Scene {
     planes: Vec<usize>,
     spheres: Vec<SceneSphere>,
     instances: Vec<Instance>,
+    /// Object ids handed out so far ([`Scene::new_object`]).
+    objects: ObjectId,
 }
 
 #[derive(Clone, Debug)]
@@ -59,6 +61,7 @@ struct SceneSphere {
     radius: f32,
     albedo: Vec3,
     mesh: usize,
+    object: ObjectId,
 }
 
 /// One entry of the scene file's `meshes`: a model placed in the world.
@@ -72,6 +75,7 @@ struct Instance {
     bindings: Vec<Binding>,
     meshes: Range<usize>,
     proxies: Vec<BoundProxy>,
+    object: ObjectId,
 }
 
 impl Instance {
@@ -82,6 +86,20 @@ impl Instance {
 }
 
 impl Scene {
+    /// A fresh object id (1, 2, ...; [`proxygi_core::NO_OBJECT`] is never handed out).
+    fn new_object(&mut self) -> ObjectId {
+        self.objects += 1;
+        self.objects
+    }
+
+    /// Adds a mesh that is an object of its own (a plane, a sphere); returns its object id.
+    fn push_object_mesh(&mut self, mut mesh: RenderMesh) -> ObjectId {
+        let object = self.new_object();
+        mesh.object = object;
+        self.meshes.push(mesh);
+        object
+    }
+
     /// Loads a `.json` scene file, or a `.glb` / `.gltf` / `.obj` model placed on a ground
     /// plane under the default sky with automatically fitted proxies.
     pub fn load(path: &Path) -> Result<Scene, SceneError> {
@@ -151,14 +169,14 @@ impl Scene {
         let mut proxies: Vec<Proxy> = self
             .spheres
             .iter()
-            .map(|s| Proxy { center: s.center, radius: s.radius, albedo: s.albedo })
+            .map(|s| Proxy { center: s.center, radius: s.radius, albedo: s.albedo, object: s.object })
             .collect();
         for inst in &self.instances {
             let world = inst.world_from_nodes(t);
             palettes.extend(inst.bindings.iter().map(|&b| inst.model.palette(b, &world)));
             proxies.extend(inst.proxies.iter().map(|p| {
                 let (center, radius) = p.world(&world[p.node]);
-                Proxy { center, radius, albedo: p.albedo }
+                Proxy { center, radius, albedo: p.albedo, object: inst.object }
             }));
         }
         ScenePose { palettes, proxies }
@@ -287,14 +305,8 @@ impl Scene {
             let half = check.positive(&f("half_extent"), p.half_extent)?;
             let albedo = check.albedo(&f("albedo"), p.albedo)?;
             b.scene.planes.push(b.scene.meshes.len());
-            b.scene.meshes.push(plane_mesh(
-                format!("plane {i}"),
-                point,
-                normal,
-                half,
-                albedo,
-                STATIC_PALETTE,
-            ));
+            let mesh = plane_mesh(format!("plane {i}"), point, normal, half, albedo, STATIC_PALETTE);
+            b.scene.push_object_mesh(mesh);
         }
         for (i, s) in file.spheres.iter().enumerate() {
             let f = |x: &str| format!("spheres[{i}].{x}");
@@ -302,8 +314,14 @@ impl Scene {
             let radius = check.radius(&f("radius"), s.radius)?;
             let albedo = check.albedo(&f("albedo"), s.albedo)?;
             let mesh = b.scene.meshes.len();
-            b.scene.meshes.push(sphere_mesh(format!("sphere {i}"), center, radius, albedo, STATIC_PALETTE));
-            b.scene.spheres.push(SceneSphere { center, radius, albedo, mesh });
+            let object = b.scene.push_object_mesh(sphere_mesh(
+                format!("sphere {i}"),
+                center,
+                radius,
+                albedo,
+                STATIC_PALETTE,
+            ));
+            b.scene.spheres.push(SceneSphere { center, radius, albedo, mesh, object });
         }
         for (i, m) in file.meshes.iter().enumerate() {
             b.add_mesh_entry(i, m)?;
@@ -353,7 +371,7 @@ impl Scene {
         let half = (hi - lo).max_element().max(1.0) * 2.0;
         let center = Vec3::new(0.5 * (lo.x + hi.x), lo.y, 0.5 * (lo.z + hi.z));
         b.scene.planes.push(b.scene.meshes.len());
-        b.scene.meshes.push(plane_mesh(
+        b.scene.push_object_mesh(plane_mesh(
             "ground".into(),
             center,
             Vec3::Y,
@@ -438,6 +456,7 @@ impl<'a> Builder<'a> {
             planes: Vec::new(),
             spheres: Vec::new(),
             instances: Vec::new(),
+            objects: 0,
         };
         Self { path, base_dir, scene, models: HashMap::new(), fits: HashMap::new() }
     }
@@ -583,6 +602,7 @@ impl<'a> Builder<'a> {
         let first_palette = 1 + scene.instances.iter().map(|i| i.bindings.len()).sum::<usize>();
         let bindings = model.bindings();
         let start = scene.meshes.len();
+        let object = scene.new_object();
         for prim in &model.primitives {
             let palette = first_palette + bindings.iter().position(|b| *b == prim.binding).unwrap_or(0);
             scene.meshes.push(RenderMesh {
@@ -592,6 +612,7 @@ impl<'a> Builder<'a> {
                 albedo: prim.albedo * albedo,
                 texture: prim.texture.clone(),
                 palette,
+                object,
             });
         }
         let name = name.unwrap_or_else(|| {
@@ -612,6 +633,7 @@ impl<'a> Builder<'a> {
             bindings,
             meshes,
             proxies,
+            object,
         });
     }
 }

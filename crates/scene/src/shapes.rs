@@ -2,6 +2,7 @@
 //! built-in mannequin is made of. Triangles wind counter-clockwise seen from outside.
 
 use glam::{Mat4, Vec2, Vec3};
+use proxygi_core::NO_OBJECT;
 
 use crate::model::{RenderMesh, SkinnedVertex};
 
@@ -53,7 +54,7 @@ pub fn sphere_mesh(name: String, center: Vec3, radius: f32, albedo: Vec3, palett
     for v in &mut vertices {
         v.position = center + radius * v.normal;
     }
-    RenderMesh { name, vertices, indices, albedo, texture: None, palette }
+    RenderMesh { name, vertices, indices, albedo, texture: None, palette, object: NO_OBJECT }
 }
 
 /// A square of half side `half_extent` centred on `point`, facing unit `normal`, as two
@@ -76,7 +77,15 @@ pub fn plane_mesh(
             vertex(p, normal, Vec2::new(0.5 + 0.5 * a, 0.5 - 0.5 * b))
         })
         .collect();
-    RenderMesh { name, vertices, indices: vec![0, 1, 2, 0, 2, 3], albedo, texture: None, palette }
+    RenderMesh {
+        name,
+        vertices,
+        indices: vec![0, 1, 2, 0, 2, 3],
+        albedo,
+        texture: None,
+        palette,
+        object: NO_OBJECT,
+    }
 }
 
 /// Unit tangent and bitangent with `tangent x bitangent = normal`.

@@ -196,3 +196,29 @@ fn glb_triangle_gets_computed_normals() {
     assert!(prim.vertices.iter().all(|v| (v.normal - Vec3::Z).length() < 1e-6));
     assert_eq!(prim.albedo, Vec3::ONE, "glTF's default base colour is white");
 }
+
+/// Every plane, sphere and mesh instance is one object: its meshes and its proxies share an
+/// id no other object has, and no receiver mesh is without one (the receivers store it in
+/// position.w, where w > 0 marks a receiver).
+#[test]
+fn meshes_and_proxies_carry_their_objects_id() {
+    let scene = Scene::default_scene();
+    let pose = scene.pose_at(scene.time);
+    let objects: Vec<u32> = scene.meshes.iter().map(|m| m.object).collect();
+    // The plane, the sphere, the two mannequins: four distinct ids, none of them 0.
+    assert!(objects.iter().all(|&o| o != proxygi_core::NO_OBJECT), "{objects:?}");
+    let mut distinct = objects.clone();
+    distinct.sort_unstable();
+    distinct.dedup();
+    assert_eq!(distinct.len(), 4, "{objects:?}");
+    // The sphere's proxy comes first and is the sphere mesh's object; every mannequin proxy
+    // belongs to one of the two mannequins, both of which have proxies; the plane has none.
+    assert_eq!(pose.proxies[0].object, objects[1]);
+    for proxy in &pose.proxies[1..] {
+        assert!(proxy.object == objects[2] || proxy.object == objects[3], "{proxy:?}");
+    }
+    for walker in [objects[2], objects[3]] {
+        assert!(pose.proxies.iter().filter(|p| p.object == walker).count() > 5);
+    }
+    assert!(pose.proxies.iter().all(|p| p.object != objects[0]), "the plane has no proxy");
+}

@@ -7,6 +7,7 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use glam::Vec3;
 use proxygi_core::shader::{shade_point, Lighting};
+use proxygi_core::NO_OBJECT;
 use proxygi_core::{IndirectOperator, Proxy, ShadeParams};
 use proxygi_tables::{generate, smooth_clamp, TableSpec};
 use rand::{Rng, SeedableRng};
@@ -35,7 +36,7 @@ fn proxies(rng: &mut Pcg64, n: Vec3, count: usize) -> Vec<Proxy> {
             let radius = rng.random_range(0.05..0.3);
             let dist = rng.random_range(1.5..9.0) * radius;
             let center = dir * dist + n * radius;
-            Proxy { center, radius, albedo: Vec3::new(0.7, 0.5, 0.3) }
+            Proxy { center, radius, albedo: Vec3::new(0.7, 0.5, 0.3), object: NO_OBJECT }
         })
         .collect()
 }
@@ -61,7 +62,15 @@ fn bench_shader(c: &mut Criterion) {
             let params = ShadeParams { indirect: op, ..params };
             group.bench_with_input(BenchmarkId::new(format!("{op:?}"), count), &list, |b, list| {
                 b.iter(|| {
-                    shade_point(black_box(Vec3::ZERO), black_box(n), list, &lighting, &params, &tables)
+                    shade_point(
+                        black_box(Vec3::ZERO),
+                        black_box(n),
+                        NO_OBJECT,
+                        list,
+                        &lighting,
+                        &params,
+                        &tables,
+                    )
                 });
             });
         }

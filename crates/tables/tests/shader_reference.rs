@@ -9,6 +9,7 @@
 //! - `shade_point` / `shade_point_f64` (tables, HYB exponential) against `shade_point_exact`:
 //!   the exponential's and the tables' error.
 
+use proxygi_core::{RuleSet, NO_OBJECT};
 use std::sync::OnceLock;
 
 use glam::{DVec3, Vec3};
@@ -101,7 +102,12 @@ fn hit_integral(p: DVec3, c: DVec3, r: f64, f: impl Fn(DVec3, DVec3) -> f64) -> 
 
 /// A proxy at distance `dist` from `p` along `dir`, of angular radius `asin(alpha)`.
 fn proxy_at(p: DVec3, dir: DVec3, dist: f64, alpha: f64, albedo: Vec3) -> Proxy {
-    Proxy { center: (p + dir.normalize() * dist).as_vec3(), radius: (alpha * dist) as f32, albedo }
+    Proxy {
+        center: (p + dir.normalize() * dist).as_vec3(),
+        radius: (alpha * dist) as f32,
+        albedo,
+        object: NO_OBJECT,
+    }
 }
 
 // The exact variant's direct term for one proxy is O_4 . P_4(H_3 L) with O_4 = 1 - cap_4, i.e.
@@ -116,8 +122,8 @@ fn exact_variant_direct_is_the_truncated_integral() {
     let alpha = 0.3;
     let proxy = proxy_at(p, dir, 2.0, alpha, Vec3::splat(0.5));
     let params =
-        ShadeParams { indirect: IndirectOperator::Off, replacement_rules: false, ..ShadeParams::default() };
-    let shade = shade_point_exact(p, n, &[proxy], &lighting, &params);
+        ShadeParams { indirect: IndirectOperator::Off, rules: RuleSet::Off, ..ShadeParams::default() };
+    let shade = shade_point_exact(p, n, NO_OBJECT, &[proxy], &lighting, &params);
     let dir = (proxy.center.as_dvec3() - p).normalize();
     let alpha = f64::from(proxy.radius) / (proxy.center.as_dvec3() - p).length();
     let h3 = rotate_zh(&clamped_cosine_zh(3), n);
@@ -156,8 +162,8 @@ fn exact_variant_indirect_is_the_defining_integral() {
     let h3 = rotate_zh(&clamped_cosine_zh(3), n);
     let cap_h = hit_integral(p, c, r, |s, _| eval(&h3, s));
     for op in [IndirectOperator::Point, IndirectOperator::Averaged, IndirectOperator::Exact] {
-        let params = ShadeParams { indirect: op, replacement_rules: false, ..ShadeParams::default() };
-        let shade = shade_point_exact(p, n, &[proxy], &lighting, &params);
+        let params = ShadeParams { indirect: op, rules: RuleSet::Off, ..ShadeParams::default() };
+        let shade = shade_point_exact(p, n, NO_OBJECT, &[proxy], &lighting, &params);
         assert!((shade.omega_sum - solid_angle(alpha)).abs() < 1e-12);
         for ch in 0..3 {
             let lhat = convolve(&channel(&lighting, ch)[..9], &clamped_cosine_zh(3));
@@ -200,8 +206,8 @@ fn small_far_proxy_blocks_its_closed_form_share() {
     let alpha = 0.1;
     let proxy = proxy_at(p, dir, 5.0, alpha, Vec3::ZERO);
     let params = ShadeParams { indirect: IndirectOperator::Off, ..ShadeParams::default() };
-    let exact = shade_point_exact(p, n, &[proxy], &lighting, &params);
-    let approx = shade_point_f64(p, n, &[proxy], &lighting, &params, tables());
+    let exact = shade_point_exact(p, n, NO_OBJECT, &[proxy], &lighting, &params);
+    let approx = shade_point_f64(p, n, NO_OBJECT, &[proxy], &lighting, &params, tables());
     let dir = (proxy.center.as_dvec3() - p).normalize();
     let alpha = f64::from(proxy.radius) / (proxy.center.as_dvec3() - p).length();
     for c in 0..3 {
@@ -231,14 +237,15 @@ fn shadow_grows_monotonically_as_a_proxy_approaches() {
     // From beyond eta_shadow * r (3.0) down to 1.2 r.
     for k in 0..=120 {
         let dist = 3.2 - 2.96 * k as f32 / 120.0;
-        let proxy = Proxy { center: dir * dist, radius, albedo: Vec3::ZERO };
-        let shade = shade_point(p, n, &[proxy], &lighting, &params, tables());
+        let proxy = Proxy { center: dir * dist, radius, albedo: Vec3::ZERO, object: NO_OBJECT };
+        let shade = shade_point(p, n, NO_OBJECT, &[proxy], &lighting, &params, tables());
         let y = shade.direct.dot(Vec3::new(0.2126, 0.7152, 0.0722));
         assert!(y <= last * (1.0 + 1e-6), "distance {dist}: {y} brighter than {last}");
         last = y;
     }
-    let unshadowed =
-        shade_point(p, n, &[], &lighting, &params, tables()).direct.dot(Vec3::new(0.2126, 0.7152, 0.0722));
+    let unshadowed = shade_point(p, n, NO_OBJECT, &[], &lighting, &params, tables())
+        .direct
+        .dot(Vec3::new(0.2126, 0.7152, 0.0722));
     assert!(last < 0.9 * unshadowed, "a close proxy must cast a visible shadow");
 }
 
@@ -270,6 +277,7 @@ fn random_scene(rng: &mut Pcg64, count: usize) -> (Vec3, Vec3, Vec<Proxy>) {
                     rng.random_range(0.0..1.0),
                     rng.random_range(0.0..1.0),
                 ),
+                object: NO_OBJECT,
             }
         })
         .collect();
@@ -288,8 +296,16 @@ fn f32_matches_f64_within_1e_4() {
             for _ in 0..8 {
                 let (p, n, proxies) = random_scene(&mut rng, count);
                 let params = ShadeParams { indirect: op, ..ShadeParams::default() };
-                let a = shade_point(p, n, &proxies, &lighting, &params, tables());
-                let b = shade_point_f64(p.as_dvec3(), n.as_dvec3(), &proxies, &lighting, &params, tables());
+                let a = shade_point(p, n, NO_OBJECT, &proxies, &lighting, &params, tables());
+                let b = shade_point_f64(
+                    p.as_dvec3(),
+                    n.as_dvec3(),
+                    NO_OBJECT,
+                    &proxies,
+                    &lighting,
+                    &params,
+                    tables(),
+                );
                 let scale = b.unshadowed.abs().max_element().max(1e-3);
                 for c in 0..3 {
                     for (x, y, what) in [
@@ -327,10 +343,10 @@ fn xi_is_one_alone_and_below_one_overlapping() {
     let one = proxy_at(p, dir, 2.0, 0.3, Vec3::ONE);
     let alpha = f64::from(one.radius) / (one.center.as_dvec3() - p).length();
     let params = ShadeParams { indirect: IndirectOperator::Averaged, ..ShadeParams::default() };
-    let single = shade_point_f64(p, n, &[one], &lighting, &params, tables());
+    let single = shade_point_f64(p, n, NO_OBJECT, &[one], &lighting, &params, tables());
     assert!((single.xi - 1.0).abs() < 0.03, "xi = {}", single.xi);
-    let pair = shade_point_f64(p, n, &[one, one], &lighting, &params, tables());
-    let pair_exact = shade_point_exact(p, n, &[one, one], &lighting, &params);
+    let pair = shade_point_f64(p, n, NO_OBJECT, &[one, one], &lighting, &params, tables());
+    let pair_exact = shade_point_exact(p, n, NO_OBJECT, &[one, one], &lighting, &params);
     let cap = sphere_visibility_zh(4, alpha);
     let sqrt_4pi = (4.0 * std::f64::consts::PI).sqrt();
     let want = 1.0 - cap.iter().map(|c| c * c).sum::<f64>() / (2.0 * sqrt_4pi * cap[0]);
@@ -343,7 +359,7 @@ fn xi_is_one_alone_and_below_one_overlapping() {
     let mut rng = Pcg64::seed_from_u64(5);
     for _ in 0..20 {
         let (p, n, proxies) = random_scene(&mut rng, 6);
-        let shade = shade_point(p, n, &proxies, &lighting, &params, tables());
+        let shade = shade_point(p, n, NO_OBJECT, &proxies, &lighting, &params, tables());
         assert!((0.0..=1.0).contains(&shade.xi));
     }
 }
@@ -372,8 +388,8 @@ fn table_operators_match_exact_variant() {
             (IndirectOperator::Exact, TOL_EXACT),
         ] {
             let params = ShadeParams { indirect: op, ..ShadeParams::default() };
-            let exact = shade_point_exact(p, n, &[proxy], &lighting, &params);
-            let approx = shade_point_f64(p, n, &[proxy], &lighting, &params, tables());
+            let exact = shade_point_exact(p, n, NO_OBJECT, &[proxy], &lighting, &params);
+            let approx = shade_point_f64(p, n, NO_OBJECT, &[proxy], &lighting, &params, tables());
             for c in 0..3 {
                 let (a, b) = (approx.indirect_sum[c], exact.indirect_sum[c]);
                 assert!((a - b).abs() < tol * b.abs(), "alpha {alpha} {op:?} channel {c}: {a} vs {b}");
@@ -389,16 +405,18 @@ fn table_operators_match_exact_variant() {
 fn replacement_rules_drop_proxies_below_the_plane() {
     let lighting = lighting();
     let (p, n) = (Vec3::ZERO, Vec3::Z);
-    let below = Proxy { center: Vec3::new(0.5, 0.0, -1.2), radius: 1.0, albedo: Vec3::ONE };
-    let around = Proxy { center: Vec3::new(0.3, 0.0, -0.2), radius: 1.0, albedo: Vec3::ONE };
+    let below =
+        Proxy { center: Vec3::new(0.5, 0.0, -1.2), radius: 1.0, albedo: Vec3::ONE, object: NO_OBJECT };
+    let around =
+        Proxy { center: Vec3::new(0.3, 0.0, -0.2), radius: 1.0, albedo: Vec3::ONE, object: NO_OBJECT };
     let on = ShadeParams::default();
-    let off = ShadeParams { replacement_rules: false, ..on };
-    let empty = shade_point(p, n, &[], &lighting, &on, tables());
+    let off = ShadeParams { rules: RuleSet::Off, ..on };
+    let empty = shade_point(p, n, NO_OBJECT, &[], &lighting, &on, tables());
     for proxy in [below, around] {
-        let with_rules = shade_point(p, n, &[proxy], &lighting, &on, tables());
+        let with_rules = shade_point(p, n, NO_OBJECT, &[proxy], &lighting, &on, tables());
         assert_eq!(with_rules.direct, empty.direct);
         assert_eq!(with_rules.indirect, Vec3::ZERO);
-        let without = shade_point(p, n, &[proxy], &lighting, &off, tables());
+        let without = shade_point(p, n, NO_OBJECT, &[proxy], &lighting, &off, tables());
         assert!((without.direct - empty.direct).length() > 1e-3 * empty.direct.length());
     }
 }

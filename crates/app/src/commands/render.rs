@@ -25,6 +25,8 @@ pub fn settings_from_args(args: &RenderArgs) -> RenderSettings {
             eta_indirect: args.eta_indirect,
             exp_squarings: args.exp_squarings,
             indirect: args.indirect.into(),
+            rules: args.rules.into(),
+            normalization: args.normalization.into(),
             ..ShadeParams::default()
         },
         accumulation: args.accumulation,

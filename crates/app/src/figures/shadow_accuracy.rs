@@ -29,7 +29,7 @@ use proxygi_core::indirect::CLAMPED_COSINE_ZH3;
 use proxygi_core::product::mul16_f64;
 use proxygi_core::shader::{shade_point_exact, shade_point_f64, Lighting};
 use proxygi_core::zonal::rotate_zh;
-use proxygi_core::{IndirectOperator, Proxy, ShadeParams, ShadingTables};
+use proxygi_core::{IndirectOperator, Proxy, ShadeParams, ShadingTables, NO_OBJECT};
 use proxygi_passes::accumulate::Upsample;
 use proxygi_passes::renderer::RenderSettings;
 use proxygi_scene::layers::FrameLayers;
@@ -78,9 +78,9 @@ fn chain_at(
     let technique = ShadeParams { indirect: IndirectOperator::Off, ..ShadeParams::default() };
     let every =
         ShadeParams { eta_shadow: EVERY_PROXY, eta_indirect: EVERY_PROXY, smooth_clamp: false, ..technique };
-    let exact = shade_point_exact(p, n, proxies, lighting, &every).direct;
-    let all = shade_point_f64(p, n, proxies, lighting, &every, tables.0);
-    let eta = shade_point_f64(p, n, proxies, lighting, &technique, tables.1);
+    let exact = shade_point_exact(p, n, NO_OBJECT, proxies, lighting, &every).direct;
+    let all = shade_point_f64(p, n, NO_OBJECT, proxies, lighting, &every, tables.0);
+    let eta = shade_point_f64(p, n, NO_OBJECT, proxies, lighting, &technique, tables.1);
     Chain {
         exact,
         log_all: direct_of(&exp_reference(&all.log_sum), n, lighting.sh()),

@@ -12,7 +12,8 @@
 //!   and 4); shadows and
 //!   indirect light on or off; exposure; environment intensity and rotation.
 
-use proxygi_core::IndirectOperator;
+use proxygi_core::indirect::Normalization;
+use proxygi_core::{IndirectOperator, RuleSet};
 use proxygi_passes::settings::{
     Accumulation, CoarseReceivers, Fallback, Upsample, MAX_EXP_SQUARINGS, MIN_ETA, MIN_RECEIVER_SCALE,
 };
@@ -61,6 +62,21 @@ fn upsample_label(mode: Upsample) -> &'static str {
         Upsample::Bilateral => "bilateral (eq. 11)",
         Upsample::Bilinear => "bilinear",
         Upsample::Full => "full resolution",
+    }
+}
+
+fn rules_label(rules: RuleSet) -> &'static str {
+    match rules {
+        RuleSet::Off => "off",
+        RuleSet::Paper => "SHEXP's (PG07)",
+        RuleSet::ReceiverAware => "receiver-aware",
+    }
+}
+
+fn normalization_label(normalization: Normalization) -> &'static str {
+    match normalization {
+        Normalization::SolidAngle => "solid angle (eq. 12)",
+        Normalization::Projected => "projected solid angle",
     }
 }
 
@@ -160,6 +176,38 @@ pub fn parameters_ui(ui: &mut egui::Ui, s: &mut InspectorSettings) -> ParameterC
             .labelled_by(label.id);
         ui.end_row();
 
+        let label = ui.label("replacement rules");
+        egui::ComboBox::from_id_salt("rules")
+            .selected_text(rules_label(s.shade.rules))
+            .show_ui(ui, |ui| {
+                for rules in RuleSet::ALL {
+                    ui.selectable_value(&mut s.shade.rules, rules, rules_label(rules));
+                }
+            })
+            .response
+            .on_hover_text(
+                "Which proxies near a receiver's tangent plane are replaced or dropped: SHEXP's rules \
+                 everywhere, or only on the proxy's own object and inside it (docs/method.md section 4)",
+            )
+            .labelled_by(label.id);
+        ui.end_row();
+
+        let label = ui.label("indirect overlap");
+        egui::ComboBox::from_id_salt("normalization")
+            .selected_text(normalization_label(s.shade.normalization))
+            .show_ui(ui, |ui| {
+                for normalization in Normalization::ALL {
+                    ui.selectable_value(&mut s.shade.normalization, normalization, normalization_label(normalization));
+                }
+            })
+            .response
+            .on_hover_text(
+                "How the summed indirect light is normalized where proxies overlap: by solid angles \
+                 (PG07 eq. 12) or by solid angles weighted with the receiver's cosine (docs/method.md section 6.5)",
+            )
+            .labelled_by(label.id);
+        ui.end_row();
+
         let label = ui.label("fallback");
         egui::ComboBox::from_id_salt("fallback_mode")
             .selected_text(fallback_label(s.fallback))
@@ -175,7 +223,6 @@ pub fn parameters_ui(ui: &mut egui::Ui, s: &mut InspectorSettings) -> ParameterC
         ui.label("switches");
         ui.vertical(|ui| {
             ui.checkbox(&mut s.shade.smooth_clamp, "smooth clamping");
-            ui.checkbox(&mut s.shade.replacement_rules, "replacement rules");
             ui.checkbox(&mut s.shade.shadows, "shadows");
             ui.checkbox(&mut s.show_background, "environment background");
             let mut indirect_on = s.shade.indirect != IndirectOperator::Off;

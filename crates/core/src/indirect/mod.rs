@@ -33,7 +33,7 @@ mod operator_error;
 
 pub use averaged::{d_exact, d_fit_relative_squared_error, d_paper_fit, d_paper_fit_f64};
 pub use exact::{apply_exact, apply_exact_f64, exact_operator, exact_operator_packed, unpack_exact_operator};
-pub use normalization::{xi, xi_f64, XI_MIN_OMEGA};
+pub use normalization::{xi, xi_f64, xi_projected, xi_projected_f64, Normalization, XI_MIN_OMEGA};
 pub use operator_error::{averaged_operator, operator_error_frobenius, point_operator};
 
 use crate::basis::sh_index;

@@ -15,10 +15,13 @@ struct Params {
     proxy_count: u32,
     // 1: apply the accumulated shadows to the direct term.
     shadows: u32,
-    // 1: apply SHEXP's replacement rules.
-    replacement_rules: u32,
-    // Explicit padding (the indirect operator is the pipeline constant INDIRECT_OPERATOR).
-    _pad0: u32,
+    // The replacement rules (`proxygi_core::RuleSet::gpu_index`): RULES_OFF, RULES_PAPER or
+    // RULES_RECEIVER_AWARE (proxy_terms.wgsl).
+    rules: u32,
+    // The overlap normalization of the indirect light: 0 PG07 eq. 12 (solid angles), 1 its
+    // projected form (`proxygi_core::indirect::Normalization`; the indirect operator is the
+    // pipeline constant INDIRECT_OPERATOR).
+    normalization: u32,
     // 0 bilateral (eq. 11), 1 bilinear.
     upsample: u32,
     // Display pixels by which receiver texel centres sit from (i + 1/2) scale along each

@@ -125,19 +125,19 @@ fn without_lowest_bit(m: vec2<u32>) -> vec2<u32> {
 // box of points, in index order: `no_proxies`, then per chunk `add_shadow` over the shadow
 // survivors and `add_indirect` over the indirect ones (shade.wgsl), so each loop body computes
 // one term, and the indirect one only for the proxies whose smaller indirect sphere reaches
-// the box (10-15% faster than one loop computing both, on lavapipe). `counted`: whether p is a receiver point the box must contain. Call in uniform
+// the box (10-15% faster than one loop computing both, on lavapipe). `object`: p's object id (position.w). `counted`: whether p is a receiver point the box must contain. Call in uniform
 // control flow from every invocation of the workgroup.
-fn culled_sums(local: u32, p: vec3<f32>, n: vec3<f32>, counted: bool) -> ShadeSums {
+fn culled_sums(local: u32, p: vec3<f32>, n: vec3<f32>, object: f32, counted: bool) -> ShadeSums {
     let c = proxy_constants();
     let bounds = workgroup_bounds(p, counted, c);
     var sums = no_proxies();
     for (var first = 0u; first < params.proxy_count; first += SHADE_GROUP) {
         let kept = cull_chunk(local, first, bounds);
         for (var m = kept.xy; any(m != vec2<u32>(0u)); m = without_lowest_bit(m)) {
-            sums = add_shadow(sums, p, n, proxies[first + lowest_bit(m)].center_radius, c);
+            sums = add_shadow(sums, p, n, object, proxies[first + lowest_bit(m)], c);
         }
         for (var m = kept.zw; any(m != vec2<u32>(0u)); m = without_lowest_bit(m)) {
-            sums = add_indirect(sums, p, n, proxies[first + lowest_bit(m)], c);
+            sums = add_indirect(sums, p, n, object, proxies[first + lowest_bit(m)], c);
         }
     }
     return sums;

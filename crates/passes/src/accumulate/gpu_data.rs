@@ -4,6 +4,7 @@
 
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec3};
+use proxygi_core::indirect::Normalization;
 use proxygi_core::shader::Lighting;
 use proxygi_core::{IndirectOperator, Proxy, ShadeParams};
 
@@ -38,8 +39,8 @@ pub(crate) struct GpuParams {
     pub exp_squarings: u32,
     pub proxy_count: u32,
     pub shadows: u32,
-    pub replacement_rules: u32,
-    pub _pad0: u32,
+    pub rules: u32,
+    pub normalization: u32,
     pub upsample: u32,
     pub sample_offset: f32,
     pub scale: u32,
@@ -68,8 +69,11 @@ impl GpuParams {
             exp_squarings: params.exp_squarings,
             proxy_count,
             shadows: u32::from(params.shadows),
-            replacement_rules: u32::from(params.replacement_rules),
-            _pad0: 0,
+            rules: params.rules.gpu_index(),
+            normalization: match params.normalization {
+                Normalization::SolidAngle => 0,
+                Normalization::Projected => 1,
+            },
             upsample: match mode.upsample {
                 Upsample::Bilateral | Upsample::Full => 0,
                 Upsample::Bilinear => 1,
@@ -127,11 +131,20 @@ impl From<&Lighting> for GpuLighting {
     }
 }
 
+/// An object id as the GPU carries it: an `f32`, exact below [`proxygi_core::MAX_OBJECT_ID`]
+/// (larger ids, which no scene file can create, saturate and may then compare equal).
+#[allow(clippy::cast_precision_loss)]
+pub(crate) fn object_id(object: proxygi_core::ObjectId) -> f32 {
+    object.min(proxygi_core::MAX_OBJECT_ID) as f32
+}
+
 /// `Proxy` of `common.wgsl`, also the splats' per-instance vertex data.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub(crate) struct GpuProxy {
     pub center_radius: [f32; 4],
+    /// rgb: albedo; w: the proxy's object id as an `f32` (exact below
+    /// [`proxygi_core::MAX_OBJECT_ID`]).
     pub albedo: [f32; 4],
 }
 
@@ -139,7 +152,10 @@ const _: () = assert!(std::mem::size_of::<GpuProxy>() == 32);
 
 impl From<&Proxy> for GpuProxy {
     fn from(proxy: &Proxy) -> Self {
-        Self { center_radius: proxy.center.extend(proxy.radius).to_array(), albedo: padded(proxy.albedo) }
+        Self {
+            center_radius: proxy.center.extend(proxy.radius).to_array(),
+            albedo: proxy.albedo.extend(object_id(proxy.object)).to_array(),
+        }
     }
 }
 

@@ -19,8 +19,10 @@ struct ProxyConstants {
     // indirect term is on (as `shade_point`).
     log_needed: bool,
     indirect_on: bool,
-    // SHEXP's replacement rules apply.
-    rules: bool,
+    // The rule set (RULES_*).
+    rules: u32,
+    // omega_i is the projected solid angle V_i . H(N) (`Normalization::Projected`).
+    projected: bool,
     // Irradiance Lhat = L conv g_cos (`Lighting::irradiance`).
     irradiance: array<vec4<f32>, 9>,
     // Where the log-visibility and visibility tables lie in `shading_tables.data`.
@@ -35,7 +37,8 @@ fn proxy_constants() -> ProxyConstants {
         params.eta_indirect,
         params.shadows != 0u || indirect_on,
         indirect_on,
-        params.replacement_rules != 0u,
+        params.rules,
+        params.normalization == NORMALIZATION_PROJECTED,
         lighting.irradiance,
         shading_tables.log_visibility,
         shading_tables.visibility,
@@ -79,14 +82,43 @@ fn apply_rules(p: vec3<f32>, n: vec3<f32>, c: vec3<f32>, r: f32) -> vec4<f32> {
     return vec4<f32>(c, r);
 }
 
-// The (replaced) sphere as seen from p (`rules`: apply the replacement rules).
-fn proxy_view_with(p: vec3<f32>, n: vec3<f32>, center_radius: vec4<f32>, rules: bool) -> ProxyView {
-    var sphere = center_radius;
-    if rules {
-        sphere = apply_rules(p, n, center_radius.xyz, center_radius.w);
-        if sphere.w < 0.0 {
-            return ProxyView(n, 0.0, false);
+// `proxygi_core::RuleSet::gpu_index`.
+const RULES_OFF: u32 = 0u;
+const RULES_PAPER: u32 = 1u;
+const RULES_RECEIVER_AWARE: u32 = 2u;
+
+// `proxygi_core::same_object`: object ids travel as f32 (exact below 2^24); 0 is none.
+fn same_object(receiver: f32, proxy: f32) -> bool {
+    return receiver != 0.0 && receiver == proxy;
+}
+
+// `proxygi_core::rules::apply_rule_set`: the paper's rules everywhere (RULES_PAPER), or only
+// where the receiver lies on the proxy's own object (`own`) or on or inside the proxy, after
+// dropping a proxy wholly below the tangent plane (RULES_RECEIVER_AWARE); unchanged
+// otherwise. Returns (centre, radius) with radius < 0 if dropped.
+fn apply_rule_set(rules: u32, p: vec3<f32>, n: vec3<f32>, c: vec3<f32>, r: f32, own: bool) -> vec4<f32> {
+    if rules == RULES_PAPER {
+        return apply_rules(p, n, c, r);
+    }
+    if rules == RULES_RECEIVER_AWARE {
+        let offset = c - p;
+        if dot(offset, n) <= -r * (1.0 - BELOW_PLANE_TOLERANCE) {
+            return vec4<f32>(c, -1.0);
         }
+        let reach = r * (1.0 + BELOW_PLANE_TOLERANCE);
+        if own || dot(offset, offset) < reach * reach {
+            return apply_rules(p, n, c, r);
+        }
+    }
+    return vec4<f32>(c, r);
+}
+
+// The (replaced) sphere as seen from p under the rule set `rules`; `own`: p lies on the
+// proxy's own object.
+fn proxy_view_with(p: vec3<f32>, n: vec3<f32>, center_radius: vec4<f32>, rules: u32, own: bool) -> ProxyView {
+    let sphere = apply_rule_set(rules, p, n, center_radius.xyz, center_radius.w, own);
+    if sphere.w < 0.0 {
+        return ProxyView(n, 0.0, false);
     }
     let offset = sphere.xyz - p;
     let d = length(offset);
@@ -100,9 +132,10 @@ fn proxy_view_with(p: vec3<f32>, n: vec3<f32>, center_radius: vec4<f32>, rules: 
     return ProxyView(dir, alpha, true);
 }
 
-// `proxy_view_with` under the frame's rules flag.
-fn proxy_view(p: vec3<f32>, n: vec3<f32>, center_radius: vec4<f32>) -> ProxyView {
-    return proxy_view_with(p, n, center_radius, params.replacement_rules != 0u);
+// `proxy_view_with` under the frame's rule set, for a receiver on object `object` and a
+// proxy on `proxy_object`.
+fn proxy_view(p: vec3<f32>, n: vec3<f32>, object: f32, center_radius: vec4<f32>, proxy_object: f32) -> ProxyView {
+    return proxy_view_with(p, n, center_radius, params.rules, same_object(object, proxy_object));
 }
 
 // Eq. 8 for an order-4 ZH: rot(g, d)_lm = sqrt(4 pi/(2l+1)) g_l y_lm(d).
@@ -246,12 +279,16 @@ fn exact_indirect(m: array<vec4<f32>, 4>, d: vec3<f32>, n: vec3<f32>, l: array<v
     );
 }
 
+// `params.normalization` (`proxygi_core::indirect::Normalization`).
+const NORMALIZATION_PROJECTED: u32 = 1u;
+
 // `rho_i/pi I_i . H(N)` (rgb) and `omega_i` (w) of one proxy, with the selected operator,
-// under the lighting and tables of `c` (`proxy_constants`).
+// under the lighting and tables of `c` (`proxy_constants`); omega_i is the projected
+// V_i . H(N) under the projected normalization.
 fn indirect_term_with(view: ProxyView, n: vec3<f32>, albedo: vec3<f32>, c: ProxyConstants) -> vec4<f32> {
     let l = c.irradiance;
     let v = visibility_zh(c.visibility, view.alpha);
-    let omega = SQRT_4PI * v.x;
+    let omega = select(SQRT_4PI * v.x, zh3_dot(v, COSINE_ZH, dot(view.dir, n)), c.projected);
     var radiance_dot_h = vec3<f32>(0.0);
     switch INDIRECT_OPERATOR {
         case OPERATOR_POINT: {

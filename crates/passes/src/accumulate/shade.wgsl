@@ -92,12 +92,25 @@ fn direct_irradiance(occlusion: array<f32, 16>, n: vec3<f32>) -> vec3<f32> {
     return direct_from_exitance(exitance(occlusion), n);
 }
 
-// xi_p = (1 - O_p)_0 / (omega_p / sqrt(4 pi)), clamped to [0, 1]; 1 without proxies.
-fn overlap_xi(occlusion_dc: f32, omega_sum: f32) -> f32 {
+// The clamped cosine's integral over the sphere, 1 . H(N) = pi.
+const COSINE_INTEGRAL: f32 = 3.141592653589793;
+
+// The overlap normalization at a receiver of normal n, clamped to [0, 1] and 1 without
+// proxies: xi_p = (1 - O_p)_0 / (omega_p / sqrt(4 pi)) (PG07 eq. 12,
+// `proxygi_core::indirect::xi`), or (pi - O_p . H(N)) / omega_p with omega_p the summed
+// projected solid angles (`xi_projected`).
+fn overlap_xi(occlusion: array<f32, 16>, n: vec3<f32>, omega_sum: f32) -> f32 {
     if omega_sum < XI_MIN_OMEGA {
         return 1.0;
     }
-    return clamp((SQRT_4PI - occlusion_dc) * SQRT_4PI / omega_sum, 0.0, 1.0);
+    if params.normalization == NORMALIZATION_PROJECTED {
+        let h = clamped_cosine9(n);
+        let unoccluded = occlusion[0] * h[0] + occlusion[1] * h[1] + occlusion[2] * h[2] + occlusion[3] * h[3]
+            + occlusion[4] * h[4] + occlusion[5] * h[5] + occlusion[6] * h[6] + occlusion[7] * h[7]
+            + occlusion[8] * h[8];
+        return clamp((COSINE_INTEGRAL - unoccluded) / omega_sum, 0.0, 1.0);
+    }
+    return clamp((SQRT_4PI - occlusion[0]) * SQRT_4PI / omega_sum, 0.0, 1.0);
 }
 
 // Everything shaded at one receiver from the whole proxy list.
@@ -118,12 +131,12 @@ fn no_proxies() -> ShadeSums {
     return ShadeSums(array<f32, 16>(), false, vec3<f32>(0.0), 0.0);
 }
 
-// `sums` plus the proxy's rotated log visibility at receiver p with normal n (PG07 eq. 4, 8)
-// where p lies in its shadow sphere of influence and the rules keep it (`c` from
-// `proxy_constants`, loaded before the loop).
-fn add_shadow(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, center_radius: vec4<f32>, c: ProxyConstants) -> ShadeSums {
-    let in_shadow = in_sphere_of_influence(p, center_radius, c.eta_shadow);
-    let view = proxy_view_with(p, n, center_radius, c.rules);
+// `sums` plus `proxy`'s rotated log visibility at receiver p with normal n on object `object`
+// (PG07 eq. 4, 8) where p lies in its shadow sphere of influence and the rules keep it (`c`
+// from `proxy_constants`, loaded before the loop).
+fn add_shadow(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, object: f32, proxy: Proxy, c: ProxyConstants) -> ShadeSums {
+    let in_shadow = in_sphere_of_influence(p, proxy.center_radius, c.eta_shadow);
+    let view = proxy_view_with(p, n, proxy.center_radius, c.rules, same_object(object, proxy.albedo.w));
     var out = sums;
     if in_shadow && view.valid {
         out.log_sum = add16(out.log_sum, shadow_log_with(view, c.log_visibility));
@@ -134,9 +147,9 @@ fn add_shadow(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, center_radius: vec4<f
 
 // `sums` plus `proxy`'s indirect term and omega_i at p (PG07 eq. 12-17) where p lies in its
 // indirect sphere of influence and the rules keep it.
-fn add_indirect(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, proxy: Proxy, c: ProxyConstants) -> ShadeSums {
+fn add_indirect(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, object: f32, proxy: Proxy, c: ProxyConstants) -> ShadeSums {
     let in_indirect = in_sphere_of_influence(p, proxy.center_radius, c.eta_indirect);
-    let view = proxy_view_with(p, n, proxy.center_radius, c.rules);
+    let view = proxy_view_with(p, n, proxy.center_radius, c.rules, same_object(object, proxy.albedo.w));
     var out = sums;
     if in_indirect && view.valid {
         let term = indirect_term_with(view, n, proxy.albedo.xyz, c);
@@ -149,13 +162,13 @@ fn add_indirect(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, proxy: Proxy, c: Pr
 // `sums` plus `proxy`'s terms at receiver p with normal n: its rotated log visibility where p
 // lies in its shadow sphere of influence, its indirect term where p lies in its indirect one
 // (`c` from `proxy_constants`, loaded before the loop).
-fn add_proxy(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, proxy: Proxy, c: ProxyConstants) -> ShadeSums {
+fn add_proxy(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, object: f32, proxy: Proxy, c: ProxyConstants) -> ShadeSums {
     let in_shadow = c.log_needed && in_sphere_of_influence(p, proxy.center_radius, c.eta_shadow);
     let in_indirect = c.indirect_on && in_sphere_of_influence(p, proxy.center_radius, c.eta_indirect);
     if !(in_shadow || in_indirect) {
         return sums;
     }
-    let view = proxy_view_with(p, n, proxy.center_radius, c.rules);
+    let view = proxy_view_with(p, n, proxy.center_radius, c.rules, same_object(object, proxy.albedo.w));
     if !view.valid {
         return sums;
     }
@@ -187,17 +200,17 @@ fn sums_occlusion(sums: ShadeSums) -> array<f32, 16> {
 // `load_transfer`).
 fn finish_shade(sums: ShadeSums, n: vec3<f32>) -> Shade {
     let occlusion = sums_occlusion(sums);
-    let xi = overlap_xi(occlusion[0], sums.omega_sum);
+    let xi = overlap_xi(occlusion, n, sums.omega_sum);
     return Shade(direct_irradiance(occlusion, n), sums.indirect_sum * xi);
 }
 
 // `shade_point` from scratch, looping over every proxy (the vertex baseline; the reshade
 // fallback loops over the proxies it culled per workgroup).
-fn shade_from_scratch(p: vec3<f32>, n: vec3<f32>) -> Shade {
+fn shade_from_scratch(p: vec3<f32>, n: vec3<f32>, object: f32) -> Shade {
     let c = proxy_constants();
     var sums = no_proxies();
     for (var i = 0u; i < params.proxy_count; i++) {
-        sums = add_proxy(sums, p, n, proxies[i], c);
+        sums = add_proxy(sums, p, n, object, proxies[i], c);
     }
     return finish_shade(sums, n);
 }

@@ -20,10 +20,12 @@ fn splat_vertex(mesh: vec3<f32>, center_radius: vec4<f32>, albedo: vec4<f32>, et
     return SplatVertex(clip, center_radius, albedo);
 }
 
-// The receiver under a fragment: world position (w = 1 where one exists) and normal.
+// The receiver under a fragment: world position, normal, and its object id (position.w,
+// > 0 where a receiver exists).
 struct Receiver {
     p: vec3<f32>,
     n: vec3<f32>,
+    object: f32,
     exists: bool,
 }
 
@@ -31,5 +33,5 @@ fn receiver_at(frag: vec4<f32>) -> Receiver {
     let texel = vec2<i32>(frag.xy);
     let position = textureLoad(receiver_position, texel, 0);
     let normal = textureLoad(receiver_normal_depth, texel, 0).xyz;
-    return Receiver(position.xyz, normal, position.w > 0.0);
+    return Receiver(position.xyz, normal, position.w, position.w > 0.0);
 }

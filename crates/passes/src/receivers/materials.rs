@@ -13,9 +13,12 @@ use wgpu::util::DeviceExt as _;
 pub(crate) struct GpuMaterial {
     /// rgb: linear albedo factor; a: 1 to multiply by the texture, 0 to ignore it.
     pub albedo: [f32; 4],
+    /// x: the mesh's object id (`accumulate::gpu_data::object_id`), which the receivers
+    /// store in their position's w; yzw: padding.
+    pub object: [f32; 4],
 }
 
-const _: () = assert!(std::mem::size_of::<GpuMaterial>() == 16);
+const _: () = assert!(std::mem::size_of::<GpuMaterial>() == 32);
 
 /// The scene's material bind groups, one per mesh, in mesh order.
 pub struct SceneMaterials {
@@ -62,6 +65,7 @@ impl SceneMaterials {
                     mesh.albedo.z,
                     if mesh.texture.is_some() { 1.0 } else { 0.0 },
                 ],
+                object: [crate::accumulate::gpu_data::object_id(mesh.object), 0.0, 0.0, 0.0],
             };
             let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("receivers::material"),

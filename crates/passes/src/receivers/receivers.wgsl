@@ -16,6 +16,10 @@ struct Camera {
 struct Material {
     // rgb = linear albedo factor; a = 1 when the texture is to be used, else 0.
     albedo: vec4<f32>,
+    // x = the mesh's object id (`proxygi_core::ObjectId` as f32, never 0), stored in the
+    // receiver's position.w: w > 0 marks a receiver, and the receiver-aware rules compare it
+    // with each proxy's.
+    object: vec4<f32>,
 }
 
 @group(0) @binding(0) var<uniform> camera: Camera;
@@ -69,7 +73,7 @@ fn receiver(in: VertexOut) -> Receiver {
         n = -n;
     }
     let z = dot(in.world - camera.eye.xyz, camera.view_dir.xyz);
-    return Receiver(vec4<f32>(in.world, 1.0), vec4<f32>(n, z));
+    return Receiver(vec4<f32>(in.world, material.object.x), vec4<f32>(n, z));
 }
 
 struct DisplayOut {

@@ -29,7 +29,7 @@ use proxygi_core::{Proxy, ShadeParams, ShadingTables};
 use proxygi_scene::layers::FrameLayers;
 use proxygi_scene::receiver_mesh::ReceiverMesh;
 
-use crate::accumulate::gpu_data::GpuParams;
+use crate::accumulate::gpu_data::{object_id, GpuParams};
 use crate::accumulate::variants::PerOperator;
 use crate::accumulate::{shader, AccumulationMode};
 use crate::error::{scoped, RenderError};
@@ -196,7 +196,19 @@ impl VertexBaseline {
             };
             let vertex_storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::VERTEX;
             let buffers = MeshBuffers {
-                positions: vec4s("vertex_baseline::positions", &mesh.positions, 1.0, vertex_storage),
+                // w: the vertex's object id, for the receiver-aware rules.
+                positions: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("vertex_baseline::positions"),
+                    contents: bytemuck::cast_slice(
+                        &mesh
+                            .positions
+                            .iter()
+                            .zip(&mesh.objects)
+                            .map(|(p, &object)| p.extend(object_id(object)).to_array())
+                            .collect::<Vec<_>>(),
+                    ),
+                    usage: vertex_storage,
+                }),
                 normals: vec4s("vertex_baseline::normals", &mesh.normals, 0.0, vertex_storage),
                 albedo: vec4s("vertex_baseline::albedo", &mesh.albedo, 1.0, wgpu::BufferUsages::VERTEX),
                 indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {

@@ -27,7 +27,9 @@ fn shade_vertices(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_i
     load_transfer(local);
     let count = arrayLength(&vertex_positions);
     let i = min(id.x, count - 1u);
-    let shade = shade_from_scratch(vertex_positions[i].xyz, vertex_normals[i].xyz);
+    // position.w: the vertex's object id (`ReceiverMesh::objects`).
+    let position = vertex_positions[i];
+    let shade = shade_from_scratch(position.xyz, vertex_normals[i].xyz, position.w);
     if id.x < count {
         vertex_shades[i] = VertexShade(vec4<f32>(shade.direct, 1.0), vec4<f32>(shade.indirect, 1.0));
     }

@@ -4,6 +4,7 @@
 //! tests use are re-exported with it; each of the two binaries uses a part of it.
 #![allow(dead_code, unused_imports)]
 
+use proxygi_core::NO_OBJECT;
 use std::sync::OnceLock;
 
 pub use glam::{Mat4, UVec2, Vec2, Vec3, Vec4};
@@ -195,7 +196,7 @@ pub fn lighting() -> Lighting {
 }
 
 pub fn proxy(center: Vec3, radius: f32, albedo: Vec3) -> Proxy {
-    Proxy { center, radius, albedo }
+    Proxy { center, radius, albedo, object: NO_OBJECT }
 }
 
 /// A scene: receiver surfaces, proxies, a camera.
@@ -404,7 +405,7 @@ pub fn compare_coarse(r: &Readback, scene: &Scene, params: &ShadeParams) -> Erro
     for (t, receiver) in r.coarse.iter().enumerate() {
         let Some(receiver) = receiver else { continue };
         let cpu: PointShade =
-            shade_point(receiver.p, receiver.n, &scene.proxies, &lighting, params, &r.tables);
+            shade_point(receiver.p, receiver.n, NO_OBJECT, &scene.proxies, &lighting, params, &r.tables);
         let log = r.sh16("accumulate.log_sh", t);
         let log_scale = cpu.log_sum.iter().map(|v| v.abs()).fold(SQRT_4PI, f32::max);
         for (gpu, cpu) in log.iter().zip(&cpu.log_sum) {

@@ -197,6 +197,7 @@ pub fn fit_report(mesh: String, triangles: &[[Vec3; 3]], proxies: &[Proxy]) -> F
 mod tests {
     use super::*;
     use crate::shapes::unit_sphere;
+    use proxygi_core::NO_OBJECT;
 
     fn sphere_triangles(center: Vec3, radius: f32) -> Vec<[Vec3; 3]> {
         let (v, idx) = unit_sphere(64, 32);
@@ -218,14 +219,18 @@ mod tests {
     fn a_sphere_proxy_on_its_own_mesh_covers_it_exactly() {
         let c = Vec3::new(1.0, 2.0, 3.0);
         let tris = sphere_triangles(c, 0.5);
-        let exact = fit_report("s".into(), &tris, &[Proxy { center: c, radius: 0.5, albedo: Vec3::ONE }]);
+        let exact = fit_report(
+            "s".into(),
+            &tris,
+            &[Proxy { center: c, radius: 0.5, albedo: Vec3::ONE, object: NO_OBJECT }],
+        );
         // The tessellation is inscribed, so a few boundary voxels differ: allow 3%.
         assert!(exact.volume_covered_fraction > 0.97, "{exact:?}");
         assert!(exact.volume_overshoot_fraction < 0.03, "{exact:?}");
         let half = fit_report(
             "s".into(),
             &tris,
-            &[Proxy { center: c, radius: 0.5 * 0.5f32.cbrt(), albedo: Vec3::ONE }],
+            &[Proxy { center: c, radius: 0.5 * 0.5f32.cbrt(), albedo: Vec3::ONE, object: NO_OBJECT }],
         );
         // A concentric sphere with half the volume covers half of it and never overshoots.
         assert!((half.volume_covered_fraction - 0.5).abs() < 0.04, "{half:?}");

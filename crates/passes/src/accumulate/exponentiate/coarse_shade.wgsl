@@ -35,7 +35,7 @@ fn coarse_shade(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_inv
     let o = exp_hyb16(log_sum);
     let e = exitance(o);
     let sum = textureLoad(indirect_sum, texel, 0);
-    let xi = overlap_xi(o[0], sum.w);
+    let xi = overlap_xi(o, normal_depth.xyz, sum.w);
     let indirect = sum.xyz * xi;
     if any(id.xy >= size) {
         return;

@@ -17,7 +17,7 @@ fn fs(in: SplatVertex) -> @location(0) vec4<f32> {
     if !receiver.exists || !in_sphere_of_influence(receiver.p, in.center_radius, params.eta_indirect) {
         discard;
     }
-    let view = proxy_view(receiver.p, receiver.n, in.center_radius);
+    let view = proxy_view(receiver.p, receiver.n, receiver.object, in.center_radius, in.albedo.w);
     if !view.valid {
         discard;
     }

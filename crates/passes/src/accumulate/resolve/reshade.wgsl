@@ -27,9 +27,9 @@ fn reshade(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocati
     let count = fallback_pixels.count;
     let packed = fallback_pixels.pixels[min(id.x, count - 1u)];
     let texel = vec2<i32>(i32(packed & 0xffffu), i32(packed >> 16u));
-    let p = textureLoad(display_position, texel, 0).xyz;
+    let position = textureLoad(display_position, texel, 0);
     let n = textureLoad(display_normal_depth, texel, 0).xyz;
-    let sums = culled_sums(local, p, n, true);
+    let sums = culled_sums(local, position.xyz, n, position.w, true);
     let shade = finish_shade(sums, n);
     let albedo = textureLoad(display_albedo, texel, 0).rgb;
     let radiance = final_radiance(texel, true, albedo, shade.direct + shade.indirect);

@@ -63,14 +63,15 @@ fn shade_tile_texel(id: vec2<u32>, local: u32) -> TexelShade {
     // Surplus invocations of edge tiles shade the nearest texel again (a point of the tile's
     // box either way) and store nothing.
     let texel = vec2<i32>(min(id, size - 1u));
-    let p = textureLoad(receiver_position, texel, 0).xyz;
+    let position = textureLoad(receiver_position, texel, 0);
+    let p = position.xyz;
     let normal_depth = textureLoad(receiver_normal_depth, texel, 0);
     let n = normal_depth.xyz;
     let receiver = is_receiver(normal_depth);
 
-    let sums = culled_sums(local, p, n, receiver);
+    let sums = culled_sums(local, p, n, position.w, receiver);
     let occlusion = sums_occlusion(sums);
-    let xi = overlap_xi(occlusion[0], sums.omega_sum);
+    let xi = overlap_xi(occlusion, n, sums.omega_sum);
     let e = exitance(occlusion);
     let indirect = sums.indirect_sum * xi;
     if inside {
