@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use crate::commands::accuracy::gpu_frames::Rules;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use proxygi_core::{IndirectOperator, ShadeParams};
 use proxygi_passes::settings::{
@@ -38,6 +39,8 @@ pub enum Command {
     Bench(BenchArgs),
     /// Regenerate the paper's evaluation (Fig. 4-9) as PNGs plus report.md.
     Figures(FiguresArgs),
+    /// Error against the Monte Carlo truth and the order-4 ideal on random scenes.
+    Accuracy(AccuracyArgs),
 }
 
 /// Options of the inspector (no subcommand).
@@ -249,6 +252,54 @@ pub struct FiguresArgs {
     /// Small sizes and sample counts (seconds, for tests).
     #[arg(long)]
     pub quick: bool,
+}
+
+/// `proxygi accuracy`'s arguments. The technique's parameters default to
+/// [`ShadeParams`]'s and [`RenderSettings`]'s `Default`, the receiver scale to `render`'s.
+#[derive(Debug, Args)]
+pub struct AccuracyArgs {
+    /// Print one JSON document on stdout instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Seeds of the random sphere scenes (comma-separated; empty for none).
+    #[arg(long, value_delimiter = ',', num_args = 0.., default_values_t = [1, 2, 3, 4, 5, 6])]
+    pub seeds: Vec<u64>,
+    /// Seeds of the random mannequin scenes (comma-separated; empty for none).
+    #[arg(long, value_delimiter = ',', num_args = 0.., default_values_t = [1])]
+    pub mannequin_seeds: Vec<u64>,
+    /// Side of the square images (GPU frames and references), pixels.
+    #[arg(long, default_value_t = 128)]
+    pub size: u32,
+    /// Samples per pixel of each of the two references.
+    #[arg(long, default_value_t = 256)]
+    pub spp: u32,
+    /// The receiver scale compared beside full resolution (1: full resolution only).
+    #[arg(long, default_value_t = 4, value_parser = receiver_scale_parser())]
+    pub receiver_scale: u32,
+    /// Expansion factor of the shadow spheres of influence (>= 1, PG07 section 4.1).
+    #[arg(long, allow_negative_numbers = true, default_value_t = ShadeParams::default().eta_shadow)]
+    pub eta_shadow: f32,
+    /// Expansion factor of the indirect spheres of influence (>= 1).
+    #[arg(long, allow_negative_numbers = true, default_value_t = ShadeParams::default().eta_indirect)]
+    pub eta_indirect: f32,
+    /// Indirect operators to compare (comma-separated).
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [IndirectArg::from(ShadeParams::default().indirect)])]
+    pub indirect: Vec<IndirectArg>,
+    /// Self-shadowing rule sets to compare (comma-separated).
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [Rules::Paper])]
+    pub rules: Vec<Rules>,
+    /// How proxies are accumulated into the receiver buffer.
+    #[arg(long, value_enum, default_value_t = RenderSettings::default().accumulation)]
+    pub accumulation: Accumulation,
+    /// The equirect sky (.hdr or .exr) every scene is lit by.
+    #[arg(long, default_value = "assets/skies/spiaggia_di_mondello_1k.hdr")]
+    pub sky: PathBuf,
+    /// Folder of the cached references (EXR), created if missing.
+    #[arg(long, default_value = "target/accuracy-cache")]
+    pub cache: PathBuf,
+    /// Also write each scene's file (JSON) into this folder, for `render` or the inspector.
+    #[arg(long)]
+    pub dump_scenes: Option<PathBuf>,
 }
 
 #[cfg(test)]

@@ -23,6 +23,7 @@ pub mod mesh_util;
 pub mod model;
 pub mod obj_loader;
 pub mod proxies;
+pub mod random_scenes;
 pub mod receiver_mesh;
 pub mod reference;
 mod scene;

@@ -1,0 +1,88 @@
+//! The GPU side of `proxygi accuracy`: one scene rendered with every compared setting, one
+//! renderer per scene (`Renderer::set_settings` between frames), each frame captured and its
+//! display-resolution direct and indirect layers read back.
+
+use anyhow::Context;
+use proxygi_core::{IndirectOperator, ShadeParams};
+use proxygi_passes::renderer::{RenderSettings, Renderer};
+use proxygi_passes::settings::Upsample;
+use proxygi_passes::Gpu;
+use proxygi_scene::layers::FrameLayers;
+use proxygi_scene::Scene;
+use serde::Serialize;
+
+/// The self-shadowing replacement rules (docs/method.md section 4), by the names the command
+/// line, the table and the JSON use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum Rules {
+    /// SHEXP's rules, as PG07 uses them.
+    Paper,
+    /// No replacement: every proxy's table visibility as is, below-plane ones dropped.
+    Off,
+}
+
+impl Rules {
+    /// `params` with these rules.
+    #[must_use]
+    pub fn apply(self, params: ShadeParams) -> ShadeParams {
+        ShadeParams { replacement_rules: self == Self::Paper, ..params }
+    }
+
+    /// The serde name.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Paper => "paper",
+            Self::Off => "off",
+        }
+    }
+}
+
+/// One compared setting.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct Variant {
+    pub rules: Rules,
+    #[serde(rename = "indirect_operator")]
+    pub indirect: IndirectOperator,
+    /// 1: accumulated and shaded at every display pixel (`Upsample::Full`); else the receiver
+    /// buffer is display / k per axis, bilaterally upsampled (PG07 section 4.2).
+    pub receiver_scale: u32,
+}
+
+impl Variant {
+    /// `base` with this variant's rules, operator and receiver scale.
+    #[must_use]
+    pub fn settings(&self, base: &RenderSettings) -> RenderSettings {
+        let params = self.rules.apply(ShadeParams { indirect: self.indirect, ..base.params });
+        let upsample = if self.receiver_scale == 1 { Upsample::Full } else { Upsample::Bilateral };
+        RenderSettings { params, receiver_scale: self.receiver_scale, upsample, ..*base }
+    }
+}
+
+/// Every variant of `scene` at its own time, in order.
+///
+/// # Errors
+/// Renderer creation, a frame or a read-back fails.
+pub fn render_variants(
+    gpu: &Gpu,
+    scene: &Scene,
+    base: &RenderSettings,
+    variants: &[Variant],
+) -> anyhow::Result<Vec<FrameLayers>> {
+    let (device, queue) = (&gpu.device, &gpu.queue);
+    let Some(first) = variants.first() else { return Ok(Vec::new()) };
+    let mut renderer =
+        Renderer::new(device, queue, scene, &first.settings(base)).context("creating the renderer")?;
+    renderer.set_capture(true);
+    let pose = scene.pose_at(scene.time);
+    variants
+        .iter()
+        .map(|variant| {
+            renderer.set_settings(device, queue, &variant.settings(base)).context("applying the settings")?;
+            renderer.render(device, queue, &pose, &scene.camera).context("rendering a frame")?;
+            renderer.wait_timings(device);
+            renderer.read_layers(device, queue).context("reading the frame's layers")
+        })
+        .collect()
+}

@@ -1,0 +1,272 @@
+//! `proxygi accuracy`: how far the technique is from the truth on random scenes, and how far
+//! from what any order-4 method could reach (issue 11, part 1).
+//!
+//! For each scene (random spheres resting on, sunk into, floating over and overlapping the
+//! ground, and walking mannequins: [`proxygi_scene::random_scenes`]) under an HDR sky with a
+//! sun, it compares the GPU's display-resolution direct and indirect irradiance (PG07 eq. 10:
+//! shadows by SHEXP-style log accumulation, PG07 sections 3-4; indirect by the per-proxy
+//! operators of PG07 section 5 with eq. 12's normalization) with the Monte Carlo reference
+//! that integrates the same model exactly (`GeometryMode::Proxies`: the proxies occlude and
+//! re-radiate the unshadowed environment; `LightingMode::Image`: the sky image itself, not
+//! its SH projection). Each setting is rendered at full resolution (every pixel accumulated
+//! and shaded) and at a receiver scale (PG07 section 4.2's bilateral upsampling), with the
+//! rule sets and indirect operators asked for.
+//!
+//! Beside it stands the order-4 ideal of the direct term ([`ideal`]): the ray-cast
+//! visibility projected to order 4, dotted with the order-4 projection of `L(s) max(0, N.s)`.
+//! What a setting's error exceeds it by is the part an order-4 method can remove.
+//!
+//! The reference is the mean of two seeds, cached as EXR ([`reference_cache`]); its noise,
+//! `RMSE(ref1 - ref2) / 2`, is reported beside the errors it bounds.
+
+pub mod errors;
+pub mod gpu_frames;
+pub mod ideal;
+pub mod reference_cache;
+pub mod report;
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::Context;
+use glam::{DVec3, Vec3};
+use indicatif::{ProgressBar, ProgressStyle};
+use proxygi_core::ShadeParams;
+use proxygi_passes::renderer::RenderSettings;
+use proxygi_passes::Gpu;
+use proxygi_scene::layers::FrameLayers;
+use proxygi_scene::random_scenes::RandomScene;
+use proxygi_scene::reference::proxy_geometry;
+use rayon::prelude::*;
+
+use crate::cli::AccuracyArgs;
+use errors::{Error, PerRegion, RegionErrors, Regions};
+use gpu_frames::{render_variants, Variant};
+use ideal::{Ideal, LightSamples, DIRECTIONS};
+use report::{AccuracyReport, PixelCounts, Run, SceneReport, Seconds};
+
+/// The two reference seeds.
+const SEEDS: [u64; 2] = [1, 2];
+/// Largest image side.
+const MAX_SIZE: u32 = 2048;
+
+fn validate(args: &AccuracyArgs) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        (8..=MAX_SIZE).contains(&args.size),
+        "--size must be between 8 and {MAX_SIZE} (got {})",
+        args.size
+    );
+    anyhow::ensure!(
+        (1..=1 << 20).contains(&args.spp),
+        "--spp must be between 1 and 1048576 (got {})",
+        args.spp
+    );
+    anyhow::ensure!(
+        !args.seeds.is_empty() || !args.mannequin_seeds.is_empty(),
+        "no scenes: --seeds and --mannequin-seeds are both empty"
+    );
+    anyhow::ensure!(!args.rules.is_empty(), "--rules needs at least one rule set");
+    anyhow::ensure!(!args.indirect.is_empty(), "--indirect needs at least one operator");
+    Ok(())
+}
+
+/// The variants in report order: per rule set, per operator, full resolution then the
+/// receiver scale.
+fn variants(args: &AccuracyArgs) -> Vec<Variant> {
+    let mut scales = vec![1];
+    if args.receiver_scale != 1 {
+        scales.push(args.receiver_scale);
+    }
+    let mut out = Vec::new();
+    for &rules in &args.rules {
+        for &op in &args.indirect {
+            for &receiver_scale in &scales {
+                let v = Variant { rules, indirect: op.into(), receiver_scale };
+                if !out.contains(&v) {
+                    out.push(v);
+                }
+            }
+        }
+    }
+    out
+}
+
+fn mean_of(a: &[Vec3], b: &[Vec3]) -> Vec<DVec3> {
+    a.iter().zip(b).map(|(x, y)| (x.as_dvec3() + y.as_dvec3()) * 0.5).collect()
+}
+
+/// The reference's noise on each region: `|ref1 - mean| = |ref1 - ref2| / 2`.
+fn noise(first: &[Vec3], mean: &[DVec3], regions: &Regions) -> PerRegion {
+    let f = |mask: &[bool]| Error::of_layer(first, mean, mask).relative_rmse;
+    PerRegion { ground: f(&regions.ground), objects: f(&regions.objects) }
+}
+
+/// The ideal's direct irradiance at every compared pixel (zero elsewhere), with a progress
+/// bar.
+fn ideal_layer(
+    name: &str,
+    ideal: &Ideal,
+    occluders: &proxygi_scene::reference::Geometry,
+    reference: &FrameLayers,
+    regions: &Regions,
+) -> anyhow::Result<Vec<DVec3>> {
+    let count = regions.counts();
+    let bar = ProgressBar::new((count.0 + count.1) as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} pixels, {elapsed} (eta {eta})")?
+            .progress_chars("=> "),
+    );
+    bar.set_message(format!("{name}: order-4 ideal"));
+    let out = (0..reference.pixel_count())
+        .into_par_iter()
+        .map(|i| {
+            if !(regions.ground[i] || regions.objects[i]) {
+                return DVec3::ZERO;
+            }
+            let e = ideal.direct(occluders, reference.position[i], reference.normal[i]);
+            bar.inc(1);
+            e
+        })
+        .collect();
+    bar.finish_and_clear();
+    Ok(out)
+}
+
+struct Setup<'a> {
+    gpu: &'a Gpu,
+    base: RenderSettings,
+    variants: Vec<Variant>,
+    sky: PathBuf,
+    cache: &'a Path,
+    spp: u32,
+}
+
+fn measure(setup: &Setup<'_>, random: &RandomScene) -> anyhow::Result<SceneReport> {
+    let name = random.name();
+    let json = random.to_json(&setup.sky);
+    let scene = random.build(&setup.sky).with_context(|| format!("cannot build the scene {name}"))?;
+    let size = setup.base.width;
+
+    let start = Instant::now();
+    let [first, second] =
+        SEEDS.map(|seed| reference_cache::reference(&scene, &json, size, setup.spp, seed, setup.cache));
+    let (first, second) = (first?, second?);
+    let references_s = start.elapsed().as_secs_f64();
+
+    let start = Instant::now();
+    let frames = render_variants(setup.gpu, &scene, &setup.base, &setup.variants)
+        .with_context(|| format!("cannot render {name}"))?;
+    let gpu_s = start.elapsed().as_secs_f64();
+
+    let mut all: Vec<&FrameLayers> = vec![&first, &second];
+    all.extend(frames.iter());
+    let regions = Regions::of(&all);
+    let direct = mean_of(&first.direct, &second.direct);
+    let indirect = mean_of(&first.indirect, &second.indirect);
+
+    let start = Instant::now();
+    let lights = LightSamples::from_environment(&scene.environment)
+        .with_context(|| format!("{name}: the sky has no image to integrate"))?;
+    let pose = scene.pose_at(scene.time);
+    let occluders = proxy_geometry(&pose.proxies).with_context(|| format!("{name}: the proxies"))?;
+    let ideal = ideal_layer(&name, &Ideal::new(lights), &occluders, &first, &regions)?;
+    let ideal_s = start.elapsed().as_secs_f64();
+    let ideal_direct = RegionErrors::of(&regions, |m| Error::of(|i| ideal[i], &direct, m));
+
+    let runs = setup
+        .variants
+        .iter()
+        .zip(&frames)
+        .map(|(variant, frame)| {
+            let d = RegionErrors::of(&regions, |m| Error::of_layer(&frame.direct, &direct, m));
+            Run {
+                variant: *variant,
+                direct: d,
+                direct_excess: d.excess_over(&ideal_direct),
+                indirect: RegionErrors::of(&regions, |m| Error::of_layer(&frame.indirect, &indirect, m)),
+            }
+        })
+        .collect();
+    let (ground, objects) = regions.counts();
+    Ok(SceneReport {
+        name,
+        kinds: random.spheres.iter().map(|s| s.kind).collect(),
+        proxies: pose.proxies.len(),
+        pixels: PixelCounts { ground, objects },
+        reference_noise_direct: noise(&first.direct, &direct, &regions),
+        reference_noise_indirect: noise(&first.indirect, &indirect, &regions),
+        ideal_direct,
+        runs,
+        seconds: Seconds { references: references_s, ideal: ideal_s, gpu: gpu_s },
+    })
+}
+
+/// Runs the comparison and prints the table (or the JSON document) on stdout; progress
+/// goes to stderr.
+///
+/// # Errors
+/// Bad arguments, a missing sky, no GPU adapter, a failing reference, frame or cache write.
+pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
+    let start = Instant::now();
+    validate(args)?;
+    let sky = args.sky.canonicalize().with_context(|| {
+        format!("cannot find the sky {} (run from the repository root, or pass --sky)", args.sky.display())
+    })?;
+    let randoms: Vec<RandomScene> = args
+        .seeds
+        .iter()
+        .map(|&s| RandomScene::spheres(s))
+        .chain(args.mannequin_seeds.iter().map(|&s| RandomScene::mannequins(s)))
+        .collect();
+    if let Some(dir) = &args.dump_scenes {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        for random in &randoms {
+            let path = dir.join(format!("{}.json", random.name()));
+            std::fs::write(&path, random.to_json(&sky))
+                .with_context(|| format!("cannot write {}", path.display()))?;
+        }
+        eprintln!("wrote {} scene files to {}", randoms.len(), dir.display());
+    }
+    let gpu = Gpu::new_headless().context("creating the GPU device")?;
+    let base = RenderSettings {
+        width: args.size,
+        height: args.size,
+        params: ShadeParams {
+            eta_shadow: args.eta_shadow,
+            eta_indirect: args.eta_indirect,
+            ..ShadeParams::default()
+        },
+        accumulation: args.accumulation,
+        ..RenderSettings::default()
+    };
+    let variants = variants(args);
+    for v in &variants {
+        v.settings(&base).validate(gpu.device.limits().max_texture_dimension_2d)?;
+    }
+    let setup = Setup { gpu: &gpu, base, variants, sky: sky.clone(), cache: &args.cache, spp: args.spp };
+    let scenes: Vec<SceneReport> =
+        randoms.iter().map(|r| measure(&setup, r)).collect::<anyhow::Result<_>>()?;
+    let (ideal_ground, ideal_objects) = AccuracyReport::ideal_stats(&scenes);
+    let report = AccuracyReport {
+        adapter: proxygi_passes::gpu::describe(&gpu.info),
+        size: args.size,
+        spp: args.spp,
+        reference_seeds: SEEDS,
+        ideal_directions: DIRECTIONS,
+        eta_shadow: args.eta_shadow,
+        eta_indirect: args.eta_indirect,
+        accumulation: args.accumulation,
+        sky: sky.display().to_string(),
+        summary: report::summarize(&scenes),
+        scenes,
+        ideal_ground,
+        ideal_objects,
+        wall_seconds: start.elapsed().as_secs_f64(),
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print!("{}", report.table());
+    }
+    Ok(())
+}

@@ -1,0 +1,279 @@
+//! The report of `proxygi accuracy`: per scene and per compared setting, and a summary (mean
+//! and max over the scenes) per rule set, indirect operator and receiver scale; printed as a
+//! table (relative errors in per cent) or as one JSON document (fractions).
+
+use serde::Serialize;
+
+use super::errors::{PerRegion, RegionErrors};
+use super::gpu_frames::Variant;
+
+/// One compared setting on one scene.
+#[derive(Clone, Debug, Serialize)]
+pub struct Run {
+    #[serde(flatten)]
+    pub variant: Variant,
+    /// GPU direct irradiance against the reference.
+    pub direct: RegionErrors,
+    /// `direct` relative RMSE minus the order-4 ideal's.
+    pub direct_excess: PerRegion,
+    /// GPU indirect irradiance against the reference.
+    pub indirect: RegionErrors,
+}
+
+/// One scene.
+#[derive(Clone, Debug, Serialize)]
+pub struct SceneReport {
+    pub name: String,
+    /// Sphere kinds in the scene's order (empty for mannequin scenes).
+    pub kinds: Vec<proxygi_scene::random_scenes::SphereKind>,
+    pub proxies: usize,
+    /// Pixels compared per region.
+    pub pixels: PixelCounts,
+    /// Relative RMSE of the reference (the mean of two seeds) from its own noise:
+    /// `RMSE(ref1 - ref2) / 2` over the mean's RMS.
+    pub reference_noise_direct: PerRegion,
+    pub reference_noise_indirect: PerRegion,
+    /// The order-4 ideal's direct irradiance against the reference.
+    pub ideal_direct: RegionErrors,
+    pub runs: Vec<Run>,
+    /// Wall time of the references (0 when cached), the ideal and the GPU frames, seconds.
+    pub seconds: Seconds,
+}
+
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct PixelCounts {
+    pub ground: usize,
+    pub objects: usize,
+}
+
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct Seconds {
+    pub references: f64,
+    pub ideal: f64,
+    pub gpu: f64,
+}
+
+/// Mean and maximum over the scenes.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Stat {
+    pub mean: f64,
+    pub max: f64,
+}
+
+impl Stat {
+    fn of(values: impl Iterator<Item = f64>) -> Self {
+        let v: Vec<f64> = values.collect();
+        let mean = if v.is_empty() { 0.0 } else { v.iter().sum::<f64>() / v.len() as f64 };
+        Self { mean, max: v.iter().copied().fold(f64::NEG_INFINITY, f64::max).max(mean) }
+    }
+}
+
+/// One setting over every scene (relative RMSE unless named bias).
+#[derive(Clone, Debug, Serialize)]
+pub struct SummaryRow {
+    #[serde(flatten)]
+    pub variant: Variant,
+    pub direct_ground: Stat,
+    pub direct_ground_excess: Stat,
+    pub direct_ground_bias: Stat,
+    pub direct_objects: Stat,
+    pub direct_objects_excess: Stat,
+    pub indirect_ground: Stat,
+    pub indirect_ground_bias: Stat,
+    pub indirect_objects: Stat,
+}
+
+/// The whole report, as `--json` prints it.
+#[derive(Clone, Debug, Serialize)]
+pub struct AccuracyReport {
+    pub adapter: String,
+    /// Image side, pixels.
+    pub size: u32,
+    /// Samples per pixel of each reference.
+    pub spp: u32,
+    /// The two reference seeds, averaged.
+    pub reference_seeds: [u64; 2],
+    /// Directions of the ideal's visibility projection.
+    pub ideal_directions: usize,
+    pub eta_shadow: f32,
+    pub eta_indirect: f32,
+    pub accumulation: proxygi_passes::settings::Accumulation,
+    pub sky: String,
+    pub scenes: Vec<SceneReport>,
+    /// The ideal over every scene.
+    pub ideal_ground: Stat,
+    pub ideal_objects: Stat,
+    pub summary: Vec<SummaryRow>,
+    pub wall_seconds: f64,
+}
+
+/// The summary row of each variant, in the scenes' variant order.
+#[must_use]
+pub fn summarize(scenes: &[SceneReport]) -> Vec<SummaryRow> {
+    let Some(first) = scenes.first() else { return Vec::new() };
+    first
+        .runs
+        .iter()
+        .enumerate()
+        .map(|(k, run)| {
+            let stat = |f: &dyn Fn(&Run) -> f64| Stat::of(scenes.iter().map(|s| f(&s.runs[k])));
+            SummaryRow {
+                variant: run.variant,
+                direct_ground: stat(&|r| r.direct.ground.relative_rmse),
+                direct_ground_excess: stat(&|r| r.direct_excess.ground),
+                direct_ground_bias: stat(&|r| r.direct.ground.bias),
+                direct_objects: stat(&|r| r.direct.objects.relative_rmse),
+                direct_objects_excess: stat(&|r| r.direct_excess.objects),
+                indirect_ground: stat(&|r| r.indirect.ground.relative_rmse),
+                indirect_ground_bias: stat(&|r| r.indirect.ground.bias),
+                indirect_objects: stat(&|r| r.indirect.objects.relative_rmse),
+            }
+        })
+        .collect()
+}
+
+impl AccuracyReport {
+    /// Mean and max of the ideal over the scenes.
+    #[must_use]
+    pub fn ideal_stats(scenes: &[SceneReport]) -> (Stat, Stat) {
+        (
+            Stat::of(scenes.iter().map(|s| s.ideal_direct.ground.relative_rmse)),
+            Stat::of(scenes.iter().map(|s| s.ideal_direct.objects.relative_rmse)),
+        )
+    }
+
+    /// The table printed without `--json`.
+    #[must_use]
+    pub fn table(&self) -> String {
+        let pct = |x: f64| format!("{:.2}", 100.0 * x);
+        let mut out = format!(
+            "proxygi accuracy on {}: {}^2 pixels, references {} spp x seeds {:?} (GeometryMode::Proxies, image \
+             lighting: {}), ideal from {} directions, eta {}/{}, {:?} accumulation. Relative RMSE and bias in % of \
+             the reference; g = ground pixels, o = the objects' own surfaces; k = receiver scale (1: full \
+             resolution); excess = RMSE - ideal's.\n\n",
+            self.adapter,
+            self.size,
+            self.spp,
+            self.reference_seeds,
+            self.sky,
+            self.ideal_directions,
+            self.eta_shadow,
+            self.eta_indirect,
+            self.accumulation
+        );
+        out += &format!(
+            "{:<14} {:>11} {:>13} {:>13} {:>13} | {:<6} {:<8} {:>2} | {:>8} {:>8} {:>7} | {:>8} {:>8} | {:>8} {:>7} {:>8}\n",
+            "scene",
+            "pixels g/o",
+            "noise dir g/o",
+            "noise ind g/o",
+            "ideal g/o",
+            "rules",
+            "indirect",
+            "k",
+            "direct g",
+            "excess g",
+            "bias g",
+            "direct o",
+            "excess o",
+            "indir. g",
+            "bias g",
+            "indir. o"
+        );
+        for s in &self.scenes {
+            for (i, r) in s.runs.iter().enumerate() {
+                let pair = |a: f64, b: f64| format!("{}/{}", pct(a), pct(b));
+                let (name, pixels, noise_d, noise_i, ideal) = if i == 0 {
+                    (
+                        s.name.clone(),
+                        format!("{}/{}", s.pixels.ground, s.pixels.objects),
+                        pair(s.reference_noise_direct.ground, s.reference_noise_direct.objects),
+                        pair(s.reference_noise_indirect.ground, s.reference_noise_indirect.objects),
+                        pair(s.ideal_direct.ground.relative_rmse, s.ideal_direct.objects.relative_rmse),
+                    )
+                } else {
+                    Default::default()
+                };
+                out += &format!(
+                    "{:<14} {:>11} {:>13} {:>13} {:>13} | {:<6} {:<8} {:>2} | {:>8} {:>8} {:>7} | {:>8} {:>8} | {:>8} {:>7} {:>8}\n",
+                    name,
+                    pixels,
+                    noise_d,
+                    noise_i,
+                    ideal,
+                    r.variant.rules.name(),
+                    operator_name(r.variant.indirect),
+                    r.variant.receiver_scale,
+                    pct(r.direct.ground.relative_rmse),
+                    pct(r.direct_excess.ground),
+                    pct(r.direct.ground.bias),
+                    pct(r.direct.objects.relative_rmse),
+                    pct(r.direct_excess.objects),
+                    pct(r.indirect.ground.relative_rmse),
+                    pct(r.indirect.ground.bias),
+                    pct(r.indirect.objects.relative_rmse),
+                );
+            }
+        }
+        out += &format!(
+            "\nsummary over {} scenes, mean / max in %; the order-4 ideal: ground {} / {}, objects {} / {}\n",
+            self.scenes.len(),
+            pct(self.ideal_ground.mean),
+            pct(self.ideal_ground.max),
+            pct(self.ideal_objects.mean),
+            pct(self.ideal_objects.max)
+        );
+        out += &format!(
+            "{:<6} {:<8} {:>2} | {:>13} {:>13} {:>13} | {:>13} {:>13} | {:>13} {:>13} {:>13}\n",
+            "rules",
+            "indirect",
+            "k",
+            "direct g",
+            "excess g",
+            "bias g",
+            "direct o",
+            "excess o",
+            "indirect g",
+            "bias g",
+            "indirect o"
+        );
+        for row in &self.summary {
+            let st = |s: Stat| format!("{} / {}", pct(s.mean), pct(s.max));
+            out += &format!(
+                "{:<6} {:<8} {:>2} | {:>13} {:>13} {:>13} | {:>13} {:>13} | {:>13} {:>13} {:>13}\n",
+                row.variant.rules.name(),
+                operator_name(row.variant.indirect),
+                row.variant.receiver_scale,
+                st(row.direct_ground),
+                st(row.direct_ground_excess),
+                st(row.direct_ground_bias),
+                st(row.direct_objects),
+                st(row.direct_objects_excess),
+                st(row.indirect_ground),
+                st(row.indirect_ground_bias),
+                st(row.indirect_objects),
+            );
+        }
+        out += &format!("\nwall time {:.1} s\n", self.wall_seconds);
+        out
+    }
+}
+
+/// The operator's serde name.
+#[must_use]
+pub fn operator_name(op: proxygi_core::IndirectOperator) -> String {
+    serde_json::to_value(op).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stats_of_values() {
+        let s = Stat::of([0.1, 0.3, 0.2].into_iter());
+        assert!((s.mean - 0.2).abs() < 1e-12 && s.max == 0.3);
+        let empty = Stat::of(std::iter::empty());
+        assert_eq!((empty.mean, empty.max), (0.0, 0.0));
+    }
+}
