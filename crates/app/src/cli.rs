@@ -270,8 +270,10 @@ pub struct AccuracyArgs {
     /// Side of the square images (GPU frames and references), pixels.
     #[arg(long, default_value_t = 128)]
     pub size: u32,
-    /// Samples per pixel of each of the two references.
-    #[arg(long, default_value_t = 256)]
+    /// Samples per pixel of each of the two references (1024: their mean's noise is about 1%
+    /// of the direct irradiance at 128^2, a tenth of the order-4 ideal's error under the
+    /// default sky).
+    #[arg(long, default_value_t = 1024)]
     pub spp: u32,
     /// The receiver scale compared beside full resolution (1: full resolution only).
     #[arg(long, default_value_t = 4, value_parser = receiver_scale_parser())]
@@ -377,5 +379,30 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("--accumulation") && err.contains("raster"), "{err}");
+    }
+
+    #[test]
+    fn accuracy_lists_parse() {
+        let cli = Cli::try_parse_from([
+            "proxygi",
+            "accuracy",
+            "--rules",
+            "paper,off",
+            "--indirect",
+            "averaged,exact",
+            "--seeds",
+            "7,8",
+            "--mannequin-seeds",
+        ])
+        .unwrap();
+        let Some(Command::Accuracy(a)) = cli.command else { panic!("not an accuracy command") };
+        assert_eq!(a.rules, [Rules::Paper, Rules::Off]);
+        assert_eq!(a.seeds, [7, 8]);
+        assert!(a.mannequin_seeds.is_empty());
+        assert_eq!(a.indirect.len(), 2);
+        let defaults = Cli::try_parse_from(["proxygi", "accuracy"]).unwrap();
+        let Some(Command::Accuracy(d)) = defaults.command else { panic!("not an accuracy command") };
+        assert_eq!((d.size, d.receiver_scale, d.rules.as_slice()), (128, 4, &[Rules::Paper][..]));
+        assert_eq!(d.eta_shadow, ShadeParams::default().eta_shadow);
     }
 }
