@@ -3,6 +3,7 @@
 //! frame. They run without a window, on the device the app asks eframe for (the passes'
 //! features and limits; lavapipe on machines without a GPU, `WGPU_BACKEND=vulkan`).
 
+use proxygi_core::ShadeParams;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -88,7 +89,11 @@ fn panels_show_their_widgets() {
 #[test]
 fn eta_shadow_slider_reaches_the_renderer() {
     let mut harness = harness();
-    assert_eq!(harness.state().render_settings().params.eta_shadow, 15.0, "default eta");
+    assert_eq!(
+        harness.state().render_settings().params.eta_shadow,
+        ShadeParams::default().eta_shadow,
+        "default eta"
+    );
     // The slider's value field (the node with a value) takes the accessibility SetValue.
     let field = harness.get_all_by_label("η shadow").find(|n| n.value().is_some()).expect("value field");
     field.set_value_accesskit(7.5);

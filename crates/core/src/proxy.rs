@@ -75,17 +75,39 @@ pub struct ShadeParams {
     pub normalization: Normalization,
 }
 
-impl Default for ShadeParams {
-    fn default() -> Self {
+impl ShadeParams {
+    /// PG07's settings: `eta` 15 and 10 (section 4.1), SHEXP's replacement rules everywhere,
+    /// eq. 12's solid-angle normalization; what `figures` reproduces the paper with. The
+    /// defaults ([`ShadeParams::default`]) differ in the rules, the normalization and the
+    /// spheres of influence, each chosen with `proxygi accuracy` (docs/method.md sections 4.1,
+    /// 6.5 and 7).
+    #[must_use]
+    pub fn paper() -> Self {
         Self {
             eta_shadow: 15.0,
             eta_indirect: 10.0,
-            smooth_clamp: true,
             rules: RuleSet::Paper,
+            normalization: Normalization::SolidAngle,
+            ..Self::default()
+        }
+    }
+}
+
+impl Default for ShadeParams {
+    /// The project's defaults, chosen with `proxygi accuracy` against the Monte Carlo
+    /// reference (README, "Accuracy"): the receiver-aware rules, the projected normalization,
+    /// and spheres of influence of 20 radii for both terms (PG07: 15 and 10; the far field
+    /// they cut is most of the indirect error on crowds). [`ShadeParams::paper`] is PG07's.
+    fn default() -> Self {
+        Self {
+            eta_shadow: 20.0,
+            eta_indirect: 20.0,
+            smooth_clamp: true,
+            rules: RuleSet::ReceiverAware,
             exp_squarings: 6,
             shadows: true,
             indirect: IndirectOperator::Averaged,
-            normalization: Normalization::SolidAngle,
+            normalization: Normalization::Projected,
         }
     }
 }

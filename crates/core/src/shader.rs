@@ -628,7 +628,7 @@ mod tests {
     fn no_proxies_give_unshadowed_irradiance() {
         let lighting = test_lighting();
         let tables = dummy_tables();
-        let params = ShadeParams::default();
+        let params = ShadeParams::paper();
         for n in [Vec3::Z, Vec3::new(0.3, -0.5, 0.2).normalize(), Vec3::NEG_X] {
             let shade = shade_point(Vec3::ZERO, n, NO_OBJECT, &[], &lighting, &params, &tables);
             let shade64 =
@@ -655,7 +655,7 @@ mod tests {
         let lighting = test_lighting();
         let far =
             Proxy { center: Vec3::new(0.0, 0.0, 16.0), radius: 1.0, albedo: Vec3::ONE, object: NO_OBJECT };
-        let params = ShadeParams::default();
+        let params = ShadeParams::paper();
         let with = shade_point(Vec3::ZERO, Vec3::Z, NO_OBJECT, &[far], &lighting, &params, &dummy_tables());
         let without = shade_point(Vec3::ZERO, Vec3::Z, NO_OBJECT, &[], &lighting, &params, &dummy_tables());
         assert_eq!(with, without);

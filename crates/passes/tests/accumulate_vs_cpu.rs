@@ -25,7 +25,7 @@ use proxygi_core::RuleSet;
 #[test]
 fn overlapping_and_self_shadowing_proxies_on_a_plane_match_cpu() {
     let scene = plane_scene();
-    let params = ShadeParams::default();
+    let params = ShadeParams::paper();
     let r = run(&default_run(&scene, params));
     let e = compare_coarse(&r, &scene, &params);
     assert_within(&e, "plane, averaged");
@@ -35,7 +35,7 @@ fn overlapping_and_self_shadowing_proxies_on_a_plane_match_cpu() {
 #[test]
 fn receiver_sphere_matches_cpu() {
     let scene = sphere_scene();
-    let params = ShadeParams::default();
+    let params = ShadeParams::paper();
     assert_within(&compare_coarse(&run(&default_run(&scene, params)), &scene, &params), "sphere, averaged");
 }
 
@@ -44,7 +44,7 @@ fn receiver_sphere_matches_cpu() {
 #[test]
 fn bounding_meshes_containing_the_eye_match_cpu() {
     let scene = eye_inside_scene();
-    let params = ShadeParams::default();
+    let params = ShadeParams::paper();
     let eye = scene.camera.eye;
     for p in &scene.proxies[..2] {
         assert!(
@@ -59,14 +59,14 @@ fn bounding_meshes_containing_the_eye_match_cpu() {
 fn each_indirect_operator_matches_cpu() {
     let scene = plane_scene();
     for indirect in [IndirectOperator::Point, IndirectOperator::Exact, IndirectOperator::Off] {
-        let params = ShadeParams { indirect, ..ShadeParams::default() };
+        let params = ShadeParams { indirect, ..ShadeParams::paper() };
         assert_within(
             &compare_coarse(&run(&default_run(&scene, params)), &scene, &params),
             &format!("plane, {indirect:?}"),
         );
     }
     let scene = sphere_scene();
-    let params = ShadeParams { indirect: IndirectOperator::Exact, ..ShadeParams::default() };
+    let params = ShadeParams { indirect: IndirectOperator::Exact, ..ShadeParams::paper() };
     assert_within(&compare_coarse(&run(&default_run(&scene, params)), &scene, &params), "sphere, Exact");
 }
 
@@ -74,14 +74,14 @@ fn each_indirect_operator_matches_cpu() {
 fn variants_without_rules_shadows_or_clamping_match_cpu() {
     let scene = plane_scene();
     for params in [
-        ShadeParams { rules: RuleSet::Off, ..ShadeParams::default() },
-        ShadeParams { shadows: false, ..ShadeParams::default() },
+        ShadeParams { rules: RuleSet::Off, ..ShadeParams::paper() },
+        ShadeParams { shadows: false, ..ShadeParams::paper() },
         ShadeParams {
             smooth_clamp: false,
             exp_squarings: 4,
             eta_shadow: 9.0,
             eta_indirect: 6.0,
-            ..ShadeParams::default()
+            ..ShadeParams::paper()
         },
     ] {
         assert_within(
@@ -114,7 +114,7 @@ fn a_crowd_of_proxies_matches_cpu() {
             near: 0.1,
         },
     };
-    let params = ShadeParams::default();
+    let params = ShadeParams::paper();
     let r = run(&Run { display: UVec2::splat(48), ..default_run(&scene, params) });
     assert_within(&compare_coarse(&r, &scene, &params), "crowd of 2048");
     eprintln!("crowd timings (ms, 48x48, lavapipe): {:?}", r.timings);
@@ -161,7 +161,7 @@ fn tables_upload_only_when_clamping_changes() {
 #[test]
 fn no_proxies_give_the_unshadowed_shade() {
     let scene = Scene { proxies: Vec::new(), ..sphere_scene() };
-    let params = ShadeParams::default();
+    let params = ShadeParams::paper();
     let r = run(&default_run(&scene, params));
     assert_within(&compare_coarse(&r, &scene, &params), "no proxies");
     for t in r.direct.iter().zip(&r.indirect).filter(|(d, _)| d[3] > 0.0) {

@@ -17,6 +17,7 @@ mod common;
 
 use std::path::PathBuf;
 
+use proxygi_core::ShadeParams;
 use proxygi_passes::accumulate::Upsample;
 use proxygi_passes::renderer::{RenderSettings, Renderer};
 use proxygi_passes::settings::{Accumulation, CoarseReceivers};
@@ -98,6 +99,7 @@ fn golden_frames(
         receiver_scale: 2,
         coarse_receivers: source,
         accumulation,
+        params: ShadeParams::paper(),
         ..RenderSettings::default()
     };
     let mut renderer = Renderer::new(device, queue, &default_scene, &bilateral).expect("renderer");
@@ -110,6 +112,7 @@ fn golden_frames(
         height: 96,
         upsample: Upsample::Full,
         accumulation,
+        params: ShadeParams::paper(),
         ..RenderSettings::default()
     };
     renderer.set_scene(device, queue, &spheres).expect("scene");

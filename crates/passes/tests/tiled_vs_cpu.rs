@@ -13,7 +13,8 @@
 //! shader's f32 algorithm step by step, so only rounding differs. Shaded quantities are
 //! compared relative to the texel's unshadowed direct irradiance `H(N) . L` (within 1e-3),
 //! `O_p` coefficient-wise relative to `sqrt(4 pi)`, the log vector relative to the larger of
-//! that and its own magnitude, `omega_p` relative to `4 pi`, `xi_p` absolutely.
+//! that and its own magnitude, `omega_p` relative to `4 pi`, `xi_p` absolutely (under the
+//! projected normalization, the union `xi_p omega_p` relative to `pi`: `xi_error`).
 
 mod common;
 
@@ -23,7 +24,7 @@ use std::collections::HashMap;
 use std::sync::OnceLock;
 
 use glam::{UVec2, Vec3};
-use proxygi_core::shader::{shade_point, Lighting};
+use proxygi_core::shader::{shade_point, Lighting, PointShade};
 use proxygi_core::{IndirectOperator, Proxy, ShadeParams, ShadingTables};
 use proxygi_passes::accumulate::{
     Accumulation, AccumulationFrame, AccumulationMode, GpuCoarseSample, ProxyAccumulation,
@@ -209,6 +210,21 @@ fn clamped_cosine9(n: Vec3) -> [f32; 9] {
     proxygi_core::zonal::rotate_zh3(proxygi_core::indirect::CLAMPED_COSINE_ZH3.map(|g| g as f32), n)
 }
 
+/// The error of the GPU's `xi`: absolute under eq. 12's solid angles (`xi` in [0, 1]); under
+/// the projected normalization, the error of the union it stands for, `xi sum_i c_i`,
+/// against that measure's full scale `pi`. The projected ratio divides by `sum_i c_i`, which
+/// vanishes for proxies at grazing elevations, and its numerator `pi - O_p . H(N)` cancels
+/// nine f32 products of `O_p` (which the GPU and the CPU round differently, about 1e-6 of
+/// `sqrt(4 pi)` per coefficient), so `xi` alone differs by up to 1.4e-2 there (300 small
+/// proxies, eta 20) while the light it scales, proportional to `sum_i c_i`, vanishes with it;
+/// the indirect term itself is compared separately.
+fn xi_error(gpu: f32, cpu: &PointShade, params: &ShadeParams) -> f32 {
+    match params.normalization {
+        Normalization::SolidAngle => (gpu - cpu.xi).abs(),
+        Normalization::Projected => (gpu - cpu.xi).abs() * cpu.omega_sum / std::f32::consts::PI,
+    }
+}
+
 /// `e . H(N)`: the direct irradiance of a coarse sample (PG07 eq. 10 through the exitance).
 fn sample_direct(sample: &GpuCoarseSample, n: Vec3) -> Vec3 {
     let h = clamped_cosine9(n);
@@ -284,7 +300,7 @@ fn compare_with_cpu(r: &Receivers, frame: &Frame, proxies: &[Proxy], params: &Sh
             worse(&mut e.omega, (sum[t][3] - cpu.omega_sum).abs() / (4.0 * std::f32::consts::PI));
         }
         if let Some(xi) = frame.texture("accumulate.xi") {
-            worse(&mut e.xi, (xi[t][0] - cpu.xi).abs());
+            worse(&mut e.xi, xi_error(xi[t][0], &cpu, params));
         }
         if let Some(indirect) = frame.texture("accumulate.shade.indirect") {
             worse(&mut e.indirect, max_rel3(rgb(indirect[t]), cpu.indirect, cpu.unshadowed));
@@ -353,7 +369,7 @@ fn default_scene_matches_cpu_in_every_intermediates_group() {
 #[test]
 fn receiver_aware_rules_match_cpu() {
     let r = default_receivers();
-    let paper = ShadeParams::default();
+    let paper = ShadeParams { rules: RuleSet::Paper, ..ShadeParams::default() };
     let aware = ShadeParams { rules: RuleSet::ReceiverAware, ..paper };
     let frame = run(r, &r.proxies, &aware, Accumulation::Tiled, true);
     assert_within(&compare_with_cpu(r, &frame, &r.proxies, &aware), "receiver-aware", SHADE_TOL, false);
@@ -405,18 +421,14 @@ fn each_operator_and_variant_matches_cpu() {
 /// The tiled pass and PG07's raster path agree on every intermediate at every receiver. Both
 /// run the same f32 per-proxy code in the same (index) order, but the raster path sums
 /// through the blender and exponentiates texels without a shadowing proxy too (`shade_point`
-/// keeps the exact 1 vector there): the tolerance is the CPU comparison's. Under the paper's
-/// settings, the receiver-aware rules (object ids through both paths' receivers and proxy
-/// instances) and the projected normalization (omega_i through the raster path's blended
-/// target).
+/// keeps the exact 1 vector there): the tolerance is the CPU comparison's. Under the defaults
+/// (the receiver-aware rules: object ids through both paths' receivers and proxy instances;
+/// the projected normalization: omega_i through the raster path's blended target) and PG07's
+/// settings.
 #[test]
 fn tiled_matches_the_raster_path() {
     let defaults = ShadeParams::default();
-    for params in [
-        defaults,
-        ShadeParams { rules: RuleSet::ReceiverAware, ..defaults },
-        ShadeParams { normalization: Normalization::Projected, ..defaults },
-    ] {
+    for params in [defaults, ShadeParams::paper()] {
         tiled_and_raster_agree(&params);
     }
 }
@@ -440,7 +452,11 @@ fn tiled_and_raster_agree(params: &ShadeParams) {
                 let scale = a.iter().map(|v| v.abs()).fold(SQRT_4PI, f32::max);
                 (0..4).map(|c| (a[c] - b[c]).abs() / scale).fold(0.0, f32::max)
             } else if name == "accumulate.xi" {
-                (a[0] - b[0]).abs()
+                let omega = tiled.texture("accumulate.indirect_sum").unwrap()[t][3];
+                match params.normalization {
+                    Normalization::SolidAngle => (a[0] - b[0]).abs(),
+                    Normalization::Projected => (a[0] - b[0]).abs() * omega / std::f32::consts::PI,
+                }
             } else {
                 let omega = if name == "accumulate.indirect_sum" {
                     (a[3] - b[3]).abs() / (4.0 * std::f32::consts::PI)

@@ -15,7 +15,7 @@ use proxygi_core::NO_OBJECT;
 #[test]
 fn bilateral_at_scale_one_equals_full_resolution() {
     let scene = sphere_scene();
-    let params = ShadeParams::default();
+    let params = ShadeParams::paper();
     let bilateral = run(&default_run(&scene, params));
     let full = run(&Run {
         mode: AccumulationMode::new(Upsample::Full, Fallback::Reshade),
@@ -47,7 +47,7 @@ fn bilateral_at_scale_one_equals_full_resolution() {
 #[test]
 fn fallback_only_at_silhouettes_and_reshade_matches_cpu() {
     let scene = step_edge_scene();
-    let params = ShadeParams::default();
+    let params = ShadeParams::paper();
     let display = UVec2::splat(64);
     let lighting = lighting();
     for fallback in [Fallback::Reshade, Fallback::InterpolateShaded] {
@@ -132,7 +132,7 @@ fn reshade_culling_keeps_every_proxy_that_reaches() {
         let center = Vec3::new(-1.5 + 0.15 * gx, -1.5 + 0.15 * gy, 0.05 + 0.01 * (k % 5) as f32);
         scene.proxies.push(proxy(center, 0.012, Vec3::splat(0.6)));
     }
-    let params = ShadeParams::default();
+    let params = ShadeParams::paper();
     let display = UVec2::splat(64);
     let lighting = lighting();
     let r = run(&Run {
@@ -179,7 +179,7 @@ fn reshade_culling_keeps_every_proxy_that_reaches() {
 #[test]
 fn upsampling_matches_eq_11_evaluated_on_the_cpu() {
     let scene = sphere_scene();
-    let params = ShadeParams::default();
+    let params = ShadeParams::paper();
     let lighting = lighting();
     let (display, scale) = (UVec2::splat(64), 2);
     let coarse = receiver_size(display, scale);

@@ -63,7 +63,7 @@ fn vertex_shades_match_the_cpu_shader() {
             let cpu = shade_point(
                 mesh.positions[i],
                 mesh.normals[i],
-                NO_OBJECT,
+                mesh.objects[i],
                 &pose.proxies,
                 &lighting,
                 &params,

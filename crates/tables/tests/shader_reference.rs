@@ -28,7 +28,7 @@ use rand_pcg::Pcg64;
 fn tables() -> &'static ShadingTables {
     static TABLES: OnceLock<ShadingTables> = OnceLock::new();
     TABLES.get_or_init(|| {
-        let p = ShadeParams::default();
+        let p = ShadeParams::paper();
         smooth_clamp(&generate(&TableSpec::default()), p.eta_shadow, p.eta_indirect)
     })
 }
@@ -121,8 +121,7 @@ fn exact_variant_direct_is_the_truncated_integral() {
     let dir = DVec3::new(0.5, -0.2, 0.9).normalize();
     let alpha = 0.3;
     let proxy = proxy_at(p, dir, 2.0, alpha, Vec3::splat(0.5));
-    let params =
-        ShadeParams { indirect: IndirectOperator::Off, rules: RuleSet::Off, ..ShadeParams::default() };
+    let params = ShadeParams { indirect: IndirectOperator::Off, rules: RuleSet::Off, ..ShadeParams::paper() };
     let shade = shade_point_exact(p, n, NO_OBJECT, &[proxy], &lighting, &params);
     let dir = (proxy.center.as_dvec3() - p).normalize();
     let alpha = f64::from(proxy.radius) / (proxy.center.as_dvec3() - p).length();
@@ -162,7 +161,7 @@ fn exact_variant_indirect_is_the_defining_integral() {
     let h3 = rotate_zh(&clamped_cosine_zh(3), n);
     let cap_h = hit_integral(p, c, r, |s, _| eval(&h3, s));
     for op in [IndirectOperator::Point, IndirectOperator::Averaged, IndirectOperator::Exact] {
-        let params = ShadeParams { indirect: op, rules: RuleSet::Off, ..ShadeParams::default() };
+        let params = ShadeParams { indirect: op, rules: RuleSet::Off, ..ShadeParams::paper() };
         let shade = shade_point_exact(p, n, NO_OBJECT, &[proxy], &lighting, &params);
         assert!((shade.omega_sum - solid_angle(alpha)).abs() < 1e-12);
         for ch in 0..3 {
@@ -205,7 +204,7 @@ fn small_far_proxy_blocks_its_closed_form_share() {
     let dir = DVec3::new(0.6, 0.0, 0.8);
     let alpha = 0.1;
     let proxy = proxy_at(p, dir, 5.0, alpha, Vec3::ZERO);
-    let params = ShadeParams { indirect: IndirectOperator::Off, ..ShadeParams::default() };
+    let params = ShadeParams { indirect: IndirectOperator::Off, ..ShadeParams::paper() };
     let exact = shade_point_exact(p, n, NO_OBJECT, &[proxy], &lighting, &params);
     let approx = shade_point_f64(p, n, NO_OBJECT, &[proxy], &lighting, &params, tables());
     let dir = (proxy.center.as_dvec3() - p).normalize();
@@ -231,7 +230,7 @@ fn shadow_grows_monotonically_as_a_proxy_approaches() {
     let lighting = lighting();
     let (p, n) = (Vec3::ZERO, Vec3::Z);
     let dir = Vec3::new(0.3, 0.2, 0.9).normalize();
-    let params = ShadeParams { indirect: IndirectOperator::Off, ..ShadeParams::default() };
+    let params = ShadeParams { indirect: IndirectOperator::Off, ..ShadeParams::paper() };
     let radius = 0.2;
     let mut last = f32::INFINITY;
     // From beyond eta_shadow * r (3.0) down to 1.2 r.
@@ -295,7 +294,7 @@ fn f32_matches_f64_within_1e_4() {
         for count in [1usize, 4, 12] {
             for _ in 0..8 {
                 let (p, n, proxies) = random_scene(&mut rng, count);
-                let params = ShadeParams { indirect: op, ..ShadeParams::default() };
+                let params = ShadeParams { indirect: op, ..ShadeParams::paper() };
                 let a = shade_point(p, n, NO_OBJECT, &proxies, &lighting, &params, tables());
                 let b = shade_point_f64(
                     p.as_dvec3(),
@@ -342,7 +341,7 @@ fn xi_is_one_alone_and_below_one_overlapping() {
     let dir = DVec3::new(0.2, 0.1, 1.0);
     let one = proxy_at(p, dir, 2.0, 0.3, Vec3::ONE);
     let alpha = f64::from(one.radius) / (one.center.as_dvec3() - p).length();
-    let params = ShadeParams { indirect: IndirectOperator::Averaged, ..ShadeParams::default() };
+    let params = ShadeParams { indirect: IndirectOperator::Averaged, ..ShadeParams::paper() };
     let single = shade_point_f64(p, n, NO_OBJECT, &[one], &lighting, &params, tables());
     assert!((single.xi - 1.0).abs() < 0.03, "xi = {}", single.xi);
     let pair = shade_point_f64(p, n, NO_OBJECT, &[one, one], &lighting, &params, tables());
@@ -387,7 +386,7 @@ fn table_operators_match_exact_variant() {
             (IndirectOperator::Averaged, TOL_AVERAGED),
             (IndirectOperator::Exact, TOL_EXACT),
         ] {
-            let params = ShadeParams { indirect: op, ..ShadeParams::default() };
+            let params = ShadeParams { indirect: op, ..ShadeParams::paper() };
             let exact = shade_point_exact(p, n, NO_OBJECT, &[proxy], &lighting, &params);
             let approx = shade_point_f64(p, n, NO_OBJECT, &[proxy], &lighting, &params, tables());
             for c in 0..3 {
@@ -409,7 +408,7 @@ fn replacement_rules_drop_proxies_below_the_plane() {
         Proxy { center: Vec3::new(0.5, 0.0, -1.2), radius: 1.0, albedo: Vec3::ONE, object: NO_OBJECT };
     let around =
         Proxy { center: Vec3::new(0.3, 0.0, -0.2), radius: 1.0, albedo: Vec3::ONE, object: NO_OBJECT };
-    let on = ShadeParams::default();
+    let on = ShadeParams::paper();
     let off = ShadeParams { rules: RuleSet::Off, ..on };
     let empty = shade_point(p, n, NO_OBJECT, &[], &lighting, &on, tables());
     for proxy in [below, around] {

@@ -72,7 +72,7 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
             height: size,
             receiver_scale: 1,
             upsample: Upsample::Full,
-            params: ShadeParams { indirect, ..ShadeParams::default() },
+            params: ShadeParams { indirect, ..ShadeParams::paper() },
             ..RenderSettings::default()
         };
         render_frame(&ctx.gpu, &scene, scene.time, &settings)

@@ -46,7 +46,7 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
     let (device, queue) = (&ctx.gpu.device, &ctx.gpu.queue);
     let spec = ReceiverMeshSpec { target_vertices: options.mesh_vertices, ..ReceiverMeshSpec::default() };
     let mesh = build_receiver_mesh(scene, &pose, &spec).context("building the receiver mesh")?;
-    let params = ShadeParams::default();
+    let params = ShadeParams::paper();
     let lighting = Lighting::new(scene.environment.sh);
 
     // Timing at the timing display size with a 256^2 receiver buffer.

@@ -9,6 +9,7 @@
 use std::path::Path;
 
 use image::RgbImage;
+use proxygi_core::ShadeParams;
 use proxygi_passes::accumulate::Upsample;
 use proxygi_passes::renderer::RenderSettings;
 use proxygi_passes::settings::CoarseReceivers;
@@ -45,6 +46,7 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
         height: size,
         receiver_scale,
         upsample,
+        params: ShadeParams::paper(),
         ..RenderSettings::default()
     };
     let full = render_frame(&ctx.gpu, scene, scene.time, &settings(Upsample::Full, 1))?;

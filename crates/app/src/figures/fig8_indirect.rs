@@ -47,15 +47,22 @@ fn fig8(ctx: &Context, out: &Path, report: &mut Report) -> anyhow::Result<()> {
     // The same frame with a four times wider indirect sphere of influence: how much of the
     // error is the far-field bounce light that `eta_indirect` = 10 cuts off.
     let size = ctx.matched_size();
-    let wide = RenderSettings {
+    let wide_settings = RenderSettings {
         width: size,
         height: size,
         receiver_scale: MATCH_FACTOR,
-        params: ShadeParams { eta_indirect: WIDE_ETA, ..ShadeParams::default() },
+        params: ShadeParams { eta_indirect: WIDE_ETA, ..ShadeParams::paper() },
         ..RenderSettings::default()
     };
     let wide = centre_samples(
-        &render_frame(&ctx.gpu, &ctx.default_scene, ctx.default_scene.time, &wide)?.layers,
+        &render_frame(&ctx.gpu, &ctx.default_scene, ctx.default_scene.time, &wide_settings)?.layers,
+        MATCH_FACTOR,
+    );
+    // And with the project's defaults (receiver-aware rules, projected normalization, eta 20
+    // for both terms), chosen with `proxygi accuracy`.
+    let defaults = RenderSettings { params: ShadeParams::default(), ..wide_settings };
+    let defaults = centre_samples(
+        &render_frame(&ctx.gpu, &ctx.default_scene, ctx.default_scene.time, &defaults)?.layers,
         MATCH_FACTOR,
     );
     let mask = covered(&[&ours, real, proxies]);
@@ -88,9 +95,15 @@ fn fig8(ctx: &Context, out: &Path, report: &mut Report) -> anyhow::Result<()> {
     )?;
     let mut rows = Vec::new();
     let wide_label = format!("ours with eta_indirect = {WIDE_ETA} vs ray traced (proxies)");
-    let comparisons: [(&str, &str, &FrameLayers, &FrameLayers); 6] = [
-        ("ours vs ray traced (proxies)", "ours_vs_proxies", &ours, proxies),
+    let comparisons: [(&str, &str, &FrameLayers, &FrameLayers); 7] = [
+        ("ours (PG07's settings) vs ray traced (proxies)", "ours_vs_proxies", &ours, proxies),
         (&wide_label, "wide_eta_vs_proxies", &wide, proxies),
+        (
+            "ours with the project's defaults vs ray traced (proxies)",
+            "defaults_vs_proxies",
+            &defaults,
+            proxies,
+        ),
         ("ours vs ray traced (real geometry)", "ours_vs_real", &ours, real),
         ("ray traced: proxies vs real geometry (the proxy model)", "proxies_vs_real", proxies, real),
         ("reference noise: proxies, seed 1 vs 2", "noise_proxies", proxies, proxies2),
@@ -113,8 +126,9 @@ fn fig8(ctx: &Context, out: &Path, report: &mut Report) -> anyhow::Result<()> {
          at the {n}^2 references' pixel centres ({spp} spp), separately on the ground ({} pixels) and on the characters \
          and the sphere ({} pixels). The real-geometry reference bounces light off everything, the ground included, which \
          no proxy represents: on the objects its indirect light is mostly the ground's, hence the large error there. \
-         The eta_indirect = {WIDE_ETA} row measures what the default eta_indirect = 10 cuts off: the bounce light of \
-         proxies farther than 10 radii. Noise rows: one reference's own Monte Carlo error (seed-to-seed RMSE / sqrt 2). Error maps: full scale = 1/4 \
+         The eta_indirect = {WIDE_ETA} row measures what PG07's eta_indirect = 10 cuts off: the bounce light of \
+         proxies farther than 10 radii. The defaults row renders with this project's defaults (receiver-aware rules, \
+         projected normalization, eta 20 for both terms; README, \"Accuracy\"). Noise rows: one reference's own Monte Carlo error (seed-to-seed RMSE / sqrt 2). Error maps: full scale = 1/4 \
          of the real-geometry reference's 99th-percentile ground luminance.",
         ground.iter().filter(|m| **m).count(),
         objects.iter().filter(|m| **m).count(),

@@ -29,7 +29,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context as _;
-use proxygi_core::ShadingTables;
+use proxygi_core::{ShadeParams, ShadingTables};
 use proxygi_passes::accumulate::Upsample;
 use proxygi_passes::renderer::RenderSettings;
 use proxygi_passes::Gpu;
@@ -190,6 +190,7 @@ impl Context {
             height: size,
             receiver_scale: MATCH_FACTOR,
             upsample,
+            params: ShadeParams::paper(),
             ..RenderSettings::default()
         };
         let f = render_frame(&self.gpu, &self.default_scene, self.default_scene.time, &settings)?;

@@ -75,7 +75,7 @@ fn chain_at(
     lighting: &Lighting,
     tables: (&ShadingTables, &ShadingTables),
 ) -> Chain {
-    let technique = ShadeParams { indirect: IndirectOperator::Off, ..ShadeParams::default() };
+    let technique = ShadeParams { indirect: IndirectOperator::Off, ..ShadeParams::paper() };
     let every =
         ShadeParams { eta_shadow: EVERY_PROXY, eta_indirect: EVERY_PROXY, smooth_clamp: false, ..technique };
     let exact = shade_point_exact(p, n, NO_OBJECT, proxies, lighting, &every).direct;
@@ -129,7 +129,7 @@ fn measure(
     let second = super::reference_seeded(scene, size, options.shadow_spp, GeometryMode::Proxies, 2)?;
     let lighting = Lighting::new(scene.environment.sh);
     let pose = scene.pose_at(scene.time);
-    let technique = ShadeParams::default();
+    let technique = ShadeParams::paper();
     let clamped = proxygi_tables::smooth_clamp(&ctx.tables, technique.eta_shadow, technique.eta_indirect);
     let gpu_frame = |upsample, receiver_scale| {
         let settings = RenderSettings {

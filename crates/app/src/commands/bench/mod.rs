@@ -109,6 +109,8 @@ impl Bench<'_> {
                 proxies: subject.pose.proxies.len(),
                 eta_shadow: settings.params.eta_shadow,
                 eta_indirect: settings.params.eta_indirect,
+                rules: settings.params.rules.name(),
+                normalization: settings.params.normalization.name(),
                 passes_ms: passes_map(t),
                 frame_ms_min: t.frame_ms_min,
                 frame_ms_median: t.frame_ms_median,
@@ -173,6 +175,17 @@ fn both_methods<'s>(
     scales
         .iter()
         .flat_map(|&k| METHODS.map(|m| (scene, settings(w, h, k, ShadeParams::default(), m))))
+        .collect()
+}
+
+/// `settings` with PG07's shading (`ShadeParams::paper`) and with the defaults, per
+/// accumulation, at `k`.
+fn paper_versus_defaults(scene: &Scene, (w, h): (u32, u32), k: u32) -> Vec<(&Scene, RenderSettings)> {
+    METHODS
+        .iter()
+        .flat_map(|&m| {
+            [ShadeParams::paper(), ShadeParams::default()].map(|p| (scene, settings(w, h, k, p, m)))
+        })
         .collect()
 }
 
@@ -319,6 +332,11 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
         raster_fps: 1000.0 / raster.wall_ms_median,
         tiled_fps: 1000.0 / tiled.wall_ms_median,
     };
+
+    // PG07's shading against the project's defaults (receiver-aware rules, projected
+    // normalization, wider spheres of influence), interleaved, on the scene and the crowd.
+    bench.sweep("settings", &paper_versus_defaults(scene, (w, h), k), None)?;
+    bench.sweep("settings_crowd", &paper_versus_defaults(&crowd_scene, (w, h), k), None)?;
 
     let vertex_baseline =
         vertex_comparison(&mesh, (w, h), &vertex_time, &vertex_layers, &frames, &bench.runs)?;

@@ -2,6 +2,7 @@
 //! and the table for people.
 
 use anyhow::Context;
+use proxygi_core::ShadeParams;
 use proxygi_passes::accumulate::Accumulation;
 use serde::Serialize;
 
@@ -31,7 +32,8 @@ pub fn passes_map(t: &FrameTiming) -> serde_json::Map<String, serde_json::Value>
 #[derive(Clone, Debug, Serialize)]
 pub struct Run {
     /// Which sweep it belongs to: `receiver_scale`, `receiver_scale_512`, `proxies`, `crowd`,
-    /// `eta`, `resolution`.
+    /// `eta`, `resolution`, `settings` and `settings_crowd` (PG07's shading against the
+    /// defaults).
     pub sweep: &'static str,
     pub scene: String,
     pub width: u32,
@@ -44,6 +46,10 @@ pub struct Run {
     pub proxies: usize,
     pub eta_shadow: f32,
     pub eta_indirect: f32,
+    /// The replacement rules and the indirect light's overlap normalization (serde names):
+    /// `paper` / `solid_angle` are PG07's.
+    pub rules: &'static str,
+    pub normalization: &'static str,
     /// Median milliseconds per pass (GPU timestamps; lavapipe's miss compute passes that
     /// write storage buffers, so compare wall times there).
     pub passes_ms: serde_json::Map<String, serde_json::Value>,
@@ -196,6 +202,13 @@ pub struct Ratios {
     pub proxies_2000_over_10_time_ratio_k4_raster: f64,
     pub proxies_2000_over_10_time_ratio_k4_tiled: f64,
     pub proxies_2000_over_10_time_ratio_k4_default: f64,
+    /// The project's default shading (`ShadeParams::default`) over PG07's
+    /// (`ShadeParams::paper`), wall time at `k = 4` (the `settings` sweep), per accumulation,
+    /// on the scene and on the 20-mannequin crowd.
+    pub defaults_over_paper_time_ratio_raster: f64,
+    pub defaults_over_paper_time_ratio_tiled: f64,
+    pub defaults_over_paper_time_ratio_crowd_raster: f64,
+    pub defaults_over_paper_time_ratio_crowd_tiled: f64,
 }
 
 impl Ratios {
@@ -228,6 +241,16 @@ impl Ratios {
             Ok(find("proxies", RATIO_SCALE, method, Some(many))?
                 / find("proxies", RATIO_SCALE, method, Some(few))?)
         };
+        let paper = ShadeParams::paper();
+        let settings_ratio = |sweep: &str, method: &str| -> anyhow::Result<f64> {
+            let time = |rules: &str| {
+                runs.iter()
+                    .find(|r| r.sweep == sweep && r.accumulation == method && r.rules == rules)
+                    .map(|r| r.wall_ms_median)
+                    .with_context(|| format!("no {sweep} run with {rules} rules and {method} accumulation"))
+            };
+            Ok(time(ShadeParams::default().rules.name())? / time(paper.rules.name())?)
+        };
         Ok(Self {
             default_accumulation: default,
             k4_speedup_over_k1_raster: k4_speedup("raster")?,
@@ -239,6 +262,10 @@ impl Ratios {
             proxies_2000_over_10_time_ratio_k4_raster: proxies_ratio("raster")?,
             proxies_2000_over_10_time_ratio_k4_tiled: proxies_ratio("tiled")?,
             proxies_2000_over_10_time_ratio_k4_default: proxies_ratio(default)?,
+            defaults_over_paper_time_ratio_raster: settings_ratio("settings", "raster")?,
+            defaults_over_paper_time_ratio_tiled: settings_ratio("settings", "tiled")?,
+            defaults_over_paper_time_ratio_crowd_raster: settings_ratio("settings_crowd", "raster")?,
+            defaults_over_paper_time_ratio_crowd_tiled: settings_ratio("settings_crowd", "tiled")?,
         })
     }
 }
@@ -339,7 +366,10 @@ pub fn print_table(report: &BenchReport) {
     );
     let q = &report.ratios;
     let (few, many) = RATIO_PROXIES;
-    println!("\nratios of issue 10, wall time, this run (default accumulation: {}):", q.default_accumulation);
+    println!(
+        "\nratios of issues 10 and 11, wall time, this run (default accumulation: {}):",
+        q.default_accumulation
+    );
     let rows = [
         (
             format!("k = {RATIO_SCALE} over k = 1, raster"),
@@ -372,6 +402,26 @@ pub fn print_table(report: &BenchReport) {
             format!("{many} over {few} proxies, default"),
             q.proxies_2000_over_10_time_ratio_k4_default,
             "time ratio, target <= 2x",
+        ),
+        (
+            "defaults over PG07's shading, raster".to_owned(),
+            q.defaults_over_paper_time_ratio_raster,
+            "time ratio",
+        ),
+        (
+            "defaults over PG07's shading, tiled".to_owned(),
+            q.defaults_over_paper_time_ratio_tiled,
+            "time ratio",
+        ),
+        (
+            "the same on the crowd, raster".to_owned(),
+            q.defaults_over_paper_time_ratio_crowd_raster,
+            "time ratio",
+        ),
+        (
+            "the same on the crowd, tiled".to_owned(),
+            q.defaults_over_paper_time_ratio_crowd_tiled,
+            "time ratio, target <= 1.15x (issue 11)",
         ),
     ];
     for (name, value, note) in rows {
