@@ -2,10 +2,14 @@
 # Installs what proxygi needs at run time on Debian 12: Mesa's software Vulkan driver
 # (lavapipe) so wgpu has an adapter without a GPU, and an X server for the window under
 # Xvfb. Nothing is linked at build time (wgpu and winit load these libraries at run time),
-# so no -dev packages are needed. Safe to run repeatedly; needs root for apt-get.
+# so no -dev packages are needed. For the browser tests (scripts/web_test.py): Chromium
+# and, in target/browser-venv, Playwright (which drives Debian's Chromium, no browser
+# download) and Pillow. Safe to run repeatedly; needs root for apt-get.
 set -euo pipefail
+cd "$(dirname "$0")/.."
 
-packages=(mesa-vulkan-drivers libvulkan1 xvfb xauth libxkbcommon-x11-0 libxcursor1 libxrandr2 libxi6 libx11-xcb1)
+packages=(mesa-vulkan-drivers libvulkan1 xvfb xauth libxkbcommon-x11-0 libxcursor1 libxrandr2 libxi6 libx11-xcb1
+  chromium python3-venv)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -41,3 +45,13 @@ for component in rustfmt clippy; do
   echo "installing the $component component" >&2
   rustup component add "$component"
 done
+
+# Playwright and Pillow for the browser tests, pinned, in a virtual environment of their own
+# (Debian's Python refuses `pip install` outside one).
+venv=target/browser-venv
+if ! "$venv/bin/python" -c "import playwright, PIL" >/dev/null 2>&1; then
+  echo "installing Playwright and Pillow into $venv" >&2
+  mkdir -p target
+  /usr/bin/python3 -m venv "$venv"
+  "$venv/bin/pip" install --quiet playwright==1.66.0 pillow==13.0.0
+fi

@@ -38,6 +38,8 @@ pub enum Command {
     Bench(BenchArgs),
     /// Regenerate the paper's evaluation (Fig. 4-9) as PNGs plus report.md.
     Figures(FiguresArgs),
+    /// Compare two PNG images with FLIP; fails above a mean-error tolerance.
+    Compare(CompareArgs),
 }
 
 /// Options of the inspector (no subcommand).
@@ -249,6 +251,20 @@ pub struct FiguresArgs {
     /// Small sizes and sample counts (seconds, for tests).
     #[arg(long)]
     pub quick: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// The image under test (PNG).
+    pub test: PathBuf,
+    /// The reference image (PNG, the same size).
+    pub reference: PathBuf,
+    /// Fail when the mean FLIP error exceeds this.
+    #[arg(long)]
+    pub max_mean_flip: f64,
+    /// Write the per-pixel FLIP error here (grey PNG, white = 1).
+    #[arg(long)]
+    pub error_map: Option<PathBuf>,
 }
 
 #[cfg(test)]

@@ -20,6 +20,7 @@ fn main() -> ExitCode {
         Some(Command::Reference(args)) => commands::reference::run(cli.scene.as_deref(), &args),
         Some(Command::Bench(args)) => commands::bench::run(cli.scene.as_deref(), &args),
         Some(Command::Figures(args)) => commands::figures::run(&args),
+        Some(Command::Compare(args)) => commands::compare::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

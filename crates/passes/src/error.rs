@@ -82,6 +82,7 @@ pub enum RenderError {
 
 /// Runs `work` inside validation and out-of-memory error scopes; an error becomes
 /// [`RenderError::Device`].
+#[cfg(not(target_arch = "wasm32"))]
 pub(crate) fn scoped<T>(
     device: &wgpu::Device,
     during: &'static str,
@@ -97,4 +98,16 @@ pub(crate) fn scoped<T>(
         Some(error) => Err(RenderError::Device { during, message: error.to_string() }),
         None => Ok(value),
     }
+}
+
+/// Runs `work`. On WebGPU an error scope's result arrives asynchronously and the page may
+/// not block for it, so GPU errors reach the device's uncaptured-error handler
+/// ([`crate::gpu::install_error_handler`], or the web page's own) instead of a `Result`.
+#[cfg(target_arch = "wasm32")]
+pub(crate) fn scoped<T>(
+    _device: &wgpu::Device,
+    _during: &'static str,
+    work: impl FnOnce() -> Result<T, RenderError>,
+) -> Result<T, RenderError> {
+    work()
 }

@@ -124,10 +124,15 @@ pub fn install_error_handler(device: &wgpu::Device) {
     }));
 }
 
-/// "llvmpipe (LLVM 15.0.6, 256 bits) on Vulkan".
+/// "llvmpipe (LLVM 15.0.6, 256 bits) on Vulkan"; browsers name no adapter: "an unnamed Cpu
+/// adapter on BrowserWebGpu".
 #[must_use]
 pub fn describe(info: &wgpu::AdapterInfo) -> String {
-    format!("{} on {:?}", info.name, info.backend)
+    if info.name.is_empty() {
+        format!("an unnamed {:?} adapter on {:?}", info.device_type, info.backend)
+    } else {
+        format!("{} on {:?}", info.name, info.backend)
+    }
 }
 
 /// A colour attachment of `view` that clears to zero and keeps what the pass writes.

@@ -1,5 +1,5 @@
 //! Copying textures and buffers back to the CPU (blocking): for headless output, tests and
-//! the inspector's pixel probe.
+//! the inspector's pixel probe; [`TextureCopy`] also for reads that must not block.
 
 use glam::{Vec3, Vec4};
 
@@ -38,6 +38,75 @@ fn finish_and_map(
     Ok(bytes)
 }
 
+/// A copy of mip 0 of a 2D texture into a mappable buffer, encoded but not yet read: the
+/// blocking [`read_texture_bytes`] waits for it; the web build, which may not block, maps
+/// [`Self::buffer`] itself and calls [`Self::unpack`] once the mapping arrives.
+#[derive(Debug)]
+pub struct TextureCopy {
+    /// The staging buffer (`MAP_READ`), rows padded to 256 bytes.
+    pub buffer: wgpu::Buffer,
+    row: u32,
+    padded: u32,
+    height: u32,
+}
+
+impl TextureCopy {
+    /// Encodes the copy of `texture` into `encoder`.
+    ///
+    /// # Errors
+    /// [`RenderError::Readback`] when the format has no plain texel size.
+    pub fn encode(
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        texture: &wgpu::Texture,
+        what: &'static str,
+    ) -> Result<Self, RenderError> {
+        let texel = texture.format().block_copy_size(None).ok_or(RenderError::Readback {
+            what,
+            message: format!("format {:?} cannot be copied as a whole", texture.format()),
+        })?;
+        let (width, height) = (texture.width(), texture.height());
+        let row = width * texel;
+        let padded = row.div_ceil(ROW_ALIGN) * ROW_ALIGN;
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback::staging"),
+            size: u64::from(padded) * u64::from(height),
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(padded),
+                    rows_per_image: Some(height),
+                },
+            },
+            wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+        );
+        Ok(Self { buffer, row, padded, height })
+    }
+
+    /// The texels, tightly packed row-major (row 0 at the top), from the mapped buffer's
+    /// bytes.
+    #[must_use]
+    pub fn unpack(&self, mapped: &[u8]) -> Vec<u8> {
+        let mut tight = Vec::with_capacity(self.row as usize * self.height as usize);
+        for y in 0..self.height as usize {
+            let start = y * self.padded as usize;
+            tight.extend_from_slice(&mapped[start..start + self.row as usize]);
+        }
+        tight
+    }
+}
+
 /// The texels of mip 0 of a 2D `texture`, tightly packed row-major (row 0 at the top).
 ///
 /// # Errors
@@ -48,45 +117,11 @@ pub fn read_texture_bytes(
     texture: &wgpu::Texture,
     what: &'static str,
 ) -> Result<Vec<u8>, RenderError> {
-    let texel = texture.format().block_copy_size(None).ok_or(RenderError::Readback {
-        what,
-        message: format!("format {:?} cannot be copied as a whole", texture.format()),
-    })?;
-    let (width, height) = (texture.width(), texture.height());
-    let row = width * texel;
-    let padded = row.div_ceil(ROW_ALIGN) * ROW_ALIGN;
-    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("readback::staging"),
-        size: u64::from(padded) * u64::from(height),
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
     let mut encoder =
         device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback::encoder") });
-    encoder.copy_texture_to_buffer(
-        wgpu::TexelCopyTextureInfo {
-            texture,
-            mip_level: 0,
-            origin: wgpu::Origin3d::ZERO,
-            aspect: wgpu::TextureAspect::All,
-        },
-        wgpu::TexelCopyBufferInfo {
-            buffer: &buffer,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(padded),
-                rows_per_image: Some(height),
-            },
-        },
-        wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
-    );
-    let bytes = finish_and_map(device, queue, encoder, &buffer, what)?;
-    let mut tight = Vec::with_capacity(row as usize * height as usize);
-    for y in 0..height as usize {
-        let start = y * padded as usize;
-        tight.extend_from_slice(&bytes[start..start + row as usize]);
-    }
-    Ok(tight)
+    let copy = TextureCopy::encode(device, &mut encoder, texture, what)?;
+    let bytes = finish_and_map(device, queue, encoder, &copy.buffer, what)?;
+    Ok(copy.unpack(&bytes))
 }
 
 /// An `Rgba32Float` texture as `Vec4`s.

@@ -22,7 +22,6 @@
 //! once, in [`Renderer::new`].
 
 use std::sync::OnceLock;
-use std::time::Instant;
 
 use glam::{DMat3, UVec2, Vec3};
 use proxygi_core::rotation::ShRotation;
@@ -30,6 +29,7 @@ use proxygi_core::shader::Lighting;
 use proxygi_core::shading_tables::ShadingTables;
 use proxygi_scene::layers::FrameLayers;
 use proxygi_scene::{Camera, Scene, ScenePose};
+use web_time::Instant;
 
 use crate::accumulate::{AccumulationFrame, ProxyAccumulation, Upsample};
 use crate::buffers::{BufferKind, NamedBuffer};

@@ -19,6 +19,7 @@ pub mod gltf_loader;
 pub mod layers;
 pub mod limits;
 pub mod mannequin;
+pub mod memory_files;
 pub mod mesh_util;
 pub mod model;
 pub mod obj_loader;

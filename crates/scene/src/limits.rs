@@ -36,8 +36,13 @@ pub(crate) fn check_image_size(path: &Path, width: u64, height: u64) -> Result<(
     Ok(())
 }
 
-/// Reads a whole file after checking its size against [`MAX_BYTES`].
+/// Reads a whole file after checking its size against [`MAX_BYTES`]; a file held in
+/// [`crate::memory_files`] is read from there.
 pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>, SceneError> {
+    if let Some(bytes) = crate::memory_files::get(path) {
+        check_size(path, "file size", bytes.len() as u64, MAX_BYTES)?;
+        return Ok(bytes.to_vec());
+    }
     let meta = fs::metadata(path).map_err(|e| SceneError::io(path, e))?;
     check_size(path, "file size", meta.len(), MAX_BYTES)?;
     fs::read(path).map_err(|e| SceneError::io(path, e))
@@ -51,10 +56,11 @@ pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>, SceneError> {
 /// panic's message and location end up in the error instead, which the caller prints as one
 /// line. The hook is wrapped once per process and the quiet region is per thread, so panics
 /// elsewhere (other threads, other tests running in parallel) are reported as before.
-/// Panics on worker threads a decoder spawns are not quiet.
+/// Panics on worker threads a decoder spawns are not quiet. Where panics abort (the web
+/// build) nothing is caught, and the hook reports the panic as usual.
 pub fn catch_panics<T>(path: &Path, decode: impl FnOnce() -> Result<T, SceneError>) -> Result<T, SceneError> {
     install_quiet_hook();
-    let outer = QUIET.with(|q| q.replace(true));
+    let outer = QUIET.with(|q| q.replace(cfg!(panic = "unwind")));
     let result = panic::catch_unwind(AssertUnwindSafe(decode));
     QUIET.with(|q| q.set(outer));
     match result {

@@ -2,6 +2,7 @@
 //! the error chain once.
 
 pub mod bench;
+pub mod compare;
 pub mod figures;
 pub mod inspect;
 pub mod reference;

@@ -3,17 +3,23 @@
 //! `readback`, the glyph in `glyph`, exports in `export`), then carries out what they ask.
 
 use std::path::PathBuf;
+#[cfg(not(target_arch = "wasm32"))]
 use std::sync::{Arc, Mutex};
-use std::time::Instant;
 
 use eframe::egui_wgpu::RenderState;
 use proxygi_passes::renderer::RenderSettings;
 use proxygi_scene::{Scene, ScenePose};
+use web_time::Instant;
 
 use super::buffer_browser::{browser_ui, HoverReadout};
 use super::errors::ErrorLog;
+#[cfg(not(target_arch = "wasm32"))]
 use super::export::ExportPanel;
-use super::files::{dropped_files, FileBrowser, FileKind};
+#[cfg(not(target_arch = "wasm32"))]
+use super::file_browser::FileBrowser as FileChooser;
+#[cfg(target_arch = "wasm32")]
+use super::file_picker::FilePicker as FileChooser;
+use super::files::FileKind;
 use super::frame::{FrameRequest, Frames};
 use super::glyph::GlyphPanel;
 use super::navigation::navigate;
@@ -22,10 +28,12 @@ use super::overlay::{pick_sphere, Projector};
 use super::parameters::parameters_ui;
 use super::readback::Readouts;
 use super::scene_panel::{scene_ui, SceneState, StartupScene};
+#[cfg(not(target_arch = "wasm32"))]
 use super::screenshot::AutomatedRun;
 use super::settings::{CompareMode, InspectorSettings, SceneSource};
 use super::timings::TimingHistory;
 use super::viewport::{paint_image, paint_overlays, split_ui, OverlayRequest};
+#[cfg(not(target_arch = "wasm32"))]
 use super::InspectorOptions;
 
 /// Seconds the spheres of influence stay drawn after their `eta` changed.
@@ -41,14 +49,17 @@ pub struct InspectorApp {
     frames: Frames,
     readouts: Readouts,
     glyph: GlyphPanel,
+    /// File exports (native: the browser has no file system).
+    #[cfg(not(target_arch = "wasm32"))]
     export: ExportPanel,
-    files: FileBrowser,
+    files: FileChooser,
     errors: ErrorLog,
     timings: TimingHistory,
     selected_proxy: Option<usize>,
     shadow_flash_until: f64,
     indirect_flash_until: f64,
     last_frame: Option<Instant>,
+    #[cfg(not(target_arch = "wasm32"))]
     automated: Option<AutomatedRun>,
     /// Where the viewport was drawn last frame, points.
     viewport_rect: Option<egui::Rect>,
@@ -64,12 +75,33 @@ impl InspectorApp {
     ///
     /// # Errors
     /// When the renderer cannot be built on this device.
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn new(
         gpu: RenderState,
         storage: Option<&dyn eframe::Storage>,
         options: &InspectorOptions,
         startup: StartupScene,
         outcome: Arc<Mutex<Option<anyhow::Result<()>>>>,
+    ) -> anyhow::Result<Self> {
+        let mut app = Self::build(gpu, storage, startup)?;
+        app.automated = AutomatedRun::new(options, outcome);
+        Ok(app)
+    }
+
+    /// Builds the inspector in a browser (crates/web): the scene the settings in `storage`
+    /// name, else the default scene.
+    ///
+    /// # Errors
+    /// When the renderer cannot be built on this device.
+    #[cfg(target_arch = "wasm32")]
+    pub fn in_browser(gpu: RenderState, storage: Option<&dyn eframe::Storage>) -> anyhow::Result<Self> {
+        Self::build(gpu, storage, None)
+    }
+
+    fn build(
+        gpu: RenderState,
+        storage: Option<&dyn eframe::Storage>,
+        startup: StartupScene,
     ) -> anyhow::Result<Self> {
         proxygi_passes::gpu::install_error_handler(&gpu.device);
         let mut errors = ErrorLog::default();
@@ -85,15 +117,17 @@ impl InspectorApp {
             frames,
             readouts: Readouts::default(),
             glyph: GlyphPanel::default(),
+            #[cfg(not(target_arch = "wasm32"))]
             export: ExportPanel::default(),
-            files: FileBrowser::default(),
+            files: FileChooser::default(),
             errors,
             timings: TimingHistory::default(),
             selected_proxy: None,
             shadow_flash_until: 0.0,
             indirect_flash_until: 0.0,
             last_frame: None,
-            automated: AutomatedRun::new(options, outcome),
+            #[cfg(not(target_arch = "wasm32"))]
+            automated: None,
             viewport_rect: None,
         })
     }
@@ -190,14 +224,15 @@ impl InspectorApp {
         egui::CentralPanel::default().show(ui, |ui| self.viewport_ui(ui, now));
 
         self.timings.push(now, frame_ms, &self.frames.renderer().timings());
+        #[cfg(not(target_arch = "wasm32"))]
         self.export.poll(&mut self.errors);
+        #[cfg(not(target_arch = "wasm32"))]
         if let Some(run) = &mut self.automated {
             run.step(&ctx);
         }
         // Keep drawing while something moves or a read-back is on its way; otherwise egui
         // repaints on input.
-        let busy =
-            self.readouts.busy() || self.glyph.busy() || self.export.busy() || self.automated.is_some();
+        let busy = self.readouts.busy() || self.glyph.busy() || self.exporting() || self.is_automated();
         let flashing = now < self.shadow_flash_until.max(self.indirect_flash_until);
         if self.settings.playing || self.settings.view.auto_range || busy || flashing {
             ctx.request_repaint();
@@ -264,6 +299,7 @@ impl InspectorApp {
             );
             ui.add(egui::Slider::new(&mut self.settings.divider, 0.0..=1.0).text("divider"));
         });
+        #[cfg(not(target_arch = "wasm32"))]
         egui::CollapsingHeader::new("Export").default_open(false).show(ui, |ui| {
             self.export.ui(ui);
         });
@@ -321,6 +357,7 @@ impl InspectorApp {
             capture: self.needs_capture() || response.hover_pos().is_some(),
         };
         let ids = self.frames.show(&self.gpu, &request, &mut self.errors);
+        #[cfg(not(target_arch = "wasm32"))]
         self.export.save_exr(&self.gpu.device, &self.gpu.queue, self.frames.renderer(), &mut self.errors);
         let painter = ui.painter_at(rect);
         painter.rect_filled(rect, 0.0, egui::Color32::BLACK);
@@ -381,7 +418,43 @@ impl InspectorApp {
     fn needs_capture(&self) -> bool {
         self.settings.view.buffer.as_deref().is_some_and(|name| name != FINAL_BUFFER)
             || self.glyph.picked()
-            || self.export.wants_capture()
+            || self.export_wants_capture()
+    }
+
+    /// Whether this is an automated run (`--screenshot`, `--quit-after-frames`).
+    #[cfg(not(target_arch = "wasm32"))]
+    fn is_automated(&self) -> bool {
+        self.automated.is_some()
+    }
+
+    /// Whether a screenshot is on its way.
+    #[cfg(not(target_arch = "wasm32"))]
+    fn exporting(&self) -> bool {
+        self.export.busy()
+    }
+
+    /// Whether an EXR waits for a captured frame.
+    #[cfg(not(target_arch = "wasm32"))]
+    fn export_wants_capture(&self) -> bool {
+        self.export.wants_capture()
+    }
+
+    /// The browser has no automated runs.
+    #[cfg(target_arch = "wasm32")]
+    fn is_automated(&self) -> bool {
+        false
+    }
+
+    /// The browser has no exports.
+    #[cfg(target_arch = "wasm32")]
+    fn exporting(&self) -> bool {
+        false
+    }
+
+    /// The browser has no exports.
+    #[cfg(target_arch = "wasm32")]
+    fn export_wants_capture(&self) -> bool {
+        false
     }
 
     fn poll_readbacks(&mut self, ctx: &egui::Context) {
@@ -392,17 +465,7 @@ impl InspectorApp {
     }
 
     fn handle_files(&mut self, ctx: &egui::Context) {
-        for (kind, path) in dropped_files(ctx) {
-            match kind {
-                Some(kind) => self.open_file(kind, path),
-                None => self.errors.report_message(
-                    "Opening the dropped file",
-                    Some(path),
-                    "unknown file type (expected .json, .gltf, .glb, .obj, .exr or .hdr)",
-                ),
-            }
-        }
-        if let Some((kind, path)) = self.files.window_ui(ctx) {
+        for (kind, path) in self.files.chosen(ctx, &mut self.errors) {
             self.open_file(kind, path);
         }
     }
@@ -471,7 +534,7 @@ impl eframe::App for InspectorApp {
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
-        if self.automated.is_none() {
+        if !self.is_automated() {
             self.settings.save(storage);
         }
     }

@@ -1,11 +1,12 @@
-//! Choosing files without a system dialog: a small in-window file browser (a path field
-//! plus the folder's entries, filtered by extension) and drag-and-drop onto the window.
-//!
-//! A native dialog (`rfd`) needs GTK development packages or a desktop portal, neither of
-//! which exists on the headless machines this project runs on, so the inspector keeps its
-//! own.
+//! The files the inspector opens, by kind. Natively they are chosen in a small in-window
+//! file browser or dropped on the window (`file_browser`); in a browser, which has no file
+//! system, with the page's file picker or dropped on the page, and read into memory
+//! (`file_picker`). Both hand the inspector a path to open and its kind.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
+
+/// What the inspector says about a dropped file it does not open.
+pub(crate) const UNKNOWN_TYPE: &str = "unknown file type (expected .json, .gltf, .glb, .obj, .exr or .hdr)";
 
 /// What a chosen file is for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -32,138 +33,6 @@ impl FileKind {
         let ext = path.extension()?.to_str()?.to_ascii_lowercase();
         [Self::Scene, Self::Environment].into_iter().find(|k| k.extensions().contains(&ext.as_str()))
     }
-
-    fn title(self) -> &'static str {
-        match self {
-            Self::Scene => "Open scene (scene .json, glTF, OBJ)",
-            Self::Environment => "Open environment (EXR, HDR)",
-        }
-    }
-}
-
-/// The in-window file browser.
-#[derive(Debug)]
-pub struct FileBrowser {
-    kind: Option<FileKind>,
-    folder: PathBuf,
-    path_text: String,
-    entries: Vec<(PathBuf, bool)>,
-    listing_error: Option<String>,
-}
-
-impl Default for FileBrowser {
-    fn default() -> Self {
-        let folder = std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."));
-        Self {
-            kind: None,
-            path_text: folder.display().to_string(),
-            folder,
-            entries: Vec::new(),
-            listing_error: None,
-        }
-    }
-}
-
-impl FileBrowser {
-    /// Opens the browser for `kind`.
-    pub fn open(&mut self, kind: FileKind) {
-        self.kind = Some(kind);
-        self.refresh();
-    }
-
-    /// Whether the browser window is showing.
-    #[must_use]
-    pub fn is_open(&self) -> bool {
-        self.kind.is_some()
-    }
-
-    fn navigate(&mut self, folder: PathBuf) {
-        self.path_text = folder.display().to_string();
-        self.folder = folder;
-        self.refresh();
-    }
-
-    fn refresh(&mut self) {
-        let Some(kind) = self.kind else { return };
-        self.entries.clear();
-        self.listing_error = None;
-        match std::fs::read_dir(&self.folder) {
-            Ok(read) => {
-                for entry in read.filter_map(Result::ok) {
-                    let path = entry.path();
-                    let is_dir = path.is_dir();
-                    if is_dir || FileKind::of_path(&path) == Some(kind) {
-                        self.entries.push((path, is_dir));
-                    }
-                }
-                self.entries.sort_by(|a, b| b.1.cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
-            }
-            Err(e) => self.listing_error = Some(format!("{}: {e}", self.folder.display())),
-        }
-    }
-
-    /// Shows the window while open; returns the chosen file and its kind.
-    pub fn window_ui(&mut self, ctx: &egui::Context) -> Option<(FileKind, PathBuf)> {
-        let kind = self.kind?;
-        let mut open = true;
-        let mut chosen = None;
-        let mut go_to = None;
-        egui::Window::new(kind.title()).open(&mut open).default_width(460.0).show(ctx, |ui| {
-            ui.horizontal(|ui| {
-                if ui.button("Up").clicked() {
-                    go_to = self.folder.parent().map(Path::to_path_buf);
-                }
-                let field = ui.add(egui::TextEdit::singleline(&mut self.path_text).desired_width(320.0));
-                let submitted = field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
-                if ui.button("Open").clicked() || submitted {
-                    let typed = PathBuf::from(self.path_text.trim());
-                    if typed.is_dir() {
-                        go_to = Some(typed);
-                    } else {
-                        chosen = Some(typed);
-                    }
-                }
-            });
-            if let Some(error) = &self.listing_error {
-                ui.colored_label(ui.visuals().error_fg_color, error);
-            }
-            egui::ScrollArea::vertical().max_height(320.0).show(ui, |ui| {
-                for (path, is_dir) in &self.entries {
-                    let name =
-                        path.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
-                    let label = if *is_dir { format!("{name}/") } else { name };
-                    if ui.selectable_label(false, label).clicked() {
-                        if *is_dir {
-                            go_to = Some(path.clone());
-                        } else {
-                            chosen = Some(path.clone());
-                        }
-                    }
-                }
-            });
-        });
-        if let Some(folder) = go_to {
-            self.navigate(folder);
-        }
-        if !open || chosen.is_some() {
-            self.kind = None;
-        }
-        chosen.map(|path| (kind, path))
-    }
-}
-
-/// Files dropped on the window this frame, with the kind their extension suggests
-/// (`None` for extensions the inspector does not open).
-#[must_use]
-pub fn dropped_files(ctx: &egui::Context) -> Vec<(Option<FileKind>, PathBuf)> {
-    ctx.input(|i| {
-        i.raw
-            .dropped_files
-            .iter()
-            .map(|f| f.path().to_path_buf())
-            .map(|p| (FileKind::of_path(&p), p))
-            .collect()
-    })
 }
 
 #[cfg(test)]

@@ -5,14 +5,20 @@
 //! [`run`] opens the window (eframe with the wgpu renderer, the device created with
 //! `proxygi_passes::gpu`'s features and limits so egui and the passes share it).
 //! [`InspectorApp`] is the whole UI; it draws into any `egui::Ui` given the wgpu render
-//! state, so the kittest harness drives it without a window.
+//! state, so the kittest harness drives it without a window, and the web build
+//! (`crates/web`) runs it in eframe's web runner.
 
 pub mod app;
 pub mod buffer_browser;
 pub mod colormap;
 pub mod device;
 pub mod errors;
+#[cfg(not(target_arch = "wasm32"))]
 pub mod export;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod file_browser;
+#[cfg(target_arch = "wasm32")]
+pub mod file_picker;
 pub mod files;
 pub mod frame;
 pub mod glyph;
@@ -22,6 +28,7 @@ pub mod overlay;
 pub mod parameters;
 pub mod readback;
 pub mod scene_panel;
+#[cfg(not(target_arch = "wasm32"))]
 pub mod screenshot;
 pub mod settings;
 pub mod texel_format;
@@ -30,8 +37,10 @@ pub mod viewport;
 pub mod visualize;
 
 use std::path::PathBuf;
+#[cfg(not(target_arch = "wasm32"))]
 use std::sync::{Arc, Mutex};
 
+#[cfg(not(target_arch = "wasm32"))]
 use anyhow::{anyhow, Context as _};
 
 pub use app::InspectorApp;
@@ -62,6 +71,7 @@ impl InspectorOptions {
 /// # Errors
 /// When no suitable GPU exists, the window cannot be created, the scene given for an
 /// automated run cannot be loaded, or the screenshot cannot be written.
+#[cfg(not(target_arch = "wasm32"))]
 pub fn run(options: InspectorOptions) -> anyhow::Result<()> {
     let outcome: Arc<Mutex<Option<anyhow::Result<()>>>> = Arc::new(Mutex::new(None));
     let startup_scene = scene_panel::startup_scene(&options)?;

@@ -1,0 +1,99 @@
+"""The web build in a real browser: headless Chromium (Dawn's WebGPU on SwiftShader),
+driven by Playwright. Run by scripts/test.sh after scripts/web.sh built target/web/.
+
+1. The inspector: waits until the page has drawn at least 3 frames (`<body data-frames>`)
+   with no `data-error`, saves a screenshot and fails if it is blank (one colour).
+2. `?render=WxH`: waits for the page's offscreen render of the default scene
+   (`data-render`, a PNG data URL) and saves it, for `proxygi compare` against lavapipe.
+
+Usage: web_test.py SITE_DIR SCREENSHOT RENDER_PNG WIDTHxHEIGHT
+"""
+
+import base64
+import functools
+import http.server
+import sys
+import threading
+
+from PIL import Image
+from playwright.sync_api import sync_playwright
+
+# WebGPU on Linux is behind flags; SwiftShader needs no GPU (and no GPU sandbox). The
+# compositor must run on Vulkan too (ANGLE on Vulkan, Vulkan on SwiftShader): with its
+# default GL, Chromium 156 cannot share the WebGPU canvas's images with it, and the GPU
+# process dies on the first presented frame ("A valid external Instance reference no
+# longer exists").
+FLAGS = [
+    "--no-sandbox",
+    "--disable-gpu-sandbox",
+    "--enable-unsafe-webgpu",
+    "--enable-features=Vulkan",
+    "--use-angle=vulkan",
+    "--use-vulkan=swiftshader",
+]
+VIEWPORT = {"width": 1600, "height": 1000}
+TIMEOUT_MS = 240_000
+
+
+class QuietHandler(http.server.SimpleHTTPRequestHandler):
+    def log_message(self, *args):
+        pass
+
+
+def serve(site):
+    handler = functools.partial(QuietHandler, directory=site)
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    return server
+
+
+def load(browser, url, condition):
+    """Opens `url`, waits for `condition` or `data-error`; returns the page. Fails with
+    the page's error and the console's last lines."""
+    page = browser.new_page(viewport=VIEWPORT)
+    console = []
+    page.on("console", lambda m: console.append(f"{m.type}: {m.text}"))
+    page.on("pageerror", lambda e: console.append(f"pageerror: {e}"))
+    page.goto(url)
+    try:
+        page.wait_for_function(f"document.body.dataset.error !== undefined || ({condition})", timeout=TIMEOUT_MS)
+    except Exception as err:  # Playwright's TimeoutError
+        sys.exit(f"{url}: timed out waiting for {condition}: {err}\n" + "\n".join(console[-20:]))
+    error = page.evaluate("document.body.dataset.error")
+    if error is not None:
+        sys.exit(f"{url}: the page reports an error: {error}\n" + "\n".join(console[-20:]))
+    return page
+
+
+def main():
+    site, screenshot, render_png, size = sys.argv[1:5]
+    server = serve(site)
+    base = f"http://127.0.0.1:{server.server_address[1]}/"
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path="/usr/bin/chromium", headless=True, args=FLAGS)
+        try:
+            page = load(browser, base, "Number(document.body.dataset.frames) >= 3")
+            page.screenshot(path=screenshot)
+            frames = page.evaluate("document.body.dataset.frames")
+            colours = Image.open(screenshot).convert("RGB").getcolors(maxcolors=1 << 24)
+            if colours is None or len(colours) < 2:
+                sys.exit(f"{screenshot} is blank (one colour)")
+            print(f"web: {frames} frames drawn, {len(colours)} colours in {screenshot}")
+            page.close()
+
+            page = load(browser, f"{base}?render={size}", "document.body.dataset.render !== undefined")
+            data = page.evaluate("document.body.dataset.render")
+            ms = page.evaluate("document.body.dataset.renderMs")
+            prefix = "data:image/png;base64,"
+            if not data.startswith(prefix):
+                sys.exit(f"data-render is not a PNG data URL: {data[:40]}...")
+            with open(render_png, "wb") as f:
+                f.write(base64.b64decode(data[len(prefix):]))
+            print(f"web: rendered {size} offscreen in {ms} ms per frame (median) to {render_png}")
+        finally:
+            browser.close()
+            server.shutdown()
+
+
+if __name__ == "__main__":
+    main()
