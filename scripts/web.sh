@@ -18,10 +18,12 @@ fi
 version=$(awk '$0 == "name = \"wasm-bindgen\"" { getline; gsub(/version = |"/, ""); print; exit }' Cargo.lock)
 if [ "$(wasm-bindgen --version 2>/dev/null | cut -d' ' -f2)" != "$version" ]; then
   echo "installing wasm-bindgen-cli $version" >&2
-  # With its own lock file first; a registry mirror that lacks one of the versions locked
-  # there (seen: webpki-roots) gets a fresh resolution instead.
-  cargo install wasm-bindgen-cli --version "$version" --locked \
-    || cargo install wasm-bindgen-cli --version "$version"
+  # Only the `wasm-bindgen` binary, without TLS (its test runner downloads; ours is
+  # Playwright): 3 minutes to build instead of 6. With its own lock file first; a registry
+  # mirror that lacks one of the versions locked there (seen: webpki-roots) gets a fresh
+  # resolution instead.
+  install=(cargo install wasm-bindgen-cli --version "$version" --no-default-features --bin wasm-bindgen)
+  "${install[@]}" --locked || "${install[@]}"
 fi
 
 cargo build --release --locked --target wasm32-unknown-unknown -p proxygi-web

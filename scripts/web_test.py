@@ -3,7 +3,11 @@ driven by Playwright. Run by scripts/test.sh after scripts/web.sh built target/w
 
 1. The inspector: waits until the page has drawn at least 3 frames (`<body data-frames>`)
    with no `data-error`, saves a screenshot and fails if it is blank (one colour).
-2. `?render=WxH`: waits for the page's offscreen render of the default scene
+2. Files: drops a scene file together with the model and the environment it names on the
+   canvas (as a person drags them from a file manager) and waits until the inspector shows
+   that scene (`data-scene`); then drops an EXR environment (`data-environment`). Neither
+   may put a problem in the inspector's error banner (`data-problems`).
+3. `?render=WxH`: waits for the page's offscreen render of the default scene
    (`data-render`, a PNG data URL) and saves it, for `proxygi compare` against lavapipe.
 
 Usage: web_test.py SITE_DIR SCREENSHOT RENDER_PNG WIDTHxHEIGHT
@@ -12,6 +16,7 @@ Usage: web_test.py SITE_DIR SCREENSHOT RENDER_PNG WIDTHxHEIGHT
 import base64
 import functools
 import http.server
+import os
 import sys
 import threading
 
@@ -33,6 +38,22 @@ FLAGS = [
 ]
 VIEWPORT = {"width": 1600, "height": 1000}
 TIMEOUT_MS = 240_000
+# The scene of check 2: assets/scenes/fox.json names ../models/Fox.glb and
+# ../skies/spiaggia_di_mondello_1k.hdr; dropped files are found by their names.
+DROPPED_SCENE = "fox"
+DROPPED_FILES = ["assets/scenes/fox.json", "assets/models/Fox.glb", "assets/skies/spiaggia_di_mondello_1k.hdr"]
+# Then an environment on its own: a DWAB-compressed EXR (exr's decoder, single-threaded).
+DROPPED_ENVIRONMENT = "assets/skies/courtyard.exr"
+# Builds a DataTransfer of the files (name, base64) and drops it on the canvas.
+DROP_JS = """(files) => {
+    const transfer = new DataTransfer();
+    for (const [name, data] of files) {
+        const bytes = Uint8Array.from(atob(data), (c) => c.charCodeAt(0));
+        transfer.items.add(new File([bytes], name));
+    }
+    const canvas = document.getElementById("proxygi_canvas");
+    canvas.dispatchEvent(new DragEvent("drop", { dataTransfer: transfer, bubbles: true, cancelable: true }));
+}"""
 
 
 class QuietHandler(http.server.SimpleHTTPRequestHandler):
@@ -51,18 +72,24 @@ def load(browser, url, condition):
     """Opens `url`, waits for `condition` or `data-error`; returns the page. Fails with
     the page's error and the console's last lines."""
     page = browser.new_page(viewport=VIEWPORT)
-    console = []
-    page.on("console", lambda m: console.append(f"{m.type}: {m.text}"))
-    page.on("pageerror", lambda e: console.append(f"pageerror: {e}"))
+    page.console = []
+    page.on("console", lambda m: page.console.append(f"{m.type}: {m.text}"))
+    page.on("pageerror", lambda e: page.console.append(f"pageerror: {e}"))
     page.goto(url)
-    try:
-        page.wait_for_function(f"document.body.dataset.error !== undefined || ({condition})", timeout=TIMEOUT_MS)
-    except Exception as err:  # Playwright's TimeoutError
-        sys.exit(f"{url}: timed out waiting for {condition}: {err}\n" + "\n".join(console[-20:]))
-    error = page.evaluate("document.body.dataset.error")
-    if error is not None:
-        sys.exit(f"{url}: the page reports an error: {error}\n" + "\n".join(console[-20:]))
+    wait(page, condition)
     return page
+
+
+def wait(page, condition):
+    """Waits for `condition` or `data-error` on `page`; fails on an error or a timeout."""
+    failed = "document.body.dataset.error !== undefined || Number(document.body.dataset.problems) > 0"
+    try:
+        page.wait_for_function(f"{failed} || ({condition})", timeout=TIMEOUT_MS)
+    except Exception as err:  # Playwright's TimeoutError
+        sys.exit(f"{page.url}: timed out waiting for {condition}: {err}\n" + "\n".join(page.console[-20:]))
+    error = page.evaluate("document.body.dataset.error || document.body.dataset.problem")
+    if error is not None:
+        sys.exit(f"{page.url}: the page reports an error: {error}\n" + "\n".join(page.console[-20:]))
 
 
 def main():
@@ -79,6 +106,23 @@ def main():
             if colours is None or len(colours) < 2:
                 sys.exit(f"{screenshot} is blank (one colour)")
             print(f"web: {frames} frames drawn, {len(colours)} colours in {screenshot}")
+
+            files = []
+            for path in DROPPED_FILES:
+                with open(path, "rb") as f:
+                    files.append([os.path.basename(path), base64.b64encode(f.read()).decode()])
+            page.evaluate(DROP_JS, files)
+            drawn = int(frames) + 2
+            condition = f"document.body.dataset.scene === '{DROPPED_SCENE}'"
+            wait(page, f"{condition} && Number(document.body.dataset.frames) >= {drawn}")
+            with open(DROPPED_ENVIRONMENT, "rb") as f:
+                environment = os.path.basename(DROPPED_ENVIRONMENT)
+                page.evaluate(DROP_JS, [[environment, base64.b64encode(f.read()).decode()]])
+            wait(page, f"document.body.dataset.environment === '{environment}'")
+            dropped_shot = screenshot.removesuffix(".png") + "-dropped.png"
+            page.screenshot(path=dropped_shot)
+            names = ", ".join(name for name, _ in files)
+            print(f"web: dropped {names}, then {environment}: the inspector shows both ({dropped_shot})")
             page.close()
 
             page = load(browser, f"{base}?render={size}", "document.body.dataset.render !== undefined")

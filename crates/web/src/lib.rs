@@ -2,9 +2,10 @@
 //! eframe's web runner on the browser's WebGPU (`scripts/web.sh` builds the static site).
 //!
 //! Before the runner starts, [`requirements::device`] asks the browser for an adapter,
-//! names whatever WebGPU, feature or limit is missing, and creates the device; the [`page`] shows every failure
-//! (a missing requirement, a GPU error, a panic) as a message and in `<body data-error>`,
-//! and counts the frames drawn in `<body data-frames>`. With `?render=WxH` the page also
+//! names whatever WebGPU, feature or limit is missing, and creates the device. The
+//! [`page`] shows every failure (a missing requirement, a GPU error, a lost device, a
+//! panic) as a message and in `<body data-error>`, and keeps `<body data-frames>` (frames
+//! drawn) and what the inspector shows (`WebApp::report_state`) up to date. With `?render=WxH` the page first
 //! renders the default scene's final image offscreen at that size ([`offscreen`]), for the
 //! tests' comparison with the native build on another WebGPU implementation.
 //!
@@ -86,6 +87,30 @@ impl WebApp {
     }
 }
 
+impl WebApp {
+    /// What the inspector shows, on `<body>` for scripts and tests: `data-scene` (the scene's
+    /// name), `data-environment` (the environment file's name, empty for the scene's own
+    /// lighting) and `data-problems` (the number of problems in the error banner, with the
+    /// latest in `data-problem`).
+    fn report_state(&self) {
+        page::set_data("scene", &self.inspector.scene().name);
+        let environment = self.inspector.environment_file().and_then(|p| p.file_name());
+        page::set_data(
+            "environment",
+            &environment.map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
+        );
+        let problems = self.inspector.errors().problems();
+        page::set_data("problems", &problems.len().to_string());
+        match problems.last() {
+            Some(p) => {
+                let path = p.path.as_ref().map_or_else(String::new, |path| format!(" {}", path.display()));
+                page::set_data("problem", &format!("{}{path}: {}", p.action, p.message));
+            }
+            None => page::remove_data("problem"),
+        }
+    }
+}
+
 impl eframe::App for WebApp {
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         let (device, queue) = (&self.gpu.device, &self.gpu.queue);
@@ -99,6 +124,7 @@ impl eframe::App for WebApp {
         }
         self.frames += 1;
         page::set_frames(self.frames);
+        self.report_state();
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {

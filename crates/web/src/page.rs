@@ -49,6 +49,13 @@ pub fn set_data(name: &str, value: &str) {
     }
 }
 
+/// Removes `<body data-NAME>`.
+pub fn remove_data(name: &str) {
+    if let Some(body) = body() {
+        let _ = body.remove_attribute(&format!("data-{name}"));
+    }
+}
+
 /// Shows `message` over the page, in `data-error` and on the console. The first error
 /// stays in `data-error`; later ones are added to the message.
 pub fn error(message: &str) {

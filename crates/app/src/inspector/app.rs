@@ -198,6 +198,12 @@ impl InspectorApp {
         &self.shown.scene
     }
 
+    /// The environment file lighting the scene instead of its own lighting.
+    #[must_use]
+    pub fn environment_file(&self) -> Option<&std::path::Path> {
+        self.shown.environment_file.as_deref()
+    }
+
     /// Draws one frame of the whole inspector into `ui`.
     pub fn frame_ui(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();

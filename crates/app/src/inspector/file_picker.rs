@@ -46,7 +46,8 @@ impl FilePicker {
         let arrived = Rc::clone(&self.arrived);
         let ctx = self.ctx.clone();
         let picked = input.clone();
-        let on_change = Closure::once(move || {
+        // Called once, after which wasm-bindgen frees it (a cancelled pick keeps it).
+        let on_change = Closure::once_into_js(move || {
             let files = picked.files().map_or_else(Vec::new, |list| {
                 (0..list.length()).filter_map(|i| list.get(i)).collect::<Vec<web_sys::File>>()
             });
@@ -58,10 +59,7 @@ impl FilePicker {
                 deliver(&arrived, ctx.as_ref(), Some(kind), reads);
             });
         });
-        input.set_onchange(Some(on_change.as_ref().unchecked_ref()));
-        // The input and its handler live as long as the page does not collect them: the
-        // closure is handed to JavaScript.
-        on_change.forget();
+        input.set_onchange(Some(on_change.unchecked_ref()));
         input.click();
     }
 
