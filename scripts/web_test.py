@@ -1,6 +1,8 @@
 """The web build in a real browser: headless Chromium (Dawn's WebGPU on SwiftShader),
 driven by Playwright. Run by scripts/test.sh after scripts/web.sh built target/web/.
 
+0. Without WebGPU (Chromium without its flags): the page must say so, in `data-error` and
+   in a visible message, with the canvas hidden (no blank canvas).
 1. The inspector: waits until the page has drawn at least 3 frames (`<body data-frames>`)
    with no `data-error`, saves a screenshot and fails if it is blank (one colour).
 2. Files: drops a scene file together with the model and the environment it names on the
@@ -97,6 +99,17 @@ def main():
     server = serve(site)
     base = f"http://127.0.0.1:{server.server_address[1]}/"
     with sync_playwright() as p:
+        plain = p.chromium.launch(executable_path="/usr/bin/chromium", headless=True, args=["--no-sandbox"])
+        page = plain.new_page(viewport=VIEWPORT)
+        page.goto(base)
+        page.wait_for_function("document.body.dataset.error !== undefined", timeout=TIMEOUT_MS)
+        error = page.evaluate("document.body.dataset.error")
+        shown = page.is_visible("#proxygi_message") and not page.is_visible("#proxygi_canvas")
+        plain.close()
+        if "WebGPU" not in error or not shown:
+            sys.exit(f"without WebGPU the page must say so over a hidden canvas; it says: {error!r}")
+        print(f"web: without WebGPU the page says: {error}")
+
         browser = p.chromium.launch(executable_path="/usr/bin/chromium", headless=True, args=FLAGS)
         try:
             page = load(browser, base, "Number(document.body.dataset.frames) >= 3")

@@ -44,7 +44,8 @@ pub async fn device() -> Result<WgpuSetupExisting, String> {
         })
         .await
         .map_err(|err| {
-            format!("WebGPU gave no adapter ({err}): the GPU may be blocklisted or disabled. {ENABLE_WEBGPU}")
+            log::error!("request_adapter: {err}");
+            format!("this browser's WebGPU offers no adapter (WebGPU is off, or the GPU is blocklisted). {ENABLE_WEBGPU}")
         })?;
     let info = adapter.get_info();
     log::info!("WebGPU adapter: {info:?}; limits: {:?}", adapter.limits());
