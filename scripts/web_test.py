@@ -5,10 +5,12 @@ driven by Playwright. Run by scripts/test.sh after scripts/web.sh built target/w
    in a visible message, with the canvas hidden (no blank canvas).
 1. The inspector: waits until the page has drawn at least 3 frames (`<body data-frames>`)
    with no `data-error`, saves a screenshot and fails if it is blank (one colour).
-2. Files: drops a scene file together with the model and the environment it names on the
-   canvas (as a person drags them from a file manager) and waits until the inspector shows
-   that scene (`data-scene`); then drops an EXR environment (`data-environment`). Neither
-   may put a problem in the inspector's error banner (`data-problems`).
+2. Files: picks an environment with the inspector's "Open environment…" button (the
+   browser's file chooser) and waits until it lights the scene (`data-environment`); drops
+   a scene file with the model and the environment it names on the canvas (as a person
+   drags them from a file manager) and waits until the inspector shows that scene
+   (`data-scene`); then drops an EXR environment. None may put a problem in the
+   inspector's error banner (`data-problems`).
 3. `?render=WxH`: waits for the page's offscreen render of the default scene
    (`data-render`, a PNG data URL) and saves it, for `proxygi compare` against lavapipe.
 
@@ -40,6 +42,10 @@ FLAGS = [
 ]
 VIEWPORT = {"width": 1600, "height": 1000}
 TIMEOUT_MS = 240_000
+# Check 2's picker: the scene panel's "Open environment…" button in a 1600x1000 page (move
+# it here when the panel's layout changes), and the file chosen.
+PICKER_BUTTON = (198, 187)
+PICKED_ENVIRONMENT = "assets/skies/sunset.exr"
 # The scene of check 2: assets/scenes/fox.json names ../models/Fox.glb and
 # ../skies/spiaggia_di_mondello_1k.hdr; dropped files are found by their names.
 DROPPED_SCENE = "fox"
@@ -119,6 +125,20 @@ def main():
             if colours is None or len(colours) < 2:
                 sys.exit(f"{screenshot} is blank (one colour)")
             print(f"web: {frames} frames drawn, {len(colours)} colours in {screenshot}")
+
+            page.on("filechooser", lambda chooser: chooser.set_files([PICKED_ENVIRONMENT]))
+            # egui acts on a click it has seen the pointer hover first.
+            page.mouse.move(*PICKER_BUTTON)
+            wait(page, f"Number(document.body.dataset.frames) >= {int(frames) + 1}")
+            page.mouse.down()
+            page.mouse.up()
+            picked = os.path.basename(PICKED_ENVIRONMENT)
+            try:
+                wait(page, f"document.body.dataset.environment === '{picked}'")
+            except SystemExit:
+                print(f"no file chooser or no environment: 'Open environment…' is expected at {PICKER_BUTTON}")
+                raise
+            print(f"web: picked {picked} with the file chooser: it lights the scene")
 
             files = []
             for path in DROPPED_FILES:
