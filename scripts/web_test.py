@@ -5,7 +5,8 @@ driven by Playwright. Run by scripts/test.sh after scripts/web.sh built target/w
    in a visible message, with the canvas hidden (no blank canvas).
 1. The inspector: waits until the page has drawn at least 3 frames (`<body data-frames>`)
    with no `data-error`, saves a screenshot and fails if it is blank (one colour).
-2. Files: picks an environment with the inspector's "Open environment…" button (the
+2. Read-backs and files: a click in the viewport must bring the SH glyph's values back from
+   the GPU (`data-picked`); picks an environment with the inspector's "Open environment…" button (the
    browser's file chooser) and waits until it lights the scene (`data-environment`); drops
    a scene file with the model and the environment it names on the canvas (as a person
    drags them from a file manager) and waits until the inspector shows that scene
@@ -42,6 +43,8 @@ FLAGS = [
 ]
 VIEWPORT = {"width": 1600, "height": 1000}
 TIMEOUT_MS = 240_000
+# A pixel of the viewport (on the ground) in a 1600x1000 page.
+VIEWPORT_PIXEL = (800, 700)
 # Check 2's picker: the scene panel's "Open environment…" button in a 1600x1000 page (move
 # it here when the panel's layout changes), and the file chosen.
 PICKER_BUTTON = (198, 187)
@@ -125,6 +128,16 @@ def main():
             if colours is None or len(colours) < 2:
                 sys.exit(f"{screenshot} is blank (one colour)")
             print(f"web: {frames} frames drawn, {len(colours)} colours in {screenshot}")
+
+            # A click in the viewport picks a pixel: the SH glyph reads its O_p back from the
+            # GPU without blocking (map_async), which `data-picked` reports once it arrived.
+            page.mouse.move(*VIEWPORT_PIXEL)
+            wait(page, f"Number(document.body.dataset.frames) >= {int(frames) + 1}")
+            page.mouse.down()
+            page.mouse.up()
+            wait(page, "document.body.dataset.picked !== undefined")
+            print(f"web: the SH glyph read texel {page.evaluate('document.body.dataset.picked')} back")
+            frames = page.evaluate("document.body.dataset.frames")
 
             page.on("filechooser", lambda chooser: chooser.set_files([PICKED_ENVIRONMENT]))
             # egui acts on a click it has seen the pointer hover first.

@@ -90,7 +90,8 @@ impl WebApp {
 impl WebApp {
     /// What the inspector shows, on `<body>` for scripts and tests: `data-scene` (the scene's
     /// name), `data-environment` (the environment file's name, empty for the scene's own
-    /// lighting) and `data-problems` (the number of problems in the error banner, with the
+    /// lighting), `data-picked` (the receiver texel whose `O_p` the SH glyph read back, once
+    /// it arrived) and `data-problems` (the number of problems in the error banner, with the
     /// latest in `data-problem`).
     fn report_state(&self) {
         page::set_data("scene", &self.inspector.scene().name);
@@ -99,6 +100,10 @@ impl WebApp {
             "environment",
             &environment.map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
         );
+        match self.inspector.picked_sh() {
+            Some((_, (x, y))) => page::set_data("picked", &format!("{x},{y}")),
+            None => page::remove_data("picked"),
+        }
         let problems = self.inspector.errors().problems();
         page::set_data("problems", &problems.len().to_string());
         match problems.last() {
