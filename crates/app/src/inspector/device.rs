@@ -8,7 +8,6 @@ use eframe::egui_wgpu::{self, WgpuSetup, WgpuSetupCreateNew};
 use proxygi_passes::gpu;
 
 /// Ranks adapters: real GPUs before software ones.
-#[cfg(not(target_arch = "wasm32"))]
 fn preference(adapter: &wgpu::Adapter) -> u8 {
     match adapter.get_info().device_type {
         wgpu::DeviceType::DiscreteGpu => 0,
@@ -23,7 +22,6 @@ fn preference(adapter: &wgpu::Adapter) -> u8 {
 ///
 /// # Errors
 /// When no adapter qualifies.
-#[cfg(not(target_arch = "wasm32"))]
 pub fn select_adapter(
     adapters: &[wgpu::Adapter],
     surface: Option<&wgpu::Surface<'_>>,
@@ -52,19 +50,11 @@ pub fn select_adapter(
 
 /// The wgpu setup for eframe and egui_kittest: backends and flags from the environment
 /// (`WGPU_BACKEND`), the adapter from [`select_adapter`], the device from
-/// [`gpu::device_descriptor`]. In a browser: WebGPU only (WebGL lacks the float targets
-/// and compute), the browser's adapter.
+/// [`gpu::device_descriptor`].
 #[must_use]
 pub fn wgpu_setup() -> WgpuSetup {
     let mut setup = WgpuSetupCreateNew::without_display_handle();
-    #[cfg(not(target_arch = "wasm32"))]
-    {
-        setup.native_adapter_selector = Some(Arc::new(select_adapter));
-    }
-    #[cfg(target_arch = "wasm32")]
-    {
-        setup.instance_descriptor.backends = wgpu::Backends::BROWSER_WEBGPU;
-    }
+    setup.native_adapter_selector = Some(Arc::new(select_adapter));
     setup.device_descriptor = Arc::new(gpu::device_descriptor);
     WgpuSetup::CreateNew(setup)
 }

@@ -11,6 +11,8 @@
 pub mod app;
 pub mod buffer_browser;
 pub mod colormap;
+// Native only: in a browser `crates/web` makes the device (`requirements.rs`).
+#[cfg(not(target_arch = "wasm32"))]
 pub mod device;
 pub mod errors;
 #[cfg(not(target_arch = "wasm32"))]
