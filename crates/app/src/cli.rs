@@ -41,6 +41,8 @@ pub enum Command {
     Figures(FiguresArgs),
     /// Error against the Monte Carlo truth and the order-4 ideal on random scenes.
     Accuracy(AccuracyArgs),
+    /// Compare two PNG images with FLIP; fails above a mean-error tolerance.
+    Compare(CompareArgs),
 }
 
 /// Options of the inspector (no subcommand).
@@ -371,6 +373,21 @@ pub struct AccuracyArgs {
     /// Also write each scene's file (JSON) into this folder, for `render` or the inspector.
     #[arg(long)]
     pub dump_scenes: Option<PathBuf>,
+}
+
+/// `proxygi compare`'s arguments.
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// The image under test (PNG).
+    pub test: PathBuf,
+    /// The reference image (PNG, the same size).
+    pub reference: PathBuf,
+    /// Fail when the mean FLIP error exceeds this.
+    #[arg(long)]
+    pub max_mean_flip: f64,
+    /// Write the per-pixel FLIP error here (grey PNG, white = 1).
+    #[arg(long)]
+    pub error_map: Option<PathBuf>,
 }
 
 #[cfg(test)]

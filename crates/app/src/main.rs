@@ -21,6 +21,7 @@ fn main() -> ExitCode {
         Some(Command::Bench(args)) => commands::bench::run(cli.scene.as_deref(), &args),
         Some(Command::Figures(args)) => commands::figures::run(&args),
         Some(Command::Accuracy(args)) => commands::accuracy::run(&args),
+        Some(Command::Compare(args)) => commands::compare::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -3,6 +3,7 @@
 
 pub mod accuracy;
 pub mod bench;
+pub mod compare;
 pub mod figures;
 pub mod inspect;
 pub mod reference;
