@@ -6,9 +6,10 @@
 #                                      fresh random seed each time
 #   scripts/fuzz.sh --runs N [--seed S]  reproduce: each target for exactly N inputs from seed
 #                                      S (default 1), so two runs on one build fuzz the same
-#                                      inputs; CI uses this, so a red CI replays on any machine
-#                                      (only the 5-minute cap per target, -max_total_time,
-#                                      could cut a slow machine's run short)
+#                                      inputs; CI uses this, so a red CI replays on any
+#                                      machine with the same sources and toolchain (only the
+#                                      5-minute cap per target, -max_total_time, could cut a
+#                                      slow machine's run short)
 #
 # Fails on any crash (a panic, caught by the loaders or not, or a sanitizer report), hang
 # (an input running longer than -timeout) or out-of-memory (-rss_limit_mb). Each failing
