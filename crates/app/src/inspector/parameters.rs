@@ -87,6 +87,30 @@ fn fallback_label(mode: Fallback) -> &'static str {
     }
 }
 
+/// One grid row: the label `name` and a combo box (salt `id`) choosing `value` among
+/// `options`, each shown as `label_of` names it. Returns the combo box's response.
+fn choice_row<T: Copy + PartialEq>(
+    ui: &mut egui::Ui,
+    name: &str,
+    id: &str,
+    value: &mut T,
+    options: &[T],
+    label_of: fn(T) -> &'static str,
+) -> egui::Response {
+    let label = ui.label(name);
+    let response = egui::ComboBox::from_id_salt(id)
+        .selected_text(label_of(*value))
+        .show_ui(ui, |ui| {
+            for &option in options {
+                ui.selectable_value(value, option, label_of(option));
+            }
+        })
+        .response
+        .labelled_by(label.id);
+    ui.end_row();
+    response
+}
+
 /// Draws the panel; returns what changed beyond plain settings.
 pub fn parameters_ui(ui: &mut egui::Ui, s: &mut InspectorSettings) -> ParameterChanges {
     let mut changes = ParameterChanges::default();
@@ -123,102 +147,62 @@ pub fn parameters_ui(ui: &mut egui::Ui, s: &mut InspectorSettings) -> ParameterC
         ui.add(egui::Slider::new(&mut s.shade.exp_squarings, 0..=MAX_EXP_SQUARINGS)).labelled_by(label.id);
         ui.end_row();
 
-        let label = ui.label("indirect operator");
-        egui::ComboBox::from_id_salt("indirect_operator")
-            .selected_text(operator_label(s.shade.indirect))
-            .show_ui(ui, |ui| {
-                for op in [
-                    IndirectOperator::Off,
-                    IndirectOperator::Point,
-                    IndirectOperator::Averaged,
-                    IndirectOperator::Exact,
-                ] {
-                    ui.selectable_value(&mut s.shade.indirect, op, operator_label(op));
-                }
-            })
-            .response
-            .labelled_by(label.id);
-        ui.end_row();
-
-        let label = ui.label("accumulation");
-        egui::ComboBox::from_id_salt("accumulation")
-            .selected_text(accumulation_label(s.accumulation))
-            .show_ui(ui, |ui| {
-                for method in [Accumulation::Raster, Accumulation::Tiled] {
-                    ui.selectable_value(&mut s.accumulation, method, accumulation_label(method));
-                }
-            })
-            .response
-            .labelled_by(label.id);
-        ui.end_row();
-
-        let label = ui.label("coarse receivers");
-        egui::ComboBox::from_id_salt("coarse_receivers")
-            .selected_text(coarse_receivers_label(s.coarse_receivers))
-            .show_ui(ui, |ui| {
-                for source in [CoarseReceivers::Reduce, CoarseReceivers::Raster] {
-                    ui.selectable_value(&mut s.coarse_receivers, source, coarse_receivers_label(source));
-                }
-            })
-            .response
-            .labelled_by(label.id);
-        ui.end_row();
-
-        let label = ui.label("upsampling");
-        egui::ComboBox::from_id_salt("upsample_mode")
-            .selected_text(upsample_label(s.upsample))
-            .show_ui(ui, |ui| {
-                for mode in [Upsample::Bilateral, Upsample::Bilinear, Upsample::Full] {
-                    ui.selectable_value(&mut s.upsample, mode, upsample_label(mode));
-                }
-            })
-            .response
-            .labelled_by(label.id);
-        ui.end_row();
-
-        let label = ui.label("replacement rules");
-        egui::ComboBox::from_id_salt("rules")
-            .selected_text(rules_label(s.shade.rules))
-            .show_ui(ui, |ui| {
-                for rules in RuleSet::ALL {
-                    ui.selectable_value(&mut s.shade.rules, rules, rules_label(rules));
-                }
-            })
-            .response
-            .on_hover_text(
-                "Which proxies near a receiver's tangent plane are replaced or dropped: SHEXP's rules \
-                 everywhere, or only on the proxy's own object and inside it (docs/method.md section 4)",
-            )
-            .labelled_by(label.id);
-        ui.end_row();
-
-        let label = ui.label("indirect overlap");
-        egui::ComboBox::from_id_salt("normalization")
-            .selected_text(normalization_label(s.shade.normalization))
-            .show_ui(ui, |ui| {
-                for normalization in Normalization::ALL {
-                    ui.selectable_value(&mut s.shade.normalization, normalization, normalization_label(normalization));
-                }
-            })
-            .response
-            .on_hover_text(
-                "How the summed indirect light is normalized where proxies overlap: by solid angles \
-                 (PG07 eq. 12) or by solid angles weighted with the receiver's cosine (docs/method.md section 6.5)",
-            )
-            .labelled_by(label.id);
-        ui.end_row();
-
-        let label = ui.label("fallback");
-        egui::ComboBox::from_id_salt("fallback_mode")
-            .selected_text(fallback_label(s.fallback))
-            .show_ui(ui, |ui| {
-                for mode in [Fallback::Reshade, Fallback::InterpolateShaded] {
-                    ui.selectable_value(&mut s.fallback, mode, fallback_label(mode));
-                }
-            })
-            .response
-            .labelled_by(label.id);
-        ui.end_row();
+        choice_row(
+            ui,
+            "indirect operator",
+            "indirect_operator",
+            &mut s.shade.indirect,
+            &[IndirectOperator::Off, IndirectOperator::Point, IndirectOperator::Averaged, IndirectOperator::Exact],
+            operator_label,
+        );
+        choice_row(
+            ui,
+            "accumulation",
+            "accumulation",
+            &mut s.accumulation,
+            &[Accumulation::Raster, Accumulation::Tiled],
+            accumulation_label,
+        );
+        choice_row(
+            ui,
+            "coarse receivers",
+            "coarse_receivers",
+            &mut s.coarse_receivers,
+            &[CoarseReceivers::Reduce, CoarseReceivers::Raster],
+            coarse_receivers_label,
+        );
+        choice_row(
+            ui,
+            "upsampling",
+            "upsample_mode",
+            &mut s.upsample,
+            &[Upsample::Bilateral, Upsample::Bilinear, Upsample::Full],
+            upsample_label,
+        );
+        choice_row(ui, "replacement rules", "rules", &mut s.shade.rules, &RuleSet::ALL, rules_label).on_hover_text(
+            "Which proxies near a receiver's tangent plane are replaced or dropped: SHEXP's rules \
+             everywhere, or only on the proxy's own object and inside it (docs/method.md section 4)",
+        );
+        choice_row(
+            ui,
+            "indirect overlap",
+            "normalization",
+            &mut s.shade.normalization,
+            &Normalization::ALL,
+            normalization_label,
+        )
+        .on_hover_text(
+            "How the summed indirect light is normalized where proxies overlap: by solid angles \
+             (PG07 eq. 12) or by solid angles weighted with the receiver's cosine (docs/method.md section 6.5)",
+        );
+        choice_row(
+            ui,
+            "fallback",
+            "fallback_mode",
+            &mut s.fallback,
+            &[Fallback::Reshade, Fallback::InterpolateShaded],
+            fallback_label,
+        );
 
         ui.label("switches");
         ui.vertical(|ui| {

@@ -91,3 +91,12 @@ fn scale16(s: f32, a: array<f32, 16>) -> array<f32, 16> {
 fn sh16_from_vec4(a: vec4<f32>, b: vec4<f32>, c: vec4<f32>, d: vec4<f32>) -> array<f32, 16> {
     return array<f32, 16>(a.x, a.y, a.z, a.w, b.x, b.y, b.z, b.w, c.x, c.y, c.z, c.w, d.x, d.y, d.z, d.w);
 }
+
+fn sh16_to_vec4(f: array<f32, 16>) -> array<vec4<f32>, 4> {
+    return array<vec4<f32>, 4>(
+        vec4<f32>(f[0], f[1], f[2], f[3]),
+        vec4<f32>(f[4], f[5], f[6], f[7]),
+        vec4<f32>(f[8], f[9], f[10], f[11]),
+        vec4<f32>(f[12], f[13], f[14], f[15]),
+    );
+}

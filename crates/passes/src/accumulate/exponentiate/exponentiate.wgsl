@@ -20,11 +20,6 @@ fn fs(@builtin(position) frag: vec4<f32>) -> Occlusion {
     let b = textureLoad(log_sh1, texel, 0);
     let c = textureLoad(log_sh2, texel, 0);
     let d = textureLoad(log_sh3, texel, 0);
-    let o = exp_hyb16(sh16_from_vec4(a, b, c, d));
-    return Occlusion(
-        vec4<f32>(o[0], o[1], o[2], o[3]),
-        vec4<f32>(o[4], o[5], o[6], o[7]),
-        vec4<f32>(o[8], o[9], o[10], o[11]),
-        vec4<f32>(o[12], o[13], o[14], o[15]),
-    );
+    let o = sh16_to_vec4(exp_hyb16(sh16_from_vec4(a, b, c, d)));
+    return Occlusion(o[0], o[1], o[2], o[3]);
 }

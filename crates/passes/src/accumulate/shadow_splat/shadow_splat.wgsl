@@ -28,11 +28,6 @@ fn fs(in: SplatVertex) -> LogSh {
     if !view.valid {
         discard;
     }
-    let f = shadow_log(view);
-    return LogSh(
-        vec4<f32>(f[0], f[1], f[2], f[3]),
-        vec4<f32>(f[4], f[5], f[6], f[7]),
-        vec4<f32>(f[8], f[9], f[10], f[11]),
-        vec4<f32>(f[12], f[13], f[14], f[15]),
-    );
+    let f = sh16_to_vec4(shadow_log(view));
+    return LogSh(f[0], f[1], f[2], f[3]);
 }

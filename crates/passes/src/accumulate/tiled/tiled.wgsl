@@ -98,26 +98,26 @@ fn tiled(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation
 @compute @workgroup_size(8, 8)
 fn tiled_log_sh(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation_index) local: u32) {
     let s = shade_tile_texel(id.xy, local);
-    let f = s.log_sum;
+    let f = sh16_to_vec4(s.log_sum);
     let zero = vec4<f32>(0.0);
     if s.inside {
-        textureStore(log_sh0_out, s.texel, select(zero, vec4<f32>(f[0], f[1], f[2], f[3]), s.receiver));
-        textureStore(log_sh1_out, s.texel, select(zero, vec4<f32>(f[4], f[5], f[6], f[7]), s.receiver));
-        textureStore(log_sh2_out, s.texel, select(zero, vec4<f32>(f[8], f[9], f[10], f[11]), s.receiver));
-        textureStore(log_sh3_out, s.texel, select(zero, vec4<f32>(f[12], f[13], f[14], f[15]), s.receiver));
+        textureStore(log_sh0_out, s.texel, select(zero, f[0], s.receiver));
+        textureStore(log_sh1_out, s.texel, select(zero, f[1], s.receiver));
+        textureStore(log_sh2_out, s.texel, select(zero, f[2], s.receiver));
+        textureStore(log_sh3_out, s.texel, select(zero, f[3], s.receiver));
     }
 }
 
 @compute @workgroup_size(8, 8)
 fn tiled_occlusion(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation_index) local: u32) {
     let s = shade_tile_texel(id.xy, local);
-    let o = s.occlusion;
+    let o = sh16_to_vec4(s.occlusion);
     let zero = vec4<f32>(0.0);
     if s.inside {
-        textureStore(occlusion0_out, s.texel, select(zero, vec4<f32>(o[0], o[1], o[2], o[3]), s.receiver));
-        textureStore(occlusion1_out, s.texel, select(zero, vec4<f32>(o[4], o[5], o[6], o[7]), s.receiver));
-        textureStore(occlusion2_out, s.texel, select(zero, vec4<f32>(o[8], o[9], o[10], o[11]), s.receiver));
-        textureStore(occlusion3_out, s.texel, select(zero, vec4<f32>(o[12], o[13], o[14], o[15]), s.receiver));
+        textureStore(occlusion0_out, s.texel, select(zero, o[0], s.receiver));
+        textureStore(occlusion1_out, s.texel, select(zero, o[1], s.receiver));
+        textureStore(occlusion2_out, s.texel, select(zero, o[2], s.receiver));
+        textureStore(occlusion3_out, s.texel, select(zero, o[3], s.receiver));
     }
 }
 
