@@ -7,6 +7,7 @@
 //! composite (albedo × irradiance / π, environment background, tone map).
 
 pub mod accumulate;
+pub mod bindings;
 pub mod buffers;
 pub mod composite;
 pub mod error;

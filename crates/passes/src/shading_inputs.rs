@@ -8,24 +8,19 @@ use proxygi_core::{Proxy, ShadeParams, ShadingTables};
 
 use crate::accumulate::gpu_data::{GpuLighting, GpuParams, GpuProxy};
 use crate::accumulate::gpu_tables::GpuShadingTables;
+use crate::bindings::{entry, storage_buffer, UNIFORM};
 use crate::error::RenderError;
 
 /// Group 0's layout: `params`, `lighting`, `shading_tables`, `proxies` (`common.wgsl`).
 fn layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
-    let entry = |binding, visibility, ty| wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility,
-        ty: wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None },
-        count: None,
-    };
-    let storage = wgpu::BufferBindingType::Storage { read_only: true };
+    let storage = storage_buffer(true);
     // Storage buffers stay out of the vertex stage (the splats read proxies as instances).
     let per_pixel = wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE;
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("shading_inputs::layout"),
         entries: &[
-            entry(0, wgpu::ShaderStages::VERTEX | per_pixel, wgpu::BufferBindingType::Uniform),
-            entry(1, per_pixel, wgpu::BufferBindingType::Uniform),
+            entry(0, wgpu::ShaderStages::VERTEX | per_pixel, UNIFORM),
+            entry(1, per_pixel, UNIFORM),
             entry(2, per_pixel, storage),
             entry(3, per_pixel, storage),
         ],

@@ -8,6 +8,7 @@
 //! needs no `FLOAT32_FILTERABLE` here. The shader is `visualize.wgsl` beside this file.
 
 use bytemuck::{Pod, Zeroable};
+use proxygi_passes::bindings::{entry, texture, UNIFORM};
 use wgpu::util::DeviceExt as _;
 
 use super::colormap::Colormap;
@@ -225,29 +226,12 @@ impl Visualizer {
         let pipelines = SourceKind::ALL
             .into_iter()
             .map(|kind| {
+                let fragment = wgpu::ShaderStages::FRAGMENT;
                 let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                     label: Some("visualize::bind_group_layout"),
                     entries: &[
-                        wgpu::BindGroupLayoutEntry {
-                            binding: 0,
-                            visibility: wgpu::ShaderStages::FRAGMENT,
-                            ty: wgpu::BindingType::Buffer {
-                                ty: wgpu::BufferBindingType::Uniform,
-                                has_dynamic_offset: false,
-                                min_binding_size: None,
-                            },
-                            count: None,
-                        },
-                        wgpu::BindGroupLayoutEntry {
-                            binding: kind.binding(),
-                            visibility: wgpu::ShaderStages::FRAGMENT,
-                            ty: wgpu::BindingType::Texture {
-                                sample_type: kind.sample_type(),
-                                view_dimension: wgpu::TextureViewDimension::D2,
-                                multisampled: false,
-                            },
-                            count: None,
-                        },
+                        entry(0, fragment, UNIFORM),
+                        entry(kind.binding(), fragment, texture(kind.sample_type())),
                     ],
                 });
                 let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {

@@ -47,6 +47,7 @@ use glam::UVec2;
 use proxygi_core::shader::Lighting;
 use proxygi_core::{Proxy, ShadeParams, ShadingTables};
 
+use crate::bindings::{textures_bind_group, textures_layout};
 use crate::buffers::{BufferKind, NamedBuffer};
 use crate::composite::CompositeFrame;
 use crate::error::RenderError;
@@ -60,7 +61,7 @@ use indirect_splat::IndirectSplat;
 use resolve::{Resolve, ResolveFrame};
 use shadow_splat::ShadowSplat;
 use splat::{SplatFrame, SplatMesh};
-use target::{textures_bind_group, textures_layout, Target};
+use target::Target;
 use tiled::{IntermediateTargets, Intermediates, TiledAccumulation, TiledInputs};
 
 pub use crate::settings::{Accumulation, AccumulationMode, Fallback, Upsample};

@@ -17,6 +17,7 @@ pub use targets::{
     receiver_from_display_clip, receiver_size, ReceiverTargets, ALBEDO_FORMAT, DEPTH_FORMAT, RECEIVER_FORMAT,
 };
 
+use crate::bindings::{self, storage_texture, texture, FLOAT_TEXTURE, UNIFORM};
 use crate::settings::CoarseReceivers;
 use crate::skinning::{SceneGeometry, SKINNED_STRIDE};
 use crate::timing::PassTimer;
@@ -151,37 +152,13 @@ struct ReducePass {
 
 impl ReducePass {
     fn new(device: &wgpu::Device) -> Self {
-        let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty,
-            count: None,
-        };
-        let texture = wgpu::BindingType::Texture {
-            sample_type: wgpu::TextureSampleType::Float { filterable: false },
-            view_dimension: wgpu::TextureViewDimension::D2,
-            multisampled: false,
-        };
-        let storage = wgpu::BindingType::StorageTexture {
-            access: wgpu::StorageTextureAccess::WriteOnly,
-            format: RECEIVER_FORMAT,
-            view_dimension: wgpu::TextureViewDimension::D2,
-        };
-        let uniform = wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        };
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("receivers::reduce_layout"),
-            entries: &[
-                entry(0, uniform),
-                entry(1, texture),
-                entry(2, texture),
-                entry(3, storage),
-                entry(4, storage),
-            ],
-        });
+        let storage = storage_texture(RECEIVER_FORMAT);
+        let layout = bindings::layout(
+            device,
+            "receivers::reduce_layout",
+            wgpu::ShaderStages::COMPUTE,
+            &[UNIFORM, FLOAT_TEXTURE, FLOAT_TEXTURE, storage, storage],
+        );
         let pipeline = crate::gpu::compute_pipeline(
             device,
             "receivers::reduce_pipeline",
@@ -244,50 +221,22 @@ impl ReceiverPass {
     #[must_use]
     pub fn new(device: &wgpu::Device) -> Self {
         let module = device.create_shader_module(wgpu::include_wgsl!("receivers.wgsl"));
-        let camera_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("receivers::camera_layout"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            }],
-        });
-        let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("receivers::material_layout"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 2,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
+        let camera_layout = bindings::layout(
+            device,
+            "receivers::camera_layout",
+            wgpu::ShaderStages::VERTEX_FRAGMENT,
+            &[UNIFORM],
+        );
+        let material_layout = bindings::layout(
+            device,
+            "receivers::material_layout",
+            wgpu::ShaderStages::FRAGMENT,
+            &[
+                UNIFORM,
+                texture(wgpu::TextureSampleType::Float { filterable: true }),
+                wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
             ],
-        });
+        );
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("receivers::pipeline_layout"),
             bind_group_layouts: &[Some(&camera_layout), Some(&material_layout)],

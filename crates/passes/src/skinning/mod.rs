@@ -15,6 +15,7 @@ use wgpu::util::DeviceExt as _;
 
 pub use gpu_data::{GpuSkinParams, GpuSkinVertex};
 
+use crate::bindings::{self, storage_buffer, UNIFORM};
 use crate::error::RenderError;
 use crate::timing::PassTimer;
 
@@ -71,36 +72,13 @@ impl SkinningPass {
     #[must_use]
     pub fn new(device: &wgpu::Device) -> Self {
         let module = device.create_shader_module(wgpu::include_wgsl!("skinning.wgsl"));
-        let storage = |binding, read_only| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Storage { read_only },
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("skinning::bind_group_layout"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
-                storage(1, true),
-                storage(2, true),
-                storage(3, true),
-                storage(4, false),
-                storage(5, false),
-            ],
-        });
+        let (read, write) = (storage_buffer(true), storage_buffer(false));
+        let layout = bindings::layout(
+            device,
+            "skinning::bind_group_layout",
+            wgpu::ShaderStages::COMPUTE,
+            &[UNIFORM, read, read, read, write, write],
+        );
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("skinning::pipeline_layout"),
             bind_group_layouts: &[Some(&layout)],

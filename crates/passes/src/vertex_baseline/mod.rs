@@ -32,6 +32,7 @@ use proxygi_scene::receiver_mesh::ReceiverMesh;
 use crate::accumulate::gpu_data::{object_id, GpuParams};
 use crate::accumulate::variants::PerOperator;
 use crate::accumulate::{shader, AccumulationMode};
+use crate::bindings::{self, storage_buffer};
 use crate::error::{scoped, RenderError};
 use crate::readback;
 use crate::receivers::{surface_pipeline, SurfacePipeline, DEPTH_FORMAT};
@@ -123,19 +124,6 @@ pub struct VertexBaseline {
     timer: PassTimer,
 }
 
-fn storage_entry(
-    binding: u32,
-    visibility: wgpu::ShaderStages,
-    ty: wgpu::BufferBindingType,
-) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility,
-        ty: wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None },
-        count: None,
-    }
-}
-
 /// The largest storage-buffer binding the device allows, bytes.
 fn storage_limit(device: &wgpu::Device) -> u64 {
     let limits = device.limits();
@@ -172,20 +160,17 @@ impl VertexBaseline {
         }
         scoped(device, "building the vertex baseline", || {
             use wgpu::util::DeviceExt;
-            let compute = wgpu::ShaderStages::COMPUTE;
-            let read_only = wgpu::BufferBindingType::Storage { read_only: true };
             // The accumulation's group 0: the same `common.wgsl` bindings.
             let mut inputs = ShadingInputs::new(device, queue, tables, params);
             inputs.set_params(queue, params, lighting);
             let globals_layout = inputs.layout();
-            let mesh_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some("vertex_baseline::mesh_layout"),
-                entries: &[
-                    storage_entry(0, compute, read_only),
-                    storage_entry(1, compute, read_only),
-                    storage_entry(2, compute, wgpu::BufferBindingType::Storage { read_only: false }),
-                ],
-            });
+            let read = storage_buffer(true);
+            let mesh_layout = bindings::layout(
+                device,
+                "vertex_baseline::mesh_layout",
+                wgpu::ShaderStages::COMPUTE,
+                &[read, read, storage_buffer(false)],
+            );
             let vec4s = |label, values: &[Vec3], w: f32, usage| {
                 let data: Vec<[f32; 4]> = values.iter().map(|v| v.extend(w).to_array()).collect();
                 device.create_buffer_init(&wgpu::util::BufferInitDescriptor {

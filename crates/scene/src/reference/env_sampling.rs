@@ -151,33 +151,27 @@ impl EnvSampler {
     }
 }
 
+/// An environment image with a sun, for the reference's tests: one texel of 64 x 32 at 5000
+/// against a sky near 0.5 (about 88% of the irradiance-relevant luminance), turned by
+/// `rotation` degrees.
+#[cfg(test)]
+pub(super) fn sunny_environment(rotation: f32) -> Environment {
+    let (w, h) = (64u32, 32u32);
+    let pixels = (0..w * h)
+        .map(|i| {
+            let (x, y) = (i % w, i / w);
+            let sun = if (x, y) == (40, 9) { 5000.0 } else { 0.0 };
+            [0.3 + sun, 0.4 + sun, 0.6 + 0.2 * (y as f32 / h as f32) + sun]
+        })
+        .collect();
+    let image = std::sync::Arc::new(crate::model::EnvImage { width: w, height: h, pixels });
+    crate::envmap::environment_from_image(image, 1.0, rotation, std::path::Path::new("sun.exr")).unwrap()
+}
+
 #[cfg(test)]
 mod tests {
-    use std::path::Path;
-    use std::sync::Arc;
-
     use super::*;
-    use crate::envmap::environment_from_image;
-    use crate::model::EnvImage;
     use crate::reference::sampling::{item_rng, StratifiedSquare};
-
-    fn sunny(rotation: f32) -> Environment {
-        let (w, h) = (64u32, 32u32);
-        let pixels = (0..w * h)
-            .map(|i| {
-                let (x, y) = (i % w, i / w);
-                let sun = if (x, y) == (40, 9) { 5000.0 } else { 0.0 };
-                [0.3 + sun, 0.4 + sun, 0.6 + 0.2 * (y as f32 / h as f32) + sun]
-            })
-            .collect();
-        environment_from_image(
-            Arc::new(EnvImage { width: w, height: h, pixels }),
-            1.0,
-            rotation,
-            Path::new("sun.exr"),
-        )
-        .unwrap()
-    }
 
     /// The density integrates to 1 over the sphere: a midpoint rule with 4 x 4 nodes per
     /// texel, laid out in the source image and turned into the world, integrates the
@@ -186,7 +180,7 @@ mod tests {
     /// Sampled densities equal `pdf` at the sample, and the samples find the sun.
     #[test]
     fn density_is_normalised_and_consistent() {
-        let env = sunny(25.0);
+        let env = sunny_environment(25.0);
         let sampler = EnvSampler::new(&env).unwrap();
         let (nu, nv) = (64 * 4, 32 * 4);
         let world_from_source = Quat::from_rotation_y(25f32.to_radians());

@@ -279,23 +279,6 @@ mod tests {
         assert_eq!(e, Irradiance::default());
     }
 
-    /// An environment image with a sun: one texel of 64 x 32 at 5000 against a sky near
-    /// 0.5, about 88% of the irradiance-relevant luminance.
-    fn sunny_environment() -> crate::model::Environment {
-        use crate::envmap::environment_from_image;
-        use crate::model::EnvImage;
-        let (w, h) = (64u32, 32u32);
-        let pixels = (0..w * h)
-            .map(|i| {
-                let (x, y) = (i % w, i / w);
-                let sun = if (x, y) == (40, 9) { 5000.0 } else { 0.0 };
-                [0.3 + sun, 0.4 + sun, 0.6 + 0.2 * (y as f32 / h as f32) + sun]
-            })
-            .collect();
-        let image = std::sync::Arc::new(EnvImage { width: w, height: h, pixels });
-        environment_from_image(image, 1.0, 25.0, std::path::Path::new("sun.exr")).unwrap()
-    }
-
     /// Image lighting with a sun, unoccluded: the estimate (cosine and image sampling,
     /// balance heuristic) matches f64 quadrature of `image_radiance(s) max(0, N.s)` on
     /// a 512 x 1024 rule (0.35 degree spacing against the 11-degree bilinear footprint of
@@ -306,7 +289,7 @@ mod tests {
     fn image_lighting_with_a_sun_matches_quadrature() {
         use crate::reference::lighting::LightingMode;
         use proxygi_core::quadrature::SphereQuadrature;
-        let env = sunny_environment();
+        let env = crate::reference::env_sampling::sunny_environment(25.0);
         let lighting = Lighting::from_environment(&env, LightingMode::Image).unwrap();
         let scene = TraceScene { receivers: Geometry::empty(), occluders: None, lighting };
         let rule = SphereQuadrature::gauss(512, 1024);
@@ -337,7 +320,7 @@ mod tests {
     #[test]
     fn closed_box_blocks_both_strategies() {
         use crate::reference::lighting::LightingMode;
-        let env = sunny_environment();
+        let env = crate::reference::env_sampling::sunny_environment(25.0);
         let lighting = Lighting::from_environment(&env, LightingMode::Image).unwrap();
         let mut builder = GeometryBuilder::new();
         let albedo = Vec3::splat(0.5);

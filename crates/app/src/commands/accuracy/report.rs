@@ -161,8 +161,7 @@ impl AccuracyReport {
             self.eta_indirect,
             self.accumulation
         );
-        out += &format!(
-            "{:<14} {:>11} {:>13} {:>13} {:>13} | {:<14} {:<14} {:>2} | {:>8} {:>8} {:>7} | {:>8} {:>8} | {:>8} {:>7} {:>8}\n",
+        out += &scene_line([
             "scene",
             "pixels g/o",
             "noise dir g/o",
@@ -178,8 +177,8 @@ impl AccuracyReport {
             "excess o",
             "indir. g",
             "bias g",
-            "indir. o"
-        );
+            "indir. o",
+        ]);
         for s in &self.scenes {
             for (i, r) in s.runs.iter().enumerate() {
                 let pair = |a: f64, b: f64| format!("{}/{}", pct(a), pct(b));
@@ -194,25 +193,24 @@ impl AccuracyReport {
                 } else {
                     Default::default()
                 };
-                out += &format!(
-                    "{:<14} {:>11} {:>13} {:>13} {:>13} | {:<14} {:<14} {:>2} | {:>8} {:>8} {:>7} | {:>8} {:>8} | {:>8} {:>7} {:>8}\n",
-                    name,
-                    pixels,
-                    noise_d,
-                    noise_i,
-                    ideal,
+                out += &scene_line([
+                    &name,
+                    &pixels,
+                    &noise_d,
+                    &noise_i,
+                    &ideal,
                     r.variant.rules.name(),
-                    indirect_name(&r.variant),
-                    r.variant.receiver_scale,
-                    pct(r.direct.ground.relative_rmse),
-                    pct(r.direct_excess.ground),
-                    pct(r.direct.ground.bias),
-                    pct(r.direct.objects.relative_rmse),
-                    pct(r.direct_excess.objects),
-                    pct(r.indirect.ground.relative_rmse),
-                    pct(r.indirect.ground.bias),
-                    pct(r.indirect.objects.relative_rmse),
-                );
+                    &indirect_name(&r.variant),
+                    &r.variant.receiver_scale.to_string(),
+                    &pct(r.direct.ground.relative_rmse),
+                    &pct(r.direct_excess.ground),
+                    &pct(r.direct.ground.bias),
+                    &pct(r.direct.objects.relative_rmse),
+                    &pct(r.direct_excess.objects),
+                    &pct(r.indirect.ground.relative_rmse),
+                    &pct(r.indirect.ground.bias),
+                    &pct(r.indirect.objects.relative_rmse),
+                ]);
             }
         }
         out += &format!(
@@ -223,8 +221,7 @@ impl AccuracyReport {
             pct(self.ideal_objects.mean),
             pct(self.ideal_objects.max)
         );
-        out += &format!(
-            "{:<14} {:<14} {:>2} | {:>13} {:>13} {:>13} | {:>13} {:>13} | {:>13} {:>13} {:>13}\n",
+        out += &summary_line([
             "rules",
             "indirect",
             "k",
@@ -235,28 +232,43 @@ impl AccuracyReport {
             "excess o",
             "indirect g",
             "bias g",
-            "indirect o"
-        );
+            "indirect o",
+        ]);
         for row in &self.summary {
             let st = |s: Stat| format!("{} / {}", pct(s.mean), pct(s.max));
-            out += &format!(
-                "{:<14} {:<14} {:>2} | {:>13} {:>13} {:>13} | {:>13} {:>13} | {:>13} {:>13} {:>13}\n",
+            out += &summary_line([
                 row.variant.rules.name(),
-                indirect_name(&row.variant),
-                row.variant.receiver_scale,
-                st(row.direct_ground),
-                st(row.direct_ground_excess),
-                st(row.direct_ground_bias),
-                st(row.direct_objects),
-                st(row.direct_objects_excess),
-                st(row.indirect_ground),
-                st(row.indirect_ground_bias),
-                st(row.indirect_objects),
-            );
+                &indirect_name(&row.variant),
+                &row.variant.receiver_scale.to_string(),
+                &st(row.direct_ground),
+                &st(row.direct_ground_excess),
+                &st(row.direct_ground_bias),
+                &st(row.direct_objects),
+                &st(row.direct_objects_excess),
+                &st(row.indirect_ground),
+                &st(row.indirect_ground_bias),
+                &st(row.indirect_objects),
+            ]);
         }
         out += &format!("\nwall time {:.1} s\n", self.wall_seconds);
         out
     }
+}
+
+/// One line of the per-scene table: the header's cells or a run's.
+fn scene_line(c: [&str; 16]) -> String {
+    format!(
+        "{:<14} {:>11} {:>13} {:>13} {:>13} | {:<14} {:<14} {:>2} | {:>8} {:>8} {:>7} | {:>8} {:>8} | {:>8} {:>7} {:>8}\n",
+        c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11], c[12], c[13], c[14], c[15]
+    )
+}
+
+/// One line of the summary table: the header's cells or a variant's.
+fn summary_line(c: [&str; 11]) -> String {
+    format!(
+        "{:<14} {:<14} {:>2} | {:>13} {:>13} {:>13} | {:>13} {:>13} | {:>13} {:>13} {:>13}\n",
+        c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10]
+    )
 }
 
 /// The operator's serde name.

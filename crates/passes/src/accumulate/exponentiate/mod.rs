@@ -13,9 +13,9 @@
 //!    textures), and the coarse shading also writes direct, indirect and `xi_p`.
 
 use super::fullscreen;
-use super::target::{
-    bind_group, color_target, layout, storage_texture, textures_bind_group, textures_layout, Target,
-    FLOAT_TEXTURE,
+use super::target::{color_target, Target};
+use crate::bindings::{
+    bind_group, layout, storage_texture, textures_bind_group, textures_layout, FLOAT_TEXTURE,
 };
 use crate::receivers::ReceiverTargets;
 use crate::timing::PassTimer;

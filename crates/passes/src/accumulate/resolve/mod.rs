@@ -27,9 +27,10 @@ use glam::UVec2;
 use proxygi_core::IndirectOperator;
 use wgpu::util::DeviceExt;
 
-use super::target::{bind_group, layout, storage_texture, Target, FLOAT_TEXTURE};
+use super::target::Target;
 use super::variants::PerOperator;
 use super::Fallback;
+use crate::bindings::{bind_group, layout, storage_texture, FLOAT_TEXTURE};
 use crate::composite::{Background, CompositeFrame, GpuComposite, DISPLAY_FORMAT};
 use crate::gpu::compute_pipeline;
 use crate::receivers::ReceiverTargets;

@@ -24,8 +24,9 @@
 
 use proxygi_core::IndirectOperator;
 
-use super::target::{storage_texture, Target, FLOAT_TEXTURE};
+use super::target::Target;
 use super::variants::PerOperator;
+use crate::bindings::{entry, storage_buffer, storage_texture, FLOAT_TEXTURE};
 use crate::receivers::ReceiverTargets;
 use crate::timing::PassTimer;
 
@@ -166,17 +167,8 @@ impl TiledAccumulation {
     pub fn new(device: &wgpu::Device, globals_layout: &wgpu::BindGroupLayout) -> Self {
         let module = super::shader::module(device, "tiled::shader", &[super::shader::CULL, SHADER]);
         let layouts = Intermediates::ALL.map(|group| {
-            let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
-                binding,
-                visibility: wgpu::ShaderStages::COMPUTE,
-                ty,
-                count: None,
-            };
-            let coarse_samples = wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Storage { read_only: false },
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            };
+            let entry = |binding, ty| entry(binding, wgpu::ShaderStages::COMPUTE, ty);
+            let coarse_samples = storage_buffer(false);
             // Receiver position, normal and depth, coarse samples; then the group's textures.
             let mut entries =
                 vec![entry(0, FLOAT_TEXTURE), entry(1, FLOAT_TEXTURE), entry(2, coarse_samples)];
