@@ -106,6 +106,11 @@ fn bench_quick_json_has_the_documented_shape() {
             "no {method} crowd run"
         );
     }
+    // The floors: the scene and the smallest and largest crowds with shading off.
+    let unshaded: Vec<u64> =
+        runs.iter().filter(|r| r["sweep"] == "unshaded").filter_map(|r| r["proxies"].as_u64()).collect();
+    assert_eq!(unshaded.len(), 3, "{unshaded:?}");
+    assert!(unshaded.contains(&10) && unshaded.iter().any(|&n| n >= 2000), "{unshaded:?}");
     let v = &doc["vertex_baseline"];
     assert!(v["vertices"].as_u64().is_some_and(|n| n > 1000), "{v}");
     assert!(
@@ -143,6 +148,10 @@ fn bench_quick_json_has_the_documented_shape() {
         "proxies_2000_over_10_time_ratio_k4_raster",
         "proxies_2000_over_10_time_ratio_k4_tiled",
         "proxies_2000_over_10_time_ratio_k4_default",
+        "proxies_2000_over_10_time_ratio_k4_unshaded",
+        "proxies_10_shading_ms_k4_default",
+        "proxies_2000_shading_ms_k4_default",
+        "image_space_k4_unshaded_speedup_over_vertex",
     ] {
         assert!(ratios.get(key).is_some_and(finite), "ratios.{key}: {ratios:?}");
     }

@@ -25,7 +25,7 @@ use std::path::Path;
 use anyhow::Context;
 use glam::UVec2;
 use proxygi_core::shader::Lighting;
-use proxygi_core::{ShadeParams, ShadingTables};
+use proxygi_core::{IndirectOperator, ShadeParams, ShadingTables};
 use proxygi_passes::accumulate::{Accumulation, Upsample};
 use proxygi_passes::renderer::RenderSettings;
 use proxygi_passes::vertex_baseline::VertexBaseline;
@@ -317,6 +317,16 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
     let configs: Vec<_> = crowds.iter().flat_map(|c| both_methods(c, (w, h), &[RATIO_SCALE])).collect();
     bench.sweep("proxies", &configs, None)?;
 
+    // The same frames without the technique (shadows and indirect light off, every pass still
+    // run): what the display-resolution passes and the scenes' geometry cost alone. The
+    // default scene's run bounds the speed-up over the vertex baseline, the crowds' their
+    // time ratio.
+    let unshaded = ShadeParams { shadows: false, indirect: IndirectOperator::Off, ..defaults };
+    let floors = [scene, &crowds[0], &crowds[crowds.len() - 1]];
+    let configs: Vec<_> =
+        floors.iter().map(|s| (*s, settings(w, h, RATIO_SCALE, unshaded, default_method))).collect();
+    bench.sweep("unshaded", &configs, None)?;
+
     let crowd_scene = scenes::crowd(CROWD_MANNEQUINS * MANNEQUIN_PROXIES)?;
     bench.sweep("crowd", &both_methods(&crowd_scene, (w, h), &[k]), None)?;
     let (raster, tiled) =
@@ -341,7 +351,7 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
     let vertex_baseline =
         vertex_comparison(&mesh, (w, h), &vertex_time, &vertex_layers, &frames, &bench.runs)?;
     let receiver_scale_speedups = speedups(&bench.runs);
-    let ratios = Ratios::of(&bench.runs, &vertex_baseline, &accumulation_comparison)?;
+    let ratios = Ratios::of(&bench.runs, &scene.name, &vertex_baseline, &accumulation_comparison)?;
     Ok(BenchReport {
         adapter,
         adapter_type,

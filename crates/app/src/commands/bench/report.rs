@@ -202,6 +202,16 @@ pub struct Ratios {
     pub proxies_2000_over_10_time_ratio_k4_raster: f64,
     pub proxies_2000_over_10_time_ratio_k4_tiled: f64,
     pub proxies_2000_over_10_time_ratio_k4_default: f64,
+    /// The same frames with shadows and indirect light off (the `unshaded` sweep, default
+    /// accumulation): the part of the time ratio the crowds' geometry sets.
+    pub proxies_2000_over_10_time_ratio_k4_unshaded: f64,
+    /// The technique's own milliseconds per frame (shaded minus unshaded wall time, default
+    /// accumulation) with 10 and 2,000 proxies.
+    pub proxies_10_shading_ms_k4_default: f64,
+    pub proxies_2000_shading_ms_k4_default: f64,
+    /// The vertex baseline over image space at `k = 4` with shading off: the largest speed-up
+    /// over the vertex baseline that any accumulation cost could give on this device.
+    pub image_space_k4_unshaded_speedup_over_vertex: f64,
     /// The project's default shading (`ShadeParams::default`) over PG07's
     /// (`ShadeParams::paper`), wall time at `k = 4` (the `settings` sweep), per accumulation,
     /// on the scene and on the 20-mannequin crowd.
@@ -218,6 +228,7 @@ impl Ratios {
     /// A run the ratios need is missing (a bug of the sweeps).
     pub fn of(
         runs: &[Run],
+        scene: &str,
         vertex: &VertexComparison,
         accumulation: &AccumulationComparison,
     ) -> anyhow::Result<Self> {
@@ -241,6 +252,10 @@ impl Ratios {
             Ok(find("proxies", RATIO_SCALE, method, Some(many))?
                 / find("proxies", RATIO_SCALE, method, Some(few))?)
         };
+        let shading_ms = |proxies: usize| -> anyhow::Result<f64> {
+            Ok(find("proxies", RATIO_SCALE, default, Some(proxies))?
+                - find("unshaded", RATIO_SCALE, default, Some(proxies))?)
+        };
         let paper = ShadeParams::paper();
         let settings_ratio = |sweep: &str, method: &str| -> anyhow::Result<f64> {
             let time = |rules: &str| {
@@ -262,6 +277,16 @@ impl Ratios {
             proxies_2000_over_10_time_ratio_k4_raster: proxies_ratio("raster")?,
             proxies_2000_over_10_time_ratio_k4_tiled: proxies_ratio("tiled")?,
             proxies_2000_over_10_time_ratio_k4_default: proxies_ratio(default)?,
+            proxies_2000_over_10_time_ratio_k4_unshaded: find("unshaded", RATIO_SCALE, default, Some(many))?
+                / find("unshaded", RATIO_SCALE, default, Some(few))?,
+            proxies_10_shading_ms_k4_default: shading_ms(few)?,
+            proxies_2000_shading_ms_k4_default: shading_ms(many)?,
+            image_space_k4_unshaded_speedup_over_vertex: vertex.wall_ms_median
+                / runs
+                    .iter()
+                    .find(|r| r.sweep == "unshaded" && r.scene == scene)
+                    .map(|r| r.wall_ms_median)
+                    .context("no unshaded run of the benchmark's scene")?,
             defaults_over_paper_time_ratio_raster: settings_ratio("settings", "raster")?,
             defaults_over_paper_time_ratio_tiled: settings_ratio("settings", "tiled")?,
             defaults_over_paper_time_ratio_crowd_raster: settings_ratio("settings_crowd", "raster")?,
@@ -389,6 +414,11 @@ pub fn print_table(report: &BenchReport) {
             "speed-up, target >= 2x",
         ),
         (
+            format!("image space (k = {RATIO_SCALE}, shading off) over vertex"),
+            q.image_space_k4_unshaded_speedup_over_vertex,
+            "speed-up bound: the display passes alone",
+        ),
+        (
             format!("{many} over {few} proxies, raster"),
             q.proxies_2000_over_10_time_ratio_k4_raster,
             "time ratio",
@@ -402,6 +432,11 @@ pub fn print_table(report: &BenchReport) {
             format!("{many} over {few} proxies, default"),
             q.proxies_2000_over_10_time_ratio_k4_default,
             "time ratio, target <= 2x",
+        ),
+        (
+            format!("{many} over {few} proxies, shading off"),
+            q.proxies_2000_over_10_time_ratio_k4_unshaded,
+            "time ratio of the scenes' geometry alone",
         ),
         (
             "defaults over PG07's shading, raster".to_owned(),
@@ -427,4 +462,8 @@ pub fn print_table(report: &BenchReport) {
     for (name, value, note) in rows {
         println!("  {name:<38} {value:7.2}x  ({note})");
     }
+    println!(
+        "  the technique's own time (shaded minus unshaded wall, k = {RATIO_SCALE}, default): {:.1} ms with {few} proxies, {:.1} ms with {many}",
+        q.proxies_10_shading_ms_k4_default, q.proxies_2000_shading_ms_k4_default
+    );
 }
