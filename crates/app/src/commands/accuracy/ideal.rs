@@ -226,19 +226,6 @@ mod tests {
         }
     }
 
-    /// Legendre polynomial `P_l(x)` by the three-term recurrence.
-    fn legendre(l: usize, x: f64) -> f64 {
-        let (mut p0, mut p1) = (1.0, x);
-        if l == 0 {
-            return p0;
-        }
-        for k in 1..l {
-            let p2 = ((2 * k + 1) as f64 * x * p1 - k as f64 * p0) / (k + 1) as f64;
-            (p0, p1) = (p1, p2);
-        }
-        p1
-    }
-
     /// A ground point right below a sphere (radius r, centre h above it) under constant
     /// radiance L: the true visibility is `1 - cap(theta)`, `sin(theta) = r / h`, about the
     /// normal, so its order-4 projection has the zonal coefficients `sqrt(4 pi) - cap_0` and
@@ -259,17 +246,8 @@ mod tests {
             };
             let occluders = proxy_geometry(&[sphere]).unwrap();
             let e = ideal.direct(&occluders, Vec3::ZERO, Vec3::Y).x;
-            let c = (1.0 - f64::from(r / h).powi(2)).sqrt();
-            let cap = |l: usize| {
-                if l == 0 {
-                    PI.sqrt() * (1.0 - c)
-                } else {
-                    (PI / (2 * l + 1) as f64).sqrt() * (legendre(l - 1, c) - legendre(l + 1, c))
-                }
-            };
             let h_cos = [PI.sqrt() / 2.0, (PI / 3.0).sqrt(), (5.0 * PI).sqrt() / 8.0, 0.0];
-            let v: Vec<f64> =
-                (0..4).map(|l| if l == 0 { (4.0 * PI).sqrt() - cap(0) } else { -cap(l) }).collect();
+            let v = proxygi_core::zonal::sphere_occlusion_zh(4, f64::from(r / h));
             let ideal: f64 = v.iter().zip(&h_cos).map(|(a, b)| a * b).sum();
             assert!((e - ideal).abs() < 2e-3 * PI, "r {r} h {h}: {e} vs closed form {ideal}");
             let exact = PI * (1.0 - f64::from(r * r / (h * h)));
