@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use proxygi_core::bounce::Bounce;
 use proxygi_core::indirect::Normalization;
 use proxygi_core::{IndirectOperator, RuleSet, ShadeParams};
 use proxygi_passes::settings::{
@@ -165,6 +166,33 @@ impl From<NormalizationArg> for Normalization {
     }
 }
 
+/// What the proxies re-radiate, as named on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum BounceArg {
+    /// PG07 section 5: the unshadowed environment.
+    Unshadowed,
+    /// The environment shadowed by the other proxies and the ground (docs/method.md 6.6).
+    Shadowed,
+}
+
+impl From<Bounce> for BounceArg {
+    fn from(b: Bounce) -> Self {
+        match b {
+            Bounce::Unshadowed => Self::Unshadowed,
+            Bounce::Shadowed => Self::Shadowed,
+        }
+    }
+}
+
+impl From<BounceArg> for Bounce {
+    fn from(a: BounceArg) -> Self {
+        match a {
+            BounceArg::Unshadowed => Bounce::Unshadowed,
+            BounceArg::Shadowed => Bounce::Shadowed,
+        }
+    }
+}
+
 /// `proxygi render`'s arguments. Every pass parameter defaults to [`RenderSettings`]'s
 /// and [`ShadeParams`]'s `Default`; only the display size and the receiver scale are the
 /// command's own choice.
@@ -194,6 +222,9 @@ pub struct RenderArgs {
     /// The overlap normalization of the indirect light.
     #[arg(long, value_enum, default_value_t = NormalizationArg::from(ShadeParams::default().normalization))]
     pub normalization: NormalizationArg,
+    /// What the proxies re-radiate.
+    #[arg(long, value_enum, default_value_t = BounceArg::from(ShadeParams::default().bounce))]
+    pub bounce: BounceArg,
     /// How proxies are accumulated into the receiver buffer.
     #[arg(long, value_enum, default_value_t = RenderSettings::default().accumulation)]
     pub accumulation: Accumulation,
@@ -240,6 +271,7 @@ impl RenderArgs {
             indirect: params.indirect.into(),
             rules: params.rules.into(),
             normalization: params.normalization.into(),
+            bounce: params.bounce.into(),
             accumulation: settings.accumulation,
             coarse_receivers: settings.coarse_receivers,
             upsample: settings.upsample,
@@ -282,6 +314,10 @@ pub struct ReferenceArgs {
     pub geometry: GeometryArg,
     #[arg(long, value_enum, default_value_t = LightingArg::Sh)]
     pub lighting: LightingArg,
+    /// What the occluders re-radiate: the unshadowed environment (PG07) or the environment
+    /// shadowed by the occluders and the scene's planes, traced at every hit.
+    #[arg(long, value_enum, default_value_t = BounceArg::Unshadowed)]
+    pub bounce: BounceArg,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Output EXR (the layout of `proxygi render`).
@@ -361,6 +397,10 @@ pub struct AccuracyArgs {
     /// Overlap normalizations of the indirect light to compare, comma-separated.
     #[arg(long, value_enum, value_delimiter = ',', default_values_t = [NormalizationArg::from(ShadeParams::default().normalization)])]
     pub normalization: Vec<NormalizationArg>,
+    /// What the proxies re-radiate, comma-separated; each is compared with a reference of
+    /// the same model (`reference --bounce`).
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [BounceArg::from(ShadeParams::default().bounce)])]
+    pub bounce: Vec<BounceArg>,
     /// How proxies are accumulated into the receiver buffer.
     #[arg(long, value_enum, default_value_t = RenderSettings::default().accumulation)]
     pub accumulation: Accumulation,

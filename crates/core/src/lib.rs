@@ -11,6 +11,7 @@
 //! exist only in f64 (quadrature, closed forms, table generation) carry no suffix.
 
 pub mod basis;
+pub mod bounce;
 pub mod codegen;
 pub mod eta;
 pub mod exp;

@@ -4,6 +4,7 @@
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
+use crate::bounce::Bounce;
 use crate::indirect::Normalization;
 use crate::rules::RuleSet;
 
@@ -73,6 +74,10 @@ pub struct ShadeParams {
     pub indirect: IndirectOperator,
     /// The overlap normalization of the indirect light (PG07 eq. 12, or its projected form).
     pub normalization: Normalization,
+    /// What the proxies re-radiate: the unshadowed environment (PG07) or the environment
+    /// shadowed at each proxy ([`crate::bounce`]).
+    #[serde(default)]
+    pub bounce: Bounce,
 }
 
 impl ShadeParams {
@@ -108,6 +113,7 @@ impl Default for ShadeParams {
             shadows: true,
             indirect: IndirectOperator::Averaged,
             normalization: Normalization::Projected,
+            bounce: Bounce::Unshadowed,
         }
     }
 }

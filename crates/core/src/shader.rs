@@ -27,6 +27,9 @@
 //!    up to table interpolation wherever the clamp is inactive, and fades with `V_i` where it
 //!    is, so `xi` does not jump when a proxy enters the sphere of influence.
 //!
+//! Each proxy re-radiates the environment's `Lhat` ([`shade_point`], PG07 section 5) or its
+//! own shadowed `Lhat_i` ([`shade_point_lit`] with [`crate::bounce::proxy_irradiance`]).
+//!
 //! **Units.** `direct`, `indirect` and `unshadowed` are irradiance at `p` (W/m^2 for radiance
 //! `L` in W/(m^2 sr)); the outgoing radiance of a diffuse receiver of albedo `rho_p` is
 //! `rho_p/pi (direct + indirect)`. The lighting `L` is radiance (order 4, RGB) and `Lhat` its
@@ -396,8 +399,9 @@ macro_rules! finish_impl {
 }
 
 /// The per-point shader in f32, in the GPU's order of operations (module doc), at a receiver
-/// `p` on object `object` ([`crate::NO_OBJECT`] for none). `n` must be unit length; `tables` must already be smooth-clamped for `params`' `eta` values (the
-/// caller's job, as for the GPU upload).
+/// `p` on object `object` ([`crate::NO_OBJECT`] for none), with every proxy re-radiating the
+/// unshadowed environment (PG07 section 5). `n` must be unit length; `tables` must already be
+/// smooth-clamped for `params`' `eta` values (the caller's job, as for the GPU upload).
 #[must_use]
 pub fn shade_point(
     p: Vec3,
@@ -408,12 +412,41 @@ pub fn shade_point(
     params: &ShadeParams,
     tables: &ShadingTables,
 ) -> PointShade {
-    let lhat = lighting.irradiance();
+    shade_point_lit(p, n, object, LitProxies { proxies, irradiance: None }, lighting, params, tables)
+}
+
+/// The proxies and the order-3 irradiance each re-radiates: `irradiance[i]` for proxy `i`
+/// ([`crate::bounce::proxy_irradiance`] under [`crate::bounce::Bounce::Shadowed`]), or the
+/// environment's `Lhat` for all when `None`.
+#[derive(Clone, Copy, Debug)]
+pub struct LitProxies<'a> {
+    pub proxies: &'a [Proxy],
+    pub irradiance: Option<&'a [[Vec3; 9]]>,
+}
+
+/// [`shade_point`] with each proxy's own re-radiated irradiance (`lit`).
+///
+/// # Panics
+/// If `lit.irradiance` is given with another length than `lit.proxies`.
+#[must_use]
+pub fn shade_point_lit(
+    p: Vec3,
+    n: Vec3,
+    object: ObjectId,
+    lit: LitProxies<'_>,
+    lighting: &Lighting,
+    params: &ShadeParams,
+    tables: &ShadingTables,
+) -> PointShade {
+    if let Some(irradiance) = lit.irradiance {
+        assert_eq!(irradiance.len(), lit.proxies.len(), "one irradiance per proxy");
+    }
     let mut log_sum = [0.0f32; 16];
     let mut shadowing = 0usize;
     let mut indirect_sum = Vec3::ZERO;
     let mut omega_sum = 0.0f32;
-    for proxy in proxies {
+    for (i, proxy) in lit.proxies.iter().enumerate() {
+        let lhat = lit.irradiance.map_or(lighting.irradiance(), |l| &l[i]);
         let Some(view) = proxy_view(p, n, object, proxy, params) else { continue };
         let (dir, alpha) = (view.dir, view.alpha);
         if view.in_shadow {

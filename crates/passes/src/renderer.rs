@@ -24,6 +24,7 @@
 use std::sync::OnceLock;
 
 use glam::{DMat3, UVec2, Vec3};
+use proxygi_core::bounce::BlockingPlane;
 use proxygi_core::rotation::ShRotation;
 use proxygi_core::shader::Lighting;
 use proxygi_core::shading_tables::ShadingTables;
@@ -66,6 +67,8 @@ struct SceneResources {
     environment: EnvironmentTexture,
     /// The scene environment's radiance SH (before the settings' intensity and rotation).
     sh: [Vec3; 16],
+    /// The ground of the shadowed bounce.
+    planes: Vec<BlockingPlane>,
 }
 
 /// The frame orchestrator; see the module docs.
@@ -278,6 +281,7 @@ impl Renderer {
                 coarse: &self.coarse,
                 display: &self.display,
                 proxies: &pose.proxies,
+                planes: &self.scene.planes,
                 composite: CompositeFrame {
                     view: &view,
                     environment: &self.scene.environment,
@@ -502,6 +506,12 @@ impl Renderer {
     pub fn lighting(&self) -> &Lighting {
         &self.lighting
     }
+
+    /// The scene's planes, the ground the shadowed bounce's proxies are shadowed by.
+    #[must_use]
+    pub fn blocking_planes(&self) -> &[BlockingPlane] {
+        &self.scene.planes
+    }
 }
 
 /// The lighting the accumulation shades with: the scene's SH radiance, scaled by the
@@ -532,7 +542,13 @@ fn upload_scene(
     let geometry = skinning.upload(device, &scene.meshes)?;
     let materials = receivers.upload_materials(device, queue, &scene.meshes);
     let environment = EnvironmentTexture::new(device, queue, &scene.environment);
-    Ok(SceneResources { geometry, materials, environment, sh: scene.environment.sh })
+    Ok(SceneResources {
+        geometry,
+        materials,
+        environment,
+        sh: scene.environment.sh,
+        planes: scene.blocking_planes(),
+    })
 }
 
 /// Checks a device created elsewhere (by eframe) for the features and limits.

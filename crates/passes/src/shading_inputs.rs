@@ -1,12 +1,13 @@
 //! The inputs every shading method binds as group 0 (`accumulate/common.wgsl`): the
-//! technique's parameters, the lighting, the smoothly clamped shading tables and the proxy
-//! list, with the bind group over them. One home for PG07's raster splatting, the tiled
+//! technique's parameters, the lighting, the smoothly clamped shading tables, the proxy
+//! list and what each proxy re-radiates (`Bounce::Shadowed`), with the bind group over them. One home for PG07's raster splatting, the tiled
 //! accumulation, the reshade fallback and the vertex baseline.
 
+use proxygi_core::bounce::{proxy_irradiance, BlockingPlane, Bounce};
 use proxygi_core::shader::Lighting;
 use proxygi_core::{Proxy, ShadeParams, ShadingTables};
 
-use crate::accumulate::gpu_data::{GpuLighting, GpuParams, GpuProxy};
+use crate::accumulate::gpu_data::{GpuLighting, GpuParams, GpuProxy, GpuProxyIrradiance};
 use crate::accumulate::gpu_tables::GpuShadingTables;
 use crate::bindings::{entry, storage_buffer, UNIFORM};
 use crate::error::RenderError;
@@ -23,14 +24,17 @@ fn layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
             entry(1, per_pixel, UNIFORM),
             entry(2, per_pixel, storage),
             entry(3, per_pixel, storage),
+            entry(4, per_pixel, storage),
         ],
     })
 }
 
-/// The proxy list on the GPU (storage buffer and splat instance buffer), grown as needed.
+/// The proxy list on the GPU (storage buffer and splat instance buffer) and each proxy's
+/// re-radiated irradiance, grown as needed.
 #[derive(Debug)]
 struct ProxyBuffer {
     buffer: wgpu::Buffer,
+    irradiance: wgpu::Buffer,
     capacity: u64,
 }
 
@@ -42,7 +46,13 @@ impl ProxyBuffer {
             usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        Self { buffer, capacity }
+        let irradiance = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("shading_inputs::proxy_irradiance"),
+            size: capacity * std::mem::size_of::<GpuProxyIrradiance>() as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Self { buffer, irradiance, capacity }
     }
 }
 
@@ -55,6 +65,9 @@ pub(crate) struct ShadingInputs {
     lighting: wgpu::Buffer,
     tables: GpuShadingTables,
     proxies: ProxyBuffer,
+    /// The latest `set_params`, for the shadowed bounce's per-proxy irradiance.
+    shade: ShadeParams,
+    environment: Lighting,
 }
 
 impl ShadingInputs {
@@ -80,7 +93,17 @@ impl ShadingInputs {
         let tables = GpuShadingTables::new(device, queue, tables, params);
         let proxies = ProxyBuffer::new(device, 64);
         let bind_group = bind_group(device, &layout, &params_buffer, &lighting, &tables, &proxies);
-        Self { layout, bind_group, params: params_buffer, lighting, tables, proxies }
+        let environment = Lighting::new([glam::Vec3::ZERO; 16]);
+        Self {
+            layout,
+            bind_group,
+            params: params_buffer,
+            lighting,
+            tables,
+            proxies,
+            shade: *params,
+            environment,
+        }
     }
 
     /// Group 0's layout, for the passes' pipeline layouts.
@@ -103,6 +126,8 @@ impl ShadingInputs {
     pub fn set_params(&mut self, queue: &wgpu::Queue, params: &ShadeParams, lighting: &Lighting) {
         self.tables.update(queue, params);
         queue.write_buffer(&self.lighting, 0, bytemuck::bytes_of(&GpuLighting::from(lighting)));
+        self.shade = *params;
+        self.environment = *lighting;
     }
 
     /// The frame's `Params` uniform.
@@ -110,8 +135,9 @@ impl ShadingInputs {
         queue.write_buffer(&self.params, 0, bytemuck::bytes_of(params));
     }
 
-    /// Uploads the proxies, growing the buffer (and rebuilding the bind group) when needed;
-    /// returns their count.
+    /// Uploads the proxies, growing the buffers (and rebuilding the bind group) when needed,
+    /// and under [`Bounce::Shadowed`] what each re-radiates, shadowed by the others and by
+    /// `planes` ([`proxy_irradiance`] with the clamped tables); returns their count.
     ///
     /// # Errors
     /// [`RenderError::TooManyProxies`] when they do not fit one storage binding.
@@ -120,8 +146,9 @@ impl ShadingInputs {
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         proxies: &[Proxy],
+        planes: &[BlockingPlane],
     ) -> Result<u32, RenderError> {
-        let stride = std::mem::size_of::<GpuProxy>() as u64;
+        let stride = std::mem::size_of::<GpuProxyIrradiance>().max(std::mem::size_of::<GpuProxy>()) as u64;
         let limits = device.limits();
         let max = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size) / stride;
         let count = proxies.len() as u64;
@@ -136,6 +163,12 @@ impl ShadingInputs {
         if !proxies.is_empty() {
             let gpu: Vec<GpuProxy> = proxies.iter().map(GpuProxy::from).collect();
             queue.write_buffer(&self.proxies.buffer, 0, bytemuck::cast_slice(&gpu));
+        }
+        if self.shade.bounce == Bounce::Shadowed && !proxies.is_empty() {
+            let irradiance =
+                proxy_irradiance(proxies, planes, &self.environment, &self.shade, self.tables.clamped());
+            let gpu: Vec<GpuProxyIrradiance> = irradiance.iter().map(GpuProxyIrradiance::from).collect();
+            queue.write_buffer(&self.proxies.irradiance, 0, bytemuck::cast_slice(&gpu));
         }
         // `count <= max`, and `max` fits u32 for every real device; saturate regardless.
         Ok(u32::try_from(count).unwrap_or(u32::MAX))
@@ -169,6 +202,7 @@ fn bind_group(
             wgpu::BindGroupEntry { binding: 1, resource: lighting.as_entire_binding() },
             wgpu::BindGroupEntry { binding: 2, resource: tables.buffer().as_entire_binding() },
             wgpu::BindGroupEntry { binding: 3, resource: proxies.buffer.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 4, resource: proxies.irradiance.as_entire_binding() },
         ],
     })
 }

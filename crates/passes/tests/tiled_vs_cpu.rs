@@ -24,7 +24,8 @@ use std::collections::HashMap;
 use std::sync::OnceLock;
 
 use glam::{UVec2, Vec3};
-use proxygi_core::shader::{shade_point, Lighting, PointShade};
+use proxygi_core::bounce::{proxy_irradiance, BlockingPlane, Bounce};
+use proxygi_core::shader::{shade_point, shade_point_lit, Lighting, LitProxies, PointShade};
 use proxygi_core::{IndirectOperator, Proxy, ShadeParams, ShadingTables};
 use proxygi_passes::accumulate::{
     Accumulation, AccumulationFrame, AccumulationMode, GpuCoarseSample, ProxyAccumulation,
@@ -94,6 +95,8 @@ struct Receivers {
     texels: Vec<Option<Receiver>>,
     /// The scene's proxies at its time.
     proxies: Vec<Proxy>,
+    /// The scene's ground, for the shadowed bounce.
+    planes: Vec<BlockingPlane>,
 }
 
 /// The default scene rasterized at `display` pixels, receiver buffer `display / scale`.
@@ -113,7 +116,8 @@ fn receivers(display: UVec2, scale: u32) -> Receivers {
         })
         .collect();
     let size = coarse.size;
-    Receivers { gpu: rasterized, size, texels, proxies: scene.pose_at(scene.time).proxies }
+    let planes = scene.blocking_planes();
+    Receivers { gpu: rasterized, size, texels, proxies: scene.pose_at(scene.time).proxies, planes }
 }
 
 /// What one frame wrote at the accumulation resolution.
@@ -170,7 +174,13 @@ fn run(
         settings: &settings,
         targets: &targets,
     };
-    let frame = AccumulationFrame { coarse: &r.gpu.coarse, display: &r.gpu.display, proxies, composite };
+    let frame = AccumulationFrame {
+        coarse: &r.gpu.coarse,
+        display: &r.gpu.display,
+        proxies,
+        planes: &r.planes,
+        composite,
+    };
     for _ in 0..2 {
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
         acc.encode(&gpu.device, &gpu.queue, &mut encoder, &frame, &mut timer).expect("encode");
@@ -268,6 +278,9 @@ fn rgb(texel: [f32; 4]) -> Vec3 {
 fn compare_with_cpu(r: &Receivers, frame: &Frame, proxies: &[Proxy], params: &ShadeParams) -> Errors {
     assert_eq!(frame.samples.len(), r.texels.len(), "one coarse sample per texel");
     let lighting = lighting();
+    let bounce = (params.bounce == Bounce::Shadowed)
+        .then(|| proxy_irradiance(proxies, &r.planes, &lighting, params, &frame.tables));
+    let lit = LitProxies { proxies, irradiance: bounce.as_deref() };
     let mut e = Errors::default();
     for (t, receiver) in r.texels.iter().enumerate() {
         let sample = &frame.samples[t];
@@ -279,7 +292,7 @@ fn compare_with_cpu(r: &Receivers, frame: &Frame, proxies: &[Proxy], params: &Sh
             continue;
         };
         let cpu =
-            shade_point(receiver.p, receiver.n, receiver.object, proxies, &lighting, params, &frame.tables);
+            shade_point_lit(receiver.p, receiver.n, receiver.object, lit, &lighting, params, &frame.tables);
         if let Some(log) = frame.sh16("accumulate.log_sh", t) {
             let scale = cpu.log_sum.iter().map(|v| v.abs()).fold(SQRT_4PI, f32::max);
             for (gpu, cpu) in log.iter().zip(&cpu.log_sum) {
@@ -389,6 +402,38 @@ fn receiver_aware_rules_match_cpu() {
     assert!(own > 0, "no receiver lies on a proxy's own object");
 }
 
+/// The shadowed bounce (`Bounce::Shadowed`): each proxy re-radiates its own irradiance,
+/// shadowed by the other proxies and the ground (`proxy_irradiance`, computed on the CPU and
+/// uploaded), against `shade_point_lit` with the same irradiance, for each operator. The
+/// bounce must matter: the ground alone takes the lower hemisphere's light from every proxy.
+#[test]
+fn shadowed_bounce_matches_cpu() {
+    let r = default_receivers();
+    assert!(!r.planes.is_empty(), "the default scene has a ground plane");
+    let shadowed = ShadeParams { bounce: Bounce::Shadowed, ..ShadeParams::default() };
+    for indirect in [IndirectOperator::Averaged, IndirectOperator::Point, IndirectOperator::Exact] {
+        let params = ShadeParams { indirect, ..shadowed };
+        let frame = run(r, &r.proxies, &params, Accumulation::Tiled, true);
+        assert_within(
+            &compare_with_cpu(r, &frame, &r.proxies, &params),
+            &format!("{params:?}"),
+            SHADE_TOL,
+            false,
+        );
+    }
+    let frame = run(r, &r.proxies, &shadowed, Accumulation::Tiled, false);
+    let plain = run(r, &r.proxies, &ShadeParams::default(), Accumulation::Tiled, false);
+    let (mut lit, mut dimmer) = (0, 0);
+    for ((a, b), receiver) in frame.samples.iter().zip(&plain.samples).zip(&r.texels) {
+        if receiver.is_some() && b.indirect().length() > 1e-3 {
+            lit += 1;
+            dimmer += usize::from(a.indirect().length() < 0.98 * b.indirect().length());
+        }
+    }
+    eprintln!("shadowed bounce: {dimmer} of {lit} texels with indirect light are dimmer by over 2%");
+    assert!(dimmer * 2 > lit, "the shadowed bounce hardly changed the indirect light: {dimmer} of {lit}");
+}
+
 #[test]
 fn each_operator_and_variant_matches_cpu() {
     let r = default_receivers();
@@ -428,7 +473,7 @@ fn each_operator_and_variant_matches_cpu() {
 #[test]
 fn tiled_matches_the_raster_path() {
     let defaults = ShadeParams::default();
-    for params in [defaults, ShadeParams::paper()] {
+    for params in [defaults, ShadeParams::paper(), ShadeParams { bounce: Bounce::Shadowed, ..defaults }] {
         tiled_and_raster_agree(&params);
     }
 }

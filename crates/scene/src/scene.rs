@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use glam::{Mat4, Vec3};
+use proxygi_core::bounce::BlockingPlane;
 use proxygi_core::{ObjectId, Proxy};
 
 use crate::asset::{uniform_scale, Binding, Model};
@@ -186,6 +187,23 @@ impl Scene {
     #[must_use]
     pub fn animation_duration(&self) -> f32 {
         self.instances.iter().filter_map(|i| i.clip.map(|c| i.model.clips[c].duration())).fold(0.0, f32::max)
+    }
+
+    /// The indices in [`Scene::meshes`] of the scene's planes (the ground).
+    #[must_use]
+    pub fn plane_meshes(&self) -> &[usize] {
+        &self.planes
+    }
+
+    /// The scene's planes as the shadowed bounce's ground ([`proxygi_core::bounce`]): each
+    /// plane's point and normal (planes are static meshes).
+    #[must_use]
+    pub fn blocking_planes(&self) -> Vec<BlockingPlane> {
+        self.planes
+            .iter()
+            .filter_map(|&i| self.meshes[i].vertices.first())
+            .map(|v| BlockingPlane { point: v.position, normal: v.normal })
+            .collect()
     }
 
     /// World-space bounding box of every render mesh at the scene time.

@@ -46,6 +46,7 @@ pub fn run(scene: Option<&Path>, args: &ReferenceArgs) -> anyhow::Result<()> {
             LightingArg::Sh => LightingMode::Sh,
             LightingArg::Image => LightingMode::Image,
         },
+        bounce: args.bounce.into(),
         seed: args.seed,
     };
     let bar = ProgressBar::new(u64::from(args.height));

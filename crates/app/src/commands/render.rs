@@ -27,6 +27,7 @@ pub fn settings_from_args(args: &RenderArgs) -> RenderSettings {
             indirect: args.indirect.into(),
             rules: args.rules.into(),
             normalization: args.normalization.into(),
+            bounce: args.bounce.into(),
             ..ShadeParams::default()
         },
         accumulation: args.accumulation,

@@ -258,6 +258,7 @@ impl TimedSubject for AccumulationSubject<'_> {
             coarse: s.renderer.coarse_receivers(),
             display: s.renderer.display_receivers(),
             proxies: &s.pose.proxies,
+            planes: s.renderer.blocking_planes(),
             composite: CompositeFrame {
                 view: &s.view,
                 environment: &s.environment,

@@ -242,6 +242,7 @@ pub fn reference_seeded(
         time: scene.time,
         mode,
         lighting: LightingMode::Sh,
+        bounce: proxygi_core::bounce::Bounce::Unshadowed,
         seed,
     };
     let start = Instant::now();

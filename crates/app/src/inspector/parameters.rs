@@ -12,6 +12,7 @@
 //!   and 4); shadows and
 //!   indirect light on or off; exposure; environment intensity and rotation.
 
+use proxygi_core::bounce::Bounce;
 use proxygi_core::indirect::Normalization;
 use proxygi_core::{IndirectOperator, RuleSet};
 use proxygi_passes::settings::{
@@ -77,6 +78,13 @@ fn normalization_label(normalization: Normalization) -> &'static str {
     match normalization {
         Normalization::SolidAngle => "solid angle (eq. 12)",
         Normalization::Projected => "projected solid angle",
+    }
+}
+
+fn bounce_label(bounce: Bounce) -> &'static str {
+    match bounce {
+        Bounce::Unshadowed => "unshadowed (PG07)",
+        Bounce::Shadowed => "shadowed by proxies and ground",
     }
 }
 
@@ -194,6 +202,11 @@ pub fn parameters_ui(ui: &mut egui::Ui, s: &mut InspectorSettings) -> ParameterC
         .on_hover_text(
             "How the summed indirect light is normalized where proxies overlap: by solid angles \
              (PG07 eq. 12) or by solid angles weighted with the receiver's cosine (docs/method.md section 6.5)",
+        );
+        choice_row(ui, "proxy bounce", "bounce", &mut s.shade.bounce, &Bounce::ALL, bounce_label).on_hover_text(
+            "What the proxies re-radiate: the unshadowed environment (PG07 section 5), or the environment \
+             seen from each proxy's centre, shadowed by the other proxies and the ground planes \
+             (docs/method.md section 6.6)",
         );
         choice_row(
             ui,

@@ -1,6 +1,7 @@
 // Bind group 0 of every accumulation pass: the technique's parameters, the lighting, the
-// shading tables and the proxy list. Keep in sync with `gpu_data.rs` (`GpuParams`,
-// `GpuLighting`, `GpuProxy`) and `globals_layout` in `mod.rs`.
+// shading tables, the proxy list and what each proxy re-radiates. Keep in sync with
+// `gpu_data.rs` (`GpuParams`, `GpuLighting`, `GpuProxy`, `GpuProxyIrradiance`) and
+// `shading_inputs.rs`.
 
 struct Params {
     // World to clip space of the receivers being accumulated into (the receiver buffer, or
@@ -62,10 +63,24 @@ const OPERATOR_POINT: u32 = 1u;
 const OPERATOR_AVERAGED: u32 = 2u;
 const OPERATOR_EXACT: u32 = 3u;
 
+// What the proxies re-radiate, fixed per pipeline like the operator: 0 the environment's
+// irradiance `lighting.irradiance` (PG07 section 5), 1 each proxy's own, shadowed by the
+// other proxies and the ground (`proxy_irradiance`, `proxygi_core::bounce`).
+override BOUNCE: u32 = 0u;
+
+const BOUNCE_SHADOWED: u32 = 1u;
+
+// The order-3 irradiance one proxy re-radiates: rgb per coefficient.
+struct ProxyIrradiance {
+    l: array<vec4<f32>, 9>,
+}
+
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<uniform> lighting: Lighting;
 @group(0) @binding(2) var<storage, read> shading_tables: ShadingTables;
 @group(0) @binding(3) var<storage, read> proxies: array<Proxy>;
+// Written only under BOUNCE_SHADOWED, in the proxies' order.
+@group(0) @binding(4) var<storage, read> proxy_irradiance: array<ProxyIrradiance>;
 
 // The full-screen triangle of the per-pixel passes.
 @vertex

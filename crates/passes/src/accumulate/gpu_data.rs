@@ -1,9 +1,10 @@
 //! The accumulation passes' GPU structs, each defined once here (crate-visible, for every pass
 //! that includes `common.wgsl`). Keep in sync with `common.wgsl` (`Params`, `Lighting`,
-//! `Proxy`, and the pipeline constant `INDIRECT_OPERATOR`).
+//! `Proxy`, `ProxyIrradiance`, and the pipeline constants `INDIRECT_OPERATOR` and `BOUNCE`).
 
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec3};
+use proxygi_core::bounce::Bounce;
 use proxygi_core::indirect::Normalization;
 use proxygi_core::shader::Lighting;
 use proxygi_core::{IndirectOperator, Proxy, ShadeParams};
@@ -24,9 +25,16 @@ pub(crate) fn indirect_operator_constant(op: IndirectOperator) -> f64 {
     }
 }
 
-/// The pipeline constants (`PipelineCompilationOptions::constants`) selecting `op`.
-pub(crate) fn pipeline_constants(op: IndirectOperator) -> [(&'static str, f64); 1] {
-    [(INDIRECT_OPERATOR, indirect_operator_constant(op))]
+/// Name of the WGSL pipeline-overridable constant selecting what the proxies re-radiate
+/// (`common.wgsl`): set with [`INDIRECT_OPERATOR`] (`variants::ShaderVariant`).
+pub(crate) const BOUNCE: &str = "BOUNCE";
+
+/// The value of [`BOUNCE`] for `bounce`.
+pub(crate) fn bounce_constant(bounce: Bounce) -> f64 {
+    match bounce {
+        Bounce::Unshadowed => 0.0,
+        Bounce::Shadowed => 1.0,
+    }
 }
 
 /// `Params` of `common.wgsl`: the technique's parameters and the per-frame values.
@@ -99,6 +107,22 @@ pub(crate) struct GpuLighting {
 }
 
 const _: () = assert!(std::mem::size_of::<GpuLighting>() == (25 + 144) * 16);
+
+/// `ProxyIrradiance` of `common.wgsl`: the order-3 irradiance one proxy re-radiates under
+/// `Bounce::Shadowed` (`proxygi_core::bounce::proxy_irradiance`), rgb per coefficient.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub(crate) struct GpuProxyIrradiance {
+    pub irradiance: [[f32; 4]; 9],
+}
+
+const _: () = assert!(std::mem::size_of::<GpuProxyIrradiance>() == 9 * 16);
+
+impl From<&[Vec3; 9]> for GpuProxyIrradiance {
+    fn from(irradiance: &[Vec3; 9]) -> Self {
+        Self { irradiance: irradiance.map(padded) }
+    }
+}
 
 /// The order-4 Gaunt tensor, built once.
 fn gaunt4() -> &'static proxygi_core::gaunt::Gaunt {

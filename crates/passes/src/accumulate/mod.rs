@@ -44,6 +44,7 @@ mod tiled;
 pub(crate) mod variants;
 
 use glam::UVec2;
+use proxygi_core::bounce::BlockingPlane;
 use proxygi_core::shader::Lighting;
 use proxygi_core::{Proxy, ShadeParams, ShadingTables};
 
@@ -63,6 +64,7 @@ use shadow_splat::ShadowSplat;
 use splat::{SplatFrame, SplatMesh};
 use target::Target;
 use tiled::{IntermediateTargets, Intermediates, TiledAccumulation, TiledInputs};
+use variants::ShaderVariant;
 
 pub use crate::settings::{Accumulation, AccumulationMode, Fallback, Upsample};
 
@@ -75,6 +77,9 @@ pub struct AccumulationFrame<'a> {
     pub display: &'a ReceiverTargets,
     /// The proxies, world space.
     pub proxies: &'a [Proxy],
+    /// The ground that shadows what the proxies re-radiate under `Bounce::Shadowed`
+    /// (`Scene::blocking_planes`).
+    pub planes: &'a [BlockingPlane],
     /// The final image's camera, environment, settings and targets.
     pub composite: CompositeFrame<'a>,
 }
@@ -331,7 +336,7 @@ impl ProxyAccumulation {
                 mask: &display.mask,
                 fallback_list: &display.fallback_list,
                 fallback: self.mode.fallback,
-                operator: self.params.indirect,
+                variant: ShaderVariant::of(&self.params),
                 capture: self.capture,
             },
         );
@@ -357,7 +362,7 @@ impl ProxyAccumulation {
             self.resize(device, frame.coarse.size, frame.display.size);
         }
         self.accum.check_samples(device)?;
-        let count = self.inputs.upload_proxies(device, queue, frame.proxies)?;
+        let count = self.inputs.upload_proxies(device, queue, frame.proxies, frame.planes)?;
         let full = self.mode.upsample == Upsample::Full;
         let receivers = if full { frame.display } else { frame.coarse };
         let scale = if full { 1 } else { (frame.coarse.scale / frame.display.scale).max(1) };
@@ -410,7 +415,7 @@ impl ProxyAccumulation {
             timer,
             &splats(count),
             &accum.indirect_sum,
-            self.params.indirect,
+            ShaderVariant::of(&self.params),
         );
         self.exponentiate.encode(
             device,
@@ -453,7 +458,7 @@ impl ProxyAccumulation {
                 indirect: &accum.indirect,
                 xi: &accum.xi,
             },
-            operator: self.params.indirect,
+            variant: ShaderVariant::of(&self.params),
         };
         let groups: &[Intermediates] =
             if self.capture { &Intermediates::CAPTURED } else { &[Intermediates::None] };

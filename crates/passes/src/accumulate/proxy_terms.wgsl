@@ -282,11 +282,20 @@ fn exact_indirect(m: array<vec4<f32>, 4>, d: vec3<f32>, n: vec3<f32>, l: array<v
 // `params.normalization` (`proxygi_core::indirect::Normalization`).
 const NORMALIZATION_PROJECTED: u32 = 1u;
 
-// `rho_i/pi I_i . H(N)` (rgb) and `omega_i` (w) of one proxy, with the selected operator,
-// under the lighting and tables of `c` (`proxy_constants`); omega_i is the projected
-// V_i . H(N) under the projected normalization.
-fn indirect_term_with(view: ProxyView, n: vec3<f32>, albedo: vec3<f32>, c: ProxyConstants) -> vec4<f32> {
-    let l = c.irradiance;
+// The irradiance proxy `index` re-radiates (BOUNCE): the environment's, loaded once into
+// `c`, or its own.
+fn proxy_lhat(index: u32, c: ProxyConstants) -> array<vec4<f32>, 9> {
+    if BOUNCE == BOUNCE_SHADOWED {
+        return proxy_irradiance[index].l;
+    }
+    return c.irradiance;
+}
+
+// `rho_i/pi I_i . H(N)` (rgb) and `omega_i` (w) of proxy `index`, with the selected operator,
+// under its re-radiated irradiance (`proxy_lhat`) and the tables of `c` (`proxy_constants`);
+// omega_i is the projected V_i . H(N) under the projected normalization.
+fn indirect_term_with(view: ProxyView, n: vec3<f32>, albedo: vec3<f32>, index: u32, c: ProxyConstants) -> vec4<f32> {
+    let l = proxy_lhat(index, c);
     let v = visibility_zh(c.visibility, view.alpha);
     let omega = select(SQRT_4PI * v.x, zh3_dot(v, COSINE_ZH, dot(view.dir, n)), c.projected);
     var radiance_dot_h = vec3<f32>(0.0);
@@ -310,8 +319,8 @@ fn indirect_term_with(view: ProxyView, n: vec3<f32>, albedo: vec3<f32>, c: Proxy
 }
 
 // `indirect_term_with` under the frame's lighting and tables.
-fn indirect_term(view: ProxyView, n: vec3<f32>, albedo: vec3<f32>) -> vec4<f32> {
-    return indirect_term_with(view, n, albedo, proxy_constants());
+fn indirect_term(view: ProxyView, n: vec3<f32>, albedo: vec3<f32>, index: u32) -> vec4<f32> {
+    return indirect_term_with(view, n, albedo, index, proxy_constants());
 }
 
 // The coverage oracle on the original sphere: |p - c| < eta r.

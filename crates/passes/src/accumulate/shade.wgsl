@@ -134,7 +134,8 @@ fn no_proxies() -> ShadeSums {
 // `sums` plus `proxy`'s rotated log visibility at receiver p with normal n on object `object`
 // (PG07 eq. 4, 8) where p lies in its shadow sphere of influence and the rules keep it (`c`
 // from `proxy_constants`, loaded before the loop).
-fn add_shadow(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, object: f32, proxy: Proxy, c: ProxyConstants) -> ShadeSums {
+fn add_shadow(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, object: f32, index: u32, c: ProxyConstants) -> ShadeSums {
+    let proxy = proxies[index];
     let in_shadow = in_sphere_of_influence(p, proxy.center_radius, c.eta_shadow);
     let view = proxy_view_with(p, n, proxy.center_radius, c.rules, same_object(object, proxy.albedo.w));
     var out = sums;
@@ -147,12 +148,13 @@ fn add_shadow(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, object: f32, proxy: P
 
 // `sums` plus `proxy`'s indirect term and omega_i at p (PG07 eq. 12-17) where p lies in its
 // indirect sphere of influence and the rules keep it.
-fn add_indirect(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, object: f32, proxy: Proxy, c: ProxyConstants) -> ShadeSums {
+fn add_indirect(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, object: f32, index: u32, c: ProxyConstants) -> ShadeSums {
+    let proxy = proxies[index];
     let in_indirect = in_sphere_of_influence(p, proxy.center_radius, c.eta_indirect);
     let view = proxy_view_with(p, n, proxy.center_radius, c.rules, same_object(object, proxy.albedo.w));
     var out = sums;
     if in_indirect && view.valid {
-        let term = indirect_term_with(view, n, proxy.albedo.xyz, c);
+        let term = indirect_term_with(view, n, proxy.albedo.xyz, index, c);
         out.omega_sum += term.w;
         out.indirect_sum += term.xyz;
     }
@@ -162,7 +164,8 @@ fn add_indirect(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, object: f32, proxy:
 // `sums` plus `proxy`'s terms at receiver p with normal n: its rotated log visibility where p
 // lies in its shadow sphere of influence, its indirect term where p lies in its indirect one
 // (`c` from `proxy_constants`, loaded before the loop).
-fn add_proxy(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, object: f32, proxy: Proxy, c: ProxyConstants) -> ShadeSums {
+fn add_proxy(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, object: f32, index: u32, c: ProxyConstants) -> ShadeSums {
+    let proxy = proxies[index];
     let in_shadow = c.log_needed && in_sphere_of_influence(p, proxy.center_radius, c.eta_shadow);
     let in_indirect = c.indirect_on && in_sphere_of_influence(p, proxy.center_radius, c.eta_indirect);
     if !(in_shadow || in_indirect) {
@@ -178,7 +181,7 @@ fn add_proxy(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, object: f32, proxy: Pr
         out.shadowing = true;
     }
     if in_indirect {
-        let term = indirect_term_with(view, n, proxy.albedo.xyz, c);
+        let term = indirect_term_with(view, n, proxy.albedo.xyz, index, c);
         out.omega_sum += term.w;
         out.indirect_sum += term.xyz;
     }
@@ -210,7 +213,7 @@ fn shade_from_scratch(p: vec3<f32>, n: vec3<f32>, object: f32) -> Shade {
     let c = proxy_constants();
     var sums = no_proxies();
     for (var i = 0u; i < params.proxy_count; i++) {
-        sums = add_proxy(sums, p, n, object, proxies[i], c);
+        sums = add_proxy(sums, p, n, object, i, c);
     }
     return finish_shade(sums, n);
 }

@@ -11,13 +11,15 @@ struct SplatVertex {
     @builtin(position) clip: vec4<f32>,
     @location(0) @interpolate(flat) center_radius: vec4<f32>,
     @location(1) @interpolate(flat) albedo: vec4<f32>,
+    // The proxy's index in `proxies` (its instance).
+    @location(2) @interpolate(flat) index: u32,
 }
 
-fn splat_vertex(mesh: vec3<f32>, center_radius: vec4<f32>, albedo: vec4<f32>, eta: f32) -> SplatVertex {
+fn splat_vertex(mesh: vec3<f32>, center_radius: vec4<f32>, albedo: vec4<f32>, eta: f32, index: u32) -> SplatVertex {
     let world = center_radius.xyz + mesh * (eta * center_radius.w);
     var clip = params.clip_from_world * vec4<f32>(world, 1.0);
     clip.z = 0.5 * clip.w;
-    return SplatVertex(clip, center_radius, albedo);
+    return SplatVertex(clip, center_radius, albedo, index);
 }
 
 // The receiver under a fragment: world position, normal, and its object id (position.w,

@@ -21,16 +21,18 @@
 //!
 //! The uniforms, the proxy list, the shader assembly and the operator specialization (the
 //! pipeline constant `INDIRECT_OPERATOR`) are the accumulation's own (`accumulate::gpu_data`,
-//! `accumulate::shader`).
+//! `accumulate::shader`). Its proxies re-radiate the unshadowed environment, as in SHEXP and
+//! PG07, whatever `ShadeParams::bounce` says ([`pg07_bounce`]).
 
 use glam::{UVec2, Vec3};
+use proxygi_core::bounce::Bounce;
 use proxygi_core::shader::Lighting;
 use proxygi_core::{Proxy, ShadeParams, ShadingTables};
 use proxygi_scene::layers::FrameLayers;
 use proxygi_scene::receiver_mesh::ReceiverMesh;
 
 use crate::accumulate::gpu_data::{object_id, GpuParams};
-use crate::accumulate::variants::PerOperator;
+use crate::accumulate::variants::{PerVariant, ShaderVariant};
 use crate::accumulate::{shader, AccumulationMode};
 use crate::bindings::{self, storage_buffer};
 use crate::error::{scoped, RenderError};
@@ -118,10 +120,16 @@ pub struct VertexBaseline {
     module: wgpu::ShaderModule,
     shade_layout: wgpu::PipelineLayout,
     /// The per-vertex shading pipeline per indirect operator, built on first use.
-    shade_pipelines: PerOperator<wgpu::ComputePipeline>,
+    shade_pipelines: PerVariant<wgpu::ComputePipeline>,
     raster_pipeline: wgpu::RenderPipeline,
     targets: Targets,
     timer: PassTimer,
+}
+
+/// `params` with the proxies re-radiating the unshadowed environment (SHEXP's and PG07's
+/// model; the baseline has no ground planes to shadow them with).
+fn pg07_bounce(params: &ShadeParams) -> ShadeParams {
+    ShadeParams { bounce: Bounce::Unshadowed, ..*params }
 }
 
 /// The largest storage-buffer binding the device allows, bytes.
@@ -148,6 +156,7 @@ impl VertexBaseline {
         lighting: &Lighting,
         size: UVec2,
     ) -> Result<Self, RenderError> {
+        let params = &pg07_bounce(params);
         let max = device.limits().max_texture_dimension_2d;
         if size.x == 0 || size.y == 0 || size.x > max || size.y > max {
             return Err(RenderError::InvalidSize { width: size.x, height: size.y, max });
@@ -240,7 +249,7 @@ impl VertexBaseline {
                 mesh_group,
                 module,
                 shade_layout,
-                shade_pipelines: PerOperator::default(),
+                shade_pipelines: PerVariant::default(),
                 raster_pipeline,
                 targets: Targets::new(device, size),
                 timer: PassTimer::new(device, queue),
@@ -299,8 +308,9 @@ impl VertexBaseline {
     /// New parameters and lighting; the tables are re-clamped and re-uploaded when the
     /// clamping changes.
     pub fn set_params(&mut self, queue: &wgpu::Queue, params: &ShadeParams, lighting: &Lighting) {
-        self.inputs.set_params(queue, params, lighting);
-        self.params = *params;
+        let params = pg07_bounce(params);
+        self.inputs.set_params(queue, &params, lighting);
+        self.params = params;
     }
 
     /// The tables on the GPU (clamped for the current parameters): the ones a CPU
@@ -331,7 +341,7 @@ impl VertexBaseline {
         view: &FrameView,
     ) -> Result<(), RenderError> {
         scoped(device, "rendering the vertex baseline", || {
-            let count = self.inputs.upload_proxies(device, queue, proxies)?;
+            let count = self.inputs.upload_proxies(device, queue, proxies, &[])?;
             if view.size != self.targets.size {
                 self.targets = Targets::new(device, view.size);
             }
@@ -356,7 +366,7 @@ impl VertexBaseline {
 
     fn encode(&mut self, device: &wgpu::Device, encoder: &mut wgpu::CommandEncoder) {
         let (layout, module) = (&self.shade_layout, &self.module);
-        let pipeline = self.shade_pipelines.get(self.params.indirect, |constants| {
+        let pipeline = self.shade_pipelines.get(ShaderVariant::of(&self.params), |constants| {
             crate::gpu::create_compute_pipeline(
                 device,
                 &wgpu::ComputePipelineDescriptor {

@@ -344,6 +344,7 @@ pub fn run(run: &Run<'_>) -> Readback {
         coarse: &coarse_targets,
         display: &display_targets,
         proxies: &run.scene.proxies,
+        planes: &[],
         composite: CompositeFrame {
             view: &view,
             environment: &environment,

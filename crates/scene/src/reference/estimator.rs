@@ -20,7 +20,7 @@ use std::f32::consts::PI;
 use glam::Vec3;
 use rand::Rng;
 
-use super::geometry::Geometry;
+use super::geometry::{Geometry, Hit};
 use super::lighting::Lighting;
 use super::sampling::{cosine_hemisphere, StratifiedSquare};
 
@@ -39,6 +39,10 @@ pub struct TraceScene {
     pub occluders: Option<Geometry>,
     /// The environment.
     pub lighting: Lighting,
+    /// What the occluders re-radiate: `None`, the unshadowed environment `Lhat(n_q)` (PG07
+    /// section 5); `Some(blockers)`, the irradiance at the hit shadowed by `blockers`
+    /// (`Bounce::Shadowed`, estimated with [`BOUNCE_SAMPLES`] rays per hit).
+    pub bounce_blockers: Option<Geometry>,
 }
 
 impl TraceScene {
@@ -103,7 +107,13 @@ pub(crate) fn irradiance_with_offset<R: Rng + ?Sized>(
                     Some(env) => balance_heuristic(l, s.dot(n), env.pdf(s)),
                 };
             }
-            Some(hit) => bounced += hit.albedo * scene.lighting.unshadowed_irradiance(hit.shading_normal),
+            Some(hit) => {
+                bounced += hit.albedo
+                    * match &scene.bounce_blockers {
+                        None => scene.lighting.unshadowed_irradiance(hit.shading_normal),
+                        Some(blockers) => shadowed_irradiance(&scene.lighting, blockers, &hit, rng),
+                    };
+            }
         }
         let (Some(env), Some(u)) = (sampler, light_strata.next_sample(rng)) else { continue };
         let (s, pdf) = env.sample(u);
@@ -114,6 +124,45 @@ pub(crate) fn irradiance_with_offset<R: Rng + ?Sized>(
     }
     let inv = 1.0 / spp as f32;
     Irradiance { direct: direct * inv, indirect: bounced * inv }
+}
+
+/// Shadow rays per occluder hit for the shadowed bounce (each with an image-sampled one under
+/// image lighting): the hit's irradiance is estimated afresh at every hit, so a few rays
+/// suffice against the pixel's many hits.
+pub const BOUNCE_SAMPLES: u32 = 2;
+
+/// The irradiance at an occluder hit from the environment shadowed by `blockers`:
+/// [`BOUNCE_SAMPLES`] stratified cosine-weighted rays around the hit's shading normal, with
+/// image sampling and the balance heuristic under image lighting (as the direct term).
+fn shadowed_irradiance<R: Rng + ?Sized>(
+    lighting: &Lighting,
+    blockers: &Geometry,
+    hit: &Hit,
+    rng: &mut R,
+) -> Vec3 {
+    let (q, n) = (hit.position, hit.shading_normal);
+    let origin = q + hit.geometric_normal * (ORIGIN_OFFSET * q.abs().max_element().max(1.0));
+    let sampler = lighting.sampler();
+    let mut strata = StratifiedSquare::new(BOUNCE_SAMPLES);
+    let mut light_strata = StratifiedSquare::new(if sampler.is_some() { BOUNCE_SAMPLES } else { 0 });
+    let mut sum = Vec3::ZERO;
+    while let Some(u) = strata.next_sample(rng) {
+        let s = cosine_hemisphere(n, u);
+        if blockers.closest_hit(origin, s, f32::INFINITY).is_none() {
+            let l = lighting.radiance(s);
+            sum += match sampler {
+                None => l * PI,
+                Some(env) => balance_heuristic(l, s.dot(n), env.pdf(s)),
+            };
+        }
+        let (Some(env), Some(u)) = (sampler, light_strata.next_sample(rng)) else { continue };
+        let (s, pdf) = env.sample(u);
+        let cos = s.dot(n);
+        if cos > 0.0 && pdf > 0.0 && blockers.closest_hit(origin, s, f32::INFINITY).is_none() {
+            sum += balance_heuristic(lighting.radiance(s), cos, pdf);
+        }
+    }
+    sum / BOUNCE_SAMPLES as f32
 }
 
 /// One sample's contribution `L cos / (pdf_cosine + pdf_image)` to the direct term when
@@ -169,7 +218,12 @@ mod tests {
         let mut builder = GeometryBuilder::new();
         builder.add_rect(ground()).unwrap();
         // Nothing occludes, not even the plane itself for the tilted normal.
-        let scene = TraceScene { receivers: builder.build(), occluders: Some(Geometry::empty()), lighting };
+        let scene = TraceScene {
+            receivers: builder.build(),
+            occluders: Some(Geometry::empty()),
+            lighting,
+            bounce_blockers: None,
+        };
         for n in [Vec3::Y, Vec3::new(0.3, 0.8, -0.5).normalize()] {
             let exact = scene.lighting.unshadowed_irradiance(n);
             for c in 0..3 {
@@ -208,11 +262,49 @@ mod tests {
         if as_proxy {
             let mut proxies = GeometryBuilder::new();
             proxies.add_sphere(sphere).unwrap();
-            TraceScene { receivers: builder.build(), occluders: Some(proxies.build()), lighting }
+            TraceScene {
+                receivers: builder.build(),
+                occluders: Some(proxies.build()),
+                lighting,
+                bounce_blockers: None,
+            }
         } else {
             builder.add_sphere(sphere).unwrap();
-            TraceScene { receivers: builder.build(), occluders: None, lighting }
+            TraceScene { receivers: builder.build(), occluders: None, lighting, bounce_blockers: None }
         }
+    }
+
+    /// The shadowed bounce: with nothing to block, a white proxy under a constant sky is lit
+    /// by `pi L` at every point, the unshadowed model's value, so the indirect term keeps
+    /// the cap's closed form (only the random streams differ); inside a shell that blocks
+    /// every ray leaving it (a closed box), the proxy re-radiates nothing.
+    #[test]
+    fn shadowed_bounce_sees_its_blockers() {
+        let (l, d, r) = (1.5, 2.0, 0.8);
+        let mut scene = blocker_scene(Vec3::Y, d, r, l, true);
+        let estimate = |scene: &TraceScene| {
+            batch_stats(64, |b| {
+                f64::from(irradiance_at(scene, Vec3::ZERO, Vec3::Y, 1024, &mut item_rng(46, b)).indirect.x)
+            })
+        };
+        scene.bounce_blockers = Some(Geometry::empty());
+        let (open, se) = estimate(&scene);
+        let exact = f64::from(l * cap_cosine_solid_angle((r / d).asin(), 0.0));
+        assert!((open - exact).abs() < 5.0 * se + 1e-3 * exact, "{open} vs {exact} (se {se})");
+        let mut shell = GeometryBuilder::new();
+        let half = 1.1 * r;
+        for axis in [Vec3::X, Vec3::Y, Vec3::Z] {
+            let (u, v) = (axis.any_orthonormal_vector(), axis.cross(axis.any_orthonormal_vector()));
+            for side in [-1.0, 1.0] {
+                let center = Vec3::Y * d + axis * side * half;
+                shell
+                    .add_rect(Rect { center, half_u: u * half, half_v: v * half, albedo: Vec3::ONE })
+                    .unwrap();
+            }
+        }
+        scene.bounce_blockers = Some(shell.build());
+        let (enclosed, _) = estimate(&scene);
+        assert_eq!(enclosed, 0.0);
     }
 
     /// (b) and (d): a white sphere (albedo 1) above a receiver under a constant
@@ -291,7 +383,8 @@ mod tests {
         use proxygi_core::quadrature::SphereQuadrature;
         let env = crate::reference::env_sampling::sunny_environment(25.0);
         let lighting = Lighting::from_environment(&env, LightingMode::Image).unwrap();
-        let scene = TraceScene { receivers: Geometry::empty(), occluders: None, lighting };
+        let scene =
+            TraceScene { receivers: Geometry::empty(), occluders: None, lighting, bounce_blockers: None };
         let rule = SphereQuadrature::gauss(512, 1024);
         let sun = crate::envmap::equirect_direction(glam::Vec2::new(40.5 / 64.0, 9.5 / 32.0));
         let sun_world = glam::Quat::from_rotation_y(25f32.to_radians()) * sun;
@@ -332,7 +425,8 @@ mod tests {
                     .unwrap();
             }
         }
-        let scene = TraceScene { receivers: builder.build(), occluders: None, lighting };
+        let scene =
+            TraceScene { receivers: builder.build(), occluders: None, lighting, bounce_blockers: None };
         let e = irradiance_at(&scene, Vec3::ZERO, Vec3::Y, 64, &mut item_rng(45, 0));
         assert_eq!(e.direct, Vec3::ZERO);
         assert!(e.indirect.x > 0.0);

@@ -1,6 +1,7 @@
 //! The reference of a [`Scene`]: its posed geometry, proxies and environment turned into
 //! a [`TraceScene`], rendered through the scene's camera.
 
+use proxygi_core::bounce::Bounce;
 use proxygi_core::Proxy;
 
 use super::estimator::TraceScene;
@@ -23,6 +24,8 @@ pub struct ReferenceSettings {
     pub time: f32,
     pub mode: GeometryMode,
     pub lighting: LightingMode,
+    /// What the occluders re-radiate (PG07's unshadowed environment, or shadowed).
+    pub bounce: Bounce,
     pub seed: u64,
 }
 
@@ -53,6 +56,8 @@ impl TraceScene {
     /// receivers; occluders per `mode` (the proxies of [`Scene::pose_at`] for
     /// [`GeometryMode::Proxies`]); lighting per `lighting`. Scene planes and spheres are
     /// traced as their tessellated render meshes (the GPU rasterises the same triangles).
+    /// Under [`Bounce::Shadowed`] the occluders' re-radiated light is shadowed by the
+    /// occluders and the scene's planes (with the real geometry: by all of it).
     ///
     /// # Errors
     /// Image lighting for an SH-only environment, or malformed geometry.
@@ -61,23 +66,40 @@ impl TraceScene {
         t: f32,
         mode: GeometryMode,
         lighting: LightingMode,
+        bounce: Bounce,
     ) -> Result<Self, ReferenceError> {
         let lighting = Lighting::from_environment(&scene.environment, lighting)?;
         let pose = scene.pose_at(t);
-        let mut builder = GeometryBuilder::new();
-        for mesh in posed_triangles(scene, &pose) {
-            builder.add_mesh(MeshRef {
-                positions: &mesh.positions,
-                normals: &mesh.normals,
-                indices: &mesh.indices,
-                albedo: mesh.albedo,
-            })?;
-        }
+        let meshes = posed_triangles(scene, &pose);
+        let geometry =
+            |include: &dyn Fn(usize) -> bool, proxies: &[Proxy]| -> Result<Geometry, GeometryError> {
+                let mut builder = GeometryBuilder::new();
+                for (_, mesh) in meshes.iter().enumerate().filter(|(i, _)| include(*i)) {
+                    builder.add_mesh(MeshRef {
+                        positions: &mesh.positions,
+                        normals: &mesh.normals,
+                        indices: &mesh.indices,
+                        albedo: mesh.albedo,
+                    })?;
+                }
+                for p in proxies {
+                    builder.add_sphere(Sphere { center: p.center, radius: p.radius, albedo: p.albedo })?;
+                }
+                Ok(builder.build())
+            };
+        let receivers = geometry(&|_| true, &[])?;
         let occluders = match mode {
             GeometryMode::Real => None,
             GeometryMode::Proxies => Some(proxy_geometry(&pose.proxies)?),
         };
-        Ok(Self { receivers: builder.build(), occluders, lighting })
+        let bounce_blockers = match (bounce, mode) {
+            (Bounce::Unshadowed, _) => None,
+            (Bounce::Shadowed, GeometryMode::Real) => Some(receivers.clone()),
+            (Bounce::Shadowed, GeometryMode::Proxies) => {
+                Some(geometry(&|i| scene.plane_meshes().contains(&i), &pose.proxies)?)
+            }
+        };
+        Ok(Self { receivers, occluders, lighting, bounce_blockers })
     }
 }
 
@@ -92,7 +114,8 @@ pub fn render_reference(
     settings: &ReferenceSettings,
     progress: &(dyn Fn(u32, u32) + Sync),
 ) -> Result<FrameLayers, ReferenceError> {
-    let trace = TraceScene::from_scene(scene, settings.time, settings.mode, settings.lighting)?;
+    let trace =
+        TraceScene::from_scene(scene, settings.time, settings.mode, settings.lighting, settings.bounce)?;
     let image = ImageSettings {
         width: settings.width,
         height: settings.height,
@@ -116,6 +139,7 @@ mod tests {
             time: 1.0,
             mode,
             lighting: LightingMode::Sh,
+            bounce: Bounce::Unshadowed,
             seed: 3,
         }
     }
@@ -148,9 +172,13 @@ mod tests {
     fn proxies_mode_uses_the_pose_proxies() {
         let scene = Scene::default_scene();
         let pose = scene.pose_at(1.0);
-        let trace = TraceScene::from_scene(&scene, 1.0, GeometryMode::Proxies, LightingMode::Sh).unwrap();
+        let trace =
+            TraceScene::from_scene(&scene, 1.0, GeometryMode::Proxies, LightingMode::Sh, Bounce::Unshadowed)
+                .unwrap();
         assert_eq!(trace.occluders().len(), pose.proxies.len());
-        let real = TraceScene::from_scene(&scene, 1.0, GeometryMode::Real, LightingMode::Sh).unwrap();
+        let real =
+            TraceScene::from_scene(&scene, 1.0, GeometryMode::Real, LightingMode::Sh, Bounce::Unshadowed)
+                .unwrap();
         let triangles: usize = scene.meshes.iter().map(|m| m.indices.len() / 3).sum();
         assert_eq!(real.occluders().len(), triangles);
         // A ray from above a proxy's centre straight down hits that proxy's top.

@@ -165,8 +165,12 @@ mod tests {
     #[test]
     fn small_render_is_consistent() {
         let l = Vec3::new(1.0, 0.9, 0.8);
-        let scene =
-            TraceScene { receivers: sphere_on_plane(), occluders: None, lighting: Lighting::constant(l) };
+        let scene = TraceScene {
+            receivers: sphere_on_plane(),
+            occluders: None,
+            lighting: Lighting::constant(l),
+            bounce_blockers: None,
+        };
         let settings = ImageSettings { width: 32, height: 24, spp: 16, seed: 9 };
         let rows = AtomicU32::new(0);
         let layers = render_layers(&scene, &camera(), &settings, &|done, total| {

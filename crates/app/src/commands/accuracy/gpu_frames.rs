@@ -3,6 +3,7 @@
 //! display-resolution direct and indirect layers read back.
 
 use anyhow::Context;
+use proxygi_core::bounce::Bounce;
 use proxygi_core::indirect::Normalization;
 use proxygi_core::{IndirectOperator, RuleSet, ShadeParams};
 use proxygi_passes::renderer::{RenderSettings, Renderer};
@@ -21,19 +22,22 @@ pub struct Variant {
     pub indirect: IndirectOperator,
     /// The indirect light's overlap normalization (docs/method.md section 6.5).
     pub normalization: Normalization,
+    /// What the proxies re-radiate (docs/method.md section 6.6).
+    pub bounce: Bounce,
     /// 1: accumulated and shaded at every display pixel (`Upsample::Full`); else the receiver
     /// buffer is display / k per axis, bilaterally upsampled (PG07 section 4.2).
     pub receiver_scale: u32,
 }
 
 impl Variant {
-    /// `base` with this variant's rules, operator, normalization and receiver scale.
+    /// `base` with this variant's rules, operator, normalization, bounce and receiver scale.
     #[must_use]
     pub fn settings(&self, base: &RenderSettings) -> RenderSettings {
         let params = ShadeParams {
             rules: self.rules,
             indirect: self.indirect,
             normalization: self.normalization,
+            bounce: self.bounce,
             ..base.params
         };
         let upsample = if self.receiver_scale == 1 { Upsample::Full } else { Upsample::Bilateral };

@@ -31,6 +31,7 @@ use std::time::Instant;
 use anyhow::Context;
 use glam::{DVec3, Vec3};
 use indicatif::{ProgressBar, ProgressStyle};
+use proxygi_core::bounce::Bounce;
 use proxygi_core::ShadeParams;
 use proxygi_passes::renderer::RenderSettings;
 use proxygi_passes::Gpu;
@@ -43,6 +44,7 @@ use crate::cli::AccuracyArgs;
 use errors::{Error, PerRegion, RegionErrors, Regions};
 use gpu_frames::{render_variants, Variant};
 use ideal::{Ideal, LightSamples, DIRECTIONS};
+use reference_cache::ReferenceKey;
 use report::{AccuracyReport, PixelCounts, Run, SceneReport, Seconds};
 
 /// The two reference seeds.
@@ -68,11 +70,12 @@ fn validate(args: &AccuracyArgs) -> anyhow::Result<()> {
     anyhow::ensure!(!args.rules.is_empty(), "--rules needs at least one rule set");
     anyhow::ensure!(!args.indirect.is_empty(), "--indirect needs at least one operator");
     anyhow::ensure!(!args.normalization.is_empty(), "--normalization needs at least one normalization");
+    anyhow::ensure!(!args.bounce.is_empty(), "--bounce needs at least one model");
     Ok(())
 }
 
-/// The variants in report order: per rule set, per operator, per normalization, full
-/// resolution then the receiver scale.
+/// The variants in report order: per rule set, per operator, per normalization, per bounce,
+/// full resolution then the receiver scale.
 fn variants(args: &AccuracyArgs) -> Vec<Variant> {
     let mut scales = vec![1];
     if args.receiver_scale != 1 {
@@ -82,15 +85,18 @@ fn variants(args: &AccuracyArgs) -> Vec<Variant> {
     for &rules in &args.rules {
         for &op in &args.indirect {
             for &normalization in &args.normalization {
-                for &receiver_scale in &scales {
-                    let v = Variant {
-                        rules: rules.into(),
-                        indirect: op.into(),
-                        normalization: normalization.into(),
-                        receiver_scale,
-                    };
-                    if !out.contains(&v) {
-                        out.push(v);
+                for &bounce in &args.bounce {
+                    for &receiver_scale in &scales {
+                        let v = Variant {
+                            rules: rules.into(),
+                            indirect: op.into(),
+                            normalization: normalization.into(),
+                            bounce: bounce.into(),
+                            receiver_scale,
+                        };
+                        if !out.contains(&v) {
+                            out.push(v);
+                        }
                     }
                 }
             }
@@ -155,29 +161,52 @@ fn measure(setup: &Setup<'_>, random: &RandomScene) -> anyhow::Result<SceneRepor
     let scene = random.build(&setup.sky).with_context(|| format!("cannot build the scene {name}"))?;
     let size = setup.base.width;
 
+    // One reference pair per bounce model compared, each variant's indirect light against
+    // its own model's; the direct term is the same in both (the first pair's).
+    let mut bounces: Vec<Bounce> = Vec::new();
+    for v in &setup.variants {
+        if !bounces.contains(&v.bounce) {
+            bounces.push(v.bounce);
+        }
+    }
     let start = Instant::now();
-    let [first, second] =
-        SEEDS.map(|seed| reference_cache::reference(&scene, &json, size, setup.spp, seed, setup.cache));
-    let (first, second) = (first?, second?);
+    let mut references: Vec<(Bounce, FrameLayers, FrameLayers)> = Vec::new();
+    for &bounce in &bounces {
+        let [first, second] = SEEDS.map(|seed| {
+            let key = ReferenceKey { size, spp: setup.spp, seed, bounce };
+            reference_cache::reference(&scene, &json, key, setup.cache)
+        });
+        references.push((bounce, first?, second?));
+    }
     let references_s = start.elapsed().as_secs_f64();
+    let (_, first, second) = &references[0];
 
     let start = Instant::now();
     let frames = render_variants(setup.gpu, &scene, &setup.base, &setup.variants)
         .with_context(|| format!("cannot render {name}"))?;
     let gpu_s = start.elapsed().as_secs_f64();
 
-    let mut all: Vec<&FrameLayers> = vec![&first, &second];
+    let mut all: Vec<&FrameLayers> = references.iter().flat_map(|(_, a, b)| [a, b]).collect();
     all.extend(frames.iter());
     let regions = Regions::of(&all);
     let direct = mean_of(&first.direct, &second.direct);
-    let indirect = mean_of(&first.indirect, &second.indirect);
+    let indirect_of = |bounce: Bounce| {
+        references.iter().find(|r| r.0 == bounce).map(|(_, a, b)| (mean_of(&a.indirect, &b.indirect), a))
+    };
+    let indirect: Vec<(Bounce, Vec<DVec3>, PerRegion)> = bounces
+        .iter()
+        .filter_map(|&b| {
+            indirect_of(b).map(|(mean, a)| (b, mean.clone(), noise(&a.indirect, &mean, &regions)))
+        })
+        .collect();
+    let indirect_for = |bounce: Bounce| indirect.iter().find(|i| i.0 == bounce).map(|i| &i.1);
 
     let start = Instant::now();
     let lights = LightSamples::from_environment(&scene.environment)
         .with_context(|| format!("{name}: the sky has no image to integrate"))?;
     let pose = scene.pose_at(scene.time);
     let occluders = proxy_geometry(&pose.proxies).with_context(|| format!("{name}: the proxies"))?;
-    let ideal = ideal_layer(&name, &Ideal::new(lights), &occluders, &first, &regions)?;
+    let ideal = ideal_layer(&name, &Ideal::new(lights), &occluders, first, &regions)?;
     let ideal_s = start.elapsed().as_secs_f64();
     let ideal_direct = RegionErrors::of(&regions, |m| Error::of(|i| ideal[i], &direct, m));
 
@@ -187,11 +216,18 @@ fn measure(setup: &Setup<'_>, random: &RandomScene) -> anyhow::Result<SceneRepor
         .zip(&frames)
         .map(|(variant, frame)| {
             let d = RegionErrors::of(&regions, |m| Error::of_layer(&frame.direct, &direct, m));
+            let against = |reference: &[DVec3]| {
+                RegionErrors::of(&regions, |m| Error::of_layer(&frame.indirect, reference, m))
+            };
+            let own = indirect_for(variant.bounce).expect("a reference per compared bounce");
             Run {
                 variant: *variant,
                 direct: d,
                 direct_excess: d.excess_over(&ideal_direct),
-                indirect: RegionErrors::of(&regions, |m| Error::of_layer(&frame.indirect, &indirect, m)),
+                indirect: against(own),
+                indirect_against_shadowed: (variant.bounce != Bounce::Shadowed)
+                    .then(|| indirect_for(Bounce::Shadowed).map(|r| against(r)))
+                    .flatten(),
             }
         })
         .collect();
@@ -202,7 +238,8 @@ fn measure(setup: &Setup<'_>, random: &RandomScene) -> anyhow::Result<SceneRepor
         proxies: pose.proxies.len(),
         pixels: PixelCounts { ground, objects },
         reference_noise_direct: noise(&first.direct, &direct, &regions),
-        reference_noise_indirect: noise(&first.indirect, &indirect, &regions),
+        reference_noise_indirect: indirect[0].2,
+        reference_noise_indirect_shadowed: indirect.iter().find(|i| i.0 == Bounce::Shadowed).map(|i| i.2),
         ideal_direct,
         runs,
         seconds: Seconds { references: references_s, ideal: ideal_s, gpu: gpu_s },

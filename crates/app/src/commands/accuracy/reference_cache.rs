@@ -9,6 +9,7 @@ use std::time::Instant;
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
+use proxygi_core::bounce::Bounce;
 use proxygi_scene::layers::FrameLayers;
 use proxygi_scene::reference::{render_reference, GeometryMode, LightingMode, ReferenceSettings};
 use proxygi_scene::Scene;
@@ -21,27 +22,37 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, b| (h ^ u64::from(*b)).wrapping_mul(0x0100_0000_01b3))
 }
 
-/// Where the reference of `name` (scene-file text `json`) is cached.
-#[must_use]
-pub fn cache_path(dir: &Path, name: &str, json: &str, size: u32, spp: u32, seed: u64) -> PathBuf {
-    let key = format!("{CACHE_VERSION}\n{size}\n{spp}\n{seed}\n{json}");
-    dir.join(format!("{name}-{size}px-{spp}spp-seed{seed}-{:016x}.exr", fnv1a(key.as_bytes())))
+/// What one cached reference is: its image side, samples, seed and bounce model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ReferenceKey {
+    pub size: u32,
+    pub spp: u32,
+    pub seed: u64,
+    pub bounce: Bounce,
 }
 
-/// The reference of `scene` at `size^2`, `spp`, `seed`: read from `cache` when there, else
-/// rendered with a progress bar on stderr and written there.
+/// Where the reference of `name` (scene-file text `json`) is cached. The unshadowed
+/// bounce's names are those from before the bounce was a choice.
+#[must_use]
+pub fn cache_path(dir: &Path, name: &str, json: &str, key: ReferenceKey) -> PathBuf {
+    let ReferenceKey { size, spp, seed, bounce } = key;
+    let (text, suffix) = match bounce {
+        Bounce::Unshadowed => (format!("{CACHE_VERSION}\n{size}\n{spp}\n{seed}\n{json}"), ""),
+        Bounce::Shadowed => {
+            (format!("{CACHE_VERSION}\n{size}\n{spp}\n{seed}\nshadowed\n{json}"), "-shadowed")
+        }
+    };
+    dir.join(format!("{name}-{size}px-{spp}spp-seed{seed}{suffix}-{:016x}.exr", fnv1a(text.as_bytes())))
+}
+
+/// The reference of `scene` for `key`: read from `cache` when there, else rendered with a
+/// progress bar on stderr and written there.
 ///
 /// # Errors
 /// The reference cannot be set up, or the cache cannot be written.
-pub fn reference(
-    scene: &Scene,
-    json: &str,
-    size: u32,
-    spp: u32,
-    seed: u64,
-    cache: &Path,
-) -> anyhow::Result<FrameLayers> {
-    let path = cache_path(cache, &scene.name, json, size, spp, seed);
+pub fn reference(scene: &Scene, json: &str, key: ReferenceKey, cache: &Path) -> anyhow::Result<FrameLayers> {
+    let ReferenceKey { size, spp, seed, bounce } = key;
+    let path = cache_path(cache, &scene.name, json, key);
     if let Ok(layers) = FrameLayers::read_exr(&path) {
         if layers.width == size && layers.height == size {
             return Ok(layers);
@@ -54,6 +65,7 @@ pub fn reference(
         time: scene.time,
         mode: GeometryMode::Proxies,
         lighting: LightingMode::Image,
+        bounce,
         seed,
     };
     let bar = ProgressBar::new(u64::from(size));
@@ -61,14 +73,15 @@ pub fn reference(
         ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} rows, {elapsed} (eta {eta})")?
             .progress_chars("=> "),
     );
-    bar.set_message(format!("{}: reference {size}^2 @ {spp} spp, seed {seed}", scene.name));
+    bar.set_message(format!("{}: {} reference {size}^2 @ {spp} spp, seed {seed}", scene.name, bounce.name()));
     let start = Instant::now();
     let layers = render_reference(scene, &settings, &|done, _| bar.set_position(u64::from(done)))
         .with_context(|| format!("cannot set up the reference of {}", scene.name))?;
     bar.finish_and_clear();
     eprintln!(
-        "{}: reference {size}^2 @ {spp} spp, seed {seed}: {:.1} s",
+        "{}: {} reference {size}^2 @ {spp} spp, seed {seed}: {:.1} s",
         scene.name,
+        bounce.name(),
         start.elapsed().as_secs_f64()
     );
     std::fs::create_dir_all(cache).with_context(|| format!("cannot create the cache {}", cache.display()))?;
@@ -85,17 +98,19 @@ mod tests {
     #[test]
     fn cache_names_change_with_every_input() {
         let dir = Path::new("c");
-        let base = cache_path(dir, "s", "{}", 64, 16, 1);
+        let key = ReferenceKey { size: 64, spp: 16, seed: 1, bounce: Bounce::Unshadowed };
+        let base = cache_path(dir, "s", "{}", key);
         assert!(base.to_string_lossy().starts_with("c/s-64px-16spp-seed1-"));
         for other in [
-            cache_path(dir, "s", "{ }", 64, 16, 1),
-            cache_path(dir, "s", "{}", 65, 16, 1),
-            cache_path(dir, "s", "{}", 64, 17, 1),
-            cache_path(dir, "s", "{}", 64, 16, 2),
+            cache_path(dir, "s", "{ }", key),
+            cache_path(dir, "s", "{}", ReferenceKey { size: 65, ..key }),
+            cache_path(dir, "s", "{}", ReferenceKey { spp: 17, ..key }),
+            cache_path(dir, "s", "{}", ReferenceKey { seed: 2, ..key }),
+            cache_path(dir, "s", "{}", ReferenceKey { bounce: Bounce::Shadowed, ..key }),
         ] {
             assert_ne!(other, base);
         }
-        assert_eq!(cache_path(dir, "s", "{}", 64, 16, 1), base);
+        assert_eq!(cache_path(dir, "s", "{}", key), base);
         // FNV-1a's published test vector.
         assert_eq!(fnv1a(b"a"), 0xaf63_dc4c_8601_ec8c);
     }

@@ -16,8 +16,12 @@ pub struct Run {
     pub direct: RegionErrors,
     /// `direct` relative RMSE minus the order-4 ideal's.
     pub direct_excess: PerRegion,
-    /// GPU indirect irradiance against the reference.
+    /// GPU indirect irradiance against the reference of the variant's bounce model.
     pub indirect: RegionErrors,
+    /// An unshadowed variant's indirect irradiance against the shadowed reference (how far
+    /// PG07's model is from the shadowed bounce), when one was computed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub indirect_against_shadowed: Option<RegionErrors>,
 }
 
 /// One scene.
@@ -32,7 +36,11 @@ pub struct SceneReport {
     /// Relative RMSE of the reference (the mean of two seeds) from its own noise:
     /// `RMSE(ref1 - ref2) / 2` over the mean's RMS.
     pub reference_noise_direct: PerRegion,
+    /// The indirect term's, of the first compared bounce model's reference.
     pub reference_noise_indirect: PerRegion,
+    /// The shadowed bounce's reference's, when compared.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reference_noise_indirect_shadowed: Option<PerRegion>,
     /// The order-4 ideal's direct irradiance against the reference.
     pub ideal_direct: RegionErrors,
     pub runs: Vec<Run>,
@@ -258,7 +266,7 @@ impl AccuracyReport {
 /// One line of the per-scene table: the header's cells or a run's.
 fn scene_line(c: [&str; 16]) -> String {
     format!(
-        "{:<14} {:>11} {:>13} {:>13} {:>13} | {:<14} {:<14} {:>2} | {:>8} {:>8} {:>7} | {:>8} {:>8} | {:>8} {:>7} {:>8}\n",
+        "{:<14} {:>11} {:>13} {:>13} {:>13} | {:<14} {:<20} {:>2} | {:>8} {:>8} {:>7} | {:>8} {:>8} | {:>8} {:>7} {:>8}\n",
         c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11], c[12], c[13], c[14], c[15]
     )
 }
@@ -266,7 +274,7 @@ fn scene_line(c: [&str; 16]) -> String {
 /// One line of the summary table: the header's cells or a variant's.
 fn summary_line(c: [&str; 11]) -> String {
     format!(
-        "{:<14} {:<14} {:>2} | {:>13} {:>13} {:>13} | {:>13} {:>13} | {:>13} {:>13} {:>13}\n",
+        "{:<14} {:<20} {:>2} | {:>13} {:>13} {:>13} | {:>13} {:>13} | {:>13} {:>13} {:>13}\n",
         c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10]
     )
 }
@@ -278,12 +286,16 @@ pub fn operator_name(op: proxygi_core::IndirectOperator) -> String {
 }
 
 /// The indirect model of a variant in the table: the operator, with `+proj` under the
-/// projected overlap normalization.
+/// projected overlap normalization and `+shadowed` under the shadowed bounce.
 fn indirect_name(v: &Variant) -> String {
-    match v.normalization {
-        proxygi_core::indirect::Normalization::SolidAngle => operator_name(v.indirect),
-        proxygi_core::indirect::Normalization::Projected => format!("{}+proj", operator_name(v.indirect)),
+    let mut name = operator_name(v.indirect);
+    if v.normalization == proxygi_core::indirect::Normalization::Projected {
+        name += "+proj";
     }
+    if v.bounce == proxygi_core::bounce::Bounce::Shadowed {
+        name += "+shadowed";
+    }
+    name
 }
 
 #[cfg(test)]

@@ -7,8 +7,9 @@ fn vs(
     @location(0) mesh: vec3<f32>,
     @location(1) center_radius: vec4<f32>,
     @location(2) albedo: vec4<f32>,
+    @builtin(instance_index) instance: u32,
 ) -> SplatVertex {
-    return splat_vertex(mesh, center_radius, albedo, params.eta_indirect);
+    return splat_vertex(mesh, center_radius, albedo, params.eta_indirect, instance);
 }
 
 @fragment
@@ -21,5 +22,5 @@ fn fs(in: SplatVertex) -> @location(0) vec4<f32> {
     if !view.valid {
         discard;
     }
-    return indirect_term(view, receiver.n, in.albedo.xyz);
+    return indirect_term(view, receiver.n, in.albedo.xyz, in.index);
 }

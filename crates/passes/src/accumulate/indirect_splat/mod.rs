@@ -9,7 +9,7 @@ use proxygi_core::IndirectOperator;
 
 use super::splat::{self, SplatFrame};
 use super::target::{color_target, Target};
-use super::variants::PerOperator;
+use super::variants::{PerVariant, ShaderVariant};
 use crate::timing::PassTimer;
 
 /// The pass's WGSL (after `splat.wgsl` and the shared snippets).
@@ -26,14 +26,14 @@ pub(crate) const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 pub(crate) struct IndirectSplat {
     module: wgpu::ShaderModule,
     layout: wgpu::PipelineLayout,
-    pipelines: PerOperator<wgpu::RenderPipeline>,
+    pipelines: PerVariant<wgpu::RenderPipeline>,
 }
 
 impl IndirectSplat {
     /// `layout`: the globals (group 0) and the splat receivers (group 1).
     pub fn new(device: &wgpu::Device, layout: &wgpu::PipelineLayout) -> Self {
         let module = super::shader::module(device, "indirect_splat::shader", &[super::shader::SPLAT, SHADER]);
-        Self { module, layout: layout.clone(), pipelines: PerOperator::default() }
+        Self { module, layout: layout.clone(), pipelines: PerVariant::default() }
     }
 
     /// Clears `sum` and, unless `op` is off, splats the first `count` proxies of `proxies`
@@ -45,10 +45,10 @@ impl IndirectSplat {
         timer: &mut PassTimer,
         frame: &SplatFrame<'_>,
         sum: &Target,
-        op: IndirectOperator,
+        variant: ShaderVariant,
     ) {
-        let pipeline = (op != IndirectOperator::Off && frame.count > 0).then(|| {
-            self.pipelines.get(op, |constants| {
+        let pipeline = (variant.operator != IndirectOperator::Off && frame.count > 0).then(|| {
+            self.pipelines.get(variant, |constants| {
                 splat::pipeline(
                     device,
                     "indirect_splat::pipeline",

@@ -24,11 +24,10 @@
 use std::collections::HashMap;
 
 use glam::UVec2;
-use proxygi_core::IndirectOperator;
 use wgpu::util::DeviceExt;
 
 use super::target::Target;
-use super::variants::PerOperator;
+use super::variants::{PerVariant, ShaderVariant};
 use super::Fallback;
 use crate::bindings::{bind_group, layout, storage_texture, FLOAT_TEXTURE};
 use crate::composite::{Background, CompositeFrame, GpuComposite, DISPLAY_FORMAT};
@@ -97,7 +96,7 @@ pub(crate) struct ResolveFrame<'a> {
     pub fallback_list: &'a wgpu::Buffer,
     /// The fallback, and the indirect operator its reshade shades with.
     pub fallback: Fallback,
-    pub operator: IndirectOperator,
+    pub variant: ShaderVariant,
     /// Whether this frame also writes the layers, weights and mask.
     pub capture: bool,
 }
@@ -119,7 +118,7 @@ pub(crate) struct Resolve {
     reshade_module: wgpu::ShaderModule,
     reshade_layout: wgpu::PipelineLayout,
     /// Index: capture.
-    reshade: [PerOperator<wgpu::ComputePipeline>; 2],
+    reshade: [PerVariant<wgpu::ComputePipeline>; 2],
     weights: wgpu::ComputePipeline,
     uniform: wgpu::Buffer,
     sampler: wgpu::Sampler,
@@ -234,7 +233,7 @@ impl Resolve {
             outputs_layout,
             weights_layout,
             pipelines: HashMap::new(),
-            reshade: [PerOperator::default(), PerOperator::default()],
+            reshade: [PerVariant::default(), PerVariant::default()],
             weights,
             uniform,
             sampler,
@@ -339,7 +338,7 @@ impl Resolve {
         }
         let (module, layout) = (&self.reshade_module, &self.reshade_layout);
         let capture = f64::from(u32::from(frame.capture));
-        let pipeline = self.reshade[usize::from(frame.capture)].get(frame.operator, |operator| {
+        let pipeline = self.reshade[usize::from(frame.capture)].get(frame.variant, |operator| {
             // Reshaded pixels are receivers: no background.
             let mut constants = operator.to_vec();
             constants.extend([("CAPTURE", capture), ("BACKGROUND", f64::from(Background::Black as u32))]);

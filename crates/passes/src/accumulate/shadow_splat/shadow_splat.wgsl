@@ -7,8 +7,9 @@ fn vs(
     @location(0) mesh: vec3<f32>,
     @location(1) center_radius: vec4<f32>,
     @location(2) albedo: vec4<f32>,
+    @builtin(instance_index) instance: u32,
 ) -> SplatVertex {
-    return splat_vertex(mesh, center_radius, albedo, params.eta_shadow);
+    return splat_vertex(mesh, center_radius, albedo, params.eta_shadow, instance);
 }
 
 struct LogSh {

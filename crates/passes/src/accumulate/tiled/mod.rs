@@ -22,10 +22,8 @@
 //! them otherwise. Pipelines exist per (intermediates, indirect operator) and are built on
 //! first use.
 
-use proxygi_core::IndirectOperator;
-
 use super::target::Target;
-use super::variants::PerOperator;
+use super::variants::{PerVariant, ShaderVariant};
 use crate::bindings::{entry, storage_buffer, storage_texture, FLOAT_TEXTURE};
 use crate::receivers::ReceiverTargets;
 use crate::timing::PassTimer;
@@ -149,7 +147,7 @@ pub(crate) struct TiledInputs<'a> {
     /// Where the intermediates go.
     pub targets: IntermediateTargets<'a>,
     /// The indirect operator (one pipeline each).
-    pub operator: IndirectOperator,
+    pub variant: ShaderVariant,
 }
 
 /// The tiled accumulation's pipelines, one per ([`Intermediates`], operator), built on first
@@ -159,7 +157,7 @@ pub(crate) struct TiledAccumulation {
     module: wgpu::ShaderModule,
     layouts: [wgpu::BindGroupLayout; 4],
     pipeline_layouts: [wgpu::PipelineLayout; 4],
-    pipelines: [PerOperator<wgpu::ComputePipeline>; 4],
+    pipelines: [PerVariant<wgpu::ComputePipeline>; 4],
 }
 
 impl TiledAccumulation {
@@ -202,7 +200,7 @@ impl TiledAccumulation {
     ) {
         let slot = intermediates.index();
         let (module, layout) = (&self.module, &self.pipeline_layouts[slot]);
-        let pipeline = self.pipelines[slot].get(inputs.operator, |constants| {
+        let pipeline = self.pipelines[slot].get(inputs.variant, |constants| {
             crate::gpu::compute_pipeline(
                 device,
                 "tiled::pipeline",
