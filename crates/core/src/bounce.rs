@@ -7,30 +7,33 @@
 //! proxy `i` with the environment as seen from its centre `c_i` instead:
 //!
 //! ```text
-//! O_i   = exp*( sum_{j != i} rot(log V(alpha_ij), dhat_ij) ) * prod_planes H_plane   (order 4)
-//! L_i   = O_i * L                                           (order-4 SH product, per channel)
-//! Lhat_i = L_i conv g_cos                                   (order 3, PG07 eq. 7)
+//! O_i    = exp*( sum_{j != i} rot(log V(alpha_ij), dhat_ij) )                 (order 4)
+//! L_up   = P_4( L(s) prod_planes [s . m >= 0] )         (order 4, by quadrature, per frame)
+//! Lhat_i = (O_i * L_up) conv g_cos                      (order-4 SH product, then order 3)
 //! ```
 //!
-//! The first factor is PG07 eq. 4 evaluated at the centre with the same oracle
+//! `O_i` is PG07 eq. 4 evaluated at the centre with the same oracle
 //! (`|c_i - c_j| < eta_shadow r_j`), tables and HYB exponential as a receiver, skipping the
-//! proxies that contain `c_i` (a receiver inside a proxy is not shadowed by it either). Each
-//! blocking plane multiplies by the order-4 indicator of its upper half-space, `H_plane`
-//! (the hemisphere about the plane normal): an infinite ground below every proxy. The
-//! products are truncated to order 4 (`product::mul16`), which for a constant environment
-//! is exact.
+//! proxies that contain `c_i` (a receiver inside a proxy is not shadowed by it either).
+//! `L_up` is the environment above the blocking planes (infinite grounds below every proxy):
+//! the order-4 radiance cut at each plane's horizon and projected again, with a Gauss rule
+//! over the first plane's upper hemisphere, exact for the band-limited integrand. Cutting by
+//! an order-4 product with the truncated hemisphere instead would ring at the horizon and
+//! halve a low sun. The remaining product is truncated to order 4 (`product::mul16`).
 
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 use serde::{Deserialize, Serialize};
 
-use crate::basis::{band_of, BAND_FACTORS};
+use crate::basis::{band_of, sh16_f64, BAND_FACTORS};
 use crate::exp::exp_hyb16;
 use crate::indirect::CLAMPED_COSINE_ZH3;
 use crate::product::mul16;
 use crate::proxy::{Proxy, ShadeParams};
 use crate::shader::Lighting;
 use crate::shading_tables::ShadingTables;
-use crate::zonal::{cap_zh, rotate_zh4};
+use crate::project::eval_rgb;
+use crate::quadrature::gauss_legendre;
+use crate::zonal::rotate_zh4;
 
 /// How the proxies' re-radiated light is lit.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -79,18 +82,12 @@ pub fn proxy_irradiance(
     params: &ShadeParams,
     tables: &ShadingTables,
 ) -> Vec<[Vec3; 9]> {
-    let hemisphere = cap_zh(4, 0.0);
-    let hemisphere = [hemisphere[0], hemisphere[1], hemisphere[2], hemisphere[3]].map(|v| v as f32);
-    let plane_visibility: Vec<[f32; 16]> = planes.iter().map(|p| rotate_zh4(hemisphere, p.normal)).collect();
-    let radiance: [[f32; 16]; 3] = std::array::from_fn(|c| lighting.sh().map(|v| v[c]));
+    let radiance = above_planes(lighting, planes);
     proxies
         .iter()
         .enumerate()
         .map(|(i, proxy)| {
-            let mut occlusion = centre_occlusion(i, proxy.center, proxies, params, tables);
-            for h in &plane_visibility {
-                occlusion = mul16(&occlusion, h);
-            }
+            let occlusion = centre_occlusion(i, proxy.center, proxies, params, tables);
             let shadowed = radiance.map(|l| mul16(&occlusion, &l));
             std::array::from_fn(|k| {
                 let scale = (BAND_FACTORS[band_of(k)] * CLAMPED_COSINE_ZH3[band_of(k)]) as f32;
@@ -98,6 +95,42 @@ pub fn proxy_irradiance(
             })
         })
         .collect()
+}
+
+/// Nodes per axis of the hemisphere rule of [`above_planes`]: the integrand `L y_k` has degree
+/// 6 in the direction, so 4 Gauss nodes in `cos(theta)` and 8 azimuths integrate it exactly
+/// over one hemisphere; more resolve the other planes' cuts.
+const HEMISPHERE_NODES: (usize, usize) = (24, 48);
+
+/// `L_up` (module doc) per channel: the order-4 radiance above every plane, projected to order
+/// 4 over the upper hemisphere of the first plane (Gauss-Legendre in `cos(theta)` on [0, 1],
+/// uniform azimuths), the other planes as masks; the radiance itself without planes.
+fn above_planes(lighting: &Lighting, planes: &[BlockingPlane]) -> [[f32; 16]; 3] {
+    let Some(first) = planes.first() else {
+        return std::array::from_fn(|c| lighting.sh().map(|v| v[c]));
+    };
+    let m = first.normal.as_dvec3().normalize();
+    let (u, v) = m.any_orthonormal_pair();
+    let coeffs: Vec<DVec3> = lighting.sh().iter().map(|c| c.as_dvec3()).collect();
+    let (nodes, weights) = gauss_legendre(HEMISPHERE_NODES.0);
+    let azimuths = HEMISPHERE_NODES.1;
+    let mut sum = [DVec3::ZERO; 16];
+    for (x, w) in nodes.iter().zip(&weights) {
+        let (z, w) = (0.5 * (x + 1.0), 0.5 * w * std::f64::consts::TAU / azimuths as f64);
+        let r = (1.0 - z * z).max(0.0).sqrt();
+        for k in 0..azimuths {
+            let phi = std::f64::consts::TAU * (k as f64 + 0.5) / azimuths as f64;
+            let s = m * z + (u * phi.cos() + v * phi.sin()) * r;
+            if planes[1..].iter().any(|p| s.dot(p.normal.as_dvec3()) < 0.0) {
+                continue;
+            }
+            let l = eval_rgb(&coeffs, s) * w;
+            for (acc, y) in sum.iter_mut().zip(sh16_f64(s)) {
+                *acc += l * y;
+            }
+        }
+    }
+    std::array::from_fn(|c| sum.map(|v| v[c] as f32))
 }
 
 /// `O_i` of the other proxies at `centre` (PG07 eq. 4): the exact 1 vector when none passes
@@ -184,8 +217,8 @@ mod tests {
     }
 
     /// Under a constant sky a ground plane leaves exactly the upper hemisphere: `Lhat_i` is
-    /// the order-3 projection of `c [s.y >= 0]` convolved with the cosine, against f64
-    /// quadrature of that indicator (independent of the ZH tables and products).
+    /// the order-3 projection of `c [s.y >= 0]` convolved with the cosine, against a fine
+    /// f64 quadrature over the whole sphere (independent of the hemisphere rule).
     #[test]
     fn a_ground_plane_blocks_the_lower_hemisphere() {
         let c = 2.0;
@@ -207,6 +240,31 @@ mod tests {
         let up = crate::basis::sh9(Vec3::Y).iter().zip(&got[0]).map(|(y, l)| y * l.x).sum::<f32>();
         let down = crate::basis::sh9(-Vec3::Y).iter().zip(&got[0]).map(|(y, l)| y * l.x).sum::<f32>();
         assert!(up > 0.9 * std::f32::consts::PI * c && down < 0.2 * std::f32::consts::PI * c, "{up} {down}");
+    }
+
+    /// Under any order-4 sky the ground cuts the radiance at the horizon before projecting:
+    /// `L_up` (through a lone proxy's `Lhat_i`) against a fine quadrature of the order-4
+    /// radiance times `[s.y >= 0]` over the whole sphere, for a tilted plane too.
+    #[test]
+    fn the_sky_above_a_plane_is_projected_exactly() {
+        let mut sh = [Vec3::ZERO; 16];
+        for (k, v) in sh.iter_mut().enumerate() {
+            *v = Vec3::new(1.0, 0.6, 0.3) * (if k == 0 { 3.0 } else { 0.8 / (1.0 + k as f32).sqrt() });
+        }
+        let lighting = Lighting::new(sh);
+        let coeffs: Vec<DVec3> = sh.iter().map(|c| c.as_dvec3()).collect();
+        let quad = SphereQuadrature::gauss(512, 1024);
+        for normal in [Vec3::Y, Vec3::new(0.3, 0.9, -0.2).normalize()] {
+            let plane = BlockingPlane { point: Vec3::ZERO, normal };
+            let got = proxy_irradiance(&[proxy(Vec3::Y, 0.5)], &[plane], &lighting, &ShadeParams::default(), &tables());
+            let m = normal.as_dvec3();
+            let f = project(4, &quad, |s| if s.dot(m) >= 0.0 { eval_rgb(&coeffs, s).x } else { 0.0 });
+            for k in 0..9 {
+                let l = band_of(k);
+                let want = f[k] * BAND_FACTORS[l] * CLAMPED_COSINE_ZH3[l];
+                assert!((f64::from(got[0][k].x) - want).abs() < 2e-3 * f[0].abs(), "{normal} k {k}: {} vs {want}", got[0][k].x);
+            }
+        }
     }
 
     /// A second proxy above dims the first's sky by about its solid angle (SHEXP's one-blocker
