@@ -28,11 +28,11 @@ use crate::basis::{band_of, sh16_f64, BAND_FACTORS};
 use crate::exp::exp_hyb16;
 use crate::indirect::CLAMPED_COSINE_ZH3;
 use crate::product::mul16;
+use crate::project::eval_rgb;
 use crate::proxy::{Proxy, ShadeParams};
+use crate::quadrature::gauss_legendre;
 use crate::shader::Lighting;
 use crate::shading_tables::ShadingTables;
-use crate::project::eval_rgb;
-use crate::quadrature::gauss_legendre;
 use crate::zonal::rotate_zh4;
 
 /// How the proxies' re-radiated light is lit.
@@ -256,13 +256,23 @@ mod tests {
         let quad = SphereQuadrature::gauss(512, 1024);
         for normal in [Vec3::Y, Vec3::new(0.3, 0.9, -0.2).normalize()] {
             let plane = BlockingPlane { point: Vec3::ZERO, normal };
-            let got = proxy_irradiance(&[proxy(Vec3::Y, 0.5)], &[plane], &lighting, &ShadeParams::default(), &tables());
+            let got = proxy_irradiance(
+                &[proxy(Vec3::Y, 0.5)],
+                &[plane],
+                &lighting,
+                &ShadeParams::default(),
+                &tables(),
+            );
             let m = normal.as_dvec3();
             let f = project(4, &quad, |s| if s.dot(m) >= 0.0 { eval_rgb(&coeffs, s).x } else { 0.0 });
             for k in 0..9 {
                 let l = band_of(k);
                 let want = f[k] * BAND_FACTORS[l] * CLAMPED_COSINE_ZH3[l];
-                assert!((f64::from(got[0][k].x) - want).abs() < 2e-3 * f[0].abs(), "{normal} k {k}: {} vs {want}", got[0][k].x);
+                assert!(
+                    (f64::from(got[0][k].x) - want).abs() < 2e-3 * f[0].abs(),
+                    "{normal} k {k}: {} vs {want}",
+                    got[0][k].x
+                );
             }
         }
     }
