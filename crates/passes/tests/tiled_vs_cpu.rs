@@ -402,25 +402,14 @@ fn receiver_aware_rules_match_cpu() {
     assert!(own > 0, "no receiver lies on a proxy's own object");
 }
 
-/// The shadowed bounce (`Bounce::Shadowed`): each proxy re-radiates its own irradiance,
-/// shadowed by the other proxies and the ground (`proxy_irradiance`, computed on the CPU and
-/// uploaded), against `shade_point_lit` with the same irradiance, for each operator. The
-/// bounce must matter: the ground alone takes the lower hemisphere's light from every proxy.
+/// The shadowed bounce (`Bounce::Shadowed`, matched against `shade_point_lit` for each
+/// operator in `each_operator_and_variant_matches_cpu`) must matter: the ground alone takes
+/// the lower hemisphere's light from every proxy, so the indirect light dims.
 #[test]
-fn shadowed_bounce_matches_cpu() {
+fn shadowed_bounce_dims_the_indirect_light() {
     let r = default_receivers();
     assert!(!r.planes.is_empty(), "the default scene has a ground plane");
     let shadowed = ShadeParams { bounce: Bounce::Shadowed, ..ShadeParams::default() };
-    for indirect in [IndirectOperator::Averaged, IndirectOperator::Point, IndirectOperator::Exact] {
-        let params = ShadeParams { indirect, ..shadowed };
-        let frame = run(r, &r.proxies, &params, Accumulation::Tiled, true);
-        assert_within(
-            &compare_with_cpu(r, &frame, &r.proxies, &params),
-            &format!("{params:?}"),
-            SHADE_TOL,
-            false,
-        );
-    }
     let frame = run(r, &r.proxies, &shadowed, Accumulation::Tiled, false);
     let plain = run(r, &r.proxies, &ShadeParams::default(), Accumulation::Tiled, false);
     let (mut lit, mut dimmer) = (0, 0);
@@ -452,6 +441,11 @@ fn each_operator_and_variant_matches_cpu() {
         },
         ShadeParams { shadows: false, ..defaults },
         ShadeParams { smooth_clamp: false, exp_squarings: 4, eta_shadow: 9.0, eta_indirect: 6.0, ..defaults },
+        // Each proxy re-radiating its own irradiance (`proxy_irradiance`, computed on the CPU
+        // and uploaded), with each operator.
+        ShadeParams { bounce: Bounce::Shadowed, ..defaults },
+        ShadeParams { bounce: Bounce::Shadowed, indirect: IndirectOperator::Point, ..defaults },
+        ShadeParams { bounce: Bounce::Shadowed, indirect: IndirectOperator::Exact, ..defaults },
     ] {
         let frame = run(r, &r.proxies, &params, Accumulation::Tiled, true);
         assert_within(
@@ -593,10 +587,7 @@ fn culling_keeps_every_proxy_that_reaches_a_tile() {
     // The culling is exercised both ways: most pairs are culled, most proxies survive somewhere.
     assert!(pairs * 4 < tiles * proxies.len(), "{pairs} pairs: the culling drops too little to be tested");
     assert!(reaching > proxies.len() / 2 && reaching < proxies.len(), "{reaching} proxies reach a tile");
-    let frame = run(r, &proxies, &params, Accumulation::Tiled, true);
-    let e = compare_with_cpu(r, &frame, &proxies, &params);
-    assert_within(&e, "300 small proxies", SHADE_TOL, false);
-    assert_signal(&e);
+    tiled_matches_cpu_with_signal(r, &proxies, &params, "300 small proxies");
 }
 
 /// A crowd-sized list: 2,000 proxies over the default scene's receivers.
@@ -607,9 +598,14 @@ fn two_thousand_proxies_match_cpu() {
     let mut proxies = r.proxies.clone();
     proxies.extend(proxies_on_receivers(r, 2000 - proxies.len(), 0.02));
     assert_eq!(proxies.len(), 2000);
-    let frame = run(r, &proxies, &params, Accumulation::Tiled, true);
-    let e = compare_with_cpu(r, &frame, &proxies, &params);
-    assert_within(&e, "2,000 proxies", SHADE_TOL, false);
+    tiled_matches_cpu_with_signal(r, &proxies, &params, "2,000 proxies");
+}
+
+/// A captured tiled frame of `proxies` within the CPU tolerance, its proxies mattering.
+fn tiled_matches_cpu_with_signal(r: &Receivers, proxies: &[Proxy], params: &ShadeParams, what: &str) {
+    let frame = run(r, proxies, params, Accumulation::Tiled, true);
+    let e = compare_with_cpu(r, &frame, proxies, params);
+    assert_within(&e, what, SHADE_TOL, false);
     assert_signal(&e);
 }
 

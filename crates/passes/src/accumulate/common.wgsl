@@ -53,6 +53,12 @@ struct Proxy {
     albedo: vec4<f32>,
 }
 
+// The order-3 irradiance one proxy re-radiates under BOUNCE_SHADOWED (proxy_terms.wgsl):
+// rgb per coefficient.
+struct ProxyIrradiance {
+    l: array<vec4<f32>, 9>,
+}
+
 // The indirect operator, fixed per pipeline (a pipeline-overridable constant, so drivers drop
 // the other operators' code): 0 off, 1 point (eq. 13), 2 averaged (eq. 14-15, the paper's
 // fit), 3 exact (eq. 16-17).
@@ -62,18 +68,6 @@ const OPERATOR_OFF: u32 = 0u;
 const OPERATOR_POINT: u32 = 1u;
 const OPERATOR_AVERAGED: u32 = 2u;
 const OPERATOR_EXACT: u32 = 3u;
-
-// What the proxies re-radiate, fixed per pipeline like the operator: 0 the environment's
-// irradiance `lighting.irradiance` (PG07 section 5), 1 each proxy's own, shadowed by the
-// other proxies and the ground (`proxy_irradiance`, `proxygi_core::bounce`).
-override BOUNCE: u32 = 0u;
-
-const BOUNCE_SHADOWED: u32 = 1u;
-
-// The order-3 irradiance one proxy re-radiates: rgb per coefficient.
-struct ProxyIrradiance {
-    l: array<vec4<f32>, 9>,
-}
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<uniform> lighting: Lighting;

@@ -134,7 +134,7 @@ fn culled_sums(local: u32, p: vec3<f32>, n: vec3<f32>, object: f32, counted: boo
     for (var first = 0u; first < params.proxy_count; first += SHADE_GROUP) {
         let kept = cull_chunk(local, first, bounds);
         for (var m = kept.xy; any(m != vec2<u32>(0u)); m = without_lowest_bit(m)) {
-            sums = add_shadow(sums, p, n, object, first + lowest_bit(m), c);
+            sums = add_shadow(sums, p, n, object, proxies[first + lowest_bit(m)], c);
         }
         for (var m = kept.zw; any(m != vec2<u32>(0u)); m = without_lowest_bit(m)) {
             sums = add_indirect(sums, p, n, object, first + lowest_bit(m), c);

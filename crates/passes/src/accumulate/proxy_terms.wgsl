@@ -282,6 +282,12 @@ fn exact_indirect(m: array<vec4<f32>, 4>, d: vec3<f32>, n: vec3<f32>, l: array<v
 // `params.normalization` (`proxygi_core::indirect::Normalization`).
 const NORMALIZATION_PROJECTED: u32 = 1u;
 
+// What the proxies re-radiate, fixed per pipeline like INDIRECT_OPERATOR: 0 the frame's
+// irradiance `lighting.irradiance` (PG07 section 5), 1 each proxy's own `proxy_irradiance`,
+// shadowed by the other proxies and the ground (`proxygi_core::bounce`).
+override BOUNCE: u32 = 0u;
+const BOUNCE_SHADOWED: u32 = 1u;
+
 // The irradiance proxy `index` re-radiates (BOUNCE): the environment's, loaded once into
 // `c`, or its own.
 fn proxy_lhat(index: u32, c: ProxyConstants) -> array<vec4<f32>, 9> {

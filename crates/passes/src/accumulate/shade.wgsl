@@ -134,8 +134,7 @@ fn no_proxies() -> ShadeSums {
 // `sums` plus `proxy`'s rotated log visibility at receiver p with normal n on object `object`
 // (PG07 eq. 4, 8) where p lies in its shadow sphere of influence and the rules keep it (`c`
 // from `proxy_constants`, loaded before the loop).
-fn add_shadow(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, object: f32, index: u32, c: ProxyConstants) -> ShadeSums {
-    let proxy = proxies[index];
+fn add_shadow(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, object: f32, proxy: Proxy, c: ProxyConstants) -> ShadeSums {
     let in_shadow = in_sphere_of_influence(p, proxy.center_radius, c.eta_shadow);
     let view = proxy_view_with(p, n, proxy.center_radius, c.rules, same_object(object, proxy.albedo.w));
     var out = sums;
@@ -146,8 +145,8 @@ fn add_shadow(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, object: f32, index: u
     return out;
 }
 
-// `sums` plus `proxy`'s indirect term and omega_i at p (PG07 eq. 12-17) where p lies in its
-// indirect sphere of influence and the rules keep it.
+// `sums` plus proxy `index`'s indirect term and omega_i at p (PG07 eq. 12-17) where p lies in
+// its indirect sphere of influence and the rules keep it.
 fn add_indirect(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, object: f32, index: u32, c: ProxyConstants) -> ShadeSums {
     let proxy = proxies[index];
     let in_indirect = in_sphere_of_influence(p, proxy.center_radius, c.eta_indirect);
@@ -161,7 +160,7 @@ fn add_indirect(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, object: f32, index:
     return out;
 }
 
-// `sums` plus `proxy`'s terms at receiver p with normal n: its rotated log visibility where p
+// `sums` plus proxy `index`'s terms at receiver p with normal n: its rotated log visibility where p
 // lies in its shadow sphere of influence, its indirect term where p lies in its indirect one
 // (`c` from `proxy_constants`, loaded before the loop).
 fn add_proxy(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, object: f32, index: u32, c: ProxyConstants) -> ShadeSums {

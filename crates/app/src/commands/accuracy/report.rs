@@ -169,24 +169,8 @@ impl AccuracyReport {
             self.eta_indirect,
             self.accumulation
         );
-        out += &scene_line([
-            "scene",
-            "pixels g/o",
-            "noise dir g/o",
-            "noise ind g/o",
-            "ideal g/o",
-            "rules",
-            "indirect",
-            "k",
-            "direct g",
-            "excess g",
-            "bias g",
-            "direct o",
-            "excess o",
-            "indir. g",
-            "bias g",
-            "indir. o",
-        ]);
+        let head = ["scene", "pixels g/o", "noise dir g/o", "noise ind g/o", "ideal g/o"];
+        out += &scene_line(&[&head[..], &RUN_COLUMNS, &["indir. g", "bias g", "indir. o"]].concat());
         for s in &self.scenes {
             for (i, r) in s.runs.iter().enumerate() {
                 let pair = |a: f64, b: f64| format!("{}/{}", pct(a), pct(b));
@@ -201,7 +185,7 @@ impl AccuracyReport {
                 } else {
                     Default::default()
                 };
-                out += &scene_line([
+                out += &scene_line(&[
                     &name,
                     &pixels,
                     &noise_d,
@@ -229,22 +213,10 @@ impl AccuracyReport {
             pct(self.ideal_objects.mean),
             pct(self.ideal_objects.max)
         );
-        out += &summary_line([
-            "rules",
-            "indirect",
-            "k",
-            "direct g",
-            "excess g",
-            "bias g",
-            "direct o",
-            "excess o",
-            "indirect g",
-            "bias g",
-            "indirect o",
-        ]);
+        out += &summary_line(&[&RUN_COLUMNS[..], &["indirect g", "bias g", "indirect o"]].concat());
         for row in &self.summary {
             let st = |s: Stat| format!("{} / {}", pct(s.mean), pct(s.max));
-            out += &summary_line([
+            out += &summary_line(&[
                 row.variant.rules.name(),
                 &indirect_name(&row.variant),
                 &row.variant.receiver_scale.to_string(),
@@ -263,16 +235,22 @@ impl AccuracyReport {
     }
 }
 
-/// One line of the per-scene table: the header's cells or a run's.
-fn scene_line(c: [&str; 16]) -> String {
+/// The header cells both tables share: the variant and its direct errors.
+const RUN_COLUMNS: [&str; 8] =
+    ["rules", "indirect", "k", "direct g", "excess g", "bias g", "direct o", "excess o"];
+
+/// One line of the per-scene table: the header's 16 cells or a run's.
+fn scene_line(c: &[&str]) -> String {
+    assert_eq!(c.len(), 16, "a per-scene line has 16 cells");
     format!(
         "{:<14} {:>11} {:>13} {:>13} {:>13} | {:<14} {:<20} {:>2} | {:>8} {:>8} {:>7} | {:>8} {:>8} | {:>8} {:>7} {:>8}\n",
         c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11], c[12], c[13], c[14], c[15]
     )
 }
 
-/// One line of the summary table: the header's cells or a variant's.
-fn summary_line(c: [&str; 11]) -> String {
+/// One line of the summary table: the header's 11 cells or a variant's.
+fn summary_line(c: &[&str]) -> String {
+    assert_eq!(c.len(), 11, "a summary line has 11 cells");
     format!(
         "{:<14} {:<20} {:>2} | {:>13} {:>13} {:>13} | {:>13} {:>13} | {:>13} {:>13} {:>13}\n",
         c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10]
