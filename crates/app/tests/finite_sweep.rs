@@ -42,7 +42,16 @@ fn cases() -> Vec<Case> {
     ];
     for operator in ["averaged", "point", "exact", "off"] {
         cases.push(small("indirect operator", &["--indirect", operator]));
+        cases.push(small(
+            "indirect operator, shadowed bounce",
+            &["--indirect", operator, "--bounce", "shadowed"],
+        ));
     }
+    for rules in ["paper", "receiver-aware", "off"] {
+        cases.push(small("rule set", &["--rules", rules]));
+    }
+    cases.push(small("solid-angle normalization", &["--normalization", "solid-angle"]));
+    cases.push(small("shadowed bounce at eta near 1", &["--bounce", "shadowed", "--eta-shadow", "1.0001"]));
     for upsample in ["bilateral", "bilinear", "full"] {
         for fallback in ["reshade", "interpolate"] {
             cases.push(small("upsample and fallback", &["--upsample", upsample, "--fallback", fallback]));
