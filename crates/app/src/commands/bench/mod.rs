@@ -79,13 +79,28 @@ impl Bench<'_> {
         configs: &[(&'s Scene, RenderSettings)],
         extra: Option<&mut (dyn TimedSubject + '_)>,
     ) -> anyhow::Result<(Subjects<'s>, Option<FrameTiming>)> {
+        let labeled: Vec<_> = configs.iter().map(|&(scene, settings)| (sweep, scene, settings)).collect();
+        self.labeled_sweep(&labeled, extra)
+    }
+
+    /// [`Self::sweep`] with each configuration's run recorded under its own sweep name, so
+    /// that runs compared with each other (the `unshaded` floors and what they bound) share
+    /// the same rounds.
+    fn labeled_sweep<'s>(
+        &mut self,
+        configs: &[(&'static str, &'s Scene, RenderSettings)],
+        extra: Option<&mut (dyn TimedSubject + '_)>,
+    ) -> anyhow::Result<(Subjects<'s>, Option<FrameTiming>)> {
+        let mut names: Vec<&str> = configs.iter().map(|c| c.0).collect();
+        names.dedup();
         eprintln!(
-            "timing {sweep}: {} configurations, interleaved",
+            "timing {}: {} configurations, interleaved",
+            names.join(" + "),
             configs.len() + usize::from(extra.is_some())
         );
         let mut subjects: Subjects<'s> = configs
             .iter()
-            .map(|(scene, settings)| ImageSpaceSubject::new(self.gpu, scene, settings))
+            .map(|(_, scene, settings)| ImageSpaceSubject::new(self.gpu, scene, settings))
             .collect::<anyhow::Result<_>>()?;
         let with_extra = extra.is_some();
         let mut timings = {
@@ -97,7 +112,7 @@ impl Bench<'_> {
             time_interleaved(self.gpu, &mut list, self.reps)?
         };
         let extra_timing = if with_extra { timings.pop() } else { None };
-        for ((subject, (scene, settings)), t) in subjects.iter().zip(configs).zip(&timings) {
+        for ((subject, &(sweep, scene, settings)), t) in subjects.iter().zip(configs).zip(&timings) {
             let run = Run {
                 sweep,
                 scene: scene.name.clone(),
@@ -270,13 +285,19 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
         .context("creating the vertex baseline")?;
     let mut vertex = VertexSubject { baseline, pose, view };
     let scales = [1, 2, 4, 8];
-    let configs = both_methods(scene, (w, h), &scales);
-    let (mut subjects, vertex_time) = bench.sweep("receiver_scale", &configs, Some(&mut vertex))?;
+    // With them, the same frame without the technique (shadows and indirect light off, every
+    // pass still run): what the display-resolution passes cost alone, which bounds the
+    // speed-up over the vertex baseline.
+    let unshaded = ShadeParams { shadows: false, indirect: IndirectOperator::Off, ..defaults };
+    let mut configs: Vec<_> =
+        both_methods(scene, (w, h), &scales).into_iter().map(|(sc, s)| ("receiver_scale", sc, s)).collect();
+    configs.push(("unshaded", scene, settings(w, h, RATIO_SCALE, unshaded, default_method)));
+    let (mut subjects, vertex_time) = bench.labeled_sweep(&configs, Some(&mut vertex))?;
     let frames: Vec<(u32, FrameLayers)> = subjects
         .iter_mut()
         .zip(&configs)
-        .filter(|(_, (_, s))| s.accumulation == default_method)
-        .map(|(subject, (_, s))| {
+        .filter(|(_, (sweep, _, s))| *sweep == "receiver_scale" && s.accumulation == default_method)
+        .map(|(subject, (_, _, s))| {
             subject.read_layers(&gpu).map(|l| (s.receiver_scale, l)).context("reading a benchmark frame")
         })
         .collect::<anyhow::Result<_>>()?;
@@ -314,18 +335,17 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
     let (few, many) = RATIO_PROXIES;
     let counts: &[usize] = if args.quick { &[few, many] } else { &[few, 50, 200, 500, 1000, many] };
     let crowds: Vec<Scene> = counts.iter().map(|&n| scenes::crowd(n)).collect::<anyhow::Result<_>>()?;
-    let configs: Vec<_> = crowds.iter().flat_map(|c| both_methods(c, (w, h), &[RATIO_SCALE])).collect();
-    bench.sweep("proxies", &configs, None)?;
-
-    // The same frames without the technique (shadows and indirect light off, every pass still
-    // run): what the display-resolution passes and the scenes' geometry cost alone. The
-    // default scene's run bounds the speed-up over the vertex baseline, the crowds' their
-    // time ratio.
-    let unshaded = ShadeParams { shadows: false, indirect: IndirectOperator::Off, ..defaults };
-    let floors = [scene, &crowds[0], &crowds[crowds.len() - 1]];
-    let configs: Vec<_> =
-        floors.iter().map(|s| (*s, settings(w, h, RATIO_SCALE, unshaded, default_method))).collect();
-    bench.sweep("unshaded", &configs, None)?;
+    let mut configs: Vec<_> = crowds
+        .iter()
+        .flat_map(|c| both_methods(c, (w, h), &[RATIO_SCALE]))
+        .map(|(sc, s)| ("proxies", sc, s))
+        .collect();
+    // The fewest and most proxies unshaded, in the same rounds: what the crowds' geometry costs
+    // alone, which bounds their time ratio.
+    for crowd in [&crowds[0], &crowds[crowds.len() - 1]] {
+        configs.push(("unshaded", crowd, settings(w, h, RATIO_SCALE, unshaded, default_method)));
+    }
+    bench.labeled_sweep(&configs, None)?;
 
     let crowd_scene = scenes::crowd(CROWD_MANNEQUINS * MANNEQUIN_PROXIES)?;
     bench.sweep("crowd", &both_methods(&crowd_scene, (w, h), &[k]), None)?;
