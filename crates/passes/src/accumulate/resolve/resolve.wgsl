@@ -13,8 +13,11 @@
 //
 // Branch-free per pixel where it matters (lavapipe runs both sides of every branch): the
 // fallback and background are pipeline constants, results are chosen with `select`.
-// Fallback pixels (Reshade) are appended to a list that `reshade.wgsl` shades from scratch
-// afterwards, overwriting what this pass stored for them.
+// Fallback pixels (Reshade) are listed for `reshade.wgsl`, which shades them from scratch
+// afterwards, overwriting what this pass stored for them. Each workgroup reserves one
+// contiguous range of the list for its pixels (a (8k)^2 display region), so a reshade
+// workgroup's 64 pixels come from one or two such regions and its culling box stays tight:
+// appended pixel by pixel, concurrent workgroups interleaved their pixels across the screen.
 
 @group(1) @binding(7) var<storage, read_write> fallback_list: FallbackList;
 
@@ -30,8 +33,27 @@ struct FallbackList {
     pixels: array<u32>,
 }
 
+// The fallback pixels the workgroup's threads found, then where its range of the list starts.
+var<workgroup> group_fallbacks: atomic<u32>;
+var<workgroup> group_base: u32;
+
+// A display pixel's own normal and depth and its eq. 11 weights against block b's taps.
+struct PixelWeights {
+    normal_depth: vec4<f32>,
+    weights: BlockWeights,
+    // The unnormalized weights' sum.
+    total: f32,
+}
+
+fn pixel_weights(pixel: vec2<i32>, b: vec2<i32>, k: i32, u: Upsampling, nz: array<vec4<f32>, 4>) -> PixelWeights {
+    let normal_depth = textureLoad(display_normal_depth, pixel, 0);
+    let f = clamp(block_position(pixel, k, u.sample_offset) - vec2<f32>(b), vec2<f32>(0.0), vec2<f32>(1.0));
+    let weights = block_weights(f, normal_depth.xyz, normal_depth.w, nz, u);
+    return PixelWeights(normal_depth, weights, weights.w.x + weights.w.y + weights.w.z + weights.w.w);
+}
+
 @compute @workgroup_size(8, 8)
-fn resolve(@builtin(global_invocation_id) id: vec3<u32>) {
+fn resolve(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation_index) local: u32) {
     // Everything uniform is read here, outside the loop over the block's pixels.
     frame_composite = composite;
     let upsampling = upsampling();
@@ -56,18 +78,17 @@ fn resolve(@builtin(global_invocation_id) id: vec3<u32>) {
             direct_from_exitance(t3.e, t3.n),
         );
     }
+    var fallbacks = 0u;
     for (var dy = 0; dy < k; dy++) {
         for (var dx = 0; dx < k; dx++) {
             let wanted = origin + vec2<i32>(dx, dy);
             let inside = all(wanted >= vec2<i32>(0)) && all(wanted < display);
             let pixel = clamp(wanted, vec2<i32>(0), display - 1);
-            let normal_depth = textureLoad(display_normal_depth, pixel, 0);
-            let n = normal_depth.xyz;
-            let receiver = is_receiver(normal_depth);
-            let u = block_position(pixel, k, upsampling.sample_offset);
-            let f = clamp(u - vec2<f32>(b), vec2<f32>(0.0), vec2<f32>(1.0));
-            let weights = block_weights(f, n, normal_depth.w, nz, upsampling);
-            let total = weights.w.x + weights.w.y + weights.w.z + weights.w.w;
+            let pw = pixel_weights(pixel, b, k, upsampling, nz);
+            let n = pw.normal_depth.xyz;
+            let receiver = is_receiver(pw.normal_depth);
+            let weights = pw.weights;
+            let total = pw.total;
             let w = weights.w * safe_inverse(total);
             var e: array<vec3<f32>, 9>;
             e[0] = w.x * t0.e[0] + w.y * t1.e[0] + w.z * t2.e[0] + w.w * t3.e[0];
@@ -94,11 +115,51 @@ fn resolve(@builtin(global_invocation_id) id: vec3<u32>) {
             let radiance = final_radiance(pixel, receiver, albedo, direct + indirect);
             if inside {
                 store_pixel(pixel, receiver, radiance, direct, indirect);
-                if FALLBACK == FALLBACK_RESHADE && fallback {
-                    let index = atomicAdd(&fallback_list.count, 1u);
-                    fallback_list.pixels[index] = u32(pixel.x) | (u32(pixel.y) << 16u);
-                    atomicMax(&fallback_list.groups_x, index / SHADE_GROUP + 1u);
-                }
+            }
+            fallbacks += select(0u, 1u, inside && fallback);
+        }
+    }
+    if FALLBACK == FALLBACK_RESHADE {
+        list_fallbacks(b, origin, k, display, upsampling, nz, local, fallbacks);
+    }
+}
+
+// Lists the thread's `count` fallback pixels in its workgroup's range of the list: the
+// workgroup's total reserved once, each thread's share from its offset in it. The pixels are
+// found again from their weights (only threads that have some loop). Call in uniform control
+// flow from every invocation.
+fn list_fallbacks(
+    b: vec2<i32>,
+    origin: vec2<i32>,
+    k: i32,
+    display: vec2<i32>,
+    u: Upsampling,
+    nz: array<vec4<f32>, 4>,
+    local: u32,
+    count: u32,
+) {
+    var next = atomicAdd(&group_fallbacks, count);
+    workgroupBarrier();
+    if local == 0u {
+        let total = atomicLoad(&group_fallbacks);
+        group_base = atomicAdd(&fallback_list.count, total);
+        if total > 0u {
+            atomicMax(&fallback_list.groups_x, (group_base + total - 1u) / SHADE_GROUP + 1u);
+        }
+    }
+    next += workgroupUniformLoad(&group_base);
+    if count == 0u {
+        return;
+    }
+    for (var dy = 0; dy < k; dy++) {
+        for (var dx = 0; dx < k; dx++) {
+            let wanted = origin + vec2<i32>(dx, dy);
+            let inside = all(wanted >= vec2<i32>(0)) && all(wanted < display);
+            let pixel = clamp(wanted, vec2<i32>(0), display - 1);
+            let pw = pixel_weights(pixel, b, k, u, nz);
+            if inside && takes_fallback(is_receiver(pw.normal_depth), pw.total, u) {
+                fallback_list.pixels[next] = u32(pixel.x) | (u32(pixel.y) << 16u);
+                next += 1u;
             }
         }
     }
