@@ -32,7 +32,8 @@ use anyhow::Context;
 use glam::{DVec3, Vec3};
 use indicatif::{ProgressBar, ProgressStyle};
 use proxygi_core::bounce::Bounce;
-use proxygi_core::ShadeParams;
+use proxygi_core::shader::shade_point_exact;
+use proxygi_core::{ShadeParams, NO_OBJECT};
 use proxygi_passes::renderer::RenderSettings;
 use proxygi_passes::Gpu;
 use proxygi_scene::layers::FrameLayers;
@@ -146,6 +147,29 @@ fn ideal_layer(
     Ok(out)
 }
 
+/// `shade_point_exact`'s direct irradiance at every ground pixel (zero elsewhere): the
+/// scene's SH lighting with the settings' parameters. Ground pixels lie on no proxy's object,
+/// so the receiver-aware rules need no object id there.
+fn exact_products_layer(
+    scene: &proxygi_scene::Scene,
+    base: &RenderSettings,
+    proxies: &[proxygi_core::Proxy],
+    reference: &FrameLayers,
+    regions: &Regions,
+) -> Vec<DVec3> {
+    let lighting = proxygi_core::shader::Lighting::new(scene.environment.sh);
+    (0..reference.pixel_count())
+        .into_par_iter()
+        .map(|i| {
+            if !regions.ground[i] {
+                return DVec3::ZERO;
+            }
+            let (p, n) = (reference.position[i].as_dvec3(), reference.normal[i].as_dvec3());
+            shade_point_exact(p, n, NO_OBJECT, proxies, &lighting, &base.params).direct
+        })
+        .collect()
+}
+
 struct Setup<'a> {
     gpu: &'a Gpu,
     base: RenderSettings,
@@ -209,6 +233,8 @@ fn measure(setup: &Setup<'_>, random: &RandomScene) -> anyhow::Result<SceneRepor
     let ideal = ideal_layer(&name, &Ideal::new(lights), &occluders, first, &regions)?;
     let ideal_s = start.elapsed().as_secs_f64();
     let ideal_direct = RegionErrors::of(&regions, |m| Error::of(|i| ideal[i], &direct, m));
+    let exact = exact_products_layer(&scene, &setup.base, &pose.proxies, first, &regions);
+    let exact_products_direct_ground = Error::of(|i| exact[i], &direct, &regions.ground);
 
     let runs = setup
         .variants
@@ -241,6 +267,7 @@ fn measure(setup: &Setup<'_>, random: &RandomScene) -> anyhow::Result<SceneRepor
         reference_noise_indirect: indirect[0].2,
         reference_noise_indirect_shadowed: indirect.iter().find(|i| i.0 == Bounce::Shadowed).map(|i| i.2),
         ideal_direct,
+        exact_products_direct_ground,
         runs,
         seconds: Seconds { references: references_s, ideal: ideal_s, gpu: gpu_s },
     })
@@ -292,6 +319,7 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
     let scenes: Vec<SceneReport> =
         randoms.iter().map(|r| measure(&setup, r)).collect::<anyhow::Result<_>>()?;
     let (ideal_ground, ideal_objects) = AccuracyReport::ideal_stats(&scenes);
+    let exact_products_ground = AccuracyReport::exact_products_stats(&scenes);
     let report = AccuracyReport {
         adapter: proxygi_passes::gpu::describe(&gpu.info),
         size: args.size,
@@ -306,6 +334,7 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
         scenes,
         ideal_ground,
         ideal_objects,
+        exact_products_ground,
         wall_seconds: start.elapsed().as_secs_f64(),
     };
     if args.json {

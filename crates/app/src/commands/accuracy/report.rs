@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use super::errors::{PerRegion, RegionErrors};
+use super::errors::{Error, PerRegion, RegionErrors};
 use super::gpu_frames::Variant;
 
 /// One compared setting on one scene.
@@ -41,6 +41,12 @@ pub struct SceneReport {
     /// The shadowed bounce's reference's, when compared.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reference_noise_indirect_shadowed: Option<PerRegion>,
+    /// The direct term of `shade_point_exact` (CPU) at full resolution against the reference,
+    /// on the ground: order-4 products of the exact per-proxy visibility vectors in place of
+    /// SHEXP's log accumulation and exponential, under the same SH lighting and rules. What is
+    /// left between it and the ideal is the order-4 products' truncation; between the GPU and
+    /// it, the log and the exponential.
+    pub exact_products_direct_ground: Error,
     /// The order-4 ideal's direct irradiance against the reference.
     pub ideal_direct: RegionErrors,
     pub runs: Vec<Run>,
@@ -111,6 +117,8 @@ pub struct AccuracyReport {
     /// The ideal over every scene.
     pub ideal_ground: Stat,
     pub ideal_objects: Stat,
+    /// The exact products (`SceneReport::exact_products_direct_ground`) over every scene.
+    pub exact_products_ground: Stat,
     pub summary: Vec<SummaryRow>,
     pub wall_seconds: f64,
 }
@@ -141,6 +149,12 @@ pub fn summarize(scenes: &[SceneReport]) -> Vec<SummaryRow> {
 }
 
 impl AccuracyReport {
+    /// Mean and max of the exact products over the scenes, ground pixels.
+    #[must_use]
+    pub fn exact_products_stats(scenes: &[SceneReport]) -> Stat {
+        Stat::of(scenes.iter().map(|s| s.exact_products_direct_ground.relative_rmse))
+    }
+
     /// Mean and max of the ideal over the scenes.
     #[must_use]
     pub fn ideal_stats(scenes: &[SceneReport]) -> (Stat, Stat) {
@@ -206,12 +220,15 @@ impl AccuracyReport {
             }
         }
         out += &format!(
-            "\nsummary over {} scenes, mean / max in %; the order-4 ideal: ground {} / {}, objects {} / {}\n",
+            "\nsummary over {} scenes, mean / max in %; the order-4 ideal: ground {} / {}, objects {} / {}; \
+             exact order-4 products (CPU, no log or exponential), ground, k = 1: {} / {}\n",
             self.scenes.len(),
             pct(self.ideal_ground.mean),
             pct(self.ideal_ground.max),
             pct(self.ideal_objects.mean),
-            pct(self.ideal_objects.max)
+            pct(self.ideal_objects.max),
+            pct(self.exact_products_ground.mean),
+            pct(self.exact_products_ground.max)
         );
         out += &summary_line(&[&RUN_COLUMNS[..], &["indirect g", "bias g", "indirect o"]].concat());
         for row in &self.summary {
