@@ -176,14 +176,17 @@ impl Ideal {
     #[must_use]
     pub fn direct(&self, occluders: &Geometry, p: Vec3, n: Vec3) -> DVec3 {
         let v = self.directions.visibility(occluders, p, n);
-        let computed;
-        let t = if n == Vec3::Y {
-            &self.up
+        v.iter().zip(self.lighting(n)).map(|(vk, tk)| tk * *vk).sum()
+    }
+
+    /// `Ltilde(n)`: the exact order-4 projection of `L(s) max(0, n.s)` for the image's `L`.
+    #[must_use]
+    pub fn lighting(&self, n: Vec3) -> [DVec3; 16] {
+        if n == Vec3::Y {
+            self.up
         } else {
-            computed = self.lights.transfer(n);
-            &computed
-        };
-        v.iter().zip(t).map(|(vk, tk)| *tk * *vk).sum()
+            self.lights.transfer(n)
+        }
     }
 }
 

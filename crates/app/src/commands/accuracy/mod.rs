@@ -147,27 +147,33 @@ fn ideal_layer(
     Ok(out)
 }
 
-/// `shade_point_exact`'s direct irradiance at every ground pixel (zero elsewhere): the
-/// scene's SH lighting with the settings' parameters. Ground pixels lie on no proxy's object,
-/// so the receiver-aware rules need no object id there.
-fn exact_products_layer(
+/// At every ground pixel (zero elsewhere), `shade_point_exact`'s visibility `O` (order-4
+/// products of the exact per-proxy vectors) shaded two ways: as the GPU shades, `O . (H(N) * L)`
+/// with the scene's order-4 SH `L`; and with the ideal's exact lighting transfer, `O . Ltilde(N)`
+/// for the image. Ground pixels lie on no proxy's object, so the receiver-aware rules need no
+/// object id there.
+fn exact_products_layers(
     scene: &proxygi_scene::Scene,
     base: &RenderSettings,
     proxies: &[proxygi_core::Proxy],
+    ideal: &Ideal,
     reference: &FrameLayers,
     regions: &Regions,
-) -> Vec<DVec3> {
+) -> (Vec<DVec3>, Vec<DVec3>) {
     let lighting = proxygi_core::shader::Lighting::new(scene.environment.sh);
     (0..reference.pixel_count())
         .into_par_iter()
         .map(|i| {
             if !regions.ground[i] {
-                return DVec3::ZERO;
+                return (DVec3::ZERO, DVec3::ZERO);
             }
-            let (p, n) = (reference.position[i].as_dvec3(), reference.normal[i].as_dvec3());
-            shade_point_exact(p, n, NO_OBJECT, proxies, &lighting, &base.params).direct
+            let (p, n) = (reference.position[i], reference.normal[i]);
+            let shade =
+                shade_point_exact(p.as_dvec3(), n.as_dvec3(), NO_OBJECT, proxies, &lighting, &base.params);
+            let image: DVec3 = shade.occlusion.iter().zip(ideal.lighting(n)).map(|(o, t)| t * *o).sum();
+            (shade.direct, image)
         })
-        .collect()
+        .unzip()
 }
 
 struct Setup<'a> {
@@ -230,11 +236,14 @@ fn measure(setup: &Setup<'_>, random: &RandomScene) -> anyhow::Result<SceneRepor
         .with_context(|| format!("{name}: the sky has no image to integrate"))?;
     let pose = scene.pose_at(scene.time);
     let occluders = proxy_geometry(&pose.proxies).with_context(|| format!("{name}: the proxies"))?;
-    let ideal = ideal_layer(&name, &Ideal::new(lights), &occluders, first, &regions)?;
+    let ideal_model = Ideal::new(lights);
+    let ideal = ideal_layer(&name, &ideal_model, &occluders, first, &regions)?;
     let ideal_s = start.elapsed().as_secs_f64();
     let ideal_direct = RegionErrors::of(&regions, |m| Error::of(|i| ideal[i], &direct, m));
-    let exact = exact_products_layer(&scene, &setup.base, &pose.proxies, first, &regions);
+    let (exact, exact_image) =
+        exact_products_layers(&scene, &setup.base, &pose.proxies, &ideal_model, first, &regions);
     let exact_products_direct_ground = Error::of(|i| exact[i], &direct, &regions.ground);
+    let exact_products_image_lighting_ground = Error::of(|i| exact_image[i], &direct, &regions.ground);
 
     let runs = setup
         .variants
@@ -268,6 +277,7 @@ fn measure(setup: &Setup<'_>, random: &RandomScene) -> anyhow::Result<SceneRepor
         reference_noise_indirect_shadowed: indirect.iter().find(|i| i.0 == Bounce::Shadowed).map(|i| i.2),
         ideal_direct,
         exact_products_direct_ground,
+        exact_products_image_lighting_ground,
         runs,
         seconds: Seconds { references: references_s, ideal: ideal_s, gpu: gpu_s },
     })
@@ -319,7 +329,8 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
     let scenes: Vec<SceneReport> =
         randoms.iter().map(|r| measure(&setup, r)).collect::<anyhow::Result<_>>()?;
     let (ideal_ground, ideal_objects) = AccuracyReport::ideal_stats(&scenes);
-    let exact_products_ground = AccuracyReport::exact_products_stats(&scenes);
+    let (exact_products_ground, exact_products_image_lighting_ground) =
+        AccuracyReport::exact_products_stats(&scenes);
     let report = AccuracyReport {
         adapter: proxygi_passes::gpu::describe(&gpu.info),
         size: args.size,
@@ -335,6 +346,7 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
         ideal_ground,
         ideal_objects,
         exact_products_ground,
+        exact_products_image_lighting_ground,
         wall_seconds: start.elapsed().as_secs_f64(),
     };
     if args.json {

@@ -47,6 +47,11 @@ pub struct SceneReport {
     /// left between it and the ideal is the order-4 products' truncation; between the GPU and
     /// it, the log and the exponential.
     pub exact_products_direct_ground: Error,
+    /// The same visibility with the ideal's exact lighting transfer (`O . Ltilde(N)`, the
+    /// image's `L(s) max(0, N.s)` projected to order 4): what is left between it and the
+    /// ideal is the visibility's products; between the previous field and it, the order-4
+    /// lighting's product with the clamped cosine.
+    pub exact_products_image_lighting_ground: Error,
     /// The order-4 ideal's direct irradiance against the reference.
     pub ideal_direct: RegionErrors,
     pub runs: Vec<Run>,
@@ -119,6 +124,8 @@ pub struct AccuracyReport {
     pub ideal_objects: Stat,
     /// The exact products (`SceneReport::exact_products_direct_ground`) over every scene.
     pub exact_products_ground: Stat,
+    /// `SceneReport::exact_products_image_lighting_ground` over every scene.
+    pub exact_products_image_lighting_ground: Stat,
     pub summary: Vec<SummaryRow>,
     pub wall_seconds: f64,
 }
@@ -149,10 +156,14 @@ pub fn summarize(scenes: &[SceneReport]) -> Vec<SummaryRow> {
 }
 
 impl AccuracyReport {
-    /// Mean and max of the exact products over the scenes, ground pixels.
+    /// Mean and max of the exact products over the scenes, ground pixels: with the SH
+    /// lighting, and with the image's exact lighting transfer.
     #[must_use]
-    pub fn exact_products_stats(scenes: &[SceneReport]) -> Stat {
-        Stat::of(scenes.iter().map(|s| s.exact_products_direct_ground.relative_rmse))
+    pub fn exact_products_stats(scenes: &[SceneReport]) -> (Stat, Stat) {
+        (
+            Stat::of(scenes.iter().map(|s| s.exact_products_direct_ground.relative_rmse)),
+            Stat::of(scenes.iter().map(|s| s.exact_products_image_lighting_ground.relative_rmse)),
+        )
     }
 
     /// Mean and max of the ideal over the scenes.
@@ -221,14 +232,17 @@ impl AccuracyReport {
         }
         out += &format!(
             "\nsummary over {} scenes, mean / max in %; the order-4 ideal: ground {} / {}, objects {} / {}; \
-             exact order-4 products (CPU, no log or exponential), ground, k = 1: {} / {}\n",
+             exact order-4 products (CPU, no log or exponential), ground, k = 1: {} / {}, the same with \
+             the image's exact lighting transfer: {} / {}\n",
             self.scenes.len(),
             pct(self.ideal_ground.mean),
             pct(self.ideal_ground.max),
             pct(self.ideal_objects.mean),
             pct(self.ideal_objects.max),
             pct(self.exact_products_ground.mean),
-            pct(self.exact_products_ground.max)
+            pct(self.exact_products_ground.max),
+            pct(self.exact_products_image_lighting_ground.mean),
+            pct(self.exact_products_image_lighting_ground.max)
         );
         out += &summary_line(&[&RUN_COLUMNS[..], &["indirect g", "bias g", "indirect o"]].concat());
         for row in &self.summary {
