@@ -8,7 +8,7 @@
 //!
 //! ```text
 //! O_i    = exp*( sum_{j != i} rot(log V(alpha_ij), dhat_ij) )                 (order 4)
-//! L_up   = P_4( L(s) prod_planes [s . m >= 0] )         (order 4, by quadrature, per frame)
+//! L_up   = P_4( L(s) prod_planes [s . m >= 0] )  (order 4, by quadrature, per lighting and ground)
 //! Lhat_i = (O_i * L_up) conv g_cos                      (order-4 SH product, then order 3)
 //! ```
 //!
@@ -28,7 +28,6 @@ use crate::basis::{band_of, sh16_f64, BAND_FACTORS};
 use crate::exp::exp_hyb16;
 use crate::indirect::CLAMPED_COSINE_ZH3;
 use crate::product::mul16;
-use crate::project::eval_rgb;
 use crate::proxy::{Proxy, ShadeParams};
 use crate::quadrature::gauss_legendre;
 use crate::shader::Lighting;
@@ -71,18 +70,32 @@ pub struct BlockingPlane {
     pub normal: Vec3,
 }
 
+/// The environment above the blocking planes, `L_up` of the module doc, per colour channel.
+/// It depends on the lighting and the planes only: make it once for them, not per frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SkyAbovePlanes {
+    radiance: [[f32; 16]; 3],
+}
+
+impl SkyAbovePlanes {
+    /// `lighting`'s radiance cut at every plane's horizon, projected to order 4 again.
+    #[must_use]
+    pub fn new(lighting: &Lighting, planes: &[BlockingPlane]) -> Self {
+        Self { radiance: above_planes(lighting, planes) }
+    }
+}
+
 /// Per proxy, the order-3 irradiance SH `Lhat_i` it re-radiates under [`Bounce::Shadowed`]
-/// (module doc), in the proxies' order. `tables` are the smoothly clamped tables the
-/// shading uses (as for [`crate::shader::shade_point`]).
+/// (module doc), in the proxies' order, lit by `sky`. `tables` are the smoothly clamped
+/// tables the shading uses (as for [`crate::shader::shade_point`]).
 #[must_use]
 pub fn proxy_irradiance(
     proxies: &[Proxy],
-    planes: &[BlockingPlane],
-    lighting: &Lighting,
+    sky: &SkyAbovePlanes,
     params: &ShadeParams,
     tables: &ShadingTables,
 ) -> Vec<[Vec3; 9]> {
-    let radiance = above_planes(lighting, planes);
+    let radiance = &sky.radiance;
     proxies
         .iter()
         .enumerate()
@@ -111,7 +124,7 @@ fn above_planes(lighting: &Lighting, planes: &[BlockingPlane]) -> [[f32; 16]; 3]
     };
     let m = first.normal.as_dvec3().normalize();
     let (u, v) = m.any_orthonormal_pair();
-    let coeffs: Vec<DVec3> = lighting.sh().iter().map(|c| c.as_dvec3()).collect();
+    let coeffs = lighting.sh().map(|c| c.as_dvec3());
     let (nodes, weights) = gauss_legendre(HEMISPHERE_NODES.0);
     let azimuths = HEMISPHERE_NODES.1;
     let mut sum = [DVec3::ZERO; 16];
@@ -124,8 +137,9 @@ fn above_planes(lighting: &Lighting, planes: &[BlockingPlane]) -> [[f32; 16]; 3]
             if planes[1..].iter().any(|p| s.dot(p.normal.as_dvec3()) < 0.0) {
                 continue;
             }
-            let l = eval_rgb(&coeffs, s) * w;
-            for (acc, y) in sum.iter_mut().zip(sh16_f64(s)) {
+            let y = sh16_f64(s);
+            let l = coeffs.iter().zip(&y).map(|(c, y)| *c * *y).sum::<DVec3>() * w;
+            for (acc, y) in sum.iter_mut().zip(y) {
                 *acc += l * y;
             }
         }
@@ -171,7 +185,7 @@ mod tests {
     use crate::log::log_visibility_zh;
     use crate::lut::Lut;
     use crate::ol::OlTable;
-    use crate::project::project;
+    use crate::project::{eval_rgb, project};
     use crate::quadrature::SphereQuadrature;
     use crate::NO_OBJECT;
 
@@ -210,7 +224,12 @@ mod tests {
         }
         let lighting = Lighting::new(sh);
         let params = ShadeParams::default();
-        let got = proxy_irradiance(&[proxy(Vec3::Y, 0.5)], &[], &lighting, &params, &tables());
+        let got = proxy_irradiance(
+            &[proxy(Vec3::Y, 0.5)],
+            &SkyAbovePlanes::new(&lighting, &[]),
+            &params,
+            &tables(),
+        );
         for (g, want) in got[0].iter().zip(lighting.irradiance()) {
             assert!((*g - *want).abs().max_element() < 1e-5, "{g} vs {want}");
         }
@@ -224,7 +243,12 @@ mod tests {
         let c = 2.0;
         let plane = BlockingPlane { point: Vec3::ZERO, normal: Vec3::Y };
         let params = ShadeParams::default();
-        let got = proxy_irradiance(&[proxy(Vec3::Y, 0.5)], &[plane], &constant_sky(c), &params, &tables());
+        let got = proxy_irradiance(
+            &[proxy(Vec3::Y, 0.5)],
+            &SkyAbovePlanes::new(&constant_sky(c), &[plane]),
+            &params,
+            &tables(),
+        );
         let f =
             project(4, &SphereQuadrature::gauss(512, 1024), |s| if s.y >= 0.0 { f64::from(c) } else { 0.0 });
         for k in 0..9 {
@@ -258,8 +282,7 @@ mod tests {
             let plane = BlockingPlane { point: Vec3::ZERO, normal };
             let got = proxy_irradiance(
                 &[proxy(Vec3::Y, 0.5)],
-                &[plane],
-                &lighting,
+                &SkyAbovePlanes::new(&lighting, &[plane]),
                 &ShadeParams::default(),
                 &tables(),
             );
@@ -285,7 +308,8 @@ mod tests {
     fn a_proxy_above_shadows_the_one_below() {
         let params = ShadeParams::default();
         let (low, high) = (proxy(Vec3::ZERO, 0.5), proxy(Vec3::Y * 2.0, 1.0));
-        let got = proxy_irradiance(&[low, high], &[], &constant_sky(1.0), &params, &tables());
+        let got =
+            proxy_irradiance(&[low, high], &SkyAbovePlanes::new(&constant_sky(1.0), &[]), &params, &tables());
         let unshadowed = constant_sky(1.0).irradiance()[0].x;
         let expected = |sin_theta: f64| {
             1.0 - crate::indirect::solid_angle(sin_theta) as f32 / (4.0 * std::f32::consts::PI)
@@ -303,8 +327,7 @@ mod tests {
         let params = ShadeParams::default();
         let got = proxy_irradiance(
             &[proxy(Vec3::ZERO, 0.2), proxy(Vec3::X * 0.1, 1.0)],
-            &[],
-            &constant_sky(1.0),
+            &SkyAbovePlanes::new(&constant_sky(1.0), &[]),
             &params,
             &tables(),
         );

@@ -3,7 +3,7 @@
 //! list and what each proxy re-radiates (`Bounce::Shadowed`), with the bind group over them. One home for PG07's raster splatting, the tiled
 //! accumulation, the reshade fallback and the vertex baseline.
 
-use proxygi_core::bounce::{proxy_irradiance, BlockingPlane, Bounce};
+use proxygi_core::bounce::{proxy_irradiance, BlockingPlane, Bounce, SkyAbovePlanes};
 use proxygi_core::shader::Lighting;
 use proxygi_core::{Proxy, ShadeParams, ShadingTables};
 
@@ -68,6 +68,9 @@ pub(crate) struct ShadingInputs {
     /// The latest `set_params`, for the shadowed bounce's per-proxy irradiance.
     shade: ShadeParams,
     environment: Lighting,
+    /// The shadowed bounce's sky above the planes it was made for, kept until the lighting
+    /// or the planes change.
+    sky: Option<(Vec<BlockingPlane>, SkyAbovePlanes)>,
 }
 
 impl ShadingInputs {
@@ -103,6 +106,7 @@ impl ShadingInputs {
             proxies,
             shade: *params,
             environment,
+            sky: None,
         }
     }
 
@@ -127,7 +131,10 @@ impl ShadingInputs {
         self.tables.update(queue, params);
         queue.write_buffer(&self.lighting, 0, bytemuck::bytes_of(&GpuLighting::from(lighting)));
         self.shade = *params;
-        self.environment = *lighting;
+        if self.environment != *lighting {
+            self.environment = *lighting;
+            self.sky = None;
+        }
     }
 
     /// The frame's `Params` uniform.
@@ -165,8 +172,11 @@ impl ShadingInputs {
             queue.write_buffer(&self.proxies.buffer, 0, bytemuck::cast_slice(&gpu));
         }
         if self.shade.bounce == Bounce::Shadowed && !proxies.is_empty() {
-            let irradiance =
-                proxy_irradiance(proxies, planes, &self.environment, &self.shade, self.tables.clamped());
+            if self.sky.as_ref().is_none_or(|(made_for, _)| made_for != planes) {
+                self.sky = Some((planes.to_vec(), SkyAbovePlanes::new(&self.environment, planes)));
+            }
+            let sky = self.sky.as_ref().map(|(_, sky)| sky).expect("made above");
+            let irradiance = proxy_irradiance(proxies, sky, &self.shade, self.tables.clamped());
             let gpu: Vec<GpuProxyIrradiance> = irradiance.iter().map(GpuProxyIrradiance::from).collect();
             queue.write_buffer(&self.proxies.irradiance, 0, bytemuck::cast_slice(&gpu));
         }

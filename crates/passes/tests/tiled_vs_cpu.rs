@@ -24,7 +24,7 @@ use std::collections::HashMap;
 use std::sync::OnceLock;
 
 use glam::{UVec2, Vec3};
-use proxygi_core::bounce::{proxy_irradiance, BlockingPlane, Bounce};
+use proxygi_core::bounce::{proxy_irradiance, BlockingPlane, Bounce, SkyAbovePlanes};
 use proxygi_core::shader::{shade_point, shade_point_lit, Lighting, LitProxies, PointShade};
 use proxygi_core::{IndirectOperator, Proxy, ShadeParams, ShadingTables};
 use proxygi_passes::accumulate::{
@@ -278,8 +278,9 @@ fn rgb(texel: [f32; 4]) -> Vec3 {
 fn compare_with_cpu(r: &Receivers, frame: &Frame, proxies: &[Proxy], params: &ShadeParams) -> Errors {
     assert_eq!(frame.samples.len(), r.texels.len(), "one coarse sample per texel");
     let lighting = lighting();
-    let bounce = (params.bounce == Bounce::Shadowed)
-        .then(|| proxy_irradiance(proxies, &r.planes, &lighting, params, &frame.tables));
+    let bounce = (params.bounce == Bounce::Shadowed).then(|| {
+        proxy_irradiance(proxies, &SkyAbovePlanes::new(&lighting, &r.planes), params, &frame.tables)
+    });
     let lit = LitProxies { proxies, irradiance: bounce.as_deref() };
     let mut e = Errors::default();
     for (t, receiver) in r.texels.iter().enumerate() {

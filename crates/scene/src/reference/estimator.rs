@@ -20,6 +20,7 @@ use std::f32::consts::PI;
 use glam::Vec3;
 use rand::Rng;
 
+use super::env_sampling::EnvSampler;
 use super::geometry::{Geometry, Hit};
 use super::lighting::Lighting;
 use super::sampling::{cosine_hemisphere, StratifiedSquare};
@@ -100,13 +101,7 @@ pub(crate) fn irradiance_with_offset<R: Rng + ?Sized>(
     while let Some(u) = strata.next_sample(rng) {
         let s = cosine_hemisphere(n, u);
         match occluders.closest_hit(origin, s, f32::INFINITY) {
-            None => {
-                let l = scene.lighting.radiance(s);
-                direct += match sampler {
-                    None => l * PI,
-                    Some(env) => balance_heuristic(l, s.dot(n), env.pdf(s)),
-                };
-            }
+            None => direct += escaped(&scene.lighting, s, n),
             Some(hit) => {
                 bounced += hit.albedo
                     * match &scene.bounce_blockers {
@@ -116,11 +111,7 @@ pub(crate) fn irradiance_with_offset<R: Rng + ?Sized>(
             }
         }
         let (Some(env), Some(u)) = (sampler, light_strata.next_sample(rng)) else { continue };
-        let (s, pdf) = env.sample(u);
-        let cos = s.dot(n);
-        if cos > 0.0 && pdf > 0.0 && occluders.closest_hit(origin, s, f32::INFINITY).is_none() {
-            direct += balance_heuristic(scene.lighting.radiance(s), cos, pdf);
-        }
+        direct += image_sampled(&scene.lighting, env, occluders, origin, n, u);
     }
     let inv = 1.0 / spp as f32;
     Irradiance { direct: direct * inv, indirect: bounced * inv }
@@ -149,20 +140,41 @@ fn shadowed_irradiance<R: Rng + ?Sized>(
     while let Some(u) = strata.next_sample(rng) {
         let s = cosine_hemisphere(n, u);
         if blockers.closest_hit(origin, s, f32::INFINITY).is_none() {
-            let l = lighting.radiance(s);
-            sum += match sampler {
-                None => l * PI,
-                Some(env) => balance_heuristic(l, s.dot(n), env.pdf(s)),
-            };
+            sum += escaped(lighting, s, n);
         }
         let (Some(env), Some(u)) = (sampler, light_strata.next_sample(rng)) else { continue };
-        let (s, pdf) = env.sample(u);
-        let cos = s.dot(n);
-        if cos > 0.0 && pdf > 0.0 && blockers.closest_hit(origin, s, f32::INFINITY).is_none() {
-            sum += balance_heuristic(lighting.radiance(s), cos, pdf);
-        }
+        sum += image_sampled(lighting, env, blockers, origin, n, u);
     }
     sum / BOUNCE_SAMPLES as f32
+}
+
+/// The contribution of a cosine-weighted ray along `s` that escaped to the environment,
+/// at normal `n`: `pi L(s)`, weighted by the balance heuristic under image sampling.
+fn escaped(lighting: &Lighting, s: Vec3, n: Vec3) -> Vec3 {
+    let l = lighting.radiance(s);
+    match lighting.sampler() {
+        None => l * PI,
+        Some(env) => balance_heuristic(l, s.dot(n), env.pdf(s)),
+    }
+}
+
+/// The contribution of the image-sampled direction for `u` from `origin` at normal `n`:
+/// zero below the horizon or where `blockers` stop it.
+fn image_sampled(
+    lighting: &Lighting,
+    env: &EnvSampler,
+    blockers: &Geometry,
+    origin: Vec3,
+    n: Vec3,
+    u: [f32; 2],
+) -> Vec3 {
+    let (s, pdf) = env.sample(u);
+    let cos = s.dot(n);
+    if cos > 0.0 && pdf > 0.0 && blockers.closest_hit(origin, s, f32::INFINITY).is_none() {
+        balance_heuristic(lighting.radiance(s), cos, pdf)
+    } else {
+        Vec3::ZERO
+    }
 }
 
 /// One sample's contribution `L cos / (pdf_cosine + pdf_image)` to the direct term when

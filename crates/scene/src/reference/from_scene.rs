@@ -10,6 +10,7 @@ use super::lighting::{Lighting, LightingMode, NoEnvironmentImage};
 use super::render::{render_layers, ImageSettings};
 use super::GeometryMode;
 use crate::layers::FrameLayers;
+use crate::model::PosedMesh;
 use crate::skinning::posed_triangles;
 use crate::Scene;
 
@@ -44,7 +45,23 @@ pub enum ReferenceError {
 /// # Errors
 /// A proxy whose radius is not finite and positive.
 pub fn proxy_geometry(proxies: &[Proxy]) -> Result<Geometry, GeometryError> {
+    geometry([], proxies)
+}
+
+/// Traceable geometry of posed `meshes` and `proxies` spheres.
+fn geometry<'a>(
+    meshes: impl IntoIterator<Item = &'a PosedMesh>,
+    proxies: &[Proxy],
+) -> Result<Geometry, GeometryError> {
     let mut builder = GeometryBuilder::new();
+    for mesh in meshes {
+        builder.add_mesh(MeshRef {
+            positions: &mesh.positions,
+            normals: &mesh.normals,
+            indices: &mesh.indices,
+            albedo: mesh.albedo,
+        })?;
+    }
     for p in proxies {
         builder.add_sphere(Sphere { center: p.center, radius: p.radius, albedo: p.albedo })?;
     }
@@ -71,23 +88,7 @@ impl TraceScene {
         let lighting = Lighting::from_environment(&scene.environment, lighting)?;
         let pose = scene.pose_at(t);
         let meshes = posed_triangles(scene, &pose);
-        let geometry =
-            |include: &dyn Fn(usize) -> bool, proxies: &[Proxy]| -> Result<Geometry, GeometryError> {
-                let mut builder = GeometryBuilder::new();
-                for (_, mesh) in meshes.iter().enumerate().filter(|(i, _)| include(*i)) {
-                    builder.add_mesh(MeshRef {
-                        positions: &mesh.positions,
-                        normals: &mesh.normals,
-                        indices: &mesh.indices,
-                        albedo: mesh.albedo,
-                    })?;
-                }
-                for p in proxies {
-                    builder.add_sphere(Sphere { center: p.center, radius: p.radius, albedo: p.albedo })?;
-                }
-                Ok(builder.build())
-            };
-        let receivers = geometry(&|_| true, &[])?;
+        let receivers = geometry(&meshes, &[])?;
         let occluders = match mode {
             GeometryMode::Real => None,
             GeometryMode::Proxies => Some(proxy_geometry(&pose.proxies)?),
@@ -96,7 +97,7 @@ impl TraceScene {
             (Bounce::Unshadowed, _) => None,
             (Bounce::Shadowed, GeometryMode::Real) => Some(receivers.clone()),
             (Bounce::Shadowed, GeometryMode::Proxies) => {
-                Some(geometry(&|i| scene.plane_meshes().contains(&i), &pose.proxies)?)
+                Some(geometry(scene.plane_meshes().iter().map(|&i| &meshes[i]), &pose.proxies)?)
             }
         };
         Ok(Self { receivers, occluders, lighting, bounce_blockers })

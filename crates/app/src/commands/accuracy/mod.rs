@@ -220,13 +220,13 @@ fn measure(setup: &Setup<'_>, random: &RandomScene) -> anyhow::Result<SceneRepor
     all.extend(frames.iter());
     let regions = Regions::of(&all);
     let direct = mean_of(&first.direct, &second.direct);
-    let indirect_of = |bounce: Bounce| {
-        references.iter().find(|r| r.0 == bounce).map(|(_, a, b)| (mean_of(&a.indirect, &b.indirect), a))
-    };
-    let indirect: Vec<(Bounce, Vec<DVec3>, PerRegion)> = bounces
+    // Per bounce model: the mean indirect reference and its noise.
+    let indirect: Vec<(Bounce, Vec<DVec3>, PerRegion)> = references
         .iter()
-        .filter_map(|&b| {
-            indirect_of(b).map(|(mean, a)| (b, mean.clone(), noise(&a.indirect, &mean, &regions)))
+        .map(|(bounce, a, b)| {
+            let mean = mean_of(&a.indirect, &b.indirect);
+            let noise = noise(&a.indirect, &mean, &regions);
+            (*bounce, mean, noise)
         })
         .collect();
     let indirect_for = |bounce: Bounce| indirect.iter().find(|i| i.0 == bounce).map(|i| &i.1);
