@@ -46,6 +46,12 @@ for component in rustfmt clippy; do
   rustup component add "$component"
 done
 
+# scripts/test.sh's wasm32 clippy gate and scripts/web.sh build for the browser.
+if command -v rustup >/dev/null 2>&1 && ! rustup target list --installed | grep -qx wasm32-unknown-unknown; then
+  echo "installing the wasm32-unknown-unknown target" >&2
+  rustup target add wasm32-unknown-unknown
+fi
+
 # Playwright and Pillow for the browser tests, pinned, in a virtual environment of their own
 # (Debian's Python refuses `pip install` outside one).
 venv=target/browser-venv

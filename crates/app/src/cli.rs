@@ -5,6 +5,8 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use proxygi_core::bounce::Bounce;
 use proxygi_core::indirect::Normalization;
+use proxygi_core::lit_cosine::TransferModel;
+use proxygi_core::sun::SunModel;
 use proxygi_core::{IndirectOperator, RuleSet, ShadeParams};
 use proxygi_passes::settings::{
     Accumulation, CoarseReceivers, Fallback, RenderSettings, Upsample, MIN_RECEIVER_SCALE,
@@ -41,7 +43,7 @@ pub enum Command {
     /// Regenerate the paper's evaluation (Fig. 4-9) as PNGs plus report.md.
     Figures(FiguresArgs),
     /// Error against the Monte Carlo truth and the order-4 ideal on random scenes.
-    Accuracy(AccuracyArgs),
+    Accuracy(Box<AccuracyArgs>),
     /// Compare two PNG images with FLIP; fails above a mean-error tolerance.
     Compare(CompareArgs),
 }
@@ -193,6 +195,60 @@ impl From<BounceArg> for Bounce {
     }
 }
 
+/// How the direct term lights with the sun, as named on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SunArg {
+    /// PG07: the sun stays in the order-4 SH lighting.
+    Sh,
+    /// Split off the environment image as a directional light (docs/method.md 5.1).
+    Directional,
+}
+
+impl From<SunModel> for SunArg {
+    fn from(s: SunModel) -> Self {
+        match s {
+            SunModel::Sh => Self::Sh,
+            SunModel::Directional => Self::Directional,
+        }
+    }
+}
+
+impl From<SunArg> for SunModel {
+    fn from(a: SunArg) -> Self {
+        match a {
+            SunArg::Sh => SunModel::Sh,
+            SunArg::Directional => SunModel::Directional,
+        }
+    }
+}
+
+/// How the direct term's lighting transfer is made, as named on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum TransferArg {
+    /// PG07 eq. 10: the order-4 product of the clamped cosine and the lighting.
+    Product,
+    /// The order-4 projection of the lit cosine itself, from the image (docs/method.md 5.2).
+    Exact,
+}
+
+impl From<TransferModel> for TransferArg {
+    fn from(t: TransferModel) -> Self {
+        match t {
+            TransferModel::Product => Self::Product,
+            TransferModel::Exact => Self::Exact,
+        }
+    }
+}
+
+impl From<TransferArg> for TransferModel {
+    fn from(a: TransferArg) -> Self {
+        match a {
+            TransferArg::Product => TransferModel::Product,
+            TransferArg::Exact => TransferModel::Exact,
+        }
+    }
+}
+
 /// `proxygi render`'s arguments. Every pass parameter defaults to [`RenderSettings`]'s
 /// and [`ShadeParams`]'s `Default`; only the display size and the receiver scale are the
 /// command's own choice.
@@ -225,6 +281,12 @@ pub struct RenderArgs {
     /// What the proxies re-radiate.
     #[arg(long, value_enum, default_value_t = BounceArg::from(ShadeParams::default().bounce))]
     pub bounce: BounceArg,
+    /// How the direct term lights with the environment's sun.
+    #[arg(long, value_enum, default_value_t = SunArg::from(ShadeParams::default().sun))]
+    pub sun: SunArg,
+    /// How the direct term's lighting transfer is made.
+    #[arg(long, value_enum, default_value_t = TransferArg::from(ShadeParams::default().transfer))]
+    pub transfer: TransferArg,
     /// How proxies are accumulated into the receiver buffer.
     #[arg(long, value_enum, default_value_t = RenderSettings::default().accumulation)]
     pub accumulation: Accumulation,
@@ -272,6 +334,8 @@ impl RenderArgs {
             rules: params.rules.into(),
             normalization: params.normalization.into(),
             bounce: params.bounce.into(),
+            sun: params.sun.into(),
+            transfer: params.transfer.into(),
             accumulation: settings.accumulation,
             coarse_receivers: settings.coarse_receivers,
             upsample: settings.upsample,
@@ -401,6 +465,14 @@ pub struct AccuracyArgs {
     /// the same model (`reference --bounce`).
     #[arg(long, value_enum, value_delimiter = ',', default_values_t = [BounceArg::from(ShadeParams::default().bounce)])]
     pub bounce: Vec<BounceArg>,
+    /// How the direct term lights with the sun, comma-separated: in the order-4 SH (PG07)
+    /// or split off as a directional light.
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [SunArg::from(ShadeParams::default().sun)])]
+    pub sun: Vec<SunArg>,
+    /// How the direct term's lighting transfer is made, comma-separated: PG07's product or
+    /// the exact projection of the lit cosine.
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [TransferArg::from(ShadeParams::default().transfer)])]
+    pub transfer: Vec<TransferArg>,
     /// How proxies are accumulated into the receiver buffer.
     #[arg(long, value_enum, default_value_t = RenderSettings::default().accumulation)]
     pub accumulation: Accumulation,

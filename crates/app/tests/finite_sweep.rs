@@ -52,6 +52,10 @@ fn cases() -> Vec<Case> {
     }
     cases.push(small("solid-angle normalization", &["--normalization", "solid-angle"]));
     cases.push(small("shadowed bounce at eta near 1", &["--bounce", "shadowed", "--eta-shadow", "1.0001"]));
+    for (sun, transfer) in [("sh", "product"), ("sh", "exact"), ("directional", "product")] {
+        cases.push(small("sun and transfer", &["--sun", sun, "--transfer", transfer]));
+    }
+    cases.push(small("exact transfer at eta near 1", &["--eta-shadow", "1.0001", "--exp-squarings", "0"]));
     for upsample in ["bilateral", "bilinear", "full"] {
         for fallback in ["reshade", "interpolate"] {
             cases.push(small("upsample and fallback", &["--upsample", upsample, "--fallback", fallback]));

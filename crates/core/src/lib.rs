@@ -18,6 +18,7 @@ pub mod exp;
 pub mod gaunt;
 pub mod indirect;
 pub mod influence;
+pub mod lit_cosine;
 pub mod log;
 pub mod lut;
 pub mod ol;
@@ -30,6 +31,7 @@ pub mod rotation;
 pub mod rules;
 pub mod shader;
 pub mod shading_tables;
+pub mod sun;
 pub mod tone_map;
 pub mod zonal;
 

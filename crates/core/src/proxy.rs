@@ -6,7 +6,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::bounce::Bounce;
 use crate::indirect::Normalization;
+use crate::lit_cosine::TransferModel;
 use crate::rules::RuleSet;
+use crate::sun::SunModel;
 
 /// Which object of a scene a proxy approximates or a receiver lies on (a scene sphere, a
 /// mesh instance, a plane); [`NO_OBJECT`] for none. The receiver-aware rules
@@ -78,6 +80,14 @@ pub struct ShadeParams {
     /// shadowed at each proxy ([`crate::bounce`]).
     #[serde(default)]
     pub bounce: Bounce,
+    /// How the direct term lights with the environment's sun: in the order-4 SH (PG07) or
+    /// split off as a directional light ([`crate::sun`]).
+    #[serde(default)]
+    pub sun: SunModel,
+    /// How the direct term's lighting transfer is made: PG07's product or the exact projection
+    /// of the lit cosine ([`crate::lit_cosine`]).
+    #[serde(default)]
+    pub transfer: TransferModel,
 }
 
 impl ShadeParams {
@@ -93,6 +103,8 @@ impl ShadeParams {
             eta_indirect: 10.0,
             rules: RuleSet::Paper,
             normalization: Normalization::SolidAngle,
+            sun: SunModel::Sh,
+            transfer: TransferModel::Product,
             ..Self::default()
         }
     }
@@ -101,7 +113,7 @@ impl ShadeParams {
 impl Default for ShadeParams {
     /// The project's defaults, chosen with `proxygi accuracy` against the Monte Carlo
     /// reference (README, "Accuracy"): the receiver-aware rules, the projected normalization,
-    /// and spheres of influence of 20 radii for both terms (PG07: 15 and 10; the far field
+    /// the sun split off as a directional light, the exact lighting transfer, and spheres of influence of 20 radii for both terms (PG07: 15 and 10; the far field
     /// they cut is most of the indirect error on crowds). [`ShadeParams::paper`] is PG07's.
     fn default() -> Self {
         Self {
@@ -114,6 +126,8 @@ impl Default for ShadeParams {
             indirect: IndirectOperator::Averaged,
             normalization: Normalization::Projected,
             bounce: Bounce::Unshadowed,
+            sun: SunModel::Directional,
+            transfer: TransferModel::Exact,
         }
     }
 }

@@ -17,6 +17,8 @@
 //!    proxy passed the shadow oracle.
 //! 4. **Direct** (eq. 10): `O_p . Ltilde(N)`, `Ltilde(N) = H(N) * L` per RGB channel (order-4
 //!    SH product, [`crate::product::mul16`]); with shadows off, `1 . Ltilde(N) = H(N) . L`.
+//!    With a sun split off the lighting ([`Lighting::with_sun`]), `L` is the sky without it
+//!    and the sun adds `E max(0, N.d) (O_p . u)` ([`crate::sun`]).
 //! 5. **Indirect** (eq. 12-17): each proxy within `eta_indirect r` adds
 //!    `rho_i/pi I_i . H(N)` (RGB) and `omega_i`; `I_p . H(N) = xi_p sum_i (...)`,
 //!    `xi_p = (1 - O_p)_0 / (omega_p / sqrt(4 pi))` ([`crate::indirect::xi`]; with
@@ -46,6 +48,8 @@
 // formulas do; iterator chains would hide that.
 #![allow(clippy::needless_range_loop)]
 
+use std::sync::Arc;
+
 use glam::{DMat3, DQuat, DVec3, Mat3, Quat, Vec3};
 
 use crate::basis::{band_of, sh9, sh9_f64, BAND_FACTORS, SQRT_4PI};
@@ -54,39 +58,123 @@ use crate::indirect::{
     xi, xi_f64, xi_projected, xi_projected_f64, Normalization, CLAMPED_COSINE_ZH3,
 };
 use crate::influence::{in_sphere_of_influence, in_sphere_of_influence_f64};
+use crate::lit_cosine::{LitCosine, TransferModel};
 use crate::lut::Lut;
 use crate::product::{mul16, mul16_f64, square16_f64};
 use crate::proxy::{same_object, IndirectOperator, ObjectId, Proxy, ShadeParams};
 use crate::rotation::ShRotation;
 use crate::rules::{apply_rule_set, apply_rule_set_f64};
 use crate::shading_tables::ShadingTables;
+use crate::sun::{Sun, SunModel};
 use crate::zonal::{
     rotate_zh3, rotate_zh4, rotate_zh4_f64, sphere_visibility_zh, zh3_dot_rotated, zh_dot_rotated,
 };
 
 /// Distant lighting: radiance `L` (order 4, RGB) and its irradiance `Lhat = L conv g_cos`
-/// (order 3, RGB; PG07 section 3, eq. 7), computed once.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// (order 3, RGB; PG07 section 3, eq. 7), computed once; optionally a sun split off it
+/// ([`crate::sun`], docs/method.md section 5.1), which the direct term then shades as a
+/// directional light and the rest of the sky by PG07's product; optionally the exact lighting
+/// transfer ([`LitCosine`], section 5.2), which then replaces the product.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Lighting {
     sh: [Vec3; 16],
     irradiance: [Vec3; 9],
+    sun: Option<Sun>,
+    /// What the direct term's order-4 product shades: `sh` less the sun's `E u`.
+    sky: [Vec3; 16],
+    lit_cosine: Option<Arc<LitCosine>>,
 }
 
 impl Lighting {
-    /// Lighting with radiance SH `sh` (RGB per coefficient, project basis).
+    /// Lighting with radiance SH `sh` (RGB per coefficient, project basis), all of it shaded
+    /// by PG07's order-4 product.
     #[must_use]
     pub fn new(sh: [Vec3; 16]) -> Self {
         let irradiance = std::array::from_fn(|k| {
             let l = band_of(k);
             sh[k] * (BAND_FACTORS[l] * CLAMPED_COSINE_ZH3[l]) as f32
         });
-        Self { sh, irradiance }
+        Self { sh, irradiance, sun: None, sky: sh, lit_cosine: None }
     }
 
-    /// Radiance SH, order 4.
+    /// Lighting with radiance SH `sh` of which `sun` is part: the direct term shades the sun
+    /// as a directional light and `sh - E u` by the order-4 product; everything else (the
+    /// indirect light, `Lhat`) sees the whole `sh`.
+    #[must_use]
+    pub fn with_sun(sh: [Vec3; 16], sun: Sun) -> Self {
+        let sun_sh = sun.sh();
+        Self { sun: Some(sun), sky: std::array::from_fn(|k| sh[k] - sun_sh[k]), ..Self::new(sh) }
+    }
+
+    /// The lighting of an environment with radiance SH `sh` and, where it has an image, its
+    /// `sun` (part of `sh`) and exact transfer `lit_cosine`, each used as `params` ask: the sun
+    /// split off under [`SunModel::Directional`], the transfer under [`TransferModel::Exact`].
+    #[must_use]
+    pub fn of_environment(
+        sh: [Vec3; 16],
+        sun: Option<&Sun>,
+        lit_cosine: Option<Arc<LitCosine>>,
+        params: &ShadeParams,
+    ) -> Self {
+        let lighting = match (sun, params.sun) {
+            (Some(sun), SunModel::Directional) => Self::with_sun(sh, *sun),
+            _ => Self::new(sh),
+        };
+        match (lit_cosine, params.transfer) {
+            (Some(lit), TransferModel::Exact) => {
+                // A split sun is shaded by itself, so the transfer covers the rest of the sky.
+                let lit = match lighting.sun() {
+                    Some(sun) => {
+                        Arc::new(lit.without_point(sun.direction.as_dvec3(), sun.irradiance.as_dvec3()))
+                    }
+                    None => lit,
+                };
+                Self { lit_cosine: Some(lit), ..lighting }
+            }
+            _ => lighting,
+        }
+    }
+
+    /// The exact lighting transfer the direct term shades with, if any (section 5.2).
+    #[must_use]
+    pub fn lit_cosine(&self) -> Option<&LitCosine> {
+        self.lit_cosine.as_deref()
+    }
+
+    /// The transfer the direct term shades with: [`TransferModel::Exact`] exactly when the
+    /// lighting has one ([`Self::of_environment`] gives none to SH-only environments).
+    #[must_use]
+    pub fn transfer(&self) -> TransferModel {
+        if self.lit_cosine.is_some() {
+            TransferModel::Exact
+        } else {
+            TransferModel::Product
+        }
+    }
+
+    /// [`Self::lit_cosine`], shared.
+    #[must_use]
+    pub fn lit_cosine_arc(&self) -> Option<&Arc<LitCosine>> {
+        self.lit_cosine.as_ref()
+    }
+
+    /// Radiance SH, order 4, the sun included.
     #[must_use]
     pub fn sh(&self) -> &[Vec3; 16] {
         &self.sh
+    }
+
+    /// The radiance SH the direct term's order-4 product shades: [`Self::sh`] without the
+    /// sun (all of it when there is none).
+    #[must_use]
+    pub fn sky_sh(&self) -> &[Vec3; 16] {
+        &self.sky
+    }
+
+    /// The sun split off, if any.
+    #[must_use]
+    pub fn sun(&self) -> Option<&Sun> {
+        self.sun.as_ref()
     }
 
     /// Irradiance SH `Lhat`, order 3 (f32, as uploaded to the GPU).
@@ -239,29 +327,67 @@ fn clamped_cosine9_f64(n: DVec3) -> [f64; 9] {
     std::array::from_fn(|k| BAND_FACTORS[band_of(k)] * CLAMPED_COSINE_ZH3[band_of(k)] * y[k])
 }
 
-/// `(O . (H * L_r), O . (H * L_g), O . (H * L_b))` and `H . L`, f32.
-fn direct_terms(occlusion: &[f32; 16], h: &[f32; 16], sh: &[Vec3; 16]) -> (Vec3, Vec3) {
-    let mut direct = [0.0f32; 3];
-    let mut unshadowed = [0.0f32; 3];
-    for c in 0..3 {
-        let lc: [f32; 16] = std::array::from_fn(|k| sh[k][c]);
-        let ltilde = mul16(h, &lc);
-        direct[c] = (0..16).map(|k| occlusion[k] * ltilde[k]).sum();
-        unshadowed[c] = (0..16).map(|k| h[k] * lc[k]).sum();
+/// `(O . (H * L_r), O . (H * L_g), O . (H * L_b))` and `H . L` of the sky, or `O . Ltilde(N)`
+/// and `1 . Ltilde(N)` with the exact transfer, plus the sun's `E max(0, N.d) (O . u)` and
+/// `E max(0, N.d)` where one is split off, f32.
+fn direct_terms(occlusion: &[f32; 16], h: &[f32; 16], n: Vec3, lighting: &Lighting) -> (Vec3, Vec3) {
+    let sh = lighting.sky_sh();
+    let (direct, unshadowed) = match lighting.lit_cosine() {
+        Some(lit) => {
+            let (direct, unshadowed) = exact_direct_terms(&occlusion.map(f64::from), lit, n.as_dvec3());
+            (direct.as_vec3(), unshadowed.as_vec3())
+        }
+        None => {
+            let mut direct = [0.0f32; 3];
+            let mut unshadowed = [0.0f32; 3];
+            for c in 0..3 {
+                let lc: [f32; 16] = std::array::from_fn(|k| sh[k][c]);
+                let ltilde = mul16(h, &lc);
+                direct[c] = (0..16).map(|k| occlusion[k] * ltilde[k]).sum();
+                unshadowed[c] = (0..16).map(|k| h[k] * lc[k]).sum();
+            }
+            (Vec3::from(direct), Vec3::from(unshadowed))
+        }
+    };
+    match lighting.sun() {
+        Some(sun) => {
+            (direct + sun.irradiance_at(n, sun.visibility(occlusion)), unshadowed + sun.irradiance_at(n, 1.0))
+        }
+        None => (direct, unshadowed),
     }
-    (Vec3::from(direct), Vec3::from(unshadowed))
 }
 
-fn direct_terms_f64(occlusion: &[f64; 16], h: &[f64; 16], sh: &[Vec3; 16]) -> (DVec3, DVec3) {
-    let mut direct = [0.0f64; 3];
-    let mut unshadowed = [0.0f64; 3];
-    for c in 0..3 {
-        let lc: [f64; 16] = std::array::from_fn(|k| f64::from(sh[k][c]));
-        let ltilde = mul16_f64(h, &lc);
-        direct[c] = (0..16).map(|k| occlusion[k] * ltilde[k]).sum();
-        unshadowed[c] = (0..16).map(|k| h[k] * lc[k]).sum();
+fn direct_terms_f64(occlusion: &[f64; 16], h: &[f64; 16], n: DVec3, lighting: &Lighting) -> (DVec3, DVec3) {
+    let sh = lighting.sky_sh();
+    let (direct, unshadowed) = match lighting.lit_cosine() {
+        Some(lit) => exact_direct_terms(occlusion, lit, n),
+        None => {
+            let mut direct = [0.0f64; 3];
+            let mut unshadowed = [0.0f64; 3];
+            for c in 0..3 {
+                let lc: [f64; 16] = std::array::from_fn(|k| f64::from(sh[k][c]));
+                let ltilde = mul16_f64(h, &lc);
+                direct[c] = (0..16).map(|k| occlusion[k] * ltilde[k]).sum();
+                unshadowed[c] = (0..16).map(|k| h[k] * lc[k]).sum();
+            }
+            (DVec3::from(direct), DVec3::from(unshadowed))
+        }
+    };
+    match lighting.sun() {
+        Some(sun) => (
+            direct + sun.irradiance_at_f64(n, sun.visibility_f64(occlusion)),
+            unshadowed + sun.irradiance_at_f64(n, 1.0),
+        ),
+        None => (direct, unshadowed),
     }
-    (DVec3::from(direct), DVec3::from(unshadowed))
+}
+
+/// `O . Ltilde(N)` and `1 . Ltilde(N)` with the exact transfer (docs/method.md section 5.2;
+/// without a split sun, which is shaded by itself).
+fn exact_direct_terms(occlusion: &[f64; 16], lit: &LitCosine, n: DVec3) -> (DVec3, DVec3) {
+    let ltilde = lit.at(n);
+    let direct = occlusion.iter().zip(&ltilde).map(|(o, l)| *l * *o).sum();
+    (direct, ltilde[0] * SQRT_4PI)
 }
 
 /// Band sums `b_l = sum_m y_lm(d) Lhat_lm` (RGB): `Lhat(d) = b_0 + b_1 + b_2` and
@@ -378,7 +504,7 @@ macro_rules! finish_impl {
         let (occlusion, indirect_sum, omega_sum) = ($occlusion, $indirect_sum, $omega_sum);
         let (h, one) = ($clamped_cosine($n), $one());
         let (direct, unshadowed) =
-            $direct_terms(if $params.shadows { &occlusion } else { &one }, &h, $lighting.sh());
+            $direct_terms(if $params.shadows { &occlusion } else { &one }, &h, $n, $lighting);
         let xi = match $params.normalization {
             Normalization::SolidAngle => $xi(occlusion[0], omega_sum),
             Normalization::Projected => {

@@ -13,6 +13,7 @@ pub mod composite;
 pub mod error;
 pub mod gpu;
 pub mod headless;
+pub mod lit_cosine_table;
 pub mod readback;
 pub mod receivers;
 pub mod renderer;

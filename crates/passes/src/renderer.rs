@@ -21,13 +21,15 @@
 //! toggles, exposure and environment intensity reallocate nothing. Pipelines are built
 //! once, in [`Renderer::new`].
 
-use std::sync::OnceLock;
+use std::sync::{Arc, OnceLock};
 
-use glam::{DMat3, UVec2, Vec3};
+use glam::{DMat3, DVec3, UVec2, Vec3};
 use proxygi_core::bounce::BlockingPlane;
+use proxygi_core::lit_cosine::{LitCosine, TransferModel};
 use proxygi_core::rotation::ShRotation;
 use proxygi_core::shader::Lighting;
 use proxygi_core::shading_tables::ShadingTables;
+use proxygi_core::sun::Sun;
 use proxygi_scene::layers::FrameLayers;
 use proxygi_scene::{Camera, Scene, ScenePose};
 use web_time::Instant;
@@ -67,6 +69,13 @@ struct SceneResources {
     environment: EnvironmentTexture,
     /// The scene environment's radiance SH (before the settings' intensity and rotation).
     sh: [Vec3; 16],
+    /// The sun split off the environment's image, part of `sh` (likewise).
+    sun: Option<Sun>,
+    /// The environment image as directional samples (`Environment::light_samples`), for the
+    /// exact lighting transfer; `None` for SH-only environments.
+    light_samples: Option<Arc<Vec<(DVec3, DVec3)>>>,
+    /// The exact transfer of the unturned samples, made on first use.
+    lit_cosine: OnceLock<Option<Arc<LitCosine>>>,
     /// The ground of the shadowed bounce.
     planes: Vec<BlockingPlane>,
 }
@@ -122,7 +131,7 @@ impl Renderer {
             let size = settings.size();
             let coarse_size = settings.receiver_size();
             let scale = settings.receiver_scale;
-            let lighting = lighting(&scene_resources.sh, settings);
+            let lighting = lighting(&scene_resources, settings);
             accumulation.resize(device, coarse_size, size);
             accumulation.set_params(device, queue, &settings.params, &lighting, &settings.mode());
             Ok(Self {
@@ -159,7 +168,7 @@ impl Renderer {
             upload_scene(device, queue, &self.skinning, &self.receivers, scene)
         })?;
         self.scene = resources;
-        self.lighting = lighting(&self.scene.sh, &self.settings);
+        self.lighting = lighting(&self.scene, &self.settings);
         self.accumulation.set_params(
             device,
             queue,
@@ -230,10 +239,12 @@ impl Renderer {
                 return Err(err);
             }
         }
-        let lighting_changed =
-            settings.env_intensity != old.env_intensity || settings.env_rotation_deg != old.env_rotation_deg;
+        let lighting_changed = settings.env_intensity != old.env_intensity
+            || settings.env_rotation_deg != old.env_rotation_deg
+            || settings.params.sun != old.params.sun
+            || settings.params.transfer != old.params.transfer;
         if lighting_changed {
-            self.lighting = lighting(&self.scene.sh, settings);
+            self.lighting = lighting(&self.scene, settings);
         }
         if settings.params != old.params || settings.mode() != old.mode() || lighting_changed {
             self.accumulation.set_params(device, queue, &settings.params, &self.lighting, &settings.mode());
@@ -514,21 +525,36 @@ impl Renderer {
     }
 }
 
-/// The lighting the accumulation shades with: the scene's SH radiance, scaled by the
-/// settings' intensity and turned by their extra rotation about +Y.
-fn lighting(sh: &[Vec3; 16], settings: &RenderSettings) -> Lighting {
-    let mut out = sh.map(|c| c * settings.env_intensity);
+/// The lighting the accumulation shades with: the scene's SH radiance, sun and exact
+/// transfer, scaled by the settings' intensity and turned by their extra rotation about +Y,
+/// each used as `settings.params` asks.
+fn lighting(scene: &SceneResources, settings: &RenderSettings) -> Lighting {
+    let mut out = scene.sh.map(|c| c * settings.env_intensity);
+    let mut sun = scene.sun.map(|sun| sun.scaled(settings.env_intensity));
+    let turn = DMat3::from_rotation_y(f64::from(settings.env_rotation_deg).to_radians());
     if settings.env_rotation_deg != 0.0 {
-        let rotation =
-            ShRotation::new(4, DMat3::from_rotation_y(f64::from(settings.env_rotation_deg).to_radians()));
+        let rotation = ShRotation::new(4, turn);
         for channel in 0..3 {
             let rotated = rotation.apply16(&out.map(|c| c[channel]));
             for (c, r) in out.iter_mut().zip(rotated) {
                 c[channel] = r;
             }
         }
+        sun = sun.map(|sun| sun.rotated(turn));
     }
-    Lighting::new(out)
+    let lit = (settings.params.transfer == TransferModel::Exact)
+        .then(|| {
+            let samples = scene.light_samples.as_ref()?;
+            let lit = if settings.env_rotation_deg == 0.0 {
+                scene.lit_cosine.get_or_init(|| Some(Arc::new(LitCosine::from_samples(samples)))).clone()?
+            } else {
+                let turned: Vec<_> = samples.iter().map(|&(d, p)| (turn * d, p)).collect();
+                Arc::new(LitCosine::from_samples(&turned))
+            };
+            Some(Arc::new(lit.scaled(f64::from(settings.env_intensity))))
+        })
+        .flatten();
+    Lighting::of_environment(out, sun.as_ref(), lit, &settings.params)
 }
 
 /// Uploads geometry, materials and the environment of `scene`.
@@ -547,6 +573,9 @@ fn upload_scene(
         materials,
         environment,
         sh: scene.environment.sh,
+        sun: scene.environment.sun,
+        light_samples: scene.environment.light_samples().map(Arc::new),
+        lit_cosine: OnceLock::new(),
         planes: scene.blocking_planes(),
     })
 }

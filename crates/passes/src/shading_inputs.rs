@@ -1,7 +1,9 @@
 //! The inputs every shading method binds as group 0 (`accumulate/common.wgsl`): the
 //! technique's parameters, the lighting, the smoothly clamped shading tables, the proxy
-//! list and what each proxy re-radiates (`Bounce::Shadowed`), with the bind group over them. One home for PG07's raster splatting, the tiled
-//! accumulation, the reshade fallback and the vertex baseline.
+//! list, what each proxy re-radiates (`Bounce::Shadowed`) and the exact lighting transfer's
+//! table (`TransferModel::Exact`, [`crate::lit_cosine_table`]), with the bind group over them.
+//! One home for PG07's raster splatting, the tiled accumulation, the reshade fallback and the
+//! vertex baseline.
 
 use proxygi_core::bounce::{proxy_irradiance, BlockingPlane, Bounce, SkyAbovePlanes};
 use proxygi_core::shader::Lighting;
@@ -11,8 +13,10 @@ use crate::accumulate::gpu_data::{GpuLighting, GpuParams, GpuProxy, GpuProxyIrra
 use crate::accumulate::gpu_tables::GpuShadingTables;
 use crate::bindings::{entry, storage_buffer, UNIFORM};
 use crate::error::RenderError;
+use crate::lit_cosine_table::LitCosineTable;
 
-/// Group 0's layout: `params`, `lighting`, `shading_tables`, `proxies` (`common.wgsl`).
+/// Group 0's layout: `params`, `lighting`, `shading_tables`, `proxies`, `proxy_irradiance`,
+/// `lit_cosine` and its sampler (`common.wgsl`).
 fn layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
     let storage = storage_buffer(true);
     // Storage buffers stay out of the vertex stage (the splats read proxies as instances).
@@ -25,6 +29,16 @@ fn layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
             entry(2, per_pixel, storage),
             entry(3, per_pixel, storage),
             entry(4, per_pixel, storage),
+            entry(
+                5,
+                per_pixel,
+                wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                    view_dimension: wgpu::TextureViewDimension::CubeArray,
+                    multisampled: false,
+                },
+            ),
+            entry(6, per_pixel, wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering)),
         ],
     })
 }
@@ -65,6 +79,7 @@ pub(crate) struct ShadingInputs {
     lighting: wgpu::Buffer,
     tables: GpuShadingTables,
     proxies: ProxyBuffer,
+    lit_cosine: LitCosineTable,
     /// The latest `set_params`, for the shadowed bounce's per-proxy irradiance.
     shade: ShadeParams,
     environment: Lighting,
@@ -95,7 +110,9 @@ impl ShadingInputs {
         let lighting = uniform("shading_inputs::lighting", std::mem::size_of::<GpuLighting>() as u64);
         let tables = GpuShadingTables::new(device, queue, tables, params);
         let proxies = ProxyBuffer::new(device, 64);
-        let bind_group = bind_group(device, &layout, &params_buffer, &lighting, &tables, &proxies);
+        let lit_cosine = LitCosineTable::new(device, queue);
+        let bind_group =
+            bind_group(device, &layout, &params_buffer, &lighting, &tables, &proxies, &lit_cosine);
         let environment = Lighting::new([glam::Vec3::ZERO; 16]);
         Self {
             layout,
@@ -104,6 +121,7 @@ impl ShadingInputs {
             lighting,
             tables,
             proxies,
+            lit_cosine,
             shade: *params,
             environment,
             sky: None,
@@ -126,15 +144,37 @@ impl ShadingInputs {
     }
 
     /// New parameters and lighting: the tables are re-clamped and re-uploaded only when
-    /// `eta_shadow`, `eta_indirect` or `smooth_clamp` changed.
-    pub fn set_params(&mut self, queue: &wgpu::Queue, params: &ShadeParams, lighting: &Lighting) {
+    /// `eta_shadow`, `eta_indirect` or `smooth_clamp` changed, the exact transfer's table only
+    /// when the lighting's changed.
+    pub fn set_params(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        params: &ShadeParams,
+        lighting: &Lighting,
+    ) {
         self.tables.update(queue, params);
+        if self.lit_cosine.update(device, queue, lighting) {
+            self.rebuild_bind_group(device);
+        }
         queue.write_buffer(&self.lighting, 0, bytemuck::bytes_of(&GpuLighting::from(lighting)));
         self.shade = *params;
         if self.environment != *lighting {
-            self.environment = *lighting;
+            self.environment = lighting.clone();
             self.sky = None;
         }
+    }
+
+    fn rebuild_bind_group(&mut self, device: &wgpu::Device) {
+        self.bind_group = bind_group(
+            device,
+            &self.layout,
+            &self.params,
+            &self.lighting,
+            &self.tables,
+            &self.proxies,
+            &self.lit_cosine,
+        );
     }
 
     /// The frame's `Params` uniform.
@@ -164,8 +204,7 @@ impl ShadingInputs {
         }
         if count > self.proxies.capacity {
             self.proxies = ProxyBuffer::new(device, count.next_power_of_two().min(max));
-            self.bind_group =
-                bind_group(device, &self.layout, &self.params, &self.lighting, &self.tables, &self.proxies);
+            self.rebuild_bind_group(device);
         }
         if !proxies.is_empty() {
             let gpu: Vec<GpuProxy> = proxies.iter().map(GpuProxy::from).collect();
@@ -203,6 +242,7 @@ fn bind_group(
     lighting: &wgpu::Buffer,
     tables: &GpuShadingTables,
     proxies: &ProxyBuffer,
+    lit_cosine: &LitCosineTable,
 ) -> wgpu::BindGroup {
     device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("shading_inputs::bind_group"),
@@ -213,6 +253,14 @@ fn bind_group(
             wgpu::BindGroupEntry { binding: 2, resource: tables.buffer().as_entire_binding() },
             wgpu::BindGroupEntry { binding: 3, resource: proxies.buffer.as_entire_binding() },
             wgpu::BindGroupEntry { binding: 4, resource: proxies.irradiance.as_entire_binding() },
+            wgpu::BindGroupEntry {
+                binding: 5,
+                resource: wgpu::BindingResource::TextureView(lit_cosine.view()),
+            },
+            wgpu::BindGroupEntry {
+                binding: 6,
+                resource: wgpu::BindingResource::Sampler(lit_cosine.sampler()),
+            },
         ],
     })
 }

@@ -144,8 +144,13 @@ fn background_is_the_rotated_equirect_image() {
         })
         .collect();
     let image = Arc::new(EnvImage { width: w, height: h, pixels });
-    scene.environment =
-        Environment { sh: scene.environment.sh, image: Some(image), intensity: 2.0, rotation_y_deg: 90.0 };
+    scene.environment = Environment {
+        sh: scene.environment.sh,
+        image: Some(image),
+        sun: None,
+        intensity: 2.0,
+        rotation_y_deg: 90.0,
+    };
     let size = UVec2::new(40, 30);
     let settings = settings(0.0, 0.5, 30.0, true);
     let out = composite(&gpu, &scene, size, settings);

@@ -19,9 +19,11 @@
 mod common;
 
 use proxygi_core::indirect::Normalization;
+use proxygi_core::lit_cosine::{LitCosine, TransferModel};
+use proxygi_core::sun::{Sun, SunModel};
 use proxygi_core::{ObjectId, RuleSet, NO_OBJECT};
 use std::collections::HashMap;
-use std::sync::OnceLock;
+use std::sync::{Arc, OnceLock};
 
 use glam::{UVec2, Vec3};
 use proxygi_core::bounce::{proxy_irradiance, BlockingPlane, Bounce, SkyAbovePlanes};
@@ -76,6 +78,34 @@ fn lighting() -> Lighting {
     Lighting::new(std::array::from_fn(|k| {
         Vec3::new(1.0, 0.8 + 0.02 * k as f32, 0.6 + 0.03 * k as f32) * coefficients[k]
     }))
+}
+
+/// `lighting()` with a sun, lit through the exact transfer (docs/method.md section 5) as
+/// `params` ask: the order-4 radiance as 64 x 32 directional samples (clamped at 0) plus a
+/// point sun, whose order-4 projection joins the SH.
+fn exact_lighting(params: &ShadeParams) -> Lighting {
+    let base = lighting();
+    let sun = Sun::point(Vec3::new(0.4, 0.6, 0.3), Vec3::new(4.0, 3.5, 3.0));
+    let (w, h) = (64usize, 32usize);
+    let mut samples = Vec::with_capacity(w * h + 1);
+    for row in 0..h {
+        let cos = |r: usize| (std::f64::consts::PI * r as f64 / h as f64).cos();
+        let omega = std::f64::consts::TAU / w as f64 * (cos(row) - cos(row + 1));
+        for col in 0..w {
+            let d = proxygi_core::project::equirect_direction(
+                (col as f64 + 0.5) / w as f64,
+                (row as f64 + 0.5) / h as f64,
+            );
+            let y = proxygi_core::basis::sh16(d.as_vec3());
+            let radiance: Vec3 = base.sh().iter().zip(y).map(|(c, y)| *c * y).sum();
+            samples.push((d, radiance.max(Vec3::ZERO).as_dvec3() * omega));
+        }
+    }
+    samples.push((sun.direction.as_dvec3(), sun.irradiance.as_dvec3()));
+    let sun_sh = sun.sh();
+    let sh = std::array::from_fn(|k| base.sh()[k] + sun_sh[k]);
+    let lit = Arc::new(LitCosine::from_samples(&samples));
+    Lighting::of_environment(sh, Some(&sun), Some(lit), params)
 }
 
 /// One receiver texel: world position, unit normal.
@@ -149,16 +179,28 @@ fn run(
     accumulation: Accumulation,
     capture: bool,
 ) -> Frame {
+    run_lit(r, proxies, params, accumulation, capture, &lighting())
+}
+
+/// [`run`] under `lighting`.
+fn run_lit(
+    r: &Receivers,
+    proxies: &[Proxy],
+    params: &ShadeParams,
+    accumulation: Accumulation,
+    capture: bool,
+    lighting: &Lighting,
+) -> Frame {
     let gpu = gpu();
     let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
     let mut acc = ProxyAccumulation::new(&gpu.device, &gpu.queue, base_tables());
     let mode = AccumulationMode { accumulation, ..AccumulationMode::default() };
-    acc.set_params(&gpu.device, &gpu.queue, params, &lighting(), &mode);
+    acc.set_params(&gpu.device, &gpu.queue, params, lighting, &mode);
     acc.set_capture(capture);
     let mut timer = PassTimer::new(&gpu.device, &gpu.queue);
     // The resolve and composite run too (the final image is not checked here).
-    let sh = *lighting().sh();
-    let environment = Environment { sh, image: None, intensity: 1.0, rotation_y_deg: 0.0 };
+    let sh = *lighting.sh();
+    let environment = Environment { sh, image: None, sun: None, intensity: 1.0, rotation_y_deg: 0.0 };
     let environment = EnvironmentTexture::new(&gpu.device, &gpu.queue, &environment);
     let targets = CompositeTargets::new(&gpu.device, r.gpu.display.size);
     let settings = CompositeSettings {
@@ -235,10 +277,12 @@ fn xi_error(gpu: f32, cpu: &PointShade, params: &ShadeParams) -> f32 {
     }
 }
 
-/// `e . H(N)`: the direct irradiance of a coarse sample (PG07 eq. 10 through the exitance).
-fn sample_direct(sample: &GpuCoarseSample, n: Vec3) -> Vec3 {
+/// `e . H(N)` and the sun's `E max(0, N.d) (O . u)`: the direct irradiance of a coarse sample
+/// (PG07 eq. 10 through the exitance; docs/method.md section 5.1).
+fn sample_direct(sample: &GpuCoarseSample, n: Vec3, lighting: &Lighting) -> Vec3 {
     let h = clamped_cosine9(n);
-    sample.exitance().iter().zip(h).map(|(e, h)| *e * h).sum()
+    let sky: Vec3 = sample.exitance().iter().zip(h).map(|(e, h)| *e * h).sum();
+    sky + lighting.sun().map_or(Vec3::ZERO, |sun| sun.irradiance_at(n, sample.sun_visibility()))
 }
 
 /// Largest errors of one comparison, each relative to its stated scale; `None` where the
@@ -276,11 +320,20 @@ fn rgb(texel: [f32; 4]) -> Vec3 {
 /// Compares `frame` with `shade_point` at every receiver of `r`; checks that texels without a
 /// receiver hold zeros.
 fn compare_with_cpu(r: &Receivers, frame: &Frame, proxies: &[Proxy], params: &ShadeParams) -> Errors {
+    compare_lit(r, frame, proxies, params, &lighting())
+}
+
+/// [`compare_with_cpu`] under `lighting`.
+fn compare_lit(
+    r: &Receivers,
+    frame: &Frame,
+    proxies: &[Proxy],
+    params: &ShadeParams,
+    lighting: &Lighting,
+) -> Errors {
     assert_eq!(frame.samples.len(), r.texels.len(), "one coarse sample per texel");
-    let lighting = lighting();
-    let bounce = (params.bounce == Bounce::Shadowed).then(|| {
-        proxy_irradiance(proxies, &SkyAbovePlanes::new(&lighting, &r.planes), params, &frame.tables)
-    });
+    let bounce = (params.bounce == Bounce::Shadowed)
+        .then(|| proxy_irradiance(proxies, &SkyAbovePlanes::new(lighting, &r.planes), params, &frame.tables));
     let lit = LitProxies { proxies, irradiance: bounce.as_deref() };
     let mut e = Errors::default();
     for (t, receiver) in r.texels.iter().enumerate() {
@@ -293,7 +346,7 @@ fn compare_with_cpu(r: &Receivers, frame: &Frame, proxies: &[Proxy], params: &Sh
             continue;
         };
         let cpu =
-            shade_point_lit(receiver.p, receiver.n, receiver.object, lit, &lighting, params, &frame.tables);
+            shade_point_lit(receiver.p, receiver.n, receiver.object, lit, lighting, params, &frame.tables);
         if let Some(log) = frame.sh16("accumulate.log_sh", t) {
             let scale = cpu.log_sum.iter().map(|v| v.abs()).fold(SQRT_4PI, f32::max);
             for (gpu, cpu) in log.iter().zip(&cpu.log_sum) {
@@ -319,8 +372,11 @@ fn compare_with_cpu(r: &Receivers, frame: &Frame, proxies: &[Proxy], params: &Sh
         if let Some(indirect) = frame.texture("accumulate.shade.indirect") {
             worse(&mut e.indirect, max_rel3(rgb(indirect[t]), cpu.indirect, cpu.unshadowed));
         }
-        e.sample_direct =
-            e.sample_direct.max(max_rel3(sample_direct(sample, receiver.n), cpu.direct, cpu.unshadowed));
+        e.sample_direct = e.sample_direct.max(max_rel3(
+            sample_direct(sample, receiver.n, lighting),
+            cpu.direct,
+            cpu.unshadowed,
+        ));
         e.sample_indirect = e.sample_indirect.max(max_rel3(sample.indirect(), cpu.indirect, cpu.unshadowed));
         e.shadow_signal = e.shadow_signal.max(max_rel3(cpu.direct, cpu.unshadowed, cpu.unshadowed));
         e.indirect_signal = e.indirect_signal.max(max_rel3(cpu.indirect, Vec3::ZERO, cpu.unshadowed));
@@ -422,6 +478,33 @@ fn shadowed_bounce_dims_the_indirect_light() {
     }
     eprintln!("shadowed bounce: {dimmer} of {lit} texels with indirect light are dimmer by over 2%");
     assert!(dimmer * 2 > lit, "the shadowed bounce hardly changed the indirect light: {dimmer} of {lit}");
+}
+
+/// The exact lighting transfer's table (`lit_cosine_table.rs`: face convention, packing,
+/// bilinear sampling) and its residual folded into the exitance, and the split sun's
+/// visibility, against `shade_point`'s direct evaluation of `Ltilde(N)`; under a lighting with
+/// a sun, with and without the split. The tolerance is the table's: bilinear interpolation
+/// over texels of under 3 degrees keeps all but a few texels within 0.2% of the unshadowed
+/// shade; normals within a texel of a cube corner, where seamless filtering blends three
+/// faces, reach 0.4% with the sun split off and 0.5% without (measured on lavapipe). The
+/// product transfer under the same lighting must differ by more, so the check can fail.
+#[test]
+fn exact_transfer_and_sun_match_cpu() {
+    const TABLE_TOL: f32 = 6e-3;
+    let r = default_receivers();
+    let defaults = ShadeParams::default();
+    for params in [defaults, ShadeParams { sun: SunModel::Sh, ..defaults }] {
+        let lighting = exact_lighting(&params);
+        assert_eq!(lighting.transfer(), TransferModel::Exact);
+        let frame = run_lit(r, &r.proxies, &params, Accumulation::Tiled, true, &lighting);
+        let e = compare_lit(r, &frame, &r.proxies, &params, &lighting);
+        assert_within(&e, &format!("exact transfer, sun {:?}", params.sun), TABLE_TOL, false);
+    }
+    let product = ShadeParams { transfer: TransferModel::Product, sun: SunModel::Sh, ..defaults };
+    let frame = run_lit(r, &r.proxies, &product, Accumulation::Tiled, false, &exact_lighting(&product));
+    let e = compare_lit(r, &frame, &r.proxies, &defaults, &exact_lighting(&defaults));
+    eprintln!("the product against the exact transfer: {e:?}");
+    assert!(e.sample_direct > 10.0 * TABLE_TOL, "the exact transfer changes nothing: {e:?}");
 }
 
 #[test]

@@ -52,7 +52,7 @@ fn vertex_shades_match_the_cpu_shader() {
     assert_eq!(baseline.vertex_count(), mesh.vertex_count());
     for indirect in [IndirectOperator::Averaged, IndirectOperator::Exact] {
         let params = ShadeParams { indirect, ..ShadeParams::default() };
-        baseline.set_params(queue, &params, &lighting);
+        baseline.set_params(device, queue, &params, &lighting);
         baseline.render(device, queue, &pose.proxies, &view).expect("a frame renders");
         let times = baseline.wait_timings(device);
         assert!(times.iter().any(|(name, _)| name == "vertex.shade"), "{times:?}");

@@ -16,8 +16,11 @@ use std::io::Cursor;
 use std::path::Path;
 use std::sync::Arc;
 
-use glam::{Quat, Vec2, Vec3};
+use glam::{DMat3, DVec3, Quat, Vec2, Vec3};
 use image::ImageDecoder;
+use proxygi_core::lit_cosine::{LitCosine, TransferModel};
+use proxygi_core::shader::Lighting;
+use proxygi_core::ShadeParams;
 
 use crate::limits::{self, check_image_size};
 use crate::model::{EnvImage, Environment};
@@ -131,7 +134,7 @@ fn validate_pixels(mut image: EnvImage, path: &Path) -> Result<EnvImage, SceneEr
 }
 
 /// Builds an [`Environment`] from an equirect image: projects `intensity * L(R_y(-a) d)` to
-/// SH order 4. `path` names the source in errors.
+/// SH order 4 and splits its sun off ([`crate::sun`]). `path` names the source in errors.
 pub fn environment_from_image(
     image: Arc<EnvImage>,
     intensity: f32,
@@ -159,7 +162,9 @@ pub fn environment_from_image(
     for (s, c) in sh.iter_mut().zip(coeffs) {
         *s = c.as_vec3();
     }
-    Ok(Environment { sh, image: Some(image), intensity, rotation_y_deg })
+    let turn = glam::DMat3::from_rotation_y(f64::from(rotation_y_deg).to_radians());
+    let sun = crate::sun::extract_sun(&image).map(|sun| sun.scaled(intensity).rotated(turn));
+    Ok(Environment { sh, image: Some(image), sun, intensity, rotation_y_deg })
 }
 
 /// Builds an [`Environment`] from 9 or 16 RGB SH coefficients in the project's convention
@@ -179,7 +184,7 @@ pub fn environment_from_sh(coeffs: &[[f32; 3]], path: &Path) -> Result<Environme
     for (s, c) in sh.iter_mut().zip(coeffs) {
         *s = Vec3::from(*c);
     }
-    Ok(Environment { sh, image: None, intensity: 1.0, rotation_y_deg: 0.0 })
+    Ok(Environment { sh, image: None, sun: None, intensity: 1.0, rotation_y_deg: 0.0 })
 }
 
 fn check_intensity_rotation(intensity: f32, rotation_y_deg: f32, path: &Path) -> Result<(), SceneError> {
@@ -218,7 +223,60 @@ impl EnvImage {
     }
 }
 
+/// Cells around the equator of [`Environment::light_samples`]; half as many from pole to pole.
+pub const LIGHT_SAMPLE_GRID: usize = 128;
+
 impl Environment {
+    /// The image as directional samples for [`LitCosine`]: texels summed into cells of a
+    /// [`LIGHT_SAMPLE_GRID`] x `LIGHT_SAMPLE_GRID / 2` grid, each its power `sum L dw` (exact
+    /// texel solid angles) at its power-weighted mean direction, so a sun keeps its power and
+    /// direction; intensity and rotation applied. `None` for SH-only environments.
+    #[must_use]
+    pub fn light_samples(&self) -> Option<Vec<(DVec3, DVec3)>> {
+        let image = self.image.as_ref()?;
+        let (w, h) = (image.width as usize, image.height as usize);
+        let (cw, ch) = (LIGHT_SAMPLE_GRID.min(w), (LIGHT_SAMPLE_GRID / 2).min(h));
+        let turn = DMat3::from_rotation_y(f64::from(self.rotation_y_deg).to_radians());
+        let mut cells = vec![(DVec3::ZERO, DVec3::ZERO, DVec3::ZERO); cw * ch];
+        let dphi = std::f64::consts::TAU / w as f64;
+        for row in 0..h {
+            let cos = |r: usize| (std::f64::consts::PI * r as f64 / h as f64).cos();
+            let omega = dphi * (cos(row) - cos(row + 1));
+            let v = (row as f64 + 0.5) / h as f64;
+            for col in 0..w {
+                let d = proxygi_core::project::equirect_direction((col as f64 + 0.5) / w as f64, v);
+                let l = Vec3::from(image.pixels[row * w + col]).as_dvec3() * omega;
+                let cell = &mut cells[(row * ch / h) * cw + col * cw / w];
+                cell.0 += l;
+                cell.1 += d * (l.x + l.y + l.z);
+                cell.2 += d;
+            }
+        }
+        let scale = f64::from(self.intensity);
+        Some(
+            cells
+                .into_iter()
+                .filter(|(power, _, _)| power.max_element() > 0.0)
+                .map(|(power, weighted, mean)| {
+                    let d = weighted.try_normalize().or_else(|| mean.try_normalize()).unwrap_or(DVec3::Y);
+                    (turn * d, power * scale)
+                })
+                .collect(),
+        )
+    }
+
+    /// The shading lighting of this environment for `params`: its SH, its sun split off
+    /// under `SunModel::Directional`, and its exact transfer ([`LitCosine`]) under
+    /// `TransferModel::Exact` (docs/method.md section 5).
+    #[must_use]
+    pub fn lighting(&self, params: &ShadeParams) -> Lighting {
+        let lit = (params.transfer == TransferModel::Exact)
+            .then(|| self.light_samples())
+            .flatten()
+            .map(|samples| Arc::new(LitCosine::from_samples(&samples)));
+        Lighting::of_environment(self.sh, self.sun.as_ref(), lit, params)
+    }
+
     /// Radiance arriving from unit direction `d` according to the source image, with
     /// intensity and rotation applied; `None` for SH-only environments.
     #[must_use]
@@ -294,5 +352,53 @@ mod tests {
     fn not_an_image_is_an_unsupported_format() {
         let err = decode_env_image(b"P6 not hdr", Path::new("x.bin")).unwrap_err();
         assert!(matches!(err, SceneError::UnsupportedFormat { .. }), "{err}");
+    }
+
+    /// The light samples keep the image's power (`sum power = int L = sqrt(4 pi) c_00`) and
+    /// turn with the environment: the spot's samples (their power-weighted centroid) move by the
+    /// rotation.
+    #[test]
+    fn light_samples_keep_the_power_and_turn() {
+        let image = Arc::new(spot_image());
+        let p = Path::new("spot.exr");
+        for rotation in [0.0, 90.0] {
+            let env = environment_from_image(image.clone(), 2.0, rotation, p).unwrap();
+            let samples = env.light_samples().unwrap();
+            let power: DVec3 = samples.iter().map(|(_, p)| *p).sum();
+            let projected = env.sh[0].as_dvec3() * (4.0 * std::f64::consts::PI).sqrt();
+            assert!(
+                (power - projected).abs().max_element() < 1e-4 * projected.max_element(),
+                "{power} vs {projected}"
+            );
+            let peak = samples.iter().map(|(_, p)| p.x).fold(0.0, f64::max);
+            let brightest: DVec3 = samples
+                .iter()
+                .filter(|(_, p)| p.x > 0.5 * peak)
+                .map(|(d, p)| *d * p.x)
+                .sum::<DVec3>()
+                .normalize();
+            let spot = equirect_direction(Vec2::new(18.5 / 64.0, 12.5 / 32.0)).as_dvec3();
+            let turned = DMat3::from_rotation_y(f64::from(rotation).to_radians()) * spot;
+            assert!(brightest.dot(turned) > 0.999, "rotation {rotation}: {brightest} vs {turned}");
+        }
+        let sh_only = environment_from_sh(&[[1.0; 3]; 9], p).unwrap();
+        assert!(sh_only.light_samples().is_none());
+    }
+
+    /// Which lighting a scene's environment gives: the sun split off and the exact transfer
+    /// under the defaults, neither under PG07's settings, and the product for SH-only
+    /// environments whatever the settings say.
+    #[test]
+    fn the_lighting_follows_the_settings_and_the_environment() {
+        let sky = crate::sky::Sky::default().environment(Path::new("sky")).unwrap();
+        let defaults = sky.lighting(&ShadeParams::default());
+        assert_eq!(defaults.transfer(), TransferModel::Exact);
+        assert!(defaults.sun().is_some());
+        assert_eq!(defaults.sh(), &sky.sh, "the indirect light sees the whole sky");
+        let paper = sky.lighting(&ShadeParams::paper());
+        assert_eq!(paper.transfer(), TransferModel::Product);
+        assert!(paper.sun().is_none());
+        let sh_only = environment_from_sh(&[[1.0; 3]; 9], Path::new("s.json")).unwrap();
+        assert_eq!(sh_only.lighting(&ShadeParams::default()).transfer(), TransferModel::Product);
     }
 }

@@ -32,6 +32,7 @@ mod scene_file;
 pub mod shapes;
 pub mod skinning;
 pub mod sky;
+pub mod sun;
 pub mod texture;
 
 pub use model::*;

@@ -8,6 +8,7 @@
 use std::sync::Arc;
 
 use glam::{Mat4, Vec2, Vec3};
+use proxygi_core::sun::Sun;
 use proxygi_core::{ObjectId, Proxy};
 
 /// Camera, as in the scene file.
@@ -51,6 +52,9 @@ pub struct Environment {
     pub sh: [Vec3; 16],
     /// The source image, when the lighting came from one (drawn as the background).
     pub image: Option<Arc<EnvImage>>,
+    /// The sun split off the image ([`crate::sun::extract_sun`]), part of `sh`, with
+    /// intensity and rotation applied; `None` for SH-only environments and images with none.
+    pub sun: Option<Sun>,
     /// Scale applied to the source radiance.
     pub intensity: f32,
     /// Rotation of the source about +Y, degrees.

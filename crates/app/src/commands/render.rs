@@ -28,6 +28,8 @@ pub fn settings_from_args(args: &RenderArgs) -> RenderSettings {
             rules: args.rules.into(),
             normalization: args.normalization.into(),
             bounce: args.bounce.into(),
+            sun: args.sun.into(),
+            transfer: args.transfer.into(),
             ..ShadeParams::default()
         },
         accumulation: args.accumulation,

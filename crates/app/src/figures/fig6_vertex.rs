@@ -17,7 +17,6 @@ use std::path::Path;
 
 use anyhow::Context as _;
 use glam::UVec2;
-use proxygi_core::shader::Lighting;
 use proxygi_core::ShadeParams;
 use proxygi_passes::renderer::RenderSettings;
 use proxygi_passes::vertex_baseline::VertexBaseline;
@@ -47,7 +46,7 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
     let spec = ReceiverMeshSpec { target_vertices: options.mesh_vertices, ..ReceiverMeshSpec::default() };
     let mesh = build_receiver_mesh(scene, &pose, &spec).context("building the receiver mesh")?;
     let params = ShadeParams::paper();
-    let lighting = Lighting::new(scene.environment.sh);
+    let lighting = scene.environment.lighting(&params);
 
     // Timing at the timing display size with a 256^2 receiver buffer.
     let size = options.timing_size;

@@ -127,9 +127,9 @@ fn measure(
     let size = options.shadow_size;
     let reference = reference_of(scene, size, options.shadow_spp, GeometryMode::Proxies)?;
     let second = super::reference_seeded(scene, size, options.shadow_spp, GeometryMode::Proxies, 2)?;
-    let lighting = Lighting::new(scene.environment.sh);
     let pose = scene.pose_at(scene.time);
     let technique = ShadeParams::paper();
+    let lighting = scene.environment.lighting(&technique);
     let clamped = proxygi_tables::smooth_clamp(&ctx.tables, technique.eta_shadow, technique.eta_indirect);
     let gpu_frame = |upsample, receiver_scale| {
         let settings = RenderSettings {
@@ -137,6 +137,7 @@ fn measure(
             height: size,
             receiver_scale,
             upsample,
+            params: technique,
             ..RenderSettings::default()
         };
         render_frame(&ctx.gpu, scene, scene.time, &settings).map(|f| f.layers)

@@ -14,6 +14,8 @@
 
 use proxygi_core::bounce::Bounce;
 use proxygi_core::indirect::Normalization;
+use proxygi_core::lit_cosine::TransferModel;
+use proxygi_core::sun::SunModel;
 use proxygi_core::{IndirectOperator, RuleSet};
 use proxygi_passes::settings::{
     Accumulation, CoarseReceivers, Fallback, Upsample, MAX_EXP_SQUARINGS, MIN_ETA, MIN_RECEIVER_SCALE,
@@ -85,6 +87,20 @@ fn bounce_label(bounce: Bounce) -> &'static str {
     match bounce {
         Bounce::Unshadowed => "unshadowed (PG07)",
         Bounce::Shadowed => "shadowed by proxies and ground",
+    }
+}
+
+fn sun_label(sun: SunModel) -> &'static str {
+    match sun {
+        SunModel::Sh => "in the SH (PG07)",
+        SunModel::Directional => "directional light",
+    }
+}
+
+fn transfer_label(transfer: TransferModel) -> &'static str {
+    match transfer {
+        TransferModel::Product => "H(N) * L product (PG07)",
+        TransferModel::Exact => "exact lit cosine",
     }
 }
 
@@ -203,6 +219,18 @@ pub fn parameters_ui(ui: &mut egui::Ui, s: &mut InspectorSettings) -> ParameterC
             "How the summed indirect light is normalized where proxies overlap: by solid angles \
              (PG07 eq. 12) or by solid angles weighted with the receiver's cosine (docs/method.md section 6.5)",
         );
+        choice_row(ui, "sun", "sun", &mut s.shade.sun, &SunModel::ALL, sun_label).on_hover_text(
+            "How the direct term lights with the environment's sun: left in the order-4 SH lighting \
+             (PG07 eq. 10), or split off the image as a directional light seen through the occlusion \
+             vector (docs/method.md section 5.1); an environment without a sun is the same either way",
+        );
+        choice_row(ui, "lighting transfer", "transfer", &mut s.shade.transfer, &TransferModel::ALL, transfer_label)
+            .on_hover_text(
+                "How the direct term's lighting is made: PG07's order-4 product of the clamped cosine \
+                 with the order-4 sky (eq. 10), or the order-4 projection of L(s) max(0, N.s) itself, \
+                 tabulated over the normal from the environment image (docs/method.md section 5.2); \
+                 SH-only environments keep the product",
+            );
         choice_row(ui, "proxy bounce", "bounce", &mut s.shade.bounce, &Bounce::ALL, bounce_label).on_hover_text(
             "What the proxies re-radiate: the unshadowed environment (PG07 section 5), or the environment \
              seen from each proxy's centre, shadowed by the other proxies and the ground planes \

@@ -42,8 +42,16 @@ struct Lighting {
     sh: array<vec4<f32>, 16>,
     // Irradiance Lhat = L conv g_cos, order 3: rgb per coefficient.
     irradiance: array<vec4<f32>, 9>,
-    // Transfer T_ij = sum_k Gamma_ijk L_k, i < 16, j < 9, at [9 i + j] (see shade.wgsl).
+    // Transfer T_ij = sum_k Gamma_ijk L_k of the sky without the sun, i < 16, j < 9, at
+    // [9 i + j] (see shade.wgsl).
     transfer: array<vec4<f32>, 144>,
+    // The sun split off the sky (`proxygi_core::sun`, docs/method.md section 5.1), all zero
+    // without one. xyz: its unit direction.
+    sun_direction: vec4<f32>,
+    // rgb: its irradiance E.
+    sun_irradiance: vec4<f32>,
+    // Its normalized order-4 shape u, four coefficients per vec4.
+    sun_shape: array<vec4<f32>, 4>,
 }
 
 struct Proxy {
@@ -75,6 +83,14 @@ const OPERATOR_EXACT: u32 = 3u;
 @group(0) @binding(3) var<storage, read> proxies: array<Proxy>;
 // Written only under BOUNCE_SHADOWED, in the proxies' order.
 @group(0) @binding(4) var<storage, read> proxy_irradiance: array<ProxyIrradiance>;
+// The exact lighting transfer's table (`lit_cosine_table.rs`), sampled under TRANSFER_EXACT.
+@group(0) @binding(5) var lit_cosine: texture_cube_array<f32>;
+@group(0) @binding(6) var lit_cosine_sampler: sampler;
+
+// The direct term's lighting transfer, fixed per pipeline: 0 PG07's product H(N) * L, 1 the
+// exact order-4 projection of L(s) max(0, N.s) (`exitance_at` in shade.wgsl).
+override TRANSFER: u32 = 0u;
+const TRANSFER_EXACT: u32 = 1u;
 
 // The full-screen triangle of the per-pixel passes.
 @vertex

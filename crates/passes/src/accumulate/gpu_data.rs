@@ -1,11 +1,13 @@
 //! The accumulation passes' GPU structs, each defined once here (crate-visible, for every pass
 //! that includes `common.wgsl`). Keep in sync with `common.wgsl` (`Params`, `Lighting`,
-//! `Proxy`, `ProxyIrradiance`, and the pipeline constants `INDIRECT_OPERATOR` and `BOUNCE`).
+//! `Proxy`, `ProxyIrradiance`, and the pipeline constants `INDIRECT_OPERATOR`, `BOUNCE` and
+//! `TRANSFER`).
 
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec3};
 use proxygi_core::bounce::Bounce;
 use proxygi_core::indirect::Normalization;
+use proxygi_core::lit_cosine::TransferModel;
 use proxygi_core::shader::Lighting;
 use proxygi_core::{IndirectOperator, Proxy, ShadeParams};
 
@@ -34,6 +36,19 @@ pub(crate) fn bounce_constant(bounce: Bounce) -> f64 {
     match bounce {
         Bounce::Unshadowed => 0.0,
         Bounce::Shadowed => 1.0,
+    }
+}
+
+/// Name of the WGSL pipeline-overridable constant selecting the direct term's lighting
+/// transfer (`shade.wgsl`): set with [`INDIRECT_OPERATOR`] (`variants::ShaderVariant`), and by
+/// the coarse shading.
+pub(crate) const TRANSFER: &str = "TRANSFER";
+
+/// The value of [`TRANSFER`] for `transfer`.
+pub(crate) fn transfer_constant(transfer: TransferModel) -> f64 {
+    match transfer {
+        TransferModel::Product => 0.0,
+        TransferModel::Exact => 1.0,
     }
 }
 
@@ -95,18 +110,26 @@ impl GpuParams {
 }
 
 /// `Lighting` of `common.wgsl`: radiance (order 4) and irradiance (order 3), rgb per
-/// coefficient padded to `vec4`, and the direct-light transfer matrix of `shade.wgsl`.
+/// coefficient padded to `vec4`, the direct-light transfer matrix of `shade.wgsl`, and the sun
+/// split off the sky (all zero without one).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub(crate) struct GpuLighting {
     pub sh: [[f32; 4]; 16],
     pub irradiance: [[f32; 4]; 9],
-    /// `T_ij = sum_k Gamma_ijk L_k` at `[9 i + j]`: `O . (H(N) * L) = sum_ij O_i T_ij H_j`
-    /// because `H(N)` has bands 0-2 only (PG07 eq. 10).
+    /// `T_ij = sum_k Gamma_ijk L_k` of the sky without the sun (`Lighting::sky_sh`) at
+    /// `[9 i + j]`: `O . (H(N) * L) = sum_ij O_i T_ij H_j` because `H(N)` has bands 0-2 only
+    /// (PG07 eq. 10).
     pub transfer: [[f32; 4]; 144],
+    /// xyz: the sun's unit direction.
+    pub sun_direction: [f32; 4],
+    /// rgb: its irradiance `E`.
+    pub sun_irradiance: [f32; 4],
+    /// Its normalized order-4 shape `u`.
+    pub sun_shape: [[f32; 4]; 4],
 }
 
-const _: () = assert!(std::mem::size_of::<GpuLighting>() == (25 + 144) * 16);
+const _: () = assert!(std::mem::size_of::<GpuLighting>() == (25 + 144 + 6) * 16);
 
 /// `ProxyIrradiance` of `common.wgsl`: the order-3 irradiance one proxy re-radiates under
 /// `Bounce::Shadowed` (`proxygi_core::bounce::proxy_irradiance`), rgb per coefficient.
@@ -147,10 +170,17 @@ fn padded(v: Vec3) -> [f32; 4] {
 
 impl From<&Lighting> for GpuLighting {
     fn from(lighting: &Lighting) -> Self {
+        let (sun_direction, sun_irradiance, sun_shape) =
+            lighting.sun().map_or(([0.0; 4], [0.0; 4], [[0.0; 4]; 4]), |sun| {
+                (padded(sun.direction), padded(sun.irradiance), bytemuck::cast(sun.shape))
+            });
         Self {
             sh: lighting.sh().map(padded),
             irradiance: lighting.irradiance().map(padded),
-            transfer: direct_transfer(lighting.sh()),
+            transfer: direct_transfer(lighting.sky_sh()),
+            sun_direction,
+            sun_irradiance,
+            sun_shape,
         }
     }
 }
@@ -190,8 +220,8 @@ impl GpuProxy {
 }
 
 /// `CoarseSample` of `coarse_sample.wgsl`: one receiver-buffer sample as the resolve reads it,
-/// the exitance `e_j` (27 floats) then the normalized indirect irradiance (3), packed in order
-/// into eight vec4.
+/// the exitance `e_j` (27 floats), the normalized indirect irradiance (3) and the sun's
+/// visibility (1), packed in order into eight vec4.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct GpuCoarseSample {
@@ -201,7 +231,7 @@ pub struct GpuCoarseSample {
 const _: () = assert!(std::mem::size_of::<GpuCoarseSample>() == 128);
 
 impl GpuCoarseSample {
-    /// The 30 packed floats.
+    /// The 31 packed floats and one zero.
     fn floats(&self) -> [f32; 32] {
         bytemuck::cast(self.words)
     }
@@ -219,5 +249,11 @@ impl GpuCoarseSample {
     pub fn indirect(&self) -> Vec3 {
         let f = self.floats();
         Vec3::new(f[27], f[28], f[29])
+    }
+
+    /// The sun's visibility `O_p . u` (`proxygi_core::sun::Sun::visibility`).
+    #[must_use]
+    pub fn sun_visibility(&self) -> f32 {
+        self.floats()[30]
     }
 }

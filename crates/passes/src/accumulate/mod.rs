@@ -247,8 +247,9 @@ impl ProxyAccumulation {
         lighting: &Lighting,
         mode: &AccumulationMode,
     ) {
-        self.inputs.set_params(queue, params, lighting);
-        self.params = *params;
+        self.inputs.set_params(device, queue, params, lighting);
+        // The pipelines sample the exact transfer's table only where the lighting made one.
+        self.params = ShadeParams { transfer: lighting.transfer(), ..*params };
         self.mode = *mode;
         self.allocate(device);
     }
@@ -430,6 +431,7 @@ impl ProxyAccumulation {
                 occlusion: &accum.occlusion,
                 direct: &accum.direct,
                 indirect: &accum.indirect,
+                transfer: self.params.transfer,
                 xi: &accum.xi,
                 capture: self.capture,
             },

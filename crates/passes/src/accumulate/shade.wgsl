@@ -43,29 +43,46 @@ const SHADE_GROUP: u32 = 64u;
 // shader, 60 ms from workgroup memory. On GPUs all three are broadcasts.
 var<workgroup> transfer: array<vec4<f32>, 144>;
 
-// Copies T into `transfer`. Call it first in a compute entry point of SHADE_GROUP threads
-// (it holds a workgroup barrier, so in uniform control flow), and call `direct_irradiance`
-// outside any branch or loop: inside one, lavapipe gathers again.
+// The sun's shape u (`Lighting::sun_shape`), copied beside `transfer` by `load_transfer`.
+var<workgroup> sun_shape: array<vec4<f32>, 4>;
+
+// Copies T and the sun's shape into workgroup memory. Call it first in a compute entry point
+// of SHADE_GROUP threads (it holds a workgroup barrier, so in uniform control flow), and call
+// `direct_irradiance` and `exitance` outside any branch or loop: inside one, lavapipe
+// gathers again.
 fn load_transfer(local_index: u32) {
     for (var k = local_index; k < 144u; k += SHADE_GROUP) {
         transfer[k] = lighting.transfer[k];
     }
+    if local_index < 4u {
+        sun_shape[local_index] = lighting.sun_shape[local_index];
+    }
     workgroupBarrier();
+}
+
+// What a receiver's direct term needs of its occlusion vector O_p, linear in O_p: the sky's
+// exitance e_j = sum_i O_i T_ij and the sun's visibility O_p . u (docs/method.md 5.1).
+struct Exitance {
+    sky: array<vec3<f32>, 9>,
+    sun: f32,
 }
 
 // The occlusion-weighted transfer e_j = sum_i O_i T_ij (j < 9, rgb; PG07 eq. 10): with the
 // lighting's transfer T_ij = sum_k Gamma_ijk L_k (16 x 9 rgb, `GpuLighting::transfer`, built
 // once per lighting change) and the clamped cosine H(N) = rot(g_cos, N), which has bands 0-2
 // only (its band 3 vanishes), O . Ltilde(N) = O . (H * L) = sum_j e_j H_j(N)
-// (`direct_from_exitance`). e is linear in O, so the resolve interpolates e in place of O
-// (`coarse_sample.wgsl`). With shadows off, O = 1. Needs `load_transfer` first. Branch-free
-// (shadows off selects O = 1 arithmetically) and written out with constant indices:
-// lavapipe is slow at indexing local arrays with a variable.
-fn exitance(occlusion: array<f32, 16>) -> array<vec3<f32>, 9> {
-    let s = select(0.0, 1.0, params.shadows != 0u);
-    let o = scale16(s, occlusion);
-    let o0 = o[0] + (1.0 - s) * SQRT_4PI;
-    return array<vec3<f32>, 9>(
+// (`direct_from_exitance`); and the sun's visibility O . u (`proxygi_core::sun::Sun`). Both
+// are linear in O, so the resolve interpolates them in place of O (`coarse_sample.wgsl`).
+// With shadows off, O = 1. Needs `load_transfer` first. Branch-free (shadows off selects
+// O = 1 arithmetically) and written out with constant indices: lavapipe is slow at indexing
+// local arrays with a variable.
+fn exitance(occlusion: array<f32, 16>) -> Exitance {
+    let o = shaded_occlusion(occlusion);
+    let o0 = o[0];
+    let sun = o0 * sun_shape[0].x + o[1] * sun_shape[0].y + o[2] * sun_shape[0].z + o[3] * sun_shape[0].w + o[4] * sun_shape[1].x + o[5] * sun_shape[1].y
+        + o[6] * sun_shape[1].z + o[7] * sun_shape[1].w + o[8] * sun_shape[2].x + o[9] * sun_shape[2].y + o[10] * sun_shape[2].z + o[11] * sun_shape[2].w
+        + o[12] * sun_shape[3].x + o[13] * sun_shape[3].y + o[14] * sun_shape[3].z + o[15] * sun_shape[3].w;
+    let sky = array<vec3<f32>, 9>(
         o0 * transfer[0].xyz + o[1] * transfer[9].xyz + o[2] * transfer[18].xyz + o[3] * transfer[27].xyz + o[4] * transfer[36].xyz + o[5] * transfer[45].xyz + o[6] * transfer[54].xyz + o[7] * transfer[63].xyz + o[8] * transfer[72].xyz + o[9] * transfer[81].xyz + o[10] * transfer[90].xyz + o[11] * transfer[99].xyz + o[12] * transfer[108].xyz + o[13] * transfer[117].xyz + o[14] * transfer[126].xyz + o[15] * transfer[135].xyz,
         o0 * transfer[1].xyz + o[1] * transfer[10].xyz + o[2] * transfer[19].xyz + o[3] * transfer[28].xyz + o[4] * transfer[37].xyz + o[5] * transfer[46].xyz + o[6] * transfer[55].xyz + o[7] * transfer[64].xyz + o[8] * transfer[73].xyz + o[9] * transfer[82].xyz + o[10] * transfer[91].xyz + o[11] * transfer[100].xyz + o[12] * transfer[109].xyz + o[13] * transfer[118].xyz + o[14] * transfer[127].xyz + o[15] * transfer[136].xyz,
         o0 * transfer[2].xyz + o[1] * transfer[11].xyz + o[2] * transfer[20].xyz + o[3] * transfer[29].xyz + o[4] * transfer[38].xyz + o[5] * transfer[47].xyz + o[6] * transfer[56].xyz + o[7] * transfer[65].xyz + o[8] * transfer[74].xyz + o[9] * transfer[83].xyz + o[10] * transfer[92].xyz + o[11] * transfer[101].xyz + o[12] * transfer[110].xyz + o[13] * transfer[119].xyz + o[14] * transfer[128].xyz + o[15] * transfer[137].xyz,
@@ -76,20 +93,91 @@ fn exitance(occlusion: array<f32, 16>) -> array<vec3<f32>, 9> {
         o0 * transfer[7].xyz + o[1] * transfer[16].xyz + o[2] * transfer[25].xyz + o[3] * transfer[34].xyz + o[4] * transfer[43].xyz + o[5] * transfer[52].xyz + o[6] * transfer[61].xyz + o[7] * transfer[70].xyz + o[8] * transfer[79].xyz + o[9] * transfer[88].xyz + o[10] * transfer[97].xyz + o[11] * transfer[106].xyz + o[12] * transfer[115].xyz + o[13] * transfer[124].xyz + o[14] * transfer[133].xyz + o[15] * transfer[142].xyz,
         o0 * transfer[8].xyz + o[1] * transfer[17].xyz + o[2] * transfer[26].xyz + o[3] * transfer[35].xyz + o[4] * transfer[44].xyz + o[5] * transfer[53].xyz + o[6] * transfer[62].xyz + o[7] * transfer[71].xyz + o[8] * transfer[80].xyz + o[9] * transfer[89].xyz + o[10] * transfer[98].xyz + o[11] * transfer[107].xyz + o[12] * transfer[116].xyz + o[13] * transfer[125].xyz + o[14] * transfer[134].xyz + o[15] * transfer[143].xyz,
     );
+    return Exitance(sky, sun);
 }
 
-// Direct irradiance e . H(N) from an exitance `e` (`exitance`): 27 multiply-adds.
-fn direct_from_exitance(e: array<vec3<f32>, 9>, n: vec3<f32>) -> vec3<f32> {
+// The occlusion the direct term shades with: O, or 1 with shadows off (arithmetically).
+fn shaded_occlusion(occlusion: array<f32, 16>) -> array<f32, 16> {
+    let s = select(0.0, 1.0, params.shadows != 0u);
+    var o = scale16(s, occlusion);
+    o[0] += (1.0 - s) * SQRT_4PI;
+    return o;
+}
+
+// Cube `cube` of the exact transfer's table at normal n (`lit_cosine_table.rs`).
+fn lit_cosine_at(n: vec3<f32>, cube: i32) -> vec4<f32> {
+    return textureSampleLevel(lit_cosine, lit_cosine_sampler, n, cube, 0.0);
+}
+
+// O . Ltilde_sky(n), the sky's direct term with the exact transfer tabulated at n: per
+// channel four vec4 dot products (cube 4 c + q holds coefficients 4q..4q+3 of channel c).
+fn exact_sky_direct(o: array<f32, 16>, n: vec3<f32>) -> vec3<f32> {
+    let q0 = vec4<f32>(o[0], o[1], o[2], o[3]);
+    let q1 = vec4<f32>(o[4], o[5], o[6], o[7]);
+    let q2 = vec4<f32>(o[8], o[9], o[10], o[11]);
+    let q3 = vec4<f32>(o[12], o[13], o[14], o[15]);
+    let r = dot(q0, lit_cosine_at(n, 0)) + dot(q1, lit_cosine_at(n, 1)) + dot(q2, lit_cosine_at(n, 2))
+        + dot(q3, lit_cosine_at(n, 3));
+    let g = dot(q0, lit_cosine_at(n, 4)) + dot(q1, lit_cosine_at(n, 5)) + dot(q2, lit_cosine_at(n, 6))
+        + dot(q3, lit_cosine_at(n, 7));
+    let b = dot(q0, lit_cosine_at(n, 8)) + dot(q1, lit_cosine_at(n, 9)) + dot(q2, lit_cosine_at(n, 10))
+        + dot(q3, lit_cosine_at(n, 11));
+    return vec3<f32>(r, g, b);
+}
+
+// The exitance of a receiver of normal n (docs/method.md section 5.2): `exitance`, and under
+// TRANSFER_EXACT with its sky part made exact at n. The residual r = O . Ltilde_sky(n) -
+// e . H(n) of PG07's product is added along H(n), e_j += r H_j(n) / |H(n)|^2, so that
+// e . H(n) is the exact value, and at a display normal N beside n (the resolve's bilateral
+// taps) the correction is r H(n) . H(N) / |H|^2, fading as N turns away. e stays linear in O.
+fn exitance_at(occlusion: array<f32, 16>, n: vec3<f32>) -> Exitance {
+    var x = exitance(occlusion);
+    if TRANSFER == TRANSFER_EXACT {
+        let h = clamped_cosine9(n);
+        let product = h[0] * x.sky[0] + h[1] * x.sky[1] + h[2] * x.sky[2] + h[3] * x.sky[3] + h[4] * x.sky[4]
+            + h[5] * x.sky[5] + h[6] * x.sky[6] + h[7] * x.sky[7] + h[8] * x.sky[8];
+        let norm2 = h[0] * h[0] + h[1] * h[1] + h[2] * h[2] + h[3] * h[3] + h[4] * h[4] + h[5] * h[5]
+            + h[6] * h[6] + h[7] * h[7] + h[8] * h[8];
+        let r = (exact_sky_direct(shaded_occlusion(occlusion), n) - product) / norm2;
+        x.sky[0] += h[0] * r;
+        x.sky[1] += h[1] * r;
+        x.sky[2] += h[2] * r;
+        x.sky[3] += h[3] * r;
+        x.sky[4] += h[4] * r;
+        x.sky[5] += h[5] * r;
+        x.sky[6] += h[6] * r;
+        x.sky[7] += h[7] * r;
+        x.sky[8] += h[8] * r;
+    }
+    return x;
+}
+
+// The sun's direction and irradiance, read from the lighting once per invocation (outside
+// the resolve's loop over its pixels: inside it, lavapipe gathers uniform loads).
+struct SunLight {
+    direction: vec3<f32>,
+    irradiance: vec3<f32>,
+}
+
+fn sun_light() -> SunLight {
+    return SunLight(lighting.sun_direction.xyz, lighting.sun_irradiance.xyz);
+}
+
+// Direct irradiance from an exitance (`exitance`) at normal n: the sky's e . H(N), 27
+// multiply-adds, plus the sun's E max(0, N.d) clamp(O . u, 0, 1)
+// (`proxygi_core::sun::Sun::irradiance_at`: the order-4 visibility rings below 0 in shadows).
+fn direct_from_exitance(e: Exitance, n: vec3<f32>, sun: SunLight) -> vec3<f32> {
     let h = clamped_cosine9(n);
-    return h[0] * e[0] + h[1] * e[1] + h[2] * e[2] + h[3] * e[3] + h[4] * e[4] + h[5] * e[5] + h[6] * e[6]
-        + h[7] * e[7] + h[8] * e[8];
+    let sky = h[0] * e.sky[0] + h[1] * e.sky[1] + h[2] * e.sky[2] + h[3] * e.sky[3] + h[4] * e.sky[4]
+        + h[5] * e.sky[5] + h[6] * e.sky[6] + h[7] * e.sky[7] + h[8] * e.sky[8];
+    return sky + sun.irradiance * (max(dot(n, sun.direction), 0.0) * clamp(e.sun, 0.0, 1.0));
 }
 
 // Shadowed direct irradiance O . Ltilde(N), Ltilde = H(N) * L per channel (PG07 eq. 10,
 // order-4 products), through the exitance: 144 + 27 rgb multiply-adds per point instead of
-// three full order-4 products. Needs `load_transfer` first.
+// three full order-4 products, plus the sun's term. Needs `load_transfer` first.
 fn direct_irradiance(occlusion: array<f32, 16>, n: vec3<f32>) -> vec3<f32> {
-    return direct_from_exitance(exitance(occlusion), n);
+    return direct_from_exitance(exitance_at(occlusion, n), n, sun_light());
 }
 
 // The clamped cosine's integral over the sphere, 1 . H(N) = pi.

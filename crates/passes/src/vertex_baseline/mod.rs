@@ -22,7 +22,7 @@
 //! The uniforms, the proxy list, the shader assembly and the operator specialization (the
 //! pipeline constant `INDIRECT_OPERATOR`) are the accumulation's own (`accumulate::gpu_data`,
 //! `accumulate::shader`). Its proxies re-radiate the unshadowed environment, as in SHEXP and
-//! PG07, whatever `ShadeParams::bounce` says ([`pg07_bounce`]).
+//! PG07, whatever `ShadeParams::bounce` says ([`baseline_params`]).
 
 use glam::{UVec2, Vec3};
 use proxygi_core::bounce::Bounce;
@@ -127,9 +127,10 @@ pub struct VertexBaseline {
 }
 
 /// `params` with the proxies re-radiating the unshadowed environment (SHEXP's and PG07's
-/// model; the baseline has no ground planes to shadow them with).
-fn pg07_bounce(params: &ShadeParams) -> ShadeParams {
-    ShadeParams { bounce: Bounce::Unshadowed, ..*params }
+/// model; the baseline has no ground planes to shadow them with) and the transfer `lighting`
+/// has (the table is sampled only where it made one).
+fn baseline_params(params: &ShadeParams, lighting: &Lighting) -> ShadeParams {
+    ShadeParams { bounce: Bounce::Unshadowed, transfer: lighting.transfer(), ..*params }
 }
 
 /// The largest storage-buffer binding the device allows, bytes.
@@ -156,7 +157,7 @@ impl VertexBaseline {
         lighting: &Lighting,
         size: UVec2,
     ) -> Result<Self, RenderError> {
-        let params = &pg07_bounce(params);
+        let params = &baseline_params(params, lighting);
         let max = device.limits().max_texture_dimension_2d;
         if size.x == 0 || size.y == 0 || size.x > max || size.y > max {
             return Err(RenderError::InvalidSize { width: size.x, height: size.y, max });
@@ -171,7 +172,7 @@ impl VertexBaseline {
             use wgpu::util::DeviceExt;
             // The accumulation's group 0: the same `common.wgsl` bindings.
             let mut inputs = ShadingInputs::new(device, queue, tables, params);
-            inputs.set_params(queue, params, lighting);
+            inputs.set_params(device, queue, params, lighting);
             let globals_layout = inputs.layout();
             let read = storage_buffer(true);
             let mesh_layout = bindings::layout(
@@ -307,9 +308,15 @@ impl VertexBaseline {
 
     /// New parameters and lighting; the tables are re-clamped and re-uploaded when the
     /// clamping changes.
-    pub fn set_params(&mut self, queue: &wgpu::Queue, params: &ShadeParams, lighting: &Lighting) {
-        let params = pg07_bounce(params);
-        self.inputs.set_params(queue, &params, lighting);
+    pub fn set_params(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        params: &ShadeParams,
+        lighting: &Lighting,
+    ) {
+        let params = baseline_params(params, lighting);
+        self.inputs.set_params(device, queue, &params, lighting);
         self.params = params;
     }
 

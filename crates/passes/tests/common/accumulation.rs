@@ -331,7 +331,7 @@ pub fn run(run: &Run<'_>) -> Readback {
         view_dir: camera.view_dir(),
     };
     let sh = *lighting().sh();
-    let environment = Environment { sh, image: None, intensity: 1.0, rotation_y_deg: 0.0 };
+    let environment = Environment { sh, image: None, sun: None, intensity: 1.0, rotation_y_deg: 0.0 };
     let environment = EnvironmentTexture::new(&gpu.device, &gpu.queue, &environment);
     let targets = CompositeTargets::new(&gpu.device, run.display);
     let settings = CompositeSettings {

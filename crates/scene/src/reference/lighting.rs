@@ -169,7 +169,7 @@ mod tests {
 
     #[test]
     fn image_mode_needs_an_image() {
-        let env = Environment { sh: test_sh(), image: None, intensity: 1.0, rotation_y_deg: 0.0 };
+        let env = Environment { sh: test_sh(), image: None, sun: None, intensity: 1.0, rotation_y_deg: 0.0 };
         assert_eq!(Lighting::from_environment(&env, LightingMode::Image).unwrap_err(), NoEnvironmentImage);
         assert!(Lighting::from_environment(&env, LightingMode::Sh).is_ok());
     }

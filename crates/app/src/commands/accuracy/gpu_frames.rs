@@ -5,6 +5,8 @@
 use anyhow::Context;
 use proxygi_core::bounce::Bounce;
 use proxygi_core::indirect::Normalization;
+use proxygi_core::lit_cosine::TransferModel;
+use proxygi_core::sun::SunModel;
 use proxygi_core::{IndirectOperator, RuleSet, ShadeParams};
 use proxygi_passes::renderer::{RenderSettings, Renderer};
 use proxygi_passes::settings::Upsample;
@@ -24,13 +26,18 @@ pub struct Variant {
     pub normalization: Normalization,
     /// What the proxies re-radiate (docs/method.md section 6.6).
     pub bounce: Bounce,
+    /// How the direct term lights with the sun (docs/method.md section 5.1).
+    pub sun: SunModel,
+    /// How the direct term's lighting transfer is made (docs/method.md section 5.2).
+    pub transfer: TransferModel,
     /// 1: accumulated and shaded at every display pixel (`Upsample::Full`); else the receiver
     /// buffer is display / k per axis, bilaterally upsampled (PG07 section 4.2).
     pub receiver_scale: u32,
 }
 
 impl Variant {
-    /// `base` with this variant's rules, operator, normalization, bounce and receiver scale.
+    /// `base` with this variant's rules, operator, normalization, bounce, sun, transfer and
+    /// receiver scale.
     #[must_use]
     pub fn settings(&self, base: &RenderSettings) -> RenderSettings {
         let params = ShadeParams {
@@ -38,6 +45,8 @@ impl Variant {
             indirect: self.indirect,
             normalization: self.normalization,
             bounce: self.bounce,
+            sun: self.sun,
+            transfer: self.transfer,
             ..base.params
         };
         let upsample = if self.receiver_scale == 1 { Upsample::Full } else { Upsample::Bilateral };

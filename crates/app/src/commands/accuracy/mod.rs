@@ -72,33 +72,37 @@ fn validate(args: &AccuracyArgs) -> anyhow::Result<()> {
     anyhow::ensure!(!args.indirect.is_empty(), "--indirect needs at least one operator");
     anyhow::ensure!(!args.normalization.is_empty(), "--normalization needs at least one normalization");
     anyhow::ensure!(!args.bounce.is_empty(), "--bounce needs at least one model");
+    anyhow::ensure!(!args.sun.is_empty(), "--sun needs at least one model");
+    anyhow::ensure!(!args.transfer.is_empty(), "--transfer needs at least one model");
     Ok(())
 }
 
-/// The variants in report order: per rule set, per operator, per normalization, per bounce,
-/// full resolution then the receiver scale.
+/// The variants in report order: per transfer, per sun model, per rule set, per operator,
+/// per normalization, per bounce, full resolution then the receiver scale.
 fn variants(args: &AccuracyArgs) -> Vec<Variant> {
     let mut scales = vec![1];
     if args.receiver_scale != 1 {
         scales.push(args.receiver_scale);
     }
+    let direct = args.transfer.iter().flat_map(|&t| args.sun.iter().map(move |&s| (t, s)));
+    let direct = direct.flat_map(|ts| args.rules.iter().map(move |&r| (ts, r)));
+    let indirect = args.indirect.iter().flat_map(|&op| args.normalization.iter().map(move |&n| (op, n)));
+    let indirect: Vec<_> = indirect.flat_map(|opn| args.bounce.iter().map(move |&b| (opn, b))).collect();
     let mut out = Vec::new();
-    for &rules in &args.rules {
-        for &op in &args.indirect {
-            for &normalization in &args.normalization {
-                for &bounce in &args.bounce {
-                    for &receiver_scale in &scales {
-                        let v = Variant {
-                            rules: rules.into(),
-                            indirect: op.into(),
-                            normalization: normalization.into(),
-                            bounce: bounce.into(),
-                            receiver_scale,
-                        };
-                        if !out.contains(&v) {
-                            out.push(v);
-                        }
-                    }
+    for ((transfer, sun), rules) in direct {
+        for &((op, normalization), bounce) in &indirect {
+            for &receiver_scale in &scales {
+                let v = Variant {
+                    rules: rules.into(),
+                    indirect: op.into(),
+                    normalization: normalization.into(),
+                    bounce: bounce.into(),
+                    sun: sun.into(),
+                    transfer: transfer.into(),
+                    receiver_scale,
+                };
+                if !out.contains(&v) {
+                    out.push(v);
                 }
             }
         }
@@ -148,10 +152,10 @@ fn ideal_layer(
 }
 
 /// At every ground pixel (zero elsewhere), `shade_point_exact`'s visibility `O` (order-4
-/// products of the exact per-proxy vectors) shaded two ways: as the GPU shades, `O . (H(N) * L)`
-/// with the scene's order-4 SH `L`; and with the ideal's exact lighting transfer, `O . Ltilde(N)`
-/// for the image. Ground pixels lie on no proxy's object, so the receiver-aware rules need no
-/// object id there.
+/// products of the exact per-proxy vectors) shaded two ways: as PG07 shades, `O . (H(N) * L)`
+/// with the scene's order-4 SH `L` (`TransferModel::Product`, no sun split); and with the
+/// ideal's exact lighting transfer, `O . Ltilde(N)` for the image. Ground pixels lie on no
+/// proxy's object, so the receiver-aware rules need no object id there.
 fn exact_products_layers(
     scene: &proxygi_scene::Scene,
     base: &RenderSettings,

@@ -43,7 +43,8 @@ pub struct SceneReport {
     pub reference_noise_indirect_shadowed: Option<PerRegion>,
     /// The direct term of `shade_point_exact` (CPU) at full resolution against the reference,
     /// on the ground: order-4 products of the exact per-proxy visibility vectors in place of
-    /// SHEXP's log accumulation and exponential, under the same SH lighting and rules. What is
+    /// SHEXP's log accumulation and exponential, under PG07's product lighting
+    /// (`TransferModel::Product`) and the same rules. What is
     /// left between it and the ideal is the order-4 products' truncation; between the GPU and
     /// it, the log and the exponential.
     pub exact_products_direct_ground: Error,
@@ -216,7 +217,7 @@ impl AccuracyReport {
                     &noise_d,
                     &noise_i,
                     &ideal,
-                    r.variant.rules.name(),
+                    &direct_name(&r.variant),
                     &indirect_name(&r.variant),
                     &r.variant.receiver_scale.to_string(),
                     &pct(r.direct.ground.relative_rmse),
@@ -232,7 +233,7 @@ impl AccuracyReport {
         }
         out += &format!(
             "\nsummary over {} scenes, mean / max in %; the order-4 ideal: ground {} / {}, objects {} / {}; \
-             exact order-4 products (CPU, no log or exponential), ground, k = 1: {} / {}, the same with \
+             exact order-4 products (CPU, no log or exponential) with the product lighting, ground, k = 1: {} / {}, the same with \
              the image's exact lighting transfer: {} / {}\n",
             self.scenes.len(),
             pct(self.ideal_ground.mean),
@@ -248,7 +249,7 @@ impl AccuracyReport {
         for row in &self.summary {
             let st = |s: Stat| format!("{} / {}", pct(s.mean), pct(s.max));
             out += &summary_line(&[
-                row.variant.rules.name(),
+                &direct_name(&row.variant),
                 &indirect_name(&row.variant),
                 &row.variant.receiver_scale.to_string(),
                 &st(row.direct_ground),
@@ -268,13 +269,13 @@ impl AccuracyReport {
 
 /// The header cells both tables share: the variant and its direct errors.
 const RUN_COLUMNS: [&str; 8] =
-    ["rules", "indirect", "k", "direct g", "excess g", "bias g", "direct o", "excess o"];
+    ["rules(+sun+exact)", "indirect", "k", "direct g", "excess g", "bias g", "direct o", "excess o"];
 
 /// One line of the per-scene table: the header's 16 cells or a run's.
 fn scene_line(c: &[&str]) -> String {
     assert_eq!(c.len(), 16, "a per-scene line has 16 cells");
     format!(
-        "{:<14} {:>11} {:>13} {:>13} {:>13} | {:<14} {:<20} {:>2} | {:>8} {:>8} {:>7} | {:>8} {:>8} | {:>8} {:>7} {:>8}\n",
+        "{:<14} {:>11} {:>13} {:>13} {:>13} | {:<24} {:<20} {:>2} | {:>8} {:>8} {:>7} | {:>8} {:>8} | {:>8} {:>7} {:>8}\n",
         c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11], c[12], c[13], c[14], c[15]
     )
 }
@@ -283,7 +284,7 @@ fn scene_line(c: &[&str]) -> String {
 fn summary_line(c: &[&str]) -> String {
     assert_eq!(c.len(), 11, "a summary line has 11 cells");
     format!(
-        "{:<14} {:<20} {:>2} | {:>13} {:>13} {:>13} | {:>13} {:>13} | {:>13} {:>13} {:>13}\n",
+        "{:<24} {:<20} {:>2} | {:>13} {:>13} {:>13} | {:>13} {:>13} | {:>13} {:>13} {:>13}\n",
         c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10]
     )
 }
@@ -292,6 +293,19 @@ fn summary_line(c: &[&str]) -> String {
 #[must_use]
 pub fn operator_name(op: proxygi_core::IndirectOperator) -> String {
     serde_json::to_value(op).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default()
+}
+
+/// The direct model of a variant in the table: the rule set, with `+sun` where the sun is
+/// split off as a directional light and `+exact` under the exact lighting transfer.
+fn direct_name(v: &Variant) -> String {
+    let mut name = v.rules.name().to_owned();
+    if v.sun == proxygi_core::sun::SunModel::Directional {
+        name += "+sun";
+    }
+    if v.transfer == proxygi_core::lit_cosine::TransferModel::Exact {
+        name += "+exact";
+    }
+    name
 }
 
 /// The indirect model of a variant in the table: the operator, with `+proj` under the

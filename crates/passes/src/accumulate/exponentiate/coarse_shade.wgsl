@@ -33,7 +33,7 @@ fn coarse_shade(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_inv
         textureLoad(log_sh3, texel, 0),
     );
     let o = exp_hyb16(log_sum);
-    let e = exitance(o);
+    let e = exitance_at(o, normal_depth.xyz);
     let sum = textureLoad(indirect_sum, texel, 0);
     let xi = overlap_xi(o, normal_depth.xyz, sum.w);
     let indirect = sum.xyz * xi;
@@ -44,7 +44,8 @@ fn coarse_shade(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_inv
     samples_out[u32(texel.y) * size.x + u32(texel.x)] = coarse_sample(e, indirect, receiver);
     if CAPTURE != 0u {
         let zero = vec4<f32>(0.0);
-        textureStore(direct_out, texel, select(zero, vec4<f32>(direct_from_exitance(e, normal_depth.xyz), 1.0), receiver));
+        let direct = direct_from_exitance(e, normal_depth.xyz, sun_light());
+        textureStore(direct_out, texel, select(zero, vec4<f32>(direct, 1.0), receiver));
         textureStore(indirect_out, texel, select(zero, vec4<f32>(indirect, 1.0), receiver));
         textureStore(xi_out, texel, vec4<f32>(select(0.0, xi, receiver), 0.0, 0.0, 0.0));
     }

@@ -12,7 +12,10 @@
 //!    fragment pass: colour attachments, as the compute pass may write at most four storage
 //!    textures), and the coarse shading also writes direct, indirect and `xi_p`.
 
+use proxygi_core::lit_cosine::TransferModel;
+
 use super::fullscreen;
+use super::gpu_data::{transfer_constant, TRANSFER};
 use super::target::{color_target, Target};
 use crate::bindings::{
     bind_group, layout, storage_texture, textures_bind_group, textures_layout, FLOAT_TEXTURE,
@@ -53,14 +56,17 @@ pub(crate) struct CoarseShadeFrame<'a> {
     pub xi: &'a Target,
     /// Whether this frame writes the coarse images.
     pub capture: bool,
+    /// The direct term's lighting transfer (`TRANSFER` of shade.wgsl).
+    pub transfer: TransferModel,
 }
 
-/// The exponentiation pipeline and the coarse shading's two (`CAPTURE` 0 and 1).
+/// The exponentiation pipeline and the coarse shading's four (`TRANSFER` 0 and 1 by
+/// `CAPTURE` 0 and 1).
 #[derive(Debug)]
 pub(crate) struct Exponentiate {
     exponentiate: wgpu::RenderPipeline,
     exponentiate_layout: wgpu::BindGroupLayout,
-    shade: [wgpu::ComputePipeline; 2],
+    shade: [[wgpu::ComputePipeline; 2]; 2],
     shade_layout: wgpu::BindGroupLayout,
 }
 
@@ -98,15 +104,17 @@ impl Exponentiate {
         );
         let shade_pipeline_layout = layout("coarse_shade::pipeline_layout", &shade_layout);
         let shade_module = super::shader::module(device, "coarse_shade::shader", &[COARSE_SHADE_SHADER]);
-        let shade = [0.0, 1.0].map(|capture| {
-            crate::gpu::compute_pipeline(
-                device,
-                "coarse_shade::pipeline",
-                &shade_pipeline_layout,
-                &shade_module,
-                "coarse_shade",
-                &[("CAPTURE", capture)],
-            )
+        let shade = TransferModel::ALL.map(|transfer| {
+            [0.0, 1.0].map(|capture| {
+                crate::gpu::compute_pipeline(
+                    device,
+                    "coarse_shade::pipeline",
+                    &shade_pipeline_layout,
+                    &shade_module,
+                    "coarse_shade",
+                    &[("CAPTURE", capture), (TRANSFER, transfer_constant(transfer))],
+                )
+            })
         });
         Self { exponentiate, exponentiate_layout, shade, shade_layout }
     }
@@ -159,7 +167,8 @@ impl Exponentiate {
             label: Some(COARSE_SHADE_LABEL),
             timestamp_writes: timer.compute_writes(COARSE_SHADE_LABEL),
         });
-        pass.set_pipeline(&self.shade[usize::from(frame.capture)]);
+        let transfer = usize::from(frame.transfer == TransferModel::Exact);
+        pass.set_pipeline(&self.shade[transfer][usize::from(frame.capture)]);
         pass.set_bind_group(0, globals, &[]);
         pass.set_bind_group(1, &textures, &[]);
         let size = frame.receivers.size;

@@ -24,7 +24,7 @@ const FALLBACK_INTERPOLATE_SHADED: u32 = 1u;
 
 // One receiver-buffer sample, unpacked from its `CoarseSample`.
 struct CoarseTap {
-    e: array<vec3<f32>, 9>,
+    e: Exitance,
     indirect: vec3<f32>,
     n: vec3<f32>,
     // Eye-space depth z_i; 0 where the texel holds no receiver.

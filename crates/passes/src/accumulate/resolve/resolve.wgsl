@@ -7,9 +7,10 @@
 // 2x2 taps (`block_origin` in inputs.wgsl). The thread reads its four coarse samples once
 // and loops over its pixels, so the coarse data costs 4 reads per k^2 pixels instead of 4
 // per pixel, and each pixel reads only its own normal, depth and albedo. What is
-// interpolated is the exitance e = O T (`coarse_sample.wgsl`): interpolating e is
-// interpolating O_p exactly (e is linear in O_p), and the pixel's direct term is then
-// e . H(N_display), 27 multiply-adds. The indirect shading is interpolated as in PG07.
+// interpolated is the exitance e = O T and the sun's visibility O . u (`coarse_sample.wgsl`):
+// interpolating them is interpolating O_p exactly (both are linear in O_p), and the pixel's
+// direct term is then e . H(N_display), 27 multiply-adds, plus the sun's E max(0, N.d) (O . u).
+// The indirect shading is interpolated as in PG07.
 //
 // Branch-free per pixel where it matters (lavapipe runs both sides of every branch): the
 // fallback and background are pipeline constants, results are chosen with `select`.
@@ -57,6 +58,7 @@ fn resolve(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocati
     // Everything uniform is read here, outside the loop over the block's pixels.
     frame_composite = composite;
     let upsampling = upsampling();
+    let sun = sun_light();
     let k = i32(params.scale);
     let display = vec2<i32>(textureDimensions(display_normal_depth));
     // Thread (0, 0) serves block (-1, -1): the display pixels before the first tap centre.
@@ -72,10 +74,10 @@ fn resolve(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocati
     var coarse_direct = array<vec3<f32>, 4>();
     if FALLBACK == FALLBACK_INTERPOLATE_SHADED {
         coarse_direct = array<vec3<f32>, 4>(
-            direct_from_exitance(t0.e, t0.n),
-            direct_from_exitance(t1.e, t1.n),
-            direct_from_exitance(t2.e, t2.n),
-            direct_from_exitance(t3.e, t3.n),
+            direct_from_exitance(t0.e, t0.n, sun),
+            direct_from_exitance(t1.e, t1.n, sun),
+            direct_from_exitance(t2.e, t2.n, sun),
+            direct_from_exitance(t3.e, t3.n, sun),
         );
     }
     var fallbacks = 0u;
@@ -90,17 +92,8 @@ fn resolve(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocati
             let weights = pw.weights;
             let total = pw.total;
             let w = weights.w * safe_inverse(total);
-            var e: array<vec3<f32>, 9>;
-            e[0] = w.x * t0.e[0] + w.y * t1.e[0] + w.z * t2.e[0] + w.w * t3.e[0];
-            e[1] = w.x * t0.e[1] + w.y * t1.e[1] + w.z * t2.e[1] + w.w * t3.e[1];
-            e[2] = w.x * t0.e[2] + w.y * t1.e[2] + w.z * t2.e[2] + w.w * t3.e[2];
-            e[3] = w.x * t0.e[3] + w.y * t1.e[3] + w.z * t2.e[3] + w.w * t3.e[3];
-            e[4] = w.x * t0.e[4] + w.y * t1.e[4] + w.z * t2.e[4] + w.w * t3.e[4];
-            e[5] = w.x * t0.e[5] + w.y * t1.e[5] + w.z * t2.e[5] + w.w * t3.e[5];
-            e[6] = w.x * t0.e[6] + w.y * t1.e[6] + w.z * t2.e[6] + w.w * t3.e[6];
-            e[7] = w.x * t0.e[7] + w.y * t1.e[7] + w.z * t2.e[7] + w.w * t3.e[7];
-            e[8] = w.x * t0.e[8] + w.y * t1.e[8] + w.z * t2.e[8] + w.w * t3.e[8];
-            var direct = direct_from_exitance(e, n);
+            let e = interpolated_exitance(w, t0.e, t1.e, t2.e, t3.e);
+            var direct = direct_from_exitance(e, n, sun);
             var indirect = w.x * t0.indirect + w.y * t1.indirect + w.z * t2.indirect + w.w * t3.indirect;
 
             let fallback = takes_fallback(receiver, total, upsampling);
@@ -122,6 +115,21 @@ fn resolve(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocati
     if FALLBACK == FALLBACK_RESHADE {
         list_fallbacks(b, origin, k, display, upsampling, nz, local, fallbacks);
     }
+}
+
+// The exitance interpolated with the normalized weights w of taps a, b, c, d.
+fn interpolated_exitance(w: vec4<f32>, a: Exitance, b: Exitance, c: Exitance, d: Exitance) -> Exitance {
+    var sky: array<vec3<f32>, 9>;
+    sky[0] = w.x * a.sky[0] + w.y * b.sky[0] + w.z * c.sky[0] + w.w * d.sky[0];
+    sky[1] = w.x * a.sky[1] + w.y * b.sky[1] + w.z * c.sky[1] + w.w * d.sky[1];
+    sky[2] = w.x * a.sky[2] + w.y * b.sky[2] + w.z * c.sky[2] + w.w * d.sky[2];
+    sky[3] = w.x * a.sky[3] + w.y * b.sky[3] + w.z * c.sky[3] + w.w * d.sky[3];
+    sky[4] = w.x * a.sky[4] + w.y * b.sky[4] + w.z * c.sky[4] + w.w * d.sky[4];
+    sky[5] = w.x * a.sky[5] + w.y * b.sky[5] + w.z * c.sky[5] + w.w * d.sky[5];
+    sky[6] = w.x * a.sky[6] + w.y * b.sky[6] + w.z * c.sky[6] + w.w * d.sky[6];
+    sky[7] = w.x * a.sky[7] + w.y * b.sky[7] + w.z * c.sky[7] + w.w * d.sky[7];
+    sky[8] = w.x * a.sky[8] + w.y * b.sky[8] + w.z * c.sky[8] + w.w * d.sky[8];
+    return Exitance(sky, w.x * a.sun + w.y * b.sun + w.z * c.sun + w.w * d.sun);
 }
 
 // Lists the thread's `count` fallback pixels in its workgroup's range of the list: the

@@ -72,7 +72,7 @@ fn shade_tile_texel(id: vec2<u32>, local: u32) -> TexelShade {
     let sums = culled_sums(local, p, n, position.w, receiver);
     let occlusion = sums_occlusion(sums);
     let xi = overlap_xi(occlusion, n, sums.omega_sum);
-    let e = exitance(occlusion);
+    let e = exitance_at(occlusion, n);
     let indirect = sums.indirect_sum * xi;
     if inside {
         coarse_samples[u32(texel.y) * size.x + u32(texel.x)] = coarse_sample(e, indirect, receiver);
@@ -84,7 +84,7 @@ fn shade_tile_texel(id: vec2<u32>, local: u32) -> TexelShade {
         sums.log_sum,
         occlusion,
         vec4<f32>(sums.indirect_sum, sums.omega_sum),
-        direct_from_exitance(e, n),
+        direct_from_exitance(e, n, sun_light()),
         indirect,
         xi,
     );
