@@ -235,13 +235,29 @@ pub fn reference_seeded(
     mode: GeometryMode,
     seed: u64,
 ) -> anyhow::Result<FrameLayers> {
+    reference_lit(scene, size, spp, mode, seed, LightingMode::Sh)
+}
+
+/// [`reference_seeded`] lit by `lighting` (`LightingMode::Image`: the environment image
+/// itself, for the settings that shade with it).
+///
+/// # Errors
+/// The reference cannot be set up (an image lighting without an image among them).
+pub fn reference_lit(
+    scene: &Scene,
+    size: u32,
+    spp: u32,
+    mode: GeometryMode,
+    seed: u64,
+    lighting: LightingMode,
+) -> anyhow::Result<FrameLayers> {
     let settings = ReferenceSettings {
         width: size,
         height: size,
         spp,
         time: scene.time,
         mode,
-        lighting: LightingMode::Sh,
+        lighting,
         bounce: proxygi_core::bounce::Bounce::Unshadowed,
         seed,
     };

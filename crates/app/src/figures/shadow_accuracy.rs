@@ -16,6 +16,10 @@
 //! 6. **Sampling + upsampling**: the GPU at receiver scales 2, 4, 8 (bilateral) against the
 //!    GPU at full resolution.
 //!
+//! Beside the chain, for scenes lit by an image: PG07's settings and the project's defaults
+//! (the exact lighting transfer and the split sun, docs/method.md section 5) on the GPU against
+//! a reference lit by the image itself, which the defaults shade with.
+//!
 //! Errors are relative RMSE over the covered pixels. The reference's own noise is estimated
 //! from a second reference with another seed (`RMSE(ref1 - ref2) / sqrt 2`); for the built-in
 //! `spheres` scene the ground's closed-form irradiance `E = pi L (1 - r^2 h / d^3)` measures
@@ -103,6 +107,9 @@ struct Split {
     sampling: Vec<(u32, f64)>,
     total_cpu: f64,
     total_gpu: Vec<(u32, f64)>,
+    /// Against the image-lit reference (scenes lit by an image only): (settings, receiver
+    /// scale, relative RMSE), the settings being `paper` or `defaults`.
+    image_lit: Vec<(&'static str, u32, f64)>,
 }
 
 fn sums(a: &[DVec3], b: &[DVec3]) -> f64 {
@@ -224,6 +231,36 @@ fn measure(
         )?;
     }
 
+    let image_lit = if scene.environment.image.is_some() {
+        let image_reference = super::reference_lit(
+            scene,
+            size,
+            options.shadow_spp,
+            GeometryMode::Proxies,
+            1,
+            proxygi_scene::reference::LightingMode::Image,
+        )?;
+        let truth = dvec(&image_reference.direct, &mask);
+        let mut out = Vec::new();
+        for (name, params) in [("paper", technique), ("defaults", ShadeParams::default())] {
+            for (k, upsample) in [(1, Upsample::Full), (4, Upsample::Bilateral)] {
+                let settings = RenderSettings {
+                    width: size,
+                    height: size,
+                    receiver_scale: k,
+                    upsample,
+                    params,
+                    ..RenderSettings::default()
+                };
+                let frame = render_frame(&ctx.gpu, scene, scene.time, &settings)?.layers;
+                out.push((name, k, sums(&dvec(&frame.direct, &mask), &truth)));
+            }
+        }
+        out
+    } else {
+        Vec::new()
+    };
+
     Ok(Split {
         name: scene.name.clone(),
         pixels: points.len(),
@@ -239,6 +276,7 @@ fn measure(
         total_gpu: std::iter::once((1, sums(&gpu_full, &mc)))
             .chain(scaled.iter().map(|(k, l)| (*k, sums(&dvec(&l.direct, &mask), &mc))))
             .collect(),
+        image_lit,
     })
 }
 
@@ -299,7 +337,28 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
             s.total_gpu.iter().find(|(j, _)| *j == k).map_or(f64::NAN, |(_, e)| *e)
         });
     }
+    for (name, label) in [("paper", "PG07's settings"), ("defaults", "the project's defaults")] {
+        for k in [1, 4] {
+            let mut r = vec![format!("{label}, GPU scale {k} vs MC, image lighting")];
+            for s in &splits {
+                let error = s.image_lit.iter().find(|(n, j, _)| *n == name && *j == k);
+                r.push(error.map_or_else(
+                    || "no image".to_owned(),
+                    |(_, _, e)| {
+                        report.value(&format!("shadow.{}.image_{name}_{k}", s.name.replace(' ', "_")), *e)
+                    },
+                ));
+            }
+            rows.push(r);
+        }
+    }
     report.table(&header, &rows);
+    report.paragraph(
+        "The last rows compare PG07's settings and this project's defaults (receiver-aware rules, eta 20, the exact \
+         lighting transfer and the sun as a directional light; docs/method.md sections 4-5) with a reference lit by \
+         the environment image itself, which the defaults shade with, where a scene has one (the built-in `spheres` \
+         is lit by SH coefficients). `proxygi accuracy` measures the same on random scenes (README, \"Accuracy\").",
+    );
     for s in &splits {
         if let Some((mc, exact)) = s.closed_form {
             let mc = report.value("shadow.spheres.mc_vs_closed_form", mc);
