@@ -91,21 +91,16 @@ impl LitCosine {
     }
 
     /// The same transfer without a point light of `power` toward `direction` (a split sun's,
-    /// [`crate::sun`]), as if it had never been among the samples.
+    /// [`crate::sun`]), as if it had never been among the samples: `F` is a sum over samples,
+    /// so the point's own transfer is subtracted.
     #[must_use]
     pub fn without_point(&self, direction: DVec3, power: DVec3) -> Self {
-        let g = clamped_cosine_zh(ORDER);
-        let mut y = vec![0.0; ORDER * ORDER];
-        sh_eval(ORDER, direction.normalize(), &mut y);
+        let point = Self::from_samples(&[(direction.normalize(), power)]);
         let weights = self
             .weights
             .iter()
-            .zip(&self.indices)
-            .map(|(w, &j)| {
-                let l = crate::basis::band_of(j);
-                let pj = power * (band_factor(l) * g[l] * y[j]);
-                std::array::from_fn(|i| w[i] - pj * y[i])
-            })
+            .zip(&point.weights)
+            .map(|(w, p)| std::array::from_fn(|i| w[i] - p[i]))
             .collect();
         Self { indices: self.indices.clone(), weights }
     }

@@ -137,8 +137,8 @@ impl Lighting {
 
     /// The exact lighting transfer the direct term shades with, if any (section 5.2).
     #[must_use]
-    pub fn lit_cosine(&self) -> Option<&LitCosine> {
-        self.lit_cosine.as_deref()
+    pub fn lit_cosine(&self) -> Option<&Arc<LitCosine>> {
+        self.lit_cosine.as_ref()
     }
 
     /// The transfer the direct term shades with: [`TransferModel::Exact`] exactly when the
@@ -150,12 +150,6 @@ impl Lighting {
         } else {
             TransferModel::Product
         }
-    }
-
-    /// [`Self::lit_cosine`], shared.
-    #[must_use]
-    pub fn lit_cosine_arc(&self) -> Option<&Arc<LitCosine>> {
-        self.lit_cosine.as_ref()
     }
 
     /// Radiance SH, order 4, the sun included.

@@ -86,7 +86,7 @@ impl LitCosineTable {
     /// Tabulates `lighting`'s exact transfer when it has one and it changed; returns whether
     /// the texture was replaced (the bind group must be rebuilt).
     pub fn update(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, lighting: &Lighting) -> bool {
-        let Some(lit) = lighting.lit_cosine_arc() else { return false };
+        let Some(lit) = lighting.lit_cosine() else { return false };
         if self.made_for.as_ref() == Some(lit) {
             return false;
         }

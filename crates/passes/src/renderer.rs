@@ -75,7 +75,7 @@ struct SceneResources {
     /// exact lighting transfer; `None` for SH-only environments.
     light_samples: Option<Arc<Vec<(DVec3, DVec3)>>>,
     /// The exact transfer of the unturned samples, made on first use.
-    lit_cosine: OnceLock<Option<Arc<LitCosine>>>,
+    lit_cosine: OnceLock<Arc<LitCosine>>,
     /// The ground of the shadowed bounce.
     planes: Vec<BlockingPlane>,
 }
@@ -546,7 +546,7 @@ fn lighting(scene: &SceneResources, settings: &RenderSettings) -> Lighting {
         .then(|| {
             let samples = scene.light_samples.as_ref()?;
             let lit = if settings.env_rotation_deg == 0.0 {
-                scene.lit_cosine.get_or_init(|| Some(Arc::new(LitCosine::from_samples(samples)))).clone()?
+                scene.lit_cosine.get_or_init(|| Arc::new(LitCosine::from_samples(samples))).clone()
             } else {
                 let turned: Vec<_> = samples.iter().map(|&(d, p)| (turn * d, p)).collect();
                 Arc::new(LitCosine::from_samples(&turned))

@@ -73,11 +73,10 @@ struct Exitance {
 // only (its band 3 vanishes), O . Ltilde(N) = O . (H * L) = sum_j e_j H_j(N)
 // (`direct_from_exitance`); and the sun's visibility O . u (`proxygi_core::sun::Sun`). Both
 // are linear in O, so the resolve interpolates them in place of O (`coarse_sample.wgsl`).
-// With shadows off, O = 1. Needs `load_transfer` first. Branch-free (shadows off selects
-// O = 1 arithmetically) and written out with constant indices: lavapipe is slow at indexing
+// `o` is the occlusion as shaded (`shaded_occlusion`: 1 with shadows off). Needs
+// `load_transfer` first. Written out with constant indices: lavapipe is slow at indexing
 // local arrays with a variable.
-fn exitance(occlusion: array<f32, 16>) -> Exitance {
-    let o = shaded_occlusion(occlusion);
+fn exitance(o: array<f32, 16>) -> Exitance {
     let o0 = o[0];
     let sun = o0 * sun_shape[0].x + o[1] * sun_shape[0].y + o[2] * sun_shape[0].z + o[3] * sun_shape[0].w + o[4] * sun_shape[1].x + o[5] * sun_shape[1].y
         + o[6] * sun_shape[1].z + o[7] * sun_shape[1].w + o[8] * sun_shape[2].x + o[9] * sun_shape[2].y + o[10] * sun_shape[2].z + o[11] * sun_shape[2].w
@@ -131,14 +130,15 @@ fn exact_sky_direct(o: array<f32, 16>, n: vec3<f32>) -> vec3<f32> {
 // e . H(n) is the exact value, and at a display normal N beside n (the resolve's bilateral
 // taps) the correction is r H(n) . H(N) / |H|^2, fading as N turns away. e stays linear in O.
 fn exitance_at(occlusion: array<f32, 16>, n: vec3<f32>) -> Exitance {
-    var x = exitance(occlusion);
+    let o = shaded_occlusion(occlusion);
+    var x = exitance(o);
     if TRANSFER == TRANSFER_EXACT {
         let h = clamped_cosine9(n);
         let product = h[0] * x.sky[0] + h[1] * x.sky[1] + h[2] * x.sky[2] + h[3] * x.sky[3] + h[4] * x.sky[4]
             + h[5] * x.sky[5] + h[6] * x.sky[6] + h[7] * x.sky[7] + h[8] * x.sky[8];
         let norm2 = h[0] * h[0] + h[1] * h[1] + h[2] * h[2] + h[3] * h[3] + h[4] * h[4] + h[5] * h[5]
             + h[6] * h[6] + h[7] * h[7] + h[8] * h[8];
-        let r = (exact_sky_direct(shaded_occlusion(occlusion), n) - product) / norm2;
+        let r = (exact_sky_direct(o, n) - product) / norm2;
         x.sky[0] += h[0] * r;
         x.sky[1] += h[1] * r;
         x.sky[2] += h[2] * r;
