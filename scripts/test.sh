@@ -14,7 +14,7 @@ cargo fmt --all -- --check
 cargo clippy --workspace --all-targets --locked -- -D warnings
 # The crates the web build compiles, for wasm32 (their browser-only code and cfgs).
 cargo clippy --locked --target wasm32-unknown-unknown --lib \
-  -p proxygi-web -p proxygi-app -p proxygi-passes -p proxygi-scene -- -D warnings
+  -p proxygi-web -p proxygi-inspector -p proxygi-passes -p proxygi-scene -- -D warnings
 # fuzz/ is a workspace of its own (cargo-fuzz) and carries a copy of the lint set.
 lints() { awk '/^\[/ { inside = /^\[workspace\.lints/ } inside' "$1"; }
 diff <(lints Cargo.toml) <(lints fuzz/Cargo.toml) >/dev/null \

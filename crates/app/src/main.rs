@@ -18,16 +18,17 @@ fn main() -> ExitCode {
         Some(Command::ShReport(args)) => commands::sh_report::run(&args),
         Some(Command::Render(args)) => commands::render::run(cli.scene.as_deref(), &args),
         Some(Command::Reference(args)) => commands::reference::run(cli.scene.as_deref(), &args),
-        Some(Command::Bench(args)) => commands::bench::run(cli.scene.as_deref(), &args),
+        Some(Command::Bench(args)) => commands::load_scene(cli.scene.as_deref())
+            .and_then(|scene| proxygi_eval::bench::run(&scene, &args)),
         Some(Command::Figures(args)) => commands::figures::run(&args),
-        Some(Command::Accuracy(args)) => commands::accuracy::run(&args),
+        Some(Command::Accuracy(args)) => proxygi_eval::accuracy::run(&args),
         Some(Command::Compare(args)) => commands::compare::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
             // One line, each cause once (thiserror messages often repeat their source).
-            eprintln!("proxygi: error: {}", proxygi_app::inspector::errors::chain(err.as_ref()));
+            eprintln!("proxygi: error: {}", proxygi_inspector::errors::chain(err.as_ref()));
             ExitCode::FAILURE
         }
     }

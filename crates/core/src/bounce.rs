@@ -46,19 +46,12 @@ pub enum Bounce {
     Shadowed,
 }
 
-impl Bounce {
-    /// Every model, in the order menus list them.
-    pub const ALL: [Self; 2] = [Self::Unshadowed, Self::Shadowed];
-
-    /// The name on the command line and in reports.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Unshadowed => "unshadowed",
-            Self::Shadowed => "shadowed",
-        }
-    }
-}
+crate::impl_choice!(Bounce {
+    Unshadowed => ("unshadowed", "unshadowed (PG07)", "PG07 section 5: every proxy re-radiates the unshadowed environment."),
+    Shadowed => ("shadowed", "shadowed by proxies and ground", "Each proxy re-radiates the environment seen from its centre, shadowed by the other proxies and the ground (docs/method.md 6.6)."),
+});
+#[cfg(feature = "clap")]
+crate::impl_value_enum!(Bounce);
 
 /// A plane that blocks the light from below for the shadowed bounce: the scene's ground,
 /// taken as infinite.

@@ -12,6 +12,7 @@
 
 pub mod basis;
 pub mod bounce;
+pub mod choice;
 pub mod codegen;
 pub mod eta;
 pub mod exp;
@@ -35,6 +36,7 @@ pub mod sun;
 pub mod tone_map;
 pub mod zonal;
 
+pub use choice::Choice;
 pub use lut::Lut;
 pub use proxy::{same_object, IndirectOperator, ObjectId, Proxy, ShadeParams, MAX_OBJECT_ID, NO_OBJECT};
 pub use rules::RuleSet;

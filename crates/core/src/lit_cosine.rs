@@ -38,10 +38,12 @@ pub enum TransferModel {
     Exact,
 }
 
-impl TransferModel {
-    /// Every model, in the order menus list them.
-    pub const ALL: [Self; 2] = [Self::Product, Self::Exact];
-}
+crate::impl_choice!(TransferModel {
+    Product => ("product", "product H(N) * L (eq. 10)", "PG07 eq. 10: the order-4 product of the clamped cosine and the lighting."),
+    Exact => ("exact", "exact lit cosine", "The order-4 projection of the lit cosine L(s) max(0, N.s) itself, from the environment image (docs/method.md 5.2)."),
+});
+#[cfg(feature = "clap")]
+crate::impl_value_enum!(TransferModel);
 
 /// The last band of the clamped cosine kept. In the Funk-Hecke weights `A_l =
 /// sqrt(4 pi / (2l + 1)) g_l` the first band left out, 14, has `|A_14| / A_0 = 0.002`, and

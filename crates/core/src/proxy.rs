@@ -57,8 +57,19 @@ pub enum IndirectOperator {
     Exact,
 }
 
-/// Parameters of the technique, shared by the CPU reference shader and the GPU passes.
+crate::impl_choice!(IndirectOperator {
+    Off => ("off", "off", "No indirect light."),
+    Point => ("point", "point (eq. 13)", "PG07 eq. 13: the irradiance sampled opposite the proxy centre, pasted over its disk."),
+    Averaged => ("averaged", "averaged (eq. 14-15)", "PG07 eq. 14-15: the irradiance averaged over the proxy's disk with the paper's fit of D(theta)."),
+    Exact => ("exact", "exact (eq. 16-17)", "PG07 eq. 16-17: the exact linear operator M(theta)."),
+});
+#[cfg(feature = "clap")]
+crate::impl_value_enum!(IndirectOperator);
+
+/// Parameters of the technique, shared by the CPU reference shader and the GPU passes. A
+/// field missing from its JSON takes its default.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct ShadeParams {
     /// Expansion factor of the shadow sphere of influence (PG07 section 4.1), about 15.
     pub eta_shadow: f32,
@@ -78,15 +89,12 @@ pub struct ShadeParams {
     pub normalization: Normalization,
     /// What the proxies re-radiate: the unshadowed environment (PG07) or the environment
     /// shadowed at each proxy ([`crate::bounce`]).
-    #[serde(default)]
     pub bounce: Bounce,
     /// How the direct term lights with the environment's sun: in the order-4 SH (PG07) or
     /// split off as a directional light ([`crate::sun`]).
-    #[serde(default)]
     pub sun: SunModel,
     /// How the direct term's lighting transfer is made: PG07's product or the exact projection
     /// of the lit cosine ([`crate::lit_cosine`]).
-    #[serde(default)]
     pub transfer: TransferModel,
 }
 

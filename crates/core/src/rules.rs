@@ -58,20 +58,15 @@ pub enum RuleSet {
     ReceiverAware,
 }
 
+crate::impl_choice!(RuleSet {
+    Off => ("off", "off", "No rules: every proxy the coverage oracle admits is used unchanged."),
+    Paper => ("paper", "SHEXP's (PG07)", "SHEXP's self-shadowing replacement rules at every receiver, as PG07."),
+    ReceiverAware => ("receiver_aware", "receiver-aware", "The paper's rules only on a proxy's own object and inside it; proxies below the tangent plane dropped everywhere (docs/method.md 4)."),
+});
+#[cfg(feature = "clap")]
+crate::impl_value_enum!(RuleSet);
+
 impl RuleSet {
-    /// Every rule set, in the order reports list them.
-    pub const ALL: [RuleSet; 3] = [Self::Off, Self::Paper, Self::ReceiverAware];
-
-    /// The name used by the command line, scene files and reports (`serde`'s).
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Off => "off",
-            Self::Paper => "paper",
-            Self::ReceiverAware => "receiver_aware",
-        }
-    }
-
     /// The index the GPU's `params.rules` carries (`proxy_terms.wgsl`).
     #[must_use]
     pub fn gpu_index(self) -> u32 {
@@ -320,13 +315,6 @@ mod tests {
         let c = Vec3::new(3.3, -0.2, 0.1);
         let a = apply_rule_set(RuleSet::ReceiverAware, P.as_vec3(), Vec3::Z, c, 1.0, false);
         assert_eq!(a, RuleOutcome::Keep);
-    }
-
-    #[test]
-    fn rule_set_names_are_serde_names() {
-        for set in RuleSet::ALL {
-            assert_eq!(serde_json::to_string(&set).unwrap(), format!("\"{}\"", set.name()));
-        }
     }
 
     fn effective(p: DVec3, n: DVec3, c: DVec3, r: f64) -> (DVec3, f64) {

@@ -40,10 +40,12 @@ pub enum SunModel {
     Directional,
 }
 
-impl SunModel {
-    /// Every model, in the order menus list them.
-    pub const ALL: [Self; 2] = [Self::Sh, Self::Directional];
-}
+crate::impl_choice!(SunModel {
+    Sh => ("sh", "in the SH (PG07)", "PG07: the sun stays in the order-4 SH lighting."),
+    Directional => ("directional", "directional light", "The sun is split off the environment image as a directional light, shadowed through the occlusion vector (docs/method.md 5.1)."),
+});
+#[cfg(feature = "clap")]
+crate::impl_value_enum!(SunModel);
 
 /// A sun split off an environment: direction, irradiance and normalized order-4 shape.
 #[derive(Clone, Copy, Debug, PartialEq)]

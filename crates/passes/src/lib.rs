@@ -18,6 +18,8 @@ pub mod readback;
 pub mod receivers;
 pub mod renderer;
 pub mod settings;
+#[cfg(feature = "clap")]
+pub mod shading_args;
 mod shading_inputs;
 pub mod skinning;
 pub mod timing;

@@ -3,13 +3,14 @@
 //! buffer reaches display resolution (PG07 sections 4.1-4.2), [`RenderSettings`], and the
 //! one validator, [`RenderSettings::validate`], with the bounds it checks.
 //!
-//! The choices derive serde (the inspector persists them) and, with this crate's `clap`
-//! feature, `clap::ValueEnum` (the command line's `--accumulation`, `--upsample` and
-//! `--fallback`), so no front end redefines them. Defaults come only from the `Default`
-//! impls here and [`ShadeParams::default`].
+//! The choices derive serde (the inspector persists them) and implement [`Choice`] (their
+//! names, labels and help, for every front end) and, with this crate's `clap` feature,
+//! `clap::ValueEnum`; [`crate::shading_args`] is the command line's group of them, so no
+//! front end redefines a setting. Defaults come only from the `Default` impls here and
+//! [`ShadeParams::default`].
 
 use glam::UVec2;
-use proxygi_core::ShadeParams;
+use proxygi_core::{impl_choice, ShadeParams};
 use serde::{Deserialize, Serialize};
 
 use crate::composite::CompositeSettings;
@@ -28,7 +29,7 @@ pub const MAX_EXP_SQUARINGS: u32 = 8;
 /// How proxies are accumulated into the receiver buffer: the paper's bounding-mesh raster
 /// splatting (PG07 section 4.1) or tiled compute accumulation.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "snake_case")]
 pub enum Accumulation {
     /// Instanced bounding meshes of the spheres of influence, blended additively (PG07's
     /// method, the reference).
@@ -41,9 +42,16 @@ pub enum Accumulation {
     Tiled,
 }
 
+impl_choice!(Accumulation {
+    Raster => ("raster", "raster splats (sec. 4.1)", "PG07 section 4.1: instanced bounding meshes of the spheres of influence, blended additively."),
+    Tiled => ("tiled", "tiled compute", "A compute pass per 8x8 screen tile over the proxies whose spheres of influence reach it."),
+});
+#[cfg(feature = "clap")]
+proxygi_core::impl_value_enum!(Accumulation);
+
 /// How the receiver-buffer results reach display resolution.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "snake_case")]
 pub enum Upsample {
     /// PG07 eq. 11: bilinear, normal and depth weights; occlusion vectors interpolated and
     /// shaded with the display normal.
@@ -55,18 +63,33 @@ pub enum Upsample {
     Full,
 }
 
+impl_choice!(Upsample {
+    Bilateral => ("bilateral", "bilateral (eq. 11)", "PG07 eq. 11: bilinear, normal and depth weights; the occlusion interpolated and shaded with the display normal."),
+    Bilinear => ("bilinear", "bilinear", "Plain bilinear weights (the comparison of PG07 Fig. 7)."),
+    Full => ("full", "full resolution", "No upsampling: accumulate and shade at every display pixel."),
+});
+#[cfg(feature = "clap")]
+proxygi_core::impl_value_enum!(Upsample);
+
 /// What display pixels without a matching coarse sample get (PG07 section 4.2). The
 /// discriminants are the upsampling's WGSL constant `FALLBACK`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "snake_case")]
 pub enum Fallback {
     /// Shade the unmatched pixels from scratch with the whole proxy list.
     #[default]
     Reshade = 0,
     /// Interpolate the shaded coarse results bilinearly instead of the vectors.
-    #[cfg_attr(feature = "clap", value(name = "interpolate"))]
+    #[serde(rename = "interpolate")]
     InterpolateShaded = 1,
 }
+
+impl_choice!(Fallback {
+    Reshade => ("reshade", "reshade", "Unmatched display pixels are shaded from scratch with the proxies culled for them."),
+    InterpolateShaded => ("interpolate", "interpolate shaded", "Unmatched display pixels interpolate the shaded coarse results bilinearly instead of the vectors."),
+});
+#[cfg(feature = "clap")]
+proxygi_core::impl_value_enum!(Fallback);
 
 /// The accumulation method, the upsampling mode and its constants.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -108,7 +131,7 @@ impl AccumulationMode {
 
 /// Where the receiver buffer's receivers come from (PG07 section 4).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "snake_case")]
 pub enum CoarseReceivers {
     /// Reduced from the display G-buffer: each texel takes the display pixel nearest its
     /// cell's centre (`receivers/reduce.wgsl`), one copy per texel.
@@ -118,8 +141,17 @@ pub enum CoarseReceivers {
     Raster,
 }
 
-/// Everything a frame depends on besides the scene, pose and camera.
+impl_choice!(CoarseReceivers {
+    Reduce => ("reduce", "reduced from display", "Each receiver texel takes the display pixel nearest its cell's centre."),
+    Raster => ("raster", "rasterized (sec. 4)", "Every mesh rasterized a second time at receiver-buffer resolution, as PG07."),
+});
+#[cfg(feature = "clap")]
+proxygi_core::impl_value_enum!(CoarseReceivers);
+
+/// Everything a frame depends on besides the scene, pose and camera. A field missing from
+/// its JSON (saved inspector settings of an older version) takes its default.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct RenderSettings {
     /// Display width, pixels.
     pub width: u32,
@@ -133,7 +165,6 @@ pub struct RenderSettings {
     /// How proxies are accumulated.
     pub accumulation: Accumulation,
     /// Where the receiver buffer's receivers come from.
-    #[serde(default)]
     pub coarse_receivers: CoarseReceivers,
     /// How receiver-buffer results reach display resolution.
     pub upsample: Upsample,
@@ -216,6 +247,24 @@ impl RenderSettings {
             }
         }
         Ok(())
+    }
+
+    /// The name of every setting: the fields, `params`' in place of `params`, as serde (and
+    /// so the command line and the saved inspector settings) names them. The tests check
+    /// that every front end can set each.
+    #[must_use]
+    pub fn field_names() -> Vec<String> {
+        let value = serde_json::to_value(Self::default()).expect("the settings serialize");
+        let serde_json::Value::Object(fields) = value else {
+            unreachable!("a struct serializes as an object")
+        };
+        fields
+            .into_iter()
+            .flat_map(|(name, value)| match value {
+                serde_json::Value::Object(params) => params.into_iter().map(|(n, _)| n).collect(),
+                _ => vec![name],
+            })
+            .collect()
     }
 
     pub(crate) fn mode(&self) -> AccumulationMode {

@@ -17,7 +17,7 @@ mod page;
 mod requirements;
 
 use eframe::egui_wgpu::{RenderState, WgpuConfiguration, WgpuSetup};
-use proxygi_app::inspector::InspectorApp;
+use proxygi_inspector::InspectorApp;
 use wasm_bindgen::prelude::wasm_bindgen;
 
 use offscreen::Offscreen;

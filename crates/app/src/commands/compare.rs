@@ -7,7 +7,7 @@ use std::path::Path;
 use anyhow::{ensure, Context};
 
 use crate::cli::CompareArgs;
-use crate::figures::metrics::flip;
+use proxygi_eval::figures::metrics::flip;
 
 /// A PNG as RGB8, with its size.
 fn read_rgb(path: &Path) -> anyhow::Result<(Vec<u8>, u32, u32)> {

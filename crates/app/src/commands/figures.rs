@@ -1,10 +1,10 @@
 //! `proxygi figures`: regenerates the paper's evaluation (Fig. 4-9 and the shadow-accuracy
-//! split) as PNGs plus `report.md` with the measured numbers (see `crate::figures`).
+//! split) as PNGs plus `report.md` with the measured numbers (see `proxygi_eval::figures`).
 
 use std::time::Instant;
 
 use crate::cli::FiguresArgs;
-use crate::figures::{self, Options};
+use proxygi_eval::figures::{self, Options};
 
 pub fn run(args: &FiguresArgs) -> anyhow::Result<()> {
     let options = if args.quick { Options::quick() } else { Options::full() };

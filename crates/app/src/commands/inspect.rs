@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use crate::cli::InspectArgs;
-use crate::inspector::{self, InspectorOptions};
+use proxygi_inspector::{self as inspector, InspectorOptions};
 
 /// True when a window can be opened (an X11 or Wayland display is named).
 fn has_display() -> bool {

@@ -1,8 +1,6 @@
 //! One module per subcommand; each `run` returns `anyhow::Result` and the binary prints
 //! the error chain once.
 
-pub mod accuracy;
-pub mod bench;
 pub mod compare;
 pub mod figures;
 pub mod inspect;

@@ -6,9 +6,9 @@ use std::time::Instant;
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
-use proxygi_scene::reference::{render_reference, GeometryMode, LightingMode, ReferenceSettings};
+use proxygi_scene::reference::{render_reference, ReferenceSettings};
 
-use crate::cli::{GeometryArg, LightingArg, ReferenceArgs};
+use crate::cli::ReferenceArgs;
 
 fn validate(args: &ReferenceArgs) -> anyhow::Result<()> {
     anyhow::ensure!(
@@ -38,15 +38,9 @@ pub fn run(scene: Option<&Path>, args: &ReferenceArgs) -> anyhow::Result<()> {
         height: args.height,
         spp: args.spp,
         time: args.time.unwrap_or(scene.time),
-        mode: match args.geometry {
-            GeometryArg::Real => GeometryMode::Real,
-            GeometryArg::Proxies => GeometryMode::Proxies,
-        },
-        lighting: match args.lighting {
-            LightingArg::Sh => LightingMode::Sh,
-            LightingArg::Image => LightingMode::Image,
-        },
-        bounce: args.bounce.into(),
+        mode: args.geometry,
+        lighting: args.lighting,
+        bounce: args.bounce,
         seed: args.seed,
     };
     let bar = ProgressBar::new(u64::from(args.height));

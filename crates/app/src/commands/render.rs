@@ -3,9 +3,9 @@
 use std::path::Path;
 
 use anyhow::Context;
-use proxygi_core::ShadeParams;
 use proxygi_passes::headless::render_to_file;
 use proxygi_passes::renderer::RenderSettings;
+use proxygi_scene::load_environment;
 
 use crate::cli::RenderArgs;
 
@@ -14,31 +14,17 @@ use crate::cli::RenderArgs;
 const MAX_SIZE: u32 = 16384;
 
 /// The renderer's settings for the command-line arguments.
-#[must_use]
-pub fn settings_from_args(args: &RenderArgs) -> RenderSettings {
-    RenderSettings {
+///
+/// # Errors
+/// A flag given a list of values.
+pub fn settings_from_args(args: &RenderArgs) -> anyhow::Result<RenderSettings> {
+    let base = RenderSettings {
         width: args.width,
         height: args.height,
         receiver_scale: args.receiver_scale,
-        params: ShadeParams {
-            eta_shadow: args.eta_shadow,
-            eta_indirect: args.eta_indirect,
-            exp_squarings: args.exp_squarings,
-            indirect: args.indirect.into(),
-            rules: args.rules.into(),
-            normalization: args.normalization.into(),
-            bounce: args.bounce.into(),
-            sun: args.sun.into(),
-            transfer: args.transfer.into(),
-            ..ShadeParams::default()
-        },
-        accumulation: args.accumulation,
-        coarse_receivers: args.coarse_receivers,
-        upsample: args.upsample,
-        fallback: args.fallback,
-        exposure: args.exposure,
         ..RenderSettings::default()
-    }
+    };
+    Ok(args.shading.single(&base)?)
 }
 
 /// Checks the arguments with the renderer's validator, before the scene is loaded.
@@ -46,14 +32,17 @@ fn validate(args: &RenderArgs) -> anyhow::Result<RenderSettings> {
     if let Some(t) = args.time {
         anyhow::ensure!(t.is_finite(), "--time must be finite (got {t})");
     }
-    let settings = settings_from_args(args);
+    let settings = settings_from_args(args)?;
     settings.validate(MAX_SIZE).context("invalid render settings")?;
     Ok(settings)
 }
 
 pub fn run(scene: Option<&Path>, args: &RenderArgs) -> anyhow::Result<()> {
     let settings = validate(args)?;
-    let scene = super::load_scene(scene)?;
+    let mut scene = super::load_scene(scene)?;
+    if let Some(path) = &args.environment {
+        scene.set_environment(load_environment(path, 1.0, 0.0).context("cannot load the environment")?);
+    }
     let time = args.time.unwrap_or(scene.time);
     let summary = render_to_file(&scene, time, &settings, &args.out)
         .with_context(|| format!("cannot render {}", args.out.display()))?;

@@ -20,19 +20,12 @@ pub enum Normalization {
     Projected,
 }
 
-impl Normalization {
-    /// Every normalization, in the order reports list them.
-    pub const ALL: [Normalization; 2] = [Self::SolidAngle, Self::Projected];
-
-    /// The name used by the command line and reports (`serde`'s).
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::SolidAngle => "solid_angle",
-            Self::Projected => "projected",
-        }
-    }
-}
+crate::impl_choice!(Normalization {
+    SolidAngle => ("solid_angle", "solid angle (eq. 12)", "PG07 eq. 12: the union's solid angle over the sum of the proxies' solid angles."),
+    Projected => ("projected", "projected solid angle", "The same ratio of cosine-weighted solid angles, so overlap below the horizon does not dim the light overhead (docs/method.md 6.5)."),
+});
+#[cfg(feature = "clap")]
+crate::impl_value_enum!(Normalization);
 
 /// Solid angles below this (steradians) count as no proxy in [`xi`] and [`xi_f64`]: there is then no
 /// indirect light to normalize, and the ratio would be 0/0.

@@ -26,6 +26,13 @@ pub enum LightingMode {
     Image,
 }
 
+proxygi_core::impl_choice!(LightingMode {
+    Sh => ("sh", "order-4 SH", "The environment's order-4 SH radiance, what the GPU sees."),
+    Image => ("image", "environment image", "The full-resolution environment image."),
+});
+#[cfg(feature = "clap")]
+proxygi_core::impl_value_enum!(LightingMode);
+
 /// The environment requested as an image has none.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 #[error("image lighting was requested but the environment has no image (it is given as SH)")]

@@ -50,3 +50,10 @@ pub enum GeometryMode {
     /// The pose's proxy spheres only (receivers stay the real geometry).
     Proxies,
 }
+
+proxygi_core::impl_choice!(GeometryMode {
+    Real => ("real", "real geometry", "Shadow and indirect rays hit the scene's real geometry."),
+    Proxies => ("proxies", "proxies only", "Shadow and indirect rays hit the sphere proxies only, which separates the proxies' error from the SH's."),
+});
+#[cfg(feature = "clap")]
+proxygi_core::impl_value_enum!(GeometryMode);

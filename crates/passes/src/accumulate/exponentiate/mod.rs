@@ -104,7 +104,7 @@ impl Exponentiate {
         );
         let shade_pipeline_layout = layout("coarse_shade::pipeline_layout", &shade_layout);
         let shade_module = super::shader::module(device, "coarse_shade::shader", &[COARSE_SHADE_SHADER]);
-        let shade = TransferModel::ALL.map(|transfer| {
+        let shade = [TransferModel::Product, TransferModel::Exact].map(|transfer| {
             [0.0, 1.0].map(|capture| {
                 crate::gpu::compute_pipeline(
                     device,

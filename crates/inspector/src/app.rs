@@ -382,9 +382,9 @@ impl InspectorApp {
         let request = OverlayRequest {
             proxies: self.settings.overlay.proxies,
             shadow_eta: (self.settings.overlay.shadow_influence || now < self.shadow_flash_until)
-                .then_some(self.settings.shade.eta_shadow),
+                .then_some(self.settings.render.params.eta_shadow),
             indirect_eta: (self.settings.overlay.indirect_influence || now < self.indirect_flash_until)
-                .then_some(self.settings.shade.eta_indirect),
+                .then_some(self.settings.render.params.eta_indirect),
             selected: self.selected_proxy,
         };
         paint_overlays(&painter, &projector, &self.shown.pose.proxies, &request);

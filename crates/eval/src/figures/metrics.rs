@@ -4,6 +4,8 @@
 //! * relative squared error `sum |t - r|^2 / sum |r|^2` (PG07 Fig. 4 and Fig. 5's measure),
 //!   over RGB;
 //! * relative RMSE, its square root;
+//! * bias `sum (t - r) / sum r` over pixels and channels: the mean signed error relative to
+//!   the mean reference, negative when the test is too dark;
 //! * RMSE `sqrt(mean over pixels and channels (t - r)^2)`, in the images' units;
 //! * mean FLIP (Andersson et al. 2020, NVIDIA's `nv-flip`), the perceptual metric: the mean
 //!   of FLIP's per-pixel error in `[0, 1]` between two tone-mapped sRGB images viewed at
@@ -19,6 +21,10 @@ pub struct ErrorSums {
     pub squared_error: f64,
     /// `sum |r|^2`.
     pub squared_reference: f64,
+    /// `sum (t - r)` over pixels and channels.
+    pub signed_error: f64,
+    /// `sum r` over pixels and channels.
+    pub reference_sum: f64,
     /// Number of pixels compared.
     pub count: usize,
 }
@@ -38,16 +44,26 @@ impl ErrorSums {
 
     /// Adds one pair.
     pub fn add(&mut self, test: Vec3, reference: Vec3) {
-        self.squared_error += f64::from((test - reference).length_squared());
-        self.squared_reference += f64::from(reference.length_squared());
-        self.count += 1;
+        self.add_f64(test.as_dvec3(), reference.as_dvec3());
     }
 
     /// Adds one pair given in f64.
     pub fn add_f64(&mut self, test: glam::DVec3, reference: glam::DVec3) {
         self.squared_error += (test - reference).length_squared();
         self.squared_reference += reference.length_squared();
+        self.signed_error += (test - reference).element_sum();
+        self.reference_sum += reference.element_sum();
         self.count += 1;
+    }
+
+    /// `sum (t - r) / sum r`; 0 for an empty or black reference.
+    #[must_use]
+    pub fn bias(&self) -> f64 {
+        if self.reference_sum.abs() > 0.0 {
+            self.signed_error / self.reference_sum
+        } else {
+            0.0
+        }
     }
 
     /// `sum |t - r|^2 / sum |r|^2`; 0 for an empty comparison.

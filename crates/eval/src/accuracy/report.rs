@@ -2,6 +2,7 @@
 //! and max over the scenes) per rule set, indirect operator and receiver scale; printed as a
 //! table (relative errors in per cent) or as one JSON document (fractions).
 
+use proxygi_core::Choice as _;
 use serde::Serialize;
 
 use super::errors::{Error, PerRegion, RegionErrors};
@@ -219,7 +220,7 @@ impl AccuracyReport {
                     &ideal,
                     &direct_name(&r.variant),
                     &indirect_name(&r.variant),
-                    &r.variant.receiver_scale.to_string(),
+                    &r.variant.settings.receiver_scale.to_string(),
                     &pct(r.direct.ground.relative_rmse),
                     &pct(r.direct_excess.ground),
                     &pct(r.direct.ground.bias),
@@ -251,7 +252,7 @@ impl AccuracyReport {
             out += &summary_line(&[
                 &direct_name(&row.variant),
                 &indirect_name(&row.variant),
-                &row.variant.receiver_scale.to_string(),
+                &row.variant.settings.receiver_scale.to_string(),
                 &st(row.direct_ground),
                 &st(row.direct_ground_excess),
                 &st(row.direct_ground_bias),
@@ -289,15 +290,10 @@ fn summary_line(c: &[&str]) -> String {
     )
 }
 
-/// The operator's serde name.
-#[must_use]
-pub fn operator_name(op: proxygi_core::IndirectOperator) -> String {
-    serde_json::to_value(op).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default()
-}
-
 /// The direct model of a variant in the table: the rule set, with `+sun` where the sun is
 /// split off as a directional light and `+exact` under the exact lighting transfer.
 fn direct_name(v: &Variant) -> String {
+    let v = &v.settings.params;
     let mut name = v.rules.name().to_owned();
     if v.sun == proxygi_core::sun::SunModel::Directional {
         name += "+sun";
@@ -311,7 +307,8 @@ fn direct_name(v: &Variant) -> String {
 /// The indirect model of a variant in the table: the operator, with `+proj` under the
 /// projected overlap normalization and `+shadowed` under the shadowed bounce.
 fn indirect_name(v: &Variant) -> String {
-    let mut name = operator_name(v.indirect);
+    let v = &v.settings.params;
+    let mut name = v.indirect.name().to_owned();
     if v.normalization == proxygi_core::indirect::Normalization::Projected {
         name += "+proj";
     }

@@ -1,14 +1,12 @@
 //! The measures of `proxygi accuracy`, over the pixels of one region (the ground, or the
-//! proxies' own surfaces): relative RMSE `sqrt(sum |t - r|^2 / sum |r|^2)` over RGB, and the
-//! bias `sum (t - r) / sum r` over pixels and channels (the mean signed error relative to the
-//! mean reference: negative when the test is too dark). Both are fractions (the table prints
-//! per cent).
+//! proxies' own surfaces): the evaluation's relative RMSE and bias ([`ErrorSums`]), both
+//! fractions (the table prints per cent).
 
 use glam::{DVec3, Vec3};
 use proxygi_scene::layers::FrameLayers;
 use serde::Serialize;
 
-use crate::figures::metrics::{covered, on_plane};
+use crate::figures::metrics::{covered, on_plane, ErrorSums};
 
 /// One comparison.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
@@ -23,18 +21,11 @@ impl Error {
     /// `test` against `reference` where `mask` holds; zero for an empty or black region.
     #[must_use]
     pub fn of(test: impl Fn(usize) -> DVec3, reference: &[DVec3], mask: &[bool]) -> Self {
-        let (mut e2, mut r2, mut signed, mut sum) = (0.0, 0.0, 0.0, 0.0);
+        let mut sums = ErrorSums::default();
         for (i, r) in reference.iter().enumerate().filter(|(i, _)| mask[*i]) {
-            let t = test(i);
-            e2 += (t - *r).length_squared();
-            r2 += r.length_squared();
-            signed += (t - *r).element_sum();
-            sum += r.element_sum();
+            sums.add_f64(test(i), *r);
         }
-        Self {
-            relative_rmse: if r2 > 0.0 { (e2 / r2).sqrt() } else { 0.0 },
-            bias: if sum.abs() > 0.0 { signed / sum } else { 0.0 },
-        }
+        Self { relative_rmse: sums.relative_rmse(), bias: sums.bias() }
     }
 
     /// A GPU layer against a reference.

@@ -1,5 +1,5 @@
 //! `proxygi accuracy`: how far the technique is from the truth on random scenes, and how far
-//! from what any order-4 method could reach (issue 11, part 1).
+//! from what any order-4 method could reach.
 //!
 //! For each scene (random spheres resting on, sunk into, floating over and overlapping the
 //! ground, and walking mannequins: [`proxygi_scene::random_scenes`]) under an HDR sky with a
@@ -19,6 +19,7 @@
 //! The reference is the mean of two seeds, cached as EXR ([`reference_cache`]); its noise,
 //! `RMSE(ref1 - ref2) / 2`, is reported beside the errors it bounds.
 
+pub mod args;
 pub mod errors;
 pub mod gpu_frames;
 pub mod ideal;
@@ -41,7 +42,7 @@ use proxygi_scene::random_scenes::RandomScene;
 use proxygi_scene::reference::proxy_geometry;
 use rayon::prelude::*;
 
-use crate::cli::AccuracyArgs;
+pub use args::AccuracyArgs;
 use errors::{Error, PerRegion, RegionErrors, Regions};
 use gpu_frames::{render_variants, Variant};
 use ideal::{Ideal, LightSamples, DIRECTIONS};
@@ -68,42 +69,23 @@ fn validate(args: &AccuracyArgs) -> anyhow::Result<()> {
         !args.seeds.is_empty() || !args.mannequin_seeds.is_empty(),
         "no scenes: --seeds and --mannequin-seeds are both empty"
     );
-    anyhow::ensure!(!args.rules.is_empty(), "--rules needs at least one rule set");
-    anyhow::ensure!(!args.indirect.is_empty(), "--indirect needs at least one operator");
-    anyhow::ensure!(!args.normalization.is_empty(), "--normalization needs at least one normalization");
-    anyhow::ensure!(!args.bounce.is_empty(), "--bounce needs at least one model");
-    anyhow::ensure!(!args.sun.is_empty(), "--sun needs at least one model");
-    anyhow::ensure!(!args.transfer.is_empty(), "--transfer needs at least one model");
     Ok(())
 }
 
-/// The variants in report order: per transfer, per sun model, per rule set, per operator,
-/// per normalization, per bounce, full resolution then the receiver scale.
-fn variants(args: &AccuracyArgs) -> Vec<Variant> {
+/// The variants in report order: every combination of the settings' lists
+/// (`ShadingArgs::sweep`, the first flag varying slowest: transfer, sun, rules, operator,
+/// normalization, bounce, ...), each at full resolution then at the receiver scale.
+fn variants(args: &AccuracyArgs, base: &RenderSettings) -> Vec<Variant> {
     let mut scales = vec![1];
     if args.receiver_scale != 1 {
         scales.push(args.receiver_scale);
     }
-    let direct = args.transfer.iter().flat_map(|&t| args.sun.iter().map(move |&s| (t, s)));
-    let direct = direct.flat_map(|ts| args.rules.iter().map(move |&r| (ts, r)));
-    let indirect = args.indirect.iter().flat_map(|&op| args.normalization.iter().map(move |&n| (op, n)));
-    let indirect: Vec<_> = indirect.flat_map(|opn| args.bounce.iter().map(move |&b| (opn, b))).collect();
     let mut out = Vec::new();
-    for ((transfer, sun), rules) in direct {
-        for &((op, normalization), bounce) in &indirect {
-            for &receiver_scale in &scales {
-                let v = Variant {
-                    rules: rules.into(),
-                    indirect: op.into(),
-                    normalization: normalization.into(),
-                    bounce: bounce.into(),
-                    sun: sun.into(),
-                    transfer: transfer.into(),
-                    receiver_scale,
-                };
-                if !out.contains(&v) {
-                    out.push(v);
-                }
+    for settings in args.shading.sweep(base) {
+        for &k in &scales {
+            let v = Variant::new(&settings, k);
+            if !out.contains(&v) {
+                out.push(v);
             }
         }
     }
@@ -199,8 +181,8 @@ fn measure(setup: &Setup<'_>, random: &RandomScene) -> anyhow::Result<SceneRepor
     // its own model's; the direct term is the same in both (the first pair's).
     let mut bounces: Vec<Bounce> = Vec::new();
     for v in &setup.variants {
-        if !bounces.contains(&v.bounce) {
-            bounces.push(v.bounce);
+        if !bounces.contains(&v.settings.params.bounce) {
+            bounces.push(v.settings.params.bounce);
         }
     }
     let start = Instant::now();
@@ -216,7 +198,7 @@ fn measure(setup: &Setup<'_>, random: &RandomScene) -> anyhow::Result<SceneRepor
     let (_, first, second) = &references[0];
 
     let start = Instant::now();
-    let frames = render_variants(setup.gpu, &scene, &setup.base, &setup.variants)
+    let frames = render_variants(setup.gpu, &scene, &setup.variants)
         .with_context(|| format!("cannot render {name}"))?;
     let gpu_s = start.elapsed().as_secs_f64();
 
@@ -258,13 +240,14 @@ fn measure(setup: &Setup<'_>, random: &RandomScene) -> anyhow::Result<SceneRepor
             let against = |reference: &[DVec3]| {
                 RegionErrors::of(&regions, |m| Error::of_layer(&frame.indirect, reference, m))
             };
-            let own = indirect_for(variant.bounce).expect("a reference per compared bounce");
+            let bounce = variant.settings.params.bounce;
+            let own = indirect_for(bounce).expect("a reference per compared bounce");
             Run {
                 variant: *variant,
                 direct: d,
                 direct_excess: d.excess_over(&ideal_direct),
                 indirect: against(own),
-                indirect_against_shadowed: (variant.bounce != Bounce::Shadowed)
+                indirect_against_shadowed: (bounce != Bounce::Shadowed)
                     .then(|| indirect_for(Bounce::Shadowed).map(|r| against(r)))
                     .flatten(),
             }
@@ -314,21 +297,23 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
         eprintln!("wrote {} scene files to {}", randoms.len(), dir.display());
     }
     let gpu = Gpu::new_headless().context("creating the GPU device")?;
+    let base = RenderSettings { width: args.size, height: args.size, ..RenderSettings::default() };
+    let variants = variants(args, &base);
+    for v in &variants {
+        v.settings.validate(gpu.device.limits().max_texture_dimension_2d)?;
+    }
+    // The exact products shade with the default rules at the first compared spheres of
+    // influence.
+    let first = variants[0].settings.params;
     let base = RenderSettings {
-        width: args.size,
-        height: args.size,
         params: ShadeParams {
-            eta_shadow: args.eta_shadow,
-            eta_indirect: args.eta_indirect,
+            eta_shadow: first.eta_shadow,
+            eta_indirect: first.eta_indirect,
             ..ShadeParams::default()
         },
-        accumulation: args.accumulation,
-        ..RenderSettings::default()
+        accumulation: variants[0].settings.accumulation,
+        ..base
     };
-    let variants = variants(args);
-    for v in &variants {
-        v.settings(&base).validate(gpu.device.limits().max_texture_dimension_2d)?;
-    }
     let setup = Setup { gpu: &gpu, base, variants, sky: sky.clone(), cache: &args.cache, spp: args.spp };
     let scenes: Vec<SceneReport> =
         randoms.iter().map(|r| measure(&setup, r)).collect::<anyhow::Result<_>>()?;
@@ -341,9 +326,9 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
         spp: args.spp,
         reference_seeds: SEEDS,
         ideal_directions: DIRECTIONS,
-        eta_shadow: args.eta_shadow,
-        eta_indirect: args.eta_indirect,
-        accumulation: args.accumulation,
+        eta_shadow: base.params.eta_shadow,
+        eta_indirect: base.params.eta_indirect,
+        accumulation: base.accumulation,
         sky: sky.display().to_string(),
         summary: report::summarize(&scenes),
         scenes,

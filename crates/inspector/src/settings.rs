@@ -8,11 +8,8 @@
 
 use std::path::PathBuf;
 
-use proxygi_core::{IndirectOperator, ShadeParams};
-use proxygi_passes::settings::{
-    Accumulation, CoarseReceivers, Fallback, RenderSettings, Upsample, MAX_EXP_SQUARINGS, MIN_ETA,
-    MIN_RECEIVER_SCALE,
-};
+use proxygi_core::IndirectOperator;
+use proxygi_passes::settings::{RenderSettings, Upsample, MAX_EXP_SQUARINGS, MIN_ETA, MIN_RECEIVER_SCALE};
 use serde::{Deserialize, Serialize};
 
 use super::colormap::Colormap;
@@ -57,15 +54,15 @@ impl CompareMode {
     pub fn side(self, base: &InspectorSettings, right: bool) -> InspectorSettings {
         let mut s = base.clone();
         match (self, right) {
-            (Self::BilateralVsBilinear, false) => s.upsample = Upsample::Bilateral,
-            (Self::BilateralVsBilinear, true) => s.upsample = Upsample::Bilinear,
+            (Self::BilateralVsBilinear, false) => s.render.upsample = Upsample::Bilateral,
+            (Self::BilateralVsBilinear, true) => s.render.upsample = Upsample::Bilinear,
             (Self::AveragedVsExact, false) | (Self::PointVsAveraged, true) => {
-                s.shade.indirect = IndirectOperator::Averaged;
+                s.render.params.indirect = IndirectOperator::Averaged;
             }
-            (Self::AveragedVsExact, true) => s.shade.indirect = IndirectOperator::Exact,
-            (Self::PointVsAveraged, false) => s.shade.indirect = IndirectOperator::Point,
+            (Self::AveragedVsExact, true) => s.render.params.indirect = IndirectOperator::Exact,
+            (Self::PointVsAveraged, false) => s.render.params.indirect = IndirectOperator::Point,
             (Self::ReceiverVsFull, false) => {}
-            (Self::ReceiverVsFull, true) => s.upsample = Upsample::Full,
+            (Self::ReceiverVsFull, true) => s.render.upsample = Upsample::Full,
         }
         s
     }
@@ -138,29 +135,11 @@ pub enum SceneSource {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct InspectorSettings {
-    /// The technique's parameters (eta, squarings, operators, switches).
-    pub shade: ShadeParams,
-    /// Receiver-buffer ratio: the coarse buffer is display / `receiver_scale` per axis.
-    pub receiver_scale: u32,
-    /// How proxies are accumulated.
-    pub accumulation: Accumulation,
-    /// Where the receiver buffer's receivers come from.
-    #[serde(default)]
-    pub coarse_receivers: CoarseReceivers,
-    /// Upsampling mode.
-    pub upsample: Upsample,
-    /// Fallback for unmatched pixels.
-    pub fallback: Fallback,
-    /// Exposure in stops (the image is scaled by `2^exposure_ev` before tone mapping).
-    pub exposure_ev: f32,
+    /// The renderer's settings the parameter panel edits; the display size is the
+    /// viewport's ([`Self::render_settings`]).
+    pub render: RenderSettings,
     /// Environment map file, `None` for the scene's own lighting.
     pub environment: Option<PathBuf>,
-    /// Environment intensity scale.
-    pub env_intensity: f32,
-    /// Environment rotation about +Y, degrees.
-    pub env_rotation_deg: f32,
-    /// Draw the environment behind the scene.
-    pub show_background: bool,
     /// Overlays.
     pub overlay: OverlaySettings,
     /// Animation playing.
@@ -183,19 +162,9 @@ pub struct InspectorSettings {
 
 impl Default for InspectorSettings {
     fn default() -> Self {
-        let render = RenderSettings::default();
         Self {
-            shade: render.params,
-            receiver_scale: render.receiver_scale,
-            accumulation: render.accumulation,
-            coarse_receivers: render.coarse_receivers,
-            upsample: render.upsample,
-            fallback: render.fallback,
-            exposure_ev: render.exposure,
+            render: RenderSettings::default(),
             environment: None,
-            env_intensity: render.env_intensity,
-            env_rotation_deg: render.env_rotation_deg,
-            show_background: render.show_background,
             overlay: OverlaySettings::default(),
             playing: true,
             speed: 1.0,
@@ -234,20 +203,7 @@ impl InspectorSettings {
     /// The renderer's settings for a `width` x `height` display.
     #[must_use]
     pub fn render_settings(&self, width: u32, height: u32) -> RenderSettings {
-        RenderSettings {
-            width,
-            height,
-            receiver_scale: self.receiver_scale,
-            params: self.shade,
-            accumulation: self.accumulation,
-            coarse_receivers: self.coarse_receivers,
-            upsample: self.upsample,
-            fallback: self.fallback,
-            exposure: self.exposure_ev,
-            env_intensity: self.env_intensity,
-            env_rotation_deg: self.env_rotation_deg,
-            show_background: self.show_background,
-        }
+        RenderSettings { width, height, ..self.render }
     }
 
     /// Clamps every field into the range the UI offers and the renderer accepts (restored
@@ -257,14 +213,14 @@ impl InspectorSettings {
     pub fn sanitized(mut self) -> Self {
         let defaults = Self::default();
         let finite_or = |v: f32, d: f32| if v.is_finite() { v } else { d };
-        self.receiver_scale = self.receiver_scale.max(MIN_RECEIVER_SCALE);
-        self.shade.eta_shadow = finite_or(self.shade.eta_shadow, defaults.shade.eta_shadow).max(MIN_ETA);
-        self.shade.eta_indirect =
-            finite_or(self.shade.eta_indirect, defaults.shade.eta_indirect).max(MIN_ETA);
-        self.shade.exp_squarings = self.shade.exp_squarings.min(MAX_EXP_SQUARINGS);
-        self.exposure_ev = finite_or(self.exposure_ev, defaults.exposure_ev).clamp(-16.0, 16.0);
-        self.env_intensity = finite_or(self.env_intensity, defaults.env_intensity).max(0.0);
-        self.env_rotation_deg = finite_or(self.env_rotation_deg, defaults.env_rotation_deg).rem_euclid(360.0);
+        let (r, d) = (&mut self.render, &defaults.render);
+        r.receiver_scale = r.receiver_scale.max(MIN_RECEIVER_SCALE);
+        r.params.eta_shadow = finite_or(r.params.eta_shadow, d.params.eta_shadow).max(MIN_ETA);
+        r.params.eta_indirect = finite_or(r.params.eta_indirect, d.params.eta_indirect).max(MIN_ETA);
+        r.params.exp_squarings = r.params.exp_squarings.min(MAX_EXP_SQUARINGS);
+        r.exposure = finite_or(r.exposure, d.exposure).clamp(-16.0, 16.0);
+        r.env_intensity = finite_or(r.env_intensity, d.env_intensity).max(0.0);
+        r.env_rotation_deg = finite_or(r.env_rotation_deg, d.env_rotation_deg).rem_euclid(360.0);
         self.speed = finite_or(self.speed, defaults.speed).clamp(0.0, 8.0);
         self.divider = finite_or(self.divider, defaults.divider).clamp(0.0, 1.0);
         self.view.coefficient = self.view.coefficient.min(15);
@@ -274,79 +230,81 @@ impl InspectorSettings {
 
 #[cfg(test)]
 mod tests {
+    use proxygi_core::ShadeParams;
+    use proxygi_passes::settings::{Accumulation, Fallback};
+
     use super::*;
 
     #[test]
     fn settings_round_trip_through_json_and_tolerate_missing_fields() {
         let mut s = InspectorSettings::default();
-        s.shade.eta_shadow = 7.5;
-        s.receiver_scale = 3;
+        s.render.params.eta_shadow = 7.5;
+        s.render.receiver_scale = 3;
         s.compare_mode = CompareMode::AveragedVsExact;
         s.environment = Some("sky.hdr".into());
         let json = serde_json::to_string(&s).expect("serialize");
         let back: InspectorSettings = serde_json::from_str(&json).expect("deserialize");
         assert_eq!(back, s);
         // A file from an older version with only some fields keeps the defaults elsewhere.
-        let partial: InspectorSettings = serde_json::from_str(r#"{"receiver_scale": 4}"#).expect("partial");
-        assert_eq!(partial.receiver_scale, 4);
-        assert_eq!(partial.shade, ShadeParams::default());
+        let partial: InspectorSettings =
+            serde_json::from_str(r#"{"render": {"receiver_scale": 4}}"#).expect("partial");
+        assert_eq!(partial.render.receiver_scale, 4);
+        assert_eq!(partial.render.params, ShadeParams::default());
     }
 
     #[test]
     fn render_settings_carry_every_panel_value() {
-        let mut s = InspectorSettings {
+        let mut s = InspectorSettings::default();
+        s.render = RenderSettings {
             receiver_scale: 3,
             accumulation: Accumulation::Raster,
             upsample: Upsample::Bilinear,
             fallback: Fallback::InterpolateShaded,
-            exposure_ev: -1.5,
+            exposure: -1.5,
             env_intensity: 2.0,
             env_rotation_deg: 90.0,
             show_background: false,
-            ..Default::default()
+            ..s.render
         };
-        s.shade.eta_shadow = 9.0;
-        s.shade.indirect = IndirectOperator::Exact;
+        s.render.params.eta_shadow = 9.0;
+        s.render.params.indirect = IndirectOperator::Exact;
         let r = s.render_settings(640, 360);
         assert_eq!((r.width, r.height, r.receiver_scale), (640, 360, 3));
-        assert_eq!(r.params, s.shade);
+        assert_eq!(r.params, s.render.params);
         assert_eq!((r.upsample, r.fallback), (Upsample::Bilinear, Fallback::InterpolateShaded));
         assert_eq!(r.accumulation, Accumulation::Raster);
         assert_eq!((r.exposure, r.env_intensity, r.env_rotation_deg), (-1.5, 2.0, 90.0));
         assert!(!r.show_background);
-        let full = InspectorSettings { upsample: Upsample::Full, fallback: Fallback::Reshade, ..s };
+        let mut full = s;
+        (full.render.upsample, full.render.fallback) = (Upsample::Full, Fallback::Reshade);
         let r = full.render_settings(1, 1);
         assert_eq!((r.upsample, r.fallback), (Upsample::Full, Fallback::Reshade));
     }
 
     #[test]
     fn sanitizing_clamps_out_of_range_values() {
-        let mut s = InspectorSettings {
-            receiver_scale: 0,
-            divider: 3.0,
-            exposure_ev: f32::NAN,
-            ..Default::default()
-        };
-        s.shade.eta_shadow = -2.0;
+        let mut s = InspectorSettings { divider: 3.0, ..Default::default() };
+        (s.render.receiver_scale, s.render.exposure, s.render.params.eta_shadow) = (0, f32::NAN, -2.0);
         let s = s.sanitized();
-        assert_eq!(s.receiver_scale, 1);
+        assert_eq!(s.render.receiver_scale, 1);
         assert_eq!(s.divider, 1.0);
-        assert_eq!(s.exposure_ev, 0.0);
-        assert_eq!(s.shade.eta_shadow, 1.0);
+        assert_eq!(s.render.exposure, 0.0);
+        assert_eq!(s.render.params.eta_shadow, 1.0);
     }
 
     #[test]
     fn sanitized_settings_pass_the_renderers_validator() {
-        let mut s = InspectorSettings {
+        let mut s = InspectorSettings::default();
+        s.render = RenderSettings {
             receiver_scale: 0,
-            exposure_ev: f32::INFINITY,
+            exposure: f32::INFINITY,
             env_intensity: -3.0,
             env_rotation_deg: f32::NAN,
-            ..Default::default()
+            ..s.render
         };
-        s.shade.eta_shadow = 0.25;
-        s.shade.eta_indirect = f32::NAN;
-        s.shade.exp_squarings = 99;
+        s.render.params.eta_shadow = 0.25;
+        s.render.params.eta_indirect = f32::NAN;
+        s.render.params.exp_squarings = 99;
         assert!(s.render_settings(64, 64).validate(64).is_err());
         let r = s.sanitized().render_settings(64, 64);
         assert!(r.validate(64).is_ok(), "{:?}", r.validate(64));
@@ -360,8 +318,8 @@ mod tests {
             let (left, right) = (mode.side(&base, false), mode.side(&base, true));
             assert_ne!(left, right, "{mode:?} compares nothing");
             let mut l = left.clone();
-            l.upsample = right.upsample;
-            l.shade.indirect = right.shade.indirect;
+            l.render.upsample = right.render.upsample;
+            l.render.params.indirect = right.render.params.indirect;
             assert_eq!(l, right, "{mode:?} changes more than upsampling and the operator");
         }
     }

@@ -1,15 +1,22 @@
-//! `proxygi figures --quick` and `proxygi bench --quick --json` end to end, through the
-//! binary. They check shapes and finiteness only: performance and the figures' values are
-//! measured, never asserted.
+//! The figures (`proxygi figures --quick`) and the benchmark (`proxygi bench --quick`) end to
+//! end, through the library. They check shapes and finiteness only: performance and the
+//! figures' values are measured, never asserted.
 //!
 //! Needs a Vulkan adapter: on a machine without a GPU install lavapipe
 //! (`mesa-vulkan-drivers libvulkan1`) and set `WGPU_BACKEND=vulkan`.
 
 use std::path::PathBuf;
-use std::process::Command;
 
-fn proxygi() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_proxygi"))
+use clap::Parser;
+use proxygi_eval::bench::{self, BenchArgs};
+use proxygi_eval::figures::{self, Options};
+use proxygi_scene::Scene;
+
+/// `proxygi bench`'s arguments as the command line parses them.
+#[derive(Parser)]
+struct Bench {
+    #[command(flatten)]
+    args: BenchArgs,
 }
 
 fn temp_dir(name: &str) -> PathBuf {
@@ -33,12 +40,10 @@ fn assert_finite_numbers(text: &str) {
 #[test]
 fn figures_quick_writes_the_report_and_every_image() {
     let out = temp_dir("figures");
-    let output = proxygi().args(["figures", "--quick", "--out"]).arg(&out).output().expect("the binary runs");
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(
-        output.status.success(),
-        "proxygi figures --quick failed (is a Vulkan adapter installed? `mesa-vulkan-drivers`):\n{stderr}"
-    );
+    let summary = figures::run(&out, &Options::quick()).unwrap_or_else(|e| {
+        panic!("the quick figures failed (is a Vulkan adapter installed? `mesa-vulkan-drivers`): {e:#}")
+    });
+    assert!(summary.values.iter().all(|(_, v)| v.is_finite()), "{:?}", summary.values);
     let report = std::fs::read_to_string(out.join("report.md")).expect("report.md exists");
     for section in ["Fig. 4", "Fig. 5", "Fig. 6", "Fig. 7", "Fig. 8", "Fig. 9", "Shadow accuracy"] {
         assert!(report.contains(&format!("## {section}")), "report.md lacks the {section} section");
@@ -59,11 +64,12 @@ fn figures_quick_writes_the_report_and_every_image() {
 }
 
 #[test]
-fn bench_quick_json_has_the_documented_shape() {
-    let output = proxygi().args(["bench", "--quick", "--json"]).output().expect("the binary runs");
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(output.status.success(), "proxygi bench --quick --json failed (is a Vulkan adapter installed? `mesa-vulkan-drivers`):\n{stderr}");
-    let doc: serde_json::Value = serde_json::from_slice(&output.stdout).expect("stdout is one JSON document");
+fn bench_quick_report_has_the_documented_shape() {
+    let args = Bench::parse_from(["bench", "--quick"]).args;
+    let report = bench::measure(&Scene::default_scene(), &args).unwrap_or_else(|e| {
+        panic!("the quick benchmark failed (is a Vulkan adapter installed? `mesa-vulkan-drivers`): {e:#}")
+    });
+    let doc = serde_json::to_value(&report).expect("the report serializes");
     assert!(doc["adapter"].as_str().is_some_and(|a| !a.is_empty()));
     let runs = doc["runs"].as_array().expect("runs is an array");
     let finite = |v: &serde_json::Value| v.as_f64().is_some_and(f64::is_finite);

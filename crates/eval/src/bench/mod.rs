@@ -14,16 +14,18 @@
 //! and the vertex-based baseline (PG07 Fig. 6) on the same device: its time per frame, the
 //! image-space method's with a 256^2 receiver buffer, and the speed ratio at equal quality
 //! (the coarsest receiver buffer whose sampling error against full-resolution shading is at
-//! most the vertex method's). The ratios of issue 10 close the report ([`report::Ratios`]).
+//! most the vertex method's). The ratios of the project's speed targets close the report ([`report::Ratios`]).
 //! Performance is measured, never asserted. Progress goes to stderr; `--json` prints one
 //! JSON document on stdout.
 
+pub mod args;
 pub mod report;
 
-use std::path::Path;
+pub use args::BenchArgs;
 
 use anyhow::Context;
 use glam::UVec2;
+use proxygi_core::Choice as _;
 use proxygi_core::{IndirectOperator, ShadeParams, ShadingTables};
 use proxygi_passes::accumulate::{Accumulation, Upsample};
 use proxygi_passes::renderer::RenderSettings;
@@ -36,7 +38,6 @@ use proxygi_scene::receiver_mesh::{
 };
 use proxygi_scene::Scene;
 
-use crate::cli::BenchArgs;
 use crate::figures::frames::{
     time_interleaved, AccumulationSubject, FrameTiming, ImageSpaceSubject, ReceiverSnapshot, Repetitions,
     TimedSubject, VertexSubject,
@@ -44,8 +45,8 @@ use crate::figures::frames::{
 use crate::figures::metrics::{covered, ErrorSums};
 use crate::figures::scenes::{self, MANNEQUIN_PROXIES};
 use report::{
-    accumulation_name, passes_map, print_table, AccumulationComparison, BenchReport, CrowdRun, Ratios, Run,
-    SamplingError, Speedup, VertexComparison, DISPLAY_PASSES, RATIO_PROXIES, RATIO_SCALE,
+    passes_map, print_table, AccumulationComparison, BenchReport, CrowdRun, Ratios, Run, SamplingError,
+    Speedup, VertexComparison, DISPLAY_PASSES, RATIO_PROXIES, RATIO_SCALE,
 };
 
 /// Both accumulations, in the order the sweeps run them.
@@ -118,7 +119,7 @@ impl Bench<'_> {
                 width: settings.width,
                 height: settings.height,
                 receiver_scale: settings.receiver_scale,
-                accumulation: accumulation_name(settings.accumulation),
+                accumulation: settings.accumulation.name(),
                 upsample: if settings.upsample == Upsample::Full { "full" } else { "bilateral" },
                 proxies: subject.pose.proxies.len(),
                 eta_shadow: settings.params.eta_shadow,
@@ -152,7 +153,7 @@ impl Bench<'_> {
 
     /// The run of `sweep` at `k` with `method`.
     fn find(&self, sweep: &str, k: u32, method: Accumulation) -> anyhow::Result<&Run> {
-        let name = accumulation_name(method);
+        let name = method.name();
         self.runs
             .iter()
             .find(|r| r.sweep == sweep && r.receiver_scale == k && r.accumulation == name)
@@ -163,6 +164,7 @@ impl Bench<'_> {
 /// Settings of one benchmark frame: `k = 1` shades every pixel, larger `k` upsample
 /// bilaterally.
 fn settings(
+    base: &RenderSettings,
     width: u32,
     height: u32,
     k: u32,
@@ -176,30 +178,31 @@ fn settings(
         upsample: if k == 1 { Upsample::Full } else { Upsample::Bilateral },
         params,
         accumulation,
-        ..RenderSettings::default()
+        ..*base
     }
 }
 
 /// `settings` of every `(k, accumulation)` pair, `k` major.
 fn both_methods<'s>(
+    base: &RenderSettings,
     scene: &'s Scene,
     (w, h): (u32, u32),
     scales: &[u32],
 ) -> Vec<(&'s Scene, RenderSettings)> {
-    scales
-        .iter()
-        .flat_map(|&k| METHODS.map(|m| (scene, settings(w, h, k, ShadeParams::default(), m))))
-        .collect()
+    scales.iter().flat_map(|&k| METHODS.map(|m| (scene, settings(base, w, h, k, base.params, m)))).collect()
 }
 
 /// `settings` with PG07's shading (`ShadeParams::paper`) and with the defaults, per
 /// accumulation, at `k`.
-fn paper_versus_defaults(scene: &Scene, (w, h): (u32, u32), k: u32) -> Vec<(&Scene, RenderSettings)> {
+fn paper_versus_defaults<'s>(
+    base: &RenderSettings,
+    scene: &'s Scene,
+    (w, h): (u32, u32),
+    k: u32,
+) -> Vec<(&'s Scene, RenderSettings)> {
     METHODS
         .iter()
-        .flat_map(|&m| {
-            [ShadeParams::paper(), ShadeParams::default()].map(|p| (scene, settings(w, h, k, p, m)))
-        })
+        .flat_map(|&m| [ShadeParams::paper(), base.params].map(|p| (scene, settings(base, w, h, k, p, m))))
         .collect()
 }
 
@@ -223,18 +226,16 @@ fn validate(args: &BenchArgs) -> anyhow::Result<()> {
 /// `k = 1` rasterized once.
 fn compare_accumulations(
     gpu: &Gpu,
+    base: &RenderSettings,
     scene: &Scene,
     (w, h): (u32, u32),
     tables: &ShadingTables,
     reps: Repetitions,
 ) -> anyhow::Result<AccumulationComparison> {
     eprintln!("timing the accumulation passes alone: {w}x{h}, k = 1, raster and tiled interleaved");
-    let snapshot = ReceiverSnapshot::new(
-        gpu,
-        scene,
-        &settings(w, h, 1, ShadeParams::default(), Accumulation::default()),
-    )
-    .context("rasterizing the receivers of the accumulation comparison")?;
+    let snapshot =
+        ReceiverSnapshot::new(gpu, scene, &settings(base, w, h, 1, base.params, base.accumulation))
+            .context("rasterizing the receivers of the accumulation comparison")?;
     let mut raster = AccumulationSubject::new(gpu, &snapshot, tables, Accumulation::Raster);
     let mut tiled = AccumulationSubject::new(gpu, &snapshot, tables, Accumulation::Tiled);
     let timings = time_interleaved(gpu, &mut [&mut raster, &mut tiled], reps)?;
@@ -254,6 +255,8 @@ fn compare_accumulations(
 /// # Errors
 /// Device creation, scene loading or any frame fails.
 pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
+    let base = args.shading.single(&RenderSettings::default())?;
+    let base = &base;
     let gpu = Gpu::new_headless().context("creating the GPU device")?;
     let adapter = proxygi_passes::gpu::describe(&gpu.info);
     let adapter_type = format!("{:?}", gpu.info.device_type);
@@ -264,8 +267,8 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
         Repetitions { warmup: args.warmup.unwrap_or(3), timed: args.reps.unwrap_or(10) }
     };
     let (w, h) = display_size(args);
-    let defaults = ShadeParams::default();
-    let default_method = Accumulation::default();
+    let defaults = base.params;
+    let default_method = base.accumulation;
     let mut bench = Bench { gpu: &gpu, reps, runs: Vec::new() };
     let (device, queue) = (&gpu.device, &gpu.queue);
 
@@ -288,9 +291,11 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
     // pass still run): what the display-resolution passes cost alone, which bounds the
     // speed-up over the vertex baseline.
     let unshaded = ShadeParams { shadows: false, indirect: IndirectOperator::Off, ..defaults };
-    let mut configs: Vec<_> =
-        both_methods(scene, (w, h), &scales).into_iter().map(|(sc, s)| ("receiver_scale", sc, s)).collect();
-    configs.push(("unshaded", scene, settings(w, h, RATIO_SCALE, unshaded, default_method)));
+    let mut configs: Vec<_> = both_methods(base, scene, (w, h), &scales)
+        .into_iter()
+        .map(|(sc, s)| ("receiver_scale", sc, s))
+        .collect();
+    configs.push(("unshaded", scene, settings(base, w, h, RATIO_SCALE, unshaded, default_method)));
     let (mut subjects, vertex_time) = bench.labeled_sweep(&configs, Some(&mut vertex))?;
     let frames: Vec<(u32, FrameLayers)> = subjects
         .iter_mut()
@@ -312,9 +317,9 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
     drop(vertex);
 
     if !args.quick && (w, h) != (512, 512) {
-        bench.sweep("receiver_scale_512", &both_methods(scene, (512, 512), &scales), None)?;
+        bench.sweep("receiver_scale_512", &both_methods(base, scene, (512, 512), &scales), None)?;
     }
-    let accumulation_comparison = compare_accumulations(&gpu, scene, (w, h), &tables, reps)?;
+    let accumulation_comparison = compare_accumulations(&gpu, base, scene, (w, h), &tables, reps)?;
 
     let k = paper_scale(w);
     let etas: &[f32] = if args.quick { &[5.0, 15.0] } else { &[5.0, 10.0, 15.0, 20.0] };
@@ -322,13 +327,13 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
         .iter()
         .map(|&eta| {
             let params = ShadeParams { eta_shadow: eta, eta_indirect: eta * 2.0 / 3.0, ..defaults };
-            (scene, settings(w, h, k, params, default_method))
+            (scene, settings(base, w, h, k, params, default_method))
         })
         .collect();
     bench.sweep("eta", &configs, None)?;
     let sizes: &[u32] = if args.quick { &[64, 128] } else { &[256, 512, 1024, 2048] };
     let configs: Vec<_> =
-        sizes.iter().map(|&s| (scene, settings(s, s, RATIO_SCALE, defaults, default_method))).collect();
+        sizes.iter().map(|&s| (scene, settings(base, s, s, RATIO_SCALE, defaults, default_method))).collect();
     bench.sweep("resolution", &configs, None)?;
 
     let (few, many) = RATIO_PROXIES;
@@ -336,18 +341,18 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
     let crowds: Vec<Scene> = counts.iter().map(|&n| scenes::crowd(n)).collect::<anyhow::Result<_>>()?;
     let mut configs: Vec<_> = crowds
         .iter()
-        .flat_map(|c| both_methods(c, (w, h), &[RATIO_SCALE]))
+        .flat_map(|c| both_methods(base, c, (w, h), &[RATIO_SCALE]))
         .map(|(sc, s)| ("proxies", sc, s))
         .collect();
     // The fewest and most proxies unshaded, in the same rounds: what the crowds' geometry costs
     // alone, which bounds their time ratio.
     for crowd in [&crowds[0], &crowds[crowds.len() - 1]] {
-        configs.push(("unshaded", crowd, settings(w, h, RATIO_SCALE, unshaded, default_method)));
+        configs.push(("unshaded", crowd, settings(base, w, h, RATIO_SCALE, unshaded, default_method)));
     }
     bench.labeled_sweep(&configs, None)?;
 
     let crowd_scene = scenes::crowd(CROWD_MANNEQUINS * MANNEQUIN_PROXIES)?;
-    bench.sweep("crowd", &both_methods(&crowd_scene, (w, h), &[k]), None)?;
+    bench.sweep("crowd", &both_methods(base, &crowd_scene, (w, h), &[k]), None)?;
     let (raster, tiled) =
         (bench.find("crowd", k, Accumulation::Raster)?, bench.find("crowd", k, Accumulation::Tiled)?);
     let crowd = CrowdRun {
@@ -364,8 +369,8 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
 
     // PG07's shading against the project's defaults (receiver-aware rules, projected
     // normalization, wider spheres of influence), interleaved, on the scene and the crowd.
-    bench.sweep("settings", &paper_versus_defaults(scene, (w, h), k), None)?;
-    bench.sweep("settings_crowd", &paper_versus_defaults(&crowd_scene, (w, h), k), None)?;
+    bench.sweep("settings", &paper_versus_defaults(base, scene, (w, h), k), None)?;
+    bench.sweep("settings_crowd", &paper_versus_defaults(base, &crowd_scene, (w, h), k), None)?;
 
     let vertex_baseline =
         vertex_comparison(&mesh, (w, h), &vertex_time, &vertex_layers, &frames, &bench.runs)?;
@@ -441,7 +446,7 @@ fn vertex_comparison(
             rel_rmse_vs_full: if *k == 1 { 0.0 } else { sampling_error(l, full) },
         })
         .collect();
-    let method = accumulation_name(Accumulation::default());
+    let method = Accumulation::default().name();
     let run_at = |k: u32| {
         runs.iter().find(|r| r.sweep == "receiver_scale" && r.receiver_scale == k && r.accumulation == method)
     };
@@ -476,10 +481,13 @@ fn vertex_comparison(
     })
 }
 
-pub fn run(scene: Option<&Path>, args: &BenchArgs) -> anyhow::Result<()> {
+/// Measures `scene` and prints the table (or the JSON document) on stdout.
+///
+/// # Errors
+/// Bad arguments, and the errors of [`measure`].
+pub fn run(scene: &Scene, args: &BenchArgs) -> anyhow::Result<()> {
     validate(args)?;
-    let scene = super::load_scene(scene)?;
-    let report = measure(&scene, args)?;
+    let report = measure(scene, args)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report).context("serializing the benchmark")?);
     } else {

@@ -2,25 +2,17 @@
 //! and the table for people.
 
 use anyhow::Context;
+use proxygi_core::Choice as _;
 use proxygi_core::ShadeParams;
 use proxygi_passes::accumulate::Accumulation;
 use serde::Serialize;
 
 use crate::figures::frames::FrameTiming;
 
-/// The receiver scale of the ratios (PG07's 5.2x at `k = 4`).
+/// The receiver scale of the speed ratios (PG07's 5.2x at `k = 4`).
 pub const RATIO_SCALE: u32 = 4;
 /// The proxy counts of the proxy-count ratio.
 pub const RATIO_PROXIES: (usize, usize) = (10, 2000);
-
-/// `raster` or `tiled`, as the JSON writes it.
-#[must_use]
-pub fn accumulation_name(accumulation: Accumulation) -> &'static str {
-    match accumulation {
-        Accumulation::Raster => "raster",
-        Accumulation::Tiled => "tiled",
-    }
-}
 
 /// Median GPU milliseconds per pass as a JSON object, in pass order.
 #[must_use]
@@ -243,7 +235,7 @@ impl Ratios {
                 .map(|r| r.wall_ms_median)
                 .with_context(|| format!("no {sweep} run at k = {k} with {method} accumulation"))
         };
-        let default = accumulation_name(Accumulation::default());
+        let default = Accumulation::default().name();
         let k4_speedup = |method: &str| -> anyhow::Result<f64> {
             Ok(find("receiver_scale", 1, method, None)? / find("receiver_scale", RATIO_SCALE, method, None)?)
         };

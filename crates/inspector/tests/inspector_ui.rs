@@ -11,8 +11,8 @@ use std::sync::{Arc, Mutex};
 use eframe::egui_wgpu;
 use egui_kittest::kittest::Queryable as _;
 use egui_kittest::Harness;
-use proxygi_app::inspector::overlay::{ray_sphere, Projector};
-use proxygi_app::inspector::{device, InspectorApp, InspectorOptions};
+use proxygi_inspector::overlay::{ray_sphere, Projector};
+use proxygi_inspector::{device, InspectorApp, InspectorOptions};
 use proxygi_passes::accumulate::{Accumulation, Upsample};
 
 /// Window size of the harness, points: the two side panels and a small viewport (every
@@ -98,7 +98,7 @@ fn eta_shadow_slider_reaches_the_renderer() {
     let field = harness.get_all_by_label("η shadow").find(|n| n.value().is_some()).expect("value field");
     field.set_value_accesskit(7.5);
     harness.run_steps(2);
-    assert_eq!(harness.state().settings().shade.eta_shadow, 7.5);
+    assert_eq!(harness.state().settings().render.params.eta_shadow, 7.5);
     assert_eq!(harness.state().render_settings().params.eta_shadow, 7.5);
 }
 
@@ -134,7 +134,7 @@ fn accumulation_method_reaches_the_renderer() {
     harness.run_steps(3);
     harness.get_by_label("raster splats (sec. 4.1)").click();
     harness.run_steps(2);
-    assert_eq!(harness.state().settings().accumulation, Accumulation::Raster);
+    assert_eq!(harness.state().settings().render.accumulation, Accumulation::Raster);
     assert_eq!(harness.state().render_settings().accumulation, Accumulation::Raster);
     assert!(harness.state().errors().problems().is_empty(), "{:?}", harness.state().errors().problems());
 }
@@ -275,7 +275,7 @@ fn settings_persist_through_eframe_storage() {
     let mut storage = MemoryStorage::default();
     eframe::App::save(harness.state_mut(), &mut storage);
     let restored = harness_from(Some(&storage));
-    assert_eq!(restored.state().settings().receiver_scale, 8);
+    assert_eq!(restored.state().settings().render.receiver_scale, 8);
     assert_eq!(restored.state().render_settings().receiver_scale, 8);
 }
 

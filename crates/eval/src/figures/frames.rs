@@ -25,7 +25,7 @@ use proxygi_passes::vertex_baseline::VertexBaseline;
 use proxygi_passes::view::FrameView;
 use proxygi_passes::Gpu;
 use proxygi_scene::layers::FrameLayers;
-use proxygi_scene::{Scene, ScenePose};
+use proxygi_scene::{Camera, Scene, ScenePose};
 use serde::Serialize;
 
 /// Per-pass and whole-frame GPU times of repeated frames.
@@ -131,12 +131,9 @@ impl<'a> ImageSpaceSubject<'a> {
     /// # Errors
     /// The frame or the read-back fails.
     pub fn read_layers(&mut self, gpu: &Gpu) -> anyhow::Result<FrameLayers> {
-        self.renderer.set_capture(true);
-        self.renderer
-            .render(&gpu.device, &gpu.queue, &self.pose, &self.scene.camera)
-            .context("rendering a captured frame")?;
+        let layers = capture(gpu, &mut self.renderer, &self.pose, &self.scene.camera);
         self.renderer.set_capture(false);
-        self.renderer.read_layers(&gpu.device, &gpu.queue).context("reading a frame's layers")
+        layers
     }
 }
 
@@ -313,6 +310,24 @@ pub struct RenderedFrame {
     pub timings: Vec<(String, f64)>,
 }
 
+/// Renders one captured frame of `pose` with `renderer` and reads every layer back: what
+/// each comparison of the evaluation starts from.
+///
+/// # Errors
+/// The frame or the read-back fails.
+pub fn capture(
+    gpu: &Gpu,
+    renderer: &mut Renderer,
+    pose: &ScenePose,
+    camera: &Camera,
+) -> anyhow::Result<FrameLayers> {
+    let (device, queue) = (&gpu.device, &gpu.queue);
+    renderer.set_capture(true);
+    renderer.render(device, queue, pose, camera).context("rendering a captured frame")?;
+    renderer.wait_timings(device);
+    renderer.read_layers(device, queue).context("reading the frame's layers")
+}
+
 /// Renders one frame with a fresh renderer.
 ///
 /// # Errors
@@ -325,11 +340,8 @@ pub fn render_frame(
 ) -> anyhow::Result<RenderedFrame> {
     let (device, queue) = (&gpu.device, &gpu.queue);
     let mut renderer = Renderer::new(device, queue, scene, settings).context("creating the renderer")?;
-    renderer.set_capture(true);
-    let pose = scene.pose_at(time);
-    renderer.render(device, queue, &pose, &scene.camera).context("rendering a frame")?;
-    let timings = renderer.wait_timings(device);
-    let layers = renderer.read_layers(device, queue).context("reading the frame's layers")?;
+    let layers = capture(gpu, &mut renderer, &scene.pose_at(time), &scene.camera)?;
+    let timings = renderer.timings();
     let rgba = renderer.read_rgba8(device, queue).context("reading the frame's image")?;
     let rgb8 = rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
     Ok(RenderedFrame { layers, rgb8, timings })

@@ -10,6 +10,7 @@ use std::time::Instant;
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use proxygi_core::bounce::Bounce;
+use proxygi_core::Choice as _;
 use proxygi_scene::layers::FrameLayers;
 use proxygi_scene::reference::{render_reference, GeometryMode, LightingMode, ReferenceSettings};
 use proxygi_scene::Scene;

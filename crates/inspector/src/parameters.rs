@@ -1,0 +1,168 @@
+//! The live parameter panel: every field of the renderer's settings, edited in place on
+//! [`InspectorSettings::render`] (the renderer picks the new values up on the next frame).
+//!
+//! - `eta` for shadows and for indirect light: the expansion factors of the spheres of
+//!   influence (PG07 section 4.1); the viewport draws those spheres while they change.
+//! - The receiver-buffer ratio (PG07 section 4: display / k per axis).
+//! - HYB squarings of the SH exponential (PG07 eq. 4, SHEXP; docs/method.md section 3).
+//! - Every choice (operator, accumulation, upsampling, rules, ...) as a combo box listing its
+//!   [`Choice::ALL`] by [`Choice::label`], with [`Choice::help`] as the tooltip.
+//! - Smooth clamping, shadows, the background; exposure; environment intensity and rotation.
+//!
+//! Each row names the settings field it edits ([`ParameterChanges::shown`]), so a test can
+//! check that the panel edits every field of `RenderSettings`.
+
+use proxygi_core::{Choice, IndirectOperator};
+use proxygi_passes::settings::{MAX_EXP_SQUARINGS, MIN_ETA, MIN_RECEIVER_SCALE};
+
+use super::settings::{InspectorSettings, MAX_RECEIVER_SCALE};
+
+/// Largest `eta` the sliders offer (the renderer accepts any finite value >= 1).
+const MAX_ETA_SLIDER: f32 = 40.0;
+
+/// What the panel drew and what changed this frame that needs more than a new
+/// `RenderSettings`.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct ParameterChanges {
+    /// `eta_shadow` changed: flash the shadow spheres of influence.
+    pub eta_shadow: bool,
+    /// `eta_indirect` changed: flash the indirect spheres of influence.
+    pub eta_indirect: bool,
+    /// The `RenderSettings` fields the panel shows a widget for (serde's names).
+    pub shown: Vec<&'static str>,
+}
+
+/// One grid row: the label `name` and `widget` (given the label's id), editing the settings
+/// field `field`. Returns the widget's response.
+fn row(
+    ui: &mut egui::Ui,
+    shown: &mut Vec<&'static str>,
+    field: &'static str,
+    name: &str,
+    widget: impl FnOnce(&mut egui::Ui) -> egui::Response,
+) -> egui::Response {
+    shown.push(field);
+    let label = ui.label(name);
+    let response = widget(ui).labelled_by(label.id);
+    ui.end_row();
+    response
+}
+
+/// A row choosing `value` among its [`Choice::ALL`], each shown by its label with its help
+/// as the tooltip.
+fn choice_row<T: Choice>(
+    ui: &mut egui::Ui,
+    shown: &mut Vec<&'static str>,
+    field: &'static str,
+    name: &str,
+    value: &mut T,
+) -> egui::Response {
+    row(ui, shown, field, name, |ui| {
+        egui::ComboBox::from_id_salt(field)
+            .selected_text(value.label())
+            .show_ui(ui, |ui| {
+                for &option in T::ALL {
+                    ui.selectable_value(value, option, option.label()).on_hover_text(option.help());
+                }
+            })
+            .response
+            .on_hover_text(value.help())
+    })
+}
+
+/// Draws the panel; returns what it drew and what changed beyond plain settings.
+pub fn parameters_ui(ui: &mut egui::Ui, s: &mut InspectorSettings) -> ParameterChanges {
+    let mut changes = ParameterChanges::default();
+    let shown = &mut changes.shown;
+    let r = &mut s.render;
+    egui::Grid::new("parameters_grid").num_columns(2).show(ui, |ui| {
+        let eta = |value| egui::Slider::new(value, MIN_ETA..=MAX_ETA_SLIDER).step_by(0.1);
+        changes.eta_shadow =
+            row(ui, shown, "eta_shadow", "η shadow", |ui| ui.add(eta(&mut r.params.eta_shadow))).changed();
+        changes.eta_indirect =
+            row(ui, shown, "eta_indirect", "η indirect", |ui| ui.add(eta(&mut r.params.eta_indirect)))
+                .changed();
+        row(ui, shown, "receiver_scale", "receiver ratio", |ui| {
+            ui.horizontal(|ui| {
+                for k in [1, 2, 4, 8] {
+                    ui.selectable_value(&mut r.receiver_scale, k, format!("{k}"));
+                }
+                ui.add(
+                    egui::DragValue::new(&mut r.receiver_scale)
+                        .range(MIN_RECEIVER_SCALE..=MAX_RECEIVER_SCALE)
+                        .prefix("1/"),
+                )
+            })
+            .inner
+        });
+        row(ui, shown, "exp_squarings", "HYB squarings", |ui| {
+            ui.add(egui::Slider::new(&mut r.params.exp_squarings, 0..=MAX_EXP_SQUARINGS))
+        });
+
+        choice_row(ui, shown, "indirect", "indirect operator", &mut r.params.indirect);
+        choice_row(ui, shown, "accumulation", "accumulation", &mut r.accumulation);
+        choice_row(ui, shown, "coarse_receivers", "coarse receivers", &mut r.coarse_receivers);
+        choice_row(ui, shown, "upsample", "upsampling", &mut r.upsample);
+        choice_row(ui, shown, "rules", "replacement rules", &mut r.params.rules);
+        choice_row(ui, shown, "normalization", "indirect overlap", &mut r.params.normalization);
+        choice_row(ui, shown, "sun", "sun", &mut r.params.sun);
+        choice_row(ui, shown, "transfer", "lighting transfer", &mut r.params.transfer);
+        choice_row(ui, shown, "bounce", "proxy bounce", &mut r.params.bounce);
+        choice_row(ui, shown, "fallback", "fallback", &mut r.fallback);
+
+        ui.label("switches");
+        ui.vertical(|ui| {
+            shown.extend(["smooth_clamp", "shadows", "show_background"]);
+            ui.checkbox(&mut r.params.smooth_clamp, "smooth clamping");
+            ui.checkbox(&mut r.params.shadows, "shadows");
+            ui.checkbox(&mut r.show_background, "environment background");
+            let mut indirect_on = r.params.indirect != IndirectOperator::Off;
+            if ui.checkbox(&mut indirect_on, "indirect").changed() {
+                r.params.indirect =
+                    if indirect_on { IndirectOperator::Averaged } else { IndirectOperator::Off };
+            }
+        });
+        ui.end_row();
+
+        row(ui, shown, "exposure", "exposure (EV)", |ui| {
+            ui.add(egui::Slider::new(&mut r.exposure, -8.0..=8.0).step_by(0.1))
+        });
+        row(ui, shown, "env_intensity", "env intensity", |ui| {
+            ui.add(egui::Slider::new(&mut r.env_intensity, 0.0..=8.0).logarithmic(true))
+        });
+        row(ui, shown, "env_rotation_deg", "env rotation", |ui| {
+            ui.add(egui::Slider::new(&mut r.env_rotation_deg, 0.0..=360.0).suffix("°"))
+        });
+    });
+    changes
+}
+
+#[cfg(test)]
+mod tests {
+    use proxygi_passes::RenderSettings;
+
+    use super::*;
+
+    /// The panel edits every field of the renderer's settings but the display size, which
+    /// the viewport sets.
+    #[test]
+    fn the_panel_edits_every_setting() {
+        let ctx = egui::Context::default();
+        let mut settings = InspectorSettings::default();
+        let mut shown = Vec::new();
+        let mut output =
+            ctx.run_ui(egui::RawInput::default(), |ui| shown = parameters_ui(ui, &mut settings).shown);
+        output.textures_delta.clear();
+        for field in RenderSettings::field_names() {
+            let by_the_viewport = field == "width" || field == "height";
+            assert_eq!(
+                shown.contains(&field.as_str()),
+                !by_the_viewport,
+                "the panel and the setting {field}"
+            );
+        }
+        for (i, field) in shown.iter().enumerate() {
+            assert!(!shown[..i].contains(field), "{field} shown twice");
+        }
+    }
+}
