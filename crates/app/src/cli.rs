@@ -106,6 +106,9 @@ pub struct RenderArgs {
 impl RenderArgs {
     /// The defaults of `proxygi render`, writing to `out`: what the command line parses
     /// with no other flag.
+    ///
+    /// # Panics
+    /// Never: `render --out FILE` is a complete command line (the tests parse it).
     #[must_use]
     pub fn headless_default(out: PathBuf) -> Self {
         let cli = Cli::try_parse_from([

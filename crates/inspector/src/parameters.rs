@@ -5,8 +5,10 @@
 //!   influence (PG07 section 4.1); the viewport draws those spheres while they change.
 //! - The receiver-buffer ratio (PG07 section 4: display / k per axis).
 //! - HYB squarings of the SH exponential (PG07 eq. 4, SHEXP; docs/method.md section 3).
-//! - Every choice (operator, accumulation, upsampling, rules, ...) as a combo box listing its
-//!   [`Choice::ALL`] by [`Choice::label`], with [`Choice::help`] as the tooltip.
+//! - Every choice field (operator, accumulation, upsampling, rules, ...), as the settings
+//!   list them (`RenderSettings::visit_choices`): a combo box of its [`Choice::ALL`] by
+//!   [`Choice::label`], with [`Choice::help`] as the tooltip. A new choice setting appears
+//!   here without a change to this file.
 //! - Smooth clamping, shadows, the background; exposure; environment intensity and rotation.
 //!
 //! Each row names the settings field it edits ([`ParameterChanges::shown`]), so a test can
@@ -14,6 +16,7 @@
 
 use proxygi_core::{Choice, IndirectOperator};
 use proxygi_passes::settings::{MAX_EXP_SQUARINGS, MIN_ETA, MIN_RECEIVER_SCALE};
+use proxygi_passes::shading_args::ChoiceVisitor;
 
 use super::settings::{InspectorSettings, MAX_RECEIVER_SCALE};
 
@@ -48,26 +51,27 @@ fn row(
     response
 }
 
-/// A row choosing `value` among its [`Choice::ALL`], each shown by its label with its help
-/// as the tooltip.
-fn choice_row<T: Choice>(
-    ui: &mut egui::Ui,
-    shown: &mut Vec<&'static str>,
-    field: &'static str,
-    name: &str,
-    value: &mut T,
-) -> egui::Response {
-    row(ui, shown, field, name, |ui| {
-        egui::ComboBox::from_id_salt(field)
-            .selected_text(value.label())
-            .show_ui(ui, |ui| {
-                for &option in T::ALL {
-                    ui.selectable_value(value, option, option.label()).on_hover_text(option.help());
-                }
-            })
-            .response
-            .on_hover_text(value.help())
-    })
+/// One row per choice field of the settings (`RenderSettings::visit_choices`): a combo box
+/// listing its [`Choice::ALL`], each value shown by its label with its help as the tooltip.
+struct ChoiceRows<'a> {
+    ui: &'a mut egui::Ui,
+    shown: &'a mut Vec<&'static str>,
+}
+
+impl ChoiceVisitor for ChoiceRows<'_> {
+    fn choice<T: Choice>(&mut self, field: &'static str, name: &'static str, value: &mut T) {
+        row(self.ui, self.shown, field, name, |ui| {
+            egui::ComboBox::from_id_salt(field)
+                .selected_text(value.label())
+                .show_ui(ui, |ui| {
+                    for &option in T::ALL {
+                        ui.selectable_value(value, option, option.label()).on_hover_text(option.help());
+                    }
+                })
+                .response
+                .on_hover_text(value.help())
+        });
+    }
 }
 
 /// Draws the panel; returns what it drew and what changed beyond plain settings.
@@ -99,16 +103,7 @@ pub fn parameters_ui(ui: &mut egui::Ui, s: &mut InspectorSettings) -> ParameterC
             ui.add(egui::Slider::new(&mut r.params.exp_squarings, 0..=MAX_EXP_SQUARINGS))
         });
 
-        choice_row(ui, shown, "indirect", "indirect operator", &mut r.params.indirect);
-        choice_row(ui, shown, "accumulation", "accumulation", &mut r.accumulation);
-        choice_row(ui, shown, "coarse_receivers", "coarse receivers", &mut r.coarse_receivers);
-        choice_row(ui, shown, "upsample", "upsampling", &mut r.upsample);
-        choice_row(ui, shown, "rules", "replacement rules", &mut r.params.rules);
-        choice_row(ui, shown, "normalization", "indirect overlap", &mut r.params.normalization);
-        choice_row(ui, shown, "sun", "sun", &mut r.params.sun);
-        choice_row(ui, shown, "transfer", "lighting transfer", &mut r.params.transfer);
-        choice_row(ui, shown, "bounce", "proxy bounce", &mut r.params.bounce);
-        choice_row(ui, shown, "fallback", "fallback", &mut r.fallback);
+        r.visit_choices(&mut ChoiceRows { ui, shown });
 
         ui.label("switches");
         ui.vertical(|ui| {

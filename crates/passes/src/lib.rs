@@ -18,7 +18,6 @@ pub mod readback;
 pub mod receivers;
 pub mod renderer;
 pub mod settings;
-#[cfg(feature = "clap")]
 pub mod shading_args;
 mod shading_inputs;
 pub mod skinning;

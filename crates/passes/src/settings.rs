@@ -252,6 +252,9 @@ impl RenderSettings {
     /// The name of every setting: the fields, `params`' in place of `params`, as serde (and
     /// so the command line and the saved inspector settings) names them. The tests check
     /// that every front end can set each.
+    ///
+    /// # Panics
+    /// Never: a struct of numbers and enums always serializes to a JSON object.
     #[must_use]
     pub fn field_names() -> Vec<String> {
         let value = serde_json::to_value(Self::default()).expect("the settings serialize");

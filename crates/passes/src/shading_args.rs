@@ -1,12 +1,16 @@
-//! [`ShadingArgs`]: the command line's one group of render settings, flattened into
+//! The render settings' one list of fields, from which the front ends draw them: the
+//! inspector's combo boxes through [`RenderSettings::visit_choices`], and (with the `clap`
+//! feature) `ShadingArgs`, the command line's group of render settings, flattened into
 //! `proxygi render`, `bench` and `accuracy`. Every [`RenderSettings`] field but the display
 //! size and the receiver scale (each command's own choice) is a flag named after the field,
 //! whose default is [`RenderSettings::default`]'s and whose help is the field's doc.
 //!
-//! Each flag takes a comma-separated list: [`ShadingArgs::sweep`] gives every combination
-//! (`accuracy` compares them), [`ShadingArgs::single`] the one setting a frame is rendered
+//! Each flag takes a comma-separated list: `ShadingArgs::sweep` gives every combination
+//! (`accuracy` compares them), `ShadingArgs::single` the one setting a frame is rendered
 //! with, refusing lists.
 
+use proxygi_core::Choice;
+#[cfg(feature = "clap")]
 use thiserror::Error;
 
 use crate::settings::{
@@ -19,6 +23,7 @@ use proxygi_core::sun::SunModel;
 use proxygi_core::{IndirectOperator, RuleSet};
 
 /// A flag given several values where one setting is rendered.
+#[cfg(feature = "clap")]
 #[derive(Clone, Debug, Error, PartialEq, Eq)]
 #[error("--{flag} takes one value here (got {count}); lists of values are for `proxygi accuracy`")]
 pub struct ListNotAllowed {
@@ -28,100 +33,134 @@ pub struct ListNotAllowed {
     pub count: usize,
 }
 
+/// Sets a field of the settings to a flag's `i`th value.
+#[cfg(feature = "clap")]
+type SetValue<'a> = Box<dyn Fn(&mut RenderSettings, usize) + 'a>;
+
 /// One flag's values, as edits of a [`RenderSettings`].
+#[cfg(feature = "clap")]
 struct Axis<'a> {
     field: &'static str,
     count: usize,
-    apply: Box<dyn Fn(&mut RenderSettings, usize) + 'a>,
+    apply: SetValue<'a>,
 }
 
+#[cfg(feature = "clap")]
 impl<'a> Axis<'a> {
     fn new<T: Copy + 'a>(field: &'static str, values: &'a [T], set: fn(&mut RenderSettings, T)) -> Self {
         Self { field, count: values.len(), apply: Box::new(move |s, i| set(s, values[i])) }
     }
 }
 
-/// Declares [`ShadingArgs`] and its mapping to [`RenderSettings`] from one list of
-/// `field: type => path in RenderSettings`, with the field's doc as the flag's help. Sweeps
-/// vary the first field slowest.
-macro_rules! shading_args {
-    ($($(#[doc = $doc:literal])* $field:ident: $ty:ty => $($path:ident).+;)+) => {
+/// What draws one widget per choice field of the settings (the inspector's panel).
+pub trait ChoiceVisitor {
+    /// `value` is the field `field` (serde's name), shown as `name`.
+    fn choice<T: Choice>(&mut self, field: &'static str, name: &'static str, value: &mut T);
+}
+
+/// Declares, from one list of the settings' fields (`field: type => path in
+/// RenderSettings`, the doc as the flag's help), [`RenderSettings::visit_choices`] over the
+/// `choices` (each with its inspector name) and, with the `clap` feature, `ShadingArgs`
+/// with one flag per field. Sweeps vary the first field slowest.
+macro_rules! settings_fields {
+    (
+        choices { $($(#[doc = $cdoc:literal])* $cfield:ident: $cty:ty => $($cpath:ident).+, $name:literal;)+ }
+        values { $($(#[doc = $vdoc:literal])* $vfield:ident: $vty:ty => $($vpath:ident).+;)+ }
+    ) => {
+        impl RenderSettings {
+            /// Visits every choice field, in the command line's order.
+            pub fn visit_choices(&mut self, visitor: &mut impl ChoiceVisitor) {
+                $(visitor.choice(stringify!($cfield), $name, &mut self.$($cpath).+);)+
+            }
+        }
+
         /// The render settings on the command line (module doc).
+        #[cfg(feature = "clap")]
         #[derive(Clone, Debug, PartialEq, clap::Args)]
         pub struct ShadingArgs {
             $(
-                $(#[doc = $doc])*
-                #[arg(
-                    long,
-                    value_delimiter = ',',
-                    num_args = 1..,
-                    allow_negative_numbers = true,
-                    default_values_t = [RenderSettings::default().$($path).+],
-                    help_heading = "Render settings",
-                )]
-                pub $field: Vec<$ty>,
+                $(#[doc = $cdoc])*
+                #[arg(long, value_delimiter = ',', num_args = 1..,
+                      default_values_t = [RenderSettings::default().$($cpath).+], help_heading = "Render settings")]
+                pub $cfield: Vec<$cty>,
+            )+
+            $(
+                $(#[doc = $vdoc])*
+                #[arg(long, value_delimiter = ',', num_args = 1.., allow_negative_numbers = true,
+                      default_values_t = [RenderSettings::default().$($vpath).+], help_heading = "Render settings")]
+                pub $vfield: Vec<$vty>,
             )+
         }
 
+        #[cfg(feature = "clap")]
         impl ShadingArgs {
             /// Every flag, in declaration order, as edits of a setting.
             fn axes(&self) -> Vec<Axis<'_>> {
-                vec![$(Axis::new(stringify!($field), &self.$field, |s, v| s.$($path).+ = v)),+]
+                vec![
+                    $(Axis::new(stringify!($cfield), &self.$cfield, |s, v| s.$($cpath).+ = v),)+
+                    $(Axis::new(stringify!($vfield), &self.$vfield, |s, v| s.$($vpath).+ = v),)+
+                ]
             }
         }
     };
 }
 
-shading_args! {
-    /// How the direct term's lighting transfer is made: PG07 eq. 10's product or the exact
-    /// projection of the lit cosine (docs/method.md 5.2).
-    transfer: TransferModel => params.transfer;
-    /// How the direct term lights with the environment's sun (docs/method.md 5.1).
-    sun: SunModel => params.sun;
-    /// The self-shadowing replacement rules (docs/method.md 4).
-    rules: RuleSet => params.rules;
-    /// The indirect operator (PG07 section 5).
-    indirect: IndirectOperator => params.indirect;
-    /// The overlap normalization of the indirect light (PG07 eq. 12, docs/method.md 6.5).
-    normalization: Normalization => params.normalization;
-    /// What the proxies re-radiate (docs/method.md 6.6).
-    bounce: Bounce => params.bounce;
-    /// Expansion factor of the shadow spheres of influence (>= 1, PG07 section 4.1).
-    eta_shadow: f32 => params.eta_shadow;
-    /// Expansion factor of the indirect spheres of influence (>= 1).
-    eta_indirect: f32 => params.eta_indirect;
-    /// Re-weight the tables smoothly to zero at sin(theta) = 1/eta (PG07 section 4.1).
-    smooth_clamp: bool => params.smooth_clamp;
-    /// Accumulate and apply the proxies' shadows.
-    shadows: bool => params.shadows;
-    /// Squarings of the HYB exponential (see `proxygi sh-report`).
-    exp_squarings: u32 => params.exp_squarings;
-    /// How proxies are accumulated into the receiver buffer.
-    accumulation: Accumulation => accumulation;
-    /// Where the receiver buffer's receivers come from: reduced from the display G-buffer or
-    /// rasterized a second time (PG07).
-    coarse_receivers: CoarseReceivers => coarse_receivers;
-    /// How the receiver buffer reaches display resolution.
-    upsample: Upsample => upsample;
-    /// What display pixels without a matching receiver sample get.
-    fallback: Fallback => fallback;
-    /// Exposure in stops.
-    exposure: f32 => exposure;
-    /// Multiplier of the environment's radiance (lighting and background).
-    env_intensity: f32 => env_intensity;
-    /// Extra rotation of the environment about +Y, degrees.
-    env_rotation_deg: f32 => env_rotation_deg;
-    /// Draw the environment behind the scene (else black).
-    show_background: bool => show_background;
+settings_fields! {
+    choices {
+        /// How the direct term's lighting transfer is made: PG07 eq. 10's product or the exact
+        /// projection of the lit cosine (docs/method.md 5.2).
+        transfer: TransferModel => params.transfer, "lighting transfer";
+        /// How the direct term lights with the environment's sun (docs/method.md 5.1).
+        sun: SunModel => params.sun, "sun";
+        /// The self-shadowing replacement rules (docs/method.md 4).
+        rules: RuleSet => params.rules, "replacement rules";
+        /// The indirect operator (PG07 section 5).
+        indirect: IndirectOperator => params.indirect, "indirect operator";
+        /// The overlap normalization of the indirect light (PG07 eq. 12, docs/method.md 6.5).
+        normalization: Normalization => params.normalization, "indirect overlap";
+        /// What the proxies re-radiate (docs/method.md 6.6).
+        bounce: Bounce => params.bounce, "proxy bounce";
+        /// How proxies are accumulated into the receiver buffer.
+        accumulation: Accumulation => accumulation, "accumulation";
+        /// Where the receiver buffer's receivers come from: reduced from the display G-buffer
+        /// or rasterized a second time (PG07).
+        coarse_receivers: CoarseReceivers => coarse_receivers, "coarse receivers";
+        /// How the receiver buffer reaches display resolution.
+        upsample: Upsample => upsample, "upsampling";
+        /// What display pixels without a matching receiver sample get.
+        fallback: Fallback => fallback, "fallback";
+    }
+    values {
+        /// Expansion factor of the shadow spheres of influence (>= 1, PG07 section 4.1).
+        eta_shadow: f32 => params.eta_shadow;
+        /// Expansion factor of the indirect spheres of influence (>= 1).
+        eta_indirect: f32 => params.eta_indirect;
+        /// Re-weight the tables smoothly to zero at sin(theta) = 1/eta (PG07 section 4.1).
+        smooth_clamp: bool => params.smooth_clamp;
+        /// Accumulate and apply the proxies' shadows.
+        shadows: bool => params.shadows;
+        /// Squarings of the HYB exponential (see `proxygi sh-report`).
+        exp_squarings: u32 => params.exp_squarings;
+        /// Exposure in stops.
+        exposure: f32 => exposure;
+        /// Multiplier of the environment's radiance (lighting and background).
+        env_intensity: f32 => env_intensity;
+        /// Extra rotation of the environment about +Y, degrees.
+        env_rotation_deg: f32 => env_rotation_deg;
+        /// Draw the environment behind the scene (else black).
+        show_background: bool => show_background;
+    }
 }
 
 /// The parser of a command's `--receiver-scale`: the validator's lower bound
 /// ([`MIN_RECEIVER_SCALE`]), checked while parsing so the error names the flag.
+#[cfg(feature = "clap")]
 #[must_use]
 pub fn receiver_scale_parser() -> clap::builder::RangedI64ValueParser<u32> {
     clap::value_parser!(u32).range(i64::from(MIN_RECEIVER_SCALE)..)
 }
 
+#[cfg(feature = "clap")]
 impl ShadingArgs {
     /// `base` with every combination of the values given, the first flag varying slowest.
     #[must_use]
@@ -158,7 +197,7 @@ impl ShadingArgs {
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "clap"))]
 mod tests {
     use clap::{CommandFactory, Parser};
     use proxygi_core::ShadeParams;

@@ -1,4 +1,4 @@
-//! Random test scenes for `proxygi accuracy` (issue 11): spheres resting on, sunk into,
+//! Random test scenes for `proxygi accuracy`: spheres resting on, sunk into,
 //! floating over and overlapping a ground plane, or a group of walking mannequins, under an
 //! equirect sky, generated from a seed.
 //!

@@ -1,4 +1,4 @@
-//! The order-4 ideal of the direct term: what no order-4 method can beat (issue 11).
+//! The order-4 ideal of the direct term: what no order-4 method can beat.
 //!
 //! At a receiver point `p` with normal `N`, PG07 eq. 10 shades `O_p . Ltilde(N)` with an
 //! order-4 visibility vector `O_p` (SHEXP's `exp*` of summed logs, PG07 eq. 4). The ideal

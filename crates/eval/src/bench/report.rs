@@ -173,7 +173,7 @@ pub struct CrowdRun {
     pub tiled_fps: f64,
 }
 
-/// The ratios of issue 10 from this one run, all by wall time. "Speed-up" is the slower
+/// The project's speed ratios from this one run, all by wall time. "Speed-up" is the slower
 /// configuration's time over the faster's (higher is better); `proxies_*_time_ratio` is a
 /// time over a time (lower is better).
 #[derive(Clone, Debug, Serialize)]
@@ -448,7 +448,7 @@ pub fn print_table(report: &BenchReport) {
         (
             "the same on the crowd, tiled".to_owned(),
             q.defaults_over_paper_time_ratio_crowd_tiled,
-            "time ratio, target <= 1.15x (issue 11)",
+            "time ratio, target <= 1.15x",
         ),
     ];
     for (name, value, note) in rows {
