@@ -41,8 +41,7 @@
 //! algorithm on the same tables (sampled with [`Lut::sample_f64`]) in f64; [`shade_point_exact`]
 //! replaces the log/exp with exact per-proxy visibility products and the tables with exact
 //! per-proxy vectors, isolating the SH-truncation error from the exponential's. Steps 1-2's
-//! geometry (oracle, rules, direction, `alpha`) is one definition for all three
-//! (`proxy_view`, `proxy_view_f64`).
+//! geometry is one definition for all three (`proxy_view`, `proxy_view_f64`).
 
 // The loops index several SH vectors and matrices by the same band/coefficient number, as the
 // formulas do; iterator chains would hide that.
@@ -656,14 +655,11 @@ pub fn shade_point_f64(
     log_sum, occlusion, indirect_sum, omega_sum, n, lighting, params }
 }
 
-/// Exact-visibility reference for error analysis (f64): the same oracle and rules as
-/// [`shade_point_f64`], but `O_p = prod_i (1 - cap_i)` by order-4 SH products of the exact
-/// rotated visibility vectors (no log, no exponential, no tables), `V_i` the exact cap vector,
-/// `omega_i` by eq. 2, and the indirect operators exact per proxy: point sampling as eq. 13,
-/// averaging with the exact `D` ([`crate::indirect::d_exact`], not the fit), the exact `M`
-/// by quadrature. No smooth clamping (the oracle alone truncates; pass large `eta` values to
-/// include every proxy). What remains against ground truth is the order-4/order-3 SH
-/// truncation and the proxy model itself.
+/// Exact-visibility reference (f64): [`shade_point_f64`]'s oracle and rules, but `O_p =
+/// prod_i (1 - cap_i)` by order-4 products of the exact rotated caps (no log, exponential or
+/// tables), `V_i` the exact cap, `omega_i` by eq. 2, and exact operators per proxy (eq. 13;
+/// averaging with [`crate::indirect::d_exact`]; `M` by quadrature). No smooth clamping (pass
+/// large `eta` to include every proxy): what remains is the SH truncation and the proxies.
 #[must_use]
 pub fn shade_point_exact(
     p: DVec3,
