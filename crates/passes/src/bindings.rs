@@ -1,5 +1,8 @@
 //! Bind group layouts and bind groups, one constructor per kind of binding the passes and
 //! the inspector use, so that each layout reads as its list of bindings.
+//!
+//! The passes describe their layouts as data ([`LayoutSpec`]) before creating them, so that a
+//! test (`layout_check`) compares every entry with the WGSL globals of the shaders that bind it.
 
 /// A uniform buffer binding (`var<uniform>`).
 pub const UNIFORM: wgpu::BindingType = wgpu::BindingType::Buffer {
@@ -51,25 +54,37 @@ pub const fn entry(
     wgpu::BindGroupLayoutEntry { binding, visibility, ty, count: None }
 }
 
-/// A bind group layout with `types[i]` at binding `i`, visible to `visibility`.
-#[must_use]
-pub fn layout(
-    device: &wgpu::Device,
-    label: &str,
-    visibility: wgpu::ShaderStages,
-    types: &[wgpu::BindingType],
-) -> wgpu::BindGroupLayout {
-    let entries: Vec<wgpu::BindGroupLayoutEntry> =
-        types.iter().enumerate().map(|(binding, ty)| entry(binding as u32, visibility, *ty)).collect();
-    device
-        .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(label), entries: &entries })
+/// A bind group layout as data: its label and its entries.
+#[derive(Clone, Debug)]
+pub(crate) struct LayoutSpec {
+    pub label: &'static str,
+    pub entries: Vec<wgpu::BindGroupLayoutEntry>,
 }
 
-/// A bind group layout of `count` [`FLOAT_TEXTURE`]s at bindings `0..count`, visible to the
-/// fragment stage.
-#[must_use]
-pub fn textures_layout(device: &wgpu::Device, label: &str, count: usize) -> wgpu::BindGroupLayout {
-    layout(device, label, wgpu::ShaderStages::FRAGMENT, &vec![FLOAT_TEXTURE; count])
+impl LayoutSpec {
+    /// `types[i]` at binding `i`, visible to `visibility`.
+    pub fn sequential(
+        label: &'static str,
+        visibility: wgpu::ShaderStages,
+        types: &[wgpu::BindingType],
+    ) -> Self {
+        let entries =
+            types.iter().enumerate().map(|(binding, ty)| entry(binding as u32, visibility, *ty)).collect();
+        Self { label, entries }
+    }
+
+    /// `count` [`FLOAT_TEXTURE`]s at bindings `0..count`, visible to the fragment stage.
+    pub fn textures(label: &'static str, count: usize) -> Self {
+        Self::sequential(label, wgpu::ShaderStages::FRAGMENT, &vec![FLOAT_TEXTURE; count])
+    }
+
+    /// The layout on `device`.
+    pub fn create(&self, device: &wgpu::Device) -> wgpu::BindGroupLayout {
+        device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some(self.label),
+            entries: &self.entries,
+        })
+    }
 }
 
 /// A bind group with `resources[i]` at binding `i`.
@@ -88,7 +103,7 @@ pub fn bind_group(
     device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some(label), layout, entries: &entries })
 }
 
-/// A bind group of `views` at bindings `0..views.len()` for a [`textures_layout`].
+/// A bind group of `views` at bindings `0..views.len()` for a [`LayoutSpec::textures`].
 #[must_use]
 pub fn textures_bind_group(
     device: &wgpu::Device,

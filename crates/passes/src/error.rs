@@ -1,28 +1,30 @@
-//! The passes' error type.
+//! The passes' error types, one per kind of failure: the settings ([`SettingsError`]), the
+//! scene and its pose ([`SceneError`]), a frame's other inputs ([`FrameError`]), reading and
+//! writing results ([`OutputError`]), and the device's ([`crate::gpu::GpuError`] and
+//! [`RenderError::Device`]). Functions that can fail in several ways return [`RenderError`],
+//! which wraps each.
 
 use std::path::PathBuf;
 
 use thiserror::Error;
 
-/// Errors of the renderer: bad input (scene, pose, settings, output path), device
-/// problems, and failures writing results.
+/// Settings outside the range the passes accept ([`crate::settings`]).
 #[derive(Debug, Error)]
-pub enum RenderError {
-    /// Creating or checking the device failed.
-    #[error(transparent)]
-    Gpu(#[from] crate::gpu::GpuError),
+pub enum SettingsError {
     /// A frame size outside `1..=max` per axis.
     #[error("frame size {width}x{height} is outside 1..={max} per axis")]
     InvalidSize { width: u32, height: u32, max: u32 },
-    /// The camera cannot form a view.
-    #[error("invalid camera: {reason}")]
-    InvalidCamera { reason: &'static str },
     /// A receiver scale of 0.
     #[error("receiver scale {scale} must be at least 1")]
     InvalidReceiverScale { scale: u32 },
-    /// Another setting outside the range the passes accept ([`crate::settings`]).
+    /// Another setting out of range.
     #[error("{name} must be {expected} (got {value})")]
     InvalidSetting { name: &'static str, value: String, expected: String },
+}
+
+/// A scene, or a pose of it, that cannot be uploaded.
+#[derive(Debug, Error)]
+pub enum SceneError {
     /// A mesh index refers past the mesh's vertices.
     #[error("mesh `{mesh}`: index {index} refers past its {vertex_count} vertices")]
     IndexOutOfRange { mesh: String, index: u32, vertex_count: usize },
@@ -41,6 +43,14 @@ pub enum RenderError {
     /// The scene is larger than one buffer may be on this device.
     #[error("{what} needs {bytes} bytes, more than this device's {max}-byte buffers")]
     TooLarge { what: &'static str, bytes: u64, max: u64 },
+}
+
+/// A frame's other inputs (camera, proxies, receiver buffer) that the passes cannot take.
+#[derive(Debug, Error)]
+pub enum FrameError {
+    /// The camera cannot form a view.
+    #[error("invalid camera: {reason}")]
+    InvalidCamera { reason: &'static str },
     /// The proxy list does not fit one storage-buffer binding of the device.
     #[error("{count} proxies exceed the device's limit of {max} per frame")]
     TooManyProxies {
@@ -60,9 +70,11 @@ pub enum RenderError {
         /// Samples that fit.
         max: u64,
     },
-    /// wgpu reported a validation or out-of-memory error inside an error scope.
-    #[error("GPU error while {during}: {message}")]
-    Device { during: &'static str, message: String },
+}
+
+/// Reading a frame back or writing it out failed.
+#[derive(Debug, Error)]
+pub enum OutputError {
     /// The layers of a frame rendered without capture were asked for.
     #[error("the latest frame was rendered without its layers: call `Renderer::set_capture(true)` before rendering it")]
     NotCaptured,
@@ -78,6 +90,29 @@ pub enum RenderError {
     /// The EXR layers could not be written.
     #[error(transparent)]
     Layers(#[from] proxygi_scene::layers::LayersError),
+}
+
+/// Errors of the renderer: any of the kinds above, or the device's.
+#[derive(Debug, Error)]
+pub enum RenderError {
+    /// Creating or checking the device failed.
+    #[error(transparent)]
+    Gpu(#[from] crate::gpu::GpuError),
+    /// wgpu reported a validation or out-of-memory error inside an error scope.
+    #[error("GPU error while {during}: {message}")]
+    Device { during: &'static str, message: String },
+    /// Settings out of range.
+    #[error(transparent)]
+    Settings(#[from] SettingsError),
+    /// A scene or pose that cannot be uploaded.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    /// A frame's camera, proxies or receiver buffer.
+    #[error(transparent)]
+    Frame(#[from] FrameError),
+    /// Reading back or writing out.
+    #[error(transparent)]
+    Output(#[from] OutputError),
 }
 
 /// Runs `work` inside validation and out-of-memory error scopes; an error becomes

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use proxygi_scene::Scene;
 
-use crate::error::RenderError;
+use crate::error::{OutputError, RenderError};
 use crate::gpu::{self, Gpu};
 use crate::renderer::{RenderSettings, Renderer};
 
@@ -24,13 +24,13 @@ impl OutputFormat {
     /// The format named by `path`'s extension (case-insensitive).
     ///
     /// # Errors
-    /// [`RenderError::UnknownOutputFormat`] for any other extension.
-    pub fn from_path(path: &Path) -> Result<Self, RenderError> {
+    /// [`OutputError::UnknownOutputFormat`] for any other extension.
+    pub fn from_path(path: &Path) -> Result<Self, OutputError> {
         let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
         match ext.as_deref() {
             Some("exr") => Ok(Self::Exr),
             Some("png") => Ok(Self::Png),
-            _ => Err(RenderError::UnknownOutputFormat { path: path.to_path_buf() }),
+            _ => Err(OutputError::UnknownOutputFormat { path: path.to_path_buf() }),
         }
     }
 }
@@ -57,7 +57,7 @@ pub struct RenderSummary {
 /// The extension is checked before any GPU work.
 ///
 /// # Errors
-/// [`RenderError::UnknownOutputFormat`], device creation errors ([`RenderError::Gpu`]
+/// [`OutputError::UnknownOutputFormat`], device creation errors ([`RenderError::Gpu`]
 /// naming the `mesa-vulkan-drivers` package when no adapter exists), the renderer's
 /// errors, and write errors.
 pub fn render_to_file(
@@ -93,7 +93,7 @@ pub fn render_to_file_with(
     let non_finite = match format {
         OutputFormat::Exr => {
             let layers = renderer.read_layers(device, queue)?;
-            layers.write_exr(out)?;
+            layers.write_exr(out).map_err(OutputError::from)?;
             layers.non_finite_count()
         }
         OutputFormat::Png => {
@@ -117,9 +117,9 @@ pub fn render_to_file_with(
 /// Writes an RGBA8 image (row 0 at the top) as PNG, atomically.
 ///
 /// # Errors
-/// [`RenderError::Write`] when encoding, writing or renaming fails.
-pub fn write_png(path: &Path, width: u32, height: u32, rgba: Vec<u8>) -> Result<(), RenderError> {
-    let fail = |message: String| RenderError::Write { path: path.to_path_buf(), message };
+/// [`OutputError::Write`] when encoding, writing or renaming fails.
+pub fn write_png(path: &Path, width: u32, height: u32, rgba: Vec<u8>) -> Result<(), OutputError> {
+    let fail = |message: String| OutputError::Write { path: path.to_path_buf(), message };
     let image = image::RgbaImage::from_raw(width, height, rgba)
         .ok_or_else(|| fail(format!("{width}x{height} RGBA needs {} bytes", 4 * width * height)))?;
     let temp = temporary_path(path);
@@ -151,7 +151,7 @@ mod tests {
         for bad in ["b.jpg", "b", "b.exr.txt"] {
             assert!(matches!(
                 OutputFormat::from_path(Path::new(bad)),
-                Err(RenderError::UnknownOutputFormat { .. })
+                Err(OutputError::UnknownOutputFormat { .. })
             ));
         }
     }

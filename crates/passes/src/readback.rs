@@ -3,7 +3,7 @@
 
 use glam::{Vec3, Vec4};
 
-use crate::error::RenderError;
+use crate::error::OutputError;
 
 /// Row pitch of texture-to-buffer copies.
 const ROW_ALIGN: u32 = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
@@ -15,7 +15,7 @@ fn finish_and_map(
     encoder: wgpu::CommandEncoder,
     buffer: &wgpu::Buffer,
     what: &'static str,
-) -> Result<Vec<u8>, RenderError> {
+) -> Result<Vec<u8>, OutputError> {
     queue.submit([encoder.finish()]);
     let (sender, receiver) = std::sync::mpsc::channel();
     buffer.slice(..).map_async(wgpu::MapMode::Read, move |result| {
@@ -24,15 +24,15 @@ fn finish_and_map(
     });
     device
         .poll(wgpu::PollType::wait_indefinitely())
-        .map_err(|err| RenderError::Readback { what, message: err.to_string() })?;
+        .map_err(|err| OutputError::Readback { what, message: err.to_string() })?;
     receiver
         .recv()
-        .map_err(|err| RenderError::Readback { what, message: err.to_string() })?
-        .map_err(|err| RenderError::Readback { what, message: err.to_string() })?;
+        .map_err(|err| OutputError::Readback { what, message: err.to_string() })?
+        .map_err(|err| OutputError::Readback { what, message: err.to_string() })?;
     let bytes = buffer
         .slice(..)
         .get_mapped_range()
-        .map_err(|err| RenderError::Readback { what, message: err.to_string() })?
+        .map_err(|err| OutputError::Readback { what, message: err.to_string() })?
         .to_vec();
     buffer.unmap();
     Ok(bytes)
@@ -54,14 +54,14 @@ impl TextureCopy {
     /// Encodes the copy of `texture` into `encoder`.
     ///
     /// # Errors
-    /// [`RenderError::Readback`] when the format has no plain texel size.
+    /// [`OutputError::Readback`] when the format has no plain texel size.
     pub fn encode(
         device: &wgpu::Device,
         encoder: &mut wgpu::CommandEncoder,
         texture: &wgpu::Texture,
         what: &'static str,
-    ) -> Result<Self, RenderError> {
-        let texel = texture.format().block_copy_size(None).ok_or(RenderError::Readback {
+    ) -> Result<Self, OutputError> {
+        let texel = texture.format().block_copy_size(None).ok_or(OutputError::Readback {
             what,
             message: format!("format {:?} cannot be copied as a whole", texture.format()),
         })?;
@@ -110,13 +110,13 @@ impl TextureCopy {
 /// The texels of mip 0 of a 2D `texture`, tightly packed row-major (row 0 at the top).
 ///
 /// # Errors
-/// [`RenderError::Readback`] when mapping fails or the format has no plain texel size.
+/// [`OutputError::Readback`] when mapping fails or the format has no plain texel size.
 pub fn read_texture_bytes(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     texture: &wgpu::Texture,
     what: &'static str,
-) -> Result<Vec<u8>, RenderError> {
+) -> Result<Vec<u8>, OutputError> {
     let mut encoder =
         device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback::encoder") });
     let copy = TextureCopy::encode(device, &mut encoder, texture, what)?;
@@ -133,9 +133,9 @@ pub fn read_rgba32f(
     queue: &wgpu::Queue,
     texture: &wgpu::Texture,
     what: &'static str,
-) -> Result<Vec<Vec4>, RenderError> {
+) -> Result<Vec<Vec4>, OutputError> {
     if texture.format() != wgpu::TextureFormat::Rgba32Float {
-        return Err(RenderError::Readback {
+        return Err(OutputError::Readback {
             what,
             message: format!("expected Rgba32Float, the texture is {:?}", texture.format()),
         });
@@ -153,20 +153,20 @@ pub fn read_rgb32f(
     queue: &wgpu::Queue,
     texture: &wgpu::Texture,
     what: &'static str,
-) -> Result<Vec<Vec3>, RenderError> {
+) -> Result<Vec<Vec3>, OutputError> {
     Ok(read_rgba32f(device, queue, texture, what)?.into_iter().map(Vec4::truncate).collect())
 }
 
 /// A buffer's whole contents (the buffer needs `COPY_SRC`).
 ///
 /// # Errors
-/// [`RenderError::Readback`] when mapping fails.
+/// [`OutputError::Readback`] when mapping fails.
 pub fn read_buffer(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     source: &wgpu::Buffer,
     what: &'static str,
-) -> Result<Vec<u8>, RenderError> {
+) -> Result<Vec<u8>, OutputError> {
     let buffer = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("readback::staging"),
         size: source.size(),

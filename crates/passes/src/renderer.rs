@@ -15,11 +15,14 @@
 //!                  direct/indirect layers on captured frames ([`Renderer::set_capture`])
 //! ```
 //!
+//! The passes run in the order [`crate::frame::encode_frame`] lists them.
+//!
 //! Settings changes rebuild only what they must: a new display size reallocates the
 //! display-resolution targets (and the receiver buffer, whose size follows it), a new
 //! receiver scale the receiver buffer, new `eta`/clamping re-uploads the tables, and mode
-//! toggles, exposure and environment intensity reallocate nothing. Pipelines are built
-//! once, in [`Renderer::new`].
+//! toggles, exposure and environment intensity reallocate nothing. Shader modules and
+//! layouts are built in [`Renderer::new`]; each pipeline on the first frame that needs its
+//! specialization ([`crate::overrides::Specialization`]), then kept.
 
 use std::sync::{Arc, OnceLock};
 
@@ -35,12 +38,13 @@ use proxygi_scene::{Camera, Scene, ScenePose};
 use web_time::Instant;
 
 use crate::accumulate::{AccumulationFrame, ProxyAccumulation, Upsample};
-use crate::buffers::{BufferKind, NamedBuffer};
+use crate::buffers::NamedBuffer;
 use crate::composite::{CompositeFrame, CompositeTargets, EnvironmentTexture};
-use crate::error::{scoped, RenderError};
+use crate::error::{scoped, OutputError, RenderError};
+use crate::frame::{encode_frame, Recorder, ScenePasses, Through};
 use crate::gpu;
 use crate::readback;
-use crate::receivers::{ReceiverPass, ReceiverTargets, SceneMaterials};
+use crate::receivers::{ReceiverPass, ReceiverSet, ReceiverTargets, SceneMaterials};
 use crate::skinning::{SceneGeometry, SkinningPass};
 use crate::timing::PassTimer;
 use crate::view::FrameView;
@@ -106,7 +110,8 @@ fn shading_tables() -> &'static ShadingTables {
 }
 
 impl Renderer {
-    /// Builds every pipeline and uploads `scene` for frames of `settings`.
+    /// Builds the passes (their pipelines on first use) and uploads `scene` for frames of
+    /// `settings`.
     ///
     /// `device` must have been created with [`gpu::required_features`] and
     /// [`gpu::required_limits`] (as [`gpu::Gpu::new_headless`] and
@@ -136,8 +141,8 @@ impl Renderer {
             accumulation.set_params(device, queue, &settings.params, &lighting, &settings.mode());
             Ok(Self {
                 timer: PassTimer::new(device, queue),
-                display: ReceiverTargets::new(device, "receivers.display", size, 1, true),
-                coarse: ReceiverTargets::new(device, "receivers.coarse", coarse_size, scale, false),
+                display: ReceiverTargets::new(device, ReceiverSet::DISPLAY, size, 1),
+                coarse: ReceiverTargets::new(device, ReceiverSet::COARSE, coarse_size, scale),
                 output: CompositeTargets::new(device, size),
                 settings: *settings,
                 skinning,
@@ -155,7 +160,7 @@ impl Renderer {
     /// Replaces the scene (geometry, materials, environment).
     ///
     /// # Errors
-    /// Invalid meshes ([`RenderError::IndexOutOfRange`] and the like), scenes too large
+    /// Invalid meshes ([`crate::error::SceneError::IndexOutOfRange`] and the like), scenes too large
     /// for the device, and GPU errors while uploading ([`RenderError::Device`]). On error
     /// the previous scene stays.
     pub fn set_scene(
@@ -197,7 +202,7 @@ impl Renderer {
     /// Applies new settings, rebuilding only what they change (see the module docs).
     ///
     /// # Errors
-    /// [`RenderError::InvalidSize`] and [`RenderError::InvalidReceiverScale`] (the previous
+    /// [`crate::error::SettingsError`] (the previous
     /// settings stay), and [`RenderError::Device`] when the device cannot allocate the new
     /// targets (the new sizes are kept, the other settings are not applied).
     pub fn set_settings(
@@ -216,16 +221,11 @@ impl Renderer {
             let resize_display = size != old.size();
             let allocated = scoped(device, "allocating the frame's targets", || {
                 if resize_display {
-                    self.display = ReceiverTargets::new(device, "receivers.display", size, 1, true);
+                    self.display = ReceiverTargets::new(device, ReceiverSet::DISPLAY, size, 1);
                     self.output = CompositeTargets::new(device, size);
                 }
-                self.coarse = ReceiverTargets::new(
-                    device,
-                    "receivers.coarse",
-                    coarse_size,
-                    settings.receiver_scale,
-                    false,
-                );
+                self.coarse =
+                    ReceiverTargets::new(device, ReceiverSet::COARSE, coarse_size, settings.receiver_scale);
                 self.accumulation.resize(device, coarse_size, size);
                 Ok(())
             });
@@ -258,8 +258,8 @@ impl Renderer {
     /// without blocking (see [`Self::timings`]).
     ///
     /// # Errors
-    /// A pose that does not fit the scene ([`RenderError::MissingPalette`],
-    /// [`RenderError::JointOutOfRange`]), an invalid camera, too many proxies, or a GPU
+    /// A pose that does not fit the scene ([`crate::error::SceneError::MissingPalette`],
+    /// [`crate::error::SceneError::JointOutOfRange`]), an invalid camera, too many proxies, or a GPU
     /// error during the frame. Nothing is submitted on error.
     pub fn render(
         &mut self,
@@ -271,23 +271,20 @@ impl Renderer {
         let start = Instant::now();
         let view = FrameView::new(camera, self.settings.size())?;
         self.skinning.write_pose(device, queue, &mut self.scene.geometry, pose)?;
+        // Full resolution accumulates into the display receivers.
+        let coarse = (self.settings.upsample != Upsample::Full).then_some(self.settings.coarse_receivers);
+        let placed_coarse = coarse.map(|source| (&mut self.coarse, source));
+        self.receivers.place(queue, &view, &mut self.display, placed_coarse);
         let command_buffer = scoped(device, "encoding the frame", || {
             let mut encoder = device
                 .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("renderer::frame") });
-            self.skinning.encode(&mut encoder, &self.scene.geometry, &mut self.timer);
-            self.receivers.encode(
-                device,
-                queue,
-                &mut encoder,
-                &self.scene.geometry,
-                &self.scene.materials,
-                &view,
-                &mut self.display,
-                // Full resolution accumulates into the display receivers.
-                (self.settings.upsample != Upsample::Full)
-                    .then_some((&mut self.coarse, self.settings.coarse_receivers)),
-                &mut self.timer,
-            );
+            let scene = ScenePasses {
+                skinning: &self.skinning,
+                geometry: &self.scene.geometry,
+                receivers: &self.receivers,
+                materials: &self.scene.materials,
+                coarse,
+            };
             let frame = AccumulationFrame {
                 coarse: &self.coarse,
                 display: &self.display,
@@ -301,7 +298,8 @@ impl Renderer {
                     targets: &self.output,
                 },
             };
-            self.accumulation.encode(device, queue, &mut encoder, &frame, &mut self.timer)?;
+            let mut rec = Recorder { device, queue, encoder: &mut encoder, timer: &mut self.timer };
+            encode_frame(&mut rec, Some(&scene), &mut self.accumulation, &frame, Through::FinalImage)?;
             self.timer.resolve(&mut encoder);
             Ok(encoder.finish())
         })?;
@@ -365,46 +363,13 @@ impl Renderer {
     /// hold the latest captured frame's ([`Self::set_capture`]).
     #[must_use]
     pub fn buffers(&self) -> Vec<NamedBuffer> {
-        let mut out = Vec::new();
-        let mut sets = vec![(&self.display, "display")];
+        let mut out = Vec::from(self.display.named());
         if self.settings.upsample != Upsample::Full {
-            sets.push((&self.coarse, "coarse"));
+            out.extend(self.coarse.named());
         }
-        for (set, name) in sets {
-            out.push(NamedBuffer::new(
-                format!("receivers.{name}.position"),
-                &set.position,
-                BufferKind::Position,
-                "receiver position p (world), w = the surface's object id (> 0) where one is (PG07 sec. 4)",
-            ));
-            out.push(NamedBuffer::new(
-                format!("receivers.{name}.normal_depth"),
-                &set.normal_depth,
-                BufferKind::NormalDepth,
-                "receiver normal N_p (world) and eye-space depth z_p = (p - e) . E (PG07 sec. 4)",
-            ));
-        }
-        if let Some(albedo) = &self.display.albedo {
-            out.push(NamedBuffer::new(
-                "receivers.display.albedo",
-                albedo,
-                BufferKind::Rgb,
-                "linear albedo: base colour factor times texture",
-            ));
-        }
+        out.extend(self.display.named_albedo());
         out.extend(self.accumulation.buffers());
-        out.push(NamedBuffer::new(
-            "composite.beauty",
-            &self.output.beauty,
-            BufferKind::Rgb,
-            "outgoing radiance albedo/pi (direct + indirect), environment behind (linear)",
-        ));
-        out.push(NamedBuffer::new(
-            "composite.final",
-            &self.output.display,
-            BufferKind::Display,
-            "exposed, ACES-fitted tone-mapped, sRGB-encoded final image",
-        ));
+        out.extend(self.output.named());
         out
     }
 
@@ -431,15 +396,15 @@ impl Renderer {
     /// indirect, irradiance, position and normal zero on the background).
     ///
     /// # Errors
-    /// [`RenderError::NotCaptured`] when the latest frame was not captured
-    /// ([`Self::set_capture`]), [`RenderError::Readback`] when mapping fails.
+    /// [`OutputError::NotCaptured`] when the latest frame was not captured
+    /// ([`Self::set_capture`]), [`OutputError::Readback`] when mapping fails.
     pub fn read_layers(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-    ) -> Result<FrameLayers, RenderError> {
+    ) -> Result<FrameLayers, OutputError> {
         if !self.captured {
-            return Err(RenderError::NotCaptured);
+            return Err(OutputError::NotCaptured);
         }
         let outputs = self.accumulation.outputs();
         let beauty = readback::read_rgba32f(device, queue, &self.output.beauty, "the beauty")?;
@@ -468,8 +433,8 @@ impl Renderer {
     /// at the top.
     ///
     /// # Errors
-    /// [`RenderError::Readback`] when mapping fails.
-    pub fn read_rgba8(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Vec<u8>, RenderError> {
+    /// [`OutputError::Readback`] when mapping fails.
+    pub fn read_rgba8(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Vec<u8>, OutputError> {
         readback::read_texture_bytes(device, queue, &self.output.display, "the final image")
     }
 
@@ -477,12 +442,12 @@ impl Renderer {
     /// scene's meshes in order (for tests against the CPU skinning).
     ///
     /// # Errors
-    /// [`RenderError::Readback`] when mapping fails.
+    /// [`OutputError::Readback`] when mapping fails.
     pub fn read_skinned_positions(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-    ) -> Result<Vec<Vec3>, RenderError> {
+    ) -> Result<Vec<Vec3>, OutputError> {
         let bytes =
             readback::read_buffer(device, queue, &self.scene.geometry.positions, "skinned positions")?;
         let all: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes);

@@ -13,7 +13,7 @@ use proxygi_core::ShadeParams;
 use serde::{Deserialize, Serialize};
 
 use crate::composite::CompositeSettings;
-use crate::error::RenderError;
+use crate::error::SettingsError;
 use crate::receivers::receiver_size;
 
 /// Smallest receiver scale: one display pixel per receiver texel.
@@ -189,14 +189,14 @@ impl RenderSettings {
     /// every new setting, front ends before they start work.
     ///
     /// # Errors
-    /// [`RenderError::InvalidSize`], [`RenderError::InvalidReceiverScale`], and
-    /// [`RenderError::InvalidSetting`] naming the first other field out of range.
-    pub fn validate(&self, max_size: u32) -> Result<(), RenderError> {
+    /// [`SettingsError::InvalidSize`], [`SettingsError::InvalidReceiverScale`], and
+    /// [`SettingsError::InvalidSetting`] naming the first other field out of range.
+    pub fn validate(&self, max_size: u32) -> Result<(), SettingsError> {
         if !(1..=max_size).contains(&self.width) || !(1..=max_size).contains(&self.height) {
-            return Err(RenderError::InvalidSize { width: self.width, height: self.height, max: max_size });
+            return Err(SettingsError::InvalidSize { width: self.width, height: self.height, max: max_size });
         }
         if self.receiver_scale < MIN_RECEIVER_SCALE {
-            return Err(RenderError::InvalidReceiverScale { scale: self.receiver_scale });
+            return Err(SettingsError::InvalidReceiverScale { scale: self.receiver_scale });
         }
         let p = &self.params;
         for (name, eta) in [("eta_shadow", p.eta_shadow), ("eta_indirect", p.eta_indirect)] {
@@ -235,8 +235,8 @@ impl RenderSettings {
     }
 }
 
-fn invalid(name: &'static str, value: impl std::fmt::Display, expected: String) -> RenderError {
-    RenderError::InvalidSetting { name, value: value.to_string(), expected }
+fn invalid(name: &'static str, value: impl std::fmt::Display, expected: String) -> SettingsError {
+    SettingsError::InvalidSetting { name, value: value.to_string(), expected }
 }
 
 #[cfg(test)]
@@ -272,11 +272,11 @@ mod tests {
         let ok = RenderSettings::default();
         assert!(matches!(
             RenderSettings { height: 4097, ..ok }.validate(4096),
-            Err(RenderError::InvalidSize { max: 4096, .. })
+            Err(SettingsError::InvalidSize { max: 4096, .. })
         ));
         assert!(matches!(
             RenderSettings { receiver_scale: 0, ..ok }.validate(4096),
-            Err(RenderError::InvalidReceiverScale { scale: 0 })
+            Err(SettingsError::InvalidReceiverScale { scale: 0 })
         ));
         let eta = |eta_shadow| RenderSettings { params: ShadeParams { eta_shadow, ..ok.params }, ..ok };
         assert_eq!(rejected(&eta(0.5)), "eta_shadow must be a finite number >= 1 (got 0.5)");

@@ -11,19 +11,19 @@ use proxygi_core::{Proxy, ShadeParams, ShadingTables};
 
 use crate::accumulate::gpu_data::{GpuLighting, GpuParams, GpuProxy, GpuProxyIrradiance};
 use crate::accumulate::gpu_tables::GpuShadingTables;
-use crate::bindings::{entry, storage_buffer, UNIFORM};
-use crate::error::RenderError;
+use crate::bindings::{entry, storage_buffer, LayoutSpec, UNIFORM};
+use crate::error::FrameError;
 use crate::lit_cosine_table::LitCosineTable;
 
 /// Group 0's layout: `params`, `lighting`, `shading_tables`, `proxies`, `proxy_irradiance`,
 /// `lit_cosine` and its sampler (`common.wgsl`).
-fn layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+pub(crate) fn layout() -> LayoutSpec {
     let storage = storage_buffer(true);
     // Storage buffers stay out of the vertex stage (the splats read proxies as instances).
     let per_pixel = wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE;
-    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("shading_inputs::layout"),
-        entries: &[
+    LayoutSpec {
+        label: "shading_inputs::layout",
+        entries: vec![
             entry(0, wgpu::ShaderStages::VERTEX | per_pixel, UNIFORM),
             entry(1, per_pixel, UNIFORM),
             entry(2, per_pixel, storage),
@@ -40,7 +40,7 @@ fn layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
             ),
             entry(6, per_pixel, wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering)),
         ],
-    })
+    }
 }
 
 /// The proxy list on the GPU (storage buffer and splat instance buffer) and each proxy's
@@ -105,7 +105,7 @@ impl ShadingInputs {
                 mapped_at_creation: false,
             })
         };
-        let layout = layout(device);
+        let layout = layout().create(device);
         let params_buffer = uniform("shading_inputs::params", std::mem::size_of::<GpuParams>() as u64);
         let lighting = uniform("shading_inputs::lighting", std::mem::size_of::<GpuLighting>() as u64);
         let tables = GpuShadingTables::new(device, queue, tables, params);
@@ -187,20 +187,20 @@ impl ShadingInputs {
     /// `planes` ([`proxy_irradiance`] with the clamped tables); returns their count.
     ///
     /// # Errors
-    /// [`RenderError::TooManyProxies`] when they do not fit one storage binding.
+    /// [`FrameError::TooManyProxies`] when they do not fit one storage binding.
     pub fn upload_proxies(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         proxies: &[Proxy],
         planes: &[BlockingPlane],
-    ) -> Result<u32, RenderError> {
+    ) -> Result<u32, FrameError> {
         let stride = std::mem::size_of::<GpuProxyIrradiance>().max(std::mem::size_of::<GpuProxy>()) as u64;
         let limits = device.limits();
         let max = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size) / stride;
         let count = proxies.len() as u64;
         if count > max {
-            return Err(RenderError::TooManyProxies { count: proxies.len(), max });
+            return Err(FrameError::TooManyProxies { count: proxies.len(), max });
         }
         if count > self.proxies.capacity {
             self.proxies = ProxyBuffer::new(device, count.next_power_of_two().min(max));

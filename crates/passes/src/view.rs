@@ -4,7 +4,7 @@
 use glam::{Mat4, UVec2, Vec3};
 use proxygi_scene::Camera;
 
-use crate::error::RenderError;
+use crate::error::FrameError;
 
 /// Camera matrices for a frame of `size` pixels.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -29,17 +29,17 @@ impl FrameView {
     /// contains is clipped away behind the camera's focus.
     ///
     /// # Errors
-    /// [`RenderError::InvalidCamera`] when the eye equals the target, `up` is parallel to
+    /// [`FrameError::InvalidCamera`] when the eye equals the target, `up` is parallel to
     /// the view direction, the field of view is outside (0, 180) degrees, or a value is
     /// not finite.
-    pub fn new(camera: &Camera, size: UVec2) -> Result<Self, RenderError> {
+    pub fn new(camera: &Camera, size: UVec2) -> Result<Self, FrameError> {
         let offset = camera.target - camera.eye;
         let distance = offset.length();
         let finite = camera.eye.is_finite()
             && camera.target.is_finite()
             && camera.up.is_finite()
             && camera.fov_y_deg.is_finite();
-        let invalid = |reason: &'static str| RenderError::InvalidCamera { reason };
+        let invalid = |reason: &'static str| FrameError::InvalidCamera { reason };
         if !finite {
             return Err(invalid("a value is not finite"));
         }

@@ -52,8 +52,11 @@ fn composite(
     renderer.set_capture(true);
     renderer.render(device, queue, &scene.pose_at(scene.time), &scene.camera).expect("frame");
     let layers = renderer.read_layers(device, queue).expect("layers");
-    let beauty =
-        renderer.buffers().into_iter().find(|b| b.name == "composite.beauty").expect("beauty buffer");
+    let beauty = renderer
+        .buffers()
+        .into_iter()
+        .find(|b| b.id == proxygi_passes::buffers::BEAUTY)
+        .expect("beauty buffer");
     Composited {
         beauty: readback::read_rgba32f(device, queue, &beauty.texture, "beauty").unwrap(),
         display: renderer.read_rgba8(device, queue).unwrap(),

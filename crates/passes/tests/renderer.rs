@@ -3,9 +3,10 @@
 
 mod common;
 
+use proxygi_passes::error::{FrameError, OutputError, SceneError, SettingsError};
 use proxygi_passes::headless::{render_to_file_with, OutputFormat};
 use proxygi_passes::renderer::{RenderSettings, Renderer};
-use proxygi_passes::{BufferKind, RenderError};
+use proxygi_passes::{buffers, pass_labels, BufferKind, RenderError};
 use proxygi_scene::layers::FrameLayers;
 use proxygi_scene::Scene;
 
@@ -26,12 +27,17 @@ fn frame_timings_layers_and_input_errors() {
     let _ = device.poll(wgpu::PollType::wait_indefinitely());
     renderer.render(device, queue, &scene.pose_at(1.0), &scene.camera).expect("frame");
     assert!(
-        renderer.timings().iter().any(|(name, _)| name == "accumulate.resolve"),
+        renderer.timings().iter().any(|(name, _)| name == pass_labels::RESOLVE),
         "{:?}",
         renderer.timings()
     );
     let timings = renderer.wait_timings(device);
-    for pass in ["skinning", "receivers.display", "receivers.reduce", "accumulate.resolve"] {
+    for pass in [
+        pass_labels::SKINNING,
+        pass_labels::RECEIVERS_DISPLAY,
+        pass_labels::RECEIVERS_REDUCE,
+        pass_labels::RESOLVE,
+    ] {
         let ms = timings.iter().find(|(name, _)| name == pass).map(|(_, ms)| *ms);
         assert!(ms.is_some_and(|ms| ms >= 0.0 && ms.is_finite()), "{pass}: {timings:?}");
     }
@@ -39,23 +45,23 @@ fn frame_timings_layers_and_input_errors() {
     assert_eq!(renderer.timings(), timings);
 
     let buffers = renderer.buffers();
-    for name in [
-        "receivers.display.position",
-        "receivers.display.normal_depth",
-        "receivers.display.albedo",
-        "receivers.coarse.position",
-        "receivers.coarse.normal_depth",
-        "composite.beauty",
-        "composite.final",
+    for id in [
+        buffers::DISPLAY_POSITION,
+        buffers::DISPLAY_NORMAL_DEPTH,
+        buffers::DISPLAY_ALBEDO,
+        buffers::COARSE_POSITION,
+        buffers::COARSE_NORMAL_DEPTH,
+        buffers::BEAUTY,
+        buffers::FINAL,
     ] {
-        assert!(buffers.iter().any(|b| b.name == name), "{name} missing from the buffers");
+        assert!(buffers.iter().any(|b| b.id == id), "{} missing from the buffers", id.name());
     }
     let sh: Vec<_> = buffers.iter().filter(|b| matches!(b.kind, BufferKind::Sh16 { .. })).collect();
     assert!(sh.len() >= 4, "the 16 log-SH coefficients take four textures");
 
     // A normal frame writes only the final image; a captured one every layer.
     assert!(!renderer.captured());
-    assert!(matches!(renderer.read_layers(device, queue), Err(RenderError::NotCaptured)));
+    assert!(matches!(renderer.read_layers(device, queue), Err(OutputError::NotCaptured)));
     renderer.set_capture(true);
     renderer.render(device, queue, &scene.pose_at(1.0), &scene.camera).expect("captured frame");
     assert!(renderer.captured());
@@ -79,24 +85,27 @@ fn frame_timings_layers_and_input_errors() {
     // Bad inputs are errors that leave the renderer usable (same renderer: pipeline
     // compilation dominates a test's time).
     let zero = RenderSettings { width: 0, ..small() };
-    assert!(matches!(renderer.set_settings(device, queue, &zero), Err(RenderError::InvalidSize { .. })));
+    assert!(matches!(
+        renderer.set_settings(device, queue, &zero),
+        Err(RenderError::Settings(SettingsError::InvalidSize { .. }))
+    ));
     let no_scale = RenderSettings { receiver_scale: 0, ..small() };
     assert!(matches!(
         renderer.set_settings(device, queue, &no_scale),
-        Err(RenderError::InvalidReceiverScale { .. })
+        Err(RenderError::Settings(SettingsError::InvalidReceiverScale { .. }))
     ));
     assert_eq!(*renderer.settings(), small());
     let mut pose = scene.pose_at(0.0);
     pose.palettes.truncate(1);
     assert!(matches!(
         renderer.render(device, queue, &pose, &scene.camera),
-        Err(RenderError::MissingPalette { .. })
+        Err(RenderError::Scene(SceneError::MissingPalette { .. }))
     ));
     let mut camera = scene.camera;
     camera.target = camera.eye;
     assert!(matches!(
         renderer.render(device, queue, &scene.pose_at(0.0), &camera),
-        Err(RenderError::InvalidCamera { .. })
+        Err(RenderError::Frame(FrameError::InvalidCamera { .. }))
     ));
     let stats = renderer
         .render(device, queue, &scene.pose_at(0.0), &scene.camera)
@@ -132,7 +141,7 @@ fn headless_writes_exr_and_png_atomically() {
     let bad = dir.join("spheres.tiff");
     assert!(matches!(
         proxygi_passes::render_to_file(&scene, 0.0, &settings, &bad),
-        Err(RenderError::UnknownOutputFormat { .. })
+        Err(RenderError::Output(OutputError::UnknownOutputFormat { .. }))
     ));
     let leftovers: Vec<_> = std::fs::read_dir(&dir)
         .expect("listing")

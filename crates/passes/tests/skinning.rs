@@ -28,7 +28,9 @@ fn check_scene(gpu: &proxygi_passes::Gpu, scene: &Scene, times: &[f32]) {
         let pose = scene.pose_at(t);
         pass.write_pose(device, queue, &mut geometry, &pose).expect("the pose fits");
         let mut encoder = device.create_command_encoder(&Default::default());
-        pass.encode(&mut encoder, &geometry, &mut timer);
+        let mut rec =
+            proxygi_passes::frame::Recorder { device, queue, encoder: &mut encoder, timer: &mut timer };
+        pass.encode(&mut rec, &geometry);
         queue.submit([encoder.finish()]);
         let gpu_positions: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(
             &readback::read_buffer(device, queue, &geometry.positions, "positions").unwrap(),

@@ -32,8 +32,9 @@ use proxygi_core::{IndirectOperator, Proxy, ShadeParams, ShadingTables};
 use proxygi_passes::accumulate::{
     Accumulation, AccumulationFrame, AccumulationMode, GpuCoarseSample, ProxyAccumulation,
 };
+use proxygi_passes::buffers::{self, BufferFamily, BufferId};
 use proxygi_passes::composite::{CompositeFrame, CompositeSettings, CompositeTargets, EnvironmentTexture};
-use proxygi_passes::{readback, Gpu, PassTimer};
+use proxygi_passes::{pass_labels, readback, BufferKind, Gpu, PassTimer};
 use proxygi_scene::{Environment, Scene};
 
 const SQRT_4PI: f32 = 3.544_907_7;
@@ -45,20 +46,20 @@ const SHADE_TOL: f32 = 1e-3;
 const TILE: usize = 8;
 
 /// The intermediate textures at the accumulation resolution, as `ProxyAccumulation::buffers`
-/// names them.
-const INTERMEDIATES: [&str; 12] = [
-    "accumulate.log_sh.0",
-    "accumulate.log_sh.1",
-    "accumulate.log_sh.2",
-    "accumulate.log_sh.3",
-    "accumulate.occlusion.0",
-    "accumulate.occlusion.1",
-    "accumulate.occlusion.2",
-    "accumulate.occlusion.3",
-    "accumulate.indirect_sum",
-    "accumulate.shade.direct",
-    "accumulate.shade.indirect",
-    "accumulate.xi",
+/// lists them.
+const INTERMEDIATES: [BufferId; 12] = [
+    buffers::LOG_SH.member(0),
+    buffers::LOG_SH.member(1),
+    buffers::LOG_SH.member(2),
+    buffers::LOG_SH.member(3),
+    buffers::OCCLUSION.member(0),
+    buffers::OCCLUSION.member(1),
+    buffers::OCCLUSION.member(2),
+    buffers::OCCLUSION.member(3),
+    buffers::INDIRECT_SUM,
+    buffers::SHADE_DIRECT,
+    buffers::SHADE_INDIRECT,
+    buffers::XI,
 ];
 
 fn gpu() -> &'static Gpu {
@@ -153,19 +154,19 @@ fn receivers(display: UVec2, scale: u32) -> Receivers {
 /// What one frame wrote at the accumulation resolution.
 struct Frame {
     samples: Vec<GpuCoarseSample>,
-    /// The textures read back, by buffer name, 4 floats per texel.
-    textures: HashMap<String, Vec<[f32; 4]>>,
+    /// The textures read back, by buffer, 4 floats per texel.
+    textures: HashMap<BufferId, Vec<[f32; 4]>>,
     tables: ShadingTables,
 }
 
 impl Frame {
-    fn texture(&self, name: &str) -> Option<&[[f32; 4]]> {
-        self.textures.get(name).map(Vec::as_slice)
+    fn texture(&self, id: BufferId) -> Option<&[[f32; 4]]> {
+        self.textures.get(&id).map(Vec::as_slice)
     }
 
-    /// The 16 coefficients of `prefix.0..3` at texel `t`, if those textures were read.
-    fn sh16(&self, prefix: &str, t: usize) -> Option<[f32; 16]> {
-        let parts: Vec<_> = (0..4).map(|i| self.texture(&format!("{prefix}.{i}"))).collect::<Option<_>>()?;
+    /// The 16 coefficients of `family` at texel `t`, if those textures were read.
+    fn sh16(&self, family: BufferFamily, t: usize) -> Option<[f32; 16]> {
+        let parts: Vec<_> = family.members().iter().map(|&id| self.texture(id)).collect::<Option<_>>()?;
         Some(std::array::from_fn(|k| parts[k / 4][t][k % 4]))
     }
 }
@@ -230,15 +231,15 @@ fn run_lit(
         gpu.queue.submit([encoder.finish()]);
         let names: Vec<String> = timer.read_ms(&gpu.device).into_iter().map(|(name, _)| name).collect();
         if accumulation == Accumulation::Tiled {
-            assert!(names.iter().any(|n| n == "accumulate.tiled"), "{names:?}");
+            assert!(names.iter().any(|n| n == pass_labels::TILED), "{names:?}");
             assert!(!names.iter().any(|n| n.contains("splat")), "the tiled frame splatted: {names:?}");
         }
     }
     let textures = acc
         .buffers()
         .into_iter()
-        .filter(|b| capture && INTERMEDIATES.contains(&b.name.as_str()))
-        .map(|b| (b.name.clone(), common::read_float_texture(gpu, &b.texture)))
+        .filter(|b| capture && INTERMEDIATES.contains(&b.id))
+        .map(|b| (b.id, common::read_float_texture(gpu, &b.texture)))
         .collect();
     let samples = acc.read_coarse_samples(&gpu.device, &gpu.queue).expect("coarse samples");
     if let Some(error) = pollster::block_on(scope.pop()) {
@@ -347,29 +348,29 @@ fn compare_lit(
         };
         let cpu =
             shade_point_lit(receiver.p, receiver.n, receiver.object, lit, lighting, params, &frame.tables);
-        if let Some(log) = frame.sh16("accumulate.log_sh", t) {
+        if let Some(log) = frame.sh16(buffers::LOG_SH, t) {
             let scale = cpu.log_sum.iter().map(|v| v.abs()).fold(SQRT_4PI, f32::max);
             for (gpu, cpu) in log.iter().zip(&cpu.log_sum) {
                 worse(&mut e.log_sum, (gpu - cpu).abs() / scale);
             }
         }
-        if let Some(occlusion) = frame.sh16("accumulate.occlusion", t) {
+        if let Some(occlusion) = frame.sh16(buffers::OCCLUSION, t) {
             for (gpu, cpu) in occlusion.iter().zip(&cpu.occlusion) {
                 worse(&mut e.occlusion, (gpu - cpu).abs() / SQRT_4PI);
             }
         }
-        if let Some(direct) = frame.texture("accumulate.shade.direct") {
+        if let Some(direct) = frame.texture(buffers::SHADE_DIRECT) {
             worse(&mut e.direct, max_rel3(rgb(direct[t]), cpu.direct, cpu.unshadowed));
             assert_eq!(direct[t][3], 1.0);
         }
-        if let Some(sum) = frame.texture("accumulate.indirect_sum") {
+        if let Some(sum) = frame.texture(buffers::INDIRECT_SUM) {
             worse(&mut e.indirect_sum, max_rel3(rgb(sum[t]), cpu.indirect_sum, cpu.unshadowed));
             worse(&mut e.omega, (sum[t][3] - cpu.omega_sum).abs() / (4.0 * std::f32::consts::PI));
         }
-        if let Some(xi) = frame.texture("accumulate.xi") {
+        if let Some(xi) = frame.texture(buffers::XI) {
             worse(&mut e.xi, xi_error(xi[t][0], &cpu, params));
         }
-        if let Some(indirect) = frame.texture("accumulate.shade.indirect") {
+        if let Some(indirect) = frame.texture(buffers::SHADE_INDIRECT) {
             worse(&mut e.indirect, max_rel3(rgb(indirect[t]), cpu.indirect, cpu.unshadowed));
         }
         e.sample_direct = e.sample_direct.max(max_rel3(
@@ -562,26 +563,27 @@ fn tiled_and_raster_agree(params: &ShadeParams) {
     let params = *params;
     let tiled = run_tiled_all(r, &r.proxies, &params);
     let raster = run(r, &r.proxies, &params, Accumulation::Raster, true);
-    let mut worst: HashMap<&str, f32> = HashMap::new();
+    let mut worst: HashMap<String, f32> = HashMap::new();
     for (t, receiver) in r.texels.iter().enumerate() {
         let Some(receiver) = receiver else { continue };
         // Scales: SH coefficients against sqrt(4 pi) (or the log's own size), shaded
         // quantities against the unshadowed shade, omega against 4 pi.
         let unshadowed =
             shade_point(receiver.p, receiver.n, NO_OBJECT, &[], &lighting(), &params, &tiled.tables).direct;
-        for name in INTERMEDIATES {
-            let (a, b) = (tiled.texture(name).unwrap()[t], raster.texture(name).unwrap()[t]);
-            let err = if name.contains("log_sh") || name.contains("occlusion") {
+        for id in INTERMEDIATES {
+            let name = id.name();
+            let (a, b) = (tiled.texture(id).unwrap()[t], raster.texture(id).unwrap()[t]);
+            let err = if matches!(id.kind, BufferKind::Sh16 { .. }) {
                 let scale = a.iter().map(|v| v.abs()).fold(SQRT_4PI, f32::max);
                 (0..4).map(|c| (a[c] - b[c]).abs() / scale).fold(0.0, f32::max)
-            } else if name == "accumulate.xi" {
-                let omega = tiled.texture("accumulate.indirect_sum").unwrap()[t][3];
+            } else if id == buffers::XI {
+                let omega = tiled.texture(buffers::INDIRECT_SUM).unwrap()[t][3];
                 match params.normalization {
                     Normalization::SolidAngle => (a[0] - b[0]).abs(),
                     Normalization::Projected => (a[0] - b[0]).abs() * omega / std::f32::consts::PI,
                 }
             } else {
-                let omega = if name == "accumulate.indirect_sum" {
+                let omega = if id == buffers::INDIRECT_SUM {
                     (a[3] - b[3]).abs() / (4.0 * std::f32::consts::PI)
                 } else {
                     assert_eq!(a[3], b[3], "{name} alpha at texel {t}");

@@ -40,7 +40,7 @@ fn bilateral_at_scale_one_equals_full_resolution() {
     // Identical arithmetic on identical inputs; 1e-5 allows for different instruction
     // selection (fused multiply-adds) in the two pipelines.
     assert!(worst < 1e-5, "bilateral at scale 1 differs from full by {worst}");
-    let mask = bilateral.buffer("accumulate.upsample.fallback");
+    let mask = bilateral.buffer(buffers::UPSAMPLE_FALLBACK);
     assert!(mask.iter().all(|m| m[0] == 0.0), "no fallback at scale 1");
 }
 
@@ -57,7 +57,7 @@ fn fallback_only_at_silhouettes_and_reshade_matches_cpu() {
             scale: 4,
             ..default_run(&scene, params)
         });
-        let mask = r.buffer("accumulate.upsample.fallback");
+        let mask = r.buffer(buffers::UPSAMPLE_FALLBACK);
         let w = display.x as usize;
         let surface = |i: i64, j: i64| -> Option<usize> {
             (i >= 0 && j >= 0 && i < w as i64 && j < w as i64)
@@ -141,7 +141,7 @@ fn reshade_culling_keeps_every_proxy_that_reaches() {
         scale: 4,
         ..default_run(&scene, params)
     });
-    let mask = r.buffer("accumulate.upsample.fallback");
+    let mask = r.buffer(buffers::UPSAMPLE_FALLBACK);
     let mut points = Vec::new();
     for (t, m) in mask.iter().enumerate() {
         if m[0] != 1.0 {
@@ -186,9 +186,9 @@ fn upsampling_matches_eq_11_evaluated_on_the_cpu() {
     for upsample in [Upsample::Bilateral, Upsample::Bilinear] {
         let mode = AccumulationMode::new(upsample, Fallback::Reshade);
         let r = run(&Run { mode, display, scale, ..default_run(&scene, params) });
-        let weights = r.buffer("accumulate.upsample.weights");
-        let mask = r.buffer("accumulate.upsample.fallback");
-        let indirect = r.buffer("accumulate.shade.indirect");
+        let weights = r.buffer(buffers::UPSAMPLE_WEIGHTS);
+        let mask = r.buffer(buffers::UPSAMPLE_FALLBACK);
+        let indirect = r.buffer(buffers::SHADE_INDIRECT);
         let (mut worst_weight, mut worst_shade, mut interpolated) = (0.0f32, 0.0f32, 0);
         for j in 0..display.y as usize {
             for i in 0..display.x as usize {
@@ -232,7 +232,7 @@ fn upsampling_matches_eq_11_evaluated_on_the_cpu() {
                 let mut occlusion = [0.0f32; 16];
                 let mut ind = Vec3::ZERO;
                 for k in 0..4 {
-                    let o = r.sh16("accumulate.occlusion", texels[k]);
+                    let o = r.sh16(buffers::OCCLUSION, texels[k]);
                     for (acc, v) in occlusion.iter_mut().zip(o) {
                         *acc += w[k] / total * v;
                     }

@@ -55,7 +55,7 @@ fn vertex_shades_match_the_cpu_shader() {
         baseline.set_params(device, queue, &params, &lighting);
         baseline.render(device, queue, &pose.proxies, &view).expect("a frame renders");
         let times = baseline.wait_timings(device);
-        assert!(times.iter().any(|(name, _)| name == "vertex.shade"), "{times:?}");
+        assert!(times.iter().any(|(name, _)| name == proxygi_passes::pass_labels::VERTEX_SHADE), "{times:?}");
         let shades = baseline.read_vertex_shades(device, queue).expect("the shades read back");
         assert_eq!(shades.len(), mesh.vertex_count());
         let (mut worst, mut shadowed) = (0.0f32, 0usize);

@@ -1,56 +1,15 @@
 //! The accumulation passes' GPU structs, each defined once here (crate-visible, for every pass
-//! that includes `common.wgsl`). Keep in sync with `common.wgsl` (`Params`, `Lighting`,
-//! `Proxy`, `ProxyIrradiance`, and the pipeline constants `INDIRECT_OPERATOR`, `BOUNCE` and
-//! `TRANSFER`).
+//! that includes `common.wgsl`): `Params`, `Lighting`, `Proxy`, `ProxyIrradiance` of
+//! `common.wgsl` and `CoarseSample` of `coarse_sample.wgsl`, whose offsets and sizes the
+//! layout test (`layout_check`) compares with the WGSL.
 
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec3};
-use proxygi_core::bounce::Bounce;
 use proxygi_core::indirect::Normalization;
-use proxygi_core::lit_cosine::TransferModel;
 use proxygi_core::shader::Lighting;
-use proxygi_core::{IndirectOperator, Proxy, ShadeParams};
+use proxygi_core::{Proxy, ShadeParams};
 
 use super::{AccumulationMode, Upsample};
-
-/// Name of the WGSL pipeline-overridable constant selecting the indirect operator
-/// (`common.wgsl`); every pipeline that calls `indirect_term` must set it.
-pub(crate) const INDIRECT_OPERATOR: &str = "INDIRECT_OPERATOR";
-
-/// The value of [`INDIRECT_OPERATOR`] for `op`.
-pub(crate) fn indirect_operator_constant(op: IndirectOperator) -> f64 {
-    match op {
-        IndirectOperator::Off => 0.0,
-        IndirectOperator::Point => 1.0,
-        IndirectOperator::Averaged => 2.0,
-        IndirectOperator::Exact => 3.0,
-    }
-}
-
-/// Name of the WGSL pipeline-overridable constant selecting what the proxies re-radiate
-/// (`common.wgsl`): set with [`INDIRECT_OPERATOR`] (`variants::ShaderVariant`).
-pub(crate) const BOUNCE: &str = "BOUNCE";
-
-/// The value of [`BOUNCE`] for `bounce`.
-pub(crate) fn bounce_constant(bounce: Bounce) -> f64 {
-    match bounce {
-        Bounce::Unshadowed => 0.0,
-        Bounce::Shadowed => 1.0,
-    }
-}
-
-/// Name of the WGSL pipeline-overridable constant selecting the direct term's lighting
-/// transfer (`shade.wgsl`): set with [`INDIRECT_OPERATOR`] (`variants::ShaderVariant`), and by
-/// the coarse shading.
-pub(crate) const TRANSFER: &str = "TRANSFER";
-
-/// The value of [`TRANSFER`] for `transfer`.
-pub(crate) fn transfer_constant(transfer: TransferModel) -> f64 {
-    match transfer {
-        TransferModel::Product => 0.0,
-        TransferModel::Exact => 1.0,
-    }
-}
 
 /// `Params` of `common.wgsl`: the technique's parameters and the per-frame values.
 #[repr(C)]

@@ -27,44 +27,48 @@
 //! Everything else is core WebGPU: compute passes with workgroup memory, storage buffers and
 //! atomics (the fallback list), `rgba32float` and `r32float` write-only storage textures (at
 //! most four per stage, the default limit), indirect dispatch (the reshade), and
-//! pipeline-overridable constants (one pipeline per indirect operator).
+//! pipeline-overridable constants ([`crate::overrides`]: each pass's pipelines are built on
+//! first use per [`crate::overrides::Specialization`]).
+//!
+//! The passes run in the order [`crate::frame::encode_frame`] lists them.
 
 mod bounding_mesh;
-mod exponentiate;
+pub(crate) mod exponentiate;
 mod fullscreen;
 pub(crate) mod gpu_data;
 pub(crate) mod gpu_tables;
-mod indirect_splat;
-mod resolve;
+pub(crate) mod indirect_splat;
+pub(crate) mod resolve;
 pub(crate) mod shader;
-mod shadow_splat;
-mod splat;
+pub(crate) mod shadow_splat;
+pub(crate) mod splat;
 mod target;
-mod tiled;
-pub(crate) mod variants;
+pub(crate) mod tiled;
 
 use glam::UVec2;
 use proxygi_core::bounce::BlockingPlane;
 use proxygi_core::shader::Lighting;
 use proxygi_core::{Proxy, ShadeParams, ShadingTables};
 
-use crate::bindings::{textures_bind_group, textures_layout};
-use crate::buffers::{BufferKind, NamedBuffer};
+use crate::bindings::textures_bind_group;
+use crate::buffers::{self, NamedBuffer};
 use crate::composite::CompositeFrame;
-use crate::error::RenderError;
+use crate::error::{FrameError, OutputError, RenderError};
+use crate::frame::{encode_frame, Recorder, Through};
 use crate::receivers::ReceiverTargets;
 use crate::shading_inputs::ShadingInputs;
 use crate::timing::PassTimer;
-use exponentiate::{CoarseShadeFrame, Exponentiate};
+use exponentiate::{CoarseShade, Exponentiate};
 pub use gpu_data::GpuCoarseSample;
 use gpu_data::GpuParams;
 use indirect_splat::IndirectSplat;
-use resolve::{Resolve, ResolveFrame};
+use resolve::Resolve;
 use shadow_splat::ShadowSplat;
-use splat::{SplatFrame, SplatMesh};
+pub(crate) use splat::SplatFrame;
+use splat::SplatMesh;
 use target::Target;
-use tiled::{IntermediateTargets, Intermediates, TiledAccumulation, TiledInputs};
-use variants::ShaderVariant;
+pub(crate) use tiled::Intermediates;
+use tiled::TiledAccumulation;
 
 pub use crate::settings::{Accumulation, AccumulationMode, Fallback, Upsample};
 
@@ -96,29 +100,32 @@ pub struct AccumulationOutputs<'a> {
 
 /// Textures at the accumulation resolution (receiver buffer, or display when full).
 #[derive(Debug)]
-struct AccumTargets {
+pub(crate) struct AccumTargets {
     size: UVec2,
     /// One `GpuCoarseSample` per texel: what the resolve reads.
-    samples: wgpu::Buffer,
-    log_sh: [Target; 4],
-    indirect_sum: Target,
-    occlusion: [Target; 4],
-    direct: Target,
-    indirect: Target,
-    xi: Target,
+    pub samples: wgpu::Buffer,
+    pub log_sh: [Target; 4],
+    pub indirect_sum: Target,
+    pub occlusion: [Target; 4],
+    pub direct: Target,
+    pub indirect: Target,
+    pub xi: Target,
 }
+
+/// The label of the coarse samples' buffer.
+const COARSE_SAMPLES_LABEL: &str = "accumulate.coarse_samples";
 
 impl AccumTargets {
     fn new(device: &wgpu::Device, size: UVec2) -> Self {
         // Storage textures too: the tiled accumulation writes them on demand.
-        let four = |name: &str, format| {
-            std::array::from_fn(|i| Target::storage(device, &format!("accumulate.{name}.{i}"), size, format))
+        let four = |family: buffers::BufferFamily, format| {
+            family.members().map(|id| Target::storage(device, id, size, format))
         };
         // Sized to fit one storage binding (`check_samples` refuses larger frames first).
         let stride = std::mem::size_of::<GpuCoarseSample>() as u64;
         let texels = (u64::from(size.x) * u64::from(size.y)).min(max_samples(device));
         let samples = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("accumulate.coarse_samples"),
+            label: Some(COARSE_SAMPLES_LABEL),
             size: texels * stride,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
@@ -126,21 +133,40 @@ impl AccumTargets {
         Self {
             size,
             samples,
-            log_sh: four("log_sh", shadow_splat::FORMAT),
-            indirect_sum: Target::storage(device, "accumulate.indirect_sum", size, indirect_splat::FORMAT),
-            occlusion: four("occlusion", exponentiate::FORMAT),
-            direct: Target::storage(device, "accumulate.shade.direct", size, exponentiate::FORMAT),
-            indirect: Target::storage(device, "accumulate.shade.indirect", size, exponentiate::FORMAT),
-            xi: Target::storage(device, "accumulate.xi", size, exponentiate::XI_FORMAT),
+            log_sh: four(buffers::LOG_SH, shadow_splat::FORMAT),
+            indirect_sum: Target::storage(device, buffers::INDIRECT_SUM, size, indirect_splat::FORMAT),
+            occlusion: four(buffers::OCCLUSION, exponentiate::FORMAT),
+            direct: Target::storage(device, buffers::SHADE_DIRECT, size, exponentiate::FORMAT),
+            indirect: Target::storage(device, buffers::SHADE_INDIRECT, size, exponentiate::FORMAT),
+            xi: Target::storage(device, buffers::XI, size, exponentiate::XI_FORMAT),
         }
     }
 
-    /// [`RenderError::TooManySamples`] when the coarse samples of this size do not fit one
+    /// The textures `group` of the tiled accumulation writes, in the order of its bindings.
+    pub fn intermediates(&self, group: Intermediates) -> Vec<&Target> {
+        match group {
+            Intermediates::None => Vec::new(),
+            Intermediates::LogSh => self.log_sh.iter().collect(),
+            Intermediates::Occlusion => self.occlusion.iter().collect(),
+            Intermediates::Shading => vec![&self.indirect_sum, &self.direct, &self.indirect, &self.xi],
+        }
+    }
+
+    /// Every texture, in the order the inspector lists them.
+    fn all(&self) -> impl Iterator<Item = &Target> {
+        self.log_sh.iter().chain([&self.indirect_sum]).chain(&self.occlusion).chain([
+            &self.direct,
+            &self.indirect,
+            &self.xi,
+        ])
+    }
+
+    /// [`FrameError::TooManySamples`] when the coarse samples of this size do not fit one
     /// storage binding of `device`.
-    fn check_samples(&self, device: &wgpu::Device) -> Result<(), RenderError> {
+    fn check_samples(&self, device: &wgpu::Device) -> Result<(), FrameError> {
         let (texels, max) = (u64::from(self.size.x) * u64::from(self.size.y), max_samples(device));
         if texels > max {
-            return Err(RenderError::TooManySamples { texels, max });
+            return Err(FrameError::TooManySamples { texels, max });
         }
         Ok(())
     }
@@ -155,45 +181,47 @@ fn max_samples(device: &wgpu::Device) -> u64 {
 
 /// Textures at display resolution: the captured layers and weights, the fallback list.
 #[derive(Debug)]
-struct DisplayTargets {
+pub(crate) struct DisplayTargets {
     size: UVec2,
-    direct: Target,
-    indirect: Target,
-    weights: Target,
-    mask: Target,
-    fallback_list: wgpu::Buffer,
+    pub direct: Target,
+    pub indirect: Target,
+    pub weights: Target,
+    pub mask: Target,
+    pub fallback_list: wgpu::Buffer,
 }
 
 impl DisplayTargets {
     fn new(device: &wgpu::Device, size: UVec2) -> Self {
         Self {
             size,
-            direct: Target::storage(device, "accumulate.upsampled.direct", size, resolve::FORMAT),
-            indirect: Target::storage(device, "accumulate.upsampled.indirect", size, resolve::FORMAT),
-            weights: Target::storage(device, "accumulate.upsample.weights", size, resolve::FORMAT),
-            mask: Target::storage(device, "accumulate.upsample.fallback", size, resolve::MASK_FORMAT),
+            direct: Target::storage(device, buffers::UPSAMPLED_DIRECT, size, resolve::FORMAT),
+            indirect: Target::storage(device, buffers::UPSAMPLED_INDIRECT, size, resolve::FORMAT),
+            weights: Target::storage(device, buffers::UPSAMPLE_WEIGHTS, size, resolve::FORMAT),
+            mask: Target::storage(device, buffers::UPSAMPLE_FALLBACK, size, resolve::MASK_FORMAT),
             fallback_list: resolve::fallback_list(device, u64::from(size.x) * u64::from(size.y)),
         }
     }
 }
 
-/// The accumulation passes, their targets and their uniforms.
+/// The accumulation passes, their targets and their uniforms (what
+/// [`crate::frame::encode_frame`] runs after the receivers).
 #[derive(Debug)]
 pub struct ProxyAccumulation {
-    inputs: ShadingInputs,
+    pub(crate) inputs: ShadingInputs,
     receivers_layout: wgpu::BindGroupLayout,
-    mesh: SplatMesh,
-    shadow_splat: ShadowSplat,
-    indirect_splat: IndirectSplat,
-    exponentiate: Exponentiate,
-    tiled: TiledAccumulation,
-    resolve: Resolve,
-    params: ShadeParams,
-    mode: AccumulationMode,
-    accum: AccumTargets,
-    display: DisplayTargets,
+    pub(crate) mesh: SplatMesh,
+    pub(crate) shadow_splat: ShadowSplat,
+    pub(crate) indirect_splat: IndirectSplat,
+    pub(crate) exponentiate: Exponentiate,
+    pub(crate) coarse_shade: CoarseShade,
+    pub(crate) tiled: TiledAccumulation,
+    pub(crate) resolve: Resolve,
+    pub(crate) params: ShadeParams,
+    pub(crate) mode: AccumulationMode,
+    pub(crate) accum: AccumTargets,
+    pub(crate) display: DisplayTargets,
     /// Whether frames write the intermediate images ([`Self::set_capture`]).
-    capture: bool,
+    pub(crate) capture: bool,
     receiver_size: UVec2,
     display_size: UVec2,
 }
@@ -210,7 +238,7 @@ impl ProxyAccumulation {
         let mode = AccumulationMode::default();
         let inputs = ShadingInputs::new(device, queue, tables, &params);
         let globals_layout = inputs.layout();
-        let receivers_layout = textures_layout(device, "splat::receivers_layout", 2);
+        let receivers_layout = splat::receivers_layout().create(device);
         let splat_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("splat::pipeline_layout"),
             bind_group_layouts: &[Some(globals_layout), Some(&receivers_layout)],
@@ -221,6 +249,7 @@ impl ProxyAccumulation {
             shadow_splat: ShadowSplat::new(device, &splat_layout),
             indirect_splat: IndirectSplat::new(device, &splat_layout),
             exponentiate: Exponentiate::new(device, globals_layout),
+            coarse_shade: CoarseShade::new(device, globals_layout),
             tiled: TiledAccumulation::new(device, globals_layout),
             resolve: Resolve::new(device, globals_layout),
             mesh: SplatMesh::new(device),
@@ -304,12 +333,13 @@ impl ProxyAccumulation {
         self.inputs.table_uploads()
     }
 
-    /// Encodes the frame's passes. Reallocates the targets first when the frame's receivers
-    /// differ in size from those given to [`Self::resize`].
+    /// Encodes the frame's passes from the receivers on ([`crate::frame::encode_frame`]).
+    /// Reallocates the targets first when the frame's receivers differ in size from those
+    /// given to [`Self::resize`].
     ///
     /// # Errors
-    /// [`RenderError::TooManyProxies`] when the proxies do not fit one storage binding;
-    /// [`RenderError::TooManySamples`] when the coarse samples do not.
+    /// [`FrameError::TooManyProxies`] when the proxies do not fit one storage binding;
+    /// [`FrameError::TooManySamples`] when the coarse samples do not.
     pub fn encode(
         &mut self,
         device: &wgpu::Device,
@@ -318,29 +348,8 @@ impl ProxyAccumulation {
         frame: &AccumulationFrame<'_>,
         timer: &mut PassTimer,
     ) -> Result<(), RenderError> {
-        let receivers = self.encode_coarse(device, queue, encoder, frame, timer)?;
-        let (accum, display) = (&self.accum, &self.display);
-        self.resolve.encode(
-            device,
-            queue,
-            encoder,
-            timer,
-            self.inputs.bind_group(),
-            &ResolveFrame {
-                samples: &accum.samples,
-                coarse: receivers,
-                display: frame.display,
-                composite: &frame.composite,
-                direct: &display.direct,
-                indirect: &display.indirect,
-                weights: &display.weights,
-                mask: &display.mask,
-                fallback_list: &display.fallback_list,
-                fallback: self.mode.fallback,
-                variant: ShaderVariant::of(&self.params),
-                capture: self.capture,
-            },
-        );
+        let mut rec = Recorder { device, queue, encoder, timer };
+        encode_frame(&mut rec, None, self, frame, Through::FinalImage)?;
         Ok(())
     }
 
@@ -359,6 +368,19 @@ impl ProxyAccumulation {
         frame: &AccumulationFrame<'a>,
         timer: &mut PassTimer,
     ) -> Result<&'a ReceiverTargets, RenderError> {
+        let mut rec = Recorder { device, queue, encoder, timer };
+        Ok(encode_frame(&mut rec, None, self, frame, Through::CoarseSamples)?)
+    }
+
+    /// Readies a frame: sizes the targets for its receivers, uploads its proxies and writes
+    /// the parameters of group 0. Returns the receivers accumulated into (the receiver
+    /// buffer, or the display's with [`Upsample::Full`]) and the proxy count.
+    pub(crate) fn prepare<'a>(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        frame: &AccumulationFrame<'a>,
+    ) -> Result<(&'a ReceiverTargets, u32), FrameError> {
         if frame.coarse.size != self.receiver_size || frame.display.size != self.display_size {
             self.resize(device, frame.coarse.size, frame.display.size);
         }
@@ -376,109 +398,33 @@ impl ProxyAccumulation {
             receivers.sample_offset,
         );
         self.inputs.write_params(queue, &gpu_params);
-        match self.mode.accumulation {
-            Accumulation::Raster => self.encode_raster(device, encoder, timer, receivers, count),
-            Accumulation::Tiled => self.encode_tiled(device, encoder, timer, receivers),
-        }
-        Ok(receivers)
+        Ok((receivers, count))
     }
 
-    /// PG07 section 4's raster path into the coarse samples: shadow splat, indirect splat,
-    /// then exponentiation and coarse shading.
-    fn encode_raster(
-        &mut self,
+    /// The splats' group 1: the position and normal-depth of `receivers`.
+    pub(crate) fn splat_receivers(
+        &self,
         device: &wgpu::Device,
-        encoder: &mut wgpu::CommandEncoder,
-        timer: &mut PassTimer,
         receivers: &ReceiverTargets,
-        count: u32,
-    ) {
-        // As `shade_point`: the log is accumulated for xi even with shadows off.
-        let log_needed = self.params.shadows || self.params.indirect != proxygi_core::IndirectOperator::Off;
-        let splat_receivers = textures_bind_group(
+    ) -> wgpu::BindGroup {
+        textures_bind_group(
             device,
             "splat::receivers",
             &self.receivers_layout,
             &[&receivers.position_view, &receivers.normal_depth_view],
-        );
-        let accum = &self.accum;
-        let splats = |count| SplatFrame {
-            globals: self.inputs.bind_group(),
-            receivers: &splat_receivers,
-            mesh: &self.mesh,
-            proxies: self.inputs.proxy_buffer(),
-            count,
-        };
-        self.shadow_splat.encode(encoder, timer, &splats(if log_needed { count } else { 0 }), &accum.log_sh);
-        self.indirect_splat.encode(
-            device,
-            encoder,
-            timer,
-            &splats(count),
-            &accum.indirect_sum,
-            ShaderVariant::of(&self.params),
-        );
-        self.exponentiate.encode(
-            device,
-            encoder,
-            timer,
-            self.inputs.bind_group(),
-            &CoarseShadeFrame {
-                log_sh: &accum.log_sh,
-                indirect_sum: &accum.indirect_sum,
-                receivers,
-                samples: &accum.samples,
-                occlusion: &accum.occlusion,
-                direct: &accum.direct,
-                indirect: &accum.indirect,
-                transfer: self.params.transfer,
-                xi: &accum.xi,
-                capture: self.capture,
-            },
-        );
-    }
-
-    /// The tiled compute accumulation into the coarse samples; a captured frame runs it once
-    /// per group of intermediate textures (at most four storage textures per pass).
-    fn encode_tiled(
-        &mut self,
-        device: &wgpu::Device,
-        encoder: &mut wgpu::CommandEncoder,
-        timer: &mut PassTimer,
-        receivers: &ReceiverTargets,
-    ) {
-        let accum = &self.accum;
-        let inputs = TiledInputs {
-            globals: self.inputs.bind_group(),
-            receivers,
-            coarse_samples: &accum.samples,
-            targets: IntermediateTargets {
-                log_sh: &accum.log_sh,
-                occlusion: &accum.occlusion,
-                indirect_sum: &accum.indirect_sum,
-                direct: &accum.direct,
-                indirect: &accum.indirect,
-                xi: &accum.xi,
-            },
-            variant: ShaderVariant::of(&self.params),
-        };
-        let groups: &[Intermediates] =
-            if self.capture { &Intermediates::CAPTURED } else { &[Intermediates::None] };
-        for &group in groups {
-            self.tiled.encode(device, encoder, timer, &inputs, group);
-        }
+        )
     }
 
     /// The coarse samples of the latest frame (`GpuCoarseSample` per accumulation texel,
     /// `y * width + x`), read back (blocking).
     ///
     /// # Errors
-    /// [`RenderError::Readback`] when mapping fails.
+    /// [`OutputError::Readback`] when mapping fails.
     pub fn read_coarse_samples(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-    ) -> Result<Vec<GpuCoarseSample>, RenderError> {
+    ) -> Result<Vec<GpuCoarseSample>, OutputError> {
         let bytes = crate::readback::read_buffer(device, queue, &self.accum.samples, "the coarse samples")?;
         Ok(bytemuck::pod_collect_to_vec(&bytes))
     }
@@ -493,75 +439,7 @@ impl ProxyAccumulation {
     /// ([`Self::set_capture`]).
     #[must_use]
     pub fn buffers(&self) -> Vec<NamedBuffer> {
-        let a = &self.accum;
-        let mut out = Vec::new();
-        for (i, t) in a.log_sh.iter().enumerate() {
-            out.push(NamedBuffer::new(
-                format!("accumulate.log_sh.{i}"),
-                &t.texture,
-                BufferKind::Sh16 { first_of_four: 4 * i as u32 },
-                "accumulated log visibility sum_i O_i^log (PG07 eq. 4), four coefficients",
-            ));
-        }
-        out.push(NamedBuffer::new(
-            "accumulate.indirect_sum",
-            &a.indirect_sum.texture,
-            BufferKind::Rgb,
-            "unnormalized indirect sum_i rho_i/pi I_i . H(N) (rgb) and omega_p = sum_i omega_i (a) (PG07 eq. 12)",
-        ));
-        for (i, t) in a.occlusion.iter().enumerate() {
-            out.push(NamedBuffer::new(
-                format!("accumulate.occlusion.{i}"),
-                &t.texture,
-                BufferKind::Sh16 { first_of_four: 4 * i as u32 },
-                "O_p = exp*(sum_i O_i^log), HYB (PG07 eq. 4), four coefficients",
-            ));
-        }
-        out.push(NamedBuffer::new(
-            "accumulate.shade.direct",
-            &a.direct.texture,
-            BufferKind::Rgb,
-            "direct irradiance O_p . Ltilde(N_p) at the accumulation resolution (PG07 eq. 10)",
-        ));
-        out.push(NamedBuffer::new(
-            "accumulate.shade.indirect",
-            &a.indirect.texture,
-            BufferKind::Rgb,
-            "indirect irradiance xi_p sum_i rho_i/pi I_i . H(N_p) at the accumulation resolution",
-        ));
-        out.push(NamedBuffer::new(
-            "accumulate.xi",
-            &a.xi.texture,
-            BufferKind::Scalar,
-            "overlap normalization xi_p = (1 - O_p)_0 / (omega_p / sqrt(4 pi)) (PG07 eq. 12)",
-        ));
-        {
-            let d = &self.display;
-            out.push(NamedBuffer::new(
-                "accumulate.upsampled.direct",
-                &d.direct.texture,
-                BufferKind::Rgb,
-                "direct irradiance at display resolution, e = O_p T upsampled and shaded with the display normal (PG07 sec. 4.2)",
-            ));
-            out.push(NamedBuffer::new(
-                "accumulate.upsampled.indirect",
-                &d.indirect.texture,
-                BufferKind::Rgb,
-                "indirect irradiance upsampled to display resolution (PG07 sec. 4.2)",
-            ));
-            out.push(NamedBuffer::new(
-                "accumulate.upsample.weights",
-                &d.weights.texture,
-                BufferKind::Weights,
-                "unnormalized upsampling weights of the 2x2 coarse block (PG07 eq. 11)",
-            ));
-            out.push(NamedBuffer::new(
-                "accumulate.upsample.fallback",
-                &d.mask.texture,
-                BufferKind::Mask,
-                "1 where no coarse sample matched and the fallback shaded the pixel (PG07 sec. 4.2)",
-            ));
-        }
-        out
+        let d = &self.display;
+        self.accum.all().chain([&d.direct, &d.indirect, &d.weights, &d.mask]).map(Target::named).collect()
     }
 }

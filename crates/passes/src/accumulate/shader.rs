@@ -43,23 +43,10 @@ pub(crate) fn module(device: &wgpu::Device, label: &str, parts: &[&str]) -> wgpu
 
 #[cfg(test)]
 mod tests {
-    use super::super::resolve;
-    use super::*;
-
     /// Every pass's module parses and validates with naga's default (WebGPU) capabilities.
     #[test]
     fn every_pass_validates() {
-        for (name, parts) in [
-            ("shadow_splat", &[SPLAT, super::super::shadow_splat::SHADER][..]),
-            ("indirect_splat", &[SPLAT, super::super::indirect_splat::SHADER][..]),
-            ("exponentiate", &[super::super::exponentiate::EXPONENTIATE_SHADER][..]),
-            ("coarse_shade", &[super::super::exponentiate::COARSE_SHADE_SHADER][..]),
-            ("resolve", &resolve::parts(&[resolve::OUTPUTS, resolve::SHADER])[..]),
-            ("reshade", &resolve::parts(&[resolve::OUTPUTS, CULL, resolve::RESHADE_SHADER])[..]),
-            ("resolve_weights", &resolve::parts(&[resolve::WEIGHTS_SHADER])[..]),
-            ("tiled", &[CULL, super::super::tiled::SHADER][..]),
-        ] {
-            let src = source(parts);
+        for (name, src) in crate::wgsl_sources::all() {
             let module = naga::front::wgsl::parse_str(&src)
                 .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(&src)));
             naga::valid::Validator::new(

@@ -6,6 +6,12 @@ use wgpu::util::DeviceExt;
 
 use super::bounding_mesh::BoundingMesh;
 use super::gpu_data::GpuProxy;
+use crate::bindings::LayoutSpec;
+
+/// Group 1 of both splats: the receivers' position and normal-depth.
+pub(crate) fn receivers_layout() -> LayoutSpec {
+    LayoutSpec::textures("splat::receivers_layout", 2)
+}
 
 /// The bounding mesh's vertex and index buffers.
 #[derive(Debug)]

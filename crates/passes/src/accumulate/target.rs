@@ -2,34 +2,32 @@
 
 use glam::UVec2;
 
+use crate::buffers::{BufferId, NamedBuffer};
+
 /// A texture the passes render into and sample from, with its default view.
 #[derive(Debug)]
 pub(crate) struct Target {
+    pub id: BufferId,
     pub texture: wgpu::Texture,
     pub view: wgpu::TextureView,
 }
 
 impl Target {
-    /// A `size` texture of `format`, renderable, sampleable, copyable (for read-back) and
-    /// writable by compute passes as a storage texture.
-    pub fn storage(device: &wgpu::Device, label: &str, size: UVec2, format: wgpu::TextureFormat) -> Self {
-        Self::with_usage(device, label, size, format, wgpu::TextureUsages::STORAGE_BINDING)
-    }
-
-    fn with_usage(
-        device: &wgpu::Device,
-        label: &str,
-        size: UVec2,
-        format: wgpu::TextureFormat,
-        extra: wgpu::TextureUsages,
-    ) -> Self {
+    /// The buffer `id` as a `size` texture of `format`, renderable, sampleable, copyable (for
+    /// read-back) and writable by compute passes as a storage texture.
+    pub fn storage(device: &wgpu::Device, id: BufferId, size: UVec2, format: wgpu::TextureFormat) -> Self {
         let usage = wgpu::TextureUsages::RENDER_ATTACHMENT
             | wgpu::TextureUsages::TEXTURE_BINDING
             | wgpu::TextureUsages::COPY_SRC
-            | extra;
-        let texture = crate::gpu::texture_2d(device, label, size, format, usage, &[]);
+            | wgpu::TextureUsages::STORAGE_BINDING;
+        let texture = crate::gpu::texture_2d(device, &id.name(), size, format, usage, &[]);
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-        Self { texture, view }
+        Self { id, texture, view }
+    }
+
+    /// The texture as its [`NamedBuffer`].
+    pub fn named(&self) -> NamedBuffer {
+        NamedBuffer::new(self.id, &self.texture)
     }
 
     /// An attachment that clears to zero and keeps what the pass writes.

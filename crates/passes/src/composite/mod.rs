@@ -13,6 +13,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::{UVec2, Vec3};
 use proxygi_scene::Environment;
 
+use crate::buffers::{self, BufferId, NamedBuffer};
 use crate::view::FrameView;
 
 /// `composite.wgsl`: the composite's functions, included by the resolve.
@@ -30,11 +31,11 @@ pub const DISPLAY_VIEW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8U
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub(crate) struct GpuComposite {
-    world_from_clip: [f32; 16],
-    eye: [f32; 4],
-    exposure_env: [f32; 4],
-    size: [f32; 4],
-    sh: [[f32; 4]; 16],
+    pub world_from_clip: [f32; 16],
+    pub eye: [f32; 4],
+    pub exposure_env: [f32; 4],
+    pub size: [f32; 4],
+    pub sh: [[f32; 4]; 16],
 }
 
 const _: () = assert!(std::mem::size_of::<GpuComposite>() == 368);
@@ -76,11 +77,11 @@ impl CompositeTargets {
         let usage = wgpu::TextureUsages::STORAGE_BINDING
             | wgpu::TextureUsages::TEXTURE_BINDING
             | wgpu::TextureUsages::COPY_SRC;
-        let make = |label, format, view_formats: &[wgpu::TextureFormat]| {
-            crate::gpu::texture_2d(device, label, size, format, usage, view_formats)
+        let make = |id: BufferId, format, view_formats: &[wgpu::TextureFormat]| {
+            crate::gpu::texture_2d(device, &id.name(), size, format, usage, view_formats)
         };
-        let beauty = make("composite.beauty", BEAUTY_FORMAT, &[]);
-        let display = make("composite.display", DISPLAY_FORMAT, &[DISPLAY_VIEW_FORMAT]);
+        let beauty = make(buffers::BEAUTY, BEAUTY_FORMAT, &[]);
+        let display = make(buffers::FINAL, DISPLAY_FORMAT, &[DISPLAY_VIEW_FORMAT]);
         Self {
             size,
             beauty_view: beauty.create_view(&wgpu::TextureViewDescriptor::default()),
@@ -94,6 +95,12 @@ impl CompositeTargets {
             beauty,
             display,
         }
+    }
+
+    /// The beauty and the final image as [`NamedBuffer`]s.
+    #[must_use]
+    pub fn named(&self) -> [NamedBuffer; 2] {
+        [NamedBuffer::new(buffers::BEAUTY, &self.beauty), NamedBuffer::new(buffers::FINAL, &self.display)]
     }
 
     /// GPU bytes of both targets.
@@ -166,7 +173,7 @@ impl EnvironmentTexture {
 }
 
 /// What pixels without a receiver show; the discriminants are composite.wgsl's pipeline
-/// constant `BACKGROUND` (one resolve pipeline each, built on first use).
+/// constant `BACKGROUND` ([`crate::overrides`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub(crate) enum Background {
     Black = 0,

@@ -5,7 +5,7 @@
 //! centre) or rasterized at that resolution directly ([`CoarseReceivers::Raster`], so receiver
 //! texels sample the surfaces at their own centres, as PG07 does).
 
-mod materials;
+pub(crate) mod materials;
 mod targets;
 
 use bytemuck::{Pod, Zeroable};
@@ -14,22 +14,24 @@ use proxygi_scene::RenderMesh;
 
 pub use materials::SceneMaterials;
 pub use targets::{
-    receiver_from_display_clip, receiver_size, ReceiverTargets, ALBEDO_FORMAT, DEPTH_FORMAT, RECEIVER_FORMAT,
+    receiver_from_display_clip, receiver_size, ReceiverSet, ReceiverTargets, ALBEDO_FORMAT, DEPTH_FORMAT,
+    RECEIVER_FORMAT,
 };
 
-use crate::bindings::{self, storage_texture, texture, FLOAT_TEXTURE, UNIFORM};
+use crate::bindings::{storage_texture, texture, LayoutSpec, FLOAT_TEXTURE, UNIFORM};
+use crate::frame::Recorder;
+use crate::pass_labels;
 use crate::settings::CoarseReceivers;
 use crate::skinning::{SceneGeometry, SKINNED_STRIDE};
-use crate::timing::PassTimer;
 use crate::view::FrameView;
 
 /// `Camera` in receivers.wgsl.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
-struct GpuCamera {
-    clip_from_world: [f32; 16],
-    eye: [f32; 4],
-    view_dir: [f32; 4],
+pub(crate) struct GpuCamera {
+    pub clip_from_world: [f32; 16],
+    pub eye: [f32; 4],
+    pub view_dir: [f32; 4],
 }
 
 const _: () = assert!(std::mem::size_of::<GpuCamera>() == 96);
@@ -139,8 +141,34 @@ fn display_shift(display: glam::UVec2, offset: f32) -> Mat4 {
     m
 }
 
-/// Label (and timing name) of the reduction.
-const REDUCE_LABEL: &str = "receivers.reduce";
+/// Group 0 of the receivers' rasterization: the camera.
+pub(crate) fn camera_layout() -> LayoutSpec {
+    LayoutSpec::sequential("receivers::camera_layout", wgpu::ShaderStages::VERTEX_FRAGMENT, &[UNIFORM])
+}
+
+/// Group 1 of the receivers' rasterization: a mesh's material, albedo texture and sampler.
+pub(crate) fn material_layout() -> LayoutSpec {
+    LayoutSpec::sequential(
+        "receivers::material_layout",
+        wgpu::ShaderStages::FRAGMENT,
+        &[
+            UNIFORM,
+            texture(wgpu::TextureSampleType::Float { filterable: true }),
+            wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+        ],
+    )
+}
+
+/// Group 0 of the reduction: its scale, the display's position and normal-depth, the coarse
+/// ones written.
+pub(crate) fn reduce_layout() -> LayoutSpec {
+    let storage = storage_texture(RECEIVER_FORMAT);
+    LayoutSpec::sequential(
+        "receivers::reduce_layout",
+        wgpu::ShaderStages::COMPUTE,
+        &[UNIFORM, FLOAT_TEXTURE, FLOAT_TEXTURE, storage, storage],
+    )
+}
 
 /// The reduction of the display receivers to the receiver buffer (`reduce.wgsl`).
 struct ReducePass {
@@ -152,13 +180,7 @@ struct ReducePass {
 
 impl ReducePass {
     fn new(device: &wgpu::Device) -> Self {
-        let storage = storage_texture(RECEIVER_FORMAT);
-        let layout = bindings::layout(
-            device,
-            "receivers::reduce_layout",
-            wgpu::ShaderStages::COMPUTE,
-            &[UNIFORM, FLOAT_TEXTURE, FLOAT_TEXTURE, storage, storage],
-        );
+        let layout = reduce_layout().create(device);
         let pipeline = crate::gpu::compute_pipeline(
             device,
             "receivers::reduce_pipeline",
@@ -180,22 +202,13 @@ impl ReducePass {
         Self { layout, pipeline, params }
     }
 
-    /// `coarse` reduced from `display`.
-    fn encode(
-        &self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        encoder: &mut wgpu::CommandEncoder,
-        display: &ReceiverTargets,
-        coarse: &ReceiverTargets,
-        timer: &mut PassTimer,
-    ) {
-        queue.write_buffer(&self.params, 0, bytemuck::cast_slice(&[coarse.scale, 0, 0, 0]));
+    /// `coarse` reduced from `display` (its scale written by [`ReceiverPass::place`]).
+    fn encode(&self, rec: &mut Recorder<'_>, display: &ReceiverTargets, coarse: &ReceiverTargets) {
         let view = |binding, view| wgpu::BindGroupEntry {
             binding,
             resource: wgpu::BindingResource::TextureView(view),
         };
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        let bind_group = rec.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("receivers::reduce"),
             layout: &self.layout,
             entries: &[
@@ -206,10 +219,7 @@ impl ReducePass {
                 view(4, &coarse.normal_depth_view),
             ],
         });
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some(REDUCE_LABEL),
-            timestamp_writes: timer.compute_writes(REDUCE_LABEL),
-        });
+        let mut pass = rec.compute_pass(pass_labels::RECEIVERS_REDUCE);
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &bind_group, &[]);
         pass.dispatch_workgroups(coarse.size.x.div_ceil(8), coarse.size.y.div_ceil(8), 1);
@@ -221,22 +231,8 @@ impl ReceiverPass {
     #[must_use]
     pub fn new(device: &wgpu::Device) -> Self {
         let module = device.create_shader_module(wgpu::include_wgsl!("receivers.wgsl"));
-        let camera_layout = bindings::layout(
-            device,
-            "receivers::camera_layout",
-            wgpu::ShaderStages::VERTEX_FRAGMENT,
-            &[UNIFORM],
-        );
-        let material_layout = bindings::layout(
-            device,
-            "receivers::material_layout",
-            wgpu::ShaderStages::FRAGMENT,
-            &[
-                UNIFORM,
-                texture(wgpu::TextureSampleType::Float { filterable: true }),
-                wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-            ],
-        );
+        let camera_layout = camera_layout().create(device);
+        let material_layout = material_layout().create(device);
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("receivers::pipeline_layout"),
             bind_group_layouts: &[Some(&camera_layout), Some(&material_layout)],
@@ -342,26 +338,19 @@ impl ReceiverPass {
         self.display_camera.buffer.size() + self.coarse_camera.buffer.size() + self.reduce.params.size()
     }
 
-    /// Rasterizes the skinned `geometry` into `display` (with albedo) and, when given,
-    /// fills `coarse` (the renderer leaves it out when it shades at full resolution) from
-    /// `source`, and records in each the transform its texels correspond to.
-    #[allow(clippy::too_many_arguments)]
-    pub fn encode(
+    /// Places this frame's receivers: `display` seen through `view`, and `coarse` (when the
+    /// frame has a receiver buffer) made by `source` from it, each recording the transform its
+    /// texels correspond to; writes the cameras and the reduction's scale.
+    pub fn place(
         &self,
-        device: &wgpu::Device,
         queue: &wgpu::Queue,
-        encoder: &mut wgpu::CommandEncoder,
-        geometry: &SceneGeometry,
-        materials: &SceneMaterials,
         view: &FrameView,
         display: &mut ReceiverTargets,
         coarse: Option<(&mut ReceiverTargets, CoarseReceivers)>,
-        timer: &mut PassTimer,
     ) {
         display.clip_from_world = view.clip_from_world;
         let camera = GpuCamera::new(display.clip_from_world, view.eye, view.view_dir);
         queue.write_buffer(&self.display_camera.buffer, 0, bytemuck::bytes_of(&camera));
-        self.draw(encoder, geometry, materials, display, &self.display_camera, "receivers.display", timer);
         let Some((coarse, source)) = coarse else { return };
         // Texel centres at display position (i + 1/2) k + sample_offset (`reduce.wgsl`).
         coarse.sample_offset = match source {
@@ -372,33 +361,57 @@ impl ReceiverPass {
             * display_shift(view.size, coarse.sample_offset)
             * view.clip_from_world;
         match source {
-            CoarseReceivers::Reduce => self.reduce.encode(device, queue, encoder, display, coarse, timer),
+            CoarseReceivers::Reduce => {
+                queue.write_buffer(&self.reduce.params, 0, bytemuck::cast_slice(&[coarse.scale, 0, 0, 0]));
+            }
             CoarseReceivers::Raster => {
                 let camera = GpuCamera::new(coarse.clip_from_world, view.eye, view.view_dir);
                 queue.write_buffer(&self.coarse_camera.buffer, 0, bytemuck::bytes_of(&camera));
-                self.draw(
-                    encoder,
-                    geometry,
-                    materials,
-                    coarse,
-                    &self.coarse_camera,
-                    "receivers.coarse",
-                    timer,
-                );
             }
         }
     }
 
-    #[allow(clippy::too_many_arguments)]
+    /// `receivers.display`: rasterizes the skinned `geometry` into `display` (with albedo),
+    /// placed by [`Self::place`].
+    pub fn encode_display(
+        &self,
+        rec: &mut Recorder<'_>,
+        geometry: &SceneGeometry,
+        materials: &SceneMaterials,
+        display: &ReceiverTargets,
+    ) {
+        let camera = &self.display_camera;
+        self.draw(rec, geometry, materials, display, camera, pass_labels::RECEIVERS_DISPLAY);
+    }
+
+    /// `receivers.reduce` (from `display`) or `receivers.coarse` (rasterized from `geometry`)
+    /// as `source` asks: fills `coarse`, placed by [`Self::place`].
+    pub fn encode_coarse(
+        &self,
+        rec: &mut Recorder<'_>,
+        geometry: &SceneGeometry,
+        materials: &SceneMaterials,
+        display: &ReceiverTargets,
+        coarse: &ReceiverTargets,
+        source: CoarseReceivers,
+    ) {
+        match source {
+            CoarseReceivers::Reduce => self.reduce.encode(rec, display, coarse),
+            CoarseReceivers::Raster => {
+                let camera = &self.coarse_camera;
+                self.draw(rec, geometry, materials, coarse, camera, pass_labels::RECEIVERS_COARSE);
+            }
+        }
+    }
+
     fn draw(
         &self,
-        encoder: &mut wgpu::CommandEncoder,
+        rec: &mut Recorder<'_>,
         geometry: &SceneGeometry,
         materials: &SceneMaterials,
         targets: &ReceiverTargets,
         camera: &CameraBinding,
         label: &'static str,
-        timer: &mut PassTimer,
     ) {
         let clear = |view| Some(crate::gpu::clear_attachment(view));
         let mut attachments = vec![clear(&targets.position_view), clear(&targets.normal_depth_view)];
@@ -410,21 +423,12 @@ impl ReceiverPass {
             }
             None => &self.coarse_pipeline,
         };
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some(label),
-            color_attachments: &attachments,
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &targets.depth_view,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
-                    store: wgpu::StoreOp::Store,
-                }),
-                stencil_ops: None,
-            }),
-            timestamp_writes: timer.render_writes(label),
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        let depth = wgpu::RenderPassDepthStencilAttachment {
+            view: &targets.depth_view,
+            depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+            stencil_ops: None,
+        };
+        let mut pass = rec.render_pass(label, &attachments, Some(depth));
         if geometry.draws.is_empty() {
             return;
         }

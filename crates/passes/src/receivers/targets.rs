@@ -4,6 +4,8 @@
 
 use glam::{Mat4, UVec2};
 
+use crate::buffers::{self, BufferId, NamedBuffer};
+
 /// Format of [`ReceiverTargets::position`] and [`ReceiverTargets::normal_depth`].
 pub const RECEIVER_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 /// Format of [`ReceiverTargets::albedo`] (linear albedo; `a` = 1 where a receiver exists).
@@ -56,6 +58,34 @@ pub fn receiver_from_display_clip(display: UVec2, scale: u32) -> Mat4 {
     ])
 }
 
+/// The buffers of one set of receivers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ReceiverSet {
+    pub position: BufferId,
+    pub normal_depth: BufferId,
+    /// The albedo, which only the display set has.
+    pub albedo: Option<BufferId>,
+    /// The label of the rasterization's depth buffer.
+    pub depth: &'static str,
+}
+
+impl ReceiverSet {
+    /// The receivers at display resolution.
+    pub const DISPLAY: Self = Self {
+        position: buffers::DISPLAY_POSITION,
+        normal_depth: buffers::DISPLAY_NORMAL_DEPTH,
+        albedo: Some(buffers::DISPLAY_ALBEDO),
+        depth: "receivers.display.depth",
+    };
+    /// The receivers at receiver-buffer resolution.
+    pub const COARSE: Self = Self {
+        position: buffers::COARSE_POSITION,
+        normal_depth: buffers::COARSE_NORMAL_DEPTH,
+        albedo: None,
+        depth: "receivers.coarse.depth",
+    };
+}
+
 /// One set of receiver buffers.
 ///
 /// - `position`: `Rgba32Float`, world-space `xyz`, `w` = 1 where a receiver exists and 0
@@ -71,6 +101,8 @@ pub fn receiver_from_display_clip(display: UVec2, scale: u32) -> Mat4 {
 /// `FLOAT32_FILTERABLE`).
 #[derive(Debug)]
 pub struct ReceiverTargets {
+    /// Which set these are.
+    pub set: ReceiverSet,
     /// Size in texels.
     pub size: UVec2,
     /// Display pixels per texel per axis (1 for the display-resolution set).
@@ -94,13 +126,12 @@ pub struct ReceiverTargets {
 }
 
 impl ReceiverTargets {
-    /// Allocates targets of `size` texels (`scale` display pixels per texel), with an albedo
-    /// target when `with_albedo`. `name` prefixes the labels ("receivers.display").
+    /// Allocates the targets of `set` at `size` texels (`scale` display pixels per texel).
     ///
     /// # Panics
     /// If `size` has a zero component or `scale` is 0.
     #[must_use]
-    pub fn new(device: &wgpu::Device, name: &str, size: UVec2, scale: u32, with_albedo: bool) -> Self {
+    pub fn new(device: &wgpu::Device, set: ReceiverSet, size: UVec2, scale: u32) -> Self {
         assert!(size.x > 0 && size.y > 0, "receiver targets need a non-empty size");
         assert!(scale >= 1, "receiver scale must be at least 1");
         let colour_usage = wgpu::TextureUsages::TEXTURE_BINDING
@@ -109,19 +140,19 @@ impl ReceiverTargets {
             | wgpu::TextureUsages::COPY_DST;
         // The coarse set may be reduced from the display set by a compute pass.
         let receiver_usage = colour_usage | wgpu::TextureUsages::STORAGE_BINDING;
-        let make = |what: &str, format, usage| {
-            crate::gpu::texture_2d(device, &format!("{name}.{what}"), size, format, usage, &[])
-        };
-        let position = make("position", RECEIVER_FORMAT, receiver_usage);
-        let normal_depth = make("normal_depth", RECEIVER_FORMAT, receiver_usage);
-        let albedo = with_albedo.then(|| make("albedo", ALBEDO_FORMAT, colour_usage));
+        let make =
+            |label: &str, format, usage| crate::gpu::texture_2d(device, label, size, format, usage, &[]);
+        let position = make(&set.position.name(), RECEIVER_FORMAT, receiver_usage);
+        let normal_depth = make(&set.normal_depth.name(), RECEIVER_FORMAT, receiver_usage);
+        let albedo = set.albedo.map(|albedo| make(&albedo.name(), ALBEDO_FORMAT, colour_usage));
         let depth = make(
-            "depth",
+            set.depth,
             DEPTH_FORMAT,
             wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
         );
         let view = |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
         Self {
+            set,
             size,
             scale,
             clip_from_world: Mat4::IDENTITY,
@@ -135,6 +166,21 @@ impl ReceiverTargets {
             albedo,
             depth,
         }
+    }
+
+    /// The set's position and normal-depth textures as [`NamedBuffer`]s.
+    #[must_use]
+    pub fn named(&self) -> [NamedBuffer; 2] {
+        [
+            NamedBuffer::new(self.set.position, &self.position),
+            NamedBuffer::new(self.set.normal_depth, &self.normal_depth),
+        ]
+    }
+
+    /// The albedo texture as its [`NamedBuffer`], where the set has one.
+    #[must_use]
+    pub fn named_albedo(&self) -> Option<NamedBuffer> {
+        Some(NamedBuffer::new(self.set.albedo?, self.albedo.as_ref()?))
     }
 
     /// GPU bytes of all textures of this set.

@@ -15,9 +15,21 @@ use wgpu::util::DeviceExt as _;
 
 pub use gpu_data::{GpuSkinParams, GpuSkinVertex};
 
-use crate::bindings::{self, storage_buffer, UNIFORM};
-use crate::error::RenderError;
-use crate::timing::PassTimer;
+use crate::bindings::{storage_buffer, LayoutSpec, UNIFORM};
+use crate::error::SceneError;
+use crate::frame::Recorder;
+use crate::pass_labels;
+
+/// The pass's group 0: its parameters, the bind-pose vertices, the palettes and their
+/// offsets; the skinned positions and normals written.
+pub(crate) fn layout() -> LayoutSpec {
+    let (read, write) = (storage_buffer(true), storage_buffer(false));
+    LayoutSpec::sequential(
+        "skinning::bind_group_layout",
+        wgpu::ShaderStages::COMPUTE,
+        &[UNIFORM, read, read, read, write, write],
+    )
+}
 
 /// Invocations per workgroup (`WORKGROUP_SIZE` in skinning.wgsl).
 const WORKGROUP_SIZE: u32 = 64;
@@ -72,13 +84,7 @@ impl SkinningPass {
     #[must_use]
     pub fn new(device: &wgpu::Device) -> Self {
         let module = device.create_shader_module(wgpu::include_wgsl!("skinning.wgsl"));
-        let (read, write) = (storage_buffer(true), storage_buffer(false));
-        let layout = bindings::layout(
-            device,
-            "skinning::bind_group_layout",
-            wgpu::ShaderStages::COMPUTE,
-            &[UNIFORM, read, read, read, write, write],
-        );
+        let layout = layout().create(device);
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("skinning::pipeline_layout"),
             bind_group_layouts: &[Some(&layout)],
@@ -101,9 +107,9 @@ impl SkinningPass {
     /// Uploads `meshes` (validated: whole triangles, indices in range, finite values).
     ///
     /// # Errors
-    /// [`RenderError::PartialTriangle`], [`RenderError::IndexOutOfRange`],
-    /// [`RenderError::NonFiniteVertex`], [`RenderError::TooLarge`].
-    pub fn upload(&self, device: &wgpu::Device, meshes: &[RenderMesh]) -> Result<SceneGeometry, RenderError> {
+    /// [`SceneError::PartialTriangle`], [`SceneError::IndexOutOfRange`],
+    /// [`SceneError::NonFiniteVertex`], [`SceneError::TooLarge`].
+    pub fn upload(&self, device: &wgpu::Device, meshes: &[RenderMesh]) -> Result<SceneGeometry, SceneError> {
         let mut vertices = Vec::new();
         let mut uvs: Vec<[f32; 2]> = Vec::new();
         let mut indices = Vec::new();
@@ -136,7 +142,7 @@ impl SkinningPass {
         let max_binding = device.limits().max_storage_buffer_binding_size;
         let needed = vertices.len() as u64 * std::mem::size_of::<GpuSkinVertex>() as u64;
         if needed > max_binding {
-            return Err(RenderError::TooLarge {
+            return Err(SceneError::TooLarge {
                 what: "the scene's vertices",
                 bytes: needed,
                 max: max_binding,
@@ -232,18 +238,18 @@ impl SkinningPass {
     /// Uploads `pose`'s palettes for `geometry` (growing the palette buffer when needed).
     ///
     /// # Errors
-    /// [`RenderError::MissingPalette`] or [`RenderError::JointOutOfRange`] when the pose
-    /// does not fit the meshes, [`RenderError::TooLarge`] for huge palettes.
+    /// [`SceneError::MissingPalette`] or [`SceneError::JointOutOfRange`] when the pose
+    /// does not fit the meshes, [`SceneError::TooLarge`] for huge palettes.
     pub fn write_pose(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         geometry: &mut SceneGeometry,
         pose: &ScenePose,
-    ) -> Result<(), RenderError> {
+    ) -> Result<(), SceneError> {
         for (mesh, palette, max_joint) in &geometry.joint_use {
             let Some(matrices) = pose.palettes.get(*palette) else {
-                return Err(RenderError::MissingPalette {
+                return Err(SceneError::MissingPalette {
                     mesh: mesh.clone(),
                     palette: *palette,
                     available: pose.palettes.len(),
@@ -251,7 +257,7 @@ impl SkinningPass {
             };
             if let Some(joint) = *max_joint {
                 if joint as usize >= matrices.len() {
-                    return Err(RenderError::JointOutOfRange {
+                    return Err(SceneError::JointOutOfRange {
                         mesh: mesh.clone(),
                         joint,
                         palette: *palette,
@@ -263,7 +269,7 @@ impl SkinningPass {
         geometry.scratch.clear();
         geometry.scratch_offsets.clear();
         for matrices in &pose.palettes {
-            let offset = u32::try_from(geometry.scratch.len()).map_err(|_| RenderError::TooLarge {
+            let offset = u32::try_from(geometry.scratch.len()).map_err(|_| SceneError::TooLarge {
                 what: "the pose's palettes",
                 bytes: geometry.scratch.len() as u64 * 64,
                 max: u64::from(u32::MAX),
@@ -281,7 +287,7 @@ impl SkinningPass {
         let offset_bytes = geometry.scratch_offsets.len() as u64 * 4;
         let max = device.limits().max_storage_buffer_binding_size;
         if palette_bytes > max {
-            return Err(RenderError::TooLarge { what: "the pose's palettes", bytes: palette_bytes, max });
+            return Err(SceneError::TooLarge { what: "the pose's palettes", bytes: palette_bytes, max });
         }
         if palette_bytes > geometry.palette.size() || offset_bytes > geometry.palette_offsets.size() {
             geometry.palette = palette_buffer(device, geometry.scratch.len().next_power_of_two());
@@ -310,19 +316,11 @@ impl SkinningPass {
     }
 
     /// Encodes the skinning dispatch (nothing for an empty scene).
-    pub fn encode(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        geometry: &SceneGeometry,
-        timer: &mut PassTimer,
-    ) {
+    pub fn encode(&self, rec: &mut Recorder<'_>, geometry: &SceneGeometry) {
         if geometry.vertex_count == 0 {
             return;
         }
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("skinning"),
-            timestamp_writes: timer.compute_writes("skinning"),
-        });
+        let mut pass = rec.compute_pass(pass_labels::SKINNING);
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &geometry.bind_group, &[]);
         let groups = geometry.vertex_count.div_ceil(WORKGROUP_SIZE);
@@ -378,12 +376,12 @@ fn skin_vertex(v: &proxygi_scene::SkinnedVertex, palette: usize) -> GpuSkinVerte
     }
 }
 
-fn validate_mesh(mesh: &RenderMesh) -> Result<(), RenderError> {
+fn validate_mesh(mesh: &RenderMesh) -> Result<(), SceneError> {
     if !mesh.indices.len().is_multiple_of(3) {
-        return Err(RenderError::PartialTriangle { mesh: mesh.name.clone(), count: mesh.indices.len() });
+        return Err(SceneError::PartialTriangle { mesh: mesh.name.clone(), count: mesh.indices.len() });
     }
     if let Some(&index) = mesh.indices.iter().find(|&&i| i as usize >= mesh.vertices.len()) {
-        return Err(RenderError::IndexOutOfRange {
+        return Err(SceneError::IndexOutOfRange {
             mesh: mesh.name.clone(),
             index,
             vertex_count: mesh.vertices.len(),
@@ -396,13 +394,13 @@ fn validate_mesh(mesh: &RenderMesh) -> Result<(), RenderError> {
             && v.weights.iter().all(|w| w.is_finite() && *w >= 0.0)
     };
     if let Some(vertex) = mesh.vertices.iter().position(|v| !finite(v)) {
-        return Err(RenderError::NonFiniteVertex { mesh: mesh.name.clone(), vertex });
+        return Err(SceneError::NonFiniteVertex { mesh: mesh.name.clone(), vertex });
     }
     Ok(())
 }
 
-fn too_large(vertices: &[GpuSkinVertex]) -> RenderError {
-    RenderError::TooLarge {
+fn too_large(vertices: &[GpuSkinVertex]) -> SceneError {
+    SceneError::TooLarge {
         what: "the scene's vertices",
         bytes: vertices.len() as u64 * std::mem::size_of::<GpuSkinVertex>() as u64,
         max: u64::from(u32::MAX),

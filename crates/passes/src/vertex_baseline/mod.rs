@@ -32,10 +32,12 @@ use proxygi_scene::layers::FrameLayers;
 use proxygi_scene::receiver_mesh::ReceiverMesh;
 
 use crate::accumulate::gpu_data::{object_id, GpuParams};
-use crate::accumulate::variants::{PerVariant, ShaderVariant};
 use crate::accumulate::{shader, AccumulationMode};
-use crate::bindings::{self, storage_buffer};
-use crate::error::{scoped, RenderError};
+use crate::bindings::{storage_buffer, LayoutSpec};
+use crate::error::{scoped, OutputError, RenderError, SceneError, SettingsError};
+use crate::overrides::Specialization;
+use crate::pass_labels;
+use crate::pipeline_cache::PipelineCache;
 use crate::readback;
 use crate::receivers::{surface_pipeline, SurfacePipeline, DEPTH_FORMAT};
 use crate::shading_inputs::ShadingInputs;
@@ -57,12 +59,22 @@ pub fn shader_source() -> String {
     shader::source(&[SHADER])
 }
 
+/// Group 1 of the per-vertex shading: the mesh's positions and normals, the shades written.
+pub(crate) fn mesh_layout() -> LayoutSpec {
+    let read = storage_buffer(true);
+    LayoutSpec::sequential(
+        "vertex_baseline::mesh_layout",
+        wgpu::ShaderStages::COMPUTE,
+        &[read, read, storage_buffer(false)],
+    )
+}
+
 /// `VertexShade` of `vertex_baseline.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-struct GpuVertexShade {
-    direct: [f32; 4],
-    indirect: [f32; 4],
+pub(crate) struct GpuVertexShade {
+    pub direct: [f32; 4],
+    pub indirect: [f32; 4],
 }
 
 const SHADE_STRIDE: u64 = std::mem::size_of::<GpuVertexShade>() as u64;
@@ -120,7 +132,7 @@ pub struct VertexBaseline {
     module: wgpu::ShaderModule,
     shade_layout: wgpu::PipelineLayout,
     /// The per-vertex shading pipeline per indirect operator, built on first use.
-    shade_pipelines: PerVariant<wgpu::ComputePipeline>,
+    shade_pipelines: PipelineCache<wgpu::ComputePipeline>,
     raster_pipeline: wgpu::RenderPipeline,
     targets: Targets,
     timer: PassTimer,
@@ -146,8 +158,8 @@ impl VertexBaseline {
     /// [`Self::shading_tables`]).
     ///
     /// # Errors
-    /// [`RenderError::TooLarge`] for a mesh beyond the device's buffer limits, an empty
-    /// mesh or size ([`RenderError::InvalidSize`]), and [`RenderError::Device`] for GPU errors.
+    /// [`SceneError::TooLarge`] for a mesh beyond the device's buffer limits, an empty
+    /// mesh or size ([`SettingsError::InvalidSize`]), and [`RenderError::Device`] for GPU errors.
     pub fn new(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
@@ -160,13 +172,13 @@ impl VertexBaseline {
         let params = &baseline_params(params, lighting);
         let max = device.limits().max_texture_dimension_2d;
         if size.x == 0 || size.y == 0 || size.x > max || size.y > max {
-            return Err(RenderError::InvalidSize { width: size.x, height: size.y, max });
+            return Err(SettingsError::InvalidSize { width: size.x, height: size.y, max }.into());
         }
         let limit = storage_limit(device);
         let bytes = mesh.vertex_count() as u64 * SHADE_STRIDE;
         if bytes > limit || mesh.vertex_count() > u32::MAX as usize || mesh.indices.len() > u32::MAX as usize
         {
-            return Err(RenderError::TooLarge { what: "the receiver mesh", bytes, max: limit });
+            return Err(SceneError::TooLarge { what: "the receiver mesh", bytes, max: limit }.into());
         }
         scoped(device, "building the vertex baseline", || {
             use wgpu::util::DeviceExt;
@@ -174,13 +186,7 @@ impl VertexBaseline {
             let mut inputs = ShadingInputs::new(device, queue, tables, params);
             inputs.set_params(device, queue, params, lighting);
             let globals_layout = inputs.layout();
-            let read = storage_buffer(true);
-            let mesh_layout = bindings::layout(
-                device,
-                "vertex_baseline::mesh_layout",
-                wgpu::ShaderStages::COMPUTE,
-                &[read, read, storage_buffer(false)],
-            );
+            let mesh_layout = mesh_layout().create(device);
             let vec4s = |label, values: &[Vec3], w: f32, usage| {
                 let data: Vec<[f32; 4]> = values.iter().map(|v| v.extend(w).to_array()).collect();
                 device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -250,7 +256,7 @@ impl VertexBaseline {
                 mesh_group,
                 module,
                 shade_layout,
-                shade_pipelines: PerVariant::default(),
+                shade_pipelines: PipelineCache::default(),
                 raster_pipeline,
                 targets: Targets::new(device, size),
                 timer: PassTimer::new(device, queue),
@@ -338,7 +344,7 @@ impl VertexBaseline {
     /// with [`Self::wait_timings`].
     ///
     /// # Errors
-    /// [`RenderError::TooManyProxies`] for a proxy list beyond one storage binding, and
+    /// [`crate::error::FrameError::TooManyProxies`] for a proxy list beyond one storage binding, and
     /// [`RenderError::Device`] for GPU errors.
     pub fn render(
         &mut self,
@@ -373,7 +379,7 @@ impl VertexBaseline {
 
     fn encode(&mut self, device: &wgpu::Device, encoder: &mut wgpu::CommandEncoder) {
         let (layout, module) = (&self.shade_layout, &self.module);
-        let pipeline = self.shade_pipelines.get(ShaderVariant::of(&self.params), |constants| {
+        let pipeline = self.shade_pipelines.get(Specialization::shading(&self.params), |key| {
             crate::gpu::create_compute_pipeline(
                 device,
                 &wgpu::ComputePipelineDescriptor {
@@ -381,15 +387,18 @@ impl VertexBaseline {
                     layout: Some(layout),
                     module,
                     entry_point: Some("shade_vertices"),
-                    compilation_options: wgpu::PipelineCompilationOptions { constants, ..Default::default() },
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &key.constants(),
+                        ..Default::default()
+                    },
                     cache: None,
                 },
             )
         });
         {
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("vertex.shade"),
-                timestamp_writes: self.timer.compute_writes("vertex.shade"),
+                label: Some(pass_labels::VERTEX_SHADE),
+                timestamp_writes: self.timer.compute_writes(pass_labels::VERTEX_SHADE),
             });
             pass.set_pipeline(pipeline);
             pass.set_bind_group(0, self.inputs.bind_group(), &[]);
@@ -399,7 +408,7 @@ impl VertexBaseline {
         let clear = |view| Some(crate::gpu::clear_attachment(view));
         let attachments: Vec<_> = self.targets.views.iter().map(clear).collect();
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("vertex.raster"),
+            label: Some(pass_labels::VERTEX_RASTER),
             color_attachments: &attachments,
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                 view: &self.targets.depth,
@@ -409,7 +418,7 @@ impl VertexBaseline {
                 }),
                 stencil_ops: None,
             }),
-            timestamp_writes: self.timer.render_writes("vertex.raster"),
+            timestamp_writes: self.timer.render_writes(pass_labels::VERTEX_RASTER),
             occlusion_query_set: None,
             multiview_mask: None,
         });
@@ -432,12 +441,12 @@ impl VertexBaseline {
     /// The latest frame's per-vertex irradiance, in the mesh's vertex order.
     ///
     /// # Errors
-    /// [`RenderError::Readback`] when mapping fails.
+    /// [`OutputError::Readback`] when mapping fails.
     pub fn read_vertex_shades(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-    ) -> Result<Vec<VertexShade>, RenderError> {
+    ) -> Result<Vec<VertexShade>, OutputError> {
         let bytes = readback::read_buffer(device, queue, &self.mesh.shades, "the vertex shades")?;
         let shades: Vec<GpuVertexShade> = bytemuck::pod_collect_to_vec(&bytes);
         Ok(shades
@@ -455,12 +464,12 @@ impl VertexBaseline {
     /// on the background.
     ///
     /// # Errors
-    /// [`RenderError::Readback`] when mapping fails.
+    /// [`OutputError::Readback`] when mapping fails.
     pub fn read_layers(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-    ) -> Result<FrameLayers, RenderError> {
+    ) -> Result<FrameLayers, OutputError> {
         let [direct, indirect, position, normal] = &self.targets.colour;
         let direct = readback::read_rgba32f(device, queue, direct, "the vertex method's direct light")?;
         let indirect = readback::read_rgba32f(device, queue, indirect, "the vertex method's indirect light")?;

@@ -13,9 +13,11 @@ pub use proxygi_core::{IndirectOperator, Proxy, ShadeParams, ShadingTables};
 pub use proxygi_passes::accumulate::{
     AccumulationFrame, AccumulationMode, Fallback, ProxyAccumulation, Upsample,
 };
+pub use proxygi_passes::buffers::{self, BufferFamily, BufferId};
 pub use proxygi_passes::composite::{
     CompositeFrame, CompositeSettings, CompositeTargets, EnvironmentTexture,
 };
+pub use proxygi_passes::receivers::ReceiverSet;
 pub use proxygi_passes::receivers::{receiver_from_display_clip, receiver_size};
 pub use proxygi_passes::view::FrameView;
 pub use proxygi_passes::{Gpu, PassTimer, ReceiverTargets};
@@ -165,14 +167,14 @@ pub fn write_texture(queue: &wgpu::Queue, texture: &wgpu::Texture, size: UVec2, 
 /// Receiver targets holding `receivers`, rasterized (as far as the passes know) with `clip`.
 pub fn receiver_targets(
     gpu: &Gpu,
-    name: &str,
+    set: ReceiverSet,
     size: UVec2,
     scale: u32,
     clip: Mat4,
     receivers: &[Option<Receiver>],
 ) -> ReceiverTargets {
     // The display set has an albedo target (zero: the resolve's composite reads it).
-    let mut targets = ReceiverTargets::new(&gpu.device, name, size, scale, scale == 1);
+    let mut targets = ReceiverTargets::new(&gpu.device, set, size, scale);
     targets.clip_from_world = clip;
     let position: Vec<[f32; 4]> =
         receivers.iter().map(|r| r.map_or([0.0; 4], |r| r.p.extend(1.0).to_array())).collect();
@@ -288,7 +290,7 @@ pub struct Run<'a> {
 pub struct Readback {
     pub coarse: Vec<Option<Receiver>>,
     pub display: Vec<Option<Receiver>>,
-    pub buffers: std::collections::HashMap<String, Vec<[f32; 4]>>,
+    pub buffers: std::collections::HashMap<BufferId, Vec<[f32; 4]>>,
     pub direct: Vec<[f32; 4]>,
     pub indirect: Vec<[f32; 4]>,
     pub tables: ShadingTables,
@@ -296,13 +298,13 @@ pub struct Readback {
 }
 
 impl Readback {
-    pub fn buffer(&self, name: &str) -> &[[f32; 4]] {
-        self.buffers.get(name).unwrap_or_else(|| panic!("no buffer {name}"))
+    pub fn buffer(&self, id: BufferId) -> &[[f32; 4]] {
+        self.buffers.get(&id).unwrap_or_else(|| panic!("no buffer {}", id.name()))
     }
 
-    /// The 16 coefficients of four `Sh16` buffers `prefix.0..3` at texel `t`.
-    pub fn sh16(&self, prefix: &str, t: usize) -> [f32; 16] {
-        std::array::from_fn(|k| self.buffer(&format!("{prefix}.{}", k / 4))[t][k % 4])
+    /// The 16 coefficients of the four `Sh16` buffers of `family` at texel `t`.
+    pub fn sh16(&self, family: BufferFamily, t: usize) -> [f32; 16] {
+        std::array::from_fn(|k| self.buffer(family.member(k as u32 / 4))[t][k % 4])
     }
 }
 
@@ -315,8 +317,9 @@ pub fn run(run: &Run<'_>) -> Readback {
     let coarse_clip = receiver_from_display_clip(run.display, run.scale) * display_clip;
     let coarse = raycast(&run.scene.surfaces, camera, coarse_clip, coarse_size);
     let display = raycast(&run.scene.surfaces, camera, display_clip, run.display);
-    let coarse_targets = receiver_targets(gpu, "test.coarse", coarse_size, run.scale, coarse_clip, &coarse);
-    let display_targets = receiver_targets(gpu, "test.display", run.display, 1, display_clip, &display);
+    let coarse_targets =
+        receiver_targets(gpu, ReceiverSet::COARSE, coarse_size, run.scale, coarse_clip, &coarse);
+    let display_targets = receiver_targets(gpu, ReceiverSet::DISPLAY, run.display, 1, display_clip, &display);
 
     let mut acc = ProxyAccumulation::new(&gpu.device, &gpu.queue, base_tables());
     acc.set_params(&gpu.device, &gpu.queue, &run.params, &lighting(), &run.mode);
@@ -371,8 +374,7 @@ pub fn run(run: &Run<'_>) -> Readback {
             }
         }
     }
-    let buffers =
-        acc.buffers().into_iter().map(|b| (b.name.clone(), read_float_texture(gpu, &b.texture))).collect();
+    let buffers = acc.buffers().into_iter().map(|b| (b.id, read_float_texture(gpu, &b.texture))).collect();
     let outputs = acc.outputs();
     let direct = read_float_texture(gpu, outputs.direct.texture());
     let indirect = read_float_texture(gpu, outputs.indirect.texture());
@@ -407,23 +409,23 @@ pub fn compare_coarse(r: &Readback, scene: &Scene, params: &ShadeParams) -> Erro
         let Some(receiver) = receiver else { continue };
         let cpu: PointShade =
             shade_point(receiver.p, receiver.n, NO_OBJECT, &scene.proxies, &lighting, params, &r.tables);
-        let log = r.sh16("accumulate.log_sh", t);
+        let log = r.sh16(buffers::LOG_SH, t);
         let log_scale = cpu.log_sum.iter().map(|v| v.abs()).fold(SQRT_4PI, f32::max);
         for (gpu, cpu) in log.iter().zip(&cpu.log_sum) {
             e.log_sum = e.log_sum.max((gpu - cpu).abs() / log_scale);
         }
-        let occ = r.sh16("accumulate.occlusion", t);
+        let occ = r.sh16(buffers::OCCLUSION, t);
         for (gpu, cpu) in occ.iter().zip(&cpu.occlusion) {
             e.occlusion = e.occlusion.max((gpu - cpu).abs() / SQRT_4PI);
         }
-        e.direct = e.direct.max(max_rel3(r.buffer("accumulate.shade.direct")[t], cpu.direct, cpu.unshadowed));
-        let sum = r.buffer("accumulate.indirect_sum")[t];
+        e.direct = e.direct.max(max_rel3(r.buffer(buffers::SHADE_DIRECT)[t], cpu.direct, cpu.unshadowed));
+        let sum = r.buffer(buffers::INDIRECT_SUM)[t];
         e.indirect_sum = e.indirect_sum.max(max_rel3(sum, cpu.indirect_sum, cpu.unshadowed));
         // omega_p is a solid angle (at most a few times 4 pi with overlaps): relative to 4 pi.
         e.omega = e.omega.max((sum[3] - cpu.omega_sum).abs() / (4.0 * std::f32::consts::PI));
-        e.xi = e.xi.max((r.buffer("accumulate.xi")[t][0] - cpu.xi).abs());
+        e.xi = e.xi.max((r.buffer(buffers::XI)[t][0] - cpu.xi).abs());
         e.indirect =
-            e.indirect.max(max_rel3(r.buffer("accumulate.shade.indirect")[t], cpu.indirect, cpu.unshadowed));
+            e.indirect.max(max_rel3(r.buffer(buffers::SHADE_INDIRECT)[t], cpu.indirect, cpu.unshadowed));
         e.texels += 1;
     }
     e
@@ -482,7 +484,7 @@ pub fn step_edge_scene() -> Scene {
 /// the `InterpolateShaded` fallback computes it.
 pub fn bilinear_coarse(r: &Readback, display: UVec2, scale: u32, i: usize, j: usize) -> [f32; 4] {
     let coarse = receiver_size(display, scale);
-    let direct = r.buffer("accumulate.shade.direct");
+    let direct = r.buffer(buffers::SHADE_DIRECT);
     let u = Vec2::new(i as f32 + 0.5, j as f32 + 0.5) / scale as f32 - 0.5;
     let base = u.floor();
     let f = u - base;

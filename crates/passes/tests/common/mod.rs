@@ -39,33 +39,28 @@ pub struct Receivers {
 }
 
 pub fn rasterize(gpu: &Gpu, scene: &proxygi_scene::Scene, size: glam::UVec2, scale: u32) -> Receivers {
-    use proxygi_passes::receivers::{receiver_size, ReceiverPass, ReceiverTargets};
+    use proxygi_passes::frame::Recorder;
+    use proxygi_passes::receivers::{receiver_size, ReceiverPass, ReceiverSet, ReceiverTargets};
+    use proxygi_passes::settings::CoarseReceivers;
     use proxygi_passes::skinning::SkinningPass;
     let (device, queue) = (&gpu.device, &gpu.queue);
     let skinning = SkinningPass::new(device);
     let receivers = ReceiverPass::new(device);
     let mut geometry = skinning.upload(device, &scene.meshes).expect("the scene uploads");
     let materials = receivers.upload_materials(device, queue, &scene.meshes);
-    let mut display = ReceiverTargets::new(device, "test.display", size, 1, true);
-    let mut coarse = ReceiverTargets::new(device, "test.coarse", receiver_size(size, scale), scale, false);
+    let mut display = ReceiverTargets::new(device, ReceiverSet::DISPLAY, size, 1);
+    let mut coarse = ReceiverTargets::new(device, ReceiverSet::COARSE, receiver_size(size, scale), scale);
     let mut timer = proxygi_passes::PassTimer::new(device, queue);
     let pose = scene.pose_at(scene.time);
     let view = proxygi_passes::view::FrameView::new(&scene.camera, size).expect("a valid camera");
     skinning.write_pose(device, queue, &mut geometry, &pose).expect("the pose fits");
     let mut encoder = device.create_command_encoder(&Default::default());
-    skinning.encode(&mut encoder, &geometry, &mut timer);
     // The coarse receivers rasterized at their own resolution, as PG07 does.
-    receivers.encode(
-        device,
-        queue,
-        &mut encoder,
-        &geometry,
-        &materials,
-        &view,
-        &mut display,
-        Some((&mut coarse, proxygi_passes::settings::CoarseReceivers::Raster)),
-        &mut timer,
-    );
+    receivers.place(queue, &view, &mut display, Some((&mut coarse, CoarseReceivers::Raster)));
+    let mut rec = Recorder { device, queue, encoder: &mut encoder, timer: &mut timer };
+    skinning.encode(&mut rec, &geometry);
+    receivers.encode_display(&mut rec, &geometry, &materials, &display);
+    receivers.encode_coarse(&mut rec, &geometry, &materials, &display, &coarse, CoarseReceivers::Raster);
     queue.submit([encoder.finish()]);
     Receivers { display, coarse, view }
 }

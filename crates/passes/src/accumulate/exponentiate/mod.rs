@@ -12,24 +12,21 @@
 //!    fragment pass: colour attachments, as the compute pass may write at most four storage
 //!    textures), and the coarse shading also writes direct, indirect and `xi_p`.
 
-use proxygi_core::lit_cosine::TransferModel;
-
 use super::fullscreen;
-use super::gpu_data::{transfer_constant, TRANSFER};
 use super::target::{color_target, Target};
 use crate::bindings::{
-    bind_group, layout, storage_texture, textures_bind_group, textures_layout, FLOAT_TEXTURE,
+    bind_group, storage_buffer, storage_texture, textures_bind_group, LayoutSpec, FLOAT_TEXTURE,
 };
+use crate::frame::Recorder;
+use crate::overrides::Specialization;
+use crate::pass_labels;
+use crate::pipeline_cache::PipelineCache;
 use crate::receivers::ReceiverTargets;
-use crate::timing::PassTimer;
 
 /// WGSL of the exponentiation.
 pub(crate) const EXPONENTIATE_SHADER: &str = include_str!("exponentiate.wgsl");
 /// WGSL of the coarse shading.
 pub(crate) const COARSE_SHADE_SHADER: &str = include_str!("coarse_shade.wgsl");
-
-const EXPONENTIATE_LABEL: &str = "accumulate.exponentiate";
-const COARSE_SHADE_LABEL: &str = "accumulate.coarse_shade";
 
 /// Format of `O_p` and of the direct and indirect irradiance.
 pub(crate) const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
@@ -39,139 +36,128 @@ pub(crate) const XI_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 /// Threads per workgroup side of the coarse shading (`@workgroup_size(8, 8)`).
 const SHADE_TILE: u32 = 8;
 
-/// The coarse shading's inputs and outputs.
-pub(crate) struct CoarseShadeFrame<'a> {
-    /// The accumulated log visibility, four coefficients per target.
-    pub log_sh: &'a [Target; 4],
-    /// The unnormalized indirect sums (rgb) and omega_p (a).
-    pub indirect_sum: &'a Target,
-    /// The receivers accumulated into.
-    pub receivers: &'a ReceiverTargets,
-    /// One `GpuCoarseSample` per receiver texel, written.
-    pub samples: &'a wgpu::Buffer,
-    /// The coarse images, written on captured frames only: `O_p`, direct, indirect, `xi_p`.
-    pub occlusion: &'a [Target; 4],
-    pub direct: &'a Target,
-    pub indirect: &'a Target,
-    pub xi: &'a Target,
-    /// Whether this frame writes the coarse images.
-    pub capture: bool,
-    /// The direct term's lighting transfer (`TRANSFER` of shade.wgsl).
-    pub transfer: TransferModel,
+/// Group 1 of the exponentiation: the four summed-log textures.
+pub(crate) fn exponentiate_layout() -> LayoutSpec {
+    LayoutSpec::textures("exponentiate::textures_layout", 4)
 }
 
-/// The exponentiation pipeline and the coarse shading's four (`TRANSFER` 0 and 1 by
-/// `CAPTURE` 0 and 1).
+/// Group 1 of the coarse shading: the summed logs, the receivers' normal and depth, the
+/// indirect sums; the coarse samples, the captured direct, indirect and `xi_p`.
+pub(crate) fn coarse_shade_layout() -> LayoutSpec {
+    let mut types = vec![FLOAT_TEXTURE; 6];
+    types.extend([
+        storage_buffer(false),
+        storage_texture(FORMAT),
+        storage_texture(FORMAT),
+        storage_texture(XI_FORMAT),
+    ]);
+    LayoutSpec::sequential("coarse_shade::textures_layout", wgpu::ShaderStages::COMPUTE, &types)
+}
+
+fn pipeline_layout(
+    device: &wgpu::Device,
+    label: &str,
+    globals: &wgpu::BindGroupLayout,
+    textures: &wgpu::BindGroupLayout,
+) -> wgpu::PipelineLayout {
+    device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(label),
+        bind_group_layouts: &[Some(globals), Some(textures)],
+        immediate_size: 0,
+    })
+}
+
+/// The exponentiation pipeline of captured frames.
 #[derive(Debug)]
 pub(crate) struct Exponentiate {
-    exponentiate: wgpu::RenderPipeline,
-    exponentiate_layout: wgpu::BindGroupLayout,
-    shade: [[wgpu::ComputePipeline; 2]; 2],
-    shade_layout: wgpu::BindGroupLayout,
+    pipeline: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
 }
 
 impl Exponentiate {
     pub fn new(device: &wgpu::Device, globals: &wgpu::BindGroupLayout) -> Self {
-        let exponentiate_layout = textures_layout(device, "exponentiate::textures_layout", 4);
-        let mut types = vec![FLOAT_TEXTURE; 6];
-        types.extend([
-            wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Storage { read_only: false },
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            storage_texture(FORMAT),
-            storage_texture(FORMAT),
-            storage_texture(XI_FORMAT),
-        ]);
-        let shade_layout =
-            layout(device, "coarse_shade::textures_layout", wgpu::ShaderStages::COMPUTE, &types);
-        let layout = |label: &str, textures: &wgpu::BindGroupLayout| {
-            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some(label),
-                bind_group_layouts: &[Some(globals), Some(textures)],
-                immediate_size: 0,
-            })
-        };
+        let layout = exponentiate_layout().create(device);
         let target = color_target(FORMAT, false);
-        let exponentiate = fullscreen::pipeline(
+        let pipeline = fullscreen::pipeline(
             device,
             "exponentiate::pipeline",
-            &layout("exponentiate::pipeline_layout", &exponentiate_layout),
+            &pipeline_layout(device, "exponentiate::pipeline_layout", globals, &layout),
             &super::shader::module(device, "exponentiate::shader", &[EXPONENTIATE_SHADER]),
-            &[target.clone(), target.clone(), target.clone(), target.clone()],
+            &[target.clone(), target.clone(), target.clone(), target],
             &[],
         );
-        let shade_pipeline_layout = layout("coarse_shade::pipeline_layout", &shade_layout);
-        let shade_module = super::shader::module(device, "coarse_shade::shader", &[COARSE_SHADE_SHADER]);
-        let shade = TransferModel::ALL.map(|transfer| {
-            [0.0, 1.0].map(|capture| {
-                crate::gpu::compute_pipeline(
-                    device,
-                    "coarse_shade::pipeline",
-                    &shade_pipeline_layout,
-                    &shade_module,
-                    "coarse_shade",
-                    &[("CAPTURE", capture), (TRANSFER, transfer_constant(transfer))],
-                )
-            })
-        });
-        Self { exponentiate, exponentiate_layout, shade, shade_layout }
+        Self { pipeline, layout }
     }
 
-    /// `log_sh`, `indirect_sum` -> the coarse samples (and, captured, the coarse images).
+    /// `log_sh` -> `occlusion` (`O_p`, four coefficients per target).
     pub fn encode(
         &self,
-        device: &wgpu::Device,
-        encoder: &mut wgpu::CommandEncoder,
-        timer: &mut PassTimer,
+        rec: &mut Recorder<'_>,
         globals: &wgpu::BindGroup,
-        frame: &CoarseShadeFrame<'_>,
+        log_sh: &[Target; 4],
+        occlusion: &[Target; 4],
     ) {
-        if frame.capture {
-            let views = frame.log_sh.each_ref().map(|t| &t.view);
-            let textures =
-                textures_bind_group(device, "exponentiate::textures", &self.exponentiate_layout, &views);
-            let attachments = frame.occlusion.each_ref().map(Target::clear_attachment);
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some(EXPONENTIATE_LABEL),
-                color_attachments: &attachments,
-                depth_stencil_attachment: None,
-                timestamp_writes: timer.render_writes(EXPONENTIATE_LABEL),
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            fullscreen::draw(&mut pass, &self.exponentiate, globals, &textures);
+        let views = log_sh.each_ref().map(|t| &t.view);
+        let textures = textures_bind_group(rec.device, "exponentiate::textures", &self.layout, &views);
+        let attachments = occlusion.each_ref().map(Target::clear_attachment);
+        let mut pass = rec.render_pass(pass_labels::EXPONENTIATE, &attachments, None);
+        fullscreen::draw(&mut pass, &self.pipeline, globals, &textures);
+    }
+}
+
+/// The coarse shading's pipelines, per `TRANSFER` and `CAPTURE` (built on first use).
+#[derive(Debug)]
+pub(crate) struct CoarseShade {
+    module: wgpu::ShaderModule,
+    layout: wgpu::BindGroupLayout,
+    pipeline_layout: wgpu::PipelineLayout,
+    pipelines: PipelineCache<wgpu::ComputePipeline>,
+}
+
+impl CoarseShade {
+    pub fn new(device: &wgpu::Device, globals: &wgpu::BindGroupLayout) -> Self {
+        let layout = coarse_shade_layout().create(device);
+        Self {
+            module: super::shader::module(device, "coarse_shade::shader", &[COARSE_SHADE_SHADER]),
+            pipeline_layout: pipeline_layout(device, "coarse_shade::pipeline_layout", globals, &layout),
+            layout,
+            pipelines: PipelineCache::default(),
         }
-        // Without capture the images are bound but never written (CAPTURE = 0).
-        let [l0, l1, l2, l3] = frame.log_sh.each_ref().map(|t| wgpu::BindingResource::TextureView(&t.view));
+    }
+
+    /// `log_sh`, `indirect_sum` and the `receivers`' normals and depths -> the coarse
+    /// `samples`, and, when `key` captures, the coarse direct, indirect and `xi_p` (`layers`).
+    /// Without capture the layers are bound but never written.
+    pub fn encode(
+        &mut self,
+        rec: &mut Recorder<'_>,
+        globals: &wgpu::BindGroup,
+        key: Specialization,
+        (log_sh, indirect_sum, receivers): (&[Target; 4], &Target, &ReceiverTargets),
+        (samples, layers): (&wgpu::Buffer, [&Target; 3]),
+    ) {
         let view = |v| wgpu::BindingResource::TextureView(v);
-        let textures = bind_group(
-            device,
-            "coarse_shade::textures",
-            &self.shade_layout,
-            vec![
-                l0,
-                l1,
-                l2,
-                l3,
-                view(&frame.receivers.normal_depth_view),
-                view(&frame.indirect_sum.view),
-                frame.samples.as_entire_binding(),
-                view(&frame.direct.view),
-                view(&frame.indirect.view),
-                view(&frame.xi.view),
-            ],
-        );
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some(COARSE_SHADE_LABEL),
-            timestamp_writes: timer.compute_writes(COARSE_SHADE_LABEL),
+        let mut resources: Vec<_> = log_sh.iter().map(|t| view(&t.view)).collect();
+        resources.extend([view(&receivers.normal_depth_view), view(&indirect_sum.view)]);
+        resources.push(samples.as_entire_binding());
+        resources.extend(layers.map(|t| view(&t.view)));
+        let textures = bind_group(rec.device, "coarse_shade::textures", &self.layout, resources);
+        let (device, module, layout) = (rec.device, &self.module, &self.pipeline_layout);
+        let pipeline = self.pipelines.get(key, |key| {
+            crate::gpu::compute_pipeline(
+                device,
+                "coarse_shade::pipeline",
+                layout,
+                module,
+                "coarse_shade",
+                &key.constants(),
+            )
         });
-        let transfer = usize::from(frame.transfer == TransferModel::Exact);
-        pass.set_pipeline(&self.shade[transfer][usize::from(frame.capture)]);
+        let mut pass = rec.compute_pass(pass_labels::COARSE_SHADE);
+        pass.set_pipeline(pipeline);
         pass.set_bind_group(0, globals, &[]);
         pass.set_bind_group(1, &textures, &[]);
-        let size = frame.receivers.size;
+        let size = receivers.size;
         pass.dispatch_workgroups(size.x.div_ceil(SHADE_TILE), size.y.div_ceil(SHADE_TILE), 1);
     }
 }

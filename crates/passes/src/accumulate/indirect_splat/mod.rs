@@ -9,64 +9,55 @@ use proxygi_core::IndirectOperator;
 
 use super::splat::{self, SplatFrame};
 use super::target::{color_target, Target};
-use super::variants::{PerVariant, ShaderVariant};
-use crate::timing::PassTimer;
+use crate::frame::Recorder;
+use crate::overrides::Specialization;
+use crate::pass_labels;
+use crate::pipeline_cache::PipelineCache;
 
 /// The pass's WGSL (after `splat.wgsl` and the shared snippets).
 pub(crate) const SHADER: &str = include_str!("indirect_splat.wgsl");
 
-/// Label of the pass (and its timings).
-pub(crate) const LABEL: &str = "accumulate.indirect_splat";
-
 /// Format of the accumulation target.
 pub(crate) const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 
-/// The indirect splat pipelines, one per operator.
+/// The indirect splat pipelines, one per shading [`Specialization`] (built on first use).
 #[derive(Debug)]
 pub(crate) struct IndirectSplat {
     module: wgpu::ShaderModule,
     layout: wgpu::PipelineLayout,
-    pipelines: PerVariant<wgpu::RenderPipeline>,
+    pipelines: PipelineCache<wgpu::RenderPipeline>,
 }
 
 impl IndirectSplat {
     /// `layout`: the globals (group 0) and the splat receivers (group 1).
     pub fn new(device: &wgpu::Device, layout: &wgpu::PipelineLayout) -> Self {
         let module = super::shader::module(device, "indirect_splat::shader", &[super::shader::SPLAT, SHADER]);
-        Self { module, layout: layout.clone(), pipelines: PerVariant::default() }
+        Self { module, layout: layout.clone(), pipelines: PipelineCache::default() }
     }
 
-    /// Clears `sum` and, unless `op` is off, splats the first `count` proxies of `proxies`
-    /// into it with `op`'s pipeline (built on first use).
+    /// Clears `sum` and, unless the indirect operator of `key` is off, splats the first
+    /// `count` proxies of `frame` into it with `key`'s pipeline.
     pub fn encode(
         &mut self,
-        device: &wgpu::Device,
-        encoder: &mut wgpu::CommandEncoder,
-        timer: &mut PassTimer,
+        rec: &mut Recorder<'_>,
         frame: &SplatFrame<'_>,
+        key: Specialization,
         sum: &Target,
-        variant: ShaderVariant,
     ) {
-        let pipeline = (variant.operator != IndirectOperator::Off && frame.count > 0).then(|| {
-            self.pipelines.get(variant, |constants| {
+        let device = rec.device;
+        let pipeline = (key.indirect_operator != Some(IndirectOperator::Off) && frame.count > 0).then(|| {
+            self.pipelines.get(key, |key| {
                 splat::pipeline(
                     device,
                     "indirect_splat::pipeline",
                     &self.layout,
                     &self.module,
                     &[color_target(FORMAT, true)],
-                    constants,
+                    &key.constants(),
                 )
             })
         });
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some(LABEL),
-            color_attachments: &[sum.clear_attachment()],
-            depth_stencil_attachment: None,
-            timestamp_writes: timer.render_writes(LABEL),
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        let mut pass = rec.render_pass(pass_labels::INDIRECT_SPLAT, &[sum.clear_attachment()], None);
         if let Some(pipeline) = pipeline {
             frame.draw(&mut pass, pipeline);
         }

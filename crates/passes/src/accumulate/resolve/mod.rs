@@ -21,19 +21,19 @@
 //! layers (`CAPTURE`), and a second small pass (`resolve_weights.wgsl`) writes the weights
 //! and the fallback mask.
 
-use std::collections::HashMap;
-
 use glam::UVec2;
 use wgpu::util::DeviceExt;
 
 use super::target::Target;
-use super::variants::{PerVariant, ShaderVariant};
-use super::Fallback;
-use crate::bindings::{bind_group, layout, storage_texture, FLOAT_TEXTURE};
-use crate::composite::{Background, CompositeFrame, GpuComposite, DISPLAY_FORMAT};
+use super::DisplayTargets;
+use crate::bindings::{bind_group, storage_buffer, storage_texture, LayoutSpec, FLOAT_TEXTURE, UNIFORM};
+use crate::composite::{CompositeFrame, GpuComposite, DISPLAY_FORMAT};
+use crate::frame::Recorder;
 use crate::gpu::compute_pipeline;
+use crate::overrides::Specialization;
+use crate::pass_labels;
+use crate::pipeline_cache::PipelineCache;
 use crate::receivers::ReceiverTargets;
-use crate::timing::PassTimer;
 
 /// The resolve's shared inputs and weights (group 1).
 const INPUTS: &str = include_str!("inputs.wgsl");
@@ -46,9 +46,6 @@ pub(crate) const RESHADE_SHADER: &str = include_str!("reshade.wgsl");
 /// The captured weights' WGSL.
 pub(crate) const WEIGHTS_SHADER: &str = include_str!("resolve_weights.wgsl");
 
-const LABEL: &str = "accumulate.resolve";
-const RESHADE_LABEL: &str = "accumulate.reshade";
-const WEIGHTS_LABEL: &str = "accumulate.resolve_weights";
 /// Threads per workgroup side (`@workgroup_size(8, 8)`).
 const TILE: u32 = 8;
 
@@ -58,8 +55,8 @@ pub(crate) const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 pub(crate) const MASK_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 
 /// The fallback list's header: indirect dispatch counts `(x, 1, 1)` and the pixel count, as
-/// each frame starts (`FallbackList` in `inputs.wgsl`).
-const LIST_HEADER: [u32; 4] = [0, 1, 1, 0];
+/// each frame starts (`FallbackList` in `resolve.wgsl`, whose layout the layout test checks).
+pub(crate) const LIST_HEADER: [u32; 4] = [0, 1, 1, 0];
 
 /// The WGSL parts of one of the resolve's modules: the composite, the inputs, then `parts`.
 pub(crate) fn parts<'a>(parts: &[&'a str]) -> Vec<&'a str> {
@@ -78,34 +75,52 @@ pub(crate) fn fallback_list(device: &wgpu::Device, pixels: u64) -> wgpu::Buffer 
     })
 }
 
-/// One frame of the resolve.
-pub(crate) struct ResolveFrame<'a> {
-    /// The coarse samples, one per texel of `coarse`.
-    pub samples: &'a wgpu::Buffer,
-    /// The receivers the samples were accumulated at (their normals and depths).
-    pub coarse: &'a ReceiverTargets,
-    /// The display receivers (normal, depth, albedo; positions for the reshade).
-    pub display: &'a ReceiverTargets,
-    /// The final image's settings and targets.
-    pub composite: &'a CompositeFrame<'a>,
-    /// The display-resolution layers, written when `capture`.
-    pub direct: &'a Target,
-    pub indirect: &'a Target,
-    pub weights: &'a Target,
-    pub mask: &'a Target,
-    pub fallback_list: &'a wgpu::Buffer,
-    /// The fallback, and the indirect operator its reshade shades with.
-    pub fallback: Fallback,
-    pub variant: ShaderVariant,
-    /// Whether this frame also writes the layers, weights and mask.
-    pub capture: bool,
+/// Group 1 of the resolve (`list_read_only` false) and of the reshade (true: it reads the
+/// list, its indirect dispatch too): the coarse samples, the display's normal and depth,
+/// albedo and position, the composite, the environment and its sampler, the fallback list,
+/// the coarse normal and depth.
+pub(crate) fn inputs_layout(label: &'static str, list_read_only: bool) -> LayoutSpec {
+    let types = [
+        storage_buffer(true),
+        FLOAT_TEXTURE,
+        FLOAT_TEXTURE,
+        FLOAT_TEXTURE,
+        UNIFORM,
+        // Filtering an Rgba32Float texture needs FLOAT32_FILTERABLE (required).
+        crate::bindings::texture(wgpu::TextureSampleType::Float { filterable: true }),
+        wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+        storage_buffer(list_read_only),
+        FLOAT_TEXTURE,
+    ];
+    LayoutSpec::sequential(label, wgpu::ShaderStages::COMPUTE, &types)
 }
 
-/// A resolve pipeline's constants: fallback, background, capture.
-type ResolveKey = (Fallback, Background, bool);
+/// Group 2 of the resolve and the reshade: the final image, the beauty, direct, indirect.
+pub(crate) fn outputs_layout() -> LayoutSpec {
+    let types = [
+        storage_texture(DISPLAY_FORMAT),
+        storage_texture(FORMAT),
+        storage_texture(FORMAT),
+        storage_texture(FORMAT),
+    ];
+    LayoutSpec::sequential("resolve::outputs_layout", wgpu::ShaderStages::COMPUTE, &types)
+}
 
-/// The resolve, reshade and weights pipelines (built on first use per constant set), their
-/// layouts, the composite's uniform and sampler.
+/// Group 2 of the captured weights: the weights and the fallback mask.
+pub(crate) fn weights_layout() -> LayoutSpec {
+    let types = [storage_texture(FORMAT), storage_texture(MASK_FORMAT)];
+    LayoutSpec::sequential("resolve::weights_layout", wgpu::ShaderStages::COMPUTE, &types)
+}
+
+/// One frame's bind groups of the resolve passes ([`Resolve::bind`]).
+pub(crate) struct ResolveBindings {
+    inputs: wgpu::BindGroup,
+    reshade_inputs: wgpu::BindGroup,
+    outputs: wgpu::BindGroup,
+}
+
+/// The resolve, reshade and weights pipelines (built on first use per [`Specialization`]),
+/// their layouts, the composite's uniform and sampler.
 #[derive(Debug)]
 pub(crate) struct Resolve {
     inputs_layout: wgpu::BindGroupLayout,
@@ -114,11 +129,10 @@ pub(crate) struct Resolve {
     weights_layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
     module: wgpu::ShaderModule,
-    pipelines: HashMap<ResolveKey, wgpu::ComputePipeline>,
+    pipelines: PipelineCache<wgpu::ComputePipeline>,
     reshade_module: wgpu::ShaderModule,
     reshade_layout: wgpu::PipelineLayout,
-    /// Index: capture.
-    reshade: [PerVariant<wgpu::ComputePipeline>; 2],
+    reshade: PipelineCache<wgpu::ComputePipeline>,
     weights: wgpu::ComputePipeline,
     uniform: wgpu::Buffer,
     sampler: wgpu::Sampler,
@@ -127,59 +141,10 @@ pub(crate) struct Resolve {
 
 impl Resolve {
     pub fn new(device: &wgpu::Device, globals: &wgpu::BindGroupLayout) -> Self {
-        let storage = |read_only| wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only },
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        };
-        let compute = wgpu::ShaderStages::COMPUTE;
-        // The reshade reads the fallback list (its indirect dispatch too), the resolve writes it.
-        let inputs_layout = |label, list_read_only| {
-            layout(
-                device,
-                label,
-                compute,
-                &[
-                    storage(true),
-                    FLOAT_TEXTURE,
-                    FLOAT_TEXTURE,
-                    FLOAT_TEXTURE,
-                    wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    // Filtering an Rgba32Float texture needs FLOAT32_FILTERABLE (required).
-                    wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    storage(list_read_only),
-                    FLOAT_TEXTURE,
-                ],
-            )
-        };
-        let reshade_inputs_layout = inputs_layout("reshade::inputs_layout", true);
-        let inputs_layout = inputs_layout("resolve::inputs_layout", false);
-        let outputs_layout = layout(
-            device,
-            "resolve::outputs_layout",
-            compute,
-            &[
-                storage_texture(DISPLAY_FORMAT),
-                storage_texture(FORMAT),
-                storage_texture(FORMAT),
-                storage_texture(FORMAT),
-            ],
-        );
-        let weights_layout = layout(
-            device,
-            "resolve::weights_layout",
-            compute,
-            &[storage_texture(FORMAT), storage_texture(MASK_FORMAT)],
-        );
+        let reshade_inputs_layout = inputs_layout("reshade::inputs_layout", true).create(device);
+        let inputs_layout = inputs_layout("resolve::inputs_layout", false).create(device);
+        let outputs_layout = outputs_layout().create(device);
+        let weights_layout = weights_layout().create(device);
         let pipeline_layout = |label, inputs, outputs| {
             device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some(label),
@@ -232,8 +197,8 @@ impl Resolve {
             reshade_inputs_layout,
             outputs_layout,
             weights_layout,
-            pipelines: HashMap::new(),
-            reshade: [PerVariant::default(), PerVariant::default()],
+            pipelines: PipelineCache::default(),
+            reshade: PipelineCache::default(),
             weights,
             uniform,
             sampler,
@@ -241,46 +206,43 @@ impl Resolve {
         }
     }
 
-    /// Resolves `frame`'s coarse samples onto its display receivers into the final image
-    /// (and the layers when captured), then reshades the listed fallback pixels.
-    pub fn encode(
-        &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        encoder: &mut wgpu::CommandEncoder,
-        timer: &mut PassTimer,
-        globals: &wgpu::BindGroup,
-        frame: &ResolveFrame<'_>,
-    ) {
-        let composite = frame.composite;
-        queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&composite.uniform()));
-        encoder.copy_buffer_to_buffer(&self.list_header, 0, frame.fallback_list, 0, self.list_header.size());
+    /// The frame's bind groups: the coarse `samples` accumulated at `coarse`, the `display`
+    /// receivers, the composite's uniform (written) and environment; the composite's targets
+    /// and the display layers of `targets`. Resets the fallback list of `targets`.
+    pub fn bind(
+        &self,
+        rec: &mut Recorder<'_>,
+        samples: &wgpu::Buffer,
+        coarse: &ReceiverTargets,
+        display: &ReceiverTargets,
+        composite: &CompositeFrame<'_>,
+        targets: &DisplayTargets,
+    ) -> ResolveBindings {
+        let device = rec.device;
+        rec.queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&composite.uniform()));
+        let list = &targets.fallback_list;
+        rec.encoder.copy_buffer_to_buffer(&self.list_header, 0, list, 0, self.list_header.size());
         let view = wgpu::BindingResource::TextureView;
-        let albedo = frame
-            .display
-            .albedo_view
-            .as_ref()
-            .expect("the resolve reads the display receivers, which have albedo");
+        let albedo =
+            display.albedo_view.as_ref().expect("the resolve reads the display receivers, which have albedo");
         let inputs = |label, layout| {
             bind_group(
                 device,
                 label,
                 layout,
                 vec![
-                    frame.samples.as_entire_binding(),
-                    view(&frame.display.normal_depth_view),
+                    samples.as_entire_binding(),
+                    view(&display.normal_depth_view),
                     view(albedo),
-                    view(&frame.display.position_view),
+                    view(&display.position_view),
                     self.uniform.as_entire_binding(),
                     view(&composite.environment.view),
                     wgpu::BindingResource::Sampler(&self.sampler),
-                    frame.fallback_list.as_entire_binding(),
-                    view(&frame.coarse.normal_depth_view),
+                    list.as_entire_binding(),
+                    view(&coarse.normal_depth_view),
                 ],
             )
         };
-        let reshade_inputs = inputs("reshade::inputs", &self.reshade_inputs_layout);
-        let inputs = inputs("resolve::inputs", &self.inputs_layout);
         let outputs = bind_group(
             device,
             "resolve::outputs",
@@ -288,70 +250,85 @@ impl Resolve {
             vec![
                 view(&composite.targets.display_storage_view),
                 view(&composite.targets.beauty_view),
-                view(&frame.direct.view),
-                view(&frame.indirect.view),
+                view(&targets.direct.view),
+                view(&targets.indirect.view),
             ],
         );
-        let key = (frame.fallback, composite.background(), frame.capture);
-        let (module, layout) = (&self.module, &self.pipeline_layout);
-        let pipeline = self.pipelines.entry(key).or_insert_with(|| {
-            let constants = [
-                ("FALLBACK", f64::from(key.0 as u32)),
-                ("BACKGROUND", f64::from(key.1 as u32)),
-                ("CAPTURE", f64::from(u32::from(key.2))),
-            ];
-            compute_pipeline(device, "resolve::pipeline", layout, module, "resolve", &constants)
-        });
-        {
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some(LABEL),
-                timestamp_writes: timer.compute_writes(LABEL),
-            });
-            pass.set_pipeline(pipeline);
-            pass.set_bind_group(0, globals, &[]);
-            pass.set_bind_group(1, &inputs, &[]);
-            pass.set_bind_group(2, &outputs, &[]);
-            // One thread per block, blocks -1 ..= coarse size - 1 per axis (`resolve.wgsl`).
-            let blocks = frame.coarse.size + UVec2::ONE;
-            pass.dispatch_workgroups(blocks.x.div_ceil(TILE), blocks.y.div_ceil(TILE), 1);
+        ResolveBindings {
+            inputs: inputs("resolve::inputs", &self.inputs_layout),
+            reshade_inputs: inputs("reshade::inputs", &self.reshade_inputs_layout),
+            outputs,
         }
-        if frame.capture {
-            let weights = bind_group(
-                device,
-                "resolve_weights::outputs",
-                &self.weights_layout,
-                vec![view(&frame.weights.view), view(&frame.mask.view)],
-            );
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some(WEIGHTS_LABEL),
-                timestamp_writes: timer.compute_writes(WEIGHTS_LABEL),
-            });
-            pass.set_pipeline(&self.weights);
-            pass.set_bind_group(0, globals, &[]);
-            pass.set_bind_group(1, &inputs, &[]);
-            pass.set_bind_group(2, &weights, &[]);
-            let size = frame.display.size;
-            pass.dispatch_workgroups(size.x.div_ceil(TILE), size.y.div_ceil(TILE), 1);
-        }
-        if frame.fallback != Fallback::Reshade {
-            return;
-        }
-        let (module, layout) = (&self.reshade_module, &self.reshade_layout);
-        let capture = f64::from(u32::from(frame.capture));
-        let pipeline = self.reshade[usize::from(frame.capture)].get(frame.variant, |operator| {
-            // Reshaded pixels are receivers: no background.
-            let mut constants = operator.to_vec();
-            constants.extend([("CAPTURE", capture), ("BACKGROUND", f64::from(Background::Black as u32))]);
-            compute_pipeline(device, "reshade::pipeline", layout, module, "reshade", &constants)
+    }
+
+    /// The resolve of `io` with `key`'s pipeline (`FALLBACK`, `BACKGROUND`, `CAPTURE`), one
+    /// thread per block of display pixels between the taps of a `coarse_size` receiver buffer.
+    pub fn encode_resolve(
+        &mut self,
+        rec: &mut Recorder<'_>,
+        globals: &wgpu::BindGroup,
+        io: &ResolveBindings,
+        key: Specialization,
+        coarse_size: UVec2,
+    ) {
+        let (device, module, layout) = (rec.device, &self.module, &self.pipeline_layout);
+        let pipeline = self.pipelines.get(key, |key| {
+            compute_pipeline(device, "resolve::pipeline", layout, module, "resolve", &key.constants())
         });
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some(RESHADE_LABEL),
-            timestamp_writes: timer.compute_writes(RESHADE_LABEL),
-        });
+        let mut pass = rec.compute_pass(pass_labels::RESOLVE);
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, globals, &[]);
-        pass.set_bind_group(1, &reshade_inputs, &[]);
+        pass.set_bind_group(1, &io.inputs, &[]);
+        pass.set_bind_group(2, &io.outputs, &[]);
+        // One thread per block, blocks -1 ..= coarse size - 1 per axis (`resolve.wgsl`).
+        let blocks = coarse_size + UVec2::ONE;
+        pass.dispatch_workgroups(blocks.x.div_ceil(TILE), blocks.y.div_ceil(TILE), 1);
+    }
+
+    /// The eq. 11 weights and the fallback mask of a `display_size` display into
+    /// `[weights, mask]`.
+    pub fn encode_weights(
+        &self,
+        rec: &mut Recorder<'_>,
+        globals: &wgpu::BindGroup,
+        io: &ResolveBindings,
+        [weights, mask]: [&Target; 2],
+        display_size: UVec2,
+    ) {
+        let view = wgpu::BindingResource::TextureView;
+        let outputs = bind_group(
+            rec.device,
+            "resolve_weights::outputs",
+            &self.weights_layout,
+            vec![view(&weights.view), view(&mask.view)],
+        );
+        let mut pass = rec.compute_pass(pass_labels::RESOLVE_WEIGHTS);
+        pass.set_pipeline(&self.weights);
+        pass.set_bind_group(0, globals, &[]);
+        pass.set_bind_group(1, &io.inputs, &[]);
         pass.set_bind_group(2, &outputs, &[]);
-        pass.dispatch_workgroups_indirect(frame.fallback_list, 0);
+        pass.dispatch_workgroups(display_size.x.div_ceil(TILE), display_size.y.div_ceil(TILE), 1);
+    }
+
+    /// The reshade of the pixels listed in `list` with `key`'s pipeline, dispatched by the
+    /// list itself.
+    pub fn encode_reshade(
+        &mut self,
+        rec: &mut Recorder<'_>,
+        globals: &wgpu::BindGroup,
+        io: &ResolveBindings,
+        key: Specialization,
+        list: &wgpu::Buffer,
+    ) {
+        let (device, module, layout) = (rec.device, &self.reshade_module, &self.reshade_layout);
+        let pipeline = self.reshade.get(key, |key| {
+            compute_pipeline(device, "reshade::pipeline", layout, module, "reshade", &key.constants())
+        });
+        let mut pass = rec.compute_pass(pass_labels::RESHADE);
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, globals, &[]);
+        pass.set_bind_group(1, &io.reshade_inputs, &[]);
+        pass.set_bind_group(2, &io.outputs, &[]);
+        pass.dispatch_workgroups_indirect(list, 0);
     }
 }

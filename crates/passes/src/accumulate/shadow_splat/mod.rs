@@ -7,13 +7,11 @@
 
 use super::splat::{self, SplatFrame};
 use super::target::{color_target, Target};
-use crate::timing::PassTimer;
+use crate::frame::Recorder;
+use crate::pass_labels;
 
 /// The pass's WGSL (after `splat.wgsl` and the shared snippets).
 pub(crate) const SHADER: &str = include_str!("shadow_splat.wgsl");
-
-/// Label of the pass (and its timings).
-pub(crate) const LABEL: &str = "accumulate.shadow_splat";
 
 /// Format of the four accumulation targets.
 pub(crate) const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
@@ -41,22 +39,9 @@ impl ShadowSplat {
     }
 
     /// Clears `log_sh` and, when `draw`, splats the first `count` proxies of `proxies` into it.
-    pub fn encode(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        timer: &mut PassTimer,
-        frame: &SplatFrame<'_>,
-        log_sh: &[Target; 4],
-    ) {
+    pub fn encode(&self, rec: &mut Recorder<'_>, frame: &SplatFrame<'_>, log_sh: &[Target; 4]) {
         let attachments = log_sh.each_ref().map(Target::clear_attachment);
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some(LABEL),
-            color_attachments: &attachments,
-            depth_stencil_attachment: None,
-            timestamp_writes: timer.render_writes(LABEL),
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        let mut pass = rec.render_pass(pass_labels::SHADOW_SPLAT, &attachments, None);
         if frame.count > 0 {
             frame.draw(&mut pass, &self.pipeline);
         }

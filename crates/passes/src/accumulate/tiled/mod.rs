@@ -1,5 +1,5 @@
-//! Tiled compute accumulation (issue 10 item 2; beyond PG07, what engines do for capsule
-//! shadows): the shadow splat, indirect splat, exponentiation and coarse shading of PG07
+//! Tiled compute accumulation (beyond PG07, what engines do for capsule shadows): the shadow
+//! splat, indirect splat, exponentiation and coarse shading of PG07
 //! section 4 as one compute pass, `accumulate.tiled`, at the accumulation resolution.
 //!
 //! One workgroup per 8 x 8 tile of the receiver buffer bounds its receiver points with a box,
@@ -19,20 +19,19 @@
 //! textures (at most four storage textures per stage, the core WebGPU limit), so the inspector
 //! can show, and tests read back, the summed log vectors, `O_p` or the indirect sum, shaded
 //! direct and indirect and `xi_p`, under the raster path's names, while nothing is paid for
-//! them otherwise. Pipelines exist per (intermediates, indirect operator) and are built on
-//! first use.
+//! them otherwise. Pipelines exist per (intermediates, shading [`Specialization`]) and are
+//! built on first use.
 
 use super::target::Target;
-use super::variants::{PerVariant, ShaderVariant};
-use crate::bindings::{entry, storage_buffer, storage_texture, FLOAT_TEXTURE};
+use crate::bindings::{entry, storage_buffer, storage_texture, LayoutSpec, FLOAT_TEXTURE};
+use crate::frame::Recorder;
+use crate::overrides::Specialization;
+use crate::pass_labels;
+use crate::pipeline_cache::PipelineCache;
 use crate::receivers::ReceiverTargets;
-use crate::timing::PassTimer;
 
 /// The pass's WGSL (after the shared snippets and `cull.wgsl`).
 pub(crate) const SHADER: &str = include_str!("tiled.wgsl");
-
-/// Label of the pass (and its timings).
-pub(crate) const LABEL: &str = "accumulate.tiled";
 
 /// Texels per tile side (`@workgroup_size(8, 8)`, `SHADE_GROUP` = 64 invocations).
 const TILE: u32 = 8;
@@ -60,32 +59,17 @@ impl Intermediates {
     /// The groups a captured frame writes, one pass each.
     pub const CAPTURED: [Self; 3] = [Self::LogSh, Self::Occlusion, Self::Shading];
 
-    /// The names of the buffers this group writes.
+    /// The buffers this group writes.
     #[cfg(test)]
     #[must_use]
-    pub fn buffer_names(self) -> &'static [&'static str] {
+    pub fn buffer_ids(self) -> Vec<crate::buffers::BufferId> {
+        use crate::buffers::{INDIRECT_SUM, LOG_SH, OCCLUSION, SHADE_DIRECT, SHADE_INDIRECT, XI};
         match self {
-            Self::None => &[],
-            Self::LogSh => {
-                &["accumulate.log_sh.0", "accumulate.log_sh.1", "accumulate.log_sh.2", "accumulate.log_sh.3"]
-            }
-            Self::Occlusion => &[
-                "accumulate.occlusion.0",
-                "accumulate.occlusion.1",
-                "accumulate.occlusion.2",
-                "accumulate.occlusion.3",
-            ],
-            Self::Shading => &[
-                "accumulate.indirect_sum",
-                "accumulate.shade.direct",
-                "accumulate.shade.indirect",
-                "accumulate.xi",
-            ],
+            Self::None => Vec::new(),
+            Self::LogSh => LOG_SH.members().to_vec(),
+            Self::Occlusion => OCCLUSION.members().to_vec(),
+            Self::Shading => vec![INDIRECT_SUM, SHADE_DIRECT, SHADE_INDIRECT, XI],
         }
-    }
-
-    fn index(self) -> usize {
-        self as usize
     }
 
     /// The WGSL entry point of the group.
@@ -99,7 +83,7 @@ impl Intermediates {
     }
 
     /// The group's storage textures: WGSL binding and format, in the order of
-    /// [`IntermediateTargets::views`].
+    /// `AccumTargets::intermediates`.
     fn outputs(self) -> &'static [(u32, wgpu::TextureFormat)] {
         use wgpu::TextureFormat::{R32Float, Rgba32Float};
         match self {
@@ -111,73 +95,30 @@ impl Intermediates {
     }
 }
 
-/// The intermediate textures at the accumulation resolution (storage textures), written as
-/// [`Intermediates`] asks.
-pub(crate) struct IntermediateTargets<'a> {
-    pub log_sh: &'a [Target; 4],
-    pub occlusion: &'a [Target; 4],
-    pub indirect_sum: &'a Target,
-    pub direct: &'a Target,
-    pub indirect: &'a Target,
-    pub xi: &'a Target,
+/// Group 1 of `group`'s pipeline: receiver position, normal and depth, the coarse samples;
+/// then the group's storage textures.
+pub(crate) fn layout(group: Intermediates) -> LayoutSpec {
+    let entry = |binding, ty| entry(binding, wgpu::ShaderStages::COMPUTE, ty);
+    let mut entries = vec![entry(0, FLOAT_TEXTURE), entry(1, FLOAT_TEXTURE), entry(2, storage_buffer(false))];
+    entries.extend(group.outputs().iter().map(|&(binding, format)| entry(binding, storage_texture(format))));
+    LayoutSpec { label: "tiled::textures_layout", entries }
 }
 
-impl IntermediateTargets<'_> {
-    /// The views `group` writes, in the order of its bindings.
-    fn views(&self, group: Intermediates) -> Vec<&wgpu::TextureView> {
-        match group {
-            Intermediates::None => Vec::new(),
-            Intermediates::LogSh => self.log_sh.iter().map(|t| &t.view).collect(),
-            Intermediates::Occlusion => self.occlusion.iter().map(|t| &t.view).collect(),
-            Intermediates::Shading => {
-                vec![&self.indirect_sum.view, &self.direct.view, &self.indirect.view, &self.xi.view]
-            }
-        }
-    }
-}
-
-/// One frame's inputs and outputs of the tiled accumulation.
-pub(crate) struct TiledInputs<'a> {
-    /// Group 0 (`common.wgsl`): parameters, lighting, tables, proxies.
-    pub globals: &'a wgpu::BindGroup,
-    /// The receivers accumulated into (the receiver buffer, or the display when full).
-    pub receivers: &'a ReceiverTargets,
-    /// The coarse samples, `receivers.size.x * receivers.size.y` of them (`GpuCoarseSample`).
-    pub coarse_samples: &'a wgpu::Buffer,
-    /// Where the intermediates go.
-    pub targets: IntermediateTargets<'a>,
-    /// The indirect operator (one pipeline each).
-    pub variant: ShaderVariant,
-}
-
-/// The tiled accumulation's pipelines, one per ([`Intermediates`], operator), built on first
-/// use.
+/// The tiled accumulation's pipelines, one per ([`Intermediates`], shading
+/// [`Specialization`]), built on first use.
 #[derive(Debug)]
 pub(crate) struct TiledAccumulation {
     module: wgpu::ShaderModule,
     layouts: [wgpu::BindGroupLayout; 4],
     pipeline_layouts: [wgpu::PipelineLayout; 4],
-    pipelines: [PerVariant<wgpu::ComputePipeline>; 4],
+    pipelines: PipelineCache<wgpu::ComputePipeline, (Intermediates, Specialization)>,
 }
 
 impl TiledAccumulation {
     /// `globals_layout`: group 0 of the accumulation passes.
     pub fn new(device: &wgpu::Device, globals_layout: &wgpu::BindGroupLayout) -> Self {
         let module = super::shader::module(device, "tiled::shader", &[super::shader::CULL, SHADER]);
-        let layouts = Intermediates::ALL.map(|group| {
-            let entry = |binding, ty| entry(binding, wgpu::ShaderStages::COMPUTE, ty);
-            let coarse_samples = storage_buffer(false);
-            // Receiver position, normal and depth, coarse samples; then the group's textures.
-            let mut entries =
-                vec![entry(0, FLOAT_TEXTURE), entry(1, FLOAT_TEXTURE), entry(2, coarse_samples)];
-            entries.extend(
-                group.outputs().iter().map(|&(binding, format)| entry(binding, storage_texture(format))),
-            );
-            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some("tiled::textures_layout"),
-                entries: &entries,
-            })
-        });
+        let layouts = Intermediates::ALL.map(|group| layout(group).create(device));
         let pipeline_layouts = layouts.each_ref().map(|layout| {
             device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("tiled::pipeline_layout"),
@@ -185,59 +126,58 @@ impl TiledAccumulation {
                 immediate_size: 0,
             })
         });
-        Self { module, layouts, pipeline_layouts, pipelines: Default::default() }
+        Self { module, layouts, pipeline_layouts, pipelines: PipelineCache::default() }
     }
 
-    /// Accumulates, shades and writes the coarse samples of `inputs.receivers`, and the
-    /// textures of `intermediates`, in one compute pass timed as `accumulate.tiled`.
+    /// Accumulates, shades and writes the coarse `samples` of `receivers` and the textures
+    /// of the key's [`Intermediates`] (`outputs`, in the order of its bindings), in one compute
+    /// pass timed as `accumulate.tiled`.
     pub fn encode(
         &mut self,
-        device: &wgpu::Device,
-        encoder: &mut wgpu::CommandEncoder,
-        timer: &mut PassTimer,
-        inputs: &TiledInputs<'_>,
-        intermediates: Intermediates,
+        rec: &mut Recorder<'_>,
+        globals: &wgpu::BindGroup,
+        key: (Intermediates, Specialization),
+        receivers: &ReceiverTargets,
+        samples: &wgpu::Buffer,
+        outputs: &[&Target],
     ) {
-        let slot = intermediates.index();
-        let (module, layout) = (&self.module, &self.pipeline_layouts[slot]);
-        let pipeline = self.pipelines[slot].get(inputs.variant, |constants| {
+        let (intermediates, _) = key;
+        let slot = intermediates as usize;
+        let (device, module, layout) = (rec.device, &self.module, &self.pipeline_layouts[slot]);
+        let pipeline = self.pipelines.get(key, |(intermediates, specialization)| {
             crate::gpu::compute_pipeline(
                 device,
                 "tiled::pipeline",
                 layout,
                 module,
                 intermediates.entry_point(),
-                constants,
+                &specialization.constants(),
             )
         });
-        let views = inputs.targets.views(intermediates);
         let mut entries = vec![
             wgpu::BindGroupEntry {
                 binding: 0,
-                resource: wgpu::BindingResource::TextureView(&inputs.receivers.position_view),
+                resource: wgpu::BindingResource::TextureView(&receivers.position_view),
             },
             wgpu::BindGroupEntry {
                 binding: 1,
-                resource: wgpu::BindingResource::TextureView(&inputs.receivers.normal_depth_view),
+                resource: wgpu::BindingResource::TextureView(&receivers.normal_depth_view),
             },
-            wgpu::BindGroupEntry { binding: 2, resource: inputs.coarse_samples.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 2, resource: samples.as_entire_binding() },
         ];
-        entries.extend(intermediates.outputs().iter().zip(views).map(|(&(binding, _), view)| {
-            wgpu::BindGroupEntry { binding, resource: wgpu::BindingResource::TextureView(view) }
+        entries.extend(intermediates.outputs().iter().zip(outputs).map(|(&(binding, _), target)| {
+            wgpu::BindGroupEntry { binding, resource: wgpu::BindingResource::TextureView(&target.view) }
         }));
         let textures = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("tiled::textures"),
             layout: &self.layouts[slot],
             entries: &entries,
         });
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some(LABEL),
-            timestamp_writes: timer.compute_writes(LABEL),
-        });
+        let mut pass = rec.compute_pass(pass_labels::TILED);
         pass.set_pipeline(pipeline);
-        pass.set_bind_group(0, inputs.globals, &[]);
+        pass.set_bind_group(0, globals, &[]);
         pass.set_bind_group(1, &textures, &[]);
-        let size = inputs.receivers.size;
+        let size = receivers.size;
         pass.dispatch_workgroups(size.x.div_ceil(TILE), size.y.div_ceil(TILE), 1);
     }
 }
@@ -250,10 +190,10 @@ mod tests {
     /// textures match their bindings in number (at most four storage textures per stage).
     #[test]
     fn captured_groups_write_every_intermediate_once() {
-        let mut names: Vec<&str> =
-            Intermediates::CAPTURED.iter().flat_map(|group| group.buffer_names().iter().copied()).collect();
+        let mut names: Vec<String> =
+            Intermediates::CAPTURED.iter().flat_map(|group| group.buffer_ids()).map(|id| id.name()).collect();
         for group in Intermediates::ALL {
-            assert_eq!(group.buffer_names().len(), group.outputs().len());
+            assert_eq!(group.buffer_ids().len(), group.outputs().len());
             assert!(group.outputs().len() <= 4);
         }
         let count = names.len();
