@@ -45,22 +45,11 @@ const SHADE_TOL: f32 = 1e-3;
 /// Texels per tile side of `accumulate.tiled`.
 const TILE: usize = 8;
 
-/// The intermediate textures at the accumulation resolution, as `ProxyAccumulation::buffers`
-/// lists them.
-const INTERMEDIATES: [BufferId; 12] = [
-    buffers::LOG_SH.member(0),
-    buffers::LOG_SH.member(1),
-    buffers::LOG_SH.member(2),
-    buffers::LOG_SH.member(3),
-    buffers::OCCLUSION.member(0),
-    buffers::OCCLUSION.member(1),
-    buffers::OCCLUSION.member(2),
-    buffers::OCCLUSION.member(3),
-    buffers::INDIRECT_SUM,
-    buffers::SHADE_DIRECT,
-    buffers::SHADE_INDIRECT,
-    buffers::XI,
-];
+/// The intermediate textures at the accumulation resolution (`ProxyAccumulation::buffers`).
+fn intermediates() -> Vec<BufferId> {
+    let shading = [buffers::INDIRECT_SUM, buffers::SHADE_DIRECT, buffers::SHADE_INDIRECT, buffers::XI];
+    buffers::LOG_SH.members().into_iter().chain(buffers::OCCLUSION.members()).chain(shading).collect()
+}
 
 fn gpu() -> &'static Gpu {
     static GPU: OnceLock<Gpu> = OnceLock::new();
@@ -238,7 +227,7 @@ fn run_lit(
     let textures = acc
         .buffers()
         .into_iter()
-        .filter(|b| capture && INTERMEDIATES.contains(&b.id))
+        .filter(|b| capture && intermediates().contains(&b.id))
         .map(|b| (b.id, common::read_float_texture(gpu, &b.texture)))
         .collect();
     let samples = acc.read_coarse_samples(&gpu.device, &gpu.queue).expect("coarse samples");
@@ -254,7 +243,7 @@ fn run_tiled_all(r: &Receivers, proxies: &[Proxy], params: &ShadeParams) -> Fram
     assert!(normal.textures.is_empty());
     let captured = run(r, proxies, params, Accumulation::Tiled, true);
     assert!(captured.samples == normal.samples, "the coarse samples differ from a normal frame's");
-    assert_eq!(captured.textures.len(), INTERMEDIATES.len());
+    assert_eq!(captured.textures.len(), intermediates().len());
     captured
 }
 
@@ -570,7 +559,7 @@ fn tiled_and_raster_agree(params: &ShadeParams) {
         // quantities against the unshadowed shade, omega against 4 pi.
         let unshadowed =
             shade_point(receiver.p, receiver.n, NO_OBJECT, &[], &lighting(), &params, &tiled.tables).direct;
-        for id in INTERMEDIATES {
+        for id in intermediates() {
             let name = id.name();
             let (a, b) = (tiled.texture(id).unwrap()[t], raster.texture(id).unwrap()[t]);
             let err = if matches!(id.kind, BufferKind::Sh16 { .. }) {
