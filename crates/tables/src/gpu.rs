@@ -1,6 +1,7 @@
 //! The GPU form of [`ShadingTables`]: one storage buffer, a fixed header then the entries.
 //!
-//! Layout (keep in sync with `tables.wgsl`, whose `ShadingTables` struct mirrors it):
+//! Layout (`tables.wgsl`'s `ShadingTables` struct mirrors it; `wgsl_validates_and_matches_the_layout`
+//! below and the passes' layout test compare them):
 //!
 //! | bytes | contents |
 //! |---|---|
@@ -29,8 +30,7 @@ pub struct GpuLut {
     pub x_max: f32,
 }
 
-/// The buffer's header: one descriptor per table. Keep in sync with `ShadingTables` in
-/// `tables.wgsl`.
+/// The buffer's header: one descriptor per table (`ShadingTables` in `tables.wgsl`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct GpuTableLayout {
@@ -192,18 +192,24 @@ mod tests {
             panic!("LutDesc is not a struct")
         };
         assert_eq!(span as usize, std::mem::size_of::<GpuLut>());
-        let offsets: Vec<u32> = members.iter().map(|m| m.offset).collect();
-        assert_eq!(offsets, [0, 4, 8, 12]);
+        let offsets: Vec<usize> = members.iter().map(|m| m.offset as usize).collect();
+        let rust = [
+            std::mem::offset_of!(GpuLut, offset),
+            std::mem::offset_of!(GpuLut, len),
+            std::mem::offset_of!(GpuLut, x_min),
+            std::mem::offset_of!(GpuLut, x_max),
+        ];
+        assert_eq!(offsets, rust);
         let naga::TypeInner::Struct { members, .. } = find("ShadingTables") else { panic!("not a struct") };
         let names: Vec<(&str, u32)> =
             members.iter().map(|m| (m.name.as_deref().unwrap_or(""), m.offset)).collect();
         assert_eq!(
             names,
             [
-                ("log_visibility", 0),
-                ("visibility", 16),
-                ("ol", 32),
-                ("exact_m", 48),
+                ("log_visibility", std::mem::offset_of!(GpuTableLayout, log_visibility) as u32),
+                ("visibility", std::mem::offset_of!(GpuTableLayout, visibility) as u32),
+                ("ol", std::mem::offset_of!(GpuTableLayout, ol) as u32),
+                ("exact_m", std::mem::offset_of!(GpuTableLayout, exact_m) as u32),
                 ("data", GpuTableLayout::HEADER_BYTES as u32)
             ]
         );

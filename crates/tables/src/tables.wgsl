@@ -8,7 +8,7 @@
 // The shader that includes this file declares the buffer at a binding of its choice:
 //     @group(G) @binding(B) var<storage, read> shading_tables: ShadingTables;
 
-// Keep in sync with `GpuLut` (crates/tables/src/gpu.rs): 16 bytes.
+// `GpuLut` (crates/tables/src/gpu.rs): 16 bytes; the tests compare the two.
 struct LutDesc {
     // First f32 of the table, counted from the start of `data`.
     offset: u32,
@@ -19,7 +19,7 @@ struct LutDesc {
     x_max: f32,
 }
 
-// Keep in sync with `GpuTableLayout` (64 bytes) followed by the entries.
+// `GpuTableLayout` (64 bytes) followed by the entries; the tests compare the two.
 struct ShadingTables {
     // Order-4 ZH log visibility against sin(theta): 4 floats per entry.
     log_visibility: LutDesc,

@@ -1,7 +1,7 @@
 // One receiver-buffer sample as the display-resolution resolve reads it (PG07 section 4.2),
 // written once per receiver texel by the coarse stage (the raster path's `coarse_shade`, or
-// the tiled accumulation), in a storage buffer indexed `y * width + x`. Keep in sync with
-// `GpuCoarseSample` in `gpu_data.rs`. The receiver's normal and depth, which the bilateral
+// the tiled accumulation), in a storage buffer indexed `y * width + x`. `GpuCoarseSample` in
+// `gpu_data.rs` is its Rust side (checked by the layout test). The receiver's normal and depth, which the bilateral
 // weights need, stay in its receiver texture (`normal_depth`).
 //
 // The direct term is stored as the occlusion-weighted transfer e_j = sum_i O_i T_ij (j < 9,

@@ -1,7 +1,7 @@
 // Bind group 0 of every accumulation pass: the technique's parameters, the lighting, the
-// shading tables, the proxy list and what each proxy re-radiates. Keep in sync with
+// shading tables, the proxy list and what each proxy re-radiates. The Rust side is
 // `gpu_data.rs` (`GpuParams`, `GpuLighting`, `GpuProxy`, `GpuProxyIrradiance`) and
-// `shading_inputs.rs`.
+// `shading_inputs.rs`; the layout test (`layout_check.rs`) compares them.
 
 struct Params {
     // World to clip space of the receivers being accumulated into (the receiver buffer, or

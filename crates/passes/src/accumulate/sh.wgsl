@@ -1,6 +1,7 @@
 // The project's real SH basis (Condon-Shortley phase, index l*l + l + m, evaluated on
 // world-space unit vectors; docs/method.md section 2) and the zonal rotation of PG07 eq. 8.
-// Keep in sync with `proxygi_core::basis::{sh9, sh16}` (same polynomials, same constants).
+// The polynomials and constants of `proxygi_core::basis::{sh9, sh16}`; the GPU tests compare
+// the passes with the CPU shader that uses those.
 
 const SH_C0: f32 = 0.28209479177387814;
 const SH_C1: f32 = 0.4886025119029199;

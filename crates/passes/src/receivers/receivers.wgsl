@@ -3,7 +3,7 @@
 // resolution. Interpolating the world position perspective-correctly gives the point of
 // the triangle seen through the pixel centre.
 //
-// Keep in sync with receivers/mod.rs (GpuCamera, GpuMaterial).
+// `GpuCamera` and `GpuMaterial` in Rust; the layout test (`crates/passes/src/layout_check.rs`) compares them.
 
 struct Camera {
     clip_from_world: mat4x4<f32>,

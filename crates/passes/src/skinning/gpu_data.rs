@@ -1,4 +1,5 @@
-//! GPU structs of the skinning pass. Keep in sync with `skinning.wgsl`.
+//! GPU structs of the skinning pass (`skinning.wgsl`; the layout test, `layout_check`, compares
+//! them).
 
 use bytemuck::{Pod, Zeroable};
 

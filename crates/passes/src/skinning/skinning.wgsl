@@ -7,7 +7,7 @@
 // its sign is corrected by sign(det) so that mirrored meshes keep outward normals (as
 // `proxygi_scene::skinning::transform_normal`, the CPU reference, does).
 //
-// Keep in sync with skinning/gpu_data.rs.
+// `skinning/gpu_data.rs` in Rust; the layout test (`crates/passes/src/layout_check.rs`) compares them.
 
 struct SkinVertex {
     position: vec3<f32>,

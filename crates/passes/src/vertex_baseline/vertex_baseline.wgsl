@@ -7,7 +7,8 @@
 // `product_gen.wgsl`): `shade_from_scratch` is the accumulation's own per-point shader, so both
 // methods shade a point identically and differ only in where they sample.
 //
-// Keep in sync with vertex_baseline/mod.rs (buffer layouts, `VertexShade`).
+// `GpuVertexShade` and the layouts of vertex_baseline/mod.rs in Rust; the layout test (`crates/passes/src/layout_check.rs`) compares
+// them.
 
 // One vertex's irradiance: rgb, w = 1.
 struct VertexShade {

@@ -24,8 +24,8 @@
 
 // Display pixels left to `reshade.wgsl`: the first three words are the indirect dispatch's
 // workgroup counts (x grows with the list; y = z = 1), then the count and the pixels
-// (x | y << 16). The header is reset from `LIST_HEADER` (mod.rs) every frame. Keep in sync
-// with `FallbackPixels` of `reshade.wgsl`.
+// (x | y << 16). The header is reset from `LIST_HEADER` (mod.rs) every frame; `FallbackPixels`
+// of `reshade.wgsl` reads the same layout (both checked by the layout test).
 struct FallbackList {
     groups_x: atomic<u32>,
     groups_y: u32,
