@@ -53,8 +53,8 @@ impl<const N: usize> Lut<N> {
         self.x_min + (self.x_max - self.x_min) * k as f32 / (self.len() - 1) as f32
     }
 
-    /// Linear interpolation, clamped to the end entries. Keep in sync with `lut_sample`
-    /// in the passes' WGSL.
+    /// Linear interpolation, clamped to the end entries: what the tables' WGSL `lut_sample`
+    /// computes on the GPU (the passes' tests compare the two through the shaders).
     #[must_use]
     pub fn sample(&self, x: f32) -> [f32; N] {
         let last = (self.len() - 1) as f32;

@@ -80,7 +80,8 @@ impl RuleSet {
 
 /// Relative tolerance of check 1: proxies with `h <= -r (1 - tolerance)` count as below the
 /// tangent plane (module doc). Far above f32 rounding (about 1e-7), far below anything
-/// visible. Keep in sync with `BELOW_PLANE_TOLERANCE` in the passes' `proxy_terms.wgsl`.
+/// visible. The passes' `proxy_terms.wgsl` declares the same constant (their naga test
+/// `wgsl_constants_match_core` compares the two).
 pub const BELOW_PLANE_TOLERANCE: f32 = 1e-4;
 
 /// What the rules make of one proxy for one receiver.

@@ -65,9 +65,6 @@ pub struct InspectorApp {
     viewport_rect: Option<egui::Rect>,
 }
 
-/// The renderer's final image in its buffer list.
-const FINAL_BUFFER: &str = "composite.final";
-
 impl InspectorApp {
     /// Builds the inspector on egui's wgpu device; settings come from `storage` (none for
     /// automated runs), the scene from `startup` or the settings; the automated run's
@@ -422,7 +419,7 @@ impl InspectorApp {
     /// the glyph reads `O_p` at a picked pixel, or an EXR waits to be written (and, in
     /// [`Self::viewport_ui`], while the pointer's read-out reads the shown frame).
     fn needs_capture(&self) -> bool {
-        self.settings.view.buffer.as_deref().is_some_and(|name| name != FINAL_BUFFER)
+        self.settings.view.buffer.as_deref().is_some_and(|name| name != proxygi_passes::buffers::FINAL.name())
             || self.glyph.picked()
             || self.export_wants_capture()
     }

@@ -16,10 +16,6 @@ use super::errors::ErrorLog;
 use super::settings::BufferView;
 use super::texel_format::{decode_texel, texel_size};
 
-/// The buffer the hover read-out uses while the viewport shows the final image (its
-/// linear radiance, rather than the tone-mapped bytes).
-const FINAL_READOUT_BUFFER: &str = "composite.beauty";
-
 /// One texture (and array layer) to read a texel from.
 #[derive(Clone, Copy, Debug)]
 pub struct TexelSource<'a> {
@@ -458,7 +454,8 @@ impl Readouts {
 
 /// The entry whose values the hover read-out shows.
 fn readout_entry<'a>(catalog: &'a BufferCatalog, view: &BufferView) -> Option<&'a CatalogEntry> {
-    catalog.entry(view.buffer.as_deref().unwrap_or(FINAL_READOUT_BUFFER))
+    // On the final image the read-out shows its linear radiance, not the tone-mapped bytes.
+    catalog.entry(view.buffer.clone().unwrap_or_else(|| proxygi_passes::buffers::BEAUTY.name()).as_str())
 }
 
 /// Sets `view`'s range to the fitted ranges of the channels it shows.

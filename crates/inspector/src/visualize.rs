@@ -41,7 +41,7 @@ pub struct VisualizeParams {
     pub colormap: Colormap,
 }
 
-/// Uniforms; keep in sync with `Params` in `visualize.wgsl`.
+/// The uniforms: `Params` of `visualize.wgsl` (`params_match_the_wgsl` compares the layouts).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 struct GpuParams {
@@ -368,6 +368,27 @@ mod tests {
         naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::all())
             .validate(&module)
             .unwrap_or_else(|e| panic!("visualize.wgsl: {e:?}"));
+    }
+
+    /// `GpuParams`' field offsets and size are those naga gives `Params` in the WGSL.
+    #[test]
+    fn params_match_the_wgsl() {
+        use std::mem::offset_of;
+        let module = naga::front::wgsl::parse_str(include_str!("visualize.wgsl")).expect("parses");
+        let (_, ty) = module.types.iter().find(|(_, t)| t.name.as_deref() == Some("Params")).expect("Params");
+        let naga::TypeInner::Struct { members, span } = &ty.inner else { panic!("Params is not a struct") };
+        let wgsl: Vec<usize> = members.iter().map(|m| m.offset as usize).collect();
+        let rust = [
+            offset_of!(GpuParams, channel),
+            offset_of!(GpuParams, colormap),
+            offset_of!(GpuParams, encode_srgb),
+            offset_of!(GpuParams, _pad),
+            offset_of!(GpuParams, range_min),
+            offset_of!(GpuParams, range_max),
+            offset_of!(GpuParams, _pad2),
+        ];
+        assert_eq!(wgsl, rust);
+        assert_eq!(*span as usize, std::mem::size_of::<GpuParams>());
     }
 
     #[test]

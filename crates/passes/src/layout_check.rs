@@ -313,3 +313,21 @@ fn bind_group_layouts_match_the_wgsl_globals() {
     let undeclared: Vec<_> = entries.difference(&declared).collect();
     assert!(undeclared.is_empty(), "layout entries no WGSL declares: {undeclared:?}");
 }
+
+/// The WGSL's copies of core's constants have core's values.
+#[test]
+fn wgsl_constants_match_core() {
+    let module = crate::wgsl_sources::module("tiled");
+    let value = |name: &str| {
+        let (_, constant) = module
+            .constants
+            .iter()
+            .find(|(_, c)| c.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("no WGSL constant {name}"));
+        match module.global_expressions[constant.init] {
+            naga::Expression::Literal(naga::Literal::F32(v)) => v,
+            ref other => panic!("{name} is not an f32 literal: {other:?}"),
+        }
+    };
+    assert_eq!(value("BELOW_PLANE_TOLERANCE"), proxygi_core::rules::BELOW_PLANE_TOLERANCE);
+}

@@ -5,6 +5,7 @@ use anyhow::Context;
 use proxygi_core::Choice as _;
 use proxygi_core::ShadeParams;
 use proxygi_passes::accumulate::Accumulation;
+use proxygi_passes::pass_labels;
 use serde::Serialize;
 
 use crate::figures::frames::FrameTiming;
@@ -74,8 +75,12 @@ pub struct Speedup {
 /// The passes whose cost does not shrink with the receiver scale: receiver setup at display
 /// resolution, the resolve (upsampling and composite in one pass, its weights on captured
 /// frames) and its reshade fallback.
-pub const DISPLAY_PASSES: [&str; 4] =
-    ["receivers.display", "accumulate.resolve", "accumulate.resolve_weights", "accumulate.reshade"];
+pub const DISPLAY_PASSES: [&str; 4] = [
+    pass_labels::RECEIVERS_DISPLAY,
+    pass_labels::RESOLVE,
+    pass_labels::RESOLVE_WEIGHTS,
+    pass_labels::RESHADE,
+];
 
 /// The sampling error of one receiver scale against full-resolution shading.
 #[derive(Clone, Debug, Serialize)]

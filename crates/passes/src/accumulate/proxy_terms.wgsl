@@ -61,7 +61,7 @@ struct ProxyView {
     valid: bool,
 }
 
-// `proxygi_core::rules::BELOW_PLANE_TOLERANCE`.
+// `proxygi_core::rules::BELOW_PLANE_TOLERANCE` (`layout_check::wgsl_constants_match_core`).
 const BELOW_PLANE_TOLERANCE: f32 = 1e-4;
 
 // SHEXP's replacement rules (`proxygi_core::rules`): a proxy below the tangent plane, or one
