@@ -42,6 +42,8 @@ FLAGS = [
     "--use-vulkan=swiftshader",
 ]
 VIEWPORT = {"width": 1600, "height": 1000}
+# Every wait, screenshots included: a page on a slow host draws a frame in seconds, and each
+# wait is for a frame count or a page state, never for a time.
 TIMEOUT_MS = 240_000
 # A pixel of the viewport (on the ground) in a 1600x1000 page.
 VIEWPORT_PIXEL = (800, 700)
@@ -122,7 +124,7 @@ def main():
         browser = p.chromium.launch(executable_path="/usr/bin/chromium", headless=True, args=FLAGS)
         try:
             page = load(browser, base, "Number(document.body.dataset.frames) >= 3")
-            page.screenshot(path=screenshot)
+            page.screenshot(path=screenshot, timeout=TIMEOUT_MS)
             frames = page.evaluate("document.body.dataset.frames")
             colours = Image.open(screenshot).convert("RGB").getcolors(maxcolors=1 << 24)
             if colours is None or len(colours) < 2:
@@ -166,7 +168,7 @@ def main():
                 page.evaluate(DROP_JS, [[environment, base64.b64encode(f.read()).decode()]])
             wait(page, f"document.body.dataset.environment === '{environment}'")
             dropped_shot = screenshot.removesuffix(".png") + "-dropped.png"
-            page.screenshot(path=dropped_shot)
+            page.screenshot(path=dropped_shot, timeout=TIMEOUT_MS)
             names = ", ".join(name for name, _ in files)
             print(f"web: dropped {names}, then {environment}: the inspector shows both ({dropped_shot})")
             page.close()

@@ -10,17 +10,18 @@
 //! with, refusing lists.
 
 use proxygi_core::Choice;
+// The field list's types, which only `ShadingArgs` names.
+#[cfg(feature = "clap")]
+use proxygi_core::{
+    bounce::Bounce, indirect::Normalization, lit_cosine::TransferModel, sun::SunModel, IndirectOperator,
+    RuleSet,
+};
 #[cfg(feature = "clap")]
 use thiserror::Error;
 
-use crate::settings::{
-    Accumulation, CoarseReceivers, Fallback, RenderSettings, Upsample, MIN_RECEIVER_SCALE,
-};
-use proxygi_core::bounce::Bounce;
-use proxygi_core::indirect::Normalization;
-use proxygi_core::lit_cosine::TransferModel;
-use proxygi_core::sun::SunModel;
-use proxygi_core::{IndirectOperator, RuleSet};
+use crate::settings::RenderSettings;
+#[cfg(feature = "clap")]
+use crate::settings::{Accumulation, CoarseReceivers, Fallback, Upsample, MIN_RECEIVER_SCALE};
 
 /// A flag given several values where one setting is rendered.
 #[cfg(feature = "clap")]
