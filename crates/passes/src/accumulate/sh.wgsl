@@ -101,3 +101,17 @@ fn sh16_to_vec4(f: array<f32, 16>) -> array<vec4<f32>, 4> {
         vec4<f32>(f[12], f[13], f[14], f[15]),
     );
 }
+
+// A 16-vector as a fragment stage's four Rgba32Float colour targets (coefficients 0-3, 4-7,
+// 8-11, 12-15).
+struct Sh16Targets {
+    @location(0) c0: vec4<f32>,
+    @location(1) c1: vec4<f32>,
+    @location(2) c2: vec4<f32>,
+    @location(3) c3: vec4<f32>,
+}
+
+fn sh16_targets(f: array<f32, 16>) -> Sh16Targets {
+    let v = sh16_to_vec4(f);
+    return Sh16Targets(v[0], v[1], v[2], v[3]);
+}

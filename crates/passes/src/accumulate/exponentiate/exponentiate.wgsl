@@ -6,20 +6,12 @@
 @group(1) @binding(2) var log_sh2: texture_2d<f32>;
 @group(1) @binding(3) var log_sh3: texture_2d<f32>;
 
-struct Occlusion {
-    @location(0) c0: vec4<f32>,
-    @location(1) c1: vec4<f32>,
-    @location(2) c2: vec4<f32>,
-    @location(3) c3: vec4<f32>,
-}
-
 @fragment
-fn fs(@builtin(position) frag: vec4<f32>) -> Occlusion {
+fn fs(@builtin(position) frag: vec4<f32>) -> Sh16Targets {
     let texel = vec2<i32>(frag.xy);
     let a = textureLoad(log_sh0, texel, 0);
     let b = textureLoad(log_sh1, texel, 0);
     let c = textureLoad(log_sh2, texel, 0);
     let d = textureLoad(log_sh3, texel, 0);
-    let o = sh16_to_vec4(exp_hyb16(sh16_from_vec4(a, b, c, d)));
-    return Occlusion(o[0], o[1], o[2], o[3]);
+    return sh16_targets(exp_hyb16(sh16_from_vec4(a, b, c, d)));
 }

@@ -3,32 +3,11 @@
 // four additively blended Rgba32Float targets (coefficients 0-3, 4-7, 8-11, 12-15).
 
 @vertex
-fn vs(
-    @location(0) mesh: vec3<f32>,
-    @location(1) center_radius: vec4<f32>,
-    @location(2) albedo: vec4<f32>,
-    @builtin(instance_index) instance: u32,
-) -> SplatVertex {
-    return splat_vertex(mesh, center_radius, albedo, params.eta_shadow, instance);
-}
-
-struct LogSh {
-    @location(0) c0: vec4<f32>,
-    @location(1) c1: vec4<f32>,
-    @location(2) c2: vec4<f32>,
-    @location(3) c3: vec4<f32>,
+fn vs(in: SplatInstance) -> SplatVertex {
+    return splat_vertex(in, params.eta_shadow);
 }
 
 @fragment
-fn fs(in: SplatVertex) -> LogSh {
-    let receiver = receiver_at(in.clip);
-    if !receiver.exists || !in_sphere_of_influence(receiver.p, in.center_radius, params.eta_shadow) {
-        discard;
-    }
-    let view = proxy_view(receiver.p, receiver.n, receiver.object, in.center_radius, in.albedo.w);
-    if !view.valid {
-        discard;
-    }
-    let f = sh16_to_vec4(shadow_log(view));
-    return LogSh(f[0], f[1], f[2], f[3]);
+fn fs(in: SplatVertex) -> Sh16Targets {
+    return sh16_targets(shadow_log(splat_hit(in, params.eta_shadow).view));
 }
