@@ -1,20 +1,10 @@
-//! The accumulation's render pipelines: full-screen passes (one triangle, `fullscreen_vs` of
-//! `common.wgsl`, fragment `fs`: the exponentiation of captured frames) and the splats'
-//! instanced bounding meshes (`splat.rs`), which share [`render_pipeline`].
+//! The accumulation's render pipelines: full-screen passes ([`fullscreen`]: one triangle,
+//! fragment `fs`: the exponentiation of captured frames) and the splats' instanced bounding
+//! meshes (`splat::geometry`), both built by [`render_pipeline`].
 
-/// A full-screen pipeline with fragment `fs` of `module` and the pipeline `constants`,
-/// writing `targets` (no blending).
-pub(crate) fn pipeline(
-    device: &wgpu::Device,
-    label: &str,
-    layout: &wgpu::PipelineLayout,
-    module: &wgpu::ShaderModule,
-    targets: &[Option<wgpu::ColorTargetState>],
-    constants: &[(&str, f64)],
-) -> wgpu::RenderPipeline {
-    let geometry =
-        Geometry { vertex_entry: "fullscreen_vs", buffers: &[], primitive: wgpu::PrimitiveState::default() };
-    render_pipeline(device, label, layout, module, &geometry, targets, constants)
+/// One triangle over the whole target (`fullscreen_vs` of `common.wgsl`, no vertex buffers).
+pub(crate) fn fullscreen() -> Geometry<'static> {
+    Geometry { vertex_entry: "fullscreen_vs", buffers: &[], primitive: wgpu::PrimitiveState::default() }
 }
 
 /// What the accumulation's render pipelines (full-screen and splats) differ in.

@@ -5,6 +5,7 @@
 use wgpu::util::DeviceExt;
 
 use super::bounding_mesh::BoundingMesh;
+use super::fullscreen::Geometry;
 use super::gpu_data::GpuProxy;
 use crate::bindings::LayoutSpec;
 
@@ -46,30 +47,25 @@ impl SplatMesh {
     }
 }
 
-/// A splat pipeline: vertex `vs` and fragment `fs` of `module` with the pipeline `constants`,
-/// mesh positions in slot 0 and one [`GpuProxy`] per instance in slot 1, back faces only, no
-/// depth, into `targets`.
-pub(crate) fn pipeline(
-    device: &wgpu::Device,
-    label: &str,
-    layout: &wgpu::PipelineLayout,
-    module: &wgpu::ShaderModule,
-    targets: &[Option<wgpu::ColorTargetState>],
-    constants: &[(&str, f64)],
-) -> wgpu::RenderPipeline {
-    let mesh_attributes = wgpu::vertex_attr_array![0 => Float32x3];
-    let buffers = [
-        Some(wgpu::VertexBufferLayout {
-            array_stride: 12,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &mesh_attributes,
-        }),
-        Some(wgpu::VertexBufferLayout {
-            array_stride: std::mem::size_of::<GpuProxy>() as u64,
-            step_mode: wgpu::VertexStepMode::Instance,
-            attributes: &GpuProxy::INSTANCE_ATTRIBUTES,
-        }),
-    ];
+const MESH_ATTRIBUTES: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![0 => Float32x3];
+
+/// Mesh positions in slot 0 and one [`GpuProxy`] per instance in slot 1.
+static BUFFERS: [Option<wgpu::VertexBufferLayout<'static>>; 2] = [
+    Some(wgpu::VertexBufferLayout {
+        array_stride: 12,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &MESH_ATTRIBUTES,
+    }),
+    Some(wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<GpuProxy>() as u64,
+        step_mode: wgpu::VertexStepMode::Instance,
+        attributes: &GpuProxy::INSTANCE_ATTRIBUTES,
+    }),
+];
+
+/// The splats' geometry: vertex `vs`, the bounding mesh instanced per proxy ([`BUFFERS`]),
+/// back faces only.
+pub(crate) fn geometry() -> Geometry<'static> {
     let primitive = wgpu::PrimitiveState {
         topology: wgpu::PrimitiveTopology::TriangleList,
         strip_index_format: None,
@@ -80,8 +76,7 @@ pub(crate) fn pipeline(
         polygon_mode: wgpu::PolygonMode::Fill,
         conservative: false,
     };
-    let geometry = super::fullscreen::Geometry { vertex_entry: "vs", buffers: &buffers, primitive };
-    super::fullscreen::render_pipeline(device, label, layout, module, &geometry, targets, constants)
+    Geometry { vertex_entry: "vs", buffers: &BUFFERS, primitive }
 }
 
 /// What both splats draw with: group 0 and the receivers (group 1), the bounding mesh, and

@@ -78,11 +78,12 @@ impl Exponentiate {
     pub fn new(device: &wgpu::Device, globals: &wgpu::BindGroupLayout) -> Self {
         let layout = exponentiate_layout().create(device);
         let target = color_target(FORMAT, false);
-        let pipeline = fullscreen::pipeline(
+        let pipeline = fullscreen::render_pipeline(
             device,
             "exponentiate::pipeline",
             &pipeline_layout(device, "exponentiate::pipeline_layout", globals, &layout),
             &super::shader::module(device, "exponentiate::shader", &[EXPONENTIATE_SHADER]),
+            &fullscreen::fullscreen(),
             &[target.clone(), target.clone(), target.clone(), target],
             &[],
         );

@@ -7,6 +7,7 @@
 
 use proxygi_core::IndirectOperator;
 
+use super::fullscreen::render_pipeline;
 use super::splat::{self, SplatFrame};
 use super::target::{color_target, Target};
 use crate::frame::Recorder;
@@ -47,11 +48,12 @@ impl IndirectSplat {
         let device = rec.device;
         let pipeline = (key.indirect_operator != Some(IndirectOperator::Off) && frame.count > 0).then(|| {
             self.pipelines.get(key, |key| {
-                splat::pipeline(
+                render_pipeline(
                     device,
                     "indirect_splat::pipeline",
                     &self.layout,
                     &self.module,
+                    &splat::geometry(),
                     &[color_target(FORMAT, true)],
                     &key.constants(),
                 )

@@ -5,6 +5,7 @@
 //! eq. 4 and 8; SHEXP's replacement rules first), into four additively blended
 //! `Rgba32Float` targets: `sum_i O_i^log`, 16 coefficients.
 
+use super::fullscreen::render_pipeline;
 use super::splat::{self, SplatFrame};
 use super::target::{color_target, Target};
 use crate::frame::Recorder;
@@ -27,11 +28,12 @@ impl ShadowSplat {
     pub fn new(device: &wgpu::Device, layout: &wgpu::PipelineLayout) -> Self {
         let module = super::shader::module(device, "shadow_splat::shader", &[super::shader::SPLAT, SHADER]);
         let target = color_target(FORMAT, true);
-        let pipeline = splat::pipeline(
+        let pipeline = render_pipeline(
             device,
             "shadow_splat::pipeline",
             layout,
             &module,
+            &splat::geometry(),
             &[target.clone(), target.clone(), target.clone(), target],
             &[],
         );
