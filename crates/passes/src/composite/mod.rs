@@ -131,16 +131,14 @@ impl EnvironmentTexture {
             ),
             _ => (1, 1, vec![[0.0; 4]]),
         };
-        let texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("composite::environment"),
-            size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba32Float,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        });
+        let texture = crate::gpu::texture_2d(
+            device,
+            "composite::environment",
+            UVec2::new(width, height),
+            wgpu::TextureFormat::Rgba32Float,
+            wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            &[],
+        );
         queue.write_texture(
             wgpu::TexelCopyTextureInfo {
                 texture: &texture,
