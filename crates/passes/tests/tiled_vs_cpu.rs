@@ -18,6 +18,8 @@
 
 mod common;
 
+use common::{BufferErrors, PlainComposite};
+
 use proxygi_core::indirect::Normalization;
 use proxygi_core::lit_cosine::{LitCosine, TransferModel};
 use proxygi_core::sun::{Sun, SunModel};
@@ -33,9 +35,8 @@ use proxygi_passes::accumulate::{
     Accumulation, AccumulationFrame, AccumulationMode, GpuCoarseSample, ProxyAccumulation,
 };
 use proxygi_passes::buffers::{self, BufferFamily, BufferId};
-use proxygi_passes::composite::{CompositeFrame, CompositeSettings, CompositeTargets, EnvironmentTexture};
 use proxygi_passes::{pass_labels, readback, BufferKind, Gpu, PassTimer};
-use proxygi_scene::{Environment, Scene};
+use proxygi_scene::Scene;
 
 const SQRT_4PI: f32 = 3.544_907_7;
 
@@ -189,29 +190,13 @@ fn run_lit(
     acc.set_capture(capture);
     let mut timer = PassTimer::new(&gpu.device, &gpu.queue);
     // The resolve and composite run too (the final image is not checked here).
-    let sh = *lighting.sh();
-    let environment = Environment { sh, image: None, sun: None, intensity: 1.0, rotation_y_deg: 0.0 };
-    let environment = EnvironmentTexture::new(&gpu.device, &gpu.queue, &environment);
-    let targets = CompositeTargets::new(&gpu.device, r.gpu.display.size);
-    let settings = CompositeSettings {
-        exposure_ev: 0.0,
-        env_intensity: 1.0,
-        env_rotation_deg: 0.0,
-        show_background: true,
-    };
-    let composite = CompositeFrame {
-        view: &r.gpu.view,
-        environment: &environment,
-        sh: &sh,
-        settings: &settings,
-        targets: &targets,
-    };
+    let composite = PlainComposite::new(gpu, *lighting.sh(), r.gpu.display.size);
     let frame = AccumulationFrame {
         coarse: &r.gpu.coarse,
         display: &r.gpu.display,
         proxies,
         planes: &r.planes,
-        composite,
+        composite: composite.frame(&r.gpu.view),
     };
     for _ in 0..2 {
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
@@ -279,13 +264,7 @@ fn sample_direct(sample: &GpuCoarseSample, n: Vec3, lighting: &Lighting) -> Vec3
 /// quantity was not read back.
 #[derive(Debug, Default)]
 struct Errors {
-    log_sum: Option<f32>,
-    occlusion: Option<f32>,
-    direct: Option<f32>,
-    indirect_sum: Option<f32>,
-    omega: Option<f32>,
-    xi: Option<f32>,
-    indirect: Option<f32>,
+    buffers: BufferErrors<Option<f32>>,
     sample_direct: f32,
     sample_indirect: f32,
     texels: usize,
@@ -340,27 +319,27 @@ fn compare_lit(
         if let Some(log) = frame.sh16(buffers::LOG_SH, t) {
             let scale = cpu.log_sum.iter().map(|v| v.abs()).fold(SQRT_4PI, f32::max);
             for (gpu, cpu) in log.iter().zip(&cpu.log_sum) {
-                worse(&mut e.log_sum, (gpu - cpu).abs() / scale);
+                worse(&mut e.buffers.log_sum, (gpu - cpu).abs() / scale);
             }
         }
         if let Some(occlusion) = frame.sh16(buffers::OCCLUSION, t) {
             for (gpu, cpu) in occlusion.iter().zip(&cpu.occlusion) {
-                worse(&mut e.occlusion, (gpu - cpu).abs() / SQRT_4PI);
+                worse(&mut e.buffers.occlusion, (gpu - cpu).abs() / SQRT_4PI);
             }
         }
         if let Some(direct) = frame.texture(buffers::SHADE_DIRECT) {
-            worse(&mut e.direct, max_rel3(rgb(direct[t]), cpu.direct, cpu.unshadowed));
+            worse(&mut e.buffers.direct, max_rel3(rgb(direct[t]), cpu.direct, cpu.unshadowed));
             assert_eq!(direct[t][3], 1.0);
         }
         if let Some(sum) = frame.texture(buffers::INDIRECT_SUM) {
-            worse(&mut e.indirect_sum, max_rel3(rgb(sum[t]), cpu.indirect_sum, cpu.unshadowed));
-            worse(&mut e.omega, (sum[t][3] - cpu.omega_sum).abs() / (4.0 * std::f32::consts::PI));
+            worse(&mut e.buffers.indirect_sum, max_rel3(rgb(sum[t]), cpu.indirect_sum, cpu.unshadowed));
+            worse(&mut e.buffers.omega, (sum[t][3] - cpu.omega_sum).abs() / (4.0 * std::f32::consts::PI));
         }
         if let Some(xi) = frame.texture(buffers::XI) {
-            worse(&mut e.xi, xi_error(xi[t][0], &cpu, params));
+            worse(&mut e.buffers.xi, xi_error(xi[t][0], &cpu, params));
         }
         if let Some(indirect) = frame.texture(buffers::SHADE_INDIRECT) {
-            worse(&mut e.indirect, max_rel3(rgb(indirect[t]), cpu.indirect, cpu.unshadowed));
+            worse(&mut e.buffers.indirect, max_rel3(rgb(indirect[t]), cpu.indirect, cpu.unshadowed));
         }
         e.sample_direct = e.sample_direct.max(max_rel3(
             sample_direct(sample, receiver.n, lighting),
@@ -379,17 +358,8 @@ fn compare_lit(
 fn assert_within(e: &Errors, what: &str, tol: f32, all_textures: bool) {
     eprintln!("{what}: {e:?}");
     assert!(e.texels > 100, "{what}: only {} receivers", e.texels);
-    for (name, v) in [
-        ("log_sum", e.log_sum),
-        ("occlusion", e.occlusion),
-        ("direct", e.direct),
-        ("indirect_sum", e.indirect_sum),
-        ("omega", e.omega),
-        ("xi", e.xi),
-        ("indirect", e.indirect),
-        ("sample direct", Some(e.sample_direct)),
-        ("sample indirect", Some(e.sample_indirect)),
-    ] {
+    let samples = [("sample direct", Some(e.sample_direct)), ("sample indirect", Some(e.sample_indirect))];
+    for (name, v) in e.buffers.named().into_iter().chain(samples) {
         match v {
             Some(v) => assert!(v < tol, "{what}: {name} differs by {v} (relative), tolerance {tol}"),
             None => assert!(!all_textures, "{what}: {name} was not read back"),

@@ -22,7 +22,7 @@ pub use proxygi_passes::receivers::{receiver_from_display_clip, receiver_size};
 pub use proxygi_passes::view::FrameView;
 pub use proxygi_passes::{Gpu, PassTimer, ReceiverTargets};
 
-use crate::common::read_float_texture;
+use crate::common::{read_float_texture, BufferErrors, PlainComposite};
 pub use proxygi_scene::Environment;
 
 pub const SQRT_4PI: f32 = proxygi_core::basis::SQRT_4PI as f32;
@@ -333,28 +333,13 @@ pub fn run(run: &Run<'_>) -> Readback {
         eye: camera.eye,
         view_dir: camera.view_dir(),
     };
-    let sh = *lighting().sh();
-    let environment = Environment { sh, image: None, sun: None, intensity: 1.0, rotation_y_deg: 0.0 };
-    let environment = EnvironmentTexture::new(&gpu.device, &gpu.queue, &environment);
-    let targets = CompositeTargets::new(&gpu.device, run.display);
-    let settings = CompositeSettings {
-        exposure_ev: 0.0,
-        env_intensity: 1.0,
-        env_rotation_deg: 0.0,
-        show_background: true,
-    };
+    let composite = PlainComposite::new(gpu, *lighting().sh(), run.display);
     let frame = AccumulationFrame {
         coarse: &coarse_targets,
         display: &display_targets,
         proxies: &run.scene.proxies,
         planes: &[],
-        composite: CompositeFrame {
-            view: &view,
-            environment: &environment,
-            sh: &sh,
-            settings: &settings,
-            targets: &targets,
-        },
+        composite: composite.frame(&view),
     };
     // The first frame includes pipeline compilation; the timings are each pass's fastest
     // of the later frames (the machine is shared: the minimum is the least noisy).
@@ -387,13 +372,7 @@ pub fn run(run: &Run<'_>) -> Readback {
 /// Largest errors of one comparison, each relative to its stated scale.
 #[derive(Debug, Default)]
 pub struct Errors {
-    pub log_sum: f32,
-    pub occlusion: f32,
-    pub direct: f32,
-    pub indirect_sum: f32,
-    pub omega: f32,
-    pub xi: f32,
-    pub indirect: f32,
+    pub buffers: BufferErrors<f32>,
     pub texels: usize,
 }
 
@@ -409,23 +388,24 @@ pub fn compare_coarse(r: &Readback, scene: &Scene, params: &ShadeParams) -> Erro
         let Some(receiver) = receiver else { continue };
         let cpu: PointShade =
             shade_point(receiver.p, receiver.n, NO_OBJECT, &scene.proxies, &lighting, params, &r.tables);
+        let b = &mut e.buffers;
         let log = r.sh16(buffers::LOG_SH, t);
         let log_scale = cpu.log_sum.iter().map(|v| v.abs()).fold(SQRT_4PI, f32::max);
         for (gpu, cpu) in log.iter().zip(&cpu.log_sum) {
-            e.log_sum = e.log_sum.max((gpu - cpu).abs() / log_scale);
+            b.log_sum = b.log_sum.max((gpu - cpu).abs() / log_scale);
         }
         let occ = r.sh16(buffers::OCCLUSION, t);
         for (gpu, cpu) in occ.iter().zip(&cpu.occlusion) {
-            e.occlusion = e.occlusion.max((gpu - cpu).abs() / SQRT_4PI);
+            b.occlusion = b.occlusion.max((gpu - cpu).abs() / SQRT_4PI);
         }
-        e.direct = e.direct.max(max_rel3(r.buffer(buffers::SHADE_DIRECT)[t], cpu.direct, cpu.unshadowed));
+        b.direct = b.direct.max(max_rel3(r.buffer(buffers::SHADE_DIRECT)[t], cpu.direct, cpu.unshadowed));
         let sum = r.buffer(buffers::INDIRECT_SUM)[t];
-        e.indirect_sum = e.indirect_sum.max(max_rel3(sum, cpu.indirect_sum, cpu.unshadowed));
+        b.indirect_sum = b.indirect_sum.max(max_rel3(sum, cpu.indirect_sum, cpu.unshadowed));
         // omega_p is a solid angle (at most a few times 4 pi with overlaps): relative to 4 pi.
-        e.omega = e.omega.max((sum[3] - cpu.omega_sum).abs() / (4.0 * std::f32::consts::PI));
-        e.xi = e.xi.max((r.buffer(buffers::XI)[t][0] - cpu.xi).abs());
-        e.indirect =
-            e.indirect.max(max_rel3(r.buffer(buffers::SHADE_INDIRECT)[t], cpu.indirect, cpu.unshadowed));
+        b.omega = b.omega.max((sum[3] - cpu.omega_sum).abs() / (4.0 * std::f32::consts::PI));
+        b.xi = b.xi.max((r.buffer(buffers::XI)[t][0] - cpu.xi).abs());
+        b.indirect =
+            b.indirect.max(max_rel3(r.buffer(buffers::SHADE_INDIRECT)[t], cpu.indirect, cpu.unshadowed));
         e.texels += 1;
     }
     e
@@ -434,15 +414,7 @@ pub fn compare_coarse(r: &Readback, scene: &Scene, params: &ShadeParams) -> Erro
 pub fn assert_within(e: &Errors, what: &str) {
     eprintln!("{what}: {e:?}");
     assert!(e.texels > 100, "{what}: only {} receivers", e.texels);
-    for (name, v) in [
-        ("log_sum", e.log_sum),
-        ("occlusion", e.occlusion),
-        ("direct", e.direct),
-        ("indirect_sum", e.indirect_sum),
-        ("omega", e.omega),
-        ("xi", e.xi),
-        ("indirect", e.indirect),
-    ] {
+    for (name, v) in e.buffers.named() {
         assert!(
             v < SHADE_TOL,
             "{what}: {name} differs from the CPU by {v} (relative), tolerance {SHADE_TOL}"

@@ -88,3 +88,73 @@ pub fn read_float_texture(gpu: &Gpu, texture: &wgpu::Texture) -> Vec<[f32; 4]> {
         other => panic!("unexpected format {other:?}"),
     }
 }
+
+/// The largest error of each accumulation buffer in a comparison with the CPU shader, each
+/// relative to its stated scale (`Option` where a buffer may not have been read back).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BufferErrors<T> {
+    pub log_sum: T,
+    pub occlusion: T,
+    pub direct: T,
+    pub indirect_sum: T,
+    pub omega: T,
+    pub xi: T,
+    pub indirect: T,
+}
+
+impl<T: Copy> BufferErrors<T> {
+    /// `(name, error)` of every buffer, in the order the assertions report them.
+    pub fn named(&self) -> [(&'static str, T); 7] {
+        [
+            ("log_sum", self.log_sum),
+            ("occlusion", self.occlusion),
+            ("direct", self.direct),
+            ("indirect_sum", self.indirect_sum),
+            ("omega", self.omega),
+            ("xi", self.xi),
+            ("indirect", self.indirect),
+        ]
+    }
+}
+
+/// The composite pass of tests that check the layers before it: the environment `sh` alone
+/// (no image, no sun), neutral settings and targets of one size.
+pub struct PlainComposite {
+    pub sh: [glam::Vec3; 16],
+    pub environment: proxygi_passes::composite::EnvironmentTexture,
+    pub settings: proxygi_passes::composite::CompositeSettings,
+    pub targets: proxygi_passes::composite::CompositeTargets,
+}
+
+impl PlainComposite {
+    pub fn new(gpu: &Gpu, sh: [glam::Vec3; 16], size: glam::UVec2) -> Self {
+        use proxygi_passes::composite::{CompositeSettings, CompositeTargets, EnvironmentTexture};
+        let environment =
+            proxygi_scene::Environment { sh, image: None, sun: None, intensity: 1.0, rotation_y_deg: 0.0 };
+        Self {
+            sh,
+            environment: EnvironmentTexture::new(&gpu.device, &gpu.queue, &environment),
+            settings: CompositeSettings {
+                exposure_ev: 0.0,
+                env_intensity: 1.0,
+                env_rotation_deg: 0.0,
+                show_background: true,
+            },
+            targets: CompositeTargets::new(&gpu.device, size),
+        }
+    }
+
+    /// The composite inputs of a frame seen through `view`.
+    pub fn frame<'a>(
+        &'a self,
+        view: &'a proxygi_passes::view::FrameView,
+    ) -> proxygi_passes::composite::CompositeFrame<'a> {
+        proxygi_passes::composite::CompositeFrame {
+            view,
+            environment: &self.environment,
+            sh: &self.sh,
+            settings: &self.settings,
+            targets: &self.targets,
+        }
+    }
+}
