@@ -115,31 +115,23 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
         results.iter().filter(|r| r.mode == mode).map(|r| (f64::from(r.scale), metric(r))).collect()
     };
     let series = |label: &str, points, colour| Series { label: label.into(), points, colour, dashed: false };
+    let plot = |title: &'static str, y_label: &'static str, metric: &dyn Fn(&Trial) -> f64| Plot {
+        title,
+        x_label: "receiver scale k (k^2 fewer samples)",
+        y_label,
+        y_scale: YScale::Log,
+        series: vec![
+            series("bilateral", curve(Upsample::Bilateral, metric), PALETTE[0]),
+            series("bilinear", curve(Upsample::Bilinear, metric), PALETTE[1]),
+        ],
+    };
     let rmse = |r: &Trial| r.irradiance.relative_rmse();
     let flip_of = |r: &Trial| r.flip_mean;
     write_plots(
         &out.join("fig7_error.png"),
         &[
-            Plot {
-                title: "irradiance vs full resolution",
-                x_label: "receiver scale k (k^2 fewer samples)",
-                y_label: "relative RMSE",
-                y_scale: YScale::Log,
-                series: vec![
-                    series("bilateral", curve(Upsample::Bilateral, &rmse), PALETTE[0]),
-                    series("bilinear", curve(Upsample::Bilinear, &rmse), PALETTE[1]),
-                ],
-            },
-            Plot {
-                title: "final image vs full resolution",
-                x_label: "receiver scale k (k^2 fewer samples)",
-                y_label: "mean FLIP",
-                y_scale: YScale::Log,
-                series: vec![
-                    series("bilateral", curve(Upsample::Bilateral, &flip_of), PALETTE[0]),
-                    series("bilinear", curve(Upsample::Bilinear, &flip_of), PALETTE[1]),
-                ],
-            },
+            plot("irradiance vs full resolution", "relative RMSE", &rmse),
+            plot("final image vs full resolution", "mean FLIP", &flip_of),
         ],
         560,
         420,
