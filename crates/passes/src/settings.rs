@@ -277,7 +277,9 @@ impl RenderSettings {
         }
     }
 
-    pub(crate) fn composite(&self) -> CompositeSettings {
+    /// The composite's part of the settings: exposure, environment and background.
+    #[must_use]
+    pub fn composite(&self) -> CompositeSettings {
         CompositeSettings {
             exposure_ev: self.exposure,
             env_intensity: self.env_intensity,

@@ -69,12 +69,13 @@ fn composite(
 /// Composite settings: exposure (stops), environment intensity and extra rotation (degrees),
 /// background shown.
 fn settings(
-    exposure_ev: f32,
+    exposure: f32,
     env_intensity: f32,
     env_rotation_deg: f32,
     show_background: bool,
 ) -> CompositeSettings {
-    CompositeSettings { exposure_ev, env_intensity, env_rotation_deg, show_background }
+    RenderSettings { exposure, env_intensity, env_rotation_deg, show_background, ..RenderSettings::default() }
+        .composite()
 }
 
 /// The world direction through the centre of display pixel `(x, y)`.

@@ -189,12 +189,7 @@ impl ReceiverSnapshot {
             view: FrameView::new(&scene.camera, settings.size()).context("the scene camera")?,
             environment: EnvironmentTexture::new(device, queue, &scene.environment),
             targets: CompositeTargets::new(device, settings.size()),
-            composite: CompositeSettings {
-                exposure_ev: settings.exposure,
-                env_intensity: settings.env_intensity,
-                env_rotation_deg: settings.env_rotation_deg,
-                show_background: settings.show_background,
-            },
+            composite: settings.composite(),
             renderer,
             settings: *settings,
             pose,

@@ -128,18 +128,13 @@ pub struct PlainComposite {
 
 impl PlainComposite {
     pub fn new(gpu: &Gpu, sh: [glam::Vec3; 16], size: glam::UVec2) -> Self {
-        use proxygi_passes::composite::{CompositeSettings, CompositeTargets, EnvironmentTexture};
+        use proxygi_passes::composite::{CompositeTargets, EnvironmentTexture};
         let environment =
             proxygi_scene::Environment { sh, image: None, sun: None, intensity: 1.0, rotation_y_deg: 0.0 };
         Self {
             sh,
             environment: EnvironmentTexture::new(&gpu.device, &gpu.queue, &environment),
-            settings: CompositeSettings {
-                exposure_ev: 0.0,
-                env_intensity: 1.0,
-                env_rotation_deg: 0.0,
-                show_background: true,
-            },
+            settings: proxygi_passes::RenderSettings::default().composite(),
             targets: CompositeTargets::new(&gpu.device, size),
         }
     }
