@@ -18,7 +18,7 @@ pub trait Choice: Copy + PartialEq + std::fmt::Debug + Send + Sync + 'static {
     fn help(self) -> &'static str;
 }
 
-/// Implements [`Choice`] (and `Display`, as the name) from one table of
+/// Implements [`Choice`] (and `Display`: the name as typed, `-` for `_`) from one table of
 /// `Variant => (name, label, help)`.
 #[macro_export]
 macro_rules! impl_choice {
@@ -41,7 +41,7 @@ macro_rules! impl_choice {
 
         impl std::fmt::Display for $ty {
             fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-                f.write_str($crate::choice::Choice::name(*self))
+                f.write_str(&$crate::choice::Choice::name(*self).replace('_', "-"))
             }
         }
     };
