@@ -190,12 +190,6 @@ impl ShadingArgs {
         }
         Ok(self.sweep(base)[0])
     }
-
-    /// The flags whose values differ from the defaults' (a list counts), as `--flag` names.
-    #[must_use]
-    pub fn swept_flags(&self) -> Vec<String> {
-        self.axes().iter().filter(|a| a.count > 1).map(|a| a.field.replace('_', "-")).collect()
-    }
 }
 
 #[cfg(all(test, feature = "clap"))]
@@ -285,7 +279,6 @@ mod tests {
                 (RuleSet::Off, Point)
             ]
         );
-        assert_eq!(args.swept_flags(), ["rules", "indirect"]);
         let err = args.single(&RenderSettings::default()).unwrap_err();
         assert_eq!(
             err.to_string(),

@@ -17,7 +17,7 @@ const MAX_SIZE: u32 = 16384;
 ///
 /// # Errors
 /// A flag given a list of values.
-pub fn settings_from_args(args: &RenderArgs) -> anyhow::Result<RenderSettings> {
+fn settings_from_args(args: &RenderArgs) -> anyhow::Result<RenderSettings> {
     let base = RenderSettings {
         width: args.width,
         height: args.height,

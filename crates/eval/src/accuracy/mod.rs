@@ -140,7 +140,7 @@ fn ideal_layer(
 /// proxy's object, so the receiver-aware rules need no object id there.
 fn exact_products_layers(
     scene: &proxygi_scene::Scene,
-    base: &RenderSettings,
+    params: &ShadeParams,
     proxies: &[proxygi_core::Proxy],
     ideal: &Ideal,
     reference: &FrameLayers,
@@ -154,8 +154,7 @@ fn exact_products_layers(
                 return (DVec3::ZERO, DVec3::ZERO);
             }
             let (p, n) = (reference.position[i], reference.normal[i]);
-            let shade =
-                shade_point_exact(p.as_dvec3(), n.as_dvec3(), NO_OBJECT, proxies, &lighting, &base.params);
+            let shade = shade_point_exact(p.as_dvec3(), n.as_dvec3(), NO_OBJECT, proxies, &lighting, params);
             let image: DVec3 = shade.occlusion.iter().zip(ideal.lighting(n)).map(|(o, t)| t * *o).sum();
             (shade.direct, image)
         })
@@ -164,7 +163,10 @@ fn exact_products_layers(
 
 struct Setup<'a> {
     gpu: &'a Gpu,
-    base: RenderSettings,
+    /// Side of the square frames and references.
+    size: u32,
+    /// What the exact products shade with.
+    exact_params: ShadeParams,
     variants: Vec<Variant>,
     sky: PathBuf,
     cache: &'a Path,
@@ -175,7 +177,7 @@ fn measure(setup: &Setup<'_>, random: &RandomScene) -> anyhow::Result<SceneRepor
     let name = random.name();
     let json = random.to_json(&setup.sky);
     let scene = random.build(&setup.sky).with_context(|| format!("cannot build the scene {name}"))?;
-    let size = setup.base.width;
+    let size = setup.size;
 
     // One reference pair per bounce model compared, each variant's indirect light against
     // its own model's; the direct term is the same in both (the first pair's).
@@ -227,7 +229,7 @@ fn measure(setup: &Setup<'_>, random: &RandomScene) -> anyhow::Result<SceneRepor
     let ideal_s = start.elapsed().as_secs_f64();
     let ideal_direct = RegionErrors::of(&regions, |m| Error::of(|i| ideal[i], &direct, m));
     let (exact, exact_image) =
-        exact_products_layers(&scene, &setup.base, &pose.proxies, &ideal_model, first, &regions);
+        exact_products_layers(&scene, &setup.exact_params, &pose.proxies, &ideal_model, first, &regions);
     let exact_products_direct_ground = Error::of(|i| exact[i], &direct, &regions.ground);
     let exact_products_image_lighting_ground = Error::of(|i| exact_image[i], &direct, &regions.ground);
 
@@ -304,17 +306,21 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
     }
     // The exact products shade with the default rules at the first compared spheres of
     // influence.
-    let first = variants[0].settings.params;
-    let base = RenderSettings {
-        params: ShadeParams {
-            eta_shadow: first.eta_shadow,
-            eta_indirect: first.eta_indirect,
-            ..ShadeParams::default()
-        },
-        accumulation: variants[0].settings.accumulation,
-        ..base
+    let first = variants[0].settings;
+    let exact_params = ShadeParams {
+        eta_shadow: first.params.eta_shadow,
+        eta_indirect: first.params.eta_indirect,
+        ..ShadeParams::default()
     };
-    let setup = Setup { gpu: &gpu, base, variants, sky: sky.clone(), cache: &args.cache, spp: args.spp };
+    let setup = Setup {
+        gpu: &gpu,
+        size: args.size,
+        exact_params,
+        variants,
+        sky: sky.clone(),
+        cache: &args.cache,
+        spp: args.spp,
+    };
     let scenes: Vec<SceneReport> =
         randoms.iter().map(|r| measure(&setup, r)).collect::<anyhow::Result<_>>()?;
     let (ideal_ground, ideal_objects) = AccuracyReport::ideal_stats(&scenes);
@@ -326,9 +332,9 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
         spp: args.spp,
         reference_seeds: SEEDS,
         ideal_directions: DIRECTIONS,
-        eta_shadow: base.params.eta_shadow,
-        eta_indirect: base.params.eta_indirect,
-        accumulation: base.accumulation,
+        eta_shadow: first.params.eta_shadow,
+        eta_indirect: first.params.eta_indirect,
+        accumulation: first.accumulation,
         sky: sky.display().to_string(),
         summary: report::summarize(&scenes),
         scenes,

@@ -192,8 +192,8 @@ fn both_methods<'s>(
     scales.iter().flat_map(|&k| METHODS.map(|m| (scene, settings(base, w, h, k, base.params, m)))).collect()
 }
 
-/// `settings` with PG07's shading (`ShadeParams::paper`) and with the defaults, per
-/// accumulation, at `k`.
+/// `settings` with PG07's shading (`ShadeParams::paper`), then with the bench's own, per
+/// accumulation, at `k` (`Ratios::of` reads them in this order).
 fn paper_versus_defaults<'s>(
     base: &RenderSettings,
     scene: &'s Scene,

@@ -3,7 +3,6 @@
 
 use anyhow::Context;
 use proxygi_core::Choice as _;
-use proxygi_core::ShadeParams;
 use proxygi_passes::accumulate::Accumulation;
 use proxygi_passes::pass_labels;
 use serde::Serialize;
@@ -209,7 +208,7 @@ pub struct Ratios {
     /// The vertex baseline over image space at `k = 4` with shading off: the largest speed-up
     /// over the vertex baseline that any accumulation cost could give on this device.
     pub image_space_k4_unshaded_speedup_over_vertex: f64,
-    /// The project's default shading (`ShadeParams::default`) over PG07's
+    /// The bench's shading (`ShadeParams::default` unless its flags set another) over PG07's
     /// (`ShadeParams::paper`), wall time at `k = 4` (the `settings` sweep), per accumulation,
     /// on the scene and on the 20-mannequin crowd.
     pub defaults_over_paper_time_ratio_raster: f64,
@@ -253,15 +252,17 @@ impl Ratios {
             Ok(find("proxies", RATIO_SCALE, default, Some(proxies))?
                 - find("unshaded", RATIO_SCALE, default, Some(proxies))?)
         };
-        let paper = ShadeParams::paper();
+        // The settings sweeps run PG07's settings, then the bench's own (`paper_versus_defaults`).
         let settings_ratio = |sweep: &str, method: &str| -> anyhow::Result<f64> {
-            let time = |rules: &str| {
-                runs.iter()
-                    .find(|r| r.sweep == sweep && r.accumulation == method && r.rules == rules)
-                    .map(|r| r.wall_ms_median)
-                    .with_context(|| format!("no {sweep} run with {rules} rules and {method} accumulation"))
+            let times: Vec<f64> = runs
+                .iter()
+                .filter(|r| r.sweep == sweep && r.accumulation == method)
+                .map(|r| r.wall_ms_median)
+                .collect();
+            let [paper, defaults] = times[..] else {
+                anyhow::bail!("{sweep} has {} runs with {method} accumulation, not two", times.len());
             };
-            Ok(time(ShadeParams::default().rules.name())? / time(paper.rules.name())?)
+            Ok(defaults / paper)
         };
         Ok(Self {
             default_accumulation: default,
