@@ -9,7 +9,7 @@ use proxygi_core::bounce::Bounce;
 use proxygi_eval::accuracy::AccuracyArgs;
 use proxygi_eval::bench::BenchArgs;
 use proxygi_passes::shading_args::{receiver_scale_parser, ShadingArgs};
-use proxygi_scene::reference::{GeometryMode, LightingMode};
+use proxygi_scene::reference::{Bounces, GeometryMode, LightingMode};
 
 /// Real-time soft global illumination from sphere proxies (Sloan et al., PG 2007).
 ///
@@ -144,6 +144,11 @@ pub struct ReferenceArgs {
     /// shadowed by the occluders and the scene's planes, traced at every hit.
     #[arg(long, default_value_t = Bounce::Unshadowed)]
     pub bounce: Bounce,
+    /// The most reflections a light path follows: 1 is one bounce of the `--bounce` model;
+    /// more (or `all`, the physical truth) path-traces every bounce, shadowed, with the
+    /// scene's albedos and Russian roulette, the ground an occluder in both geometries.
+    #[arg(long, default_value_t = Bounces::ONE)]
+    pub bounces: Bounces,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Output EXR (the layout of `proxygi render`).

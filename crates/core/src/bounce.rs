@@ -21,15 +21,15 @@
 //! an order-4 product with the truncated hemisphere instead would ring at the horizon and
 //! halve a low sun. The remaining product is truncated to order 4 (`product::mul16`).
 
-use glam::{DVec3, Vec3};
+use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
-use crate::basis::{band_of, sh16_f64, BAND_FACTORS};
+use crate::basis::{band_of, BAND_FACTORS};
 use crate::exp::exp_hyb16;
+use crate::ground::cut_below;
 use crate::indirect::CLAMPED_COSINE_ZH3;
 use crate::product::mul16;
 use crate::proxy::{Proxy, ShadeParams};
-use crate::quadrature::gauss_legendre;
 use crate::shader::Lighting;
 use crate::shading_tables::ShadingTables;
 use crate::zonal::rotate_zh4;
@@ -103,41 +103,19 @@ pub fn proxy_irradiance(
         .collect()
 }
 
-/// Nodes per axis of the hemisphere rule of [`above_planes`]: the integrand `L y_k` has degree
-/// 6 in the direction, so 4 Gauss nodes in `cos(theta)` and 8 azimuths integrate it exactly
-/// over one hemisphere; more resolve the other planes' cuts.
-const HEMISPHERE_NODES: (usize, usize) = (24, 48);
-
-/// `L_up` (module doc) per channel: the order-4 radiance above every plane, projected to order
-/// 4 over the upper hemisphere of the first plane (Gauss-Legendre in `cos(theta)` on [0, 1],
-/// uniform azimuths), the other planes as masks; the radiance itself without planes.
+/// `L_up` (module doc) per channel: the order-4 radiance above every plane (the first cuts,
+/// the others mask, [`cut_below`]); the radiance itself without planes, and the lighting's
+/// own radiance where it is already seen from above the ground (`Lighting::ground`: the cut
+/// sky plus the ground's reflected light, docs/method.md section 6.7).
 fn above_planes(lighting: &Lighting, planes: &[BlockingPlane]) -> [[f32; 16]; 3] {
-    let Some(first) = planes.first() else {
-        return std::array::from_fn(|c| lighting.sh().map(|v| v[c]));
-    };
-    let m = first.normal.as_dvec3().normalize();
-    let (u, v) = m.any_orthonormal_pair();
-    let coeffs = lighting.sh().map(|c| c.as_dvec3());
-    let (nodes, weights) = gauss_legendre(HEMISPHERE_NODES.0);
-    let azimuths = HEMISPHERE_NODES.1;
-    let mut sum = [DVec3::ZERO; 16];
-    for (x, w) in nodes.iter().zip(&weights) {
-        let (z, w) = (0.5 * (x + 1.0), 0.5 * w * std::f64::consts::TAU / azimuths as f64);
-        let r = (1.0 - z * z).max(0.0).sqrt();
-        for k in 0..azimuths {
-            let phi = std::f64::consts::TAU * (k as f64 + 0.5) / azimuths as f64;
-            let s = m * z + (u * phi.cos() + v * phi.sin()) * r;
-            if planes[1..].iter().any(|p| s.dot(p.normal.as_dvec3()) < 0.0) {
-                continue;
-            }
-            let y = sh16_f64(s);
-            let l = coeffs.iter().zip(&y).map(|(c, y)| *c * *y).sum::<DVec3>() * w;
-            for (acc, y) in sum.iter_mut().zip(y) {
-                *acc += l * y;
-            }
+    let sum = match planes.first() {
+        Some(first) if lighting.ground().is_none() => {
+            let masks: Vec<Vec3> = planes[1..].iter().map(|p| p.normal).collect();
+            cut_below(lighting.sh(), first.normal, &masks)
         }
-    }
-    std::array::from_fn(|c| sum.map(|v| v[c] as f32))
+        _ => *lighting.sh(),
+    };
+    std::array::from_fn(|c| sum.map(|v| v[c]))
 }
 
 /// `O_i` of the other proxies at `centre` (PG07 eq. 4): the exact 1 vector when none passes
@@ -175,6 +153,7 @@ fn centre_occlusion(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::DVec3;
     use crate::log::log_visibility_zh;
     use crate::lut::Lut;
     use crate::ol::OlTable;

@@ -17,6 +17,7 @@ pub mod codegen;
 pub mod eta;
 pub mod exp;
 pub mod gaunt;
+pub mod ground;
 pub mod indirect;
 pub mod influence;
 pub mod lit_cosine;

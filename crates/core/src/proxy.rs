@@ -5,6 +5,7 @@ use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
 use crate::bounce::Bounce;
+use crate::ground::GroundModel;
 use crate::indirect::Normalization;
 use crate::lit_cosine::TransferModel;
 use crate::rules::RuleSet;
@@ -96,6 +97,9 @@ pub struct ShadeParams {
     /// How the direct term's lighting transfer is made: PG07's product or the exact projection
     /// of the lit cosine ([`crate::lit_cosine`]).
     pub transfer: TransferModel,
+    /// What receivers and proxies see below the ground plane's horizon: the sky (PG07) or
+    /// the ground's reflected light ([`crate::ground`]).
+    pub ground: GroundModel,
 }
 
 impl ShadeParams {
@@ -113,6 +117,7 @@ impl ShadeParams {
             normalization: Normalization::SolidAngle,
             sun: SunModel::Sh,
             transfer: TransferModel::Product,
+            ground: GroundModel::Sky,
             ..Self::default()
         }
     }
@@ -136,6 +141,7 @@ impl Default for ShadeParams {
             bounce: Bounce::Unshadowed,
             sun: SunModel::Directional,
             transfer: TransferModel::Exact,
+            ground: GroundModel::default(),
         }
     }
 }

@@ -52,6 +52,7 @@ use std::sync::Arc;
 use glam::{DMat3, DQuat, DVec3, Mat3, Quat, Vec3};
 
 use crate::basis::{band_of, sh9, sh9_f64, BAND_FACTORS, SQRT_4PI};
+use crate::ground::{cut_below, GroundLight, GroundModel};
 use crate::indirect::{
     apply_exact, apply_exact_f64, d_exact, d_paper_fit, d_paper_fit_f64, exact_operator_packed, solid_angle,
     xi, xi_f64, xi_projected, xi_projected_f64, Normalization, CLAMPED_COSINE_ZH3,
@@ -82,6 +83,9 @@ pub struct Lighting {
     /// What the direct term's order-4 product shades: `sh` less the sun's `E u`.
     sky: [Vec3; 16],
     lit_cosine: Option<Arc<LitCosine>>,
+    /// The ground's reflected light every receiver's indirect term adds
+    /// ([`GroundModel::Reflecting`] with indirect light on).
+    ground: Option<GroundLight>,
 }
 
 impl Lighting {
@@ -93,7 +97,7 @@ impl Lighting {
             let l = band_of(k);
             sh[k] * (BAND_FACTORS[l] * CLAMPED_COSINE_ZH3[l]) as f32
         });
-        Self { sh, irradiance, sun: None, sky: sh, lit_cosine: None }
+        Self { sh, irradiance, sun: None, sky: sh, lit_cosine: None, ground: None }
     }
 
     /// Lighting with radiance SH `sh` of which `sun` is part: the direct term shades the sun
@@ -108,17 +112,35 @@ impl Lighting {
     /// The lighting of an environment with radiance SH `sh` and, where it has an image, its
     /// `sun` (part of `sh`) and exact transfer `lit_cosine`, each used as `params` ask: the sun
     /// split off under [`SunModel::Directional`], the transfer under [`TransferModel::Exact`].
+    ///
+    /// With a `ground` under [`GroundModel::Reflecting`] (`crate::ground`), everything is seen
+    /// from above it: the direct term shades the sky above its horizon only (`lit_cosine` must
+    /// then be made from the samples above it, [`crate::ground::GroundPlane::samples_above`]; a sun below it
+    /// is dropped), the proxies re-radiate the cut sky plus the ground's light, and, with
+    /// indirect light on, every receiver's indirect term adds the ground's.
     #[must_use]
     pub fn of_environment(
         sh: [Vec3; 16],
         sun: Option<&Sun>,
         lit_cosine: Option<Arc<LitCosine>>,
         params: &ShadeParams,
+        ground: Option<GroundLight>,
     ) -> Self {
-        let lighting = match (sun, params.sun) {
+        let ground = ground.filter(|_| params.ground == GroundModel::Reflecting);
+        let sun = sun.filter(|sun| ground.is_none_or(|g| sun.direction.dot(g.normal) > 0.0));
+        let mut lighting = match (sun, params.sun) {
             (Some(sun), SunModel::Directional) => Self::with_sun(sh, *sun),
             _ => Self::new(sh),
         };
+        if let Some(g) = ground {
+            let up = cut_below(&lighting.sh, g.normal, &[]);
+            let seen: [Vec3; 16] = std::array::from_fn(|k| up[k] + g.sh()[k]);
+            lighting = Self {
+                sky: cut_below(&lighting.sky, g.normal, &[]),
+                ground: (params.indirect != IndirectOperator::Off).then_some(g),
+                ..Self { sun: lighting.sun, ..Self::new(seen) }
+            };
+        }
         match (lit_cosine, params.transfer) {
             (Some(lit), TransferModel::Exact) => {
                 // A split sun is shaded by itself, so the transfer covers the rest of the sky.
@@ -132,6 +154,21 @@ impl Lighting {
             }
             _ => lighting,
         }
+    }
+
+    /// The ground's reflected light the receivers' indirect term adds, if any.
+    #[must_use]
+    pub fn ground(&self) -> Option<&GroundLight> {
+        self.ground.as_ref()
+    }
+
+    /// The ground's unoccluded irradiance at normal `n` (zero without one).
+    fn ground_irradiance(&self, n: Vec3) -> Vec3 {
+        self.ground.map_or(Vec3::ZERO, |g| g.irradiance_at(n))
+    }
+
+    fn ground_irradiance_f64(&self, n: DVec3) -> DVec3 {
+        self.ground.map_or(DVec3::ZERO, |g| g.irradiance_at_f64(n))
     }
 
     /// The exact lighting transfer the direct term shades with, if any (section 5.2).
@@ -493,7 +530,8 @@ fn radiance_dot_h_f64(
 /// `PointShadeF64`) with that precision's helpers.
 macro_rules! finish_impl {
     ($shade:ident, $clamped_cosine:ident, $one:ident, $direct_terms:ident, $xi:ident, $xi_projected:ident,
-     $log_sum:expr, $occlusion:expr, $indirect_sum:expr, $omega_sum:expr, $n:expr, $lighting:expr, $params:expr) => {{
+     $log_sum:expr, $occlusion:expr, $indirect_sum:expr, $omega_sum:expr, $n:expr, $lighting:expr, $params:expr,
+     $ground:expr) => {{
         let (occlusion, indirect_sum, omega_sum) = ($occlusion, $indirect_sum, $omega_sum);
         let (h, one) = ($clamped_cosine($n), $one());
         let (direct, unshadowed) =
@@ -511,7 +549,7 @@ macro_rules! finish_impl {
             indirect_sum,
             omega_sum,
             xi,
-            indirect: indirect_sum * xi,
+            indirect: indirect_sum * xi + $ground,
             unshadowed,
         }
     }};
@@ -608,7 +646,7 @@ pub fn shade_point_lit(
         one16()
     };
     finish_impl! { PointShade, clamped_cosine16, one16, direct_terms, xi, xi_projected,
-    log_sum, occlusion, indirect_sum, omega_sum, n, lighting, params }
+    log_sum, occlusion, indirect_sum, omega_sum, n, lighting, params, lighting.ground_irradiance(n) }
 }
 
 /// [`shade_point`]'s algorithm in f64 on the same tables ([`Lut::sample_f64`]).
@@ -652,7 +690,7 @@ pub fn shade_point_f64(
     let occlusion =
         if shadowing > 0 { exp_hyb16_f64(&log_sum, params.exp_squarings, &tables.ol) } else { one16_f64() };
     finish_impl! { PointShadeF64, clamped_cosine16_f64, one16_f64, direct_terms_f64, xi_f64, xi_projected_f64,
-    log_sum, occlusion, indirect_sum, omega_sum, n, lighting, params }
+    log_sum, occlusion, indirect_sum, omega_sum, n, lighting, params, lighting.ground_irradiance_f64(n) }
 }
 
 /// Exact-visibility reference (f64): [`shade_point_f64`]'s oracle and rules, but `O_p =
@@ -693,7 +731,7 @@ pub fn shade_point_exact(
         }
     }
     finish_impl! { PointShadeF64, clamped_cosine16_f64, one16_f64, direct_terms_f64, xi_f64, xi_projected_f64,
-    [0.0; 16], occlusion, indirect_sum, omega_sum, n, lighting, params }
+    [0.0; 16], occlusion, indirect_sum, omega_sum, n, lighting, params, lighting.ground_irradiance_f64(n) }
 }
 
 #[cfg(test)]

@@ -28,6 +28,7 @@ use std::sync::{Arc, OnceLock};
 
 use glam::{DMat3, DVec3, UVec2, Vec3};
 use proxygi_core::bounce::BlockingPlane;
+use proxygi_core::ground::{GroundModel, GroundPlane};
 use proxygi_core::lit_cosine::{LitCosine, TransferModel};
 use proxygi_core::rotation::ShRotation;
 use proxygi_core::shader::Lighting;
@@ -78,8 +79,11 @@ struct SceneResources {
     /// The environment image as directional samples (`Environment::light_samples`), for the
     /// exact lighting transfer; `None` for SH-only environments.
     light_samples: Option<Arc<Vec<(DVec3, DVec3)>>>,
-    /// The exact transfer of the unturned samples, made on first use.
-    lit_cosine: OnceLock<Arc<LitCosine>>,
+    /// The exact transfer of the unturned samples, made on first use: of all of them, and of
+    /// those above the ground (`GroundModel::Reflecting`).
+    lit_cosine: [OnceLock<Arc<LitCosine>>; 2],
+    /// The ground the shading sees (`Scene::ground_plane`).
+    ground: Option<GroundPlane>,
     /// The ground of the shadowed bounce.
     planes: Vec<BlockingPlane>,
 }
@@ -507,19 +511,36 @@ fn lighting(scene: &SceneResources, settings: &RenderSettings) -> Lighting {
         }
         sun = sun.map(|sun| sun.rotated(turn));
     }
+    let ground = scene.ground.filter(|_| settings.params.ground == GroundModel::Reflecting);
+    let turned = scene.light_samples.as_ref().map(|samples| -> Arc<Vec<(DVec3, DVec3)>> {
+        if settings.env_rotation_deg == 0.0 {
+            samples.clone()
+        } else {
+            Arc::new(samples.iter().map(|&(d, p)| (turn * d, p)).collect())
+        }
+    });
+    let light = ground.map(|g| {
+        g.light(turned.as_ref().map_or_else(
+            || g.irradiance_from_sh(&out),
+            |samples| g.irradiance_from_samples(samples) * settings.env_intensity,
+        ))
+    });
     let lit = (settings.params.transfer == TransferModel::Exact)
         .then(|| {
-            let samples = scene.light_samples.as_ref()?;
+            let samples = turned.as_ref()?;
+            let make = || {
+                let above = ground.map(|g| g.samples_above(samples));
+                Arc::new(LitCosine::from_samples(above.as_deref().unwrap_or(samples)))
+            };
             let lit = if settings.env_rotation_deg == 0.0 {
-                scene.lit_cosine.get_or_init(|| Arc::new(LitCosine::from_samples(samples))).clone()
+                scene.lit_cosine[usize::from(ground.is_some())].get_or_init(make).clone()
             } else {
-                let turned: Vec<_> = samples.iter().map(|&(d, p)| (turn * d, p)).collect();
-                Arc::new(LitCosine::from_samples(&turned))
+                make()
             };
             Some(Arc::new(lit.scaled(f64::from(settings.env_intensity))))
         })
         .flatten();
-    Lighting::of_environment(out, sun.as_ref(), lit, &settings.params)
+    Lighting::of_environment(out, sun.as_ref(), lit, &settings.params, light)
 }
 
 /// Uploads geometry, materials and the environment of `scene`.
@@ -540,8 +561,9 @@ fn upload_scene(
         sh: scene.environment.sh,
         sun: scene.environment.sun,
         light_samples: scene.environment.light_samples().map(Arc::new),
-        lit_cosine: OnceLock::new(),
+        lit_cosine: [OnceLock::new(), OnceLock::new()],
         planes: scene.blocking_planes(),
+        ground: scene.ground_plane(),
     })
 }
 

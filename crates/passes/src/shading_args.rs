@@ -13,7 +13,7 @@ use proxygi_core::Choice;
 // The field list's types, which only `ShadingArgs` names.
 #[cfg(feature = "clap")]
 use proxygi_core::{
-    bounce::Bounce, indirect::Normalization, lit_cosine::TransferModel, sun::SunModel, IndirectOperator,
+    bounce::Bounce, ground::GroundModel, indirect::Normalization, lit_cosine::TransferModel, sun::SunModel, IndirectOperator,
     RuleSet,
 };
 #[cfg(feature = "clap")]
@@ -121,6 +121,9 @@ settings_fields! {
         normalization: Normalization => params.normalization, "indirect overlap";
         /// What the proxies re-radiate (docs/method.md 6.6).
         bounce: Bounce => params.bounce, "proxy bounce";
+        /// What receivers and proxies see below the ground plane's horizon: the sky (PG07) or
+        /// the ground's reflected light (docs/method.md 6.7).
+        ground: GroundModel => params.ground, "ground";
         /// How proxies are accumulated into the receiver buffer.
         accumulation: Accumulation => accumulation, "accumulation";
         /// Where the receiver buffer's receivers come from: reduced from the display G-buffer

@@ -28,6 +28,7 @@ use std::collections::HashMap;
 use std::sync::{Arc, OnceLock};
 
 use glam::{UVec2, Vec3};
+use proxygi_core::ground::GroundPlane;
 use proxygi_core::bounce::{proxy_irradiance, BlockingPlane, Bounce, SkyAbovePlanes};
 use proxygi_core::shader::{shade_point, shade_point_lit, Lighting, LitProxies, PointShade};
 use proxygi_core::{IndirectOperator, Proxy, ShadeParams, ShadingTables};
@@ -96,7 +97,11 @@ fn exact_lighting(params: &ShadeParams) -> Lighting {
     let sun_sh = sun.sh();
     let sh = std::array::from_fn(|k| base.sh()[k] + sun_sh[k]);
     let lit = Arc::new(LitCosine::from_samples(&samples));
-    Lighting::of_environment(sh, Some(&sun), Some(lit), params)
+    // A ground below everything (GroundModel::Reflecting, the default): the GPU's ground
+    // term is checked at every receiver facing down or sideways.
+    let ground = GroundPlane { normal: Vec3::Y, albedo: Vec3::new(0.6, 0.5, 0.4) };
+    let light = ground.light(ground.irradiance_from_samples(&samples));
+    Lighting::of_environment(sh, Some(&sun), Some(lit), params, Some(light))
 }
 
 /// One receiver texel: world position, unit normal.

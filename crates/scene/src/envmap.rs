@@ -18,6 +18,7 @@ use std::sync::Arc;
 
 use glam::{DMat3, DVec3, Quat, Vec2, Vec3};
 use image::ImageDecoder;
+use proxygi_core::ground::{GroundModel, GroundPlane};
 use proxygi_core::lit_cosine::{LitCosine, TransferModel};
 use proxygi_core::shader::Lighting;
 use proxygi_core::ShadeParams;
@@ -268,13 +269,20 @@ impl Environment {
     /// The shading lighting of this environment for `params`: its SH, its sun split off
     /// under `SunModel::Directional`, and its exact transfer ([`LitCosine`]) under
     /// `TransferModel::Exact` (docs/method.md section 5).
+    /// With a `ground` under `GroundModel::Reflecting`, seen from above it
+    /// (`Lighting::of_environment`): the transfer made from the samples above its horizon, the
+    /// ground lit by the whole sky (exactly from the image's samples, else from the SH).
     #[must_use]
-    pub fn lighting(&self, params: &ShadeParams) -> Lighting {
-        let lit = (params.transfer == TransferModel::Exact)
-            .then(|| self.light_samples())
-            .flatten()
-            .map(|samples| Arc::new(LitCosine::from_samples(&samples)));
-        Lighting::of_environment(self.sh, self.sun.as_ref(), lit, params)
+    pub fn lighting(&self, params: &ShadeParams, ground: Option<&GroundPlane>) -> Lighting {
+        let ground = ground.filter(|_| params.ground == GroundModel::Reflecting);
+        let samples = self.light_samples();
+        let light = ground.map(|g| {
+            g.light(samples.as_ref().map_or_else(|| g.irradiance_from_sh(&self.sh), |s| g.irradiance_from_samples(s)))
+        });
+        let lit = (params.transfer == TransferModel::Exact).then_some(samples).flatten().map(|samples| {
+            Arc::new(LitCosine::from_samples(&ground.map_or(samples.clone(), |g| g.samples_above(&samples))))
+        });
+        Lighting::of_environment(self.sh, self.sun.as_ref(), lit, params, light)
     }
 
     /// Radiance arriving from unit direction `d` according to the source image, with
@@ -391,14 +399,14 @@ mod tests {
     #[test]
     fn the_lighting_follows_the_settings_and_the_environment() {
         let sky = crate::sky::Sky::default().environment(Path::new("sky")).unwrap();
-        let defaults = sky.lighting(&ShadeParams::default());
+        let defaults = sky.lighting(&ShadeParams::default(), None);
         assert_eq!(defaults.transfer(), TransferModel::Exact);
         assert!(defaults.sun().is_some());
         assert_eq!(defaults.sh(), &sky.sh, "the indirect light sees the whole sky");
-        let paper = sky.lighting(&ShadeParams::paper());
+        let paper = sky.lighting(&ShadeParams::paper(), None);
         assert_eq!(paper.transfer(), TransferModel::Product);
         assert!(paper.sun().is_none());
         let sh_only = environment_from_sh(&[[1.0; 3]; 9], Path::new("s.json")).unwrap();
-        assert_eq!(sh_only.lighting(&ShadeParams::default()).transfer(), TransferModel::Product);
+        assert_eq!(sh_only.lighting(&ShadeParams::default(), None).transfer(), TransferModel::Product);
     }
 }

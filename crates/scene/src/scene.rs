@@ -8,6 +8,9 @@ use std::sync::Arc;
 
 use glam::{Mat4, Vec3};
 use proxygi_core::bounce::BlockingPlane;
+use proxygi_core::ground::GroundPlane;
+use proxygi_core::shader::Lighting;
+use proxygi_core::ShadeParams;
 use proxygi_core::{ObjectId, Proxy};
 
 use crate::asset::{uniform_scale, Binding, Model};
@@ -204,6 +207,21 @@ impl Scene {
             .filter_map(|&i| self.meshes[i].vertices.first())
             .map(|v| BlockingPlane { point: v.position, normal: v.normal })
             .collect()
+    }
+
+    /// The scene's ground for the shading (`proxygi_core::ground`): its first plane, with
+    /// that plane's normal and albedo.
+    #[must_use]
+    pub fn ground_plane(&self) -> Option<GroundPlane> {
+        let mesh = &self.meshes[*self.planes.first()?];
+        Some(GroundPlane { normal: mesh.vertices.first()?.normal, albedo: mesh.albedo })
+    }
+
+    /// The lighting the technique shades this scene with under `params`
+    /// (`Environment::lighting` above [`Self::ground_plane`]).
+    #[must_use]
+    pub fn lighting(&self, params: &ShadeParams) -> Lighting {
+        self.environment.lighting(params, self.ground_plane().as_ref())
     }
 
     /// World-space bounding box of every render mesh at the scene time.

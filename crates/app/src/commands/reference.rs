@@ -41,6 +41,7 @@ pub fn run(scene: Option<&Path>, args: &ReferenceArgs) -> anyhow::Result<()> {
         mode: args.geometry,
         lighting: args.lighting,
         bounce: args.bounce,
+        bounces: args.bounces,
         seed: args.seed,
     };
     let bar = ProgressBar::new(u64::from(args.height));
@@ -55,13 +56,14 @@ pub fn run(scene: Option<&Path>, args: &ReferenceArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     layers.write_exr(&args.out).with_context(|| format!("cannot write {}", args.out.display()))?;
     eprintln!(
-        "wrote {} ({}x{}, {} spp, geometry {:?}, lighting {:?}) in {:.1} s",
+        "wrote {} ({}x{}, {} spp, geometry {:?}, lighting {:?}, bounces {}) in {:.1} s",
         args.out.display(),
         args.width,
         args.height,
         args.spp,
         settings.mode,
         settings.lighting,
+        settings.bounces,
         start.elapsed().as_secs_f64()
     );
     Ok(())

@@ -27,6 +27,10 @@ pub struct AccuracyArgs {
     /// default sky).
     #[arg(long, default_value_t = 1024)]
     pub spp: u32,
+    /// Samples per pixel of each of the two all-bounce truths (path-traced: each sample
+    /// costs a few of the one-bounce references').
+    #[arg(long, default_value_t = 1024)]
+    pub truth_spp: u32,
     /// The receiver scale compared beside full resolution (1: full resolution only).
     #[arg(long, default_value_t = 4, value_parser = receiver_scale_parser())]
     pub receiver_scale: u32,

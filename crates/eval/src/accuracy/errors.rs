@@ -74,7 +74,13 @@ pub struct PerRegion {
 pub struct Regions {
     pub ground: Vec<bool>,
     pub objects: Vec<bool>,
+    /// The objects' lower halves: object pixels whose normal points down (`n.y < -0.3`),
+    /// which see the ground.
+    pub lower: Vec<bool>,
 }
+
+/// `normal.y` below which an object pixel is on its lower half.
+pub const LOWER_NORMAL_Y: f32 = -0.3;
 
 impl Regions {
     /// Pixels covered in every one of `layers`, split into those on the ground plane `y = 0`
@@ -86,10 +92,10 @@ impl Regions {
     pub fn of(layers: &[&FrameLayers]) -> Self {
         let all = covered(layers);
         let plane = on_plane(layers[0], Vec3::ZERO, Vec3::Y);
-        Self {
-            ground: all.iter().zip(&plane).map(|(c, g)| *c && *g).collect(),
-            objects: all.iter().zip(&plane).map(|(c, g)| *c && !*g).collect(),
-        }
+        let objects: Vec<bool> = all.iter().zip(&plane).map(|(c, g)| *c && !*g).collect();
+        let lower =
+            objects.iter().zip(&layers[0].normal).map(|(o, n)| *o && n.y < LOWER_NORMAL_Y).collect();
+        Self { ground: all.iter().zip(&plane).map(|(c, g)| *c && *g).collect(), objects, lower }
     }
 
     /// Pixels of each region.

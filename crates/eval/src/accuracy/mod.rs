@@ -16,7 +16,14 @@
 //! visibility projected to order 4, dotted with the order-4 projection of `L(s) max(0, N.s)`.
 //! What a setting's error exceeds it by is the part an order-4 method can remove.
 //!
-//! The reference is the mean of two seeds, cached as EXR ([`reference_cache`]); its noise,
+//! Against physics, first: every setting's total irradiance (direct + indirect) and its
+//! indirect light against the *all-bounce truth*, a path tracer with the scenes' albedos in
+//! which the ground plane occludes the objects and reflects light onto them
+//! (`Bounces::ALL`, still with the proxies as the occluders: the technique's own geometry).
+//! The one-bounce references of each model stay beside it: their difference from the truth is
+//! the model's, the rest the real-time approximation's.
+//!
+//! Every reference is the mean of two seeds, cached as EXR ([`reference_cache`]); its noise,
 //! `RMSE(ref1 - ref2) / 2`, is reported beside the errors it bounds.
 
 pub mod args;
@@ -39,7 +46,7 @@ use proxygi_passes::renderer::RenderSettings;
 use proxygi_passes::Gpu;
 use proxygi_scene::layers::FrameLayers;
 use proxygi_scene::random_scenes::RandomScene;
-use proxygi_scene::reference::proxy_geometry;
+use proxygi_scene::reference::{proxy_geometry, Bounces};
 use rayon::prelude::*;
 
 pub use args::AccuracyArgs;
@@ -64,6 +71,11 @@ fn validate(args: &AccuracyArgs) -> anyhow::Result<()> {
         (1..=1 << 20).contains(&args.spp),
         "--spp must be between 1 and 1048576 (got {})",
         args.spp
+    );
+    anyhow::ensure!(
+        (1..=1 << 20).contains(&args.truth_spp),
+        "--truth-spp must be between 1 and 1048576 (got {})",
+        args.truth_spp
     );
     anyhow::ensure!(
         !args.seeds.is_empty() || !args.mannequin_seeds.is_empty(),
@@ -171,6 +183,23 @@ struct Setup<'a> {
     sky: PathBuf,
     cache: &'a Path,
     spp: u32,
+    truth_spp: u32,
+}
+
+/// The all-bounce truth: the mean of two seeds' total and indirect irradiance, and the
+/// total's noise.
+struct Truth {
+    total: Vec<DVec3>,
+    indirect: Vec<DVec3>,
+    noise: PerRegion,
+}
+
+impl Truth {
+    fn of(a: &FrameLayers, b: &FrameLayers, regions: &Regions) -> Self {
+        let total = mean_of(&a.irradiance, &b.irradiance);
+        let noise = noise(&a.irradiance, &total, regions);
+        Self { total, indirect: mean_of(&a.indirect, &b.indirect), noise }
+    }
 }
 
 fn measure(setup: &Setup<'_>, random: &RandomScene) -> anyhow::Result<SceneReport> {
@@ -179,8 +208,10 @@ fn measure(setup: &Setup<'_>, random: &RandomScene) -> anyhow::Result<SceneRepor
     let scene = random.build(&setup.sky).with_context(|| format!("cannot build the scene {name}"))?;
     let size = setup.size;
 
-    // One reference pair per bounce model compared, each variant's indirect light against
-    // its own model's; the direct term is the same in both (the first pair's).
+    // The truth: every bounce, path-traced with the scene's albedos (the ground plane an
+    // occluder). Then one reference pair per one-bounce model compared, each variant's
+    // indirect light also against its own model's; the direct term is the same in both (the
+    // first pair's).
     let mut bounces: Vec<Bounce> = Vec::new();
     for v in &setup.variants {
         if !bounces.contains(&v.settings.params.bounce) {
@@ -188,13 +219,18 @@ fn measure(setup: &Setup<'_>, random: &RandomScene) -> anyhow::Result<SceneRepor
         }
     }
     let start = Instant::now();
-    let mut references: Vec<(Bounce, FrameLayers, FrameLayers)> = Vec::new();
-    for &bounce in &bounces {
+    let pair = |bounce: Bounce, bounces: Bounces, spp: u32| -> anyhow::Result<[FrameLayers; 2]> {
         let [first, second] = SEEDS.map(|seed| {
-            let key = ReferenceKey { size, spp: setup.spp, seed, bounce };
+            let key = ReferenceKey { size, spp, seed, bounce, bounces };
             reference_cache::reference(&scene, &json, key, setup.cache)
         });
-        references.push((bounce, first?, second?));
+        Ok([first?, second?])
+    };
+    let [truth_a, truth_b] = pair(Bounce::Shadowed, Bounces::ALL, setup.truth_spp)?;
+    let mut references: Vec<(Bounce, FrameLayers, FrameLayers)> = Vec::new();
+    for &bounce in &bounces {
+        let [first, second] = pair(bounce, Bounces::ONE, setup.spp)?;
+        references.push((bounce, first, second));
     }
     let references_s = start.elapsed().as_secs_f64();
     let (_, first, second) = &references[0];
@@ -205,9 +241,11 @@ fn measure(setup: &Setup<'_>, random: &RandomScene) -> anyhow::Result<SceneRepor
     let gpu_s = start.elapsed().as_secs_f64();
 
     let mut all: Vec<&FrameLayers> = references.iter().flat_map(|(_, a, b)| [a, b]).collect();
+    all.extend([&truth_a, &truth_b]);
     all.extend(frames.iter());
     let regions = Regions::of(&all);
     let direct = mean_of(&first.direct, &second.direct);
+    let truth = Truth::of(&truth_a, &truth_b, &regions);
     // Per bounce model: the mean indirect reference and its noise.
     let indirect: Vec<(Bounce, Vec<DVec3>, PerRegion)> = references
         .iter()
@@ -244,8 +282,12 @@ fn measure(setup: &Setup<'_>, random: &RandomScene) -> anyhow::Result<SceneRepor
             };
             let bounce = variant.settings.params.bounce;
             let own = indirect_for(bounce).expect("a reference per compared bounce");
+            let total = |i: usize| (frame.direct[i] + frame.indirect[i]).as_dvec3();
             Run {
                 variant: *variant,
+                total: RegionErrors::of(&regions, |m| Error::of(total, &truth.total, m)),
+                total_lower: Error::of(total, &truth.total, &regions.lower),
+                indirect_truth: RegionErrors::of(&regions, |m| Error::of_layer(&frame.indirect, &truth.indirect, m)),
                 direct: d,
                 direct_excess: d.excess_over(&ideal_direct),
                 indirect: against(own),
@@ -260,7 +302,8 @@ fn measure(setup: &Setup<'_>, random: &RandomScene) -> anyhow::Result<SceneRepor
         name,
         kinds: random.spheres.iter().map(|s| s.kind).collect(),
         proxies: pose.proxies.len(),
-        pixels: PixelCounts { ground, objects },
+        pixels: PixelCounts { ground, objects, lower: regions.lower.iter().filter(|&&l| l).count() },
+        truth_noise: truth.noise,
         reference_noise_direct: noise(&first.direct, &direct, &regions),
         reference_noise_indirect: indirect[0].2,
         reference_noise_indirect_shadowed: indirect.iter().find(|i| i.0 == Bounce::Shadowed).map(|i| i.2),
@@ -320,6 +363,7 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
         sky: sky.clone(),
         cache: &args.cache,
         spp: args.spp,
+        truth_spp: args.truth_spp,
     };
     let scenes: Vec<SceneReport> =
         randoms.iter().map(|r| measure(&setup, r)).collect::<anyhow::Result<_>>()?;
@@ -330,6 +374,7 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
         adapter: proxygi_passes::gpu::describe(&gpu.info),
         size: args.size,
         spp: args.spp,
+        truth_spp: args.truth_spp,
         reference_seeds: SEEDS,
         ideal_directions: DIRECTIONS,
         eta_shadow: first.params.eta_shadow,

@@ -13,6 +13,13 @@ use super::gpu_frames::Variant;
 pub struct Run {
     #[serde(flatten)]
     pub variant: Variant,
+    /// GPU total irradiance (direct + indirect) against the all-bounce truth's.
+    pub total: RegionErrors,
+    /// The same on the objects' lower halves (`errors::LOWER_NORMAL_Y`).
+    pub total_lower: Error,
+    /// GPU indirect irradiance against the all-bounce truth's (everything reflected at
+    /// least once).
+    pub indirect_truth: RegionErrors,
     /// GPU direct irradiance against the reference.
     pub direct: RegionErrors,
     /// `direct` relative RMSE minus the order-4 ideal's.
@@ -34,6 +41,9 @@ pub struct SceneReport {
     pub proxies: usize,
     /// Pixels compared per region.
     pub pixels: PixelCounts,
+    /// Relative RMSE of the all-bounce truth's total irradiance (the mean of two seeds) from
+    /// its own noise.
+    pub truth_noise: PerRegion,
     /// Relative RMSE of the reference (the mean of two seeds) from its own noise:
     /// `RMSE(ref1 - ref2) / 2` over the mean's RMS.
     pub reference_noise_direct: PerRegion,
@@ -65,6 +75,8 @@ pub struct SceneReport {
 pub struct PixelCounts {
     pub ground: usize,
     pub objects: usize,
+    /// Object pixels on their lower halves.
+    pub lower: usize,
 }
 
 #[derive(Clone, Copy, Debug, Default, Serialize)]
@@ -89,11 +101,37 @@ impl Stat {
     }
 }
 
+/// A signed quantity over the scenes: mean, smallest and largest.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Range {
+    pub mean: f64,
+    pub min: f64,
+    pub max: f64,
+}
+
+impl Range {
+    fn of(values: impl Iterator<Item = f64>) -> Self {
+        let v: Vec<f64> = values.collect();
+        let mean = if v.is_empty() { 0.0 } else { v.iter().sum::<f64>() / v.len() as f64 };
+        let fold = |f: fn(f64, f64) -> f64, init: f64| v.iter().copied().fold(init, f);
+        Self { mean, min: fold(f64::min, mean), max: fold(f64::max, mean) }
+    }
+}
+
 /// One setting over every scene (relative RMSE unless named bias).
 #[derive(Clone, Debug, Serialize)]
 pub struct SummaryRow {
     #[serde(flatten)]
     pub variant: Variant,
+    /// Against the all-bounce truth: total irradiance.
+    pub total_ground: Stat,
+    pub total_ground_bias: Range,
+    pub total_objects: Stat,
+    pub total_objects_bias: Range,
+    pub total_lower_bias: Range,
+    /// Against the all-bounce truth: the indirect light's bias on the ground.
+    pub indirect_truth_ground_bias: Range,
+    /// Against the reference of the variant's own model, as before.
     pub direct_ground: Stat,
     pub direct_ground_excess: Stat,
     pub direct_ground_bias: Stat,
@@ -110,8 +148,10 @@ pub struct AccuracyReport {
     pub adapter: String,
     /// Image side, pixels.
     pub size: u32,
-    /// Samples per pixel of each reference.
+    /// Samples per pixel of each one-bounce reference.
     pub spp: u32,
+    /// Samples per pixel of each all-bounce truth.
+    pub truth_spp: u32,
     /// The two reference seeds, averaged.
     pub reference_seeds: [u64; 2],
     /// Directions of the ideal's visibility projection.
@@ -142,8 +182,15 @@ pub fn summarize(scenes: &[SceneReport]) -> Vec<SummaryRow> {
         .enumerate()
         .map(|(k, run)| {
             let stat = |f: &dyn Fn(&Run) -> f64| Stat::of(scenes.iter().map(|s| f(&s.runs[k])));
+            let range = |f: &dyn Fn(&Run) -> f64| Range::of(scenes.iter().map(|s| f(&s.runs[k])));
             SummaryRow {
                 variant: run.variant,
+                total_ground: stat(&|r| r.total.ground.relative_rmse),
+                total_ground_bias: range(&|r| r.total.ground.bias),
+                total_objects: stat(&|r| r.total.objects.relative_rmse),
+                total_objects_bias: range(&|r| r.total.objects.bias),
+                total_lower_bias: range(&|r| r.total_lower.bias),
+                indirect_truth_ground_bias: range(&|r| r.indirect_truth.ground.bias),
                 direct_ground: stat(&|r| r.direct.ground.relative_rmse),
                 direct_ground_excess: stat(&|r| r.direct_excess.ground),
                 direct_ground_bias: stat(&|r| r.direct.ground.bias),
@@ -195,6 +242,12 @@ impl AccuracyReport {
             self.eta_shadow,
             self.eta_indirect,
             self.accumulation
+        );
+        out += &self.truth_table();
+        out += &format!(
+            "\nAgainst each model's own one-bounce reference ({} spp x seeds {:?}): what the real-time \
+             approximation adds to its model.\n\n",
+            self.spp, self.reference_seeds
         );
         let head = ["scene", "pixels g/o", "noise dir g/o", "noise ind g/o", "ideal g/o"];
         out += &scene_line(&[&head[..], &RUN_COLUMNS, &["indir. g", "bias g", "indir. o"]].concat());
@@ -268,6 +321,87 @@ impl AccuracyReport {
     }
 }
 
+impl AccuracyReport {
+    /// The table against the all-bounce truth, per scene and summarized.
+    fn truth_table(&self) -> String {
+        let pct = |x: f64| format!("{:.2}", 100.0 * x);
+        let mut out = format!(
+            "Against physics: the all-bounce truth ({} spp x seeds {:?}; path-traced with the scenes' albedos, \
+             the ground an occluder and a reflector). total = direct + indirect; bias lower = the objects' lower \
+             halves (normal.y < {}); ind. bias g = the indirect light's bias against the truth's.\n\n",
+            self.truth_spp,
+            self.reference_seeds,
+            super::errors::LOWER_NORMAL_Y
+        );
+        let line = |c: &[&str]| {
+            format!(
+                "{:<14} {:>15} {:>11} | {:<24} {:<20} {:>2} | {:>8} {:>7} | {:>8} {:>7} {:>11} | {:>11}\n",
+                c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11]
+            )
+        };
+        out += &line(&[
+            "scene", "pixels g/o/low", "noise g/o", "rules(+sun+exact)", "indirect", "k", "total g", "bias g",
+            "total o", "bias o", "bias lower", "ind. bias g",
+        ]);
+        for s in &self.scenes {
+            for (i, r) in s.runs.iter().enumerate() {
+                let (name, pixels, noise) = if i == 0 {
+                    (
+                        s.name.clone(),
+                        format!("{}/{}/{}", s.pixels.ground, s.pixels.objects, s.pixels.lower),
+                        format!("{}/{}", pct(s.truth_noise.ground), pct(s.truth_noise.objects)),
+                    )
+                } else {
+                    Default::default()
+                };
+                out += &line(&[
+                    &name,
+                    &pixels,
+                    &noise,
+                    &direct_name(&r.variant),
+                    &indirect_name(&r.variant),
+                    &r.variant.settings.receiver_scale.to_string(),
+                    &pct(r.total.ground.relative_rmse),
+                    &pct(r.total.ground.bias),
+                    &pct(r.total.objects.relative_rmse),
+                    &pct(r.total.objects.bias),
+                    &pct(r.total_lower.bias),
+                    &pct(r.indirect_truth.ground.bias),
+                ]);
+            }
+        }
+        out += &format!(
+            "\nsummary against the truth over {} scenes: relative RMSE mean / max, bias mean [min, max], in %\n",
+            self.scenes.len()
+        );
+        let line = |c: &[&str]| {
+            format!(
+                "{:<24} {:<20} {:>2} | {:>13} {:>22} | {:>13} {:>22} | {:>22} | {:>22}\n",
+                c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8]
+            )
+        };
+        out += &line(&[
+            "rules(+sun+exact)", "indirect", "k", "total g", "bias g", "total o", "bias o", "bias lower", "ind. bias g",
+        ]);
+        for row in &self.summary {
+            let st = |s: Stat| format!("{} / {}", pct(s.mean), pct(s.max));
+            let range = |r: Range| format!("{} [{}, {}]", pct(r.mean), pct(r.min), pct(r.max));
+            out += &line(&[
+                &direct_name(&row.variant),
+                &indirect_name(&row.variant),
+                &row.variant.settings.receiver_scale.to_string(),
+                &st(row.total_ground),
+                &range(row.total_ground_bias),
+                &st(row.total_objects),
+                &range(row.total_objects_bias),
+                &range(row.total_lower_bias),
+                &range(row.indirect_truth_ground_bias),
+            ]);
+        }
+        out
+    }
+}
+
 /// The header cells both tables share: the variant and its direct errors.
 const RUN_COLUMNS: [&str; 8] =
     ["rules(+sun+exact)", "indirect", "k", "direct g", "excess g", "bias g", "direct o", "excess o"];
@@ -328,5 +462,7 @@ mod tests {
         assert!((s.mean - 0.2).abs() < 1e-12 && s.max == 0.3);
         let empty = Stat::of(std::iter::empty());
         assert_eq!((empty.mean, empty.max), (0.0, 0.0));
+        let r = Range::of([-0.1, 0.3, 0.1].into_iter());
+        assert!((r.mean - 0.1).abs() < 1e-12 && r.min == -0.1 && r.max == 0.3);
     }
 }

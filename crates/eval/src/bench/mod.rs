@@ -280,7 +280,7 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
     eprintln!("building the vertex baseline's receiver mesh ({target} vertices)");
     let mesh = build_receiver_mesh(scene, &pose, &spec).context("building the receiver mesh")?;
     let tables = proxygi_tables::generate(&proxygi_tables::TableSpec::default());
-    let lighting = scene.environment.lighting(&defaults);
+    let lighting = scene.lighting(&defaults);
     let size = UVec2::new(w, h);
     let view = FrameView::new(&scene.camera, size).context("the scene camera")?;
     let baseline = VertexBaseline::new(device, queue, &mesh, &tables, &defaults, &lighting, size)

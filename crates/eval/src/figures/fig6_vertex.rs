@@ -46,7 +46,7 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
     let spec = ReceiverMeshSpec { target_vertices: options.mesh_vertices, ..ReceiverMeshSpec::default() };
     let mesh = build_receiver_mesh(scene, &pose, &spec).context("building the receiver mesh")?;
     let params = ShadeParams::paper();
-    let lighting = scene.environment.lighting(&params);
+    let lighting = scene.lighting(&params);
 
     // Timing at the timing display size with a 256^2 receiver buffer.
     let size = options.timing_size;

@@ -259,6 +259,7 @@ pub fn reference_lit(
         mode,
         lighting,
         bounce: proxygi_core::bounce::Bounce::Unshadowed,
+        bounces: proxygi_scene::reference::Bounces::ONE,
         seed,
     };
     let start = Instant::now();

@@ -136,7 +136,7 @@ fn measure(
     let second = super::reference_seeded(scene, size, options.shadow_spp, GeometryMode::Proxies, 2)?;
     let pose = scene.pose_at(scene.time);
     let technique = ShadeParams::paper();
-    let lighting = scene.environment.lighting(&technique);
+    let lighting = scene.lighting(&technique);
     let clamped = proxygi_tables::smooth_clamp(&ctx.tables, technique.eta_shadow, technique.eta_indirect);
     let gpu_frame = |upsample, receiver_scale| {
         let settings = RenderSettings {

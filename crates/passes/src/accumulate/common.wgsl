@@ -52,6 +52,11 @@ struct Lighting {
     sun_irradiance: vec4<f32>,
     // Its normalized order-4 shape u, four coefficients per vec4.
     sun_shape: array<vec4<f32>, 4>,
+    // The ground's reflected light (`proxygi_core::ground`, docs/method.md section 6.7), all
+    // zero without it. rgb: its radiance g times pi / 2.
+    ground_radiance: vec4<f32>,
+    // xyz: the ground's unit normal m.
+    ground_normal: vec4<f32>,
 }
 
 struct Proxy {

@@ -86,9 +86,14 @@ pub(crate) struct GpuLighting {
     pub sun_irradiance: [f32; 4],
     /// Its normalized order-4 shape `u`.
     pub sun_shape: [[f32; 4]; 4],
+    /// rgb: the ground's reflected radiance times `pi / 2` (`proxygi_core::ground`), all
+    /// zero without it.
+    pub ground_radiance: [f32; 4],
+    /// xyz: the ground's unit normal.
+    pub ground_normal: [f32; 4],
 }
 
-const _: () = assert!(std::mem::size_of::<GpuLighting>() == (25 + 144 + 6) * 16);
+const _: () = assert!(std::mem::size_of::<GpuLighting>() == (25 + 144 + 8) * 16);
 
 /// `ProxyIrradiance` of `common.wgsl`: the order-3 irradiance one proxy re-radiates under
 /// `Bounce::Shadowed` (`proxygi_core::bounce::proxy_irradiance`), rgb per coefficient.
@@ -140,6 +145,10 @@ impl From<&Lighting> for GpuLighting {
             sun_direction,
             sun_irradiance,
             sun_shape,
+            ground_radiance: lighting
+                .ground()
+                .map_or([0.0; 4], |g| padded(g.radiance * std::f32::consts::FRAC_PI_2)),
+            ground_normal: lighting.ground().map_or([0.0; 4], |g| padded(g.normal)),
         }
     }
 }

@@ -285,13 +285,19 @@ fn sums_occlusion(sums: ShadeSums) -> array<f32, 16> {
     return occlusion;
 }
 
+// The ground's unoccluded light at normal n, g pi (1 - n.m) / 2 (`GroundLight::irradiance_at`;
+// zero on the ground itself and without a ground).
+fn ground_irradiance(n: vec3<f32>) -> vec3<f32> {
+    return lighting.ground_radiance.xyz * (1.0 - dot(n, lighting.ground_normal.xyz));
+}
+
 // The shade from the sums: O_p (`sums_occlusion`), the direct term and the normalized
-// indirect term. Calls `direct_irradiance`, so outside any branch or loop (shade.wgsl's
+// indirect term with the ground's light. Calls `direct_irradiance`, so outside any branch or loop (shade.wgsl's
 // `load_transfer`).
 fn finish_shade(sums: ShadeSums, n: vec3<f32>) -> Shade {
     let occlusion = sums_occlusion(sums);
     let xi = overlap_xi(occlusion, n, sums.omega_sum);
-    return Shade(direct_irradiance(occlusion, n), sums.indirect_sum * xi);
+    return Shade(direct_irradiance(occlusion, n), sums.indirect_sum * xi + ground_irradiance(n));
 }
 
 // `shade_point` from scratch, looping over every proxy (the vertex baseline; the reshade

@@ -1,5 +1,5 @@
-//! The per-point Monte Carlo estimator of direct and one-bounce indirect irradiance
-//! (what PG07 eq. 10 approximates at each receiver):
+//! The per-point Monte Carlo estimator of direct and indirect irradiance (what PG07 eq. 10
+//! approximates at each receiver), with one bounce as PG07 models it or with every bounce:
 //!
 //! ```text
 //! E_direct(p)   = integral L(s) V(p, s) max(0, N.s) ds
@@ -14,6 +14,14 @@
 //! Lhat(n_q)` towards indirect), so one ray serves both terms. With image lighting, each
 //! sample also draws a direction from the image's luminance (see `env_sampling`) for the
 //! direct term, combined with the cosine ray by the balance heuristic.
+//!
+//! Beyond one bounce ([`Bounces`] above one, `proxygi reference --bounces N|all`) the
+//! estimator is a path tracer: the irradiance at each hit `q` is estimated the same way,
+//! recursively, `E(q) = E_direct(q) + integral albedo(q') / pi E(q') ...`, with one
+//! continuing cosine ray per hit (the first hit keeps [`BOUNCE_SAMPLES`]) and next-event
+//! estimation of the sky by the image-sampled ray; paths longer than [`ROULETTE_AFTER`]
+//! reflections continue with probability `min(0.95, max albedo product)` and are
+//! re-weighted by its inverse (Russian roulette, unbiased).
 
 use std::f32::consts::PI;
 
@@ -24,6 +32,7 @@ use super::env_sampling::EnvSampler;
 use super::geometry::{Geometry, Hit};
 use super::lighting::Lighting;
 use super::sampling::{cosine_hemisphere, StratifiedSquare};
+use super::Bounces;
 
 /// Offset of secondary-ray origins along the surface normal, relative to the size of the
 /// coordinates (`1e-4 * max(1, |p|_inf)`): far above f32 rounding of hit points (about
@@ -44,6 +53,9 @@ pub struct TraceScene {
     /// section 5); `Some(blockers)`, the irradiance at the hit shadowed by `blockers`
     /// (`Bounce::Shadowed`, estimated with [`BOUNCE_SAMPLES`] rays per hit).
     pub bounce_blockers: Option<Geometry>,
+    /// How many reflections a path may have: beyond one, the hits' irradiance is traced
+    /// recursively against `bounce_blockers` (which must then be `Some`).
+    pub bounces: Bounces,
 }
 
 impl TraceScene {
@@ -59,7 +71,8 @@ impl TraceScene {
 pub struct Irradiance {
     /// Shadowed environment irradiance.
     pub direct: Vec3,
-    /// One-bounce irradiance re-radiated by the occluders.
+    /// Irradiance re-radiated by the occluders: one bounce, or every bounce up to
+    /// [`TraceScene::bounces`].
     pub indirect: Vec3,
 }
 
@@ -106,7 +119,10 @@ pub(crate) fn irradiance_with_offset<R: Rng + ?Sized>(
                 bounced += hit.albedo
                     * match &scene.bounce_blockers {
                         None => scene.lighting.unshadowed_irradiance(hit.shading_normal),
-                        Some(blockers) => shadowed_irradiance(&scene.lighting, blockers, &hit, rng),
+                        Some(blockers) => {
+                            let path = Path { lighting: &scene.lighting, blockers, bounces: scene.bounces };
+                            path.irradiance(&hit, 1, hit.albedo, rng)
+                        }
                     };
             }
         }
@@ -122,30 +138,54 @@ pub(crate) fn irradiance_with_offset<R: Rng + ?Sized>(
 /// suffice against the pixel's many hits.
 pub const BOUNCE_SAMPLES: u32 = 2;
 
-/// The irradiance at an occluder hit from the environment shadowed by `blockers`:
-/// [`BOUNCE_SAMPLES`] stratified cosine-weighted rays around the hit's shading normal, with
-/// image sampling and the balance heuristic under image lighting (as the direct term).
-fn shadowed_irradiance<R: Rng + ?Sized>(
-    lighting: &Lighting,
-    blockers: &Geometry,
-    hit: &Hit,
-    rng: &mut R,
-) -> Vec3 {
-    let (q, n) = (hit.position, hit.shading_normal);
-    let origin = q + hit.geometric_normal * (ORIGIN_OFFSET * q.abs().max_element().max(1.0));
-    let sampler = lighting.sampler();
-    let mut strata = StratifiedSquare::new(BOUNCE_SAMPLES);
-    let mut light_strata = StratifiedSquare::new(if sampler.is_some() { BOUNCE_SAMPLES } else { 0 });
-    let mut sum = Vec3::ZERO;
-    while let Some(u) = strata.next_sample(rng) {
-        let s = cosine_hemisphere(n, u);
-        if blockers.closest_hit(origin, s, f32::INFINITY).is_none() {
-            sum += escaped(lighting, s, n);
+/// Reflections after which Russian roulette may end a path.
+pub const ROULETTE_AFTER: u32 = 3;
+
+/// Reflections a path never exceeds, even under [`Bounces::ALL`]: with roulette's survival
+/// at most 0.95 past [`ROULETTE_AFTER`], a longer path has probability below `1e-5`.
+const MAX_PATH_BOUNCES: u32 = 256;
+
+/// What the light arriving at an occluder hit is traced against.
+struct Path<'a> {
+    lighting: &'a Lighting,
+    blockers: &'a Geometry,
+    bounces: Bounces,
+}
+
+impl Path<'_> {
+    /// The irradiance at `hit`, the `depth`-th reflection of its path (1 for the first
+    /// occluder hit), whose albedos so far multiply to `throughput`: the environment
+    /// shadowed by the blockers, from [`BOUNCE_SAMPLES`] stratified cosine-weighted rays at
+    /// the first hit and one deeper (each with an image-sampled one under image lighting,
+    /// balance heuristic), plus, while the path may reflect again, what the blockers hit by
+    /// those rays re-radiate, estimated recursively.
+    fn irradiance<R: Rng + ?Sized>(&self, hit: &Hit, depth: u32, throughput: Vec3, rng: &mut R) -> Vec3 {
+        let (q, n) = (hit.position, hit.shading_normal);
+        let origin = q + hit.geometric_normal * (ORIGIN_OFFSET * q.abs().max_element().max(1.0));
+        let sampler = self.lighting.sampler();
+        let samples = if depth == 1 { BOUNCE_SAMPLES } else { 1 };
+        let mut strata = StratifiedSquare::new(samples);
+        let mut light_strata = StratifiedSquare::new(if sampler.is_some() { samples } else { 0 });
+        let mut sum = Vec3::ZERO;
+        while let Some(u) = strata.next_sample(rng) {
+            let s = cosine_hemisphere(n, u);
+            match self.blockers.closest_hit(origin, s, f32::INFINITY) {
+                None => sum += escaped(self.lighting, s, n),
+                Some(next) if depth < self.bounces.max().min(MAX_PATH_BOUNCES) => {
+                    let throughput = throughput * next.albedo;
+                    let survival =
+                        if depth < ROULETTE_AFTER { 1.0 } else { throughput.max_element().min(0.95) };
+                    if survival > 0.0 && rng.random::<f32>() < survival {
+                        sum += next.albedo * self.irradiance(&next, depth + 1, throughput, rng) / survival;
+                    }
+                }
+                Some(_) => {}
+            }
+            let (Some(env), Some(u)) = (sampler, light_strata.next_sample(rng)) else { continue };
+            sum += image_sampled(self.lighting, env, self.blockers, origin, n, u);
         }
-        let (Some(env), Some(u)) = (sampler, light_strata.next_sample(rng)) else { continue };
-        sum += image_sampled(lighting, env, blockers, origin, n, u);
+        sum / samples as f32
     }
-    sum / BOUNCE_SAMPLES as f32
 }
 
 /// The contribution of a cosine-weighted ray along `s` that escaped to the environment,
@@ -235,6 +275,7 @@ mod tests {
             occluders: Some(Geometry::empty()),
             lighting,
             bounce_blockers: None,
+ bounces: Bounces::ONE,
         };
         for n in [Vec3::Y, Vec3::new(0.3, 0.8, -0.5).normalize()] {
             let exact = scene.lighting.unshadowed_irradiance(n);
@@ -279,10 +320,11 @@ mod tests {
                 occluders: Some(proxies.build()),
                 lighting,
                 bounce_blockers: None,
+ bounces: Bounces::ONE,
             }
         } else {
             builder.add_sphere(sphere).unwrap();
-            TraceScene { receivers: builder.build(), occluders: None, lighting, bounce_blockers: None }
+            TraceScene { receivers: builder.build(), occluders: None, lighting, bounce_blockers: None, bounces: Bounces::ONE }
         }
     }
 
@@ -396,7 +438,7 @@ mod tests {
         let env = crate::reference::env_sampling::sunny_environment(25.0);
         let lighting = Lighting::from_environment(&env, LightingMode::Image).unwrap();
         let scene =
-            TraceScene { receivers: Geometry::empty(), occluders: None, lighting, bounce_blockers: None };
+            TraceScene { receivers: Geometry::empty(), occluders: None, lighting, bounce_blockers: None, bounces: Bounces::ONE };
         let rule = SphereQuadrature::gauss(512, 1024);
         let sun = crate::envmap::equirect_direction(glam::Vec2::new(40.5 / 64.0, 9.5 / 32.0));
         let sun_world = glam::Quat::from_rotation_y(25f32.to_radians()) * sun;
@@ -438,7 +480,7 @@ mod tests {
             }
         }
         let scene =
-            TraceScene { receivers: builder.build(), occluders: None, lighting, bounce_blockers: None };
+            TraceScene { receivers: builder.build(), occluders: None, lighting, bounce_blockers: None, bounces: Bounces::ONE };
         let e = irradiance_at(&scene, Vec3::ZERO, Vec3::Y, 64, &mut item_rng(45, 0));
         assert_eq!(e.direct, Vec3::ZERO);
         assert!(e.indirect.x > 0.0);

@@ -8,7 +8,7 @@ use super::estimator::TraceScene;
 use super::geometry::{Geometry, GeometryBuilder, GeometryError, MeshRef, Sphere};
 use super::lighting::{Lighting, LightingMode, NoEnvironmentImage};
 use super::render::{render_layers, ImageSettings};
-use super::GeometryMode;
+use super::{Bounces, GeometryMode};
 use crate::layers::FrameLayers;
 use crate::model::PosedMesh;
 use crate::skinning::posed_triangles;
@@ -25,8 +25,11 @@ pub struct ReferenceSettings {
     pub time: f32,
     pub mode: GeometryMode,
     pub lighting: LightingMode,
-    /// What the occluders re-radiate (PG07's unshadowed environment, or shadowed).
+    /// What the occluders re-radiate in one bounce (PG07's unshadowed environment, or
+    /// shadowed); beyond one bounce every bounce is shadowed.
     pub bounce: Bounce,
+    /// The most reflections a path follows.
+    pub bounces: Bounces,
     pub seed: u64,
 }
 
@@ -74,7 +77,10 @@ impl TraceScene {
     /// [`GeometryMode::Proxies`]); lighting per `lighting`. Scene planes and spheres are
     /// traced as their tessellated render meshes (the GPU rasterises the same triangles).
     /// Under [`Bounce::Shadowed`] the occluders' re-radiated light is shadowed by the
-    /// occluders and the scene's planes (with the real geometry: by all of it).
+    /// occluders and the scene's planes (with the real geometry: by all of it). With more
+    /// than one of `bounces` the path tracer follows every reflection, shadowed in the same
+    /// way whatever `bounce` says, and under [`GeometryMode::Proxies`] the scene's planes
+    /// occlude the receivers too (the ground is an occluder in both modes).
     ///
     /// # Errors
     /// Image lighting for an SH-only environment, or malformed geometry.
@@ -84,23 +90,26 @@ impl TraceScene {
         mode: GeometryMode,
         lighting: LightingMode,
         bounce: Bounce,
+        bounces: Bounces,
     ) -> Result<Self, ReferenceError> {
         let lighting = Lighting::from_environment(&scene.environment, lighting)?;
         let pose = scene.pose_at(t);
         let meshes = posed_triangles(scene, &pose);
         let receivers = geometry(&meshes, &[])?;
+        let planes_and_proxies =
+            || geometry(scene.plane_meshes().iter().map(|&i| &meshes[i]), &pose.proxies);
         let occluders = match mode {
             GeometryMode::Real => None,
+            GeometryMode::Proxies if bounces.is_multiple() => Some(planes_and_proxies()?),
             GeometryMode::Proxies => Some(proxy_geometry(&pose.proxies)?),
         };
-        let bounce_blockers = match (bounce, mode) {
-            (Bounce::Unshadowed, _) => None,
-            (Bounce::Shadowed, GeometryMode::Real) => Some(receivers.clone()),
-            (Bounce::Shadowed, GeometryMode::Proxies) => {
-                Some(geometry(scene.plane_meshes().iter().map(|&i| &meshes[i]), &pose.proxies)?)
-            }
+        let shadowed = bounce == Bounce::Shadowed || bounces.is_multiple();
+        let bounce_blockers = match (shadowed, mode) {
+            (false, _) => None,
+            (true, GeometryMode::Real) => Some(receivers.clone()),
+            (true, GeometryMode::Proxies) => Some(planes_and_proxies()?),
         };
-        Ok(Self { receivers, occluders, lighting, bounce_blockers })
+        Ok(Self { receivers, occluders, lighting, bounce_blockers, bounces })
     }
 }
 
@@ -115,8 +124,14 @@ pub fn render_reference(
     settings: &ReferenceSettings,
     progress: &(dyn Fn(u32, u32) + Sync),
 ) -> Result<FrameLayers, ReferenceError> {
-    let trace =
-        TraceScene::from_scene(scene, settings.time, settings.mode, settings.lighting, settings.bounce)?;
+    let trace = TraceScene::from_scene(
+        scene,
+        settings.time,
+        settings.mode,
+        settings.lighting,
+        settings.bounce,
+        settings.bounces,
+    )?;
     let image = ImageSettings {
         width: settings.width,
         height: settings.height,
@@ -141,6 +156,7 @@ mod tests {
             mode,
             lighting: LightingMode::Sh,
             bounce: Bounce::Unshadowed,
+            bounces: Bounces::ONE,
             seed: 3,
         }
     }
@@ -174,11 +190,11 @@ mod tests {
         let scene = Scene::default_scene();
         let pose = scene.pose_at(1.0);
         let trace =
-            TraceScene::from_scene(&scene, 1.0, GeometryMode::Proxies, LightingMode::Sh, Bounce::Unshadowed)
+            TraceScene::from_scene(&scene, 1.0, GeometryMode::Proxies, LightingMode::Sh, Bounce::Unshadowed, Bounces::ONE)
                 .unwrap();
         assert_eq!(trace.occluders().len(), pose.proxies.len());
         let real =
-            TraceScene::from_scene(&scene, 1.0, GeometryMode::Real, LightingMode::Sh, Bounce::Unshadowed)
+            TraceScene::from_scene(&scene, 1.0, GeometryMode::Real, LightingMode::Sh, Bounce::Unshadowed, Bounces::ONE)
                 .unwrap();
         let triangles: usize = scene.meshes.iter().map(|m| m.indices.len() / 3).sum();
         assert_eq!(real.occluders().len(), triangles);

@@ -9,7 +9,10 @@
 //!   from the GPU's `O_p . Ltilde(N_p)`) or its full-resolution image ([`LightingMode`]).
 //! * Indirect irradiance from one bounce off the occluders, each lit by the *unshadowed*
 //!   environment: a ray from `p` meeting an occluder at `q` with normal `n_q` carries
-//!   `albedo / pi * Lhat(n_q)` (PG07 section 5's model; for a proxy, `n_q = (q - c) / r`).
+//!   `albedo / pi * Lhat(n_q)` (PG07 section 5's model; for a proxy, `n_q = (q - c) / r`);
+//!   or by the environment shadowed at `q` (`Bounce::Shadowed`); or, the physical truth,
+//!   every bounce ([`Bounces`] above one): a path tracer with the scene's albedos, in which
+//!   the ground plane is an occluder in both geometry modes.
 //!
 //! [`GeometryMode`] picks what secondary (shadow and indirect) rays hit:
 //!
@@ -34,12 +37,76 @@ mod sampling;
 mod triangle;
 
 pub use bvh::Aabb;
-pub use estimator::{irradiance_at, Irradiance, TraceScene};
+pub use estimator::{irradiance_at, Irradiance, TraceScene, ROULETTE_AFTER};
 pub use from_scene::{proxy_geometry, render_reference, ReferenceError, ReferenceSettings};
 pub use geometry::{Geometry, GeometryBuilder, GeometryError, Hit, MeshRef, Rect, Sphere};
 pub use lighting::{eval_sh, irradiance_sh, Lighting, LightingMode, NoEnvironmentImage};
 pub use render::{camera_ray, render_layers, ImageSettings};
 pub use sampling::item_rng;
+
+/// The most reflections a reference path follows (`proxygi reference --bounces N|all`): 1 is
+/// PG07's one bounce (with the model `Bounce` picks), more is path tracing with every
+/// bounce shadowed, [`Bounces::ALL`] the physical truth (ended by Russian roulette).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Bounces(u32);
+
+impl Bounces {
+    /// One bounce: PG07's model of the indirect light.
+    pub const ONE: Self = Self(1);
+    /// Every bounce.
+    pub const ALL: Self = Self(u32::MAX);
+
+    /// `n` reflections at most; `None` for 0 (the direct term alone is the `direct` layer
+    /// of any reference).
+    #[must_use]
+    pub fn at_most(n: u32) -> Option<Self> {
+        (n > 0).then_some(Self(n))
+    }
+
+    /// The most reflections of a path (`u32::MAX` for [`Bounces::ALL`]).
+    #[must_use]
+    pub fn max(self) -> u32 {
+        self.0
+    }
+
+    /// More than one bounce: the path tracer.
+    #[must_use]
+    pub fn is_multiple(self) -> bool {
+        self.0 > 1
+    }
+}
+
+impl Default for Bounces {
+    fn default() -> Self {
+        Self::ONE
+    }
+}
+
+impl std::fmt::Display for Bounces {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if *self == Self::ALL {
+            f.write_str("all")
+        } else {
+            write!(f, "{}", self.0)
+        }
+    }
+}
+
+/// A `--bounces` value that is neither a positive count nor `all`.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("`{0}` is not a bounce count: give a number of reflections from 1 up, or `all`")]
+pub struct BadBounces(String);
+
+impl std::str::FromStr for Bounces {
+    type Err = BadBounces;
+
+    fn from_str(s: &str) -> Result<Self, BadBounces> {
+        if s.eq_ignore_ascii_case("all") {
+            return Ok(Self::ALL);
+        }
+        s.parse::<u32>().ok().and_then(Self::at_most).ok_or_else(|| BadBounces(s.to_owned()))
+    }
+}
 
 /// What shadow and indirect rays are traced against.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]

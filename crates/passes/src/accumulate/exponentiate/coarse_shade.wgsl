@@ -36,7 +36,7 @@ fn coarse_shade(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_inv
     let e = exitance_at(o, normal_depth.xyz);
     let sum = textureLoad(indirect_sum, texel, 0);
     let xi = overlap_xi(o, normal_depth.xyz, sum.w);
-    let indirect = sum.xyz * xi;
+    let indirect = sum.xyz * xi + ground_irradiance(normal_depth.xyz);
     if any(id.xy >= size) {
         return;
     }
