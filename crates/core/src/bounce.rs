@@ -153,13 +153,13 @@ fn centre_occlusion(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::DVec3;
     use crate::log::log_visibility_zh;
     use crate::lut::Lut;
     use crate::ol::OlTable;
     use crate::project::{eval_rgb, project};
     use crate::quadrature::SphereQuadrature;
     use crate::NO_OBJECT;
+    use glam::DVec3;
 
     /// The log-visibility and OL tables as `proxygi_tables` generates them (unclamped); the
     /// others are not read here.

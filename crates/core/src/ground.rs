@@ -221,7 +221,8 @@ mod tests {
     #[test]
     fn samples_split_at_the_horizon() {
         let plane = GroundPlane { normal: Vec3::Y, albedo: Vec3::splat(0.5) };
-        let samples = [(DVec3::Y, DVec3::ONE), (-DVec3::Y, DVec3::ONE), (DVec3::new(0.6, 0.8, 0.0), DVec3::ONE)];
+        let samples =
+            [(DVec3::Y, DVec3::ONE), (-DVec3::Y, DVec3::ONE), (DVec3::new(0.6, 0.8, 0.0), DVec3::ONE)];
         assert_eq!(plane.samples_above(&samples).len(), 2);
         let e = plane.irradiance_from_samples(&samples);
         assert!((e - Vec3::splat(1.8)).length() < 1e-6);

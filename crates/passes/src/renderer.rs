@@ -243,10 +243,7 @@ impl Renderer {
                 return Err(err);
             }
         }
-        let lighting_changed = settings.env_intensity != old.env_intensity
-            || settings.env_rotation_deg != old.env_rotation_deg
-            || settings.params.sun != old.params.sun
-            || settings.params.transfer != old.params.transfer;
+        let lighting_changed = LightingKey::of(settings) != LightingKey::of(&old);
         if lighting_changed {
             self.lighting = lighting(&self.scene, settings);
         }
@@ -491,6 +488,30 @@ impl Renderer {
     #[must_use]
     pub fn blocking_planes(&self) -> &[BlockingPlane] {
         &self.scene.planes
+    }
+}
+
+/// The settings [`lighting`] reads: it is made again exactly when one of them changes.
+#[derive(PartialEq)]
+struct LightingKey {
+    env_intensity: f32,
+    env_rotation_deg: f32,
+    sun: proxygi_core::sun::SunModel,
+    transfer: TransferModel,
+    ground: GroundModel,
+    indirect_on: bool,
+}
+
+impl LightingKey {
+    fn of(settings: &RenderSettings) -> Self {
+        Self {
+            env_intensity: settings.env_intensity,
+            env_rotation_deg: settings.env_rotation_deg,
+            sun: settings.params.sun,
+            transfer: settings.params.transfer,
+            ground: settings.params.ground,
+            indirect_on: settings.params.indirect != proxygi_core::IndirectOperator::Off,
+        }
     }
 }
 

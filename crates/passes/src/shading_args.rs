@@ -13,8 +13,8 @@ use proxygi_core::Choice;
 // The field list's types, which only `ShadingArgs` names.
 #[cfg(feature = "clap")]
 use proxygi_core::{
-    bounce::Bounce, ground::GroundModel, indirect::Normalization, lit_cosine::TransferModel, sun::SunModel, IndirectOperator,
-    RuleSet,
+    bounce::Bounce, ground::GroundModel, indirect::Normalization, lit_cosine::TransferModel, sun::SunModel,
+    IndirectOperator, RuleSet,
 };
 #[cfg(feature = "clap")]
 use thiserror::Error;

@@ -150,3 +150,42 @@ fn headless_writes_exr_and_png_atomically() {
         .collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
 }
+
+/// Changing a setting the lighting depends on between frames gives the frame a fresh
+/// renderer with that setting draws: for each of the sun, the transfer, the ground and the
+/// indirect light (which the ground's light belongs to). The ground model must also change
+/// the frame at all (the default scene's characters see the ground).
+#[test]
+fn lighting_settings_apply_between_frames() {
+    use proxygi_core::ground::GroundModel;
+    use proxygi_core::lit_cosine::TransferModel;
+    use proxygi_core::sun::SunModel;
+    use proxygi_core::IndirectOperator;
+    let gpu = common::gpu();
+    let (device, queue) = (&gpu.device, &gpu.queue);
+    let scene = Scene::default_scene();
+    let frame = |renderer: &mut Renderer| {
+        renderer.render(device, queue, &scene.pose_at(1.0), &scene.camera).expect("frame");
+        renderer.read_rgba8(device, queue).expect("readback")
+    };
+    let base = small();
+    let mut renderer = Renderer::new(device, queue, &scene, &base).expect("renderer");
+    let first = frame(&mut renderer);
+    let mut changes = Vec::new();
+    for edit in [
+        (|p: &mut proxygi_core::ShadeParams| p.ground = GroundModel::Sky) as fn(&mut _),
+        |p| p.sun = SunModel::Sh,
+        |p| p.transfer = TransferModel::Product,
+        |p| p.indirect = IndirectOperator::Off,
+    ] {
+        let mut settings = base;
+        edit(&mut settings.params);
+        renderer.set_settings(device, queue, &settings).expect("settings");
+        let switched = frame(&mut renderer);
+        let fresh = frame(&mut Renderer::new(device, queue, &scene, &settings).expect("renderer"));
+        assert_eq!(switched, fresh, "{:?}", settings.params);
+        changes.push(switched != first);
+        renderer.set_settings(device, queue, &base).expect("settings");
+    }
+    assert!(changes[0], "the ground model changes the default scene's frame");
+}

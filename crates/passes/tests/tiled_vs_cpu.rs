@@ -28,8 +28,8 @@ use std::collections::HashMap;
 use std::sync::{Arc, OnceLock};
 
 use glam::{UVec2, Vec3};
-use proxygi_core::ground::GroundPlane;
 use proxygi_core::bounce::{proxy_irradiance, BlockingPlane, Bounce, SkyAbovePlanes};
+use proxygi_core::ground::GroundPlane;
 use proxygi_core::shader::{shade_point, shade_point_lit, Lighting, LitProxies, PointShade};
 use proxygi_core::{IndirectOperator, Proxy, ShadeParams, ShadingTables};
 use proxygi_passes::accumulate::{

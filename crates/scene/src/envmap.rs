@@ -277,7 +277,11 @@ impl Environment {
         let ground = ground.filter(|_| params.ground == GroundModel::Reflecting);
         let samples = self.light_samples();
         let light = ground.map(|g| {
-            g.light(samples.as_ref().map_or_else(|| g.irradiance_from_sh(&self.sh), |s| g.irradiance_from_samples(s)))
+            g.light(
+                samples
+                    .as_ref()
+                    .map_or_else(|| g.irradiance_from_sh(&self.sh), |s| g.irradiance_from_samples(s)),
+            )
         });
         let lit = (params.transfer == TransferModel::Exact).then_some(samples).flatten().map(|samples| {
             Arc::new(LitCosine::from_samples(&ground.map_or(samples.clone(), |g| g.samples_above(&samples))))

@@ -93,8 +93,7 @@ impl Regions {
         let all = covered(layers);
         let plane = on_plane(layers[0], Vec3::ZERO, Vec3::Y);
         let objects: Vec<bool> = all.iter().zip(&plane).map(|(c, g)| *c && !*g).collect();
-        let lower =
-            objects.iter().zip(&layers[0].normal).map(|(o, n)| *o && n.y < LOWER_NORMAL_Y).collect();
+        let lower = objects.iter().zip(&layers[0].normal).map(|(o, n)| *o && n.y < LOWER_NORMAL_Y).collect();
         Self { ground: all.iter().zip(&plane).map(|(c, g)| *c && *g).collect(), objects, lower }
     }
 

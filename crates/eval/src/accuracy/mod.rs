@@ -287,7 +287,9 @@ fn measure(setup: &Setup<'_>, random: &RandomScene) -> anyhow::Result<SceneRepor
                 variant: *variant,
                 total: RegionErrors::of(&regions, |m| Error::of(total, &truth.total, m)),
                 total_lower: Error::of(total, &truth.total, &regions.lower),
-                indirect_truth: RegionErrors::of(&regions, |m| Error::of_layer(&frame.indirect, &truth.indirect, m)),
+                indirect_truth: RegionErrors::of(&regions, |m| {
+                    Error::of_layer(&frame.indirect, &truth.indirect, m)
+                }),
                 direct: d,
                 direct_excess: d.excess_over(&ideal_direct),
                 indirect: against(own),

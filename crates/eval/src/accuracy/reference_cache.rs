@@ -53,14 +53,15 @@ impl ReferenceKey {
 pub fn cache_path(dir: &Path, name: &str, json: &str, key: ReferenceKey) -> PathBuf {
     let ReferenceKey { size, spp, seed, bounce, bounces } = key;
     let (text, suffix) = match (bounces, bounce) {
-        (Bounces::ONE, Bounce::Unshadowed) => (format!("{CACHE_VERSION}\n{size}\n{spp}\n{seed}\n{json}"), String::new()),
+        (Bounces::ONE, Bounce::Unshadowed) => {
+            (format!("{CACHE_VERSION}\n{size}\n{spp}\n{seed}\n{json}"), String::new())
+        }
         (Bounces::ONE, Bounce::Shadowed) => {
             (format!("{CACHE_VERSION}\n{size}\n{spp}\n{seed}\nshadowed\n{json}"), "-shadowed".to_owned())
         }
-        (n, _) => (
-            format!("{CACHE_VERSION}\n{size}\n{spp}\n{seed}\nbounces {n}\n{json}"),
-            format!("-bounces-{n}"),
-        ),
+        (n, _) => {
+            (format!("{CACHE_VERSION}\n{size}\n{spp}\n{seed}\nbounces {n}\n{json}"), format!("-bounces-{n}"))
+        }
     };
     dir.join(format!("{name}-{size}px-{spp}spp-seed{seed}{suffix}-{:016x}.exr", fnv1a(text.as_bytes())))
 }
@@ -94,7 +95,11 @@ pub fn reference(scene: &Scene, json: &str, key: ReferenceKey, cache: &Path) -> 
         ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} rows, {elapsed} (eta {eta})")?
             .progress_chars("=> "),
     );
-    bar.set_message(format!("{}: {} reference {size}^2 @ {spp} spp, seed {seed}", scene.name, key.transport()));
+    bar.set_message(format!(
+        "{}: {} reference {size}^2 @ {spp} spp, seed {seed}",
+        scene.name,
+        key.transport()
+    ));
     let start = Instant::now();
     let layers = render_reference(scene, &settings, &|done, _| bar.set_position(u64::from(done)))
         .with_context(|| format!("cannot set up the reference of {}", scene.name))?;
@@ -119,7 +124,8 @@ mod tests {
     #[test]
     fn cache_names_change_with_every_input() {
         let dir = Path::new("c");
-        let key = ReferenceKey { size: 64, spp: 16, seed: 1, bounce: Bounce::Unshadowed, bounces: Bounces::ONE };
+        let key =
+            ReferenceKey { size: 64, spp: 16, seed: 1, bounce: Bounce::Unshadowed, bounces: Bounces::ONE };
         let base = cache_path(dir, "s", "{}", key);
         assert!(base.to_string_lossy().starts_with("c/s-64px-16spp-seed1-"));
         for other in [

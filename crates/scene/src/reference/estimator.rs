@@ -237,6 +237,7 @@ mod tests {
     use super::*;
     use crate::reference::geometry::{Geometry, GeometryBuilder, Rect, Sphere};
     use crate::reference::sampling::item_rng;
+    use crate::reference::Bounces;
 
     /// Mean and standard error of `batches` independent estimates (one channel).
     fn batch_stats(batches: u32, mut estimate: impl FnMut(u64) -> f64) -> (f64, f64) {
@@ -275,7 +276,7 @@ mod tests {
             occluders: Some(Geometry::empty()),
             lighting,
             bounce_blockers: None,
- bounces: Bounces::ONE,
+            bounces: Bounces::ONE,
         };
         for n in [Vec3::Y, Vec3::new(0.3, 0.8, -0.5).normalize()] {
             let exact = scene.lighting.unshadowed_irradiance(n);
@@ -320,11 +321,17 @@ mod tests {
                 occluders: Some(proxies.build()),
                 lighting,
                 bounce_blockers: None,
- bounces: Bounces::ONE,
+                bounces: Bounces::ONE,
             }
         } else {
             builder.add_sphere(sphere).unwrap();
-            TraceScene { receivers: builder.build(), occluders: None, lighting, bounce_blockers: None, bounces: Bounces::ONE }
+            TraceScene {
+                receivers: builder.build(),
+                occluders: None,
+                lighting,
+                bounce_blockers: None,
+                bounces: Bounces::ONE,
+            }
         }
     }
 
@@ -409,6 +416,64 @@ mod tests {
         }
     }
 
+    /// Every bounce, against a closed form: a receiver facing straight down at height 0.5
+    /// above a wide floor of albedo 0.6 (a 2000 x 2000 rectangle: seen from 0.5 above its
+    /// centre it fills the lower hemisphere to within 1e-6 of the projected solid angle)
+    /// under a constant sky `L`. The floor is lit by `pi L` (the receiver is a point, it
+    /// blocks nothing), reflects `0.6 L`, and the receiver sees only floor: direct 0,
+    /// indirect `0.6 pi L` exactly, for one bounce (shadowed) and for all of them. A sphere
+    /// of albedo 0.8 beside the receiver adds the second and later bounces (floor to sphere to
+    /// receiver, and back and forth): one, two and all bounces then grow, each step by more
+    /// than three standard errors (measured: 2.608, 2.675, 2.729, standard errors 2e-3 to 4e-3).
+    #[test]
+    fn every_bounce_off_a_floor() {
+        let l = 1.5;
+        let floor = Rect {
+            center: Vec3::ZERO,
+            half_u: Vec3::X * 1000.0,
+            half_v: -Vec3::Z * 1000.0,
+            albedo: Vec3::splat(0.6),
+        };
+        let scene = |bounces: Bounces, sphere: bool| {
+            let mut builder = GeometryBuilder::new();
+            builder.add_rect(floor).unwrap();
+            if sphere {
+                builder
+                    .add_sphere(Sphere {
+                        center: Vec3::new(1.0, 0.5, 0.0),
+                        radius: 0.4,
+                        albedo: Vec3::splat(0.8),
+                    })
+                    .unwrap();
+            }
+            let geometry = builder.build();
+            TraceScene {
+                receivers: Geometry::empty(),
+                occluders: Some(geometry.clone()),
+                lighting: Lighting::constant(Vec3::splat(l)),
+                bounce_blockers: Some(geometry),
+                bounces,
+            }
+        };
+        let p = Vec3::new(0.0, 0.5, 0.0);
+        let estimate = |scene: &TraceScene| {
+            batch_stats(64, |b| {
+                f64::from(irradiance_at(scene, p, -Vec3::Y, 256, &mut item_rng(47, b)).indirect.x)
+            })
+        };
+        let exact = f64::from(0.6 * PI * l);
+        for bounces in [Bounces::ONE, Bounces::ALL] {
+            let (e, se) = estimate(&scene(bounces, false));
+            println!("floor, {bounces} bounces: {e:.5} vs {exact:.5} (se {se:.1e})");
+            assert!((e - exact).abs() < 4.0 * se.max(1e-6) + 1e-4 * exact, "{e} vs {exact} (se {se})");
+        }
+        let (one, se1) = estimate(&scene(Bounces::ONE, true));
+        let (two, se2) = estimate(&scene(Bounces::at_most(2).unwrap(), true));
+        let (all, se_all) = estimate(&scene(Bounces::ALL, true));
+        println!("floor and sphere: one {one:.5} (se {se1:.1e}), two {two:.5} (se {se2:.1e}), all {all:.5} (se {se_all:.1e})");
+        assert!(two > one + 3.0 * (se1 + se2) && all > two + 3.0 * (se2 + se_all), "{one} {two} {all}");
+    }
+
     /// A proxy that contains the receiver does not occlude it (entry-only spheres).
     #[test]
     fn proxy_containing_the_point_is_ignored() {
@@ -437,8 +502,13 @@ mod tests {
         use proxygi_core::quadrature::SphereQuadrature;
         let env = crate::reference::env_sampling::sunny_environment(25.0);
         let lighting = Lighting::from_environment(&env, LightingMode::Image).unwrap();
-        let scene =
-            TraceScene { receivers: Geometry::empty(), occluders: None, lighting, bounce_blockers: None, bounces: Bounces::ONE };
+        let scene = TraceScene {
+            receivers: Geometry::empty(),
+            occluders: None,
+            lighting,
+            bounce_blockers: None,
+            bounces: Bounces::ONE,
+        };
         let rule = SphereQuadrature::gauss(512, 1024);
         let sun = crate::envmap::equirect_direction(glam::Vec2::new(40.5 / 64.0, 9.5 / 32.0));
         let sun_world = glam::Quat::from_rotation_y(25f32.to_radians()) * sun;
@@ -479,8 +549,13 @@ mod tests {
                     .unwrap();
             }
         }
-        let scene =
-            TraceScene { receivers: builder.build(), occluders: None, lighting, bounce_blockers: None, bounces: Bounces::ONE };
+        let scene = TraceScene {
+            receivers: builder.build(),
+            occluders: None,
+            lighting,
+            bounce_blockers: None,
+            bounces: Bounces::ONE,
+        };
         let e = irradiance_at(&scene, Vec3::ZERO, Vec3::Y, 64, &mut item_rng(45, 0));
         assert_eq!(e.direct, Vec3::ZERO);
         assert!(e.indirect.x > 0.0);

@@ -96,8 +96,7 @@ impl TraceScene {
         let pose = scene.pose_at(t);
         let meshes = posed_triangles(scene, &pose);
         let receivers = geometry(&meshes, &[])?;
-        let planes_and_proxies =
-            || geometry(scene.plane_meshes().iter().map(|&i| &meshes[i]), &pose.proxies);
+        let planes_and_proxies = || geometry(scene.plane_meshes().iter().map(|&i| &meshes[i]), &pose.proxies);
         let occluders = match mode {
             GeometryMode::Real => None,
             GeometryMode::Proxies if bounces.is_multiple() => Some(planes_and_proxies()?),
@@ -189,13 +188,25 @@ mod tests {
     fn proxies_mode_uses_the_pose_proxies() {
         let scene = Scene::default_scene();
         let pose = scene.pose_at(1.0);
-        let trace =
-            TraceScene::from_scene(&scene, 1.0, GeometryMode::Proxies, LightingMode::Sh, Bounce::Unshadowed, Bounces::ONE)
-                .unwrap();
+        let trace = TraceScene::from_scene(
+            &scene,
+            1.0,
+            GeometryMode::Proxies,
+            LightingMode::Sh,
+            Bounce::Unshadowed,
+            Bounces::ONE,
+        )
+        .unwrap();
         assert_eq!(trace.occluders().len(), pose.proxies.len());
-        let real =
-            TraceScene::from_scene(&scene, 1.0, GeometryMode::Real, LightingMode::Sh, Bounce::Unshadowed, Bounces::ONE)
-                .unwrap();
+        let real = TraceScene::from_scene(
+            &scene,
+            1.0,
+            GeometryMode::Real,
+            LightingMode::Sh,
+            Bounce::Unshadowed,
+            Bounces::ONE,
+        )
+        .unwrap();
         let triangles: usize = scene.meshes.iter().map(|m| m.indices.len() / 3).sum();
         assert_eq!(real.occluders().len(), triangles);
         // A ray from above a proxy's centre straight down hits that proxy's top.

@@ -170,7 +170,7 @@ mod tests {
             occluders: None,
             lighting: Lighting::constant(l),
             bounce_blockers: None,
- bounces: crate::reference::Bounces::ONE,
+            bounces: crate::reference::Bounces::ONE,
         };
         let settings = ImageSettings { width: 32, height: 24, spp: 16, seed: 9 };
         let rows = AtomicU32::new(0);
