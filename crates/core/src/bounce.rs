@@ -29,7 +29,7 @@ use crate::exp::exp_hyb16;
 use crate::ground::cut_below;
 use crate::indirect::CLAMPED_COSINE_ZH3;
 use crate::product::mul16;
-use crate::proxy::{Proxy, ShadeParams};
+use crate::proxy::{same_object, Proxy, ShadeParams};
 use crate::shader::Lighting;
 use crate::shading_tables::ShadingTables;
 use crate::zonal::rotate_zh4;
@@ -119,7 +119,9 @@ fn above_planes(lighting: &Lighting, planes: &[BlockingPlane]) -> [[f32; 16]; 3]
 }
 
 /// `O_i` of the other proxies at `centre` (PG07 eq. 4): the exact 1 vector when none passes
-/// the oracle.
+/// the oracle. Proxies of the same object that overlap proxy `i` are skipped: with it they
+/// are one surface (a character's limb is a chain of overlapping spheres), whose points see
+/// the sky that the centre, buried among its neighbours, would not.
 fn centre_occlusion(
     i: usize,
     centre: Vec3,
@@ -129,10 +131,17 @@ fn centre_occlusion(
 ) -> [f32; 16] {
     let mut log_sum = [0.0f32; 16];
     let mut shadowing = false;
+    let own = &proxies[i];
     for (j, other) in proxies.iter().enumerate() {
         let d = other.center - centre;
         let distance = d.length();
-        if j == i || distance <= other.radius || distance >= params.eta_shadow * other.radius {
+        let same_surface =
+            same_object(own.object, other.object) && distance < own.radius + other.radius;
+        if j == i
+            || same_surface
+            || distance <= other.radius
+            || distance >= params.eta_shadow * other.radius
+        {
             continue;
         }
         let rotated = rotate_zh4(tables.log_visibility.sample(other.radius / distance), d / distance);
@@ -291,6 +300,24 @@ mod tests {
         let dimmed = got[1][0].x / unshadowed;
         assert!((dimmed - expected(0.25)).abs() < 0.03, "{dimmed} vs {}", expected(0.25));
         assert!(got[0][1].x > 0.0 && got[1][1].x < 0.0, "{got:?}");
+    }
+
+    /// Overlapping proxies of one object are one surface and do not shadow each other's
+    /// centres; the same pair on two objects (or apart) does.
+    #[test]
+    fn overlapping_proxies_of_one_object_are_one_surface() {
+        let params = ShadeParams::default();
+        let sky = SkyAbovePlanes::new(&constant_sky(1.0), &[]);
+        let unshadowed = constant_sky(1.0).irradiance()[0].x;
+        let pair = |objects: [crate::ObjectId; 2], gap: f32| {
+            let mut a = proxy(Vec3::ZERO, 0.5);
+            let mut b = proxy(Vec3::X * gap, 0.5);
+            (a.object, b.object) = (objects[0], objects[1]);
+            proxy_irradiance(&[a, b], &sky, &params, &tables())[0][0].x / unshadowed
+        };
+        assert!((pair([3, 3], 0.8) - 1.0).abs() < 1e-5);
+        assert!(pair([3, 4], 0.8) < 0.95);
+        assert!(pair([3, 3], 1.2) < 0.97, "apart, one object's proxies shadow each other");
     }
 
     /// A proxy containing the centre does not shadow it (as a receiver inside a proxy).
