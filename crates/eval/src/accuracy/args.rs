@@ -34,6 +34,11 @@ pub struct AccuracyArgs {
     /// The receiver scale compared beside full resolution (1: full resolution only).
     #[arg(long, default_value_t = 4, value_parser = receiver_scale_parser())]
     pub receiver_scale: u32,
+    /// Also compare PG07's settings (`ShadeParams::paper()`: eta 15/10, the paper's rules,
+    /// eq. 12's normalization, the sun in the SH, the product transfer, the sky below the
+    /// ground), first, at the same frame settings.
+    #[arg(long)]
+    pub paper: bool,
     /// The settings compared: every combination of the values given (comma-separated).
     #[command(flatten)]
     pub shading: ShadingArgs,

@@ -84,7 +84,8 @@ fn validate(args: &AccuracyArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The variants in report order: every combination of the settings' lists
+/// The variants in report order: PG07's settings first under `--paper`, then every
+/// combination of the settings' lists
 /// (`ShadingArgs::sweep`, the first flag varying slowest: transfer, sun, rules, operator,
 /// normalization, bounce, ...), each at full resolution then at the receiver scale.
 fn variants(args: &AccuracyArgs, base: &RenderSettings) -> Vec<Variant> {
@@ -93,7 +94,8 @@ fn variants(args: &AccuracyArgs, base: &RenderSettings) -> Vec<Variant> {
         scales.push(args.receiver_scale);
     }
     let mut out = Vec::new();
-    for settings in args.shading.sweep(base) {
+    let paper = args.paper.then(|| RenderSettings { params: ShadeParams::paper(), ..*base });
+    for settings in paper.into_iter().chain(args.shading.sweep(base)) {
         for &k in &scales {
             let v = Variant::new(&settings, k);
             if !out.contains(&v) {
@@ -349,9 +351,9 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<()> {
     for v in &variants {
         v.settings.validate(gpu.device.limits().max_texture_dimension_2d)?;
     }
-    // The exact products shade with the default rules at the first compared spheres of
-    // influence.
-    let first = variants[0].settings;
+    // The exact products shade with the default rules at the first swept spheres of
+    // influence (not PG07's under `--paper`).
+    let first = args.shading.sweep(&base)[0];
     let exact_params = ShadeParams {
         eta_shadow: first.params.eta_shadow,
         eta_indirect: first.params.eta_indirect,

@@ -246,7 +246,9 @@ impl AccuracyReport {
         out += &self.truth_table();
         out += &format!(
             "\nAgainst each model's own one-bounce reference ({} spp x seeds {:?}): what the real-time \
-             approximation adds to its model.\n\n",
+             approximation adds to its model. The one-bounce references let the objects see the sky below \
+             the ground and have no light from it, so for +ground variants only the ground's direct columns \
+             compare one model; their objects' and indirect columns measure the ground's light itself.\n\n",
             self.spp, self.reference_seeds
         );
         let head = ["scene", "pixels g/o", "noise dir g/o", "noise ind g/o", "ideal g/o"];
