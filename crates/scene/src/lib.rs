@@ -13,6 +13,7 @@ pub mod animation;
 pub mod asset;
 pub mod envmap;
 mod error;
+pub mod export;
 pub mod fuzzing;
 mod gltf_indices;
 pub mod gltf_loader;
