@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 use proxygi_core::bounce::Bounce;
 use proxygi_eval::accuracy::AccuracyArgs;
 use proxygi_eval::bench::BenchArgs;
@@ -46,6 +46,9 @@ pub enum Command {
     Accuracy(Box<AccuracyArgs>),
     /// Compare two PNG images with FLIP; fails above a mean-error tolerance.
     Compare(CompareArgs),
+    /// Write the scene for another renderer (Mitsuba 3), the geometry posed as the
+    /// reference traces it.
+    Export(ExportArgs),
 }
 
 /// Options of the inspector (no subcommand).
@@ -176,6 +179,36 @@ pub struct CompareArgs {
     pub error_map: Option<PathBuf>,
 }
 
+/// The renderers `proxygi export` writes for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ExportFormat {
+    /// Mitsuba 3: scene.xml (path integrator, `$max_depth`), environment.exr, meshes/*.ply.
+    Mitsuba,
+}
+
+/// `proxygi export`'s arguments.
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// The renderer to write for.
+    #[arg(long, value_enum)]
+    pub format: ExportFormat,
+    /// Output folder (created if missing; files of the same names are replaced).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Scene time the meshes are posed at, seconds (default: the scene file's time).
+    #[arg(long, allow_negative_numbers = true)]
+    pub time: Option<f32>,
+    /// Film width, pixels.
+    #[arg(long, default_value_t = 256)]
+    pub width: u32,
+    /// Film height, pixels.
+    #[arg(long, default_value_t = 256)]
+    pub height: u32,
+    /// Samples per pixel of the exported sampler (a default parameter, `-Dspp=N`).
+    #[arg(long, default_value_t = 64)]
+    pub spp: u32,
+}
+
 #[cfg(test)]
 mod tests {
     use clap::CommandFactory;
@@ -259,6 +292,20 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("--geometry") && err.contains("proxies"), "{err}");
+    }
+
+    #[test]
+    fn export_parses_its_format_and_defaults() {
+        let cli = Cli::try_parse_from([
+            "proxygi", "--scene", "s.json", "export", "--format", "mitsuba", "--out", "d",
+        ])
+        .unwrap();
+        let Some(Command::Export(e)) = cli.command else { panic!("not an export command") };
+        assert_eq!((e.format, e.width, e.height, e.spp, e.time), (ExportFormat::Mitsuba, 256, 256, 64, None));
+        let err = Cli::try_parse_from(["proxygi", "export", "--format", "pbrt", "--out", "d"])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("--format") && err.contains("mitsuba"), "{err}");
     }
 
     #[test]

@@ -23,6 +23,7 @@ fn main() -> ExitCode {
         Some(Command::Figures(args)) => commands::figures::run(&args),
         Some(Command::Accuracy(args)) => proxygi_eval::accuracy::run(&args),
         Some(Command::Compare(args)) => commands::compare::run(&args),
+        Some(Command::Export(args)) => commands::export::run(cli.scene.as_deref(), &args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -2,6 +2,7 @@
 //! the error chain once.
 
 pub mod compare;
+pub mod export;
 pub mod figures;
 pub mod inspect;
 pub mod reference;
