@@ -4,7 +4,7 @@
 At every covered pixel of a proxygi EXR (`proxygi reference` or `proxygi render`: the
 `position.XYZ`, `normal.XYZ` and `A` layers) Mitsuba computes the irradiance
 
-    E(p) = integral L(p, s) max(0, n.s) ds = pi * mean L(p, s_k),   s_k ~ cos / pi,
+    E(p) = integral L(p, s) max(0, n.s) ds
 
 as Mitsuba's `path` integrator finds it in the scene that `proxygi export --format mitsuba`
 wrote (same meshes, albedos, environment): a ray from p + eps n (eps = 1e-4 max(1,
@@ -19,8 +19,9 @@ so E = pi L / albedo. Path lengths count the segments after p:
     max_depth -1  every bounce (Russian roulette)          vs  `reference --bounces all`
                                                                irradiance
 
-and, reported but not gated, `proxygi render` (the GPU technique on lavapipe) against
-all bounces. An orientation test lights a sphere on a ground plane by a sky with one
+and, reported but not gated, `proxygi render` (the GPU technique on lavapipe, default
+settings) against max_depth 1 and -1, at the pixels where its rasterised point and normal
+are the reference's. An orientation test lights a sphere on a ground plane by a sky with one
 bright texel off every axis (sky turned and scaled by the scene file): the sphere's
 shadow on the ground must fall in the same place in both renderers and where geometry
 puts it, which a mirrored or turned environment would not.
@@ -46,11 +47,15 @@ sigma_B = sqrt(sum v_i) / sum b the standard error of B. Why: noise alone makes 
 exceed s_a^2 + s_b^2 by about sigma_r2 (its own estimate scatters), so three of those
 are allowed before a difference counts; the bias averages the noise over all points and
 is the sharp test of a systematic error (a wrong convention, a missing bounce, a lost
-factor). The 0.1 % covers what neither renderer's noise describes: f32 rounding,
-different ray origins on the same facets (Mitsuba leaves along the shading normal, the
-reference along the facet's).
+factor). The 0.1 % covers what neither renderer's noise describes: f32 rounding, the
+two renderers' ray origins (Mitsuba leaves p by its own offset, the reference by 1e-4
+along the facet's normal).
+
+Besides, the exported camera's rays through the pixel centres must hit the reference's
+points (coverage and points within 1 mm at 99 % of the pixels).
 
 Usage: mitsuba_check.py --proxygi BIN --work DIR [--variant llvm_ad_rgb|scalar_rgb]
+                        [--size N] [--ref-spp N] [--mitsuba-spp N]
 """
 
 import argparse
@@ -274,11 +279,6 @@ def mean_and_variance(frames, layers):
     return 0.5 * (a1 + a2), 0.25 * (a1 - a2) ** 2
 
 
-def has_bounces_flag(proxygi):
-    helptext = subprocess.run([proxygi, "reference", "--help"], capture_output=True, text=True).stdout
-    return "--bounces" in helptext
-
-
 def orientation_test(proxygi, work, mitsuba_variant, size, ref_spp, mi_spp):
     """A one-texel sun off every axis: the shadow must agree (see the module docs)."""
     import mitsuba as mi
@@ -433,13 +433,10 @@ def main():
     a, var_a = mean_and_variance(one, ["direct", "indirect"])
     compare(rows, "one bounce (max_depth 2)", ground, a, var_a, mi_one, mi_one_var)
 
-    if has_bounces_flag(args.proxygi):
-        every, t_all = two_seeds(args.proxygi, common + reference + ["--bounces", "all"], "all-bounces", work)
-        log(f"reference, all bounces: 2 seeds in {t_all:.1f} s")
-        a, var_a = mean_and_variance(every, ["irradiance"])
-        compare(rows, "all bounces (max_depth -1)", ground, a, var_a, mi_all, mi_all_var)
-    else:
-        log("all bounces: SKIPPED, this proxygi's reference has no --bounces (the comparison runs once it has)")
+    every, t_all = two_seeds(args.proxygi, common + reference + ["--bounces", "all"], "all-bounces", work)
+    log(f"reference, all bounces: 2 seeds in {t_all:.1f} s")
+    a, var_a = mean_and_variance(every, ["irradiance"])
+    compare(rows, "all bounces (max_depth -1)", ground, a, var_a, mi_all, mi_all_var)
 
     gpu_path = os.path.join(work, "gpu.exr")
     t_gpu = run([args.proxygi] + common + ["render", "--out", gpu_path] + dims)
