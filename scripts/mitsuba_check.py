@@ -241,13 +241,13 @@ class Comparison:
         pct = lambda x: f"{100.0 * x:7.3f}"
         verdict = ("ok" if self.ok else "FAIL") if self.gated else ("-" if self.ok else "differs")
         return (
-            f"{self.name:<34} {self.points:6d} {pct(self.rmse)} {pct(self.noise_a)} {pct(self.noise_b)}"
+            f"{self.name:<44} {self.points:6d} {pct(self.rmse)} {pct(self.noise_a)} {pct(self.noise_b)}"
             f" {pct(self.excess)} {pct(self.excess_limit)} {pct(self.bias)} {pct(self.bias_limit)}  {verdict}"
         )
 
 
 HEADER = (
-    f"{'comparison (proxygi vs Mitsuba)':<34} {'points':>6} {'rRMSE%':>7} {'noiseP%':>7} {'noiseM%':>7}"
+    f"{'comparison (proxygi vs Mitsuba)':<44} {'points':>6} {'rRMSE%':>7} {'noiseP%':>7} {'noiseM%':>7}"
     f" {'excess%':>7} {'limit%':>7} {'bias%':>7} {'limit%':>7}  verdict"
 )
 
