@@ -135,12 +135,8 @@ fn centre_occlusion(
     for (j, other) in proxies.iter().enumerate() {
         let d = other.center - centre;
         let distance = d.length();
-        let same_surface =
-            same_object(own.object, other.object) && distance < own.radius + other.radius;
-        if j == i
-            || same_surface
-            || distance <= other.radius
-            || distance >= params.eta_shadow * other.radius
+        let same_surface = same_object(own.object, other.object) && distance < own.radius + other.radius;
+        if j == i || same_surface || distance <= other.radius || distance >= params.eta_shadow * other.radius
         {
             continue;
         }

@@ -117,6 +117,7 @@ impl ShadeParams {
             normalization: Normalization::SolidAngle,
             sun: SunModel::Sh,
             transfer: TransferModel::Product,
+            bounce: Bounce::Unshadowed,
             ground: GroundModel::Sky,
             ..Self::default()
         }
@@ -124,10 +125,12 @@ impl ShadeParams {
 }
 
 impl Default for ShadeParams {
-    /// The project's defaults, chosen with `proxygi accuracy` against the Monte Carlo
-    /// reference (README, "Accuracy"): the receiver-aware rules, the projected normalization,
-    /// the sun split off as a directional light, the exact lighting transfer, and spheres of influence of 20 radii for both terms (PG07: 15 and 10; the far field
-    /// they cut is most of the indirect error on crowds). [`ShadeParams::paper`] is PG07's.
+    /// The project's defaults, chosen with `proxygi accuracy` against the all-bounce truth
+    /// (README, "Accuracy"): the receiver-aware rules, the projected normalization, the sun
+    /// split off as a directional light, the exact lighting transfer, the ground as an
+    /// occluder and a source ([`crate::ground`]), the shadowed bounce ([`crate::bounce`]), and
+    /// spheres of influence of 20 radii for both terms (PG07: 15 and 10; the far field they
+    /// cut is most of the indirect error on crowds). [`ShadeParams::paper`] is PG07's.
     fn default() -> Self {
         Self {
             eta_shadow: 20.0,
@@ -138,10 +141,30 @@ impl Default for ShadeParams {
             shadows: true,
             indirect: IndirectOperator::Averaged,
             normalization: Normalization::Projected,
-            bounce: Bounce::Unshadowed,
+            bounce: Bounce::Shadowed,
             sun: SunModel::Directional,
             transfer: TransferModel::Exact,
             ground: GroundModel::default(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `paper()` is PG07's model in every choice, whatever the defaults become: `figures`
+    /// reproduces the paper with it.
+    #[test]
+    fn paper_is_pg07_in_every_choice() {
+        let p = ShadeParams::paper();
+        assert_eq!((p.eta_shadow, p.eta_indirect), (15.0, 10.0));
+        assert_eq!(p.rules, RuleSet::Paper);
+        assert_eq!(p.normalization, Normalization::SolidAngle);
+        assert_eq!(p.sun, SunModel::Sh);
+        assert_eq!(p.transfer, TransferModel::Product);
+        assert_eq!(p.bounce, Bounce::Unshadowed);
+        assert_eq!(p.ground, GroundModel::Sky);
+        assert_eq!(p.indirect, IndirectOperator::Averaged);
     }
 }
