@@ -197,9 +197,9 @@ mod tests {
         let light = GroundLight { normal: Vec3::Y, radiance: Vec3::ONE };
         let sh = light.sh();
         let rule = SphereQuadrature::gauss(64, 128);
-        for k in 0..16 {
+        for (k, c) in sh.iter().enumerate() {
             let exact = rule.integrate(|s| if s.y < 0.0 { f64::from(sh16(s.as_vec3())[k]) } else { 0.0 });
-            assert!((f64::from(sh[k].x) - exact).abs() < 1e-3, "coefficient {k}: {} vs {exact}", sh[k].x);
+            assert!((f64::from(c.x) - exact).abs() < 1e-3, "coefficient {k}: {} vs {exact}", c.x);
         }
         assert!((eval(&sh, -DVec3::Y).x - 13.0 / 16.0).abs() < 1e-5);
         assert!((eval(&sh, DVec3::Y).x - 3.0 / 16.0).abs() < 1e-5);
@@ -213,8 +213,8 @@ mod tests {
         constant[0] = Vec3::splat((4.0 * PI).sqrt() as f32);
         let up = cut_below(&constant, Vec3::Y, &[]);
         let ground = GroundLight { normal: Vec3::Y, radiance: Vec3::ONE }.sh();
-        for k in 0..16 {
-            assert!((up[k] + ground[k] - constant[k]).length() < 1e-4, "coefficient {k}");
+        for (k, ((u, g), c)) in up.iter().zip(&ground).zip(&constant).enumerate() {
+            assert!((*u + *g - *c).length() < 1e-4, "coefficient {k}");
         }
     }
 
