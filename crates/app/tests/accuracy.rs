@@ -63,15 +63,24 @@ fn accuracy_json_has_the_documented_shape() {
             .map(|r| (r["rules"].as_str().unwrap(), r["receiver_scale"].as_u64().unwrap()))
             .collect();
         assert_eq!(variants, [("paper", 1), ("paper", 4), ("off", 1), ("off", 4)]);
+        for region in ["ground", "objects"] {
+            sane(&scene["truth_noise"][region], "truth noise");
+        }
         for r in runs {
             assert_eq!(r["indirect_operator"], "averaged");
             for region in ["ground", "objects"] {
-                for term in ["direct", "indirect"] {
+                // Against the all-bounce truth, and the direct term against its reference.
+                for term in ["total", "indirect_truth", "direct"] {
                     sane(&r[term][region]["relative_rmse"], term);
                     sane(&r[term][region]["bias"], term);
                 }
                 sane(&r["direct_excess"][region], "excess");
+                // The one-bounce reference has no light from the ground, which the defaults
+                // add to the objects' indirect term: only finite there.
+                let own = r["indirect"][region]["relative_rmse"].as_f64().expect("own-model indirect");
+                assert!(own.is_finite(), "own-model indirect {own}");
             }
+            sane(&r["total_lower"]["bias"], "lower halves");
         }
     }
     assert_eq!(doc["summary"].as_array().unwrap().len(), 4);
@@ -80,7 +89,7 @@ fn accuracy_json_has_the_documented_shape() {
     let dumped = dir.join("scenes/spheres-2.json");
     assert!(proxygi_scene::Scene::load(&dumped).is_ok(), "{}", dumped.display());
     let cached = std::fs::read_dir(dir.join("cache")).unwrap().count();
-    assert_eq!(cached, 4, "two seeds per scene");
+    assert_eq!(cached, 8, "two seeds per scene of the all-bounce truth and of the one-bounce reference");
     let again = run();
     assert!(again.status.success());
     assert!(!String::from_utf8_lossy(&again.stderr).contains("reference 24^2"), "the cache is reused");
