@@ -11,15 +11,19 @@
 //! E_g       = integral L(s) max(0, m . s) ds           (the sky's irradiance of the ground)
 //! ```
 //!
-//! with the ground taken as uniformly lit (its shadows from the proxies are left out). The
-//! terms of the shading take it apart:
+//! with the ground taken as uniformly lit by the sky. The terms of the shading take it apart:
 //!
 //! - the direct term shades with `L [s . m >= 0]` only (the sky above the ground: an exact
 //!   cut of the lit-cosine table's samples, and of the order-4 sky by quadrature,
 //!   [`cut_below`]); a sun below the horizon is dropped;
-//! - each receiver's indirect term gains the ground's unoccluded light, in closed form:
+//! - each receiver's indirect term gains the ground's light, in closed form:
 //!   `integral_{s . m < 0} g max(0, N . s) ds = g pi (1 - N . m) / 2` ([`GroundLight::irradiance_at`]),
-//!   zero on the ground itself;
+//!   zero on the ground itself, dimmed by the proxies' shadows on the ground it sees
+//!   ([`GroundLight::shadow_log`]): at the ground point `q` the receiver looks at along
+//!   `N - m` (its foot point when it faces down), each proxy within the indirect sphere of
+//!   influence hides `F = (r / |c - q|)^2 max(0, cos beta)` of a uniform sky's irradiance (a
+//!   sphere's projected solid angle over `pi`, `beta` its elevation from `q`), combined as
+//!   `prod (1 - F)`, accumulated as a sum of logs;
 //! - the proxies re-radiate what they see, `L_seen` ([`GroundLight::sh`] added to the cut sky):
 //!   its irradiance `Lhat` under PG07's unshadowed bounce, and under the shadowed bounce
 //!   `O_i * L_seen` (the light the ground reflects up to each proxy, shadowed by the others).
@@ -53,11 +57,13 @@ crate::impl_choice!(GroundModel {
 #[cfg(feature = "clap")]
 crate::impl_value_enum!(GroundModel);
 
-/// A scene's ground plane as the shading sees it: its lit side's unit normal and its albedo.
+/// A scene's ground plane as the shading sees it: its lit side's unit normal, its albedo, and
+/// where it lies (`normal . x = offset` on it).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GroundPlane {
     pub normal: Vec3,
     pub albedo: Vec3,
+    pub offset: f32,
 }
 
 impl GroundPlane {
@@ -65,7 +71,12 @@ impl GroundPlane {
     /// (`E_g`, RGB).
     #[must_use]
     pub fn light(&self, irradiance: Vec3) -> GroundLight {
-        GroundLight { normal: self.normal.normalize(), radiance: self.albedo * irradiance / PI as f32 }
+        let length = self.normal.length();
+        GroundLight {
+            normal: self.normal / length,
+            radiance: self.albedo * irradiance / PI as f32,
+            offset: self.offset / length,
+        }
     }
 
     /// `E_g` from directional samples `(direction, power)` of the sky (the lit-cosine
@@ -101,7 +112,13 @@ pub struct GroundLight {
     pub normal: Vec3,
     /// `g = albedo E_g / pi`, RGB radiance.
     pub radiance: Vec3,
+    /// `normal . x = offset` on the ground.
+    pub offset: f32,
 }
+
+/// The largest fraction of the ground's light one proxy may hide ([`GroundLight::shadow_log`]):
+/// a receiver touching a proxy's contact point stays finite.
+pub const MAX_GROUND_SHADOW: f32 = 0.99;
 
 impl GroundLight {
     /// The irradiance the ground gives a point above it with unit normal `n`, unoccluded:
@@ -115,6 +132,37 @@ impl GroundLight {
     #[must_use]
     pub fn irradiance_at_f64(&self, n: DVec3) -> DVec3 {
         self.radiance.as_dvec3() * (PI / 2.0 * (1.0 - n.dot(self.normal.as_dvec3())))
+    }
+
+    /// `ln(1 - F)`: the log of the share of the ground's light that the sphere `(center,
+    /// radius)` leaves a receiver at `p` with unit normal `n` (module doc), `F` at most
+    /// [`MAX_GROUND_SHADOW`]. The shaders sum it over the proxies within the indirect sphere
+    /// of influence of `p` (the original spheres: the replacement rules do not apply, a
+    /// receiver's own proxy shadows the ground it looks at) and scale
+    /// [`Self::irradiance_at`] by the exponential of the sum.
+    #[must_use]
+    pub fn shadow_log(&self, p: Vec3, n: Vec3, center: Vec3, radius: f32) -> f32 {
+        let m = self.normal;
+        let height = (m.dot(p) - self.offset).max(0.0);
+        let dir = (n - m).try_normalize().unwrap_or(-m);
+        let q = p + dir * (height / (-dir.dot(m)).max(1e-3));
+        let v = center - q;
+        let d2 = v.length_squared().max(1e-12);
+        let f = radius * radius / d2 * (v.dot(m) / d2.sqrt()).max(0.0);
+        (1.0 - f.min(MAX_GROUND_SHADOW)).ln()
+    }
+
+    /// [`Self::shadow_log`] in f64.
+    #[must_use]
+    pub fn shadow_log_f64(&self, p: DVec3, n: DVec3, center: DVec3, radius: f64) -> f64 {
+        let m = self.normal.as_dvec3();
+        let height = (m.dot(p) - f64::from(self.offset)).max(0.0);
+        let dir = (n - m).try_normalize().unwrap_or(-m);
+        let q = p + dir * (height / (-dir.dot(m)).max(1e-3));
+        let v = center - q;
+        let d2 = v.length_squared().max(1e-24);
+        let f = radius * radius / d2 * (v.dot(m) / d2.sqrt()).max(0.0);
+        (1.0 - f.min(f64::from(MAX_GROUND_SHADOW))).ln()
     }
 
     /// `g [s . m < 0]` projected to order 4: the hemisphere cap about `-m` times `g`.
@@ -177,7 +225,7 @@ mod tests {
     /// over the lower hemisphere, at normals up, sideways, tilted and down.
     #[test]
     fn irradiance_matches_quadrature() {
-        let light = GroundLight { normal: Vec3::Y, radiance: Vec3::new(0.3, 0.5, 0.7) };
+        let light = GroundLight { normal: Vec3::Y, radiance: Vec3::new(0.3, 0.5, 0.7), offset: 0.0 };
         let rule = SphereQuadrature::gauss(64, 128);
         for n in [Vec3::Y, Vec3::X, Vec3::new(0.3, -0.5, 0.8).normalize(), -Vec3::Y] {
             let nd = n.as_dvec3();
@@ -194,7 +242,7 @@ mod tests {
     /// it is the step's Legendre series to band 3, `1/2 + 3/4 - 7/16 = 13/16` and `3/16`.
     #[test]
     fn sh_is_the_lower_hemisphere() {
-        let light = GroundLight { normal: Vec3::Y, radiance: Vec3::ONE };
+        let light = GroundLight { normal: Vec3::Y, radiance: Vec3::ONE, offset: 0.0 };
         let sh = light.sh();
         let rule = SphereQuadrature::gauss(64, 128);
         for (k, c) in sh.iter().enumerate() {
@@ -212,15 +260,41 @@ mod tests {
         let mut constant = [Vec3::ZERO; 16];
         constant[0] = Vec3::splat((4.0 * PI).sqrt() as f32);
         let up = cut_below(&constant, Vec3::Y, &[]);
-        let ground = GroundLight { normal: Vec3::Y, radiance: Vec3::ONE }.sh();
+        let ground = GroundLight { normal: Vec3::Y, radiance: Vec3::ONE, offset: 0.0 }.sh();
         for (k, ((u, g), c)) in up.iter().zip(&ground).zip(&constant).enumerate() {
             assert!((*u + *g - *c).length() < 1e-4, "coefficient {k}");
         }
     }
 
+    /// The ground shadow: a receiver facing down at the bottom of a sphere resting on the
+    /// ground looks at the contact point, fully hidden (clamped to `MAX_GROUND_SHADOW`); one
+    /// facing down far above the sphere's top sees the ground under it at the sphere's
+    /// projected solid angle; a sphere below the ground point's horizon hides nothing; f32
+    /// and f64 agree.
+    #[test]
+    fn shadow_of_a_sphere_on_the_ground() {
+        let light = GroundLight { normal: Vec3::Y, radiance: Vec3::ONE, offset: 0.5 };
+        let (c, r) = (Vec3::new(0.0, 1.5, 0.0), 1.0);
+        let bottom = light.shadow_log(Vec3::new(0.0, 0.5 + 1e-4, 0.0), -Vec3::Y, c, r);
+        assert!((bottom - (1.0 - MAX_GROUND_SHADOW).ln()).abs() < 1e-4, "{bottom}");
+        let side = Vec3::new(3.0, 1.5, 0.0);
+        let f = 1.0 - light.shadow_log(side, -Vec3::Y, c, r).exp();
+        let v = c - Vec3::new(3.0, 0.5, 0.0);
+        let expected = r * r / v.length_squared() * v.y / v.length();
+        assert!((f - expected).abs() < 1e-5, "{f} vs {expected}");
+        let below = light.shadow_log(side, -Vec3::Y, Vec3::new(0.0, -2.0, 0.0), 1.0);
+        assert_eq!(below, 0.0);
+        let n = Vec3::new(0.6, -0.8, 0.0);
+        let (a, b) = (
+            light.shadow_log(side, n, c, r),
+            light.shadow_log_f64(side.as_dvec3(), n.as_dvec3(), c.as_dvec3(), 1.0),
+        );
+        assert!((f64::from(a) - b).abs() < 1e-5, "{a} vs {b}");
+    }
+
     #[test]
     fn samples_split_at_the_horizon() {
-        let plane = GroundPlane { normal: Vec3::Y, albedo: Vec3::splat(0.5) };
+        let plane = GroundPlane { normal: Vec3::Y, albedo: Vec3::splat(0.5), offset: 0.0 };
         let samples =
             [(DVec3::Y, DVec3::ONE), (-DVec3::Y, DVec3::ONE), (DVec3::new(0.6, 0.8, 0.0), DVec3::ONE)];
         assert_eq!(plane.samples_above(&samples).len(), 2);

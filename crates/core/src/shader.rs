@@ -602,8 +602,14 @@ pub fn shade_point_lit(
     let mut shadowing = 0usize;
     let mut indirect_sum = Vec3::ZERO;
     let mut omega_sum = 0.0f32;
+    let mut ground_log = 0.0f32;
     for (i, proxy) in lit.proxies.iter().enumerate() {
         let lhat = lit.irradiance.map_or(lighting.irradiance(), |l| &l[i]);
+        if let Some(g) = lighting.ground() {
+            if in_sphere_of_influence(p, proxy.center, proxy.radius, params.eta_indirect) {
+                ground_log += g.shadow_log(p, n, proxy.center, proxy.radius);
+            }
+        }
         let Some(view) = proxy_view(p, n, object, proxy, params) else { continue };
         let (dir, alpha) = (view.dir, view.alpha);
         if view.in_shadow {
@@ -646,7 +652,7 @@ pub fn shade_point_lit(
         one16()
     };
     finish_impl! { PointShade, clamped_cosine16, one16, direct_terms, xi, xi_projected,
-    log_sum, occlusion, indirect_sum, omega_sum, n, lighting, params, lighting.ground_irradiance(n) }
+    log_sum, occlusion, indirect_sum, omega_sum, n, lighting, params, lighting.ground_irradiance(n) * ground_log.exp() }
 }
 
 /// [`shade_point`]'s algorithm in f64 on the same tables ([`Lut::sample_f64`]).
@@ -665,7 +671,14 @@ pub fn shade_point_f64(
     let mut shadowing = 0usize;
     let mut indirect_sum = DVec3::ZERO;
     let mut omega_sum = 0.0f64;
+    let mut ground_log = 0.0f64;
     for proxy in proxies {
+        if let Some(g) = lighting.ground() {
+            let (c, r) = (proxy.center.as_dvec3(), f64::from(proxy.radius));
+            if in_sphere_of_influence_f64(p, c, r, f64::from(params.eta_indirect)) {
+                ground_log += g.shadow_log_f64(p, n, c, r);
+            }
+        }
         let Some(view) = proxy_view_f64(p, n, object, proxy, params) else { continue };
         if view.in_shadow {
             let rotated = rotate_zh4_f64(&tables.log_visibility.sample_f64(view.alpha), view.dir);
@@ -690,7 +703,7 @@ pub fn shade_point_f64(
     let occlusion =
         if shadowing > 0 { exp_hyb16_f64(&log_sum, params.exp_squarings, &tables.ol) } else { one16_f64() };
     finish_impl! { PointShadeF64, clamped_cosine16_f64, one16_f64, direct_terms_f64, xi_f64, xi_projected_f64,
-    log_sum, occlusion, indirect_sum, omega_sum, n, lighting, params, lighting.ground_irradiance_f64(n) }
+    log_sum, occlusion, indirect_sum, omega_sum, n, lighting, params, lighting.ground_irradiance_f64(n) * ground_log.exp() }
 }
 
 /// Exact-visibility reference (f64): [`shade_point_f64`]'s oracle and rules, but `O_p =
@@ -711,7 +724,14 @@ pub fn shade_point_exact(
     let mut occlusion = one16_f64();
     let mut indirect_sum = DVec3::ZERO;
     let mut omega_sum = 0.0f64;
+    let mut ground_log = 0.0f64;
     for proxy in proxies {
+        if let Some(g) = lighting.ground() {
+            let (c, r) = (proxy.center.as_dvec3(), f64::from(proxy.radius));
+            if in_sphere_of_influence_f64(p, c, r, f64::from(params.eta_indirect)) {
+                ground_log += g.shadow_log_f64(p, n, c, r);
+            }
+        }
         let Some(view) = proxy_view_f64(p, n, object, proxy, params) else { continue };
         if view.in_shadow {
             let cap = sphere_visibility_zh(4, view.alpha);
@@ -731,7 +751,7 @@ pub fn shade_point_exact(
         }
     }
     finish_impl! { PointShadeF64, clamped_cosine16_f64, one16_f64, direct_terms_f64, xi_f64, xi_projected_f64,
-    [0.0; 16], occlusion, indirect_sum, omega_sum, n, lighting, params, lighting.ground_irradiance_f64(n) }
+    [0.0; 16], occlusion, indirect_sum, omega_sum, n, lighting, params, lighting.ground_irradiance_f64(n) * ground_log.exp() }
 }
 
 #[cfg(test)]

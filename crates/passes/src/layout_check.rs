@@ -82,8 +82,16 @@ fn gpu_structs_match_their_wgsl() {
         fallback_threshold,
     });
     assert_struct("shadow_splat", "Params", &params);
-    let lighting =
-        rust_layout!(GpuLighting { sh, irradiance, transfer, sun_direction, sun_irradiance, sun_shape });
+    let lighting = rust_layout!(GpuLighting {
+        sh,
+        irradiance,
+        transfer,
+        sun_direction,
+        sun_irradiance,
+        sun_shape,
+        ground_radiance,
+        ground_normal
+    });
     assert_struct("shadow_splat", "Lighting", &lighting);
     assert_struct("shadow_splat", "Proxy", &rust_layout!(GpuProxy { center_radius, albedo }));
     assert_struct("shadow_splat", "ProxyIrradiance", &rust_layout!(GpuProxyIrradiance { irradiance }));
@@ -330,4 +338,5 @@ fn wgsl_constants_match_core() {
         }
     };
     assert_eq!(value("BELOW_PLANE_TOLERANCE"), proxygi_core::rules::BELOW_PLANE_TOLERANCE);
+    assert_eq!(value("MAX_GROUND_SHADOW"), proxygi_core::ground::MAX_GROUND_SHADOW);
 }

@@ -98,6 +98,9 @@ pub struct Renderer {
     scene: SceneResources,
     /// The scene's lighting with the settings' intensity and rotation applied.
     lighting: Lighting,
+    /// The environment's SH radiance with the settings' intensity and rotation: the
+    /// background without an image (the lighting's own SH may be seen from above the ground).
+    background_sh: [Vec3; 16],
     display: ReceiverTargets,
     coarse: ReceiverTargets,
     output: CompositeTargets,
@@ -140,7 +143,7 @@ impl Renderer {
             let size = settings.size();
             let coarse_size = settings.receiver_size();
             let scale = settings.receiver_scale;
-            let lighting = lighting(&scene_resources, settings);
+            let (lighting, background_sh) = lighting(&scene_resources, settings);
             accumulation.resize(device, coarse_size, size);
             accumulation.set_params(device, queue, &settings.params, &lighting, &settings.mode());
             Ok(Self {
@@ -154,6 +157,7 @@ impl Renderer {
                 accumulation,
                 scene: scene_resources,
                 lighting,
+                background_sh,
                 timings: Vec::new(),
                 frame: 0,
                 captured: false,
@@ -177,7 +181,7 @@ impl Renderer {
             upload_scene(device, queue, &self.skinning, &self.receivers, scene)
         })?;
         self.scene = resources;
-        self.lighting = lighting(&self.scene, &self.settings);
+        (self.lighting, self.background_sh) = lighting(&self.scene, &self.settings);
         self.accumulation.set_params(
             device,
             queue,
@@ -245,7 +249,7 @@ impl Renderer {
         }
         let lighting_changed = LightingKey::of(settings) != LightingKey::of(&old);
         if lighting_changed {
-            self.lighting = lighting(&self.scene, settings);
+            (self.lighting, self.background_sh) = lighting(&self.scene, settings);
         }
         if settings.params != old.params || settings.mode() != old.mode() || lighting_changed {
             self.accumulation.set_params(device, queue, &settings.params, &self.lighting, &settings.mode());
@@ -294,7 +298,7 @@ impl Renderer {
                 composite: CompositeFrame {
                     view: &view,
                     environment: &self.scene.environment,
-                    sh: self.lighting.sh(),
+                    sh: &self.background_sh,
                     settings: &self.settings.composite(),
                     targets: &self.output,
                 },
@@ -517,8 +521,9 @@ impl LightingKey {
 
 /// The lighting the accumulation shades with: the scene's SH radiance, sun and exact
 /// transfer, scaled by the settings' intensity and turned by their extra rotation about +Y,
-/// each used as `settings.params` asks.
-fn lighting(scene: &SceneResources, settings: &RenderSettings) -> Lighting {
+/// each used as `settings.params` asks; and the environment's SH radiance so scaled and turned
+/// (the background without an image).
+fn lighting(scene: &SceneResources, settings: &RenderSettings) -> (Lighting, [Vec3; 16]) {
     let mut out = scene.sh.map(|c| c * settings.env_intensity);
     let mut sun = scene.sun.map(|sun| sun.scaled(settings.env_intensity));
     let turn = DMat3::from_rotation_y(f64::from(settings.env_rotation_deg).to_radians());
@@ -561,7 +566,7 @@ fn lighting(scene: &SceneResources, settings: &RenderSettings) -> Lighting {
             Some(Arc::new(lit.scaled(f64::from(settings.env_intensity))))
         })
         .flatten();
-    Lighting::of_environment(out, sun.as_ref(), lit, &settings.params, light)
+    (Lighting::of_environment(out, sun.as_ref(), lit, &settings.params, light), out)
 }
 
 /// Uploads geometry, materials and the environment of `scene`.

@@ -157,14 +157,20 @@ fn tables_upload_only_when_clamping_changes() {
     assert_eq!(acc.table_uploads(), 4);
 }
 
-/// Without proxies the passes must reproduce the unshadowed shade (and no indirect light).
+/// Without proxies the passes must reproduce the unshadowed shade, and the only indirect
+/// light is the ground's, unshadowed: `GroundLight::irradiance_at` of each texel's normal
+/// (`compare_coarse` checks the texels against `shade_point`; here the indirect light must
+/// exceed zero exactly where a receiver faces away from the ground's normal).
 #[test]
 fn no_proxies_give_the_unshadowed_shade() {
     let scene = Scene { proxies: Vec::new(), ..sphere_scene() };
     let params = ShadeParams::paper();
     let r = run(&default_run(&scene, params));
     assert_within(&compare_coarse(&r, &scene, &params), "no proxies");
-    for t in r.direct.iter().zip(&r.indirect).filter(|(d, _)| d[3] > 0.0) {
-        assert_eq!(&t.1[..3], &[0.0; 3], "indirect light without proxies");
-    }
+    let lit = r.indirect.iter().filter(|i| i[3] > 0.0 && i[..3].iter().any(|c| *c > 0.0)).count();
+    let covered = r.indirect.iter().filter(|i| i[3] > 0.0).count();
+    assert!(
+        lit > 0 && lit < covered,
+        "the ground lights the receivers that face down or sideways ({lit} of {covered})"
+    );
 }

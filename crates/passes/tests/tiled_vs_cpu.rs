@@ -99,9 +99,15 @@ fn exact_lighting(params: &ShadeParams) -> Lighting {
     let lit = Arc::new(LitCosine::from_samples(&samples));
     // A ground below everything (GroundModel::Reflecting, the default): the GPU's ground
     // term is checked at every receiver facing down or sideways.
-    let ground = GroundPlane { normal: Vec3::Y, albedo: Vec3::new(0.6, 0.5, 0.4) };
+    let ground = GroundPlane { normal: Vec3::Y, albedo: Vec3::new(0.6, 0.5, 0.4), offset: 0.0 };
     let light = ground.light(ground.irradiance_from_samples(&samples));
     Lighting::of_environment(sh, Some(&sun), Some(lit), params, Some(light))
+}
+
+/// The defaults with PG07's unshadowed bounce, so that the shadowed bounce is a variant of
+/// its own beside them.
+fn unshadowed_defaults() -> ShadeParams {
+    ShadeParams { bounce: Bounce::Unshadowed, ..ShadeParams::default() }
 }
 
 /// One receiver texel: world position, unit normal.
@@ -389,7 +395,7 @@ fn default_receivers() -> &'static Receivers {
 fn default_scene_matches_cpu_in_every_intermediates_group() {
     let r = default_receivers();
     assert_eq!(r.size, UVec2::new(75, 55));
-    let params = ShadeParams::default();
+    let params = unshadowed_defaults();
     let frame = run_tiled_all(r, &r.proxies, &params);
     let e = compare_with_cpu(r, &frame, &r.proxies, &params);
     assert_within(&e, "default scene", SHADE_TOL, true);
@@ -404,7 +410,7 @@ fn default_scene_matches_cpu_in_every_intermediates_group() {
 #[test]
 fn receiver_aware_rules_match_cpu() {
     let r = default_receivers();
-    let paper = ShadeParams { rules: RuleSet::Paper, ..ShadeParams::default() };
+    let paper = ShadeParams { rules: RuleSet::Paper, ..unshadowed_defaults() };
     let aware = ShadeParams { rules: RuleSet::ReceiverAware, ..paper };
     let frame = run(r, &r.proxies, &aware, Accumulation::Tiled, true);
     assert_within(&compare_with_cpu(r, &frame, &r.proxies, &aware), "receiver-aware", SHADE_TOL, false);
@@ -431,9 +437,9 @@ fn receiver_aware_rules_match_cpu() {
 fn shadowed_bounce_dims_the_indirect_light() {
     let r = default_receivers();
     assert!(!r.planes.is_empty(), "the default scene has a ground plane");
-    let shadowed = ShadeParams { bounce: Bounce::Shadowed, ..ShadeParams::default() };
+    let shadowed = ShadeParams { bounce: Bounce::Shadowed, ..unshadowed_defaults() };
     let frame = run(r, &r.proxies, &shadowed, Accumulation::Tiled, false);
-    let plain = run(r, &r.proxies, &ShadeParams::default(), Accumulation::Tiled, false);
+    let plain = run(r, &r.proxies, &unshadowed_defaults(), Accumulation::Tiled, false);
     let (mut lit, mut dimmer) = (0, 0);
     for ((a, b), receiver) in frame.samples.iter().zip(&plain.samples).zip(&r.texels) {
         if receiver.is_some() && b.indirect().length() > 1e-3 {
@@ -457,7 +463,7 @@ fn shadowed_bounce_dims_the_indirect_light() {
 fn exact_transfer_and_sun_match_cpu() {
     const TABLE_TOL: f32 = 6e-3;
     let r = default_receivers();
-    let defaults = ShadeParams::default();
+    let defaults = unshadowed_defaults();
     for params in [defaults, ShadeParams { sun: SunModel::Sh, ..defaults }] {
         let lighting = exact_lighting(&params);
         assert_eq!(lighting.transfer(), TransferModel::Exact);
@@ -475,7 +481,7 @@ fn exact_transfer_and_sun_match_cpu() {
 #[test]
 fn each_operator_and_variant_matches_cpu() {
     let r = default_receivers();
-    let defaults = ShadeParams::default();
+    let defaults = unshadowed_defaults();
     for params in [
         ShadeParams { indirect: IndirectOperator::Point, ..defaults },
         ShadeParams { indirect: IndirectOperator::Exact, ..defaults },
@@ -515,7 +521,7 @@ fn each_operator_and_variant_matches_cpu() {
 /// settings.
 #[test]
 fn tiled_matches_the_raster_path() {
-    let defaults = ShadeParams::default();
+    let defaults = unshadowed_defaults();
     for params in [defaults, ShadeParams::paper(), ShadeParams { bounce: Bounce::Shadowed, ..defaults }] {
         tiled_and_raster_agree(&params);
     }
@@ -625,7 +631,7 @@ fn covered_pairs(r: &Receivers, proxies: &[Proxy], params: &ShadeParams) -> (usi
 #[test]
 fn culling_keeps_every_proxy_that_reaches_a_tile() {
     let r = default_receivers();
-    let params = ShadeParams::default();
+    let params = unshadowed_defaults();
     let proxies = proxies_on_receivers(r, 300, 0.01);
     let (pairs, reaching) = covered_pairs(r, &proxies, &params);
     let tiles = r.size.x.div_ceil(TILE as u32) as usize * r.size.y.div_ceil(TILE as u32) as usize;
@@ -644,7 +650,7 @@ fn culling_keeps_every_proxy_that_reaches_a_tile() {
 #[test]
 fn two_thousand_proxies_match_cpu() {
     let r = default_receivers();
-    let params = ShadeParams::default();
+    let params = unshadowed_defaults();
     let mut proxies = r.proxies.clone();
     proxies.extend(proxies_on_receivers(r, 2000 - proxies.len(), 0.02));
     assert_eq!(proxies.len(), 2000);
@@ -663,7 +669,7 @@ fn tiled_matches_cpu_with_signal(r: &Receivers, proxies: &[Proxy], params: &Shad
 #[test]
 fn no_proxies_give_the_unshadowed_shade() {
     let r = default_receivers();
-    let params = ShadeParams::default();
+    let params = unshadowed_defaults();
     let frame = run(r, &[], &params, Accumulation::Tiled, true);
     assert_within(&compare_with_cpu(r, &frame, &[], &params), "no proxies", SHADE_TOL, false);
     for sample in &frame.samples {

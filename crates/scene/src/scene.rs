@@ -214,7 +214,12 @@ impl Scene {
     #[must_use]
     pub fn ground_plane(&self) -> Option<GroundPlane> {
         let mesh = &self.meshes[*self.planes.first()?];
-        Some(GroundPlane { normal: mesh.vertices.first()?.normal, albedo: mesh.albedo })
+        let vertex = mesh.vertices.first()?;
+        Some(GroundPlane {
+            normal: vertex.normal,
+            albedo: mesh.albedo,
+            offset: vertex.normal.dot(vertex.position),
+        })
     }
 
     /// The lighting the technique shades this scene with under `params`

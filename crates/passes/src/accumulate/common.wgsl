@@ -55,7 +55,7 @@ struct Lighting {
     // The ground's reflected light (`proxygi_core::ground`, docs/method.md section 6.7), all
     // zero without it. rgb: its radiance g times pi / 2.
     ground_radiance: vec4<f32>,
-    // xyz: the ground's unit normal m.
+    // xyz: the ground's unit normal m; w: its offset (m . x = w on it).
     ground_normal: vec4<f32>,
 }
 

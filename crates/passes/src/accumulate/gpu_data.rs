@@ -89,7 +89,7 @@ pub(crate) struct GpuLighting {
     /// rgb: the ground's reflected radiance times `pi / 2` (`proxygi_core::ground`), all
     /// zero without it.
     pub ground_radiance: [f32; 4],
-    /// xyz: the ground's unit normal.
+    /// xyz: the ground's unit normal `m`; w: its offset (`m . x = w` on it).
     pub ground_normal: [f32; 4],
 }
 
@@ -148,7 +148,9 @@ impl From<&Lighting> for GpuLighting {
             ground_radiance: lighting
                 .ground()
                 .map_or([0.0; 4], |g| padded(g.radiance * std::f32::consts::FRAC_PI_2)),
-            ground_normal: lighting.ground().map_or([0.0; 4], |g| padded(g.normal)),
+            ground_normal: lighting
+                .ground()
+                .map_or([0.0; 4], |g| [g.normal.x, g.normal.y, g.normal.z, g.offset]),
         }
     }
 }

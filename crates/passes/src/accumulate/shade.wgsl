@@ -6,6 +6,8 @@
 
 // XI_MIN_OMEGA of `proxygi_core::indirect`: below it there is no indirect light to normalize.
 const XI_MIN_OMEGA: f32 = 1e-12;
+// MAX_GROUND_SHADOW of `proxygi_core::ground`: the most of the ground's light one proxy hides.
+const MAX_GROUND_SHADOW: f32 = 0.99;
 
 // HYB exponential, `exp_hyb16`'s steps 1-7 with k = params.exp_squarings.
 fn exp_hyb16(f: array<f32, 16>) -> array<f32, 16> {
@@ -213,10 +215,12 @@ struct ShadeSums {
     shadowing: bool,
     indirect_sum: vec3<f32>,
     omega_sum: f32,
+    // The summed `ground_shadow_log` of the proxies whose indirect sphere of influence holds p.
+    ground_log: f32,
 }
 
 fn no_proxies() -> ShadeSums {
-    return ShadeSums(array<f32, 16>(), false, vec3<f32>(0.0), 0.0);
+    return ShadeSums(array<f32, 16>(), false, vec3<f32>(0.0), 0.0, 0.0);
 }
 
 // `sums` plus `proxy`'s rotated log visibility at receiver p with normal n on object `object`
@@ -240,6 +244,7 @@ fn add_indirect(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, object: f32, index:
     let in_indirect = in_sphere_of_influence(p, proxy.center_radius, c.eta_indirect);
     let view = proxy_view_with(p, n, proxy.center_radius, c.rules, same_object(object, proxy.albedo.w));
     var out = sums;
+    out.ground_log += select(0.0, ground_shadow_log(p, n, proxy.center_radius), in_indirect);
     if in_indirect && view.valid {
         let term = indirect_term_with(view, n, proxy.albedo.xyz, index, c);
         out.omega_sum += term.w;
@@ -258,11 +263,12 @@ fn add_proxy(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, object: f32, index: u3
     if !(in_shadow || in_indirect) {
         return sums;
     }
+    var out = sums;
+    out.ground_log += select(0.0, ground_shadow_log(p, n, proxy.center_radius), in_indirect);
     let view = proxy_view_with(p, n, proxy.center_radius, c.rules, same_object(object, proxy.albedo.w));
     if !view.valid {
-        return sums;
+        return out;
     }
-    var out = sums;
     if in_shadow {
         out.log_sum = add16(out.log_sum, shadow_log_with(view, c.log_visibility));
         out.shadowing = true;
@@ -285,10 +291,27 @@ fn sums_occlusion(sums: ShadeSums) -> array<f32, 16> {
     return occlusion;
 }
 
-// The ground's unoccluded light at normal n, g pi (1 - n.m) / 2 (`GroundLight::irradiance_at`;
-// zero on the ground itself and without a ground).
-fn ground_irradiance(n: vec3<f32>) -> vec3<f32> {
-    return lighting.ground_radiance.xyz * (1.0 - dot(n, lighting.ground_normal.xyz));
+// The ground's light at normal n, g pi (1 - n.m) / 2 (`GroundLight::irradiance_at`; zero on
+// the ground itself and without a ground), dimmed by exp(shadow_log), the summed
+// `ground_shadow_log` of the proxies.
+fn ground_irradiance(n: vec3<f32>, shadow_log: f32) -> vec3<f32> {
+    return lighting.ground_radiance.xyz * (1.0 - dot(n, lighting.ground_normal.xyz)) * exp(shadow_log);
+}
+
+// `GroundLight::shadow_log`: ln(1 - F), F the share of a uniform sky's irradiance that the sphere
+// `sphere` (xyz centre, w radius) hides at the ground point a receiver at p with normal n looks
+// at along n - m (docs/method.md section 6.7).
+fn ground_shadow_log(p: vec3<f32>, n: vec3<f32>, sphere: vec4<f32>) -> f32 {
+    let m = lighting.ground_normal.xyz;
+    let height = max(dot(m, p) - lighting.ground_normal.w, 0.0);
+    let along = n - m;
+    let length_along = length(along);
+    let dir = select(-m, along / max(length_along, 1e-20), length_along > 1e-6);
+    let q = p + dir * (height / max(-dot(dir, m), 1e-3));
+    let v = sphere.xyz - q;
+    let d2 = max(dot(v, v), 1e-12);
+    let f = sphere.w * sphere.w / d2 * max(dot(v, m) / sqrt(d2), 0.0);
+    return log(1.0 - min(f, MAX_GROUND_SHADOW));
 }
 
 // The shade from the sums: O_p (`sums_occlusion`), the direct term and the normalized
@@ -297,7 +320,7 @@ fn ground_irradiance(n: vec3<f32>) -> vec3<f32> {
 fn finish_shade(sums: ShadeSums, n: vec3<f32>) -> Shade {
     let occlusion = sums_occlusion(sums);
     let xi = overlap_xi(occlusion, n, sums.omega_sum);
-    return Shade(direct_irradiance(occlusion, n), sums.indirect_sum * xi + ground_irradiance(n));
+    return Shade(direct_irradiance(occlusion, n), sums.indirect_sum * xi + ground_irradiance(n, sums.ground_log));
 }
 
 // `shade_point` from scratch, looping over every proxy (the vertex baseline; the reshade

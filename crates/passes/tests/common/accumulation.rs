@@ -186,7 +186,9 @@ pub fn receiver_targets(
 }
 
 /// A positive lighting environment with energy in every band: a strong constant, a lobe
-/// and some higher-order structure, tinted per channel.
+/// and some higher-order structure, tinted per channel; seen from above a ground at
+/// `y = -0.5` of albedo 0.5 (`GroundModel::Reflecting`: the sky cut at its horizon, its
+/// light and its shadows added to every receiver's indirect term).
 pub fn lighting() -> Lighting {
     let mut sh = [Vec3::ZERO; 16];
     let coefficients =
@@ -194,7 +196,10 @@ pub fn lighting() -> Lighting {
     for (k, c) in coefficients.iter().enumerate() {
         sh[k] = Vec3::new(1.0, 0.8 + 0.02 * k as f32, 0.6 + 0.03 * k as f32) * *c;
     }
-    Lighting::new(sh)
+    let ground =
+        proxygi_core::ground::GroundPlane { normal: Vec3::Y, albedo: Vec3::splat(0.5), offset: -0.5 };
+    let light = ground.light(ground.irradiance_from_sh(&sh));
+    Lighting::of_environment(sh, None, None, &proxygi_core::ShadeParams::default(), Some(light))
 }
 
 pub fn proxy(center: Vec3, radius: f32, albedo: Vec3) -> Proxy {

@@ -50,6 +50,7 @@ pub(crate) fn coarse_shade_layout() -> LayoutSpec {
         storage_texture(FORMAT),
         storage_texture(FORMAT),
         storage_texture(XI_FORMAT),
+        FLOAT_TEXTURE,
     ]);
     LayoutSpec::sequential("coarse_shade::textures_layout", wgpu::ShaderStages::COMPUTE, &types)
 }
@@ -126,7 +127,7 @@ impl CoarseShade {
         }
     }
 
-    /// `log_sh`, `indirect_sum` and the `receivers`' normals and depths -> the coarse
+    /// `log_sh`, `indirect_sum` and the `receivers`' normals, depths and positions -> the coarse
     /// `samples`, and, when `key` captures, the coarse direct, indirect and `xi_p` (`layers`).
     /// Without capture the layers are bound but never written.
     pub fn encode(
@@ -142,6 +143,7 @@ impl CoarseShade {
         resources.extend([view(&receivers.normal_depth_view), view(&indirect_sum.view)]);
         resources.push(samples.as_entire_binding());
         resources.extend(layers.map(|t| view(&t.view)));
+        resources.push(view(&receivers.position_view));
         let textures = bind_group(rec.device, "coarse_shade::textures", &self.layout, resources);
         let (device, module, layout) = (rec.device, &self.module, &self.pipeline_layout);
         let pipeline = self.pipelines.get(key, |key| {

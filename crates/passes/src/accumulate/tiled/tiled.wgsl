@@ -73,7 +73,7 @@ fn shade_tile_texel(id: vec2<u32>, local: u32) -> TexelShade {
     let occlusion = sums_occlusion(sums);
     let xi = overlap_xi(occlusion, n, sums.omega_sum);
     let e = exitance_at(occlusion, n);
-    let indirect = sums.indirect_sum * xi + ground_irradiance(n);
+    let indirect = sums.indirect_sum * xi + ground_irradiance(n, sums.ground_log);
     if inside {
         coarse_samples[u32(texel.y) * size.x + u32(texel.x)] = coarse_sample(e, indirect, receiver);
     }
