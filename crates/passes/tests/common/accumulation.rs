@@ -499,7 +499,7 @@ pub fn direct_from_occlusion(occlusion: &[f32; 16], n: Vec3, lighting: &Lighting
     });
     let mut out = [0.0f32; 3];
     for (c, o) in out.iter_mut().enumerate() {
-        let lc: [f32; 16] = std::array::from_fn(|k| lighting.sh()[k][c]);
+        let lc: [f32; 16] = std::array::from_fn(|k| lighting.sky_sh()[k][c]);
         let ltilde = proxygi_core::product::mul16(&h, &lc);
         *o = occlusion.iter().zip(&ltilde).map(|(a, b)| a * b).sum();
     }
