@@ -49,7 +49,7 @@ TIMEOUT_MS = 240_000
 VIEWPORT_PIXEL = (800, 700)
 # Check 2's picker: the scene panel's "Open environment…" button in a 1600x1000 page (move
 # it here when the panel's layout changes), and the file chosen.
-PICKER_BUTTON = (198, 187)
+PICKER_BUTTON = (198, 163)
 PICKED_ENVIRONMENT = "assets/skies/sunset.exr"
 # The scene of check 2: assets/scenes/fox.json names ../models/Fox.glb and
 # ../skies/spiaggia_di_mondello_1k.hdr; dropped files are found by their names.
