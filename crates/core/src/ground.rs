@@ -21,9 +21,10 @@
 //!   zero on the ground itself, dimmed by the proxies' shadows on the ground it sees
 //!   ([`GroundLight::shadow_log`]): at the ground point `q` the receiver looks at along
 //!   `N - m` (its foot point when it faces down), each proxy within the indirect sphere of
-//!   influence hides `F = (r / |c - q|)^2 max(0, cos beta)` of a uniform sky's irradiance (a
-//!   sphere's projected solid angle over `pi`, `beta` its elevation from `q`), combined as
-//!   `prod (1 - F)`, accumulated as a sum of logs;
+//!   influence hides `F = r^2 / (|c - q|^2 + h^2) max(0, cos beta)` of a uniform sky's
+//!   irradiance (a sphere's projected solid angle over `pi`, `beta` its elevation from `q`;
+//!   the receiver's height `h` spreads it over the ground the receiver sees, which reaches
+//!   about `h` around `q`), combined as `prod (1 - F)`, accumulated as a sum of logs;
 //! - the proxies re-radiate what they see, `L_seen` ([`GroundLight::sh`] added to the cut sky):
 //!   its irradiance `Lhat` under PG07's unshadowed bounce, and under the shadowed bounce
 //!   `O_i * L_seen` (the light the ground reflects up to each proxy, shadowed by the others).
@@ -148,7 +149,7 @@ impl GroundLight {
         let q = p + dir * (height / (-dir.dot(m)).max(1e-3));
         let v = center - q;
         let d2 = v.length_squared().max(1e-12);
-        let f = radius * radius / d2 * (v.dot(m) / d2.sqrt()).max(0.0);
+        let f = radius * radius / (d2 + height * height) * (v.dot(m) / d2.sqrt()).max(0.0);
         (1.0 - f.min(MAX_GROUND_SHADOW)).ln()
     }
 
@@ -161,7 +162,7 @@ impl GroundLight {
         let q = p + dir * (height / (-dir.dot(m)).max(1e-3));
         let v = center - q;
         let d2 = v.length_squared().max(1e-24);
-        let f = radius * radius / d2 * (v.dot(m) / d2.sqrt()).max(0.0);
+        let f = radius * radius / (d2 + height * height) * (v.dot(m) / d2.sqrt()).max(0.0);
         (1.0 - f.min(f64::from(MAX_GROUND_SHADOW))).ln()
     }
 
@@ -280,7 +281,8 @@ mod tests {
         let side = Vec3::new(3.0, 1.5, 0.0);
         let f = 1.0 - light.shadow_log(side, -Vec3::Y, c, r).exp();
         let v = c - Vec3::new(3.0, 0.5, 0.0);
-        let expected = r * r / v.length_squared() * v.y / v.length();
+        // Height 1 above the ground: the sphere's solid angle from q, spread as from 1 farther.
+        let expected = r * r / (v.length_squared() + 1.0) * v.y / v.length();
         assert!((f - expected).abs() < 1e-5, "{f} vs {expected}");
         let below = light.shadow_log(side, -Vec3::Y, Vec3::new(0.0, -2.0, 0.0), 1.0);
         assert_eq!(below, 0.0);

@@ -298,9 +298,9 @@ fn ground_irradiance(n: vec3<f32>, shadow_log: f32) -> vec3<f32> {
     return lighting.ground_radiance.xyz * (1.0 - dot(n, lighting.ground_normal.xyz)) * exp(shadow_log);
 }
 
-// `GroundLight::shadow_log`: ln(1 - F), F the share of a uniform sky's irradiance that the sphere
-// `sphere` (xyz centre, w radius) hides at the ground point a receiver at p with normal n looks
-// at along n - m (docs/method.md section 6.7).
+// `GroundLight::shadow_log`: ln(1 - F), F = r^2 / (|c - q|^2 + h^2) cos(beta), the share of a
+// uniform sky's irradiance that the sphere `sphere` (xyz centre, w radius) hides at the ground
+// point q a receiver at p (height h) with normal n looks at along n - m (docs/method.md 6.7).
 fn ground_shadow_log(p: vec3<f32>, n: vec3<f32>, sphere: vec4<f32>) -> f32 {
     let m = lighting.ground_normal.xyz;
     let height = max(dot(m, p) - lighting.ground_normal.w, 0.0);
@@ -310,7 +310,7 @@ fn ground_shadow_log(p: vec3<f32>, n: vec3<f32>, sphere: vec4<f32>) -> f32 {
     let q = p + dir * (height / max(-dot(dir, m), 1e-3));
     let v = sphere.xyz - q;
     let d2 = max(dot(v, v), 1e-12);
-    let f = sphere.w * sphere.w / d2 * max(dot(v, m) / sqrt(d2), 0.0);
+    let f = sphere.w * sphere.w / (d2 + height * height) * max(dot(v, m) / sqrt(d2), 0.0);
     return log(1.0 - min(f, MAX_GROUND_SHADOW));
 }
 
