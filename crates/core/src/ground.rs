@@ -169,8 +169,8 @@ impl GroundLight {
     /// `g [s . m < 0]` projected to order 4: the hemisphere cap about `-m` times `g`.
     #[must_use]
     pub fn sh(&self) -> [Vec3; 16] {
-        let cap: [f64; 4] = std::array::from_fn(|l| cap_zh(4, 0.0)[l]);
-        let y = rotate_zh4_f64(&cap, -self.normal.as_dvec3());
+        let cap = cap_zh(4, 0.0);
+        let y = rotate_zh4_f64(&[cap[0], cap[1], cap[2], cap[3]], -self.normal.as_dvec3());
         y.map(|c| self.radiance * c as f32)
     }
 }

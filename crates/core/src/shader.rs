@@ -133,12 +133,12 @@ impl Lighting {
             _ => Self::new(sh),
         };
         if let Some(g) = ground {
-            let up = cut_below(&lighting.sh, g.normal, &[]);
-            let seen: [Vec3; 16] = std::array::from_fn(|k| up[k] + g.sh()[k]);
+            let (up, below) = (cut_below(&lighting.sh, g.normal, &[]), g.sh());
             lighting = Self {
+                sun: lighting.sun,
                 sky: cut_below(&lighting.sky, g.normal, &[]),
                 ground: (params.indirect != IndirectOperator::Off).then_some(g),
-                ..Self { sun: lighting.sun, ..Self::new(seen) }
+                ..Self::new(std::array::from_fn(|k| up[k] + below[k]))
             };
         }
         match (lit_cosine, params.transfer) {

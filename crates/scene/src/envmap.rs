@@ -284,7 +284,8 @@ impl Environment {
             )
         });
         let lit = (params.transfer == TransferModel::Exact).then_some(samples).flatten().map(|samples| {
-            Arc::new(LitCosine::from_samples(&ground.map_or(samples.clone(), |g| g.samples_above(&samples))))
+            let above = ground.map(|g| g.samples_above(&samples));
+            Arc::new(LitCosine::from_samples(above.as_deref().unwrap_or(&samples)))
         });
         Lighting::of_environment(self.sh, self.sun.as_ref(), lit, params, light)
     }
