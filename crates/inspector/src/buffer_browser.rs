@@ -217,7 +217,9 @@ pub fn browser_ui(
     let mut actions = BrowserActions::default();
     let selected_name = view.buffer.clone();
     let selected_text = selected_name.clone().unwrap_or_else(|| "final image".to_owned());
-    egui::ComboBox::from_label("buffer").selected_text(&selected_text).width(240.0).show_ui(ui, |ui| {
+    // Tall enough for the whole catalog on a usual window.
+    let combo = egui::ComboBox::from_label("buffer").selected_text(&selected_text).width(240.0).height(600.0);
+    combo.show_ui(ui, |ui| {
         if ui.selectable_label(selected_name.is_none(), "final image").clicked() && selected_name.is_some() {
             view.buffer = None;
             actions.selection_changed = true;

@@ -138,6 +138,12 @@ pub const INDIRECT_SUM: BufferId = BufferId::new(
     BufferKind::Rgb,
     "unnormalized indirect sum_i rho_i/pi I_i . H(N) (rgb) and omega_p = sum_i omega_i (a) (PG07 eq. 12)",
 );
+/// The summed log of the ground's light left by the proxies.
+pub const GROUND_LOG: BufferId = BufferId::new(
+    "accumulate.ground_log",
+    BufferKind::Scalar,
+    "summed ln(1 - F_i) of the ground's light each proxy hides in its indirect sphere of influence; the ground term is scaled by its exp (docs/method.md 6.7)",
+);
 /// The exponentiated visibility `O_p`.
 pub const OCCLUSION: BufferFamily = BufferFamily {
     name: "accumulate.occlusion",
@@ -199,7 +205,7 @@ pub const FINAL: BufferId = BufferId::new(
 );
 
 /// Every buffer, in the order the inspector lists them.
-pub const ALL: [BufferId; 23] = [
+pub const ALL: [BufferId; 24] = [
     DISPLAY_POSITION,
     DISPLAY_NORMAL_DEPTH,
     COARSE_POSITION,
@@ -210,6 +216,7 @@ pub const ALL: [BufferId; 23] = [
     LOG_SH.member(2),
     LOG_SH.member(3),
     INDIRECT_SUM,
+    GROUND_LOG,
     OCCLUSION.member(0),
     OCCLUSION.member(1),
     OCCLUSION.member(2),

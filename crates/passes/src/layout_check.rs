@@ -177,6 +177,7 @@ fn pipelines() -> Vec<Pipeline> {
             tiled::Intermediates::LogSh => &["tiled_log_sh"],
             tiled::Intermediates::Occlusion => &["tiled_occlusion"],
             tiled::Intermediates::Shading => &["tiled_shading"],
+            tiled::Intermediates::Ground => &["tiled_ground"],
         };
         out.push(pipeline("tiled", entry_point, vec![globals(), tiled::layout(group)]));
     }

@@ -29,7 +29,7 @@ use std::sync::{Arc, OnceLock};
 
 use glam::{UVec2, Vec3};
 use proxygi_core::bounce::{proxy_irradiance, BlockingPlane, Bounce, SkyAbovePlanes};
-use proxygi_core::ground::GroundPlane;
+use proxygi_core::ground::{GroundModel, GroundPlane};
 use proxygi_core::shader::{shade_point, shade_point_lit, Lighting, LitProxies, PointShade};
 use proxygi_core::{IndirectOperator, Proxy, ShadeParams, ShadingTables};
 use proxygi_passes::accumulate::{
@@ -49,7 +49,13 @@ const TILE: usize = 8;
 
 /// The intermediate textures at the accumulation resolution (`ProxyAccumulation::buffers`).
 fn intermediates() -> Vec<BufferId> {
-    let shading = [buffers::INDIRECT_SUM, buffers::SHADE_DIRECT, buffers::SHADE_INDIRECT, buffers::XI];
+    let shading = [
+        buffers::INDIRECT_SUM,
+        buffers::GROUND_LOG,
+        buffers::SHADE_DIRECT,
+        buffers::SHADE_INDIRECT,
+        buffers::XI,
+    ];
     buffers::LOG_SH.members().into_iter().chain(buffers::OCCLUSION.members()).chain(shading).collect()
 }
 
@@ -531,21 +537,26 @@ fn tiled_matches_the_raster_path() {
 fn tiled_and_raster_agree(params: &ShadeParams) {
     let r = default_receivers();
     let params = *params;
-    let tiled = run_tiled_all(r, &r.proxies, &params);
-    let raster = run(r, &r.proxies, &params, Accumulation::Raster, true);
+    // With the sun, the exact transfer and the ground's light where `params` ask for them.
+    let lit = exact_lighting(&params);
+    let tiled = run_lit(r, &r.proxies, &params, Accumulation::Tiled, true, &lit);
+    let raster = run_lit(r, &r.proxies, &params, Accumulation::Raster, true, &lit);
     let mut worst: HashMap<String, f32> = HashMap::new();
     for (t, receiver) in r.texels.iter().enumerate() {
         let Some(receiver) = receiver else { continue };
         // Scales: SH coefficients against sqrt(4 pi) (or the log's own size), shaded
         // quantities against the unshadowed shade, omega against 4 pi.
         let unshadowed =
-            shade_point(receiver.p, receiver.n, NO_OBJECT, &[], &lighting(), &params, &tiled.tables).direct;
+            shade_point(receiver.p, receiver.n, NO_OBJECT, &[], &lit, &params, &tiled.tables).direct;
         for id in intermediates() {
             let name = id.name();
             let (a, b) = (tiled.texture(id).unwrap()[t], raster.texture(id).unwrap()[t]);
             let err = if matches!(id.kind, BufferKind::Sh16 { .. }) {
                 let scale = a.iter().map(|v| v.abs()).fold(SQRT_4PI, f32::max);
                 (0..4).map(|c| (a[c] - b[c]).abs() / scale).fold(0.0, f32::max)
+            } else if id == buffers::GROUND_LOG {
+                // A sum of logs, each at least ln(1 - MAX_GROUND_SHADOW): relative beyond 1.
+                (a[0] - b[0]).abs() / a[0].abs().max(1.0)
             } else if id == buffers::XI {
                 let omega = tiled.texture(buffers::INDIRECT_SUM).unwrap()[t][3];
                 match params.normalization {
@@ -566,7 +577,11 @@ fn tiled_and_raster_agree(params: &ShadeParams) {
         }
     }
     eprintln!("tiled vs raster, {params:?}: {worst:?}");
-    assert_eq!(worst.len(), 12);
+    assert_eq!(worst.len(), 13);
+    if params.ground == GroundModel::Reflecting {
+        let darkest = tiled.texture(buffers::GROUND_LOG).unwrap().iter().map(|v| v[0]).fold(0.0, f32::min);
+        assert!(darkest < -0.1, "no receiver sees the proxies' shadow on the ground: {darkest}");
+    }
     for (name, err) in &worst {
         assert!(*err < SHADE_TOL, "{name}: tiled and raster differ by {err} ({params:?})");
     }

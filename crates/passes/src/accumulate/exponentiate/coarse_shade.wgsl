@@ -16,8 +16,8 @@
 @group(1) @binding(7) var direct_out: texture_storage_2d<rgba32float, write>;
 @group(1) @binding(8) var indirect_out: texture_storage_2d<rgba32float, write>;
 @group(1) @binding(9) var xi_out: texture_storage_2d<r32float, write>;
-// The receivers' positions, for the ground's shadow (`ground_shadow_log`).
-@group(1) @binding(10) var receiver_position: texture_2d<f32>;
+// The summed `ground_shadow_log` of the indirect splat.
+@group(1) @binding(10) var ground_log: texture_2d<f32>;
 
 // 1: also write `direct_out`, `indirect_out` and `xi_out`.
 override CAPTURE: u32 = 0u;
@@ -38,17 +38,7 @@ fn coarse_shade(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_inv
     let e = exitance_at(o, normal_depth.xyz);
     let sum = textureLoad(indirect_sum, texel, 0);
     let xi = overlap_xi(o, normal_depth.xyz, sum.w);
-    // The raster path has no accumulation of the ground's shadow: every proxy is visited here
-    // (only where the scene has a ground; a uniform loop bound, so no divergence).
-    var ground_log = 0.0;
-    let p = textureLoad(receiver_position, texel, 0).xyz;
-    let proxy_count = select(0u, params.proxy_count, any(lighting.ground_radiance.xyz > vec3<f32>(0.0)));
-    for (var i = 0u; i < proxy_count; i++) {
-        let sphere = proxies[i].center_radius;
-        let inside = in_sphere_of_influence(p, sphere, params.eta_indirect);
-        ground_log += select(0.0, ground_shadow_log(p, normal_depth.xyz, sphere), inside);
-    }
-    let indirect = sum.xyz * xi + ground_irradiance(normal_depth.xyz, ground_log);
+    let indirect = sum.xyz * xi + ground_irradiance(normal_depth.xyz, textureLoad(ground_log, texel, 0).x);
     if any(id.xy >= size) {
         return;
     }

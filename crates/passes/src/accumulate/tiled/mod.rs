@@ -51,24 +51,28 @@ pub(crate) enum Intermediates {
     /// `accumulate.indirect_sum` (`sum_i rho_i/pi I_i . H(N)`, `omega_p`), `accumulate.shade.direct`,
     /// `accumulate.shade.indirect` and `accumulate.xi` (PG07 eq. 10, 12).
     Shading,
+    /// `accumulate.ground_log`: the summed log of the ground's light the proxies leave
+    /// (docs/method.md 6.7).
+    Ground,
 }
 
 impl Intermediates {
     /// Every group, in the order of their pipelines.
-    pub const ALL: [Self; 4] = [Self::None, Self::LogSh, Self::Occlusion, Self::Shading];
+    pub const ALL: [Self; 5] = [Self::None, Self::LogSh, Self::Occlusion, Self::Shading, Self::Ground];
     /// The groups a captured frame writes, one pass each.
-    pub const CAPTURED: [Self; 3] = [Self::LogSh, Self::Occlusion, Self::Shading];
+    pub const CAPTURED: [Self; 4] = [Self::LogSh, Self::Occlusion, Self::Shading, Self::Ground];
 
     /// The buffers this group writes.
     #[cfg(test)]
     #[must_use]
     pub fn buffer_ids(self) -> Vec<crate::buffers::BufferId> {
-        use crate::buffers::{INDIRECT_SUM, LOG_SH, OCCLUSION, SHADE_DIRECT, SHADE_INDIRECT, XI};
+        use crate::buffers::{GROUND_LOG, INDIRECT_SUM, LOG_SH, OCCLUSION, SHADE_DIRECT, SHADE_INDIRECT, XI};
         match self {
             Self::None => Vec::new(),
             Self::LogSh => LOG_SH.members().to_vec(),
             Self::Occlusion => OCCLUSION.members().to_vec(),
             Self::Shading => vec![INDIRECT_SUM, SHADE_DIRECT, SHADE_INDIRECT, XI],
+            Self::Ground => vec![GROUND_LOG],
         }
     }
 
@@ -79,6 +83,7 @@ impl Intermediates {
             Self::LogSh => "tiled_log_sh",
             Self::Occlusion => "tiled_occlusion",
             Self::Shading => "tiled_shading",
+            Self::Ground => "tiled_ground",
         }
     }
 
@@ -91,6 +96,7 @@ impl Intermediates {
             Self::LogSh => &[(3, Rgba32Float), (4, Rgba32Float), (5, Rgba32Float), (6, Rgba32Float)],
             Self::Occlusion => &[(7, Rgba32Float), (8, Rgba32Float), (9, Rgba32Float), (10, Rgba32Float)],
             Self::Shading => &[(11, Rgba32Float), (12, Rgba32Float), (13, Rgba32Float), (14, R32Float)],
+            Self::Ground => &[(15, R32Float)],
         }
     }
 }
@@ -109,8 +115,8 @@ pub(crate) fn layout(group: Intermediates) -> LayoutSpec {
 #[derive(Debug)]
 pub(crate) struct TiledAccumulation {
     module: wgpu::ShaderModule,
-    layouts: [wgpu::BindGroupLayout; 4],
-    pipeline_layouts: [wgpu::PipelineLayout; 4],
+    layouts: [wgpu::BindGroupLayout; Intermediates::ALL.len()],
+    pipeline_layouts: [wgpu::PipelineLayout; Intermediates::ALL.len()],
     pipelines: PipelineCache<wgpu::ComputePipeline, (Intermediates, Specialization)>,
 }
 
@@ -200,6 +206,9 @@ mod tests {
         names.sort_unstable();
         names.dedup();
         assert_eq!(names.len(), count, "a texture is written by two groups");
-        assert_eq!(count, 12, "log_sh x4, occlusion x4, indirect_sum, shade.direct, shade.indirect, xi");
+        assert_eq!(
+            count, 13,
+            "log_sh x4, occlusion x4, indirect_sum, shade.direct, shade.indirect, xi, ground_log"
+        );
     }
 }

@@ -19,6 +19,7 @@
 //   tiled_shading    sum_i rho_i/pi I_i . H(N) and omega_p (accumulate.indirect_sum), the
 //                    direct and indirect irradiance (accumulate.shade.direct / .indirect, a = 1
 //                    at receivers) and xi_p (accumulate.xi)
+//   tiled_ground     sum_i ln(1 - F_i), the ground shadow's log (accumulate.ground_log)
 // Texels without a receiver get zeros everywhere. Each entry point references only its own
 // bindings, so each pipeline's layout holds only those.
 
@@ -37,6 +38,7 @@
 @group(1) @binding(12) var direct_out: texture_storage_2d<rgba32float, write>;
 @group(1) @binding(13) var indirect_out: texture_storage_2d<rgba32float, write>;
 @group(1) @binding(14) var xi_out: texture_storage_2d<r32float, write>;
+@group(1) @binding(15) var ground_log_out: texture_storage_2d<r32float, write>;
 
 // One texel's results, for the entry points that store intermediates.
 struct TexelShade {
@@ -52,6 +54,7 @@ struct TexelShade {
     direct: vec3<f32>,
     indirect: vec3<f32>,
     xi: f32,
+    ground_log: f32,
 }
 
 // Accumulates and shades the invocation's texel and writes its coarse sample. Call first in
@@ -87,6 +90,7 @@ fn shade_tile_texel(id: vec2<u32>, local: u32) -> TexelShade {
         direct_from_exitance(e, n, sun_light()),
         indirect,
         xi,
+        sums.ground_log,
     );
 }
 
@@ -130,5 +134,13 @@ fn tiled_shading(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_in
         textureStore(direct_out, s.texel, select(zero, vec4<f32>(s.direct, 1.0), s.receiver));
         textureStore(indirect_out, s.texel, select(zero, vec4<f32>(s.indirect, 1.0), s.receiver));
         textureStore(xi_out, s.texel, vec4<f32>(select(0.0, s.xi, s.receiver), 0.0, 0.0, 0.0));
+    }
+}
+
+@compute @workgroup_size(8, 8)
+fn tiled_ground(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation_index) local: u32) {
+    let s = shade_tile_texel(id.xy, local);
+    if s.inside {
+        textureStore(ground_log_out, s.texel, vec4<f32>(select(0.0, s.ground_log, s.receiver), 0.0, 0.0, 0.0));
     }
 }
