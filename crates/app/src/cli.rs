@@ -60,6 +60,10 @@ pub struct InspectArgs {
     /// Close the window after this many frames.
     #[arg(long)]
     pub quit_after_frames: Option<u32>,
+    /// With `--quit-after-frames`: write what the inspector's frames cost against headless
+    /// frames of the same settings, interleaved in the same run, to this JSON file.
+    #[arg(long, requires = "quit_after_frames")]
+    pub frame_report: Option<PathBuf>,
     /// Where the headless fallback (no display) writes its image.
     #[arg(long, default_value = "proxygi-default.png")]
     pub headless_out: PathBuf,

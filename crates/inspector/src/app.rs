@@ -8,6 +8,7 @@ use std::sync::{Arc, Mutex};
 
 use eframe::egui_wgpu::RenderState;
 use proxygi_passes::renderer::RenderSettings;
+use proxygi_passes::Capture;
 use proxygi_scene::{Scene, ScenePose};
 use web_time::Instant;
 
@@ -58,7 +59,10 @@ pub struct InspectorApp {
     selected_proxy: Option<usize>,
     shadow_flash_until: f64,
     indirect_flash_until: f64,
+    /// When the latest frame's first pass began (egui may run a frame's UI twice).
     last_frame: Option<Instant>,
+    /// Whether a pass of the latest frame rendered.
+    frame_rendered: bool,
     #[cfg(not(target_arch = "wasm32"))]
     automated: Option<AutomatedRun>,
     /// Where the viewport was drawn last frame, points.
@@ -123,6 +127,7 @@ impl InspectorApp {
             shadow_flash_until: 0.0,
             indirect_flash_until: 0.0,
             last_frame: None,
+            frame_rendered: false,
             #[cfg(not(target_arch = "wasm32"))]
             automated: None,
             viewport_rect: None,
@@ -189,6 +194,12 @@ impl InspectorApp {
         &self.errors
     }
 
+    /// The main renderer (the viewport's left half).
+    #[must_use]
+    pub fn renderer(&self) -> &proxygi_passes::Renderer {
+        self.frames.renderer()
+    }
+
     /// The scene shown.
     #[must_use]
     pub fn scene(&self) -> &Scene {
@@ -205,9 +216,17 @@ impl InspectorApp {
     pub fn frame_ui(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
         let now = ctx.input(|i| i.time);
+        // A frame is timed from its first pass to the next frame's first.
+        let first_pass = ctx.current_pass_index() == 0;
         let wall = Instant::now();
-        let frame_ms = self.last_frame.map_or(0.0, |t| wall.duration_since(t).as_secs_f64() * 1e3);
-        self.last_frame = Some(wall);
+        let frame_ms =
+            first_pass.then(|| self.last_frame.map(|t| wall.duration_since(t).as_secs_f64() * 1e3));
+        let previous_rendered = std::mem::take(&mut self.frame_rendered) && first_pass;
+        if first_pass {
+            self.last_frame = Some(wall);
+        } else {
+            self.frame_rendered = previous_rendered;
+        }
         self.poll_readbacks(&ctx);
         self.handle_files(&ctx);
 
@@ -226,7 +245,12 @@ impl InspectorApp {
         });
         egui::CentralPanel::default().show(ui, |ui| self.viewport_ui(ui, now));
 
-        self.timings.push(now, frame_ms, &self.frames.renderer().timings());
+        let passes = self.frames.renderer().timings();
+        if let Some(ms) = frame_ms.flatten() {
+            self.timings.push(now, ms, &passes);
+        }
+        #[cfg(not(target_arch = "wasm32"))]
+        self.report_frame(frame_ms.flatten().filter(|_| previous_rendered), &passes);
         #[cfg(not(target_arch = "wasm32"))]
         self.export.poll(&mut self.errors);
         #[cfg(not(target_arch = "wasm32"))]
@@ -356,10 +380,10 @@ impl InspectorApp {
             camera,
             width,
             height,
-            // The hover read-out reads the linear layers of the shown frame.
-            capture: self.needs_capture() || response.hover_pos().is_some(),
+            capture: self.capture(response.hover_pos().is_some()),
         };
         let ids = self.frames.show(&self.gpu, &request, &mut self.errors);
+        self.frame_rendered |= self.frames.rendered();
         #[cfg(not(target_arch = "wasm32"))]
         self.export.save_exr(&self.gpu.device, &self.gpu.queue, self.frames.renderer(), &mut self.errors);
         let painter = ui.painter_at(rect);
@@ -415,13 +439,48 @@ impl InspectorApp {
         self.glyph.request(&self.gpu.device, &self.gpu.queue, self.frames.catalog(false));
     }
 
-    /// Whether frames must write their intermediate images: an intermediate buffer is shown,
-    /// the glyph reads `O_p` at a picked pixel, or an EXR waits to be written (and, in
-    /// [`Self::viewport_ui`], while the pointer's read-out reads the shown frame).
-    fn needs_capture(&self) -> bool {
-        self.settings.view.buffer.as_deref().is_some_and(|name| name != proxygi_passes::buffers::FINAL.name())
-            || self.glyph.picked()
-            || self.export_wants_capture()
+    /// What the frames must write besides the final image: every intermediate while one is
+    /// shown or the glyph reads `O_p` at a picked pixel; the display layers while an EXR
+    /// waits to be written or the pointer's read-out (`hovering`) reads the final image's
+    /// linear beauty; nothing otherwise.
+    fn capture(&self, hovering: bool) -> Capture {
+        let intermediate = self
+            .settings
+            .view
+            .buffer
+            .as_deref()
+            .is_some_and(|name| name != proxygi_passes::buffers::FINAL.name());
+        if intermediate || self.glyph.picked() {
+            Capture::All
+        } else if hovering || self.export_wants_capture() {
+            Capture::Layers
+        } else {
+            Capture::Off
+        }
+    }
+
+    /// `--frame-report`: records the previous frame's interval when it rendered
+    /// (`frame_ms`), and draws this frame again headless when it rendered, keeping that
+    /// time out of the next interval.
+    #[cfg(not(target_arch = "wasm32"))]
+    fn report_frame(&mut self, frame_ms: Option<f64>, passes: &[(String, f64)]) {
+        let Some(report) = self.automated.as_mut().and_then(AutomatedRun::report_mut) else { return };
+        if let Some(ms) = frame_ms {
+            report.record_frame(ms, passes);
+        }
+        if !self.frames.rendered() {
+            return;
+        }
+        let gpu = (&self.gpu.device, &self.gpu.queue);
+        let view = (&self.shown.pose, &self.orbit.camera());
+        match report.headless_frame(gpu, self.frames.renderer_mut(), view) {
+            Ok(spent) => {
+                if let Some(t) = &mut self.last_frame {
+                    *t += std::time::Duration::from_secs_f64(spent / 1e3);
+                }
+            }
+            Err(e) => self.errors.report("--frame-report", None, &*e),
+        }
     }
 
     /// Whether this is an automated run (`--screenshot`, `--quit-after-frames`).

@@ -76,7 +76,7 @@ impl ExportPanel {
         renderer: &Renderer,
         errors: &mut ErrorLog,
     ) {
-        if !renderer.captured() {
+        if !renderer.captured().layers() {
             return;
         }
         let Some(path) = self.pending_exr.take() else { return };

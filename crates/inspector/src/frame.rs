@@ -5,7 +5,7 @@
 
 use eframe::egui_wgpu::RenderState;
 use proxygi_passes::renderer::{RenderSettings, Renderer};
-use proxygi_passes::RenderError;
+use proxygi_passes::{Capture, RenderError};
 use proxygi_scene::{Camera, Scene, ScenePose};
 
 use super::buffer_browser::BufferCatalog;
@@ -22,7 +22,7 @@ struct FrameKey {
     camera: Camera,
     left: RenderSettings,
     right: Option<RenderSettings>,
-    capture: bool,
+    capture: Capture,
 }
 
 /// What one viewport frame shows.
@@ -42,9 +42,9 @@ pub struct FrameRequest<'a> {
     pub width: u32,
     /// Viewport height, pixels.
     pub height: u32,
-    /// Whether the frame writes its intermediate images (`Renderer::set_capture`): while
-    /// one is shown or read. Otherwise only the final image is drawn.
-    pub capture: bool,
+    /// What the frame writes besides the final image (`Renderer::set_capture`): what is
+    /// shown or read.
+    pub capture: Capture,
 }
 
 /// A display image registered with egui's renderer.
@@ -96,6 +96,8 @@ pub struct Frames {
     main_view: Shown,
     compare_view: Shown,
     last_key: Option<FrameKey>,
+    /// Whether the latest [`Self::show`] rendered (anything changed).
+    rendered: bool,
     /// The last render and visualize errors, so each is reported once.
     last_render_error: Option<String>,
     last_visualize_error: Option<String>,
@@ -122,6 +124,7 @@ impl Frames {
             main_view: Shown::new(device, "inspector::main_view"),
             compare_view: Shown::new(device, "inspector::compare_view"),
             last_key: None,
+            rendered: false,
             last_render_error: None,
             last_visualize_error: None,
         })
@@ -131,6 +134,18 @@ impl Frames {
     #[must_use]
     pub fn renderer(&self) -> &Renderer {
         &self.renderer
+    }
+
+    /// The main renderer, to draw its last frame again (`--frame-report`'s headless frames).
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn renderer_mut(&mut self) -> &mut Renderer {
+        &mut self.renderer
+    }
+
+    /// Whether the latest [`Self::show`] rendered a new frame.
+    #[must_use]
+    pub fn rendered(&self) -> bool {
+        self.rendered
     }
 
     /// The comparison's renderer, while the split screen has rendered.
@@ -198,7 +213,8 @@ impl Frames {
             self.compare = None;
         }
         // Nothing changed since the last frame (paused, still camera): show it again.
-        if self.last_key.as_ref() != Some(&key) {
+        self.rendered = self.last_key.as_ref() != Some(&key);
+        if self.rendered {
             self.last_key = None;
             let (device, queue) = (&gpu.device, &gpu.queue);
             self.renderer.set_capture(key.capture);

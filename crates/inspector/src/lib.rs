@@ -23,6 +23,8 @@ pub mod file_browser;
 pub mod file_picker;
 pub mod files;
 pub mod frame;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod frame_report;
 pub mod glyph;
 pub mod navigation;
 pub mod orbit;
@@ -56,6 +58,9 @@ pub struct InspectorOptions {
     pub screenshot: Option<PathBuf>,
     /// Draw this many frames, then (after the screenshot, if any) exit.
     pub quit_after_frames: Option<u32>,
+    /// Write what the frames cost against headless frames of the same settings here
+    /// (JSON, [`frame_report`]) before exiting.
+    pub frame_report: Option<PathBuf>,
 }
 
 impl InspectorOptions {
@@ -63,7 +68,7 @@ impl InspectorOptions {
     /// writes the saved settings, so its output does not depend on earlier sessions.
     #[must_use]
     pub fn is_automated(&self) -> bool {
-        self.screenshot.is_some() || self.quit_after_frames.is_some()
+        self.screenshot.is_some() || self.quit_after_frames.is_some() || self.frame_report.is_some()
     }
 }
 

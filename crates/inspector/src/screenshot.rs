@@ -8,6 +8,7 @@ use std::sync::{Arc, Mutex};
 use anyhow::anyhow;
 
 use super::export::{write_png, ExportError};
+use super::frame_report::FrameReporter;
 use super::InspectorOptions;
 
 /// Frames an automated screenshot waits for when no frame count was given.
@@ -74,6 +75,8 @@ pub struct AutomatedRun {
     frames: u32,
     drawn: u32,
     pending: Option<PendingScreenshot>,
+    /// `--frame-report`'s samples, written when the run finishes.
+    report: Option<FrameReporter>,
     finished: bool,
     outcome: Arc<Mutex<Option<anyhow::Result<()>>>>,
 }
@@ -91,6 +94,7 @@ impl AutomatedRun {
             frames,
             drawn: 0,
             pending: None,
+            report: options.frame_report.clone().map(FrameReporter::new),
             finished: false,
             outcome,
         })
@@ -102,7 +106,13 @@ impl AutomatedRun {
         self.drawn
     }
 
+    /// `--frame-report`'s collector, when asked for.
+    pub fn report_mut(&mut self) -> Option<&mut FrameReporter> {
+        self.report.as_mut().filter(|_| !self.finished)
+    }
+
     fn finish(&mut self, ctx: &egui::Context, result: anyhow::Result<()>) {
+        let result = result.and_then(|()| self.report.as_ref().map_or(Ok(()), FrameReporter::write));
         if let Ok(mut slot) = self.outcome.lock() {
             *slot = Some(result);
         }

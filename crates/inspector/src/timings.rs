@@ -58,6 +58,14 @@ impl TimingHistory {
             .then(|| self.samples.iter().map(|s| s.frame_ms).sum::<f64>() / self.samples.len() as f64)
     }
 
+    /// The mean frame time less the latest GPU total: what the pass table does not hold.
+    #[must_use]
+    pub fn untimed_ms(&self) -> Option<f64> {
+        let frame = self.mean_frame_ms()?;
+        (!self.passes.is_empty())
+            .then(|| (frame - self.passes.iter().map(|(_, ms)| ms).sum::<f64>()).max(0.0))
+    }
+
     /// The panel: adapter, frame time, pass table, plot.
     pub fn ui(&self, ui: &mut egui::Ui, adapter: &str) {
         ui.label(format!("Adapter: {adapter}"));
@@ -74,9 +82,21 @@ impl TimingHistory {
                     ui.label(format!("{ms:.3} ms"));
                     ui.end_row();
                 }
+                let gpu_total: f64 = self.passes.iter().map(|(_, ms)| ms).sum();
                 ui.strong("GPU total");
-                ui.strong(format!("{:.3} ms", self.passes.iter().map(|(_, ms)| ms).sum::<f64>()));
+                ui.strong(format!("{gpu_total:.3} ms"));
                 ui.end_row();
+                // What the timestamps do not hold: the UI, the present, the CPU, and work a
+                // device runs outside the pass it was encoded in (lavapipe runs compute
+                // passes late).
+                if let Some(other) = self.untimed_ms() {
+                    ui.label("other (UI, present, untimed)").on_hover_text(
+                        "The frame time less the GPU total: the UI pass, the present, CPU work, and \
+                         GPU work a device runs outside its pass's timestamps.",
+                    );
+                    ui.label(format!("{other:.3} ms"));
+                    ui.end_row();
+                }
             });
         }
         let now = self.samples.back().map_or(0.0, |s| s.time);
@@ -116,5 +136,6 @@ mod tests {
         assert_eq!(history.samples().nth(1).and_then(|s| s.gpu_ms), Some(3.5));
         assert_eq!(history.passes(), passes.as_slice());
         assert_eq!(history.mean_frame_ms(), Some(16.0));
+        assert_eq!(history.untimed_ms(), Some(12.5));
     }
 }

@@ -234,6 +234,38 @@ fn picked_pixel_away_from_every_proxy_is_unoccluded_and_hover_reads_values() {
     assert!(rgba[..3].iter().all(|c| c.is_finite() && *c > 0.0), "lit ground: {rgba:?}");
 }
 
+/// The inspector's frame submits the GPU passes of a headless frame of the same settings and
+/// no more while nothing asks for more (no intermediate shown, no pointer read-out, no
+/// export): a count, not a time, so no host's noise can fool it. Showing an intermediate
+/// captures the frame's intermediates, which takes more passes.
+#[test]
+fn frames_submit_no_more_passes_than_a_headless_frame() {
+    let mut harness = harness();
+    // A new frame (the harness paused the clock): step the time.
+    harness.get_by_label("Play").click();
+    harness.run_steps(3);
+    harness.get_by_label("Pause").click();
+    harness.run_steps(2);
+    let app = harness.state();
+    let inspector = app.renderer().frame_passes();
+    assert_eq!(app.renderer().captured(), proxygi_passes::Capture::Off);
+
+    let gpu = proxygi_passes::Gpu::new_headless().expect("a GPU adapter (install mesa-vulkan-drivers)");
+    let (device, queue) = (&gpu.device, &gpu.queue);
+    let mut headless = proxygi_passes::Renderer::new(device, queue, app.scene(), app.render_settings())
+        .expect("headless renderer");
+    headless.render(device, queue, app.pose(), &app.camera()).expect("headless frame");
+    assert!(headless.frame_passes() >= 5, "{} passes", headless.frame_passes());
+    assert_eq!(inspector, headless.frame_passes(), "the inspector submits passes nothing shows");
+
+    harness.get_by_value("final image").click();
+    harness.run_steps(3);
+    harness.get_by_label("accumulate.occlusion (SH16)").click();
+    harness.run_steps(3);
+    assert_eq!(harness.state().renderer().captured(), proxygi_passes::Capture::All);
+    assert!(harness.state().renderer().frame_passes() > inspector, "a shown intermediate is not captured");
+}
+
 #[test]
 fn buffers_show_in_the_viewport_by_name() {
     let mut harness = harness();

@@ -76,7 +76,7 @@ pub enum FrameError {
 #[derive(Debug, Error)]
 pub enum OutputError {
     /// The layers of a frame rendered without capture were asked for.
-    #[error("the latest frame was rendered without its layers: call `Renderer::set_capture(true)` before rendering it")]
+    #[error("the latest frame was rendered without its layers: call `Renderer::set_capture(Capture::Layers)` before rendering it")]
     NotCaptured,
     /// Mapping a read-back buffer failed.
     #[error("reading {what} back from the GPU failed: {message}")]

@@ -93,7 +93,7 @@ pub(crate) fn encode_frame<'f>(
     // Group 0 (parameters, lighting, tables, proxies) for the accumulation's receivers; the
     // targets follow the receivers' sizes.
     let (receivers, proxy_count) = acc.prepare(rec.device, rec.queue, frame)?;
-    let (display, capture) = (frame.display, acc.capture);
+    let (display, layers, intermediates) = (frame.display, acc.capture.layers(), acc.capture.intermediates());
     let globals = acc.inputs.bind_group();
     let shading = Specialization::shading(&acc.params);
     let (t, d) = (&acc.accum, &acc.display);
@@ -136,14 +136,14 @@ pub(crate) fn encode_frame<'f>(
             // I_i . H(N), omega_p (PG07 eq. 13-17); ground_log = sum_i ln(1 - F_i) (method 6.7)
             acc.indirect_splat.encode(rec, &splats(proxy_count), shading, (&t.indirect_sum, &t.ground_log));
             // exponentiate (raster, captured frames): log_sh -> occlusion = O_p (eq. 4)
-            if capture {
+            if intermediates {
                 acc.exponentiate.encode(rec, globals, &t.log_sh, &t.occlusion);
             }
             // coarse_shade (compute): log_sh, indirect_sum, ground_log, receivers' N_p/z_p -> samples
             // (e = O_p T, xi_p, the normalized indirect; eq. 4, 10, 12), on captured frames
             // also direct, indirect, xi
-            let key =
-                Specialization { transfer: shading.transfer, ..Specialization::default() }.captured(capture);
+            let key = Specialization { transfer: shading.transfer, ..Specialization::default() }
+                .captured(intermediates);
             let layers = [&t.direct, &t.indirect, &t.xi];
             acc.coarse_shade.encode(
                 rec,
@@ -158,7 +158,7 @@ pub(crate) fn encode_frame<'f>(
             // one; a captured frame runs it once per group of intermediates (log_sh, occlusion,
             // indirect_sum/direct/indirect/xi, ground_log), at most four storage textures each
             let groups: &[Intermediates] =
-                if capture { &Intermediates::CAPTURED } else { &[Intermediates::None] };
+                if intermediates { &Intermediates::CAPTURED } else { &[Intermediates::None] };
             for &group in groups {
                 acc.tiled.encode(
                     rec,
@@ -186,16 +186,16 @@ pub(crate) fn encode_frame<'f>(
         background: Some(frame.composite.background()),
         ..Specialization::default()
     };
-    acc.resolve.encode_resolve(rec, globals, &io, key.captured(capture), receivers.size);
+    acc.resolve.encode_resolve(rec, globals, &io, key.captured(layers), receivers.size);
     // resolve_weights (compute, captured frames): -> weights, fallback mask (eq. 11)
-    if capture {
+    if layers {
         acc.resolve.encode_weights(rec, globals, &io, [&d.weights, &d.mask], display.size);
     }
     // reshade (compute, dispatched over the list): unmatched pixels -> final image, shaded from
     // scratch with the proxies culled to each workgroup's box (`shade_point`); reshaded pixels
     // are receivers: no background
     if fallback == Fallback::Reshade {
-        let key = Specialization { background: Some(Background::Black), ..shading }.captured(capture);
+        let key = Specialization { background: Some(Background::Black), ..shading }.captured(layers);
         acc.resolve.encode_reshade(rec, globals, &io, key, &d.fallback_list);
     }
     Ok(receivers)

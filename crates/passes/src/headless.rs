@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use proxygi_scene::Scene;
 
+use crate::accumulate::Capture;
 use crate::error::{OutputError, RenderError};
 use crate::gpu::{self, Gpu};
 use crate::renderer::{RenderSettings, Renderer};
@@ -86,7 +87,7 @@ pub fn render_to_file_with(
     let (device, queue) = (&gpu.device, &gpu.queue);
     let mut renderer = Renderer::new(device, queue, scene, settings)?;
     // The EXR holds every layer; a PNG needs only the final image.
-    renderer.set_capture(format == OutputFormat::Exr);
+    renderer.set_capture(if format == OutputFormat::Exr { Capture::Layers } else { Capture::Off });
     let pose = scene.pose_at(time);
     renderer.render(device, queue, &pose, &scene.camera)?;
     let timings = renderer.wait_timings(device);

@@ -34,6 +34,7 @@ pub mod view;
 #[cfg(test)]
 mod wgsl_sources;
 
+pub use accumulate::Capture;
 pub use buffers::{BufferFamily, BufferId, BufferKind, NamedBuffer};
 pub use error::{FrameError, OutputError, RenderError, SceneError, SettingsError};
 pub use gpu::{Gpu, GpuError};

@@ -38,7 +38,7 @@ use proxygi_scene::layers::FrameLayers;
 use proxygi_scene::{Camera, Scene, ScenePose};
 use web_time::Instant;
 
-use crate::accumulate::{AccumulationFrame, ProxyAccumulation, Upsample};
+use crate::accumulate::{AccumulationFrame, Capture, ProxyAccumulation, Upsample};
 use crate::buffers::NamedBuffer;
 use crate::composite::{CompositeFrame, CompositeTargets, EnvironmentTexture};
 use crate::error::{scoped, OutputError, RenderError};
@@ -106,8 +106,8 @@ pub struct Renderer {
     output: CompositeTargets,
     timings: Vec<(String, f64)>,
     frame: u64,
-    /// Whether the latest frame was captured (its layers and intermediates are readable).
-    captured: bool,
+    /// What the latest frame captured (which of its layers and intermediates are readable).
+    captured: Capture,
 }
 
 /// The unclamped shading tables, generated once per process (they depend on nothing).
@@ -160,7 +160,7 @@ impl Renderer {
                 background_sh,
                 timings: Vec::new(),
                 frame: 0,
-                captured: false,
+                captured: Capture::Off,
             })
         })
     }
@@ -323,17 +323,18 @@ impl Renderer {
         })
     }
 
-    /// Whether the following frames write every intermediate image and the EXR layers (what
-    /// [`Self::buffers`] lists, [`Self::read_layers`] reads). Off by default, so that a normal
-    /// frame writes only the final image; the inspector turns it on while it shows or reads
-    /// an intermediate buffer, headless renders for the EXR layers.
-    pub fn set_capture(&mut self, capture: bool) {
+    /// Which images the following frames write besides the final one ([`Capture`]): the EXR
+    /// layers ([`Self::read_layers`]) under [`Capture::Layers`], also every intermediate
+    /// [`Self::buffers`] lists under [`Capture::All`]. Off by default, so that a normal frame
+    /// writes only the final image; the inspector asks for what it shows or reads, headless
+    /// renders for the EXR layers.
+    pub fn set_capture(&mut self, capture: Capture) {
         self.accumulation.set_capture(capture);
     }
 
-    /// Whether the latest frame was captured ([`Self::set_capture`]).
+    /// What the latest frame captured ([`Self::set_capture`]).
     #[must_use]
-    pub fn captured(&self) -> bool {
+    pub fn captured(&self) -> Capture {
         self.captured
     }
 
@@ -342,6 +343,12 @@ impl Renderer {
     #[must_use]
     pub fn timings(&self) -> Vec<(String, f64)> {
         self.timings.clone()
+    }
+
+    /// How many GPU passes the latest frame submitted ([`PassTimer::frame_passes`]).
+    #[must_use]
+    pub fn frame_passes(&self) -> usize {
+        self.timer.frame_passes()
     }
 
     /// Blocks until the latest submitted frame's timestamps are read, and returns them
@@ -408,7 +415,7 @@ impl Renderer {
         device: &wgpu::Device,
         queue: &wgpu::Queue,
     ) -> Result<FrameLayers, OutputError> {
-        if !self.captured {
+        if !self.captured.layers() {
             return Err(OutputError::NotCaptured);
         }
         let outputs = self.accumulation.outputs();

@@ -49,6 +49,10 @@ pub struct PassTimer {
     period_ns: f64,
     /// Labels of this frame's timed passes, in the order their queries were handed out.
     labels: Vec<&'static str>,
+    /// Passes encoded since the last [`Self::resolve`], timed or not.
+    encoded: usize,
+    /// Passes the last resolved frame encoded.
+    frame_passes: usize,
     readback: Readback,
     latest: Vec<(String, f64)>,
 }
@@ -85,6 +89,8 @@ impl PassTimer {
             queries,
             period_ns: f64::from(queue.get_timestamp_period()),
             labels: Vec::new(),
+            encoded: 0,
+            frame_passes: 0,
             readback: Readback::Idle,
             latest: Vec::new(),
         }
@@ -105,8 +111,16 @@ impl PassTimer {
             .map_or(0, |q| u64::from(q.set.count()) * QUERY_BYTES + q.resolve.size() + q.readback.size())
     }
 
+    /// How many passes the frame last resolved encoded (timed or not, with or without
+    /// `TIMESTAMP_QUERY`): a count no device makes noisy.
+    #[must_use]
+    pub fn frame_passes(&self) -> usize {
+        self.frame_passes
+    }
+
     /// Hands out the next begin/end query pair, or `None` when timing is off or full.
     fn next_pair(&mut self, label: &'static str) -> Option<(&wgpu::QuerySet, u32)> {
+        self.encoded += 1;
         let queries = self.queries.as_ref()?;
         let index = u32::try_from(self.labels.len()).ok()?;
         if index >= MAX_TIMED_PASSES {
@@ -140,6 +154,7 @@ impl PassTimer {
     /// submission). When the previous frame's read-back is still in flight, this frame's
     /// times are dropped.
     pub fn resolve(&mut self, encoder: &mut wgpu::CommandEncoder) {
+        self.frame_passes = std::mem::take(&mut self.encoded);
         let labels = std::mem::take(&mut self.labels);
         let Some(queries) = self.queries.as_ref() else {
             return;

@@ -49,7 +49,7 @@ fn composite(
         ..RenderSettings::default()
     };
     let mut renderer = Renderer::new(device, queue, scene, &render).expect("renderer");
-    renderer.set_capture(true);
+    renderer.set_capture(proxygi_passes::Capture::Layers);
     renderer.render(device, queue, &scene.pose_at(scene.time), &scene.camera).expect("frame");
     let layers = renderer.read_layers(device, queue).expect("layers");
     let beauty = renderer

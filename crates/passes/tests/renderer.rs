@@ -6,7 +6,7 @@ mod common;
 use proxygi_passes::error::{FrameError, OutputError, SceneError, SettingsError};
 use proxygi_passes::headless::{render_to_file_with, OutputFormat};
 use proxygi_passes::renderer::{RenderSettings, Renderer};
-use proxygi_passes::{buffers, pass_labels, BufferKind, RenderError};
+use proxygi_passes::{buffers, pass_labels, BufferKind, Capture, RenderError};
 use proxygi_scene::layers::FrameLayers;
 use proxygi_scene::Scene;
 
@@ -59,13 +59,24 @@ fn frame_timings_layers_and_input_errors() {
     let sh: Vec<_> = buffers.iter().filter(|b| matches!(b.kind, BufferKind::Sh16 { .. })).collect();
     assert!(sh.len() >= 4, "the 16 log-SH coefficients take four textures");
 
-    // A normal frame writes only the final image; a captured one every layer.
-    assert!(!renderer.captured());
+    // A normal frame writes only the final image; one capturing the layers every EXR layer
+    // but no intermediate at the accumulation resolution (O_p stays as created, zero); one
+    // capturing everything those too.
+    assert_eq!(renderer.captured(), Capture::Off);
     assert!(matches!(renderer.read_layers(device, queue), Err(OutputError::NotCaptured)));
-    renderer.set_capture(true);
+    let occlusion_dc = |renderer: &Renderer| {
+        let texture = renderer.buffers().into_iter().find(|b| b.id == buffers::OCCLUSION.member(0)).unwrap();
+        common::read_float_texture(&gpu, &texture.texture).iter().map(|t| t[0].abs()).fold(0.0, f32::max)
+    };
+    renderer.set_capture(Capture::Layers);
     renderer.render(device, queue, &scene.pose_at(1.0), &scene.camera).expect("captured frame");
-    assert!(renderer.captured());
+    assert_eq!(renderer.captured(), Capture::Layers);
     let layers = renderer.read_layers(device, queue).expect("layers");
+    assert_eq!(occlusion_dc(&renderer), 0.0, "a layers capture wrote O_p");
+    renderer.set_capture(Capture::All);
+    renderer.render(device, queue, &scene.pose_at(1.0), &scene.camera).expect("captured frame");
+    assert!(occlusion_dc(&renderer) > 1.0, "a full capture wrote no O_p");
+    assert_eq!(renderer.read_layers(device, queue).expect("layers"), layers);
     let covered = layers.alpha.iter().filter(|a| **a == 1.0).count();
     assert!(covered > 100 && covered < layers.pixel_count(), "{covered} covered pixels");
     for i in 0..layers.pixel_count() {
@@ -110,7 +121,7 @@ fn frame_timings_layers_and_input_errors() {
     let stats = renderer
         .render(device, queue, &scene.pose_at(0.0), &scene.camera)
         .expect("a good frame after the bad ones");
-    assert_eq!(stats.frame, 4, "refused frames are not counted");
+    assert_eq!(stats.frame, 5, "refused frames are not counted");
 }
 
 #[test]

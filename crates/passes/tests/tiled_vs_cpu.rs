@@ -204,7 +204,7 @@ fn run_lit(
     let mut acc = ProxyAccumulation::new(&gpu.device, &gpu.queue, base_tables());
     let mode = AccumulationMode { accumulation, ..AccumulationMode::default() };
     acc.set_params(&gpu.device, &gpu.queue, params, lighting, &mode);
-    acc.set_capture(capture);
+    acc.set_capture(if capture { proxygi_passes::Capture::All } else { proxygi_passes::Capture::Off });
     let mut timer = PassTimer::new(&gpu.device, &gpu.queue);
     // The resolve and composite run too (the final image is not checked here).
     let composite = PlainComposite::new(gpu, *lighting.sh(), r.gpu.display.size);

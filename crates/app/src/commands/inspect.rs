@@ -16,10 +16,13 @@ pub fn run(scene: Option<PathBuf>, args: &InspectArgs) -> anyhow::Result<()> {
             scene,
             screenshot: args.screenshot.clone(),
             quit_after_frames: args.quit_after_frames,
+            frame_report: args.frame_report.clone(),
         });
     }
-    if args.screenshot.is_some() {
-        anyhow::bail!("--screenshot needs a display: run under xvfb-run (see scripts/test.sh)");
+    if args.screenshot.is_some() || args.frame_report.is_some() {
+        anyhow::bail!(
+            "--screenshot and --frame-report need a display: run under xvfb-run (see scripts/test.sh)"
+        );
     }
     eprintln!(
         "proxygi: no display (DISPLAY and WAYLAND_DISPLAY are unset); rendering the scene headless to {}",

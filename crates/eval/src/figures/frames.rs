@@ -23,7 +23,7 @@ use proxygi_passes::renderer::{RenderSettings, Renderer};
 use proxygi_passes::timing::PassTimer;
 use proxygi_passes::vertex_baseline::VertexBaseline;
 use proxygi_passes::view::FrameView;
-use proxygi_passes::Gpu;
+use proxygi_passes::{Capture, Gpu};
 use proxygi_scene::layers::FrameLayers;
 use proxygi_scene::{Camera, Scene, ScenePose};
 use serde::Serialize;
@@ -132,7 +132,7 @@ impl<'a> ImageSpaceSubject<'a> {
     /// The frame or the read-back fails.
     pub fn read_layers(&mut self, gpu: &Gpu) -> anyhow::Result<FrameLayers> {
         let layers = capture(gpu, &mut self.renderer, &self.pose, &self.scene.camera);
-        self.renderer.set_capture(false);
+        self.renderer.set_capture(Capture::Off);
         layers
     }
 }
@@ -317,7 +317,7 @@ pub fn capture(
     camera: &Camera,
 ) -> anyhow::Result<FrameLayers> {
     let (device, queue) = (&gpu.device, &gpu.queue);
-    renderer.set_capture(true);
+    renderer.set_capture(Capture::Layers);
     renderer.render(device, queue, pose, camera).context("rendering a captured frame")?;
     renderer.wait_timings(device);
     renderer.read_layers(device, queue).context("reading the frame's layers")

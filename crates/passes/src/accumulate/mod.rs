@@ -88,6 +88,36 @@ pub struct AccumulationFrame<'a> {
     pub composite: CompositeFrame<'a>,
 }
 
+/// Which images a frame writes besides the final image.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Capture {
+    /// The final image only (and the summed logs and indirect sums the raster splats draw
+    /// anyway): a normal frame.
+    #[default]
+    Off,
+    /// Also the display-resolution layers: the beauty, direct and indirect irradiance, the
+    /// upsampling weights and fallback mask. They cost a few stores in the resolve; what the
+    /// inspector's read-out of the final image and the EXR layers need.
+    Layers,
+    /// Also every intermediate at the accumulation resolution: `O_p`, the coarse direct,
+    /// indirect and `xi_p`, the ground's shadow (the tiled path runs once per group of them).
+    All,
+}
+
+impl Capture {
+    /// Whether the display-resolution layers are written.
+    #[must_use]
+    pub fn layers(self) -> bool {
+        self != Self::Off
+    }
+
+    /// Whether the accumulation-resolution intermediates are written.
+    #[must_use]
+    pub fn intermediates(self) -> bool {
+        self == Self::All
+    }
+}
+
 /// The display-resolution layers of the latest captured frame: `Rgba32Float`, irradiance in
 /// `rgb` (the units of `proxygi_core::shader::PointShade`), `a` = 1 where a receiver exists.
 #[derive(Clone, Copy, Debug)]
@@ -223,8 +253,8 @@ pub struct ProxyAccumulation {
     pub(crate) mode: AccumulationMode,
     pub(crate) accum: AccumTargets,
     pub(crate) display: DisplayTargets,
-    /// Whether frames write the intermediate images ([`Self::set_capture`]).
-    pub(crate) capture: bool,
+    /// Which images frames write besides the final one ([`Self::set_capture`]).
+    pub(crate) capture: Capture,
     receiver_size: UVec2,
     display_size: UVec2,
 }
@@ -262,7 +292,7 @@ impl ProxyAccumulation {
             mode,
             accum: AccumTargets::new(device, one),
             display: DisplayTargets::new(device, one),
-            capture: false,
+            capture: Capture::Off,
             receiver_size: one,
             display_size: one,
         }
@@ -306,19 +336,15 @@ impl ProxyAccumulation {
         }
     }
 
-    /// Whether the following frames also write every intermediate image: the summed logs
-    /// and indirect sums (which the raster splats draw anyway), `O_p`, the coarse and
-    /// display-resolution direct and indirect, `xi_p`, the upsampling weights and fallback
-    /// mask, the beauty. Off by default: a normal frame writes only the coarse samples and
-    /// the final image. [`Self::outputs`] and [`Self::buffers`] hold the latest captured
-    /// frame's.
-    pub fn set_capture(&mut self, capture: bool) {
+    /// Which images the following frames write besides the final one ([`Capture`]); off by
+    /// default. [`Self::outputs`] and [`Self::buffers`] hold the latest captured frame's.
+    pub fn set_capture(&mut self, capture: Capture) {
         self.capture = capture;
     }
 
-    /// Whether frames are captured ([`Self::set_capture`]).
+    /// What frames capture ([`Self::set_capture`]).
     #[must_use]
-    pub fn captures(&self) -> bool {
+    pub fn captures(&self) -> Capture {
         self.capture
     }
 

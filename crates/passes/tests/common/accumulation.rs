@@ -329,7 +329,7 @@ pub fn run(run: &Run<'_>) -> Readback {
     let mut acc = ProxyAccumulation::new(&gpu.device, &gpu.queue, base_tables());
     acc.set_params(&gpu.device, &gpu.queue, &run.params, &lighting(), &run.mode);
     acc.resize(&gpu.device, coarse_size, run.display);
-    acc.set_capture(true);
+    acc.set_capture(proxygi_passes::Capture::All);
     let mut timer = PassTimer::new(&gpu.device, &gpu.queue);
     let view = FrameView {
         size: run.display,
