@@ -27,11 +27,12 @@ use super::navigation::navigate;
 use super::orbit::OrbitCamera;
 use super::overlay::{pick_sphere, Projector};
 use super::parameters::parameters_ui;
+use super::preview::{preview_settings, Preview, RESOLUTION_DIVISOR, SETTLE_SECONDS};
 use super::readback::Readouts;
 use super::scene_panel::{scene_ui, SceneState, StartupScene};
 #[cfg(not(target_arch = "wasm32"))]
 use super::screenshot::AutomatedRun;
-use super::settings::{CompareMode, InspectorSettings, SceneSource};
+use super::settings::{CompareMode, InspectorSettings, SceneSource, MAX_RECEIVER_SCALE};
 use super::timings::TimingHistory;
 use super::viewport::{paint_image, paint_overlays, split_ui, OverlayRequest};
 #[cfg(not(target_arch = "wasm32"))]
@@ -63,6 +64,8 @@ pub struct InspectorApp {
     last_frame: Option<Instant>,
     /// Whether a pass of the latest frame rendered.
     frame_rendered: bool,
+    /// Whether the viewport previews while the user drags.
+    preview: Preview,
     #[cfg(not(target_arch = "wasm32"))]
     automated: Option<AutomatedRun>,
     /// Where the viewport was drawn last frame, points.
@@ -128,6 +131,7 @@ impl InspectorApp {
             indirect_flash_until: 0.0,
             last_frame: None,
             frame_rendered: false,
+            preview: Preview::default(),
             #[cfg(not(target_arch = "wasm32"))]
             automated: None,
             viewport_rect: None,
@@ -264,6 +268,10 @@ impl InspectorApp {
         if self.settings.playing || self.settings.view.auto_range || busy || flashing {
             ctx.request_repaint();
         }
+        // The full frame once the input has stopped.
+        if let Some(seconds) = self.preview.settles_in(now) {
+            ctx.request_repaint_after(std::time::Duration::from_secs_f64(seconds));
+        }
     }
 
     fn top_ui(&mut self, ui: &mut egui::Ui) {
@@ -326,6 +334,9 @@ impl InspectorApp {
             );
             ui.add(egui::Slider::new(&mut self.settings.divider, 0.0..=1.0).text("divider"));
         });
+        ui.checkbox(&mut self.settings.preview, "preview while dragging").on_hover_text(format!(
+            "While a slider, the camera or the time moves, render at 1/{RESOLUTION_DIVISOR} of the viewport's resolution per axis; the full frame follows {SETTLE_SECONDS} s after the input stops."
+        ));
         #[cfg(not(target_arch = "wasm32"))]
         egui::CollapsingHeader::new("Export").default_open(false).show(ui, |ui| {
             self.export.ui(ui);
@@ -360,6 +371,10 @@ impl InspectorApp {
         let height = ((rect.height() * ppp).round() as u32).max(1);
 
         let nav = navigate(ui, &response, &mut self.orbit);
+        // Dragging anything (a slider, the camera, the time, a panel's edge) or moving the
+        // camera by keys or wheel previews.
+        let moving = nav.moved || ui.ctx().dragged_id().is_some();
+        let preview = self.settings.preview && self.preview.update(now, moving);
         if nav.frame_scene {
             let (lo, hi) = self.shown.scene.bounds();
             self.orbit.frame_bounds(lo, hi);
@@ -380,22 +395,26 @@ impl InspectorApp {
             camera,
             width,
             height,
-            capture: self.capture(response.hover_pos().is_some()),
+            // No read-out while the preview moves.
+            capture: self.capture(response.hover_pos().is_some() && !preview),
+            preview,
         };
         let ids = self.frames.show(&self.gpu, &request, &mut self.errors);
         self.frame_rendered |= self.frames.rendered();
         #[cfg(not(target_arch = "wasm32"))]
         self.export.save_exr(&self.gpu.device, &self.gpu.queue, self.frames.renderer(), &mut self.errors);
         let painter = ui.painter_at(rect);
-        painter.rect_filled(rect, 0.0, egui::Color32::BLACK);
-        if let Some((main, compare)) = ids {
-            match compare {
-                Some(right) => {
-                    let labels =
-                        self.settings.compare_mode.label().split_once(" | ").unwrap_or(("left", "right"));
-                    self.settings.divider = split_ui(ui, rect, main, right, self.settings.divider, labels);
-                }
-                None => paint_image(&painter, rect, main),
+        // The opaque image covers the viewport; black only without one (on a CPU
+        // rasterizer every covered pixel of the UI pass costs, about 12 ms for this fill).
+        match ids {
+            Some((main, Some(right))) => {
+                let labels =
+                    self.settings.compare_mode.label().split_once(" | ").unwrap_or(("left", "right"));
+                self.settings.divider = split_ui(ui, rect, main, right, self.settings.divider, labels);
+            }
+            Some((main, None)) => paint_image(&painter, rect, main),
+            None => {
+                painter.rect_filled(rect, 0.0, egui::Color32::BLACK);
             }
         }
 
@@ -409,9 +428,23 @@ impl InspectorApp {
             selected: self.selected_proxy,
         };
         paint_overlays(&painter, &projector, &self.shown.pose.proxies, &request);
+        if preview {
+            let p = preview_settings(&self.settings.render_settings(width, height), MAX_RECEIVER_SCALE);
+            painter.text(
+                rect.left_top() + egui::vec2(8.0, 8.0),
+                egui::Align2::LEFT_TOP,
+                format!(
+                    "preview {}x{}, receiver ratio 1/{}: the full frame follows when the input stops",
+                    p.width, p.height, p.receiver_scale
+                ),
+                egui::FontId::proportional(13.0),
+                egui::Color32::from_rgb(255, 210, 90),
+            );
+        }
         self.glyph.paint_crosshair(&painter, rect);
 
-        if let Some(pos) = response.hover_pos() {
+        // The read-out reads the display layers, which a preview does not write.
+        if let Some(pos) = response.hover_pos().filter(|_| !preview) {
             let uv = (pos - rect.min) / rect.size();
             let right =
                 self.settings.compare && self.frames.compare().is_some() && uv.x > self.settings.divider;

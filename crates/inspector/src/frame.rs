@@ -11,7 +11,8 @@ use proxygi_scene::{Camera, Scene, ScenePose};
 use super::buffer_browser::BufferCatalog;
 use super::colormap::Colormap;
 use super::errors::{chain, ErrorLog};
-use super::settings::InspectorSettings;
+use super::preview::preview_settings;
+use super::settings::{InspectorSettings, MAX_RECEIVER_SCALE};
 use super::visualize::{holds_linear_values, Channels, DisplayTarget, VisualizeParams, Visualizer};
 
 /// What a rendered frame depends on besides the scene (whose edits call
@@ -45,6 +46,8 @@ pub struct FrameRequest<'a> {
     /// What the frame writes besides the final image (`Renderer::set_capture`): what is
     /// shown or read.
     pub capture: Capture,
+    /// Render the cheaper preview of the settings ([`crate::preview`]).
+    pub preview: bool,
 }
 
 /// A display image registered with egui's renderer.
@@ -98,6 +101,10 @@ pub struct Frames {
     last_key: Option<FrameKey>,
     /// Whether the latest [`Self::show`] rendered (anything changed).
     rendered: bool,
+    /// What the display images show (source texture and parameters, main and comparison)
+    /// since they were last drawn: unchanged and not rendered again, they are not drawn
+    /// again either.
+    last_shown: Option<[Option<(wgpu::Texture, VisualizeParams)>; 2]>,
     /// The last render and visualize errors, so each is reported once.
     last_render_error: Option<String>,
     last_visualize_error: Option<String>,
@@ -125,6 +132,7 @@ impl Frames {
             compare_view: Shown::new(device, "inspector::compare_view"),
             last_key: None,
             rendered: false,
+            last_shown: None,
             last_render_error: None,
             last_visualize_error: None,
         })
@@ -201,12 +209,19 @@ impl Frames {
             Some(mode) => mode.side(settings, false),
             None => settings.clone(),
         };
+        let sized = |s: &InspectorSettings| {
+            let full = s.render_settings(request.width, request.height);
+            if request.preview {
+                preview_settings(&full, MAX_RECEIVER_SCALE)
+            } else {
+                full
+            }
+        };
         let key = FrameKey {
             time: request.time,
             camera: request.camera,
-            left: left.render_settings(request.width, request.height),
-            right: compare
-                .map(|mode| mode.side(settings, true).render_settings(request.width, request.height)),
+            left: sized(&left),
+            right: compare.map(|mode| sized(&mode.side(settings, true))),
             capture: request.capture,
         };
         if compare.is_none() {
@@ -241,6 +256,16 @@ impl Frames {
             }
         }
 
+        // The same images of the same frame: the display images already hold them.
+        let shown = [false, true].map(|right| {
+            self.shown_source(settings, right).map(|(texture, params)| (texture.clone(), params))
+        });
+        if !self.rendered && self.last_shown.as_ref() == Some(&shown) {
+            if let Some(main) = self.main_view.id {
+                return Some((main, self.compare_view.id.filter(|_| self.compare.is_some())));
+            }
+        }
+        self.last_shown = None;
         let mut encoder = gpu
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("inspector::visualize") });
@@ -251,6 +276,9 @@ impl Frames {
             None
         };
         gpu.queue.submit([encoder.finish()]);
+        if main.is_some() && (right.is_some() || self.compare.is_none()) {
+            self.last_shown = Some(shown);
+        }
         let main = main.map(|recreated| self.main_view.sync(gpu, recreated));
         let right = right.map(|recreated| self.compare_view.sync(gpu, recreated));
         main.map(|m| (m, right))

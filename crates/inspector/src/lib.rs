@@ -30,6 +30,7 @@ pub mod navigation;
 pub mod orbit;
 pub mod overlay;
 pub mod parameters;
+pub mod preview;
 pub mod readback;
 pub mod scene_panel;
 #[cfg(not(target_arch = "wasm32"))]

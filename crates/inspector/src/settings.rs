@@ -158,6 +158,8 @@ pub struct InspectorSettings {
     pub scene: SceneSource,
     /// The camera, when the user moved it away from the scene's.
     pub camera: Option<OrbitCamera>,
+    /// Render a cheaper preview while the user drags ([`crate::preview`]).
+    pub preview: bool,
 }
 
 impl Default for InspectorSettings {
@@ -174,6 +176,7 @@ impl Default for InspectorSettings {
             view: BufferView::default(),
             scene: SceneSource::Default,
             camera: None,
+            preview: true,
         }
     }
 }
