@@ -32,7 +32,7 @@ use super::readback::Readouts;
 use super::scene_panel::{scene_ui, SceneState, StartupScene};
 #[cfg(not(target_arch = "wasm32"))]
 use super::screenshot::AutomatedRun;
-use super::settings::{CompareMode, InspectorSettings, SceneSource, MAX_RECEIVER_SCALE};
+use super::settings::{CompareMode, InspectorSettings, SceneSource, MAX_RECEIVER_SCALE, STORAGE_KEY};
 use super::timings::TimingHistory;
 use super::viewport::{paint_image, paint_overlays, split_ui, OverlayRequest};
 #[cfg(not(target_arch = "wasm32"))]
@@ -66,6 +66,9 @@ pub struct InspectorApp {
     frame_rendered: bool,
     /// Whether the viewport previews while the user drags.
     preview: Preview,
+    /// The trial that chose the accumulation at startup, if one ran.
+    #[cfg(not(target_arch = "wasm32"))]
+    accumulation_trial: Option<proxygi_passes::accumulation_trial::AccumulationTrial>,
     #[cfg(not(target_arch = "wasm32"))]
     automated: Option<AutomatedRun>,
     /// Where the viewport was drawn last frame, points.
@@ -87,9 +90,38 @@ impl InspectorApp {
         startup: StartupScene,
         outcome: Arc<Mutex<Option<anyhow::Result<()>>>>,
     ) -> anyhow::Result<Self> {
+        let fresh = storage.is_none_or(|s| s.get_string(STORAGE_KEY).is_none());
         let mut app = Self::build(gpu, storage, startup)?;
         app.automated = AutomatedRun::new(options, outcome);
+        if options.choose_accumulation && fresh {
+            app.choose_accumulation();
+        }
         Ok(app)
+    }
+
+    /// Sets the accumulation to the faster one on this device (a trial, cached per adapter).
+    #[cfg(not(target_arch = "wasm32"))]
+    fn choose_accumulation(&mut self) {
+        use proxygi_passes::accumulation_trial::{
+            adapter_key, cached, default_cache_path, faster_accumulation,
+        };
+        let key = adapter_key(&self.gpu.adapter.get_info());
+        let cache = default_cache_path();
+        if cache.as_deref().and_then(|path| cached(path, &key)).is_none() {
+            let place = cache
+                .as_ref()
+                .map_or("not cached: no HOME".to_owned(), |p| format!("cached in {}", p.display()));
+            eprintln!(
+                "proxygi: timing raster against tiled accumulation on {key} (once per device, {place})"
+            );
+        }
+        match faster_accumulation(&self.gpu.device, &self.gpu.queue, &key, cache.as_deref()) {
+            Ok(trial) => {
+                self.settings.render.accumulation = trial.chosen;
+                self.accumulation_trial = Some(trial);
+            }
+            Err(e) => self.errors.report("Choosing the accumulation for this device", None, &e),
+        }
     }
 
     /// Builds the inspector in a browser (crates/web): the scene the settings in `storage`
@@ -132,6 +164,8 @@ impl InspectorApp {
             last_frame: None,
             frame_rendered: false,
             preview: Preview::default(),
+            #[cfg(not(target_arch = "wasm32"))]
+            accumulation_trial: None,
             #[cfg(not(target_arch = "wasm32"))]
             automated: None,
             viewport_rect: None,
@@ -334,6 +368,10 @@ impl InspectorApp {
             );
             ui.add(egui::Slider::new(&mut self.settings.divider, 0.0..=1.0).text("divider"));
         });
+        #[cfg(not(target_arch = "wasm32"))]
+        if let Some(trial) = &self.accumulation_trial {
+            ui.small(format!("Accumulation chosen for this device at startup: {}", trial.reason()));
+        }
         ui.checkbox(&mut self.settings.preview, "preview while dragging").on_hover_text(format!(
             "While a slider, the camera or the time moves, render at 1/{RESOLUTION_DIVISOR} of the viewport's resolution per axis; the full frame follows {SETTLE_SECONDS} s after the input stops."
         ));

@@ -62,6 +62,10 @@ pub struct InspectorOptions {
     /// Write what the frames cost against headless frames of the same settings here
     /// (JSON, [`frame_report`]) before exiting.
     pub frame_report: Option<PathBuf>,
+    /// Without saved settings, choose the accumulation by a timed trial on this device
+    /// (cached per adapter, `proxygi_passes::accumulation_trial`) instead of the library
+    /// default.
+    pub choose_accumulation: bool,
 }
 
 impl InspectorOptions {

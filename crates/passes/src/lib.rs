@@ -8,6 +8,7 @@
 //! map).
 
 pub mod accumulate;
+pub mod accumulation_trial;
 pub mod bindings;
 pub mod buffers;
 pub mod composite;

@@ -17,6 +17,7 @@ pub fn run(scene: Option<PathBuf>, args: &InspectArgs) -> anyhow::Result<()> {
             screenshot: args.screenshot.clone(),
             quit_after_frames: args.quit_after_frames,
             frame_report: args.frame_report.clone(),
+            choose_accumulation: true,
         });
     }
     if args.screenshot.is_some() || args.frame_report.is_some() {

@@ -45,8 +45,8 @@ use crate::figures::frames::{
 use crate::figures::metrics::{covered, ErrorSums};
 use crate::figures::scenes::{self, MANNEQUIN_PROXIES};
 use report::{
-    passes_map, print_table, AccumulationComparison, BenchReport, CrowdRun, Ratios, Run, SamplingError,
-    Speedup, VertexComparison, DISPLAY_PASSES, RATIO_PROXIES, RATIO_SCALE,
+    passes_map, print_table, AccumulationComparison, BenchReport, ChosenAccumulation, CrowdRun, Ratios, Run,
+    SamplingError, Speedup, VertexComparison, DISPLAY_PASSES, RATIO_PROXIES, RATIO_SCALE,
 };
 
 /// Both accumulations, in the order the sweeps run them.
@@ -261,6 +261,12 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
     let adapter = proxygi_passes::gpu::describe(&gpu.info);
     let adapter_type = format!("{:?}", gpu.info.device_type);
     eprintln!("proxygi bench on {adapter} ({adapter_type})");
+    // The accumulation the renderer's front ends choose on this device (a fresh trial:
+    // the bench checks it against its own longer runs, `chosen_accumulation`).
+    let key = proxygi_passes::accumulation_trial::adapter_key(&gpu.info);
+    let accumulation_trial = proxygi_passes::accumulation_trial::run_trial(&gpu.device, &gpu.queue, &key)
+        .context("the accumulation trial")?;
+    eprintln!("accumulation trial: {}", accumulation_trial.reason());
     let reps = if args.quick {
         Repetitions { warmup: args.warmup.unwrap_or(1), timed: args.reps.unwrap_or(2) }
     } else {
@@ -376,6 +382,7 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
         vertex_comparison(&mesh, (w, h), &vertex_time, &vertex_layers, &frames, &bench.runs)?;
     let receiver_scale_speedups = speedups(&bench.runs);
     let ratios = Ratios::of(&bench.runs, &scene.name, &vertex_baseline, &accumulation_comparison)?;
+    let chosen_accumulation = ChosenAccumulation::of(accumulation_trial, &ratios_runs(&bench.runs));
     Ok(BenchReport {
         adapter,
         adapter_type,
@@ -387,7 +394,19 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
         vertex_baseline,
         accumulation_comparison,
         crowd,
+        chosen_accumulation,
         ratios,
+    })
+}
+
+/// The `receiver_scale` runs at the ratios' scale, raster's and tiled's wall medians.
+fn ratios_runs(runs: &[Run]) -> [Option<f64>; 2] {
+    ["raster", "tiled"].map(|method| {
+        runs.iter()
+            .find(|r| {
+                r.sweep == "receiver_scale" && r.receiver_scale == RATIO_SCALE && r.accumulation == method
+            })
+            .map(|r| r.wall_ms_median)
     })
 }
 

@@ -4,6 +4,7 @@
 use anyhow::Context;
 use proxygi_core::Choice as _;
 use proxygi_passes::accumulate::Accumulation;
+use proxygi_passes::accumulation_trial::AccumulationTrial;
 use proxygi_passes::pass_labels;
 use serde::Serialize;
 
@@ -293,6 +294,31 @@ impl Ratios {
     }
 }
 
+/// The accumulation the trial chose for this device (`proxygi_passes::accumulation_trial`),
+/// and the same choice judged by this bench's own, longer runs.
+#[derive(Clone, Debug, Serialize)]
+pub struct ChosenAccumulation {
+    /// What the trial measured and chose, and why.
+    pub trial: AccumulationTrial,
+    /// [`AccumulationTrial::reason`].
+    pub reason: String,
+    /// The bench's `receiver_scale` run at `k = 4` (the bench's size): the chosen
+    /// accumulation's wall median over the other's (at most 1.05 is the target).
+    pub chosen_over_other_k4: Option<f64>,
+}
+
+impl ChosenAccumulation {
+    /// From the trial and the bench's `[raster, tiled]` wall medians at `k = 4`.
+    #[must_use]
+    pub fn of(trial: AccumulationTrial, [raster, tiled]: &[Option<f64>; 2]) -> Self {
+        let chosen_over_other_k4 = raster.zip(*tiled).map(|(raster, tiled)| match trial.chosen {
+            Accumulation::Raster => raster / tiled,
+            Accumulation::Tiled => tiled / raster,
+        });
+        Self { reason: trial.reason(), trial, chosen_over_other_k4 }
+    }
+}
+
 /// The whole benchmark.
 #[derive(Clone, Debug, Serialize)]
 pub struct BenchReport {
@@ -307,6 +333,7 @@ pub struct BenchReport {
     pub vertex_baseline: VertexComparison,
     pub accumulation_comparison: AccumulationComparison,
     pub crowd: CrowdRun,
+    pub chosen_accumulation: ChosenAccumulation,
     pub ratios: Ratios,
 }
 
@@ -387,6 +414,11 @@ pub fn print_table(report: &BenchReport) {
         c.tiled_ms_median,
         c.tiled_fps
     );
+    let chosen = &report.chosen_accumulation;
+    println!("\naccumulation chosen for this device by the trial: {}", chosen.reason);
+    if let Some(ratio) = chosen.chosen_over_other_k4 {
+        println!("  the same against this bench's k = {RATIO_SCALE} runs: {ratio:.2}x the other's time (target <= 1.05x)");
+    }
     let q = &report.ratios;
     let (few, many) = RATIO_PROXIES;
     println!(
