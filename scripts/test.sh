@@ -5,8 +5,21 @@
 # the default scene on Dawn (SwiftShader) must match lavapipe's.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# Each step's wall time is printed when it ends, and all of them at the end (CI allows 90
+# minutes on 2 cores; the closing notes of the issues quote these lines).
+steps=()
+step_start=$SECONDS
+step_name=setup
+step() {
+  steps+=("$(printf '%5d s  %s' $((SECONDS - step_start)) "$step_name")")
+  echo "== ${steps[-1]}"
+  step_name=$1
+  step_start=$SECONDS
+}
+trap 'step done; printf "%s\n" "step times:" "${steps[@]}"' EXIT
 scripts/setup.sh
 . scripts/env.sh
+step "rustfmt and clippy"
 
 # The gates: formatting, then clippy with warnings denied (the lint set is the root
 # Cargo.toml's [workspace.lints]).
@@ -23,7 +36,9 @@ diff <(lints Cargo.toml) <(lints fuzz/Cargo.toml) >/dev/null \
 # Property tests draw their cases from a fixed seed, so a run is reproducible; set
 # PROPTEST_RNG_SEED to explore other cases.
 export PROPTEST_RNG_SEED="${PROPTEST_RNG_SEED:-2007}"
+step "cargo test"
 cargo test --workspace --locked
+step "the inspector under Xvfb"
 
 shot=target/ci/inspector.png
 mkdir -p target/ci
@@ -37,7 +52,9 @@ echo "inspector screenshot: $shot"
 # and its screenshot is not blank; then the default scene's final image, rendered by the
 # page offscreen and by `proxygi render` on lavapipe, compared with FLIP. The two WebGPU
 # implementations compile the same WGSL, so a construct only one accepts fails here.
+step "the web build"
 scripts/web.sh
+step "the browser checks"
 size=256
 rm -f target/ci/web.png target/ci/web-render.png target/ci/native-render.png
 target/browser-venv/bin/python scripts/web_test.py target/web target/ci/web.png \
