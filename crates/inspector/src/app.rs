@@ -32,7 +32,7 @@ use super::readback::Readouts;
 use super::scene_panel::{scene_ui, SceneState, StartupScene};
 #[cfg(not(target_arch = "wasm32"))]
 use super::screenshot::AutomatedRun;
-use super::settings::{CompareMode, InspectorSettings, SceneSource, MAX_RECEIVER_SCALE, STORAGE_KEY};
+use super::settings::{CompareMode, InspectorSettings, SceneSource, MAX_RECEIVER_SCALE};
 use super::timings::TimingHistory;
 use super::viewport::{paint_image, paint_overlays, split_ui, OverlayRequest};
 #[cfg(not(target_arch = "wasm32"))]
@@ -90,7 +90,7 @@ impl InspectorApp {
         startup: StartupScene,
         outcome: Arc<Mutex<Option<anyhow::Result<()>>>>,
     ) -> anyhow::Result<Self> {
-        let fresh = storage.is_none_or(|s| s.get_string(STORAGE_KEY).is_none());
+        let fresh = storage.is_none_or(|s| s.get_string(super::settings::STORAGE_KEY).is_none());
         let mut app = Self::build(gpu, storage, startup)?;
         app.automated = AutomatedRun::new(options, outcome);
         if options.choose_accumulation && fresh {
