@@ -530,16 +530,20 @@ fn radiance_dot_h_f64(
 /// `PointShadeF64`) with that precision's helpers.
 macro_rules! finish_impl {
     ($shade:ident, $clamped_cosine:ident, $one:ident, $direct_terms:ident, $xi:ident, $xi_projected:ident,
-     $log_sum:expr, $occlusion:expr, $indirect_sum:expr, $omega_sum:expr, $n:expr, $lighting:expr, $params:expr,
-     $ground:expr) => {{
-        let (occlusion, indirect_sum, omega_sum) = ($occlusion, $indirect_sum, $omega_sum);
+     $sqrt_4pi:expr, $log_sum:expr, $occlusion:expr, $indirect_sum:expr, ($omega_sum:expr, $outside:expr), $n:expr, $lighting:expr,
+     $params:expr, $ground:expr) => {{
+        let (occlusion, indirect_sum, omega_sum, outside) = ($occlusion, $indirect_sum, $omega_sum, $outside);
         let (h, one) = ($clamped_cosine($n), $one());
         let (direct, unshadowed) =
             $direct_terms(if $params.shadows { &occlusion } else { &one }, &h, $n, $lighting);
+        // The proxies that give indirect light outside their shadow sphere of influence
+        // (`eta_indirect > eta_shadow`) are not in `O_p`: their solid angles `outside` join the
+        // union as they are (docs/method.md 6.5), as if `O_p` held them without overlap.
         let xi = match $params.normalization {
-            Normalization::SolidAngle => $xi(occlusion[0], omega_sum),
+            Normalization::SolidAngle => $xi(occlusion[0] - outside / $sqrt_4pi, omega_sum),
             Normalization::Projected => {
-                $xi_projected(occlusion.iter().zip(&h).map(|(o, h)| o * h).sum(), omega_sum)
+                let unoccluded = occlusion.iter().zip(&h).map(|(o, h)| o * h).fold(0.0, |a, b| a + b);
+                $xi_projected(unoccluded - outside, omega_sum)
             }
         };
         $shade {
@@ -602,6 +606,7 @@ pub fn shade_point_lit(
     let mut shadowing = 0usize;
     let mut indirect_sum = Vec3::ZERO;
     let mut omega_sum = 0.0f32;
+    let mut outside = 0.0f32;
     let mut ground_log = 0.0f32;
     for (i, proxy) in lit.proxies.iter().enumerate() {
         let lhat = lit.irradiance.map_or(lighting.irradiance(), |l| &l[i]);
@@ -623,10 +628,14 @@ pub fn shade_point_lit(
         if view.in_indirect {
             let v = tables.visibility.sample(alpha);
             let g = CLAMPED_COSINE_ZH3.map(|x| x as f32);
-            omega_sum += match params.normalization {
+            let omega = match params.normalization {
                 Normalization::SolidAngle => SQRT_4PI as f32 * v[0],
                 Normalization::Projected => zh3_dot_rotated(&v, &g, dir.dot(n)),
             };
+            omega_sum += omega;
+            if !view.in_shadow {
+                outside += omega;
+            }
             let radiance_dot_h = match params.indirect {
                 IndirectOperator::Off => Vec3::ZERO,
                 IndirectOperator::Point => {
@@ -651,8 +660,8 @@ pub fn shade_point_lit(
     } else {
         one16()
     };
-    finish_impl! { PointShade, clamped_cosine16, one16, direct_terms, xi, xi_projected,
-    log_sum, occlusion, indirect_sum, omega_sum, n, lighting, params, lighting.ground_irradiance(n) * ground_log.exp() }
+    finish_impl! { PointShade, clamped_cosine16, one16, direct_terms, xi, xi_projected, SQRT_4PI as f32,
+    log_sum, occlusion, indirect_sum, (omega_sum, outside), n, lighting, params, lighting.ground_irradiance(n) * ground_log.exp() }
 }
 
 /// [`shade_point`]'s algorithm in f64 on the same tables ([`Lut::sample_f64`]).
@@ -671,6 +680,7 @@ pub fn shade_point_f64(
     let mut shadowing = 0usize;
     let mut indirect_sum = DVec3::ZERO;
     let mut omega_sum = 0.0f64;
+    let mut outside = 0.0f64;
     let mut ground_log = 0.0f64;
     for proxy in proxies {
         if let Some(g) = lighting.ground() {
@@ -689,10 +699,14 @@ pub fn shade_point_f64(
         }
         if view.in_indirect {
             let v = tables.visibility.sample_f64(view.alpha);
-            omega_sum += match params.normalization {
+            let omega = match params.normalization {
                 Normalization::SolidAngle => SQRT_4PI * v[0],
                 Normalization::Projected => zh_dot_rotated(&v, view.dir, &CLAMPED_COSINE_ZH3, n),
             };
+            omega_sum += omega;
+            if !view.in_shadow {
+                outside += omega;
+            }
             let radiance_dot_h =
                 radiance_dot_h_f64(params.indirect, &lhat, &view, n, &v, d_paper_fit_f64, |a| {
                     tables.exact_m.sample_f64(a)
@@ -702,8 +716,8 @@ pub fn shade_point_f64(
     }
     let occlusion =
         if shadowing > 0 { exp_hyb16_f64(&log_sum, params.exp_squarings, &tables.ol) } else { one16_f64() };
-    finish_impl! { PointShadeF64, clamped_cosine16_f64, one16_f64, direct_terms_f64, xi_f64, xi_projected_f64,
-    log_sum, occlusion, indirect_sum, omega_sum, n, lighting, params, lighting.ground_irradiance_f64(n) * ground_log.exp() }
+    finish_impl! { PointShadeF64, clamped_cosine16_f64, one16_f64, direct_terms_f64, xi_f64, xi_projected_f64, SQRT_4PI,
+    log_sum, occlusion, indirect_sum, (omega_sum, outside), n, lighting, params, lighting.ground_irradiance_f64(n) * ground_log.exp() }
 }
 
 /// Exact-visibility reference (f64): [`shade_point_f64`]'s oracle and rules, but `O_p =
@@ -724,6 +738,7 @@ pub fn shade_point_exact(
     let mut occlusion = one16_f64();
     let mut indirect_sum = DVec3::ZERO;
     let mut omega_sum = 0.0f64;
+    let mut outside = 0.0f64;
     let mut ground_log = 0.0f64;
     for proxy in proxies {
         if let Some(g) = lighting.ground() {
@@ -741,17 +756,21 @@ pub fn shade_point_exact(
         if view.in_indirect {
             let cap = sphere_visibility_zh(3, view.alpha);
             let v = [cap[0], cap[1], cap[2]];
-            omega_sum += match params.normalization {
+            let omega = match params.normalization {
                 Normalization::SolidAngle => solid_angle(view.alpha),
                 Normalization::Projected => zh_dot_rotated(&v, view.dir, &CLAMPED_COSINE_ZH3, n),
             };
+            omega_sum += omega;
+            if !view.in_shadow {
+                outside += omega;
+            }
             let radiance_dot_h =
                 radiance_dot_h_f64(params.indirect, &lhat, &view, n, &v, d_exact, exact_operator_packed);
             indirect_sum += proxy.albedo.as_dvec3() * std::f64::consts::FRAC_1_PI * radiance_dot_h;
         }
     }
-    finish_impl! { PointShadeF64, clamped_cosine16_f64, one16_f64, direct_terms_f64, xi_f64, xi_projected_f64,
-    [0.0; 16], occlusion, indirect_sum, omega_sum, n, lighting, params, lighting.ground_irradiance_f64(n) * ground_log.exp() }
+    finish_impl! { PointShadeF64, clamped_cosine16_f64, one16_f64, direct_terms_f64, xi_f64, xi_projected_f64, SQRT_4PI,
+    [0.0; 16], occlusion, indirect_sum, (omega_sum, outside), n, lighting, params, lighting.ground_irradiance_f64(n) * ground_log.exp() }
 }
 
 #[cfg(test)]

@@ -138,11 +138,12 @@ pub const INDIRECT_SUM: BufferId = BufferId::new(
     BufferKind::Rgb,
     "unnormalized indirect sum_i rho_i/pi I_i . H(N) (rgb) and omega_p = sum_i omega_i (a) (PG07 eq. 12)",
 );
-/// The summed log of the ground's light left by the proxies.
-pub const GROUND_LOG: BufferId = BufferId::new(
-    "accumulate.ground_log",
+/// The indirect term's two extra sums: the ground's shadow and the solid angles outside
+/// the shadow spheres.
+pub const INDIRECT_EXTRAS: BufferId = BufferId::new(
+    "accumulate.indirect_extras",
     BufferKind::Scalar,
-    "summed ln(1 - F_i) of the ground's light each proxy hides in its indirect sphere of influence; the ground term is scaled by its exp (docs/method.md 6.7)",
+    "r: summed ln(1 - F_i) of the ground's light each proxy hides in its indirect sphere of influence, the ground term is scaled by its exp (docs/method.md 6.7); g: the solid angles of the proxies outside their shadow sphere, which join xi_p's union as they are (6.5)",
 );
 /// The exponentiated visibility `O_p`.
 pub const OCCLUSION: BufferFamily = BufferFamily {
@@ -216,7 +217,7 @@ pub const ALL: [BufferId; 24] = [
     LOG_SH.member(2),
     LOG_SH.member(3),
     INDIRECT_SUM,
-    GROUND_LOG,
+    INDIRECT_EXTRAS,
     OCCLUSION.member(0),
     OCCLUSION.member(1),
     OCCLUSION.member(2),

@@ -133,13 +133,19 @@ pub(crate) fn encode_frame<'f>(
             // shadow_splat (raster): receivers, proxies -> log_sh = sum_i O_i^log (PG07 eq. 4, 8)
             acc.shadow_splat.encode(rec, &splats(if log_needed { proxy_count } else { 0 }), &t.log_sh);
             // indirect_splat (raster): receivers, proxies -> indirect_sum = sum_i rho_i/pi
-            // I_i . H(N), omega_p (PG07 eq. 13-17); ground_log = sum_i ln(1 - F_i) (method 6.7)
-            acc.indirect_splat.encode(rec, &splats(proxy_count), shading, (&t.indirect_sum, &t.ground_log));
+            // I_i . H(N), omega_p (PG07 eq. 13-17); indirect_extras = sum_i ln(1 - F_i)
+            // (method 6.7) and the solid angles outside the shadow spheres (6.5)
+            acc.indirect_splat.encode(
+                rec,
+                &splats(proxy_count),
+                shading,
+                (&t.indirect_sum, &t.indirect_extras),
+            );
             // exponentiate (raster, captured frames): log_sh -> occlusion = O_p (eq. 4)
             if intermediates {
                 acc.exponentiate.encode(rec, globals, &t.log_sh, &t.occlusion);
             }
-            // coarse_shade (compute): log_sh, indirect_sum, ground_log, receivers' N_p/z_p -> samples
+            // coarse_shade (compute): log_sh, indirect_sum, indirect_extras, receivers' N_p/z_p -> samples
             // (e = O_p T, xi_p, the normalized indirect; eq. 4, 10, 12), on captured frames
             // also direct, indirect, xi
             let key = Specialization { transfer: shading.transfer, ..Specialization::default() }
@@ -149,14 +155,14 @@ pub(crate) fn encode_frame<'f>(
                 rec,
                 globals,
                 key,
-                (&t.log_sh, (&t.indirect_sum, &t.ground_log), receivers),
+                (&t.log_sh, (&t.indirect_sum, &t.indirect_extras), receivers),
                 (&t.samples, layers),
             );
         }
         Accumulation::Tiled => {
             // tiled (compute): receivers, proxies -> samples, as the raster path's passes in
             // one; a captured frame runs it once per group of intermediates (log_sh, occlusion,
-            // indirect_sum/direct/indirect/xi, ground_log), at most four storage textures each
+            // indirect_sum/direct/indirect/xi, indirect_extras), at most four storage textures each
             let groups: &[Intermediates] =
                 if intermediates { &Intermediates::CAPTURED } else { &[Intermediates::None] };
             for &group in groups {

@@ -177,7 +177,7 @@ fn pipelines() -> Vec<Pipeline> {
             tiled::Intermediates::LogSh => &["tiled_log_sh"],
             tiled::Intermediates::Occlusion => &["tiled_occlusion"],
             tiled::Intermediates::Shading => &["tiled_shading"],
-            tiled::Intermediates::Ground => &["tiled_ground"],
+            tiled::Intermediates::Extras => &["tiled_extras"],
         };
         out.push(pipeline("tiled", entry_point, vec![globals(), tiled::layout(group)]));
     }
@@ -188,6 +188,7 @@ fn storage_format(format: wgpu::TextureFormat) -> naga::StorageFormat {
     match format {
         wgpu::TextureFormat::Rgba32Float => naga::StorageFormat::Rgba32Float,
         wgpu::TextureFormat::R32Float => naga::StorageFormat::R32Float,
+        wgpu::TextureFormat::Rg32Float => naga::StorageFormat::Rg32Float,
         wgpu::TextureFormat::Rgba8Unorm => naga::StorageFormat::Rgba8Unorm,
         other => panic!("no storage format for {other:?} in this test"),
     }

@@ -51,7 +51,7 @@ const TILE: usize = 8;
 fn intermediates() -> Vec<BufferId> {
     let shading = [
         buffers::INDIRECT_SUM,
-        buffers::GROUND_LOG,
+        buffers::INDIRECT_EXTRAS,
         buffers::SHADE_DIRECT,
         buffers::SHADE_INDIRECT,
         buffers::XI,
@@ -502,6 +502,15 @@ fn each_operator_and_variant_matches_cpu() {
         },
         ShadeParams { shadows: false, ..defaults },
         ShadeParams { smooth_clamp: false, exp_squarings: 4, eta_shadow: 9.0, eta_indirect: 6.0, ..defaults },
+        // Indirect light beyond the shadow spheres: their solid angles join xi's union as
+        // they are, under both normalizations.
+        ShadeParams { eta_shadow: 4.0, eta_indirect: 12.0, ..defaults },
+        ShadeParams {
+            eta_shadow: 4.0,
+            eta_indirect: 12.0,
+            normalization: Normalization::SolidAngle,
+            ..defaults
+        },
         // Each proxy re-radiating its own irradiance (`proxy_irradiance`, computed on the CPU
         // and uploaded), with each operator.
         ShadeParams { bounce: Bounce::Shadowed, ..defaults },
@@ -528,7 +537,12 @@ fn each_operator_and_variant_matches_cpu() {
 #[test]
 fn tiled_matches_the_raster_path() {
     let defaults = unshadowed_defaults();
-    for params in [defaults, ShadeParams::paper(), ShadeParams { bounce: Bounce::Shadowed, ..defaults }] {
+    for params in [
+        defaults,
+        ShadeParams::paper(),
+        ShadeParams { bounce: Bounce::Shadowed, ..defaults },
+        ShadeParams { eta_shadow: 4.0, eta_indirect: 12.0, ..defaults },
+    ] {
         tiled_and_raster_agree(&params);
     }
 }
@@ -554,9 +568,11 @@ fn tiled_and_raster_agree(params: &ShadeParams) {
             let err = if matches!(id.kind, BufferKind::Sh16 { .. }) {
                 let scale = a.iter().map(|v| v.abs()).fold(SQRT_4PI, f32::max);
                 (0..4).map(|c| (a[c] - b[c]).abs() / scale).fold(0.0, f32::max)
-            } else if id == buffers::GROUND_LOG {
-                // A sum of logs, each at least ln(1 - MAX_GROUND_SHADOW): relative beyond 1.
-                (a[0] - b[0]).abs() / a[0].abs().max(1.0)
+            } else if id == buffers::INDIRECT_EXTRAS {
+                // A sum of logs, each at least ln(1 - MAX_GROUND_SHADOW): relative beyond 1;
+                // solid angles against 4 pi.
+                let outside = (a[1] - b[1]).abs() / (4.0 * std::f32::consts::PI);
+                ((a[0] - b[0]).abs() / a[0].abs().max(1.0)).max(outside)
             } else if id == buffers::XI {
                 let omega = tiled.texture(buffers::INDIRECT_SUM).unwrap()[t][3];
                 match params.normalization {
@@ -579,7 +595,8 @@ fn tiled_and_raster_agree(params: &ShadeParams) {
     eprintln!("tiled vs raster, {params:?}: {worst:?}");
     assert_eq!(worst.len(), 13);
     if params.ground == GroundModel::Reflecting {
-        let darkest = tiled.texture(buffers::GROUND_LOG).unwrap().iter().map(|v| v[0]).fold(0.0, f32::min);
+        let darkest =
+            tiled.texture(buffers::INDIRECT_EXTRAS).unwrap().iter().map(|v| v[0]).fold(0.0, f32::min);
         assert!(darkest < -0.1, "no receiver sees the proxies' shadow on the ground: {darkest}");
     }
     for (name, err) in &worst {

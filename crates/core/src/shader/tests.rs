@@ -148,3 +148,26 @@ fn band_sums_give_point_and_averaged_radiance() {
         assert!((k - from_bands).abs() < 1e-13);
     }
 }
+
+/// A proxy that gives indirect light but lies beyond its shadow sphere of influence
+/// (`eta_indirect > eta_shadow`) is not in `O_p`; its solid angle joins `xi_p`'s union as it is,
+/// so alone it keeps its whole light (`xi_p = 1`, as inside both spheres), under both
+/// normalizations. Before, the union missed it and `xi_p` was 0: no indirect light at all.
+#[test]
+fn proxies_beyond_the_shadow_sphere_keep_their_indirect_light() {
+    let lighting = test_lighting();
+    let proxy = Proxy { center: Vec3::new(0.0, 0.0, 6.0), radius: 1.0, albedo: Vec3::ONE, object: NO_OBJECT };
+    let (p, n) = (DVec3::ZERO, DVec3::Z);
+    for normalization in [Normalization::SolidAngle, Normalization::Projected] {
+        let near =
+            ShadeParams { eta_shadow: 8.0, eta_indirect: 8.0, normalization, ..ShadeParams::default() };
+        let far = ShadeParams { eta_shadow: 3.0, ..near };
+        let inside = shade_point_exact(p, n, NO_OBJECT, &[proxy], &lighting, &near);
+        let beyond = shade_point_exact(p, n, NO_OBJECT, &[proxy], &lighting, &far);
+        assert!((inside.xi - 1.0).abs() < 1e-9, "{normalization:?}: {}", inside.xi);
+        assert!((beyond.xi - 1.0).abs() < 1e-9, "{normalization:?}: {}", beyond.xi);
+        assert!(beyond.indirect_sum.x > 0.0);
+        assert!((beyond.indirect - inside.indirect).length() < 1e-9 * inside.indirect.length());
+        assert_eq!(beyond.occlusion, one16_f64(), "not a shadowing proxy");
+    }
+}

@@ -136,7 +136,7 @@ pub(crate) struct AccumTargets {
     pub samples: wgpu::Buffer,
     pub log_sh: [Target; 4],
     pub indirect_sum: Target,
-    pub ground_log: Target,
+    pub indirect_extras: Target,
     pub occlusion: [Target; 4],
     pub direct: Target,
     pub indirect: Target,
@@ -166,7 +166,12 @@ impl AccumTargets {
             samples,
             log_sh: four(buffers::LOG_SH, shadow_splat::FORMAT),
             indirect_sum: Target::storage(device, buffers::INDIRECT_SUM, size, indirect_splat::FORMAT),
-            ground_log: Target::storage(device, buffers::GROUND_LOG, size, indirect_splat::GROUND_LOG_FORMAT),
+            indirect_extras: Target::storage(
+                device,
+                buffers::INDIRECT_EXTRAS,
+                size,
+                indirect_splat::EXTRAS_FORMAT,
+            ),
             occlusion: four(buffers::OCCLUSION, exponentiate::FORMAT),
             direct: Target::storage(device, buffers::SHADE_DIRECT, size, exponentiate::FORMAT),
             indirect: Target::storage(device, buffers::SHADE_INDIRECT, size, exponentiate::FORMAT),
@@ -181,13 +186,13 @@ impl AccumTargets {
             Intermediates::LogSh => self.log_sh.iter().collect(),
             Intermediates::Occlusion => self.occlusion.iter().collect(),
             Intermediates::Shading => vec![&self.indirect_sum, &self.direct, &self.indirect, &self.xi],
-            Intermediates::Ground => vec![&self.ground_log],
+            Intermediates::Extras => vec![&self.indirect_extras],
         }
     }
 
     /// Every texture, in the order the inspector lists them.
     fn all(&self) -> impl Iterator<Item = &Target> {
-        self.log_sh.iter().chain([&self.indirect_sum, &self.ground_log]).chain(&self.occlusion).chain([
+        self.log_sh.iter().chain([&self.indirect_sum, &self.indirect_extras]).chain(&self.occlusion).chain([
             &self.direct,
             &self.indirect,
             &self.xi,

@@ -188,8 +188,10 @@ const COSINE_INTEGRAL: f32 = 3.141592653589793;
 // The overlap normalization at a receiver of normal n, clamped to [0, 1] and 1 without
 // proxies: xi_p = (1 - O_p)_0 / (omega_p / sqrt(4 pi)) (PG07 eq. 12,
 // `proxygi_core::indirect::xi`), or (pi - O_p . H(N)) / omega_p with omega_p the summed
-// projected solid angles (`xi_projected`).
-fn overlap_xi(occlusion: array<f32, 16>, n: vec3<f32>, omega_sum: f32) -> f32 {
+// projected solid angles (`xi_projected`). `outside`: the (projected) solid angles of the
+// proxies that give indirect light outside their shadow sphere of influence, which O_p does
+// not hold; they join the union as they are (`shade_point`'s `outside`).
+fn overlap_xi(occlusion: array<f32, 16>, n: vec3<f32>, omega_sum: f32, outside: f32) -> f32 {
     if omega_sum < XI_MIN_OMEGA {
         return 1.0;
     }
@@ -198,9 +200,9 @@ fn overlap_xi(occlusion: array<f32, 16>, n: vec3<f32>, omega_sum: f32) -> f32 {
         let unoccluded = occlusion[0] * h[0] + occlusion[1] * h[1] + occlusion[2] * h[2] + occlusion[3] * h[3]
             + occlusion[4] * h[4] + occlusion[5] * h[5] + occlusion[6] * h[6] + occlusion[7] * h[7]
             + occlusion[8] * h[8];
-        return clamp((COSINE_INTEGRAL - unoccluded) / omega_sum, 0.0, 1.0);
+        return clamp((COSINE_INTEGRAL - (unoccluded - outside)) / omega_sum, 0.0, 1.0);
     }
-    return clamp((SQRT_4PI - occlusion[0]) * SQRT_4PI / omega_sum, 0.0, 1.0);
+    return clamp((SQRT_4PI - (occlusion[0] - outside / SQRT_4PI)) * SQRT_4PI / omega_sum, 0.0, 1.0);
 }
 
 // Everything shaded at one receiver from the whole proxy list.
@@ -215,12 +217,14 @@ struct ShadeSums {
     shadowing: bool,
     indirect_sum: vec3<f32>,
     omega_sum: f32,
+    // The part of omega_sum from proxies outside their shadow sphere of influence.
+    outside: f32,
     // The summed `ground_shadow_log` of the proxies whose indirect sphere of influence holds p.
     ground_log: f32,
 }
 
 fn no_proxies() -> ShadeSums {
-    return ShadeSums(array<f32, 16>(), false, vec3<f32>(0.0), 0.0, 0.0);
+    return ShadeSums(array<f32, 16>(), false, vec3<f32>(0.0), 0.0, 0.0, 0.0);
 }
 
 // `sums` plus `proxy`'s rotated log visibility at receiver p with normal n on object `object`
@@ -242,12 +246,14 @@ fn add_shadow(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, object: f32, proxy: P
 fn add_indirect(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, object: f32, index: u32, c: ProxyConstants) -> ShadeSums {
     let proxy = proxies[index];
     let in_indirect = in_sphere_of_influence(p, proxy.center_radius, c.eta_indirect);
+    let in_shadow = c.log_needed && in_sphere_of_influence(p, proxy.center_radius, c.eta_shadow);
     let view = proxy_view_with(p, n, proxy.center_radius, c.rules, same_object(object, proxy.albedo.w));
     var out = sums;
     out.ground_log += select(0.0, ground_shadow_log(p, n, proxy.center_radius), in_indirect);
     if in_indirect && view.valid {
         let term = indirect_term_with(view, n, proxy.albedo.xyz, index, c);
         out.omega_sum += term.w;
+        out.outside += select(term.w, 0.0, in_shadow);
         out.indirect_sum += term.xyz;
     }
     return out;
@@ -276,6 +282,7 @@ fn add_proxy(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>, object: f32, index: u3
     if in_indirect {
         let term = indirect_term_with(view, n, proxy.albedo.xyz, index, c);
         out.omega_sum += term.w;
+        out.outside += select(term.w, 0.0, in_shadow);
         out.indirect_sum += term.xyz;
     }
     return out;
@@ -319,7 +326,7 @@ fn ground_shadow_log(p: vec3<f32>, n: vec3<f32>, sphere: vec4<f32>) -> f32 {
 // `load_transfer`).
 fn finish_shade(sums: ShadeSums, n: vec3<f32>) -> Shade {
     let occlusion = sums_occlusion(sums);
-    let xi = overlap_xi(occlusion, n, sums.omega_sum);
+    let xi = overlap_xi(occlusion, n, sums.omega_sum, sums.outside);
     return Shade(direct_irradiance(occlusion, n), sums.indirect_sum * xi + ground_irradiance(n, sums.ground_log));
 }
 

@@ -85,6 +85,14 @@ pub fn read_float_texture(gpu: &Gpu, texture: &wgpu::Texture) -> Vec<[f32; 4]> {
                 .expect("read-back");
             bytemuck::pod_collect_to_vec::<u8, f32>(&bytes).into_iter().map(|v| [v, 0.0, 0.0, 0.0]).collect()
         }
+        wgpu::TextureFormat::Rg32Float => {
+            let bytes = readback::read_texture_bytes(&gpu.device, &gpu.queue, texture, "a buffer")
+                .expect("read-back");
+            bytemuck::pod_collect_to_vec::<u8, [f32; 2]>(&bytes)
+                .into_iter()
+                .map(|[r, g]| [r, g, 0.0, 0.0])
+                .collect()
+        }
         other => panic!("unexpected format {other:?}"),
     }
 }

@@ -16,8 +16,9 @@
 @group(1) @binding(7) var direct_out: texture_storage_2d<rgba32float, write>;
 @group(1) @binding(8) var indirect_out: texture_storage_2d<rgba32float, write>;
 @group(1) @binding(9) var xi_out: texture_storage_2d<r32float, write>;
-// The summed `ground_shadow_log` of the indirect splat.
-@group(1) @binding(10) var ground_log: texture_2d<f32>;
+// The indirect splat's extra sums: `ground_shadow_log` (r), the solid angles outside the
+// shadow spheres (g).
+@group(1) @binding(10) var indirect_extras: texture_2d<f32>;
 
 // 1: also write `direct_out`, `indirect_out` and `xi_out`.
 override CAPTURE: u32 = 0u;
@@ -37,8 +38,9 @@ fn coarse_shade(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_inv
     let o = exp_hyb16(log_sum);
     let e = exitance_at(o, normal_depth.xyz);
     let sum = textureLoad(indirect_sum, texel, 0);
-    let xi = overlap_xi(o, normal_depth.xyz, sum.w);
-    let indirect = sum.xyz * xi + ground_irradiance(normal_depth.xyz, textureLoad(ground_log, texel, 0).x);
+    let extras = textureLoad(indirect_extras, texel, 0);
+    let xi = overlap_xi(o, normal_depth.xyz, sum.w, extras.y);
+    let indirect = sum.xyz * xi + ground_irradiance(normal_depth.xyz, extras.x);
     if any(id.xy >= size) {
         return;
     }

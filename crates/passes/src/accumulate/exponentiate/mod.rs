@@ -127,7 +127,7 @@ impl CoarseShade {
         }
     }
 
-    /// `log_sh`, `indirect_sum`, `ground_log` and the `receivers`' normals and depths -> the coarse
+    /// `log_sh`, `indirect_sum`, `indirect_extras` and the `receivers`' normals and depths -> the coarse
     /// `samples`, and, when `key` captures, the coarse direct, indirect and `xi_p` (`layers`).
     /// Without capture the layers are bound but never written.
     pub fn encode(
@@ -135,7 +135,7 @@ impl CoarseShade {
         rec: &mut Recorder<'_>,
         globals: &wgpu::BindGroup,
         key: Specialization,
-        (log_sh, (indirect_sum, ground_log), receivers): (&[Target; 4], (&Target, &Target), &ReceiverTargets),
+        (log_sh, (indirect_sum, extras), receivers): (&[Target; 4], (&Target, &Target), &ReceiverTargets),
         (samples, layers): (&wgpu::Buffer, [&Target; 3]),
     ) {
         let view = |v| wgpu::BindingResource::TextureView(v);
@@ -143,7 +143,7 @@ impl CoarseShade {
         resources.extend([view(&receivers.normal_depth_view), view(&indirect_sum.view)]);
         resources.push(samples.as_entire_binding());
         resources.extend(layers.map(|t| view(&t.view)));
-        resources.push(view(&ground_log.view));
+        resources.push(view(&extras.view));
         let textures = bind_group(rec.device, "coarse_shade::textures", &self.layout, resources);
         let (device, module, layout) = (rec.device, &self.module, &self.pipeline_layout);
         let pipeline = self.pipelines.get(key, |key| {

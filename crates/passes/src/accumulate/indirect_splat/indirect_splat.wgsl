@@ -1,9 +1,10 @@
 // Indirect splat (PG07 section 4, pass 4): every receiver inside a proxy's indirect sphere of
 // influence adds `rho_i/pi I_i . H(N_p)` (rgb) and the proxy's solid angle `omega_i` (a) into
 // one additively blended Rgba32Float target, with the selected operator (PG07 eq. 13-17), and
-// `ground_shadow_log` (docs/method.md 6.7) into a second one. As `add_indirect` (shade.wgsl):
-// the ground's shadow counts wherever the receiver lies in the sphere, also where the
-// replacement rules drop the proxy's own term.
+// into a second one (Rg32Float) `ground_shadow_log` (docs/method.md 6.7) and omega_i where the
+// receiver lies outside the proxy's shadow sphere (6.5). As `add_indirect` (shade.wgsl): the
+// ground's shadow counts wherever the receiver lies in the sphere, also where the replacement
+// rules drop the proxy's own term.
 
 @vertex
 fn vs(in: SplatInstance) -> SplatVertex {
@@ -12,7 +13,8 @@ fn vs(in: SplatInstance) -> SplatVertex {
 
 struct IndirectSums {
     @location(0) sum: vec4<f32>,
-    @location(1) ground_log: f32,
+    // x: ground_shadow_log; y: omega_i outside the shadow sphere.
+    @location(1) extras: vec2<f32>,
 }
 
 @fragment
@@ -27,5 +29,6 @@ fn fs(in: SplatVertex) -> IndirectSums {
     if view.valid {
         sum = indirect_term(view, receiver.n, in.albedo.xyz, in.index);
     }
-    return IndirectSums(sum, ground_log);
+    let in_shadow = in_sphere_of_influence(receiver.p, in.center_radius, params.eta_shadow);
+    return IndirectSums(sum, vec2<f32>(ground_log, select(sum.w, 0.0, in_shadow)));
 }

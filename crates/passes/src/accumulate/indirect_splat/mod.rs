@@ -3,9 +3,10 @@
 //! shadow's; receivers inside it add `rho_i/pi I_i . H(N_p)` (rgb) and `omega_i` (a) into one
 //! additively blended `Rgba32Float` target, with the point-sampled (PG07 eq. 13), averaged
 //! (eq. 14-15, the paper's fit of `D`) or exact (eq. 16-17, the packed `M` table with `Lhat`
-//! rotated into the proxy's frame) operator, and the log of the ground's light the proxy leaves
-//! them, `ln(1 - F_i)` (docs/method.md 6.7), into a second one (`R32Float`): the same
-//! receivers and the same sum as the tiled path's.
+//! rotated into the proxy's frame) operator, and into a second one (`Rg32Float`) the log of
+//! the ground's light the proxy leaves them, `ln(1 - F_i)` (docs/method.md 6.7), and its
+//! `omega_i` where they lie outside its shadow sphere (6.5): the same receivers and sums as
+//! the tiled path's.
 
 use proxygi_core::IndirectOperator;
 
@@ -22,8 +23,8 @@ pub(crate) const SHADER: &str = include_str!("indirect_splat.wgsl");
 
 /// Format of the accumulation target.
 pub(crate) const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
-/// Format of the ground shadow's log sum.
-pub(crate) const GROUND_LOG_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
+/// Format of the extra sums (`accumulate.indirect_extras`).
+pub(crate) const EXTRAS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Float;
 
 /// The indirect splat pipelines, one per shading [`Specialization`] (built on first use).
 #[derive(Debug)]
@@ -40,14 +41,14 @@ impl IndirectSplat {
         Self { module, layout: layout.clone(), pipelines: PipelineCache::default() }
     }
 
-    /// Clears `sum` and `ground_log` and, unless the indirect operator of `key` is off, splats
+    /// Clears `sum` and `extras` and, unless the indirect operator of `key` is off, splats
     /// the first `count` proxies of `frame` into them with `key`'s pipeline.
     pub fn encode(
         &mut self,
         rec: &mut Recorder<'_>,
         frame: &SplatFrame<'_>,
         key: Specialization,
-        (sum, ground_log): (&Target, &Target),
+        (sum, extras): (&Target, &Target),
     ) {
         let device = rec.device;
         let pipeline = (key.indirect_operator != Some(IndirectOperator::Off) && frame.count > 0).then(|| {
@@ -58,14 +59,14 @@ impl IndirectSplat {
                     &self.layout,
                     &self.module,
                     &splat::geometry(),
-                    &[color_target(FORMAT, true), color_target(GROUND_LOG_FORMAT, true)],
+                    &[color_target(FORMAT, true), color_target(EXTRAS_FORMAT, true)],
                     &key.constants(),
                 )
             })
         });
         let mut pass = rec.render_pass(
             pass_labels::INDIRECT_SPLAT,
-            &[sum.clear_attachment(), ground_log.clear_attachment()],
+            &[sum.clear_attachment(), extras.clear_attachment()],
             None,
         );
         if let Some(pipeline) = pipeline {

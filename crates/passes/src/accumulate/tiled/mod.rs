@@ -51,28 +51,30 @@ pub(crate) enum Intermediates {
     /// `accumulate.indirect_sum` (`sum_i rho_i/pi I_i . H(N)`, `omega_p`), `accumulate.shade.direct`,
     /// `accumulate.shade.indirect` and `accumulate.xi` (PG07 eq. 10, 12).
     Shading,
-    /// `accumulate.ground_log`: the summed log of the ground's light the proxies leave
-    /// (docs/method.md 6.7).
-    Ground,
+    /// `accumulate.indirect_extras`: the summed log of the ground's light the proxies leave
+    /// (docs/method.md 6.7) and the solid angles outside the shadow spheres (6.5).
+    Extras,
 }
 
 impl Intermediates {
     /// Every group, in the order of their pipelines.
-    pub const ALL: [Self; 5] = [Self::None, Self::LogSh, Self::Occlusion, Self::Shading, Self::Ground];
+    pub const ALL: [Self; 5] = [Self::None, Self::LogSh, Self::Occlusion, Self::Shading, Self::Extras];
     /// The groups a captured frame writes, one pass each.
-    pub const CAPTURED: [Self; 4] = [Self::LogSh, Self::Occlusion, Self::Shading, Self::Ground];
+    pub const CAPTURED: [Self; 4] = [Self::LogSh, Self::Occlusion, Self::Shading, Self::Extras];
 
     /// The buffers this group writes.
     #[cfg(test)]
     #[must_use]
     pub fn buffer_ids(self) -> Vec<crate::buffers::BufferId> {
-        use crate::buffers::{GROUND_LOG, INDIRECT_SUM, LOG_SH, OCCLUSION, SHADE_DIRECT, SHADE_INDIRECT, XI};
+        use crate::buffers::{
+            INDIRECT_EXTRAS, INDIRECT_SUM, LOG_SH, OCCLUSION, SHADE_DIRECT, SHADE_INDIRECT, XI,
+        };
         match self {
             Self::None => Vec::new(),
             Self::LogSh => LOG_SH.members().to_vec(),
             Self::Occlusion => OCCLUSION.members().to_vec(),
             Self::Shading => vec![INDIRECT_SUM, SHADE_DIRECT, SHADE_INDIRECT, XI],
-            Self::Ground => vec![GROUND_LOG],
+            Self::Extras => vec![INDIRECT_EXTRAS],
         }
     }
 
@@ -83,20 +85,20 @@ impl Intermediates {
             Self::LogSh => "tiled_log_sh",
             Self::Occlusion => "tiled_occlusion",
             Self::Shading => "tiled_shading",
-            Self::Ground => "tiled_ground",
+            Self::Extras => "tiled_extras",
         }
     }
 
     /// The group's storage textures: WGSL binding and format, in the order of
     /// `AccumTargets::intermediates`.
     fn outputs(self) -> &'static [(u32, wgpu::TextureFormat)] {
-        use wgpu::TextureFormat::{R32Float, Rgba32Float};
+        use wgpu::TextureFormat::{R32Float, Rg32Float, Rgba32Float};
         match self {
             Self::None => &[],
             Self::LogSh => &[(3, Rgba32Float), (4, Rgba32Float), (5, Rgba32Float), (6, Rgba32Float)],
             Self::Occlusion => &[(7, Rgba32Float), (8, Rgba32Float), (9, Rgba32Float), (10, Rgba32Float)],
             Self::Shading => &[(11, Rgba32Float), (12, Rgba32Float), (13, Rgba32Float), (14, R32Float)],
-            Self::Ground => &[(15, R32Float)],
+            Self::Extras => &[(15, Rg32Float)],
         }
     }
 }
@@ -208,7 +210,7 @@ mod tests {
         assert_eq!(names.len(), count, "a texture is written by two groups");
         assert_eq!(
             count, 13,
-            "log_sh x4, occlusion x4, indirect_sum, shade.direct, shade.indirect, xi, ground_log"
+            "log_sh x4, occlusion x4, indirect_sum, shade.direct, shade.indirect, xi, indirect_extras"
         );
     }
 }

@@ -19,7 +19,8 @@
 //   tiled_shading    sum_i rho_i/pi I_i . H(N) and omega_p (accumulate.indirect_sum), the
 //                    direct and indirect irradiance (accumulate.shade.direct / .indirect, a = 1
 //                    at receivers) and xi_p (accumulate.xi)
-//   tiled_ground     sum_i ln(1 - F_i), the ground shadow's log (accumulate.ground_log)
+//   tiled_extras     sum_i ln(1 - F_i), the ground shadow's log, and the solid angles outside
+//                    the shadow spheres (accumulate.indirect_extras)
 // Texels without a receiver get zeros everywhere. Each entry point references only its own
 // bindings, so each pipeline's layout holds only those.
 
@@ -38,7 +39,7 @@
 @group(1) @binding(12) var direct_out: texture_storage_2d<rgba32float, write>;
 @group(1) @binding(13) var indirect_out: texture_storage_2d<rgba32float, write>;
 @group(1) @binding(14) var xi_out: texture_storage_2d<r32float, write>;
-@group(1) @binding(15) var ground_log_out: texture_storage_2d<r32float, write>;
+@group(1) @binding(15) var extras_out: texture_storage_2d<rg32float, write>;
 
 // One texel's results, for the entry points that store intermediates.
 struct TexelShade {
@@ -54,7 +55,8 @@ struct TexelShade {
     direct: vec3<f32>,
     indirect: vec3<f32>,
     xi: f32,
-    ground_log: f32,
+    // x: the ground shadow's log; y: the solid angles outside the shadow spheres.
+    extras: vec2<f32>,
 }
 
 // Accumulates and shades the invocation's texel and writes its coarse sample. Call first in
@@ -74,7 +76,7 @@ fn shade_tile_texel(id: vec2<u32>, local: u32) -> TexelShade {
 
     let sums = culled_sums(local, p, n, position.w, receiver);
     let occlusion = sums_occlusion(sums);
-    let xi = overlap_xi(occlusion, n, sums.omega_sum);
+    let xi = overlap_xi(occlusion, n, sums.omega_sum, sums.outside);
     let e = exitance_at(occlusion, n);
     let indirect = sums.indirect_sum * xi + ground_irradiance(n, sums.ground_log);
     if inside {
@@ -90,7 +92,7 @@ fn shade_tile_texel(id: vec2<u32>, local: u32) -> TexelShade {
         direct_from_exitance(e, n, sun_light()),
         indirect,
         xi,
-        sums.ground_log,
+        vec2<f32>(sums.ground_log, sums.outside),
     );
 }
 
@@ -138,9 +140,9 @@ fn tiled_shading(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_in
 }
 
 @compute @workgroup_size(8, 8)
-fn tiled_ground(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation_index) local: u32) {
+fn tiled_extras(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation_index) local: u32) {
     let s = shade_tile_texel(id.xy, local);
     if s.inside {
-        textureStore(ground_log_out, s.texel, vec4<f32>(select(0.0, s.ground_log, s.receiver), 0.0, 0.0, 0.0));
+        textureStore(extras_out, s.texel, vec4<f32>(select(vec2<f32>(0.0), s.extras, s.receiver), 0.0, 0.0));
     }
 }
