@@ -283,7 +283,8 @@ impl InspectorApp {
         });
         egui::CentralPanel::default().show(ui, |ui| self.viewport_ui(ui, now));
 
-        let passes = self.frames.renderer().timings();
+        let mut passes = self.frames.renderer().timings();
+        passes.extend_from_slice(self.frames.visualize_timings());
         if let Some(ms) = frame_ms.flatten() {
             self.timings.push(now, ms, &passes);
         }

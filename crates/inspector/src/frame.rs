@@ -5,7 +5,7 @@
 
 use eframe::egui_wgpu::RenderState;
 use proxygi_passes::renderer::{RenderSettings, Renderer};
-use proxygi_passes::{Capture, RenderError};
+use proxygi_passes::{Capture, PassTimer, RenderError};
 use proxygi_scene::{Camera, Scene, ScenePose};
 
 use super::buffer_browser::BufferCatalog;
@@ -14,6 +14,9 @@ use super::errors::{chain, ErrorLog};
 use super::preview::preview_settings;
 use super::settings::{InspectorSettings, MAX_RECEIVER_SCALE};
 use super::visualize::{holds_linear_values, Channels, DisplayTarget, VisualizeParams, Visualizer};
+
+/// The timing label of the visualize passes that draw the display images.
+pub const VISUALIZE_PASS: &str = "inspector.visualize";
 
 /// What a rendered frame depends on besides the scene (whose edits call
 /// [`Frames::invalidate`]): when it is unchanged the last frame is shown again.
@@ -96,6 +99,10 @@ pub struct Frames {
     catalog: BufferCatalog,
     compare_catalog: BufferCatalog,
     visualizer: Visualizer,
+    /// Times the visualize passes ([`VISUALIZE_PASS`]).
+    timer: PassTimer,
+    /// Their latest GPU times.
+    visualize_timings: Vec<(String, f64)>,
     main_view: Shown,
     compare_view: Shown,
     last_key: Option<FrameKey>,
@@ -128,6 +135,8 @@ impl Frames {
             renderer,
             compare: None,
             visualizer: Visualizer::new(device),
+            timer: PassTimer::new(device, queue),
+            visualize_timings: Vec::new(),
             main_view: Shown::new(device, "inspector::main_view"),
             compare_view: Shown::new(device, "inspector::compare_view"),
             last_key: None,
@@ -148,6 +157,13 @@ impl Frames {
     #[cfg(not(target_arch = "wasm32"))]
     pub fn renderer_mut(&mut self) -> &mut Renderer {
         &mut self.renderer
+    }
+
+    /// The latest GPU times of the visualize passes (one row, [`VISUALIZE_PASS`]; empty
+    /// without `TIMESTAMP_QUERY`), for the timings beside the renderer's.
+    #[must_use]
+    pub fn visualize_timings(&self) -> &[(String, f64)] {
+        &self.visualize_timings
     }
 
     /// Whether the latest [`Self::show`] rendered a new frame.
@@ -262,6 +278,7 @@ impl Frames {
         });
         if !self.rendered && self.last_shown.as_ref() == Some(&shown) {
             if let Some(main) = self.main_view.id {
+                self.visualize_timings.clear();
                 return Some((main, self.compare_view.id.filter(|_| self.compare.is_some())));
             }
         }
@@ -275,7 +292,11 @@ impl Frames {
         } else {
             None
         };
+        self.timer.resolve(&mut encoder);
         gpu.queue.submit([encoder.finish()]);
+        if let Some(times) = self.timer.try_read_ms(&gpu.device) {
+            self.visualize_timings = times;
+        }
         if main.is_some() && (right.is_some() || self.compare.is_none()) {
             self.last_shown = Some(shown);
         }
@@ -353,7 +374,8 @@ impl Frames {
         let (texture, params) = self.shown_source(settings, right)?;
         let texture = texture.clone();
         let target = if right { &mut self.compare_view.target } else { &mut self.main_view.target };
-        match self.visualizer.draw(device, encoder, &texture, 0, &params, target) {
+        let timestamps = self.timer.render_writes(VISUALIZE_PASS);
+        match self.visualizer.draw(device, encoder, (&texture, 0), &params, target, timestamps) {
             Ok(recreated) => {
                 self.last_visualize_error = None;
                 Some(recreated)

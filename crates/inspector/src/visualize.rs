@@ -272,7 +272,7 @@ impl Visualizer {
 
     /// Records a draw of `source` (array layer `layer`, mip 0) into `target`, resizing
     /// the target to the source. Returns whether the target was re-created (so its egui
-    /// texture registration must be updated).
+    /// texture registration must be updated). `timestamp_writes` time the pass.
     ///
     /// # Errors
     /// When the source's format or usage cannot be read, or `layer` is out of range.
@@ -280,10 +280,10 @@ impl Visualizer {
         &self,
         device: &wgpu::Device,
         encoder: &mut wgpu::CommandEncoder,
-        source: &wgpu::Texture,
-        layer: u32,
+        (source, layer): (&wgpu::Texture, u32),
         params: &VisualizeParams,
         target: &mut DisplayTarget,
+        timestamp_writes: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) -> Result<bool, VisualizeError> {
         let format = source.format();
         let (kind, aspect) = SourceKind::of(format).ok_or(VisualizeError::Format(format))?;
@@ -335,6 +335,7 @@ impl Visualizer {
                     store: wgpu::StoreOp::Store,
                 },
             })],
+            timestamp_writes,
             ..Default::default()
         });
         pass.set_pipeline(&pipeline.pipeline);
@@ -435,7 +436,7 @@ mod tests {
         let mut target = DisplayTarget::new(&gpu.device, "visualize::test_target");
         let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
         let recreated =
-            visualizer.draw(&gpu.device, &mut encoder, source, 0, params, &mut target).expect("draw");
+            visualizer.draw(&gpu.device, &mut encoder, (source, 0), params, &mut target, None).expect("draw");
         assert!(recreated, "the 1x1 target grows to the source");
         gpu.queue.submit([encoder.finish()]);
         assert_eq!(target.size(), (source.width(), source.height()));
