@@ -173,4 +173,36 @@ mod tests {
         assert_eq!(report.passes_ms["a"], 3.0);
         assert_eq!(report.accounted_ms, 7.0);
     }
+
+    /// The file holds every field the issue names, whole (no `.part` left behind); with no
+    /// frame timed nothing is written and the error says so.
+    #[test]
+    fn writes_the_report_whole_or_not_at_all() {
+        let dir = std::env::temp_dir().join(format!("proxygi-frame-report-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("report.json");
+        let mut r = FrameReporter::new(path.clone());
+        let error = r.write().unwrap_err().to_string();
+        assert!(error.contains("no frame"), "{error}");
+        assert!(!path.exists());
+        r.record_frame(10.0, &[("a".to_owned(), 2.0)]);
+        r.headless_ms = vec![8.0];
+        r.last = Some((Viewport { width: 3, height: 2 }, RenderSettings::default()));
+        r.write().unwrap();
+        let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        for key in [
+            "viewport",
+            "settings",
+            "frames",
+            "frame_ms_median",
+            "headless_ms_median",
+            "passes_ms",
+            "accounted_ms",
+        ] {
+            assert!(json.get(key).is_some(), "{key} missing");
+        }
+        assert_eq!(json["viewport"]["width"], 3);
+        assert!(!path.with_extension("json.part").exists());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
