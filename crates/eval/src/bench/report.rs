@@ -471,22 +471,22 @@ pub fn print_table(report: &BenchReport) {
         (
             "defaults over PG07's shading, raster".to_owned(),
             q.defaults_over_paper_time_ratio_raster,
-            "time ratio",
+            "time ratio, target <= 1.2x (issue 20)",
         ),
         (
             "defaults over PG07's shading, tiled".to_owned(),
             q.defaults_over_paper_time_ratio_tiled,
-            "time ratio",
+            "time ratio, target <= 1.2x (issue 20)",
         ),
         (
             "the same on the crowd, raster".to_owned(),
             q.defaults_over_paper_time_ratio_crowd_raster,
-            "time ratio",
+            "time ratio, target <= 1.2x (issue 20)",
         ),
         (
             "the same on the crowd, tiled".to_owned(),
             q.defaults_over_paper_time_ratio_crowd_tiled,
-            "time ratio, target <= 1.15x",
+            "time ratio, target <= 1.2x (issue 20)",
         ),
     ];
     for (name, value, note) in rows {
