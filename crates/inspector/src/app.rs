@@ -62,7 +62,8 @@ pub struct InspectorApp {
     indirect_flash_until: f64,
     /// When the latest frame's first pass began (egui may run a frame's UI twice).
     last_frame: Option<Instant>,
-    /// Whether a pass of the latest frame rendered.
+    /// Whether a pass of the latest frame rendered (`--frame-report`).
+    #[cfg(not(target_arch = "wasm32"))]
     frame_rendered: bool,
     /// Whether the viewport previews while the user drags.
     preview: Preview,
@@ -162,6 +163,7 @@ impl InspectorApp {
             shadow_flash_until: 0.0,
             indirect_flash_until: 0.0,
             last_frame: None,
+            #[cfg(not(target_arch = "wasm32"))]
             frame_rendered: false,
             preview: Preview::default(),
             #[cfg(not(target_arch = "wasm32"))]
@@ -259,11 +261,12 @@ impl InspectorApp {
         let wall = Instant::now();
         let frame_ms =
             first_pass.then(|| self.last_frame.map(|t| wall.duration_since(t).as_secs_f64() * 1e3));
-        let previous_rendered = std::mem::take(&mut self.frame_rendered) && first_pass;
+        // Whether the frame that just ended rendered, for `--frame-report` (a later pass of
+        // the same frame keeps the flag for the frame's end).
+        #[cfg(not(target_arch = "wasm32"))]
+        let previous_rendered = first_pass && std::mem::take(&mut self.frame_rendered);
         if first_pass {
             self.last_frame = Some(wall);
-        } else {
-            self.frame_rendered = previous_rendered;
         }
         self.poll_readbacks(&ctx);
         self.handle_files(&ctx);
@@ -439,7 +442,10 @@ impl InspectorApp {
             preview,
         };
         let ids = self.frames.show(&self.gpu, &request, &mut self.errors);
-        self.frame_rendered |= self.frames.rendered();
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            self.frame_rendered |= self.frames.rendered();
+        }
         #[cfg(not(target_arch = "wasm32"))]
         self.export.save_exr(&self.gpu.device, &self.gpu.queue, self.frames.renderer(), &mut self.errors);
         let painter = ui.painter_at(rect);

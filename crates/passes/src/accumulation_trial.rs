@@ -178,10 +178,10 @@ pub fn faster_accumulation(
     adapter: &str,
     cache: Option<&Path>,
 ) -> Result<AccumulationTrial, RenderError> {
-    if let Some(trial) = cache.and_then(|path| cached(path, adapter)) {
-        return Ok(trial);
-    }
     let mut trials = cache.map(read_cache).unwrap_or_default();
+    if let Some(trial) = trials.get(adapter) {
+        return Ok(AccumulationTrial { cached: true, ..trial.clone() });
+    }
     let trial = run_trial(device, queue, adapter)?;
     if let Some(path) = cache {
         trials.insert(adapter.to_owned(), trial.clone());

@@ -8,25 +8,8 @@ use proxygi_scene::export::mitsuba::{MitsubaScene, MitsubaSettings};
 
 use crate::cli::{ExportArgs, ExportFormat};
 
-/// The largest film side the command accepts (as `proxygi reference`).
-const MAX_SIZE: u32 = 8192;
-
-fn validate(args: &ExportArgs) -> anyhow::Result<()> {
-    anyhow::ensure!(
-        (1..=MAX_SIZE).contains(&args.width) && (1..=MAX_SIZE).contains(&args.height),
-        "--width and --height must be between 1 and {MAX_SIZE} (got {}x{})",
-        args.width,
-        args.height
-    );
-    anyhow::ensure!((1..=1 << 20).contains(&args.spp), "--spp must be between 1 and 1048576");
-    if let Some(t) = args.time {
-        anyhow::ensure!(t.is_finite(), "--time must be finite (got {t})");
-    }
-    Ok(())
-}
-
 pub fn run(scene: Option<&Path>, args: &ExportArgs) -> anyhow::Result<()> {
-    validate(args)?;
+    super::validate_film(args.width, args.height, args.spp, args.time)?;
     let scene = super::load_scene(scene)?;
     let time = args.time.unwrap_or(scene.time);
     match args.format {

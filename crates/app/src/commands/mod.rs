@@ -14,6 +14,23 @@ use std::path::Path;
 
 use proxygi_scene::Scene;
 
+/// The largest film side `reference` and `export` accept.
+const MAX_FILM_SIDE: u32 = 8192;
+
+/// The film and sampling flags `reference` and `export` share: a `width x height` film of at
+/// most [`MAX_FILM_SIDE`] a side, 1 to 2^20 samples per pixel, a finite time when given.
+pub fn validate_film(width: u32, height: u32, spp: u32, time: Option<f32>) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        (1..=MAX_FILM_SIDE).contains(&width) && (1..=MAX_FILM_SIDE).contains(&height),
+        "--width and --height must be between 1 and {MAX_FILM_SIDE} (got {width}x{height})"
+    );
+    anyhow::ensure!((1..=1 << 20).contains(&spp), "--spp must be between 1 and 1048576");
+    if let Some(t) = time {
+        anyhow::ensure!(t.is_finite(), "--time must be finite (got {t})");
+    }
+    Ok(())
+}
+
 /// The scene named on the command line, or the embedded default scene. Every error names
 /// the file it is about; one about a file the scene refers to also names the scene.
 pub fn load_scene(path: Option<&Path>) -> anyhow::Result<Scene> {

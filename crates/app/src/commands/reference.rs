@@ -11,16 +11,7 @@ use proxygi_scene::reference::{render_reference, ReferenceSettings};
 use crate::cli::ReferenceArgs;
 
 fn validate(args: &ReferenceArgs) -> anyhow::Result<()> {
-    anyhow::ensure!(
-        (1..=8192).contains(&args.width) && (1..=8192).contains(&args.height),
-        "--width and --height must be between 1 and 8192 (got {}x{})",
-        args.width,
-        args.height
-    );
-    anyhow::ensure!((1..=1 << 20).contains(&args.spp), "--spp must be between 1 and 1048576");
-    if let Some(t) = args.time {
-        anyhow::ensure!(t.is_finite(), "--time must be finite");
-    }
+    super::validate_film(args.width, args.height, args.spp, args.time)?;
     let ext = args.out.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     anyhow::ensure!(
         ext.as_deref() == Some("exr"),

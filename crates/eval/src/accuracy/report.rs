@@ -341,20 +341,9 @@ impl AccuracyReport {
                 c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11]
             )
         };
-        out += &line(&[
-            "scene",
-            "pixels g/o/low",
-            "noise g/o",
-            "rules(+sun+exact)",
-            "indirect",
-            "k",
-            "total g",
-            "bias g",
-            "total o",
-            "bias o",
-            "bias lower",
-            "ind. bias g",
-        ]);
+        let header: Vec<&str> =
+            ["scene", "pixels g/o/low", "noise g/o"].into_iter().chain(TRUTH_COLUMNS).collect();
+        out += &line(&header);
         for s in &self.scenes {
             for (i, r) in s.runs.iter().enumerate() {
                 let (name, pixels, noise) = if i == 0 {
@@ -392,17 +381,7 @@ impl AccuracyReport {
                 c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8]
             )
         };
-        out += &line(&[
-            "rules(+sun+exact)",
-            "indirect",
-            "k",
-            "total g",
-            "bias g",
-            "total o",
-            "bias o",
-            "bias lower",
-            "ind. bias g",
-        ]);
+        out += &line(&TRUTH_COLUMNS);
         for row in &self.summary {
             let st = |s: Stat| format!("{} / {}", pct(s.mean), pct(s.max));
             let range = |r: Range| format!("{} [{}, {}]", pct(r.mean), pct(r.min), pct(r.max));
@@ -421,6 +400,19 @@ impl AccuracyReport {
         out
     }
 }
+
+/// The header cells both tables against the truth share: the variant and its errors.
+const TRUTH_COLUMNS: [&str; 9] = [
+    "rules(+sun+exact)",
+    "indirect",
+    "k",
+    "total g",
+    "bias g",
+    "total o",
+    "bias o",
+    "bias lower",
+    "ind. bias g",
+];
 
 /// The header cells both tables share: the variant and its direct errors.
 const RUN_COLUMNS: [&str; 8] =
