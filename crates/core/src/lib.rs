@@ -16,6 +16,7 @@ pub mod choice;
 pub mod codegen;
 pub mod eta;
 pub mod exp;
+pub mod far_field;
 pub mod gaunt;
 pub mod ground;
 pub mod indirect;

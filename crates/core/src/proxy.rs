@@ -100,6 +100,9 @@ pub struct ShadeParams {
     /// What receivers and proxies see below the ground plane's horizon: the sky (PG07) or
     /// the ground's reflected light ([`crate::ground`]).
     pub ground: GroundModel,
+    /// Add each object's indirect light beyond its proxies' spheres of influence as one far
+    /// emitter ([`crate::far_field`]; beyond the paper).
+    pub far_field: bool,
 }
 
 impl ShadeParams {
@@ -119,6 +122,7 @@ impl ShadeParams {
             transfer: TransferModel::Product,
             bounce: Bounce::Unshadowed,
             ground: GroundModel::Sky,
+            far_field: false,
             ..Self::default()
         }
     }
@@ -128,7 +132,8 @@ impl Default for ShadeParams {
     /// The project's defaults, chosen with `proxygi accuracy` against the all-bounce truth
     /// (README, "Accuracy"): the receiver-aware rules, the projected normalization, the sun
     /// split off as a directional light, the exact lighting transfer, the ground as an
-    /// occluder and a source ([`crate::ground`]), the shadowed bounce ([`crate::bounce`]), and
+    /// occluder and a source ([`crate::ground`]), the shadowed bounce ([`crate::bounce`]), the
+    /// objects' far field ([`crate::far_field`]), and
     /// spheres of influence of 20 radii for both terms (PG07: 15 and 10; the far field they
     /// cut is most of the indirect error on crowds). [`ShadeParams::paper`] is PG07's.
     fn default() -> Self {
@@ -145,6 +150,7 @@ impl Default for ShadeParams {
             sun: SunModel::Directional,
             transfer: TransferModel::Exact,
             ground: GroundModel::default(),
+            far_field: true,
         }
     }
 }
@@ -165,6 +171,7 @@ mod tests {
         assert_eq!(p.transfer, TransferModel::Product);
         assert_eq!(p.bounce, Bounce::Unshadowed);
         assert_eq!(p.ground, GroundModel::Sky);
+        assert!(!p.far_field);
         assert_eq!(p.indirect, IndirectOperator::Averaged);
     }
 }

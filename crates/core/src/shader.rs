@@ -27,7 +27,9 @@
 //!    computed for `xi` even when shadows are off (step 3 then runs but step 4 ignores it).
 //!    `omega_i` is `sqrt(4 pi) V_0` of the (smooth-clamped) visibility table: it equals eq. 2
 //!    up to table interpolation wherever the clamp is inactive, and fades with `V_i` where it
-//!    is, so `xi` does not jump when a proxy enters the sphere of influence.
+//!    is, so `xi` does not jump when a proxy enters the sphere of influence. With
+//!    `params.far_field`, each object's far field ([`crate::far_field`]) is added after the
+//!    normalization where the receiver lies beyond every sphere of the object's proxies.
 //!
 //! Each proxy re-radiates the environment's `Lhat` ([`shade_point`], PG07 section 5) or its
 //! own shadowed `Lhat_i` ([`shade_point_lit`] with [`crate::bounce::proxy_irradiance`]).
@@ -52,6 +54,7 @@ use std::sync::Arc;
 use glam::{DMat3, DQuat, DVec3, Mat3, Quat, Vec3};
 
 use crate::basis::{band_of, sh9, sh9_f64, BAND_FACTORS, SQRT_4PI};
+use crate::far_field::{far_clusters, far_field, far_field_f64, FarCluster, Grouping};
 use crate::ground::{cut_below, GroundLight, GroundModel};
 use crate::indirect::{
     apply_exact, apply_exact_f64, d_exact, d_paper_fit, d_paper_fit_f64, exact_operator_packed, solid_angle,
@@ -525,17 +528,37 @@ fn radiance_dot_h_f64(
     }
 }
 
+/// The far clusters of `lit` under `params` (none unless `params.far_field`, with shadows or
+/// indirect light on): the light and shadow beyond the spheres of influence
+/// ([`crate::far_field`]).
+fn far_clusters_of(lit: LitProxies<'_>, lighting: &Lighting, params: &ShadeParams, grouping: Grouping) -> Vec<FarCluster> {
+    if !params.far_field || !(params.shadows || params.indirect != IndirectOperator::Off) {
+        return Vec::new();
+    }
+    let eta = params.eta_shadow.max(params.eta_indirect);
+    far_clusters(lit.proxies, lit.irradiance, lighting.irradiance(), eta, grouping)
+}
+
 /// Steps 4-5's end, the value of each shader: the direct terms from `occlusion` (or `1` with
-/// shadows off) and the normalized indirect light, as `$shade` (`PointShade` or
+/// shadows off) and the normalized indirect light, each with the far field's share, as `$shade` (`PointShade` or
 /// `PointShadeF64`) with that precision's helpers.
 macro_rules! finish_impl {
     ($shade:ident, $clamped_cosine:ident, $one:ident, $direct_terms:ident, $xi:ident, $xi_projected:ident,
      $sqrt_4pi:expr, $log_sum:expr, $occlusion:expr, $indirect_sum:expr, ($omega_sum:expr, $outside:expr), $n:expr, $lighting:expr,
-     $params:expr, $ground:expr) => {{
+     $params:expr, $ground:expr, $far:expr) => {{
         let (occlusion, indirect_sum, omega_sum, outside) = ($occlusion, $indirect_sum, $omega_sum, $outside);
         let (h, one) = ($clamped_cosine($n), $one());
-        let (direct, unshadowed) =
+        let (mut direct, unshadowed) =
             $direct_terms(if $params.shadows { &occlusion } else { &one }, &h, $n, $lighting);
+        // The far field (`crate::far_field`): the sky the far proxies hide, along the
+        // direct term's clamped cosine, and their light beside the ground's.
+        let far = $far;
+        if $params.shadows {
+            for j in 0..9 {
+                direct += far.shadow[j] * h[j];
+            }
+        }
+        let far_light = if $params.indirect == IndirectOperator::Off { far.light * 0.0 } else { far.light };
         // The proxies that give indirect light outside their shadow sphere of influence
         // (`eta_indirect > eta_shadow`) are not in `O_p`: their solid angles `outside` join the
         // union as they are (docs/method.md 6.5), as if `O_p` held them without overlap.
@@ -553,7 +576,7 @@ macro_rules! finish_impl {
             indirect_sum,
             omega_sum,
             xi,
-            indirect: indirect_sum * xi + $ground,
+            indirect: indirect_sum * xi + $ground + far_light,
             unshadowed,
         }
     }};
@@ -660,8 +683,10 @@ pub fn shade_point_lit(
     } else {
         one16()
     };
+    let far = far_clusters_of(lit, lighting, params, Grouping::Objects);
     finish_impl! { PointShade, clamped_cosine16, one16, direct_terms, xi, xi_projected, SQRT_4PI as f32,
-    log_sum, occlusion, indirect_sum, (omega_sum, outside), n, lighting, params, lighting.ground_irradiance(n) * ground_log.exp() }
+    log_sum, occlusion, indirect_sum, (omega_sum, outside), n, lighting, params,
+    lighting.ground_irradiance(n) * ground_log.exp(), far_field(p, n, &far, lighting.sky_sh()) }
 }
 
 /// [`shade_point`]'s algorithm in f64 on the same tables ([`Lut::sample_f64`]).
@@ -716,8 +741,10 @@ pub fn shade_point_f64(
     }
     let occlusion =
         if shadowing > 0 { exp_hyb16_f64(&log_sum, params.exp_squarings, &tables.ol) } else { one16_f64() };
+    let far = far_clusters_of(LitProxies { proxies, irradiance: None }, lighting, params, Grouping::Objects);
     finish_impl! { PointShadeF64, clamped_cosine16_f64, one16_f64, direct_terms_f64, xi_f64, xi_projected_f64, SQRT_4PI,
-    log_sum, occlusion, indirect_sum, (omega_sum, outside), n, lighting, params, lighting.ground_irradiance_f64(n) * ground_log.exp() }
+    log_sum, occlusion, indirect_sum, (omega_sum, outside), n, lighting, params,
+    lighting.ground_irradiance_f64(n) * ground_log.exp(), far_field_f64(p, n, &far, lighting.sky_sh()) }
 }
 
 /// Exact-visibility reference (f64): [`shade_point_f64`]'s oracle and rules, but `O_p =
@@ -769,8 +796,10 @@ pub fn shade_point_exact(
             indirect_sum += proxy.albedo.as_dvec3() * std::f64::consts::FRAC_1_PI * radiance_dot_h;
         }
     }
+    let far = far_clusters_of(LitProxies { proxies, irradiance: None }, lighting, params, Grouping::Proxies);
     finish_impl! { PointShadeF64, clamped_cosine16_f64, one16_f64, direct_terms_f64, xi_f64, xi_projected_f64, SQRT_4PI,
-    [0.0; 16], occlusion, indirect_sum, (omega_sum, outside), n, lighting, params, lighting.ground_irradiance_f64(n) * ground_log.exp() }
+    [0.0; 16], occlusion, indirect_sum, (omega_sum, outside), n, lighting, params,
+    lighting.ground_irradiance_f64(n) * ground_log.exp(), far_field_f64(p, n, &far, lighting.sky_sh()) }
 }
 
 #[cfg(test)]

@@ -57,7 +57,7 @@ fn assert_struct(module: &str, name: &str, rust: &RustLayout) {
 #[test]
 fn gpu_structs_match_their_wgsl() {
     use crate::accumulate::gpu_data::{
-        GpuCoarseSample, GpuLighting, GpuParams, GpuProxy, GpuProxyIrradiance,
+        GpuCoarseSample, GpuFarCluster, GpuLighting, GpuParams, GpuProxy, GpuProxyIrradiance,
     };
     use crate::composite::GpuComposite;
     use crate::receivers::materials::GpuMaterial;
@@ -80,6 +80,10 @@ fn gpu_structs_match_their_wgsl() {
         scale,
         depth_epsilon,
         fallback_threshold,
+        far_cluster_count,
+        _pad0,
+        _pad1,
+        _pad2,
     });
     assert_struct("shadow_splat", "Params", &params);
     let lighting = rust_layout!(GpuLighting {
@@ -90,11 +94,13 @@ fn gpu_structs_match_their_wgsl() {
         sun_irradiance,
         sun_shape,
         ground_radiance,
-        ground_normal
+        ground_normal,
+        sky
     });
     assert_struct("shadow_splat", "Lighting", &lighting);
     assert_struct("shadow_splat", "Proxy", &rust_layout!(GpuProxy { center_radius, albedo }));
     assert_struct("shadow_splat", "ProxyIrradiance", &rust_layout!(GpuProxyIrradiance { irradiance }));
+    assert_struct("shadow_splat", "FarCluster", &rust_layout!(GpuFarCluster { center, reach, area, emission }));
     assert_struct("resolve", "CoarseSample", &rust_layout!(GpuCoarseSample { words }));
     assert_struct("shadow_splat", "LutDesc", &rust_layout!(GpuLut { offset, len, x_min, x_max }));
     let tables = rust_layout!(GpuTableLayout { log_visibility, visibility, ol, exact_m });

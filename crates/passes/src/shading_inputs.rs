@@ -1,22 +1,24 @@
 //! The inputs every shading method binds as group 0 (`accumulate/common.wgsl`): the
 //! technique's parameters, the lighting, the smoothly clamped shading tables, the proxy
-//! list, what each proxy re-radiates (`Bounce::Shadowed`) and the exact lighting transfer's
-//! table (`TransferModel::Exact`, [`crate::lit_cosine_table`]), with the bind group over them.
+//! list, what each proxy re-radiates (`Bounce::Shadowed`), the exact lighting transfer's
+//! table (`TransferModel::Exact`, [`crate::lit_cosine_table`]) and the objects' far clusters
+//! (`proxygi_core::far_field`), with the bind group over them.
 //! One home for PG07's raster splatting, the tiled accumulation, the reshade fallback and the
 //! vertex baseline.
 
 use proxygi_core::bounce::{proxy_irradiance, BlockingPlane, Bounce, SkyAbovePlanes};
+use proxygi_core::far_field::{far_clusters, FarCluster, Grouping};
 use proxygi_core::shader::Lighting;
 use proxygi_core::{Proxy, ShadeParams, ShadingTables};
 
-use crate::accumulate::gpu_data::{GpuLighting, GpuParams, GpuProxy, GpuProxyIrradiance};
+use crate::accumulate::gpu_data::{GpuFarCluster, GpuLighting, GpuParams, GpuProxy, GpuProxyIrradiance};
 use crate::accumulate::gpu_tables::GpuShadingTables;
 use crate::bindings::{entry, storage_buffer, LayoutSpec, UNIFORM};
 use crate::error::FrameError;
 use crate::lit_cosine_table::LitCosineTable;
 
 /// Group 0's layout: `params`, `lighting`, `shading_tables`, `proxies`, `proxy_irradiance`,
-/// `lit_cosine` and its sampler (`common.wgsl`).
+/// `lit_cosine` and its sampler, `far_clusters` (`common.wgsl`).
 pub(crate) fn layout() -> LayoutSpec {
     let storage = storage_buffer(true);
     // Storage buffers stay out of the vertex stage (the splats read proxies as instances).
@@ -39,16 +41,18 @@ pub(crate) fn layout() -> LayoutSpec {
                 },
             ),
             entry(6, per_pixel, wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering)),
+            entry(7, per_pixel, storage),
         ],
     }
 }
 
-/// The proxy list on the GPU (storage buffer and splat instance buffer) and each proxy's
-/// re-radiated irradiance, grown as needed.
+/// The proxy list on the GPU (storage buffer and splat instance buffer), each proxy's
+/// re-radiated irradiance and the far clusters (at most one per proxy), grown as needed.
 #[derive(Debug)]
 struct ProxyBuffer {
     buffer: wgpu::Buffer,
     irradiance: wgpu::Buffer,
+    far: wgpu::Buffer,
     capacity: u64,
 }
 
@@ -66,7 +70,13 @@ impl ProxyBuffer {
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        Self { buffer, irradiance, capacity }
+        let far = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("shading_inputs::far_clusters"),
+            size: capacity * std::mem::size_of::<GpuFarCluster>() as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Self { buffer, irradiance, far, capacity }
     }
 }
 
@@ -86,6 +96,8 @@ pub(crate) struct ShadingInputs {
     /// The shadowed bounce's sky above the planes it was made for, kept until the lighting
     /// or the planes change.
     sky: Option<(Vec<BlockingPlane>, SkyAbovePlanes)>,
+    /// The far clusters of the latest `upload_proxies`.
+    far_cluster_count: u32,
 }
 
 impl ShadingInputs {
@@ -125,6 +137,7 @@ impl ShadingInputs {
             shade: *params,
             environment,
             sky: None,
+            far_cluster_count: 0,
         }
     }
 
@@ -195,7 +208,14 @@ impl ShadingInputs {
         proxies: &[Proxy],
         planes: &[BlockingPlane],
     ) -> Result<u32, FrameError> {
-        let stride = std::mem::size_of::<GpuProxyIrradiance>().max(std::mem::size_of::<GpuProxy>()) as u64;
+        let stride = [
+            std::mem::size_of::<GpuProxyIrradiance>(),
+            std::mem::size_of::<GpuProxy>(),
+            std::mem::size_of::<GpuFarCluster>(),
+        ]
+        .into_iter()
+        .max()
+        .unwrap_or(0) as u64;
         let limits = device.limits();
         let max = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size) / stride;
         let count = proxies.len() as u64;
@@ -210,17 +230,42 @@ impl ShadingInputs {
             let gpu: Vec<GpuProxy> = proxies.iter().map(GpuProxy::from).collect();
             queue.write_buffer(&self.proxies.buffer, 0, bytemuck::cast_slice(&gpu));
         }
+        let mut irradiance = None;
         if self.shade.bounce == Bounce::Shadowed && !proxies.is_empty() {
             if self.sky.as_ref().is_none_or(|(made_for, _)| made_for != planes) {
                 self.sky = Some((planes.to_vec(), SkyAbovePlanes::new(&self.environment, planes)));
             }
             let sky = self.sky.as_ref().map(|(_, sky)| sky).expect("made above");
-            let irradiance = proxy_irradiance(proxies, sky, &self.shade, self.tables.clamped());
-            let gpu: Vec<GpuProxyIrradiance> = irradiance.iter().map(GpuProxyIrradiance::from).collect();
+            let lit = proxy_irradiance(proxies, sky, &self.shade, self.tables.clamped());
+            let gpu: Vec<GpuProxyIrradiance> = lit.iter().map(GpuProxyIrradiance::from).collect();
             queue.write_buffer(&self.proxies.irradiance, 0, bytemuck::cast_slice(&gpu));
+            irradiance = Some(lit);
         }
+        let far = self.far_clusters(proxies, irradiance.as_deref());
+        if !far.is_empty() {
+            let gpu: Vec<GpuFarCluster> = far.iter().map(GpuFarCluster::from).collect();
+            queue.write_buffer(&self.proxies.far, 0, bytemuck::cast_slice(&gpu));
+        }
+        self.far_cluster_count = u32::try_from(far.len()).unwrap_or(u32::MAX);
         // `count <= max`, and `max` fits u32 for every real device; saturate regardless.
         Ok(u32::try_from(count).unwrap_or(u32::MAX))
+    }
+
+    /// The far clusters for `proxies` under the current parameters, each re-radiating
+    /// `irradiance` (the shadowed bounce's) or the environment's: none unless the far field
+    /// is on with shadows or indirect light (`proxygi_core::shader`'s rule).
+    fn far_clusters(&self, proxies: &[Proxy], irradiance: Option<&[[glam::Vec3; 9]]>) -> Vec<FarCluster> {
+        let shade = &self.shade;
+        if !shade.far_field || !(shade.shadows || shade.indirect != proxygi_core::IndirectOperator::Off) {
+            return Vec::new();
+        }
+        let lhat = self.environment.irradiance();
+        far_clusters(proxies, irradiance, lhat, shade.eta_shadow.max(shade.eta_indirect), Grouping::Objects)
+    }
+
+    /// The far clusters of the latest [`ShadingInputs::upload_proxies`], for `Params`.
+    pub fn far_cluster_count(&self) -> u32 {
+        self.far_cluster_count
     }
 
     /// The tables on the GPU (smoothly clamped for the current parameters): the ones a CPU
@@ -261,6 +306,7 @@ fn bind_group(
                 binding: 6,
                 resource: wgpu::BindingResource::Sampler(lit_cosine.sampler()),
             },
+            wgpu::BindGroupEntry { binding: 7, resource: proxies.far.as_entire_binding() },
         ],
     })
 }

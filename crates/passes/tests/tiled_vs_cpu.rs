@@ -457,6 +457,35 @@ fn shadowed_bounce_dims_the_indirect_light() {
     assert!(dimmer * 2 > lit, "the shadowed bounce hardly changed the indirect light: {dimmer} of {lit}");
 }
 
+/// `params` with spheres of influence small enough that most receivers lie beyond some
+/// object's reach, where the far field (docs/method.md 6.8) adds its light.
+fn far_field_spheres(params: ShadeParams) -> ShadeParams {
+    ShadeParams { eta_shadow: 4.0, eta_indirect: 3.0, far_field: true, ..params }
+}
+
+/// The far field (checked against the CPU in `each_operator_and_variant_matches_cpu`) must
+/// matter where the spheres are small: it adds light, never takes much away (its order-3
+/// cosine rings below -0.04 of the cosine's peak at most).
+#[test]
+fn far_field_brightens_receivers_beyond_the_spheres() {
+    let r = default_receivers();
+    let far = far_field_spheres(unshadowed_defaults());
+    let frame = run(r, &r.proxies, &far, Accumulation::Tiled, false);
+    let near = run(r, &r.proxies, &ShadeParams { far_field: false, ..far }, Accumulation::Tiled, false);
+    let pairs: Vec<(f32, f32)> = (frame.samples.iter().zip(&near.samples).zip(&r.texels))
+        .filter(|(_, receiver)| receiver.is_some())
+        .map(|((a, b), _)| (a.indirect().element_sum(), b.indirect().element_sum()))
+        .collect();
+    let most = pairs.iter().map(|(a, b)| a - b).fold(0.0, f32::max);
+    let (receivers, mut brighter) = (pairs.len(), 0);
+    for &(a, b) in &pairs {
+        brighter += usize::from(a > 1.02 * b + 1e-4);
+        assert!(a >= b - 0.05 * most, "the far field took more than its ringing away: {a} < {b} (most added {most})");
+    }
+    eprintln!("far field: {brighter} of {receivers} receivers brighter by over 2%");
+    assert!(brighter * 4 > receivers, "the far field hardly changed the indirect light: {brighter} of {receivers}");
+}
+
 /// The exact lighting transfer's table (`lit_cosine_table.rs`: face convention, packing,
 /// bilinear sampling) and its residual folded into the exitance, and the split sun's
 /// visibility, against `shade_point`'s direct evaluation of `Ltilde(N)`; under a lighting with
@@ -516,6 +545,11 @@ fn each_operator_and_variant_matches_cpu() {
         ShadeParams { bounce: Bounce::Shadowed, ..defaults },
         ShadeParams { bounce: Bounce::Shadowed, indirect: IndirectOperator::Point, ..defaults },
         ShadeParams { bounce: Bounce::Shadowed, indirect: IndirectOperator::Exact, ..defaults },
+        // The objects' far field beyond small spheres of influence (docs/method.md 6.8),
+        // under both bounces, and without it.
+        far_field_spheres(defaults),
+        ShadeParams { bounce: Bounce::Shadowed, ..far_field_spheres(defaults) },
+        ShadeParams { far_field: false, ..far_field_spheres(defaults) },
     ] {
         let frame = run(r, &r.proxies, &params, Accumulation::Tiled, true);
         assert_within(
@@ -542,6 +576,7 @@ fn tiled_matches_the_raster_path() {
         ShadeParams::paper(),
         ShadeParams { bounce: Bounce::Shadowed, ..defaults },
         ShadeParams { eta_shadow: 4.0, eta_indirect: 12.0, ..defaults },
+        far_field_spheres(defaults),
     ] {
         tiled_and_raster_agree(&params);
     }

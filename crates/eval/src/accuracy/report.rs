@@ -337,7 +337,7 @@ impl AccuracyReport {
         );
         let line = |c: &[&str]| {
             format!(
-                "{:<14} {:>15} {:>11} | {:<24} {:<30} {:>2} | {:>8} {:>7} | {:>8} {:>7} {:>11} | {:>11}\n",
+                "{:<14} {:>15} {:>11} | {:<24} {:<34} {:>2} | {:>8} {:>7} | {:>8} {:>7} {:>11} | {:>11}\n",
                 c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11]
             )
         };
@@ -377,7 +377,7 @@ impl AccuracyReport {
         );
         let line = |c: &[&str]| {
             format!(
-                "{:<24} {:<30} {:>2} | {:>13} {:>22} | {:>13} {:>22} | {:>22} | {:>22}\n",
+                "{:<24} {:<34} {:>2} | {:>13} {:>22} | {:>13} {:>22} | {:>22} | {:>22}\n",
                 c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8]
             )
         };
@@ -422,7 +422,7 @@ const RUN_COLUMNS: [&str; 8] =
 fn scene_line(c: &[&str]) -> String {
     assert_eq!(c.len(), 16, "a per-scene line has 16 cells");
     format!(
-        "{:<14} {:>11} {:>13} {:>13} {:>13} | {:<24} {:<30} {:>2} | {:>8} {:>8} {:>7} | {:>8} {:>8} | {:>8} {:>7} {:>8}\n",
+        "{:<14} {:>11} {:>13} {:>13} {:>13} | {:<24} {:<34} {:>2} | {:>8} {:>8} {:>7} | {:>8} {:>8} | {:>8} {:>7} {:>8}\n",
         c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11], c[12], c[13], c[14], c[15]
     )
 }
@@ -431,7 +431,7 @@ fn scene_line(c: &[&str]) -> String {
 fn summary_line(c: &[&str]) -> String {
     assert_eq!(c.len(), 11, "a summary line has 11 cells");
     format!(
-        "{:<24} {:<30} {:>2} | {:>13} {:>13} {:>13} | {:>13} {:>13} | {:>13} {:>13} {:>13}\n",
+        "{:<24} {:<34} {:>2} | {:>13} {:>13} {:>13} | {:>13} {:>13} | {:>13} {:>13} {:>13}\n",
         c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10]
     )
 }
@@ -451,8 +451,8 @@ fn direct_name(v: &Variant) -> String {
 }
 
 /// The indirect model of a variant in the table: the operator, with `+proj` under the
-/// projected overlap normalization, `+shadowed` under the shadowed bounce and `+ground` where
-/// the ground reflects (`GroundModel::Reflecting`).
+/// projected overlap normalization, `+shadowed` under the shadowed bounce, `+ground` where
+/// the ground reflects (`GroundModel::Reflecting`) and `+far` with the far field.
 fn indirect_name(v: &Variant) -> String {
     let v = &v.settings.params;
     let mut name = v.indirect.name().to_owned();
@@ -464,6 +464,9 @@ fn indirect_name(v: &Variant) -> String {
     }
     if v.ground == proxygi_core::ground::GroundModel::Reflecting {
         name += "+ground";
+    }
+    if v.far_field {
+        name += "+far";
     }
     name
 }

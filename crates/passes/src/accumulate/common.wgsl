@@ -35,6 +35,11 @@ struct Params {
     depth_epsilon: f32,
     // Sum of unnormalized weights below which a display pixel takes the fallback.
     fallback_threshold: f32,
+    // Number of clusters in `far_clusters` (0 without the far field).
+    far_cluster_count: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 struct Lighting {
@@ -57,6 +62,9 @@ struct Lighting {
     ground_radiance: vec4<f32>,
     // xyz: the ground's unit normal m; w: its offset (m . x = w on it).
     ground_normal: vec4<f32>,
+    // The sky the direct term's product shades (`Lighting::sky_sh`), order 4, rgb per
+    // coefficient: what the far field's proxies hide (shade.wgsl's `far_field`).
+    sky: array<vec4<f32>, 16>,
 }
 
 struct Proxy {
@@ -70,6 +78,20 @@ struct Proxy {
 // rgb per coefficient.
 struct ProxyIrradiance {
     l: array<vec4<f32>, 9>,
+}
+
+// One object's proxies as one far emitter (`proxygi_core::far_field::FarCluster`,
+// docs/method.md 6.8).
+struct FarCluster {
+    // xyz: the centre C.
+    center: vec4<f32>,
+    // The four levels' reaches t_k, ascending: beyond t_k the proxies of levels 0..=k are far.
+    reach: vec4<f32>,
+    // Their hidden areas A_k = sum pi r_i^2 (cumulative).
+    area: vec4<f32>,
+    // Their emissions S_k = sum_i rho_i r_i^2 a_l Lhat_i (cumulative), rgb per coefficient
+    // (order 3), level k at [9 k, 9 k + 9).
+    emission: array<vec4<f32>, 36>,
 }
 
 // The indirect operator, fixed per pipeline (a pipeline-overridable constant, so drivers drop
@@ -91,6 +113,8 @@ const OPERATOR_EXACT: u32 = 3u;
 // The exact lighting transfer's table (`lit_cosine_table.rs`), sampled under TRANSFER_EXACT.
 @group(0) @binding(5) var lit_cosine: texture_cube_array<f32>;
 @group(0) @binding(6) var lit_cosine_sampler: sampler;
+// The objects' far field, `params.far_cluster_count` of them (`far_field` in shade.wgsl).
+@group(0) @binding(7) var<storage, read> far_clusters: array<FarCluster>;
 
 // The direct term's lighting transfer, fixed per pipeline: 0 PG07's product H(N) * L, 1 the
 // exact order-4 projection of L(s) max(0, N.s) (`exitance_at` in shade.wgsl).

@@ -5,6 +5,7 @@
 
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec3};
+use proxygi_core::far_field::{FarCluster, FAR_LEVELS};
 use proxygi_core::indirect::Normalization;
 use proxygi_core::shader::Lighting;
 use proxygi_core::{Proxy, ShadeParams};
@@ -28,19 +29,24 @@ pub(crate) struct GpuParams {
     pub scale: u32,
     pub depth_epsilon: f32,
     pub fallback_threshold: f32,
+    pub far_cluster_count: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
 }
 
-const _: () = assert!(std::mem::size_of::<GpuParams>() == 112);
+const _: () = assert!(std::mem::size_of::<GpuParams>() == 128);
 
 impl GpuParams {
     /// The uniform for `params` and `mode`, accumulating into receivers rasterized with
     /// `clip_from_world` at `scale` display pixels per texel, whose texel centres sit
-    /// `sample_offset` display pixels from `(i + 1/2) scale` (`ReceiverTargets::sample_offset`).
+    /// `sample_offset` display pixels from `(i + 1/2) scale` (`ReceiverTargets::sample_offset`),
+    /// with `counts` = (proxies, far clusters) uploaded.
     pub fn new(
         params: &ShadeParams,
         mode: &AccumulationMode,
         clip_from_world: Mat4,
-        proxy_count: u32,
+        (proxy_count, far_cluster_count): (u32, u32),
         scale: u32,
         sample_offset: f32,
     ) -> Self {
@@ -64,6 +70,10 @@ impl GpuParams {
             scale,
             depth_epsilon: mode.depth_epsilon,
             fallback_threshold: mode.fallback_threshold,
+            far_cluster_count,
+            _pad0: 0,
+            _pad1: 0,
+            _pad2: 0,
         }
     }
 }
@@ -91,9 +101,11 @@ pub(crate) struct GpuLighting {
     pub ground_radiance: [f32; 4],
     /// xyz: the ground's unit normal `m`; w: its offset (`m . x = w` on it).
     pub ground_normal: [f32; 4],
+    /// The sky the direct term's product shades (`Lighting::sky_sh`), for the far field.
+    pub sky: [[f32; 4]; 16],
 }
 
-const _: () = assert!(std::mem::size_of::<GpuLighting>() == (25 + 144 + 8) * 16);
+const _: () = assert!(std::mem::size_of::<GpuLighting>() == (25 + 144 + 8 + 16) * 16);
 
 /// `ProxyIrradiance` of `common.wgsl`: the order-3 irradiance one proxy re-radiates under
 /// `Bounce::Shadowed` (`proxygi_core::bounce::proxy_irradiance`), rgb per coefficient.
@@ -104,6 +116,33 @@ pub(crate) struct GpuProxyIrradiance {
 }
 
 const _: () = assert!(std::mem::size_of::<GpuProxyIrradiance>() == 9 * 16);
+
+/// `FarCluster` of `common.wgsl` (`proxygi_core::far_field::FarCluster`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub(crate) struct GpuFarCluster {
+    /// xyz: the centre.
+    pub center: [f32; 4],
+    /// The levels' reaches.
+    pub reach: [f32; 4],
+    /// The levels' hidden areas.
+    pub area: [f32; 4],
+    /// The levels' emissions, rgb per coefficient, level after level.
+    pub emission: [[f32; 4]; 36],
+}
+
+const _: () = assert!(FAR_LEVELS == 4 && std::mem::size_of::<GpuFarCluster>() == 39 * 16);
+
+impl From<&FarCluster> for GpuFarCluster {
+    fn from(cluster: &FarCluster) -> Self {
+        Self {
+            center: cluster.center.extend(0.0).to_array(),
+            reach: cluster.reach,
+            area: cluster.area,
+            emission: std::array::from_fn(|i| padded(cluster.emission[i / 9][i % 9])),
+        }
+    }
+}
 
 impl From<&[Vec3; 9]> for GpuProxyIrradiance {
     fn from(irradiance: &[Vec3; 9]) -> Self {
@@ -151,6 +190,7 @@ impl From<&Lighting> for GpuLighting {
             ground_normal: lighting
                 .ground()
                 .map_or([0.0; 4], |g| [g.normal.x, g.normal.y, g.normal.z, g.offset]),
+            sky: lighting.sky_sh().map(padded),
         }
     }
 }

@@ -427,7 +427,7 @@ impl ProxyAccumulation {
             &self.params,
             &self.mode,
             receivers.clip_from_world,
-            count,
+            (count, self.inputs.far_cluster_count()),
             scale,
             receivers.sample_offset,
         );

@@ -37,9 +37,9 @@ fn sh_one16() -> array<f32, 16> {
 const SHADE_GROUP: u32 = 64u;
 
 // The lighting's transfer T (`Lighting::transfer`), copied into workgroup memory by
-// `load_transfer`; `direct_irradiance` reads it from here. On lavapipe a uniform-buffer load
+// `load_transfer`; `exitance` reads it from here. On lavapipe a uniform-buffer load
 // is a per-lane gather (llvmpipe scalarises uniform loads only in compute shaders outside
-// control flow), and the 144 loads of T made `direct_irradiance` cost ten times its
+// control flow), and the 144 loads of T made the direct term cost ten times its
 // arithmetic; a workgroup-memory load outside control flow is one scalar broadcast. Measured
 // at 1024^2, lavapipe: 300 ms from a uniform buffer in a fragment shader, 140 ms in a compute
 // shader, 60 ms from workgroup memory. On GPUs all three are broadcasts.
@@ -50,7 +50,7 @@ var<workgroup> sun_shape: array<vec4<f32>, 4>;
 
 // Copies T and the sun's shape into workgroup memory. Call it first in a compute entry point
 // of SHADE_GROUP threads (it holds a workgroup barrier, so in uniform control flow), and call
-// `direct_irradiance` and `exitance` outside any branch or loop: inside one, lavapipe
+// `exitance` outside any branch or loop: inside one, lavapipe
 // gathers again.
 fn load_transfer(local_index: u32) {
     for (var k = local_index; k < 144u; k += SHADE_GROUP) {
@@ -173,13 +173,6 @@ fn direct_from_exitance(e: Exitance, n: vec3<f32>, sun: SunLight) -> vec3<f32> {
     let sky = h[0] * e.sky[0] + h[1] * e.sky[1] + h[2] * e.sky[2] + h[3] * e.sky[3] + h[4] * e.sky[4]
         + h[5] * e.sky[5] + h[6] * e.sky[6] + h[7] * e.sky[7] + h[8] * e.sky[8];
     return sky + sun.irradiance * (max(dot(n, sun.direction), 0.0) * clamp(e.sun, 0.0, 1.0));
-}
-
-// Shadowed direct irradiance O . Ltilde(N), Ltilde = H(N) * L per channel (PG07 eq. 10,
-// order-4 products), through the exitance: 144 + 27 rgb multiply-adds per point instead of
-// three full order-4 products, plus the sun's term. Needs `load_transfer` first.
-fn direct_irradiance(occlusion: array<f32, 16>, n: vec3<f32>) -> vec3<f32> {
-    return direct_from_exitance(exitance_at(occlusion, n), n, sun_light());
 }
 
 // The clamped cosine's integral over the sphere, 1 . H(N) = pi.
@@ -321,13 +314,80 @@ fn ground_shadow_log(p: vec3<f32>, n: vec3<f32>, sphere: vec4<f32>) -> f32 {
     return log(1.0 - min(f, MAX_GROUND_SHADOW));
 }
 
+// What the far field adds at a receiver (`proxygi_core::far_field::FarField`): indirect
+// light, and the exitance increments of the sky the far proxies hide.
+struct FarField {
+    light: vec3<f32>,
+    shadow: array<vec3<f32>, 9>,
+}
+
+// The far field at receiver p with normal n (`proxygi_core::far_field::far_field`, same order
+// of operations): over the clusters, at the last level whose reach p lies beyond,
+// S_k(d) H3(N . d) / D^2 of light and -A_k L_sky(d) y(d) / D^2 of exitance.
+fn far_field(p: vec3<f32>, n: vec3<f32>) -> FarField {
+    var out = FarField(vec3<f32>(0.0), array<vec3<f32>, 9>());
+    // The sky, loaded once outside the loop (lavapipe gathers uniform loads inside loops).
+    var sky: array<vec3<f32>, 16>;
+    for (var j = 0u; j < 16u; j++) {
+        sky[j] = lighting.sky[j].xyz;
+    }
+    for (var i = 0u; i < params.far_cluster_count; i++) {
+        let offset = far_clusters[i].center.xyz - p;
+        let d2 = dot(offset, offset);
+        let t = far_clusters[i].reach;
+        let beyond = vec4<bool>(d2 >= t.x * t.x, d2 >= t.y * t.y, d2 >= t.z * t.z, d2 >= t.w * t.w);
+        if !beyond.x {
+            continue;
+        }
+        let k = select(select(select(0u, 1u, beyond.y), 2u, beyond.z), 3u, beyond.w);
+        let dir = offset / sqrt(d2);
+        let y = sh16(dir);
+        var s = vec3<f32>(0.0);
+        for (var j = 0u; j < 9u; j++) {
+            s += far_clusters[i].emission[9u * k + j].xyz * y[j];
+        }
+        var behind = vec3<f32>(0.0);
+        for (var j = 0u; j < 16u; j++) {
+            behind += sky[j] * y[j];
+        }
+        let c = dot(n, dir);
+        let h = 0.25 + 0.5 * c + 0.3125 * (1.5 * c * c - 0.5);
+        out.light += s * (h / d2);
+        let hidden = behind * (-far_clusters[i].area[k] / d2);
+        for (var j = 0u; j < 9u; j++) {
+            out.shadow[j] += hidden * y[j];
+        }
+    }
+    return out;
+}
+
+// `e` with the sky the far proxies hide (with shadows on).
+fn with_far_shadow(e: Exitance, far: FarField) -> Exitance {
+    var out = e;
+    if params.shadows != 0u {
+        for (var j = 0u; j < 9u; j++) {
+            out.sky[j] += far.shadow[j];
+        }
+    }
+    return out;
+}
+
+// The normalized indirect term at receiver p with normal n: xi_p sum_i (...) (eq. 12), the
+// ground's light and the far field's (with indirect light on).
+fn indirect_light(sums: ShadeSums, xi: f32, n: vec3<f32>, far: FarField) -> vec3<f32> {
+    let far_light = select(far.light, vec3<f32>(0.0), INDIRECT_OPERATOR == OPERATOR_OFF);
+    return sums.indirect_sum * xi + ground_irradiance(n, sums.ground_log) + far_light;
+}
+
 // The shade from the sums: O_p (`sums_occlusion`), the direct term and the normalized
-// indirect term with the ground's light. Calls `direct_irradiance`, so outside any branch or loop (shade.wgsl's
-// `load_transfer`).
-fn finish_shade(sums: ShadeSums, n: vec3<f32>) -> Shade {
+// indirect term with the ground's light and the far field. Calls `exitance_at`, so
+// outside any branch or loop (shade.wgsl's `load_transfer`).
+fn finish_shade(sums: ShadeSums, p: vec3<f32>, n: vec3<f32>) -> Shade {
     let occlusion = sums_occlusion(sums);
     let xi = overlap_xi(occlusion, n, sums.omega_sum, sums.outside);
-    return Shade(direct_irradiance(occlusion, n), sums.indirect_sum * xi + ground_irradiance(n, sums.ground_log));
+    let far = far_field(p, n);
+    let e = with_far_shadow(exitance_at(occlusion, n), far);
+    return Shade(direct_from_exitance(e, n, sun_light()), indirect_light(sums, xi, n, far));
 }
 
 // `shade_point` from scratch, looping over every proxy (the vertex baseline; the reshade
@@ -338,5 +398,5 @@ fn shade_from_scratch(p: vec3<f32>, n: vec3<f32>, object: f32) -> Shade {
     for (var i = 0u; i < params.proxy_count; i++) {
         sums = add_proxy(sums, p, n, object, i, c);
     }
-    return finish_shade(sums, n);
+    return finish_shade(sums, p, n);
 }

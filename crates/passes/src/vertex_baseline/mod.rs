@@ -362,7 +362,7 @@ impl VertexBaseline {
                 &self.params,
                 &AccumulationMode::default(),
                 view.clip_from_world,
-                count,
+                (count, self.inputs.far_cluster_count()),
                 1,
                 0.0,
             );

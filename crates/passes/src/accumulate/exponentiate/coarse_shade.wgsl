@@ -1,7 +1,8 @@
 // Exponentiation and shading at the receiver buffer (PG07 section 4, passes 5-6), the raster
 // path's last coarse pass: O_p = exp*(sum_i O_i^log) with HYB (PG07 eq. 4), the exitance
 // e = O_p T that the resolve interpolates (`coarse_sample.wgsl`; direct = e . H(N_p),
-// PG07 eq. 10) and the normalized indirect irradiance xi_p sum_i (...) (eq. 12), into one
+// PG07 eq. 10) and the normalized indirect irradiance xi_p sum_i (...) (eq. 12) with the
+// ground's light and the far field (shade.wgsl's `far_field`), into one
 // `CoarseSample` per texel. A compute pass (see `load_transfer` in shade.wgsl for why),
 // one thread per texel. With CAPTURE it also writes the inspector's coarse images: direct
 // (rgb, a = 1 where a receiver exists), indirect (likewise) and xi (r).
@@ -19,6 +20,8 @@
 // The indirect splat's extra sums: `ground_shadow_log` (r), the solid angles outside the
 // shadow spheres (g).
 @group(1) @binding(10) var indirect_extras: texture_2d<f32>;
+// The receivers' world positions (xyz), for the far field.
+@group(1) @binding(11) var receiver_position: texture_2d<f32>;
 
 // 1: also write `direct_out`, `indirect_out` and `xi_out`.
 override CAPTURE: u32 = 0u;
@@ -36,11 +39,14 @@ fn coarse_shade(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_inv
         textureLoad(log_sh3, texel, 0),
     );
     let o = exp_hyb16(log_sum);
-    let e = exitance_at(o, normal_depth.xyz);
+    let p = textureLoad(receiver_position, texel, 0).xyz;
+    let far = far_field(p, normal_depth.xyz);
+    let e = with_far_shadow(exitance_at(o, normal_depth.xyz), far);
     let sum = textureLoad(indirect_sum, texel, 0);
     let extras = textureLoad(indirect_extras, texel, 0);
     let xi = overlap_xi(o, normal_depth.xyz, sum.w, extras.y);
-    let indirect = sum.xyz * xi + ground_irradiance(normal_depth.xyz, extras.x);
+    let far_light = select(far.light, vec3<f32>(0.0), INDIRECT_OPERATOR == OPERATOR_OFF);
+    let indirect = sum.xyz * xi + ground_irradiance(normal_depth.xyz, extras.x) + far_light;
     if any(id.xy >= size) {
         return;
     }

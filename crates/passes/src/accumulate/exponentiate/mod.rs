@@ -42,7 +42,8 @@ pub(crate) fn exponentiate_layout() -> LayoutSpec {
 }
 
 /// Group 1 of the coarse shading: the summed logs, the receivers' normal and depth, the
-/// indirect sums; the coarse samples, the captured direct, indirect and `xi_p`.
+/// indirect sums; the coarse samples, the captured direct, indirect and `xi_p`; the indirect
+/// splat's extra sums and the receivers' positions (for the far field).
 pub(crate) fn coarse_shade_layout() -> LayoutSpec {
     let mut types = vec![FLOAT_TEXTURE; 6];
     types.extend([
@@ -50,6 +51,7 @@ pub(crate) fn coarse_shade_layout() -> LayoutSpec {
         storage_texture(FORMAT),
         storage_texture(FORMAT),
         storage_texture(XI_FORMAT),
+        FLOAT_TEXTURE,
         FLOAT_TEXTURE,
     ]);
     LayoutSpec::sequential("coarse_shade::textures_layout", wgpu::ShaderStages::COMPUTE, &types)
@@ -127,7 +129,7 @@ impl CoarseShade {
         }
     }
 
-    /// `log_sh`, `indirect_sum`, `indirect_extras` and the `receivers`' normals and depths -> the coarse
+    /// `log_sh`, `indirect_sum`, `indirect_extras` and the `receivers`' positions, normals and depths -> the coarse
     /// `samples`, and, when `key` captures, the coarse direct, indirect and `xi_p` (`layers`).
     /// Without capture the layers are bound but never written.
     pub fn encode(
@@ -143,7 +145,7 @@ impl CoarseShade {
         resources.extend([view(&receivers.normal_depth_view), view(&indirect_sum.view)]);
         resources.push(samples.as_entire_binding());
         resources.extend(layers.map(|t| view(&t.view)));
-        resources.push(view(&extras.view));
+        resources.extend([view(&extras.view), view(&receivers.position_view)]);
         let textures = bind_group(rec.device, "coarse_shade::textures", &self.layout, resources);
         let (device, module, layout) = (rec.device, &self.module, &self.pipeline_layout);
         let pipeline = self.pipelines.get(key, |key| {

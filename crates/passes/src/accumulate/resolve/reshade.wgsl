@@ -30,7 +30,7 @@ fn reshade(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocati
     let position = textureLoad(display_position, texel, 0);
     let n = textureLoad(display_normal_depth, texel, 0).xyz;
     let sums = culled_sums(local, position.xyz, n, position.w, true);
-    let shade = finish_shade(sums, n);
+    let shade = finish_shade(sums, position.xyz, n);
     let albedo = textureLoad(display_albedo, texel, 0).rgb;
     let radiance = final_radiance(texel, true, albedo, shade.direct + shade.indirect);
     if id.x < count {

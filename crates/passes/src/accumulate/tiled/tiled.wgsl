@@ -77,8 +77,9 @@ fn shade_tile_texel(id: vec2<u32>, local: u32) -> TexelShade {
     let sums = culled_sums(local, p, n, position.w, receiver);
     let occlusion = sums_occlusion(sums);
     let xi = overlap_xi(occlusion, n, sums.omega_sum, sums.outside);
-    let e = exitance_at(occlusion, n);
-    let indirect = sums.indirect_sum * xi + ground_irradiance(n, sums.ground_log);
+    let far = far_field(p, n);
+    let e = with_far_shadow(exitance_at(occlusion, n), far);
+    let indirect = indirect_light(sums, xi, n, far);
     if inside {
         coarse_samples[u32(texel.y) * size.x + u32(texel.x)] = coarse_sample(e, indirect, receiver);
     }

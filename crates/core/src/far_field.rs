@@ -1,0 +1,364 @@
+//! The far field of the proxies' indirect light (beyond the paper; docs/method.md 6.8).
+//!
+//! PG07 section 4.1 gives each proxy's indirect light only inside its sphere of influence,
+//! `|p - c_i| < eta_indirect r_i`. One proxy's light beyond it is small, a crowd's is not:
+//! against the all-bounce truth the mannequins' ground lacks a third of its indirect light at
+//! `eta_indirect = 20`. Larger spheres bring it back at the cost of more (receiver, proxy)
+//! pairs, everywhere. Far from an object, though, its proxies are small diffuse spheres seen
+//! from nearly one direction, and their light is a smooth function that one term per object
+//! holds.
+//!
+//! **One proxy, far.** Proxy `i` seen from `p` at distance `D` along the unit `d` (towards the
+//! proxy) covers the solid angle `Omega_i = pi r_i^2 / D^2`. Its visible disc's radiance,
+//! averaged, is `rho_i/pi` times its irradiance `Lhat_i` convolved with the clamped cosine over
+//! `pi` and read at `-d`: band factors `(1, 2/3, 1/4)` (the averaged operator's `D(theta)` at
+//! `theta = 0`, PG07 eq. 14-15), with `(-1)^l` for the antipode. So it adds
+//! `rho_i r_i^2 k_i(d) H3(N . d) / D^2`, with `k_i(d) = sum_l a_l b_l(d)`, `a = (1, -2/3, 1/4)`,
+//! `b_l` the band sums of `Lhat_i` at `d`, and `H3` the order-3 clamped cosine the near
+//! operators use (`zh3_dot` of a point's visibility: `1/4 + c/2 + 5/16 P_2(c)`).
+//!
+//! **One object, far** ([`FarCluster`]). With `d` and `D` taken from the object's centre `C`
+//! (the proxies' centres weighted by `r_i^2`), the object's proxies sum to
+//! `S(d) H3(N . d) / D^2`, `S = sum_i rho_i r_i^2 a_l Lhat_i` (order 3, RGB): one SH evaluation
+//! per object. It applies where every proxy of the object is beyond its sphere of influence,
+//! `|p - C| >= R = max_i(|c_i - C| + eta_indirect r_i)`, so no proxy's light is counted
+//! twice; proxies without an object ([`crate::NO_OBJECT`]) are each their own cluster, exact
+//! there. Between a small proxy's sphere and its object's `R` its far light is still missing
+//! (measured in docs/method.md 6.8). The term is added after eq. 12's overlap normalization:
+//! far proxies are small and apart, so their solid angles do not overlap.
+
+use std::collections::HashMap;
+
+use glam::{DVec3, Vec3};
+
+use crate::basis::{band_of, sh16, sh16_f64};
+use crate::{ObjectId, Proxy, NO_OBJECT};
+
+/// The far disc's band factors `a_l` at `d` (module doc): `(1, 2/3, 1/4)` with `(-1)^l`.
+pub const FAR_BAND_FACTORS: [f32; 3] = [1.0, -2.0 / 3.0, 0.25];
+
+/// `H3(c) = sum_l g_l sqrt((2l+1)/(4 pi)) P_l(c)` of the order-3 clamped cosine: the
+/// coefficients `(1/4, 1/2, 5/16)` of `P_0, P_1, P_2`.
+pub const FAR_COSINE: [f32; 3] = [0.25, 0.5, 0.3125];
+
+/// Levels per cluster: its proxies in groups by the distance beyond which each is far.
+pub const FAR_LEVELS: usize = 4;
+
+/// One object's proxies as one far emitter and occluder, in [`FAR_LEVELS`] levels (module
+/// doc): beyond `reach[k]` every proxy of levels `0..=k` lies beyond its spheres of
+/// influence, and `area[k]`, `emission[k]` are those proxies' sums.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FarCluster {
+    /// `C`: the proxies' centres weighted by `r_i^2`.
+    pub center: Vec3,
+    /// `t_k`, ascending.
+    pub reach: [f32; FAR_LEVELS],
+    /// `A_k = sum pi r_i^2`: the solid angle times `D^2` the proxies hide of the sky.
+    pub area: [f32; FAR_LEVELS],
+    /// `S_k = sum_i rho_i r_i^2 a_l Lhat_i` (order 3, RGB).
+    pub emission: [[Vec3; 9]; FAR_LEVELS],
+}
+
+/// How proxies are grouped into far clusters.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Grouping {
+    /// One cluster per object (what the renderer uses); proxies without one alone.
+    Objects,
+    /// One cluster per proxy: the far field without the centre's approximation or the gap
+    /// (the exact-visibility reference).
+    Proxies,
+}
+
+/// The far clusters of `proxies`, each re-radiating `irradiance[i]` (or `lhat` for all when
+/// `None`), for spheres of influence of `eta` radii (the larger of the shadow's and the
+/// indirect light's); in the order of each cluster's first proxy.
+///
+/// # Panics
+/// If `irradiance` is given with another length than `proxies`.
+#[must_use]
+pub fn far_clusters(
+    proxies: &[Proxy],
+    irradiance: Option<&[[Vec3; 9]]>,
+    lhat: &[Vec3; 9],
+    eta: f32,
+    grouping: Grouping,
+) -> Vec<FarCluster> {
+    if let Some(irradiance) = irradiance {
+        assert_eq!(irradiance.len(), proxies.len(), "one irradiance per proxy");
+    }
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    let mut by_object: HashMap<ObjectId, usize> = HashMap::new();
+    for (i, proxy) in proxies.iter().enumerate() {
+        let shared = grouping == Grouping::Objects && proxy.object != NO_OBJECT;
+        match shared.then(|| by_object.get(&proxy.object).copied()).flatten() {
+            Some(g) => groups[g].push(i),
+            None => {
+                if shared {
+                    by_object.insert(proxy.object, groups.len());
+                }
+                groups.push(vec![i]);
+            }
+        }
+    }
+    let eta = f64::from(eta);
+    groups
+        .iter()
+        .map(|members| {
+            let weight = |i: usize| f64::from(proxies[i].radius).powi(2);
+            let total: f64 = members.iter().map(|&i| weight(i)).sum();
+            let center =
+                members.iter().map(|&i| proxies[i].center.as_dvec3() * weight(i)).sum::<DVec3>() / total;
+            // Each proxy is far beyond t_i = |c_i - C| + eta r_i; levels of equal counts.
+            let mut order: Vec<(f64, usize)> = members
+                .iter()
+                .map(|&i| ((proxies[i].center.as_dvec3() - center).length() + eta * f64::from(proxies[i].radius), i))
+                .collect();
+            order.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let mut cluster = FarCluster {
+                center: center.as_vec3(),
+                reach: [0.0; FAR_LEVELS],
+                area: [0.0; FAR_LEVELS],
+                emission: [[Vec3::ZERO; 9]; FAR_LEVELS],
+            };
+            let (mut area, mut emission, mut taken) = (0.0f64, [DVec3::ZERO; 9], 0);
+            for k in 0..FAR_LEVELS {
+                let end = (order.len() * (k + 1)).div_ceil(FAR_LEVELS);
+                for &(_, i) in &order[taken..end.max(taken)] {
+                    let l = irradiance.map_or(lhat, |l| &l[i]);
+                    let scale = proxies[i].albedo.as_dvec3() * weight(i);
+                    for (j, e) in emission.iter_mut().enumerate() {
+                        *e += scale * f64::from(FAR_BAND_FACTORS[band_of(j)]) * l[j].as_dvec3();
+                    }
+                    area += std::f64::consts::PI * weight(i);
+                }
+                taken = end.max(taken);
+                cluster.reach[k] = order[taken.max(1) - 1].0 as f32;
+                cluster.area[k] = area as f32;
+                cluster.emission[k] = emission.map(DVec3::as_vec3);
+            }
+            cluster
+        })
+        .collect()
+}
+
+/// What the far field adds at a receiver: indirect light, and the exitance increments of
+/// the sky the far proxies hide (`shadow . H(N)` is the direct term's change, at most 0).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FarField<V> {
+    /// `sum S_k(d) H3(N . d) / D^2` (RGB irradiance).
+    pub light: V,
+    /// `-sum A_k L_sky(d) y_j(d) / D^2`, `j < 9`: an exitance (`e . H(N)`, PG07 eq. 10).
+    pub shadow: [V; 9],
+}
+
+/// The last level of `cluster` whose reach `D` (`d2 = D^2`) lies beyond, if any.
+fn level(cluster: &FarCluster, d2: f32) -> Option<usize> {
+    cluster.reach.iter().rposition(|&t| d2 >= t * t)
+}
+
+/// [`level`] in f64.
+fn level_f64(cluster: &FarCluster, d2: f64) -> Option<usize> {
+    cluster.reach.iter().rposition(|&t| d2 >= f64::from(t) * f64::from(t))
+}
+
+/// The far field at receiver `p` with unit normal `n` under the sky `sky` (order 4, the
+/// direct term's; module doc). f32, in the GPU's order of operations (`far_field` of
+/// shade.wgsl).
+#[must_use]
+pub fn far_field(p: Vec3, n: Vec3, clusters: &[FarCluster], sky: &[Vec3; 16]) -> FarField<Vec3> {
+    let mut out = FarField { light: Vec3::ZERO, shadow: [Vec3::ZERO; 9] };
+    for cluster in clusters {
+        let offset = cluster.center - p;
+        let d2 = offset.dot(offset);
+        let Some(k) = level(cluster, d2) else { continue };
+        let dir = offset / d2.sqrt();
+        let y = sh16(dir);
+        let mut s = Vec3::ZERO;
+        for j in 0..9 {
+            s += cluster.emission[k][j] * y[j];
+        }
+        let mut behind = Vec3::ZERO;
+        for j in 0..16 {
+            behind += sky[j] * y[j];
+        }
+        let c = n.dot(dir);
+        let h = FAR_COSINE[0] + FAR_COSINE[1] * c + FAR_COSINE[2] * (1.5 * c * c - 0.5);
+        out.light += s * (h / d2);
+        let hidden = behind * (-cluster.area[k] / d2);
+        for j in 0..9 {
+            out.shadow[j] += hidden * y[j];
+        }
+    }
+    out
+}
+
+/// [`far_field`] in f64.
+#[must_use]
+pub fn far_field_f64(p: DVec3, n: DVec3, clusters: &[FarCluster], sky: &[Vec3; 16]) -> FarField<DVec3> {
+    let mut out = FarField { light: DVec3::ZERO, shadow: [DVec3::ZERO; 9] };
+    for cluster in clusters {
+        let offset = cluster.center.as_dvec3() - p;
+        let d2 = offset.dot(offset);
+        let Some(k) = level_f64(cluster, d2) else { continue };
+        let dir = offset / d2.sqrt();
+        let y = sh16_f64(dir);
+        let s = (0..9).fold(DVec3::ZERO, |s, j| s + cluster.emission[k][j].as_dvec3() * y[j]);
+        let behind = (0..16).fold(DVec3::ZERO, |s, j| s + sky[j].as_dvec3() * y[j]);
+        let c = n.dot(dir);
+        let [h0, h1, h2] = FAR_COSINE.map(f64::from);
+        out.light += s * ((h0 + h1 * c + h2 * (1.5 * c * c - 0.5)) / d2);
+        let hidden = behind * (-f64::from(cluster.area[k]) / d2);
+        for j in 0..9 {
+            out.shadow[j] += hidden * y[j];
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::basis::sh9_f64;
+    use crate::indirect::{d_exact, CLAMPED_COSINE_ZH3};
+    use crate::zonal::sphere_visibility_zh;
+
+    fn proxy(center: Vec3, radius: f32, object: ObjectId) -> Proxy {
+        Proxy { center, radius, albedo: Vec3::new(0.8, 0.5, 0.2), object }
+    }
+
+    /// A sky brighter above: an irradiance with bands 0-2.
+    fn lhat() -> [Vec3; 9] {
+        let mut l = [Vec3::ZERO; 9];
+        l[0] = Vec3::splat(3.0);
+        l[2] = Vec3::new(1.5, 1.2, 0.9);
+        l[6] = Vec3::splat(0.4);
+        l[8] = Vec3::splat(-0.2);
+        l
+    }
+
+    /// A constant sky of radiance 1: `L_00 = sqrt(4 pi)`.
+    fn white_sky() -> [Vec3; 16] {
+        let mut sky = [Vec3::ZERO; 16];
+        sky[0] = Vec3::splat((4.0 * std::f32::consts::PI).sqrt());
+        sky
+    }
+
+    /// `shadow . H(N)`, the direct term's change, with the order-3 clamped cosine at `n`.
+    fn shadow_at(far: &FarField<DVec3>, n: DVec3) -> DVec3 {
+        let y = sh9_f64(n);
+        let h = [std::f64::consts::PI, 2.0 * std::f64::consts::PI / 3.0, std::f64::consts::PI / 4.0];
+        (0..9).fold(DVec3::ZERO, |s, j| s + far.shadow[j] * (h[band_of(j)] * y[j]))
+    }
+
+    /// The constants are what the module doc derives: `H3` is the order-3 clamped cosine
+    /// (`zh3_dot` of a point's visibility), and `a_l` is the exact averaged operator's
+    /// `sqrt(4 pi/(2l+1)) D_l(0)`, i.e. the far disc's average.
+    #[test]
+    fn constants_are_the_derived_ones() {
+        for l in 0..3 {
+            let y_l0 = ((2 * l + 1) as f64 / (4.0 * std::f64::consts::PI)).sqrt();
+            assert!((CLAMPED_COSINE_ZH3[l] * y_l0 - f64::from(FAR_COSINE[l])).abs() < 1e-12, "H3 band {l}");
+            let scale = (4.0 * std::f64::consts::PI / (2 * l + 1) as f64).sqrt();
+            let d0 = d_exact(1e-3)[l] * scale;
+            assert!((d0 - f64::from(FAR_BAND_FACTORS[l])).abs() < 1e-3, "a_{l}: {d0}");
+        }
+    }
+
+    /// One proxy far away: its light is the averaged operator's with the exact `D(alpha)` and
+    /// cap, to the small-angle error `O(alpha^2)`; under a white sky it hides its solid angle
+    /// times the order-3 cosine.
+    #[test]
+    fn one_far_proxy_matches_the_averaged_operator() {
+        let proxies = [proxy(Vec3::new(0.3, 1.0, -0.2), 0.1, NO_OBJECT)];
+        let clusters = far_clusters(&proxies, None, &lhat(), 20.0, Grouping::Objects);
+        assert_eq!(clusters.len(), 1);
+        let p = Vec3::new(5.0, 0.0, 3.0);
+        let n = Vec3::new(-0.3, 1.0, -0.1).normalize();
+        let far = far_field_f64(p.as_dvec3(), n.as_dvec3(), &clusters, &white_sky());
+        let offset = (proxies[0].center - p).as_dvec3();
+        let (dist, dir) = (offset.length(), offset.normalize());
+        let alpha = 0.1 / dist;
+        let v = sphere_visibility_zh(3, alpha);
+        let d = d_exact(alpha);
+        let y = sh9_f64(dir);
+        let mut k = DVec3::ZERO;
+        for j in 0..9 {
+            let l = band_of(j);
+            let scale = (4.0 * std::f64::consts::PI / (2 * l + 1) as f64).sqrt();
+            k += lhat()[j].as_dvec3() * y[j] * (scale * d[l]);
+        }
+        let c = n.as_dvec3().dot(dir);
+        let cosine = |c: f64| {
+            v[0] * CLAMPED_COSINE_ZH3[0] + v[1] * CLAMPED_COSINE_ZH3[1] * c + v[2] * CLAMPED_COSINE_ZH3[2] * (1.5 * c * c - 0.5)
+        };
+        let near = proxies[0].albedo.as_dvec3() * std::f64::consts::FRAC_1_PI * k * cosine(c);
+        // 0.2% here: the paper's band factors at alpha = 0 against D(alpha) and the cap.
+        let rel = (far.light - near).length() / near.length();
+        assert!(rel < 5e-3, "far {} vs averaged {near}: {rel}", far.light);
+        // The sky it hides: radiance 1 over its projected solid angle (the same order-3 cosine).
+        let hidden = shadow_at(&far, n.as_dvec3());
+        let rel = (hidden.x + cosine(c)).abs() / cosine(c);
+        assert!(rel < 5e-3, "hidden {hidden} vs {}: {rel}", cosine(c));
+    }
+
+    /// An object's cluster is the sum of its proxies' own terms, to the centre's
+    /// approximation: O((spread / D)^2) with the r^2-weighted centre. Its levels count each
+    /// proxy once it is beyond its sphere, from the centre.
+    #[test]
+    fn an_objects_cluster_is_its_proxies_sum() {
+        let proxies = [
+            proxy(Vec3::new(0.0, 0.5, 0.0), 0.15, 7),
+            proxy(Vec3::new(0.1, 1.0, 0.0), 0.1, 7),
+            proxy(Vec3::new(-0.2, 1.4, 0.1), 0.05, 7),
+        ];
+        let one = far_clusters(&proxies, None, &lhat(), 20.0, Grouping::Objects);
+        let each = far_clusters(&proxies, None, &lhat(), 20.0, Grouping::Proxies);
+        assert_eq!((one.len(), each.len()), (1, 3));
+        let r = one[0].reach;
+        assert!(r.windows(2).all(|w| w[0] <= w[1]) && r[3] >= 3.0 && r[3] < 3.6, "{r:?}");
+        assert!(r[0] >= 1.0 && r[0] < 1.8, "the smallest proxy is far first: {r:?}");
+        let sky = white_sky();
+        for p in [Vec3::new(6.0, 0.0, 0.0), Vec3::new(0.0, 0.0, -9.0), Vec3::new(4.0, 3.0, 4.0)] {
+            // Facing the object, where its light is well above the cosine's ringing.
+            let n = (Vec3::new(0.0, 0.7, 0.0) - p).normalize();
+            let (a, b) = (far_field(p, n, &one, &sky), far_field(p, n, &each, &sky));
+            let spread = 0.6 / p.length();
+            assert!((a.light - b.light).length() <= 2.0 * spread * spread * b.light.length(), "{p}: {a:?} vs {b:?}");
+            for j in 0..9 {
+                assert!((a.shadow[j] - b.shadow[j]).length() <= 2.0 * spread * spread * b.shadow[0].length() + 1e-7);
+            }
+        }
+        // Between the small proxy's reach and the large one's only the small one counts.
+        let p = Vec3::new(2.0, 0.0, 0.0);
+        let (a, b) = (far_field(p, Vec3::Y, &one, &sky), far_field(p, Vec3::Y, &each, &sky));
+        assert!(a.light.x > 0.0 && a.light.x < 0.5 * b.light.x, "{a:?} vs {b:?}");
+        // Inside the first reach nothing is added.
+        assert_eq!(far_field(Vec3::new(0.5, 0.0, 0.0), Vec3::Y, &one, &sky).light, Vec3::ZERO);
+    }
+
+    /// Each proxy re-radiates its own irradiance; a black one adds no light, but hides sky.
+    #[test]
+    fn clusters_take_each_proxys_irradiance() {
+        let proxies = [proxy(Vec3::ZERO, 0.1, 1), proxy(Vec3::new(3.0, 0.0, 0.0), 0.1, 2)];
+        let dark = [lhat(), [Vec3::ZERO; 9]];
+        let clusters = far_clusters(&proxies, Some(&dark), &lhat(), 20.0, Grouping::Objects);
+        assert_eq!(clusters.len(), 2);
+        assert_eq!(clusters[0].center, Vec3::ZERO);
+        assert!((clusters[0].reach[3] - 2.0).abs() < 1e-6);
+        assert!((clusters[0].emission[3][0] - proxies[0].albedo * 0.01 * 3.0).length() < 1e-6);
+        assert_eq!(clusters[1].emission[3], [Vec3::ZERO; 9]);
+        assert!((clusters[1].area[3] - 0.01 * std::f32::consts::PI).abs() < 1e-7);
+    }
+
+    /// f32 and f64 agree.
+    #[test]
+    fn precisions_agree() {
+        let proxies = [proxy(Vec3::new(0.0, 1.0, 0.0), 0.2, 3), proxy(Vec3::new(0.2, 0.7, 0.0), 0.1, 3)];
+        let clusters = far_clusters(&proxies, None, &lhat(), 10.0, Grouping::Objects);
+        let (p, n) = (Vec3::new(4.0, 0.0, 1.0), Vec3::Y);
+        let sky = white_sky();
+        let (a, b) = (far_field(p, n, &clusters, &sky), far_field_f64(p.as_dvec3(), n.as_dvec3(), &clusters, &sky));
+        assert!((a.light.as_dvec3() - b.light).length() < 1e-6 * b.light.length(), "{a:?} vs {b:?}");
+        assert!((a.shadow[0].as_dvec3() - b.shadow[0]).length() < 1e-6 * b.shadow[0].length());
+    }
+}
