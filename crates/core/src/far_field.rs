@@ -1,31 +1,37 @@
-//! The far field of the proxies' indirect light (beyond the paper; docs/method.md 6.8).
+//! The far field of the proxies (beyond the paper; docs/method.md 6.8): their light and
+//! shadow beyond the spheres of influence.
 //!
-//! PG07 section 4.1 gives each proxy's indirect light only inside its sphere of influence,
-//! `|p - c_i| < eta_indirect r_i`. One proxy's light beyond it is small, a crowd's is not:
-//! against the all-bounce truth the mannequins' ground lacks a third of its indirect light at
-//! `eta_indirect = 20`. Larger spheres bring it back at the cost of more (receiver, proxy)
-//! pairs, everywhere. Far from an object, though, its proxies are small diffuse spheres seen
-//! from nearly one direction, and their light is a smooth function that one term per object
-//! holds.
+//! PG07 section 4.1 gives each proxy's shadow and indirect light only inside its spheres of
+//! influence, `|p - c_i| < eta r_i`. One proxy beyond them is small, a crowd's many are not:
+//! against the all-bounce truth the mannequins' ground lacked a third of its indirect light
+//! at `eta = 20`, and its direct term was 1.3% too bright. Far from an object, its proxies are
+//! small diffuse spheres seen from nearly one direction, and one term per object holds them.
 //!
 //! **One proxy, far.** Proxy `i` seen from `p` at distance `D` along the unit `d` (towards the
 //! proxy) covers the solid angle `Omega_i = pi r_i^2 / D^2`. Its visible disc's radiance,
 //! averaged, is `rho_i/pi` times its irradiance `Lhat_i` convolved with the clamped cosine over
 //! `pi` and read at `-d`: band factors `(1, 2/3, 1/4)` (the averaged operator's `D(theta)` at
-//! `theta = 0`, PG07 eq. 14-15), with `(-1)^l` for the antipode. So it adds
+//! `theta = 0`, PG07 eq. 14-15), with `(-1)^l` for the antipode. So it adds the light
 //! `rho_i r_i^2 k_i(d) H3(N . d) / D^2`, with `k_i(d) = sum_l a_l b_l(d)`, `a = (1, -2/3, 1/4)`,
 //! `b_l` the band sums of `Lhat_i` at `d`, and `H3` the order-3 clamped cosine the near
-//! operators use (`zh3_dot` of a point's visibility: `1/4 + c/2 + 5/16 P_2(c)`).
+//! operators use (`zh3_dot` of a point's visibility: `1/4 + c/2 + 5/16 P_2(c)`); and it hides
+//! the sky behind it, `-pi r_i^2 L_sky(d) H3(N . d) / D^2`. Since `H3(N . d) = sum_j y_j(d)
+//! H_j(N)` for the clamped cosine `H(N)` of PG07 eq. 10, the shadow is the exitance
+//! `e_j = -pi r_i^2 L_sky(d) y_j(d) / D^2` ([`FarField::shadow`]).
 //!
 //! **One object, far** ([`FarCluster`]). With `d` and `D` taken from the object's centre `C`
-//! (the proxies' centres weighted by `r_i^2`), the object's proxies sum to
-//! `S(d) H3(N . d) / D^2`, `S = sum_i rho_i r_i^2 a_l Lhat_i` (order 3, RGB): one SH evaluation
-//! per object. It applies where every proxy of the object is beyond its sphere of influence,
-//! `|p - C| >= R = max_i(|c_i - C| + eta_indirect r_i)`, so no proxy's light is counted
-//! twice; proxies without an object ([`crate::NO_OBJECT`]) are each their own cluster, exact
-//! there. Between a small proxy's sphere and its object's `R` its far light is still missing
-//! (measured in docs/method.md 6.8). The term is added after eq. 12's overlap normalization:
-//! far proxies are small and apart, so their solid angles do not overlap.
+//! (the proxies' centres weighted by `r_i^2`), the object's proxies sum to the light
+//! `S(d) H3(N . d) / D^2`, `S = sum_i rho_i r_i^2 a_l Lhat_i` (order 3, RGB), and the shadow
+//! of `A = sum_i pi r_i^2`: one SH evaluation per object. Proxy `i` is surely beyond its
+//! spheres where `|p - C| >= t_i = |c_i - C| + eta r_i`, so no proxy is counted twice. The
+//! proxies are sorted by `t_i` into [`FAR_LEVELS`] levels of equal counts, cumulative; a
+//! receiver takes the last level whose reach it lies beyond. Proxies without an object
+//! ([`crate::NO_OBJECT`]) are each their own cluster, exact there. The light is added after
+//! eq. 12's overlap normalization: far proxies are small and apart, so their solid angles do
+//! not overlap.
+
+// The loops index several SH vectors by the same coefficient number, as the formulas do.
+#![allow(clippy::needless_range_loop)]
 
 use std::collections::HashMap;
 
@@ -111,7 +117,9 @@ pub fn far_clusters(
             // Each proxy is far beyond t_i = |c_i - C| + eta r_i; levels of equal counts.
             let mut order: Vec<(f64, usize)> = members
                 .iter()
-                .map(|&i| ((proxies[i].center.as_dvec3() - center).length() + eta * f64::from(proxies[i].radius), i))
+                .map(|&i| {
+                    ((proxies[i].center.as_dvec3() - center).length() + eta * f64::from(proxies[i].radius), i)
+                })
                 .collect();
             order.sort_by(|a, b| a.0.total_cmp(&b.0));
             let mut cluster = FarCluster {
@@ -289,7 +297,9 @@ mod tests {
         }
         let c = n.as_dvec3().dot(dir);
         let cosine = |c: f64| {
-            v[0] * CLAMPED_COSINE_ZH3[0] + v[1] * CLAMPED_COSINE_ZH3[1] * c + v[2] * CLAMPED_COSINE_ZH3[2] * (1.5 * c * c - 0.5)
+            v[0] * CLAMPED_COSINE_ZH3[0]
+                + v[1] * CLAMPED_COSINE_ZH3[1] * c
+                + v[2] * CLAMPED_COSINE_ZH3[2] * (1.5 * c * c - 0.5)
         };
         let near = proxies[0].albedo.as_dvec3() * std::f64::consts::FRAC_1_PI * k * cosine(c);
         // 0.2% here: the paper's band factors at alpha = 0 against D(alpha) and the cap.
@@ -323,9 +333,15 @@ mod tests {
             let n = (Vec3::new(0.0, 0.7, 0.0) - p).normalize();
             let (a, b) = (far_field(p, n, &one, &sky), far_field(p, n, &each, &sky));
             let spread = 0.6 / p.length();
-            assert!((a.light - b.light).length() <= 2.0 * spread * spread * b.light.length(), "{p}: {a:?} vs {b:?}");
+            assert!(
+                (a.light - b.light).length() <= 2.0 * spread * spread * b.light.length(),
+                "{p}: {a:?} vs {b:?}"
+            );
             for j in 0..9 {
-                assert!((a.shadow[j] - b.shadow[j]).length() <= 2.0 * spread * spread * b.shadow[0].length() + 1e-7);
+                assert!(
+                    (a.shadow[j] - b.shadow[j]).length()
+                        <= 2.0 * spread * spread * b.shadow[0].length() + 1e-7
+                );
             }
         }
         // Between the small proxy's reach and the large one's only the small one counts.
@@ -357,7 +373,8 @@ mod tests {
         let clusters = far_clusters(&proxies, None, &lhat(), 10.0, Grouping::Objects);
         let (p, n) = (Vec3::new(4.0, 0.0, 1.0), Vec3::Y);
         let sky = white_sky();
-        let (a, b) = (far_field(p, n, &clusters, &sky), far_field_f64(p.as_dvec3(), n.as_dvec3(), &clusters, &sky));
+        let (a, b) =
+            (far_field(p, n, &clusters, &sky), far_field_f64(p.as_dvec3(), n.as_dvec3(), &clusters, &sky));
         assert!((a.light.as_dvec3() - b.light).length() < 1e-6 * b.light.length(), "{a:?} vs {b:?}");
         assert!((a.shadow[0].as_dvec3() - b.shadow[0]).length() < 1e-6 * b.shadow[0].length());
     }

@@ -531,7 +531,12 @@ fn radiance_dot_h_f64(
 /// The far clusters of `lit` under `params` (none unless `params.far_field`, with shadows or
 /// indirect light on): the light and shadow beyond the spheres of influence
 /// ([`crate::far_field`]).
-fn far_clusters_of(lit: LitProxies<'_>, lighting: &Lighting, params: &ShadeParams, grouping: Grouping) -> Vec<FarCluster> {
+fn far_clusters_of(
+    lit: LitProxies<'_>,
+    lighting: &Lighting,
+    params: &ShadeParams,
+    grouping: Grouping,
+) -> Vec<FarCluster> {
     if !params.far_field || !(params.shadows || params.indirect != IndirectOperator::Off) {
         return Vec::new();
     }

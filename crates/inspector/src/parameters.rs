@@ -110,8 +110,9 @@ pub fn parameters_ui(ui: &mut egui::Ui, s: &mut InspectorSettings) -> ParameterC
             shown.extend(["smooth_clamp", "shadows", "far_field", "show_background"]);
             ui.checkbox(&mut r.params.smooth_clamp, "smooth clamping");
             ui.checkbox(&mut r.params.shadows, "shadows");
-            ui.checkbox(&mut r.params.far_field, "far field")
-                .on_hover_text("Each object's indirect light beyond its proxies' spheres of influence, as one far emitter.");
+            ui.checkbox(&mut r.params.far_field, "far field").on_hover_text(
+                "Each object's indirect light beyond its proxies' spheres of influence, as one far emitter.",
+            );
             ui.checkbox(&mut r.show_background, "environment background");
             let mut indirect_on = r.params.indirect != IndirectOperator::Off;
             if ui.checkbox(&mut indirect_on, "indirect").changed() {

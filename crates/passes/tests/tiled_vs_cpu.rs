@@ -480,10 +480,16 @@ fn far_field_brightens_receivers_beyond_the_spheres() {
     let (receivers, mut brighter) = (pairs.len(), 0);
     for &(a, b) in &pairs {
         brighter += usize::from(a > 1.02 * b + 1e-4);
-        assert!(a >= b - 0.05 * most, "the far field took more than its ringing away: {a} < {b} (most added {most})");
+        assert!(
+            a >= b - 0.05 * most,
+            "the far field took more than its ringing away: {a} < {b} (most added {most})"
+        );
     }
     eprintln!("far field: {brighter} of {receivers} receivers brighter by over 2%");
-    assert!(brighter * 4 > receivers, "the far field hardly changed the indirect light: {brighter} of {receivers}");
+    assert!(
+        brighter * 4 > receivers,
+        "the far field hardly changed the indirect light: {brighter} of {receivers}"
+    );
 }
 
 /// The exact lighting transfer's table (`lit_cosine_table.rs`: face convention, packing,
