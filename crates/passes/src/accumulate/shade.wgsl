@@ -323,52 +323,65 @@ struct FarField {
 
 // The far field at receiver p with normal n (`proxygi_core::far_field::far_field`, same order
 // of operations): over the clusters, at the last level whose reach p lies beyond,
-// S_k(d) H3(N . d) / D^2 of light and -A_k L_sky(d) y(d) / D^2 of exitance.
+// S_k(d) H3(N . d) / D^2 of light and -A_k L_sky(d) y(d) / D^2 of exitance. The sums over
+// coefficients are written out: on lavapipe a local array indexed by a loop counter lives
+// in memory (the first version, with loops, cost the raster path's coarse shading 25 ms at
+// 256^2 receivers and three objects), with constant indices in registers.
 fn far_field(p: vec3<f32>, n: vec3<f32>) -> FarField {
-    var out = FarField(vec3<f32>(0.0), array<vec3<f32>, 9>());
+    var light = vec3<f32>(0.0);
+    var shadow = array<vec3<f32>, 9>();
     // The sky, loaded once outside the loop (lavapipe gathers uniform loads inside loops).
-    var sky: array<vec3<f32>, 16>;
-    for (var j = 0u; j < 16u; j++) {
-        sky[j] = lighting.sky[j].xyz;
-    }
+    let sky = lighting.sky;
     for (var i = 0u; i < params.far_cluster_count; i++) {
         let offset = far_clusters[i].center.xyz - p;
         let d2 = dot(offset, offset);
         let t = far_clusters[i].reach;
-        let beyond = vec4<bool>(d2 >= t.x * t.x, d2 >= t.y * t.y, d2 >= t.z * t.z, d2 >= t.w * t.w);
-        if !beyond.x {
+        if d2 < t.x * t.x {
             continue;
         }
-        let k = select(select(select(0u, 1u, beyond.y), 2u, beyond.z), 3u, beyond.w);
+        let k = select(select(select(0u, 1u, d2 >= t.y * t.y), 2u, d2 >= t.z * t.z), 3u, d2 >= t.w * t.w);
         let dir = offset / sqrt(d2);
         let y = sh16(dir);
-        var s = vec3<f32>(0.0);
-        for (var j = 0u; j < 9u; j++) {
-            s += far_clusters[i].emission[9u * k + j].xyz * y[j];
-        }
-        var behind = vec3<f32>(0.0);
-        for (var j = 0u; j < 16u; j++) {
-            behind += sky[j] * y[j];
-        }
+        let b = 9u * k;
+        let s = far_clusters[i].emission[b].xyz * y[0] + far_clusters[i].emission[b + 1u].xyz * y[1]
+            + far_clusters[i].emission[b + 2u].xyz * y[2] + far_clusters[i].emission[b + 3u].xyz * y[3]
+            + far_clusters[i].emission[b + 4u].xyz * y[4] + far_clusters[i].emission[b + 5u].xyz * y[5]
+            + far_clusters[i].emission[b + 6u].xyz * y[6] + far_clusters[i].emission[b + 7u].xyz * y[7]
+            + far_clusters[i].emission[b + 8u].xyz * y[8];
+        let behind = sky[0].xyz * y[0] + sky[1].xyz * y[1] + sky[2].xyz * y[2] + sky[3].xyz * y[3]
+            + sky[4].xyz * y[4] + sky[5].xyz * y[5] + sky[6].xyz * y[6] + sky[7].xyz * y[7]
+            + sky[8].xyz * y[8] + sky[9].xyz * y[9] + sky[10].xyz * y[10] + sky[11].xyz * y[11]
+            + sky[12].xyz * y[12] + sky[13].xyz * y[13] + sky[14].xyz * y[14] + sky[15].xyz * y[15];
         let c = dot(n, dir);
         let h = 0.25 + 0.5 * c + 0.3125 * (1.5 * c * c - 0.5);
-        out.light += s * (h / d2);
+        light += s * (h / d2);
         let hidden = behind * (-far_clusters[i].area[k] / d2);
-        for (var j = 0u; j < 9u; j++) {
-            out.shadow[j] += hidden * y[j];
-        }
+        shadow[0] += hidden * y[0];
+        shadow[1] += hidden * y[1];
+        shadow[2] += hidden * y[2];
+        shadow[3] += hidden * y[3];
+        shadow[4] += hidden * y[4];
+        shadow[5] += hidden * y[5];
+        shadow[6] += hidden * y[6];
+        shadow[7] += hidden * y[7];
+        shadow[8] += hidden * y[8];
     }
-    return out;
+    return FarField(light, shadow);
 }
 
 // `e` with the sky the far proxies hide (with shadows on).
 fn with_far_shadow(e: Exitance, far: FarField) -> Exitance {
+    let s = select(0.0, 1.0, params.shadows != 0u);
     var out = e;
-    if params.shadows != 0u {
-        for (var j = 0u; j < 9u; j++) {
-            out.sky[j] += far.shadow[j];
-        }
-    }
+    out.sky[0] += s * far.shadow[0];
+    out.sky[1] += s * far.shadow[1];
+    out.sky[2] += s * far.shadow[2];
+    out.sky[3] += s * far.shadow[3];
+    out.sky[4] += s * far.shadow[4];
+    out.sky[5] += s * far.shadow[5];
+    out.sky[6] += s * far.shadow[6];
+    out.sky[7] += s * far.shadow[7];
+    out.sky[8] += s * far.shadow[8];
     return out;
 }
 
