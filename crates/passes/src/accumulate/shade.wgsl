@@ -332,7 +332,8 @@ fn far_field(p: vec3<f32>, n: vec3<f32>) -> FarField {
     var shadow = array<vec3<f32>, 9>();
     // The sky, loaded once outside the loop (lavapipe gathers uniform loads inside loops).
     let sky = lighting.sky;
-    for (var i = 0u; i < params.far_cluster_count; i++) {
+    let count = params.far_cluster_count;
+    for (var i = 0u; i < count; i++) {
         let offset = far_clusters[i].center.xyz - p;
         let d2 = dot(offset, offset);
         let t = far_clusters[i].reach;
