@@ -13,10 +13,10 @@ pub struct AccuracyArgs {
     /// Print one JSON document on stdout instead of a table.
     #[arg(long)]
     pub json: bool,
-    /// Seeds of the random sphere scenes (comma-separated; empty for none).
+    /// Seeds of the random sphere scenes (comma-separated; the flag alone, `--seeds`, for none).
     #[arg(long, value_delimiter = ',', num_args = 0.., default_values_t = [1, 2, 3, 4, 5, 6])]
     pub seeds: Vec<u64>,
-    /// Seeds of the random mannequin scenes (comma-separated; empty for none).
+    /// Seeds of the random mannequin scenes (comma-separated; `--mannequin-seeds` alone for none).
     #[arg(long, value_delimiter = ',', num_args = 0.., default_values_t = [1])]
     pub mannequin_seeds: Vec<u64>,
     /// Side of the square images (GPU frames and references), pixels.
