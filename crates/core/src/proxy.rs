@@ -100,8 +100,8 @@ pub struct ShadeParams {
     /// What receivers and proxies see below the ground plane's horizon: the sky (PG07) or
     /// the ground's reflected light ([`crate::ground`]).
     pub ground: GroundModel,
-    /// Add each object's indirect light beyond its proxies' spheres of influence as one far
-    /// emitter ([`crate::far_field`]; beyond the paper).
+    /// Add each object's light and shadow beyond its proxies' spheres of influence, as one
+    /// far emitter and occluder ([`crate::far_field`]; beyond the paper).
     pub far_field: bool,
 }
 

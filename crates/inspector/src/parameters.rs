@@ -111,7 +111,7 @@ pub fn parameters_ui(ui: &mut egui::Ui, s: &mut InspectorSettings) -> ParameterC
             ui.checkbox(&mut r.params.smooth_clamp, "smooth clamping");
             ui.checkbox(&mut r.params.shadows, "shadows");
             ui.checkbox(&mut r.params.far_field, "far field").on_hover_text(
-                "Each object's indirect light beyond its proxies' spheres of influence, as one far emitter.",
+                "Each object's light and shadow beyond its proxies' spheres of influence, as one far emitter and occluder (docs/method.md 6.8).",
             );
             ui.checkbox(&mut r.show_background, "environment background");
             let mut indirect_on = r.params.indirect != IndirectOperator::Off;

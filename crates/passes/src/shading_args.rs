@@ -143,8 +143,8 @@ settings_fields! {
         smooth_clamp: bool => params.smooth_clamp;
         /// Accumulate and apply the proxies' shadows.
         shadows: bool => params.shadows;
-        /// Add each object's indirect light beyond its proxies' spheres of influence as one
-        /// far emitter (docs/method.md 6.8).
+        /// Add each object's light and shadow beyond its proxies' spheres of influence, as one
+        /// far emitter and occluder (docs/method.md 6.8).
         far_field: bool => params.far_field;
         /// Squarings of the HYB exponential (see `proxygi sh-report`).
         exp_squarings: u32 => params.exp_squarings;
