@@ -563,7 +563,8 @@ macro_rules! finish_impl {
                 direct += far.shadow[j] * h[j];
             }
         }
-        let far_light = if $params.indirect == IndirectOperator::Off { far.light * 0.0 } else { far.light };
+        let far_light =
+            if $params.indirect == IndirectOperator::Off { Default::default() } else { far.light };
         // The proxies that give indirect light outside their shadow sphere of influence
         // (`eta_indirect > eta_shadow`) are not in `O_p`: their solid angles `outside` join the
         // union as they are (docs/method.md 6.5), as if `O_p` held them without overlap.
