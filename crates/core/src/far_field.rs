@@ -38,7 +38,7 @@ use std::collections::HashMap;
 use glam::{DVec3, Vec3};
 
 use crate::basis::{band_of, sh16, sh16_f64};
-use crate::{ObjectId, Proxy, NO_OBJECT};
+use crate::{IndirectOperator, ObjectId, Proxy, ShadeParams, NO_OBJECT};
 
 /// The far disc's band factors `a_l` at `d` (module doc): `(1, 2/3, 1/4)` with `(-1)^l`.
 pub const FAR_BAND_FACTORS: [f32; 3] = [1.0, -2.0 / 3.0, 0.25];
@@ -95,15 +95,14 @@ pub fn far_clusters(
     let mut groups: Vec<Vec<usize>> = Vec::new();
     let mut by_object: HashMap<ObjectId, usize> = HashMap::new();
     for (i, proxy) in proxies.iter().enumerate() {
-        let shared = grouping == Grouping::Objects && proxy.object != NO_OBJECT;
-        match shared.then(|| by_object.get(&proxy.object).copied()).flatten() {
-            Some(g) => groups[g].push(i),
-            None => {
-                if shared {
-                    by_object.insert(proxy.object, groups.len());
-                }
-                groups.push(vec![i]);
-            }
+        if grouping == Grouping::Objects && proxy.object != NO_OBJECT {
+            let g = *by_object.entry(proxy.object).or_insert_with(|| {
+                groups.push(Vec::new());
+                groups.len() - 1
+            });
+            groups[g].push(i);
+        } else {
+            groups.push(vec![i]);
         }
     }
     let eta = f64::from(eta);
@@ -130,8 +129,9 @@ pub fn far_clusters(
             };
             let (mut area, mut emission, mut taken) = (0.0f64, [DVec3::ZERO; 9], 0);
             for k in 0..FAR_LEVELS {
+                // At least one proxy in level 0, so every level's reach is some proxy's t_i.
                 let end = (order.len() * (k + 1)).div_ceil(FAR_LEVELS);
-                for &(_, i) in &order[taken..end.max(taken)] {
+                for &(_, i) in &order[taken..end] {
                     let l = irradiance.map_or(lhat, |l| &l[i]);
                     let scale = proxies[i].albedo.as_dvec3() * weight(i);
                     for (j, e) in emission.iter_mut().enumerate() {
@@ -139,14 +139,43 @@ pub fn far_clusters(
                     }
                     area += std::f64::consts::PI * weight(i);
                 }
-                taken = end.max(taken);
-                cluster.reach[k] = order[taken.max(1) - 1].0 as f32;
+                taken = end;
+                cluster.reach[k] = order[end - 1].0 as f32;
                 cluster.area[k] = area as f32;
                 cluster.emission[k] = emission.map(DVec3::as_vec3);
             }
             cluster
         })
         .collect()
+}
+
+/// The far clusters the shading under `params` uses (the CPU shader and the GPU passes
+/// alike): none without `params.far_field` or with neither shadows nor indirect light; for
+/// spheres of influence of the larger `eta`; with no light where the indirect light is off
+/// and no shadow where shadows are, so that the shading adds both unconditionally.
+#[must_use]
+pub fn clusters_for(
+    params: &ShadeParams,
+    proxies: &[Proxy],
+    irradiance: Option<&[[Vec3; 9]]>,
+    lhat: &[Vec3; 9],
+    grouping: Grouping,
+) -> Vec<FarCluster> {
+    let indirect = params.indirect != IndirectOperator::Off;
+    if !params.far_field || !(params.shadows || indirect) {
+        return Vec::new();
+    }
+    let eta = params.eta_shadow.max(params.eta_indirect);
+    let mut clusters = far_clusters(proxies, irradiance, lhat, eta, grouping);
+    for cluster in &mut clusters {
+        if !indirect {
+            cluster.emission = [[Vec3::ZERO; 9]; FAR_LEVELS];
+        }
+        if !params.shadows {
+            cluster.area = [0.0; FAR_LEVELS];
+        }
+    }
+    clusters
 }
 
 /// What the far field adds at a receiver: indirect light, and the exitance increments of
@@ -364,6 +393,24 @@ mod tests {
         assert!((clusters[0].emission[3][0] - proxies[0].albedo * 0.01 * 3.0).length() < 1e-6);
         assert_eq!(clusters[1].emission[3], [Vec3::ZERO; 9]);
         assert!((clusters[1].area[3] - 0.01 * std::f32::consts::PI).abs() < 1e-7);
+    }
+
+    /// The settings decide what the clusters carry: nothing without the far field or with
+    /// neither term, no light without indirect light, no shadow without shadows.
+    #[test]
+    fn clusters_follow_the_settings() {
+        let proxies = [proxy(Vec3::ZERO, 0.1, 1), proxy(Vec3::new(0.2, 0.0, 0.0), 0.1, 1)];
+        let on = ShadeParams::default();
+        let of = |params: ShadeParams| clusters_for(&params, &proxies, None, &lhat(), Grouping::Objects);
+        let all = of(on);
+        assert_eq!(all.len(), 1);
+        assert!(all[0].area[3] > 0.0 && all[0].emission[3][0] != Vec3::ZERO);
+        assert!(of(ShadeParams { far_field: false, ..on }).is_empty());
+        assert!(of(ShadeParams { shadows: false, indirect: IndirectOperator::Off, ..on }).is_empty());
+        let dark = of(ShadeParams { indirect: IndirectOperator::Off, ..on });
+        assert_eq!((dark[0].emission, dark[0].area), ([[Vec3::ZERO; 9]; FAR_LEVELS], all[0].area));
+        let unshadowed = of(ShadeParams { shadows: false, ..on });
+        assert_eq!((unshadowed[0].area, unshadowed[0].emission), ([0.0; FAR_LEVELS], all[0].emission));
     }
 
     /// f32 and f64 agree.

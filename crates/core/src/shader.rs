@@ -54,7 +54,7 @@ use std::sync::Arc;
 use glam::{DMat3, DQuat, DVec3, Mat3, Quat, Vec3};
 
 use crate::basis::{band_of, sh9, sh9_f64, BAND_FACTORS, SQRT_4PI};
-use crate::far_field::{far_clusters, far_field, far_field_f64, FarCluster, Grouping};
+use crate::far_field::{clusters_for, far_field, far_field_f64, Grouping};
 use crate::ground::{cut_below, GroundLight, GroundModel};
 use crate::indirect::{
     apply_exact, apply_exact_f64, d_exact, d_paper_fit, d_paper_fit_f64, exact_operator_packed, solid_angle,
@@ -528,22 +528,6 @@ fn radiance_dot_h_f64(
     }
 }
 
-/// The far clusters of `lit` under `params` (none unless `params.far_field`, with shadows or
-/// indirect light on): the light and shadow beyond the spheres of influence
-/// ([`crate::far_field`]).
-fn far_clusters_of(
-    lit: LitProxies<'_>,
-    lighting: &Lighting,
-    params: &ShadeParams,
-    grouping: Grouping,
-) -> Vec<FarCluster> {
-    if !params.far_field || !(params.shadows || params.indirect != IndirectOperator::Off) {
-        return Vec::new();
-    }
-    let eta = params.eta_shadow.max(params.eta_indirect);
-    far_clusters(lit.proxies, lit.irradiance, lighting.irradiance(), eta, grouping)
-}
-
 /// Steps 4-5's end, the value of each shader: the direct terms from `occlusion` (or `1` with
 /// shadows off) and the normalized indirect light, each with the far field's share, as `$shade` (`PointShade` or
 /// `PointShadeF64`) with that precision's helpers.
@@ -555,16 +539,13 @@ macro_rules! finish_impl {
         let (h, one) = ($clamped_cosine($n), $one());
         let (mut direct, unshadowed) =
             $direct_terms(if $params.shadows { &occlusion } else { &one }, &h, $n, $lighting);
-        // The far field (`crate::far_field`): the sky the far proxies hide, along the
-        // direct term's clamped cosine, and their light beside the ground's.
+        // The far field (`crate::far_field::clusters_for`: no shadow with shadows off, no
+        // light without indirect light): the sky the far proxies hide, along the direct
+        // term's clamped cosine, and their light beside the ground's.
         let far = $far;
-        if $params.shadows {
-            for j in 0..9 {
-                direct += far.shadow[j] * h[j];
-            }
+        for j in 0..9 {
+            direct += far.shadow[j] * h[j];
         }
-        let far_light =
-            if $params.indirect == IndirectOperator::Off { Default::default() } else { far.light };
         // The proxies that give indirect light outside their shadow sphere of influence
         // (`eta_indirect > eta_shadow`) are not in `O_p`: their solid angles `outside` join the
         // union as they are (docs/method.md 6.5), as if `O_p` held them without overlap.
@@ -582,7 +563,7 @@ macro_rules! finish_impl {
             indirect_sum,
             omega_sum,
             xi,
-            indirect: indirect_sum * xi + $ground + far_light,
+            indirect: indirect_sum * xi + $ground + far.light,
             unshadowed,
         }
     }};
@@ -689,7 +670,7 @@ pub fn shade_point_lit(
     } else {
         one16()
     };
-    let far = far_clusters_of(lit, lighting, params, Grouping::Objects);
+    let far = clusters_for(params, lit.proxies, lit.irradiance, lighting.irradiance(), Grouping::Objects);
     finish_impl! { PointShade, clamped_cosine16, one16, direct_terms, xi, xi_projected, SQRT_4PI as f32,
     log_sum, occlusion, indirect_sum, (omega_sum, outside), n, lighting, params,
     lighting.ground_irradiance(n) * ground_log.exp(), far_field(p, n, &far, lighting.sky_sh()) }
@@ -747,7 +728,7 @@ pub fn shade_point_f64(
     }
     let occlusion =
         if shadowing > 0 { exp_hyb16_f64(&log_sum, params.exp_squarings, &tables.ol) } else { one16_f64() };
-    let far = far_clusters_of(LitProxies { proxies, irradiance: None }, lighting, params, Grouping::Objects);
+    let far = clusters_for(params, proxies, None, lighting.irradiance(), Grouping::Objects);
     finish_impl! { PointShadeF64, clamped_cosine16_f64, one16_f64, direct_terms_f64, xi_f64, xi_projected_f64, SQRT_4PI,
     log_sum, occlusion, indirect_sum, (omega_sum, outside), n, lighting, params,
     lighting.ground_irradiance_f64(n) * ground_log.exp(), far_field_f64(p, n, &far, lighting.sky_sh()) }
@@ -802,7 +783,7 @@ pub fn shade_point_exact(
             indirect_sum += proxy.albedo.as_dvec3() * std::f64::consts::FRAC_1_PI * radiance_dot_h;
         }
     }
-    let far = far_clusters_of(LitProxies { proxies, irradiance: None }, lighting, params, Grouping::Proxies);
+    let far = clusters_for(params, proxies, None, lighting.irradiance(), Grouping::Proxies);
     finish_impl! { PointShadeF64, clamped_cosine16_f64, one16_f64, direct_terms_f64, xi_f64, xi_projected_f64, SQRT_4PI,
     [0.0; 16], occlusion, indirect_sum, (omega_sum, outside), n, lighting, params,
     lighting.ground_irradiance_f64(n) * ground_log.exp(), far_field_f64(p, n, &far, lighting.sky_sh()) }

@@ -7,7 +7,7 @@
 //! vertex baseline.
 
 use proxygi_core::bounce::{proxy_irradiance, BlockingPlane, Bounce, SkyAbovePlanes};
-use proxygi_core::far_field::{far_clusters, FarCluster, Grouping};
+use proxygi_core::far_field::{clusters_for, Grouping};
 use proxygi_core::shader::Lighting;
 use proxygi_core::{Proxy, ShadeParams, ShadingTables};
 
@@ -241,7 +241,13 @@ impl ShadingInputs {
             queue.write_buffer(&self.proxies.irradiance, 0, bytemuck::cast_slice(&gpu));
             irradiance = Some(lit);
         }
-        let far = self.far_clusters(proxies, irradiance.as_deref());
+        let far = clusters_for(
+            &self.shade,
+            proxies,
+            irradiance.as_deref(),
+            self.environment.irradiance(),
+            Grouping::Objects,
+        );
         if !far.is_empty() {
             let gpu: Vec<GpuFarCluster> = far.iter().map(GpuFarCluster::from).collect();
             queue.write_buffer(&self.proxies.far, 0, bytemuck::cast_slice(&gpu));
@@ -249,18 +255,6 @@ impl ShadingInputs {
         self.far_cluster_count = u32::try_from(far.len()).unwrap_or(u32::MAX);
         // `count <= max`, and `max` fits u32 for every real device; saturate regardless.
         Ok(u32::try_from(count).unwrap_or(u32::MAX))
-    }
-
-    /// The far clusters for `proxies` under the current parameters, each re-radiating
-    /// `irradiance` (the shadowed bounce's) or the environment's: none unless the far field
-    /// is on with shadows or indirect light (`proxygi_core::shader`'s rule).
-    fn far_clusters(&self, proxies: &[Proxy], irradiance: Option<&[[glam::Vec3; 9]]>) -> Vec<FarCluster> {
-        let shade = &self.shade;
-        if !shade.far_field || !(shade.shadows || shade.indirect != proxygi_core::IndirectOperator::Off) {
-            return Vec::new();
-        }
-        let lhat = self.environment.irradiance();
-        far_clusters(proxies, irradiance, lhat, shade.eta_shadow.max(shade.eta_indirect), Grouping::Objects)
     }
 
     /// The far clusters of the latest [`ShadingInputs::upload_proxies`], for `Params`.

@@ -370,27 +370,27 @@ fn far_field(p: vec3<f32>, n: vec3<f32>) -> FarField {
     return FarField(light, shadow);
 }
 
-// `e` with the sky the far proxies hide (with shadows on).
+// `e` with the sky the far proxies hide (none with shadows off: the clusters carry no area
+// then, `proxygi_core::far_field::clusters_for`).
 fn with_far_shadow(e: Exitance, far: FarField) -> Exitance {
-    let s = select(0.0, 1.0, params.shadows != 0u);
     var out = e;
-    out.sky[0] += s * far.shadow[0];
-    out.sky[1] += s * far.shadow[1];
-    out.sky[2] += s * far.shadow[2];
-    out.sky[3] += s * far.shadow[3];
-    out.sky[4] += s * far.shadow[4];
-    out.sky[5] += s * far.shadow[5];
-    out.sky[6] += s * far.shadow[6];
-    out.sky[7] += s * far.shadow[7];
-    out.sky[8] += s * far.shadow[8];
+    out.sky[0] += far.shadow[0];
+    out.sky[1] += far.shadow[1];
+    out.sky[2] += far.shadow[2];
+    out.sky[3] += far.shadow[3];
+    out.sky[4] += far.shadow[4];
+    out.sky[5] += far.shadow[5];
+    out.sky[6] += far.shadow[6];
+    out.sky[7] += far.shadow[7];
+    out.sky[8] += far.shadow[8];
     return out;
 }
 
 // The normalized indirect term at receiver p with normal n: xi_p sum_i (...) (eq. 12), the
-// ground's light and the far field's (with indirect light on).
+// ground's light and the far field's (none without indirect light: the clusters carry no
+// emission then).
 fn indirect_light(sums: ShadeSums, xi: f32, n: vec3<f32>, far: FarField) -> vec3<f32> {
-    let far_light = select(far.light, vec3<f32>(0.0), INDIRECT_OPERATOR == OPERATOR_OFF);
-    return sums.indirect_sum * xi + ground_irradiance(n, sums.ground_log) + far_light;
+    return sums.indirect_sum * xi + ground_irradiance(n, sums.ground_log) + far.light;
 }
 
 // The shade from the sums: O_p (`sums_occlusion`), the direct term and the normalized

@@ -45,8 +45,7 @@ fn coarse_shade(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_inv
     let sum = textureLoad(indirect_sum, texel, 0);
     let extras = textureLoad(indirect_extras, texel, 0);
     let xi = overlap_xi(o, normal_depth.xyz, sum.w, extras.y);
-    let far_light = select(far.light, vec3<f32>(0.0), INDIRECT_OPERATOR == OPERATOR_OFF);
-    let indirect = sum.xyz * xi + ground_irradiance(normal_depth.xyz, extras.x) + far_light;
+    let indirect = sum.xyz * xi + ground_irradiance(normal_depth.xyz, extras.x) + far.light;
     if any(id.xy >= size) {
         return;
     }
