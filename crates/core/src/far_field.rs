@@ -23,9 +23,12 @@
 //! (the proxies' centres weighted by `r_i^2`), the object's proxies sum to the light
 //! `S(d) H3(N . d) / D^2`, `S = sum_i rho_i r_i^2 a_l Lhat_i` (order 3, RGB), and the shadow
 //! of `A = sum_i pi r_i^2`: one SH evaluation per object. Proxy `i` is surely beyond its
-//! spheres where `|p - C| >= t_i = |c_i - C| + eta r_i`, so no proxy is counted twice. The
-//! proxies are sorted by `t_i` into [`FAR_LEVELS`] levels of equal counts, cumulative; a
-//! receiver takes the last level whose reach it lies beyond. Proxies without an object
+//! shadow's sphere where `|p - C| >= |c_i - C| + eta_shadow r_i`, and beyond its light's
+//! where `|p - C| >= |c_i - C| + eta_indirect r_i`, so no term is counted twice. The
+//! [`FAR_LEVELS`] levels' reaches are quantiles of these `2n` distances, and level `k` sums
+//! the shadows and the lights whose distance is within its reach (cumulative): a receiver
+//! takes the last level whose reach it lies beyond. With unequal etas each term joins at its
+//! own distance, so raising one eta does not leave the other term a gap. Proxies without an object
 //! ([`crate::NO_OBJECT`]) are each their own cluster, exact there. The light is added after
 //! eq. 12's overlap normalization: far proxies are small and apart, so their solid angles do
 //! not overlap.
@@ -75,9 +78,25 @@ pub enum Grouping {
     Proxies,
 }
 
+/// The spheres of influence the far field lies beyond, in radii: the shadows' and the
+/// indirect light's (`ShadeParams::eta_shadow`, `eta_indirect`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FarEta {
+    pub shadow: f32,
+    pub indirect: f32,
+}
+
+impl FarEta {
+    /// Both terms at `eta` radii.
+    #[must_use]
+    pub const fn both(eta: f32) -> Self {
+        Self { shadow: eta, indirect: eta }
+    }
+}
+
 /// The far clusters of `proxies`, each re-radiating `irradiance[i]` (or `lhat` for all when
-/// `None`), for spheres of influence of `eta` radii (the larger of the shadow's and the
-/// indirect light's); in the order of each cluster's first proxy.
+/// `None`), beyond spheres of influence of `eta` radii; in the order of each cluster's first
+/// proxy.
 ///
 /// # Panics
 /// If `irradiance` is given with another length than `proxies`.
@@ -86,7 +105,7 @@ pub fn far_clusters(
     proxies: &[Proxy],
     irradiance: Option<&[[Vec3; 9]]>,
     lhat: &[Vec3; 9],
-    eta: f32,
+    eta: FarEta,
     grouping: Grouping,
 ) -> Vec<FarCluster> {
     if let Some(irradiance) = irradiance {
@@ -105,7 +124,7 @@ pub fn far_clusters(
             groups.push(vec![i]);
         }
     }
-    let eta = f64::from(eta);
+    let (eta_shadow, eta_indirect) = (f64::from(eta.shadow), f64::from(eta.indirect));
     groups
         .iter()
         .map(|members| {
@@ -113,34 +132,39 @@ pub fn far_clusters(
             let total: f64 = members.iter().map(|&i| weight(i)).sum();
             let center =
                 members.iter().map(|&i| proxies[i].center.as_dvec3() * weight(i)).sum::<DVec3>() / total;
-            // Each proxy is far beyond t_i = |c_i - C| + eta r_i; levels of equal counts.
-            let mut order: Vec<(f64, usize)> = members
-                .iter()
-                .map(|&i| {
-                    ((proxies[i].center.as_dvec3() - center).length() + eta * f64::from(proxies[i].radius), i)
-                })
-                .collect();
-            order.sort_by(|a, b| a.0.total_cmp(&b.0));
+            // Proxy i's shadow is far beyond |c_i - C| + eta_shadow r_i, its light beyond
+            // |c_i - C| + eta_indirect r_i (module doc).
+            let beyond = |i: usize, eta: f64| {
+                (proxies[i].center.as_dvec3() - center).length() + eta * f64::from(proxies[i].radius)
+            };
+            let shadows: Vec<f64> = members.iter().map(|&i| beyond(i, eta_shadow)).collect();
+            let lights: Vec<f64> = members.iter().map(|&i| beyond(i, eta_indirect)).collect();
+            // The levels' reaches: quantiles of both distances, so that the first level holds
+            // at least one term and every reach is some term's distance.
+            let mut reaches: Vec<f64> = shadows.iter().chain(&lights).copied().collect();
+            reaches.sort_by(f64::total_cmp);
             let mut cluster = FarCluster {
                 center: center.as_vec3(),
                 reach: [0.0; FAR_LEVELS],
                 area: [0.0; FAR_LEVELS],
                 emission: [[Vec3::ZERO; 9]; FAR_LEVELS],
             };
-            let (mut area, mut emission, mut taken) = (0.0f64, [DVec3::ZERO; 9], 0);
             for k in 0..FAR_LEVELS {
-                // At least one proxy in level 0, so every level's reach is some proxy's t_i.
-                let end = (order.len() * (k + 1)).div_ceil(FAR_LEVELS);
-                for &(_, i) in &order[taken..end] {
-                    let l = irradiance.map_or(lhat, |l| &l[i]);
-                    let scale = proxies[i].albedo.as_dvec3() * weight(i);
-                    for (j, e) in emission.iter_mut().enumerate() {
-                        *e += scale * f64::from(FAR_BAND_FACTORS[band_of(j)]) * l[j].as_dvec3();
+                let reach = reaches[(reaches.len() * (k + 1)).div_ceil(FAR_LEVELS) - 1];
+                let (mut area, mut emission) = (0.0f64, [DVec3::ZERO; 9]);
+                for (m, &i) in members.iter().enumerate() {
+                    if shadows[m] <= reach {
+                        area += std::f64::consts::PI * weight(i);
                     }
-                    area += std::f64::consts::PI * weight(i);
+                    if lights[m] <= reach {
+                        let l = irradiance.map_or(lhat, |l| &l[i]);
+                        let scale = proxies[i].albedo.as_dvec3() * weight(i);
+                        for (j, e) in emission.iter_mut().enumerate() {
+                            *e += scale * f64::from(FAR_BAND_FACTORS[band_of(j)]) * l[j].as_dvec3();
+                        }
+                    }
                 }
-                taken = end;
-                cluster.reach[k] = order[end - 1].0 as f32;
+                cluster.reach[k] = reach as f32;
                 cluster.area[k] = area as f32;
                 cluster.emission[k] = emission.map(DVec3::as_vec3);
             }
@@ -150,8 +174,8 @@ pub fn far_clusters(
 }
 
 /// The far clusters the shading under `params` uses (the CPU shader and the GPU passes
-/// alike): none without `params.far_field` or with neither shadows nor indirect light; for
-/// spheres of influence of the larger `eta`; with no light where the indirect light is off
+/// alike): none without `params.far_field` or with neither shadows nor indirect light;
+/// beyond its spheres of influence; with no light where the indirect light is off
 /// and no shadow where shadows are, so that the shading adds both unconditionally.
 #[must_use]
 pub fn clusters_for(
@@ -165,7 +189,7 @@ pub fn clusters_for(
     if !params.far_field || !(params.shadows || indirect) {
         return Vec::new();
     }
-    let eta = params.eta_shadow.max(params.eta_indirect);
+    let eta = FarEta { shadow: params.eta_shadow, indirect: params.eta_indirect };
     let mut clusters = far_clusters(proxies, irradiance, lhat, eta, grouping);
     for cluster in &mut clusters {
         if !indirect {
@@ -307,7 +331,7 @@ mod tests {
     #[test]
     fn one_far_proxy_matches_the_averaged_operator() {
         let proxies = [proxy(Vec3::new(0.3, 1.0, -0.2), 0.1, NO_OBJECT)];
-        let clusters = far_clusters(&proxies, None, &lhat(), 20.0, Grouping::Objects);
+        let clusters = far_clusters(&proxies, None, &lhat(), FarEta::both(20.0), Grouping::Objects);
         assert_eq!(clusters.len(), 1);
         let p = Vec3::new(5.0, 0.0, 3.0);
         let n = Vec3::new(-0.3, 1.0, -0.1).normalize();
@@ -350,8 +374,8 @@ mod tests {
             proxy(Vec3::new(0.1, 1.0, 0.0), 0.1, 7),
             proxy(Vec3::new(-0.2, 1.4, 0.1), 0.05, 7),
         ];
-        let one = far_clusters(&proxies, None, &lhat(), 20.0, Grouping::Objects);
-        let each = far_clusters(&proxies, None, &lhat(), 20.0, Grouping::Proxies);
+        let one = far_clusters(&proxies, None, &lhat(), FarEta::both(20.0), Grouping::Objects);
+        let each = far_clusters(&proxies, None, &lhat(), FarEta::both(20.0), Grouping::Proxies);
         assert_eq!((one.len(), each.len()), (1, 3));
         let r = one[0].reach;
         assert!(r.windows(2).all(|w| w[0] <= w[1]) && r[3] >= 3.0 && r[3] < 3.6, "{r:?}");
@@ -381,12 +405,36 @@ mod tests {
         assert_eq!(far_field(Vec3::new(0.5, 0.0, 0.0), Vec3::Y, &one, &sky).light, Vec3::ZERO);
     }
 
+    /// With unequal etas each term joins at its own distance: between the two spheres only
+    /// the nearer-ending term is far, beyond both the clusters are the equal etas'.
+    #[test]
+    fn each_term_joins_beyond_its_own_sphere() {
+        let proxies = [proxy(Vec3::ZERO, 0.1, NO_OBJECT)];
+        let sky = white_sky();
+        let of = |shadow: f32, indirect: f32| {
+            far_clusters(&proxies, None, &lhat(), FarEta { shadow, indirect }, Grouping::Objects)
+        };
+        let at = |clusters: &[FarCluster], distance: f32| {
+            far_field(Vec3::new(distance, 0.0, 0.0), -Vec3::X, clusters, &sky)
+        };
+        // Shadows to 10 radii, light to 20: at 15 radii a shadow and no light, and the other
+        // way round.
+        let (short_shadow, short_light) = (of(10.0, 20.0), of(20.0, 10.0));
+        let (a, b) = (at(&short_shadow, 1.5), at(&short_light, 1.5));
+        assert!(a.light == Vec3::ZERO && a.shadow[0].x < 0.0, "{a:?}");
+        assert!(b.light.x > 0.0 && b.shadow[0] == Vec3::ZERO, "{b:?}");
+        for clusters in [&short_shadow, &short_light] {
+            assert_eq!(at(clusters, 2.5), at(&of(20.0, 20.0), 2.5));
+        }
+        assert_eq!(at(&short_shadow, 0.9), at(&of(20.0, 20.0), 0.9));
+    }
+
     /// Each proxy re-radiates its own irradiance; a black one adds no light, but hides sky.
     #[test]
     fn clusters_take_each_proxys_irradiance() {
         let proxies = [proxy(Vec3::ZERO, 0.1, 1), proxy(Vec3::new(3.0, 0.0, 0.0), 0.1, 2)];
         let dark = [lhat(), [Vec3::ZERO; 9]];
-        let clusters = far_clusters(&proxies, Some(&dark), &lhat(), 20.0, Grouping::Objects);
+        let clusters = far_clusters(&proxies, Some(&dark), &lhat(), FarEta::both(20.0), Grouping::Objects);
         assert_eq!(clusters.len(), 2);
         assert_eq!(clusters[0].center, Vec3::ZERO);
         assert!((clusters[0].reach[3] - 2.0).abs() < 1e-6);
@@ -417,7 +465,7 @@ mod tests {
     #[test]
     fn precisions_agree() {
         let proxies = [proxy(Vec3::new(0.0, 1.0, 0.0), 0.2, 3), proxy(Vec3::new(0.2, 0.7, 0.0), 0.1, 3)];
-        let clusters = far_clusters(&proxies, None, &lhat(), 10.0, Grouping::Objects);
+        let clusters = far_clusters(&proxies, None, &lhat(), FarEta::both(10.0), Grouping::Objects);
         let (p, n) = (Vec3::new(4.0, 0.0, 1.0), Vec3::Y);
         let sky = white_sky();
         let (a, b) =

@@ -156,6 +156,8 @@ pub struct AccuracyReport {
     pub reference_seeds: [u64; 2],
     /// Directions of the ideal's visibility projection.
     pub ideal_directions: usize,
+    /// The spheres of influence of the exact products: the first swept (each run carries
+    /// its own).
     pub eta_shadow: f32,
     pub eta_indirect: f32,
     pub accumulation: proxygi_passes::settings::Accumulation,
@@ -230,17 +232,15 @@ impl AccuracyReport {
         let pct = |x: f64| format!("{:.2}", 100.0 * x);
         let mut out = format!(
             "proxygi accuracy on {}: {}^2 pixels, references {} spp x seeds {:?} (GeometryMode::Proxies, image \
-             lighting: {}), ideal from {} directions, eta {}/{}, {:?} accumulation. Relative RMSE and bias in % of \
-             the reference; g = ground pixels, o = the objects' own surfaces; k = receiver scale (1: full \
-             resolution); excess = RMSE - ideal's.\n\n",
+             lighting: {}), ideal from {} directions, {:?} accumulation. Relative RMSE and bias in % of \
+             the reference; g = ground pixels, o = the objects' own surfaces; eta s/i = the spheres of influence' \
+             expansion factors, shadows/indirect light; k = receiver scale (1: full resolution); excess = RMSE - ideal's.\n\n",
             self.adapter,
             self.size,
             self.spp,
             self.reference_seeds,
             self.sky,
             self.ideal_directions,
-            self.eta_shadow,
-            self.eta_indirect,
             self.accumulation
         );
         out += &self.truth_table();
@@ -275,6 +275,7 @@ impl AccuracyReport {
                     &ideal,
                     &direct_name(&r.variant),
                     &indirect_name(&r.variant),
+                    &eta_name(&r.variant),
                     &r.variant.settings.receiver_scale.to_string(),
                     &pct(r.direct.ground.relative_rmse),
                     &pct(r.direct_excess.ground),
@@ -307,6 +308,7 @@ impl AccuracyReport {
             out += &summary_line(&[
                 &direct_name(&row.variant),
                 &indirect_name(&row.variant),
+                &eta_name(&row.variant),
                 &row.variant.settings.receiver_scale.to_string(),
                 &st(row.direct_ground),
                 &st(row.direct_ground_excess),
@@ -337,8 +339,8 @@ impl AccuracyReport {
         );
         let line = |c: &[&str]| {
             format!(
-                "{:<14} {:>15} {:>11} | {:<24} {:<34} {:>2} | {:>8} {:>7} | {:>8} {:>7} {:>11} | {:>11}\n",
-                c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11]
+                "{:<14} {:>15} {:>11} | {:<24} {:<34} {:>7} {:>2} | {:>8} {:>7} | {:>8} {:>7} {:>11} | {:>11}\n",
+                c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11], c[12]
             )
         };
         let header: Vec<&str> =
@@ -361,6 +363,7 @@ impl AccuracyReport {
                     &noise,
                     &direct_name(&r.variant),
                     &indirect_name(&r.variant),
+                    &eta_name(&r.variant),
                     &r.variant.settings.receiver_scale.to_string(),
                     &pct(r.total.ground.relative_rmse),
                     &pct(r.total.ground.bias),
@@ -377,8 +380,8 @@ impl AccuracyReport {
         );
         let line = |c: &[&str]| {
             format!(
-                "{:<24} {:<34} {:>2} | {:>13} {:>22} | {:>13} {:>22} | {:>22} | {:>22}\n",
-                c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8]
+                "{:<24} {:<34} {:>7} {:>2} | {:>13} {:>22} | {:>13} {:>22} | {:>22} | {:>22}\n",
+                c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9]
             )
         };
         out += &line(&TRUTH_COLUMNS);
@@ -388,6 +391,7 @@ impl AccuracyReport {
             out += &line(&[
                 &direct_name(&row.variant),
                 &indirect_name(&row.variant),
+                &eta_name(&row.variant),
                 &row.variant.settings.receiver_scale.to_string(),
                 &st(row.total_ground),
                 &range(row.total_ground_bias),
@@ -402,9 +406,10 @@ impl AccuracyReport {
 }
 
 /// The header cells both tables against the truth share: the variant and its errors.
-const TRUTH_COLUMNS: [&str; 9] = [
+const TRUTH_COLUMNS: [&str; 10] = [
     "rules(+sun+exact)",
     "indirect",
+    "eta s/i",
     "k",
     "total g",
     "bias g",
@@ -415,24 +420,24 @@ const TRUTH_COLUMNS: [&str; 9] = [
 ];
 
 /// The header cells both tables share: the variant and its direct errors.
-const RUN_COLUMNS: [&str; 8] =
-    ["rules(+sun+exact)", "indirect", "k", "direct g", "excess g", "bias g", "direct o", "excess o"];
+const RUN_COLUMNS: [&str; 9] =
+    ["rules(+sun+exact)", "indirect", "eta s/i", "k", "direct g", "excess g", "bias g", "direct o", "excess o"];
 
 /// One line of the per-scene table: the header's 16 cells or a run's.
 fn scene_line(c: &[&str]) -> String {
-    assert_eq!(c.len(), 16, "a per-scene line has 16 cells");
+    assert_eq!(c.len(), 17, "a per-scene line has 17 cells");
     format!(
-        "{:<14} {:>11} {:>13} {:>13} {:>13} | {:<24} {:<34} {:>2} | {:>8} {:>8} {:>7} | {:>8} {:>8} | {:>8} {:>7} {:>8}\n",
-        c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11], c[12], c[13], c[14], c[15]
+        "{:<14} {:>11} {:>13} {:>13} {:>13} | {:<24} {:<34} {:>7} {:>2} | {:>8} {:>8} {:>7} | {:>8} {:>8} | {:>8} {:>7} {:>8}\n",
+        c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11], c[12], c[13], c[14], c[15], c[16]
     )
 }
 
 /// One line of the summary table: the header's 11 cells or a variant's.
 fn summary_line(c: &[&str]) -> String {
-    assert_eq!(c.len(), 11, "a summary line has 11 cells");
+    assert_eq!(c.len(), 12, "a summary line has 12 cells");
     format!(
-        "{:<24} {:<34} {:>2} | {:>13} {:>13} {:>13} | {:>13} {:>13} | {:>13} {:>13} {:>13}\n",
-        c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10]
+        "{:<24} {:<34} {:>7} {:>2} | {:>13} {:>13} {:>13} | {:>13} {:>13} | {:>13} {:>13} {:>13}\n",
+        c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11]
     )
 }
 
@@ -448,6 +453,12 @@ fn direct_name(v: &Variant) -> String {
         name += "+exact";
     }
     name
+}
+
+/// The spheres of influence of a variant in the table: `eta_shadow/eta_indirect`.
+fn eta_name(v: &Variant) -> String {
+    let v = &v.settings.params;
+    format!("{}/{}", v.eta_shadow, v.eta_indirect)
 }
 
 /// The indirect model of a variant in the table: the operator, with `+proj` under the
