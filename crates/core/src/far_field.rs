@@ -21,7 +21,9 @@
 //!
 //! **One object, far** ([`FarCluster`]). With `d` and `D` taken from the object's centre `C`
 //! (the proxies' centres weighted by `r_i^2`), the object's proxies sum to the light
-//! `S(d) H3(N . d) / D^2`, `S = sum_i rho_i r_i^2 a_l Lhat_i` (order 3, RGB), and the shadow
+//! `S(d) H3(N . d) / D^2`, `S = sum_i rho_i r_i^2 a_l Lhat_i` (RGB, order 2: band 2, weighed
+//! by `a_2 = 1/4`, moved no accuracy number by 0.05 points, and each coefficient is a load
+//! inside the GPU's loop over the objects), and the shadow
 //! of `A = sum_i pi r_i^2`: one SH evaluation per object. Proxy `i` is surely beyond its
 //! shadow's sphere where `|p - C| >= |c_i - C| + eta_shadow r_i`, and beyond its light's
 //! where `|p - C| >= |c_i - C| + eta_indirect r_i`, so no term is counted twice. The
@@ -43,8 +45,12 @@ use glam::{DVec3, Vec3};
 use crate::basis::{band_of, sh16, sh16_f64};
 use crate::{IndirectOperator, ObjectId, Proxy, ShadeParams, NO_OBJECT};
 
-/// The far disc's band factors `a_l` at `d` (module doc): `(1, 2/3, 1/4)` with `(-1)^l`.
-pub const FAR_BAND_FACTORS: [f32; 3] = [1.0, -2.0 / 3.0, 0.25];
+/// The far disc's band factors `a_l` at `d` (module doc): `(1, 2/3, 1/4)` with `(-1)^l`, to
+/// the emission's order 2.
+pub const FAR_BAND_FACTORS: [f32; 2] = [1.0, -2.0 / 3.0];
+
+/// Coefficients of a far emission: order 2.
+pub const FAR_COEFFICIENTS: usize = 4;
 
 /// `H3(c) = sum_l g_l sqrt((2l+1)/(4 pi)) P_l(c)` of the order-3 clamped cosine: the
 /// coefficients `(1/4, 1/2, 5/16)` of `P_0, P_1, P_2`.
@@ -64,8 +70,8 @@ pub struct FarCluster {
     pub reach: [f32; FAR_LEVELS],
     /// `A_k = sum pi r_i^2`: the solid angle times `D^2` the proxies hide of the sky.
     pub area: [f32; FAR_LEVELS],
-    /// `S_k = sum_i rho_i r_i^2 a_l Lhat_i` (order 3, RGB).
-    pub emission: [[Vec3; 9]; FAR_LEVELS],
+    /// `S_k = sum_i rho_i r_i^2 a_l Lhat_i` (order 2, RGB).
+    pub emission: [[Vec3; FAR_COEFFICIENTS]; FAR_LEVELS],
 }
 
 /// How proxies are grouped into far clusters.
@@ -147,11 +153,11 @@ pub fn far_clusters(
                 center: center.as_vec3(),
                 reach: [0.0; FAR_LEVELS],
                 area: [0.0; FAR_LEVELS],
-                emission: [[Vec3::ZERO; 9]; FAR_LEVELS],
+                emission: [[Vec3::ZERO; FAR_COEFFICIENTS]; FAR_LEVELS],
             };
             for k in 0..FAR_LEVELS {
                 let reach = reaches[(reaches.len() * (k + 1)).div_ceil(FAR_LEVELS) - 1];
-                let (mut area, mut emission) = (0.0f64, [DVec3::ZERO; 9]);
+                let (mut area, mut emission) = (0.0f64, [DVec3::ZERO; FAR_COEFFICIENTS]);
                 for (m, &i) in members.iter().enumerate() {
                     if shadows[m] <= reach {
                         area += std::f64::consts::PI * weight(i);
@@ -193,7 +199,7 @@ pub fn clusters_for(
     let mut clusters = far_clusters(proxies, irradiance, lhat, eta, grouping);
     for cluster in &mut clusters {
         if !indirect {
-            cluster.emission = [[Vec3::ZERO; 9]; FAR_LEVELS];
+            cluster.emission = [[Vec3::ZERO; FAR_COEFFICIENTS]; FAR_LEVELS];
         }
         if !params.shadows {
             cluster.area = [0.0; FAR_LEVELS];
@@ -235,7 +241,7 @@ pub fn far_field(p: Vec3, n: Vec3, clusters: &[FarCluster], sky: &[Vec3; 16]) ->
         let dir = offset / d2.sqrt();
         let y = sh16(dir);
         let mut s = Vec3::ZERO;
-        for j in 0..9 {
+        for j in 0..FAR_COEFFICIENTS {
             s += cluster.emission[k][j] * y[j];
         }
         let mut behind = Vec3::ZERO;
@@ -263,7 +269,7 @@ pub fn far_field_f64(p: DVec3, n: DVec3, clusters: &[FarCluster], sky: &[Vec3; 1
         let Some(k) = level_f64(cluster, d2) else { continue };
         let dir = offset / d2.sqrt();
         let y = sh16_f64(dir);
-        let s = (0..9).fold(DVec3::ZERO, |s, j| s + cluster.emission[k][j].as_dvec3() * y[j]);
+        let s = (0..FAR_COEFFICIENTS).fold(DVec3::ZERO, |s, j| s + cluster.emission[k][j].as_dvec3() * y[j]);
         let behind = (0..16).fold(DVec3::ZERO, |s, j| s + sky[j].as_dvec3() * y[j]);
         let c = n.dot(dir);
         let [h0, h1, h2] = FAR_COSINE.map(f64::from);
@@ -321,7 +327,8 @@ mod tests {
             assert!((CLAMPED_COSINE_ZH3[l] * y_l0 - f64::from(FAR_COSINE[l])).abs() < 1e-12, "H3 band {l}");
             let scale = (4.0 * std::f64::consts::PI / (2 * l + 1) as f64).sqrt();
             let d0 = d_exact(1e-3)[l] * scale;
-            assert!((d0 - f64::from(FAR_BAND_FACTORS[l])).abs() < 1e-3, "a_{l}: {d0}");
+            let a = FAR_BAND_FACTORS.get(l).map_or(0.25, |&a| f64::from(a));
+            assert!((d0 - a).abs() < 1e-3, "a_{l}: {d0}");
         }
     }
 
@@ -342,22 +349,31 @@ mod tests {
         let v = sphere_visibility_zh(3, alpha);
         let d = d_exact(alpha);
         let y = sh9_f64(dir);
-        let mut k = DVec3::ZERO;
-        for j in 0..9 {
-            let l = band_of(j);
-            let scale = (4.0 * std::f64::consts::PI / (2 * l + 1) as f64).sqrt();
-            k += lhat()[j].as_dvec3() * y[j] * (scale * d[l]);
-        }
         let c = n.as_dvec3().dot(dir);
         let cosine = |c: f64| {
             v[0] * CLAMPED_COSINE_ZH3[0]
                 + v[1] * CLAMPED_COSINE_ZH3[1] * c
                 + v[2] * CLAMPED_COSINE_ZH3[2] * (1.5 * c * c - 0.5)
         };
-        let near = proxies[0].albedo.as_dvec3() * std::f64::consts::FRAC_1_PI * k * cosine(c);
-        // 0.2% here: the paper's band factors at alpha = 0 against D(alpha) and the cap.
+        // The averaged operator's light from Lhat's first `coefficients`.
+        let averaged = |coefficients: usize| {
+            let mut k = DVec3::ZERO;
+            for j in 0..coefficients {
+                let l = band_of(j);
+                let scale = (4.0 * std::f64::consts::PI / (2 * l + 1) as f64).sqrt();
+                k += lhat()[j].as_dvec3() * y[j] * (scale * d[l]);
+            }
+            proxies[0].albedo.as_dvec3() * std::f64::consts::FRAC_1_PI * k * cosine(c)
+        };
+        // 0.2% at the emission's order: the paper's band factors at alpha = 0 against
+        // D(alpha) and the cap.
+        let near = averaged(FAR_COEFFICIENTS);
         let rel = (far.light - near).length() / near.length();
         assert!(rel < 5e-3, "far {} vs averaged {near}: {rel}", far.light);
+        // Against every band: what order 2 leaves out, a_2 = 1/4 of Lhat's band 2 (1.6% here).
+        let full = averaged(9);
+        let rel = (far.light - full).length() / full.length();
+        assert!(rel > 0.01 && rel < 0.03, "far {} vs averaged {full}: {rel}", far.light);
         // The sky it hides: radiance 1 over its projected solid angle (the same order-3 cosine).
         let hidden = shadow_at(&far, n.as_dvec3());
         let rel = (hidden.x + cosine(c)).abs() / cosine(c);
@@ -439,7 +455,7 @@ mod tests {
         assert_eq!(clusters[0].center, Vec3::ZERO);
         assert!((clusters[0].reach[3] - 2.0).abs() < 1e-6);
         assert!((clusters[0].emission[3][0] - proxies[0].albedo * 0.01 * 3.0).length() < 1e-6);
-        assert_eq!(clusters[1].emission[3], [Vec3::ZERO; 9]);
+        assert_eq!(clusters[1].emission[3], [Vec3::ZERO; FAR_COEFFICIENTS]);
         assert!((clusters[1].area[3] - 0.01 * std::f32::consts::PI).abs() < 1e-7);
     }
 
@@ -456,7 +472,7 @@ mod tests {
         assert!(of(ShadeParams { far_field: false, ..on }).is_empty());
         assert!(of(ShadeParams { shadows: false, indirect: IndirectOperator::Off, ..on }).is_empty());
         let dark = of(ShadeParams { indirect: IndirectOperator::Off, ..on });
-        assert_eq!((dark[0].emission, dark[0].area), ([[Vec3::ZERO; 9]; FAR_LEVELS], all[0].area));
+        assert_eq!((dark[0].emission, dark[0].area), ([[Vec3::ZERO; FAR_COEFFICIENTS]; FAR_LEVELS], all[0].area));
         let unshadowed = of(ShadeParams { shadows: false, ..on });
         assert_eq!((unshadowed[0].area, unshadowed[0].emission), ([0.0; FAR_LEVELS], all[0].emission));
     }

@@ -134,12 +134,13 @@ impl Default for ShadeParams {
     /// split off as a directional light, the exact lighting transfer, the ground as an
     /// occluder and a source ([`crate::ground`]), the shadowed bounce ([`crate::bounce`]), the
     /// objects' far field ([`crate::far_field`]), and
-    /// spheres of influence of 20 radii for both terms (PG07: 15 and 10; the far field they
-    /// cut is most of the indirect error on crowds). [`ShadeParams::paper`] is PG07's.
+    /// spheres of influence of 10 radii for both terms (PG07: 15 and 10; beyond them the far
+    /// field holds the light and shadow, which 20 radii gave no better on the ground and at
+    /// a quarter of the near pairs). [`ShadeParams::paper`] is PG07's.
     fn default() -> Self {
         Self {
-            eta_shadow: 20.0,
-            eta_indirect: 20.0,
+            eta_shadow: 10.0,
+            eta_indirect: 10.0,
             smooth_clamp: true,
             rules: RuleSet::ReceiverAware,
             exp_squarings: 6,

@@ -103,7 +103,7 @@ fn gpu_structs_match_their_wgsl() {
     assert_struct(
         "shadow_splat",
         "FarCluster",
-        &rust_layout!(GpuFarCluster { center, reach, area, emission }),
+        &rust_layout!(GpuFarCluster { center, reach, levels }),
     );
     assert_struct("resolve", "CoarseSample", &rust_layout!(GpuCoarseSample { words }));
     assert_struct("shadow_splat", "LutDesc", &rust_layout!(GpuLut { offset, len, x_min, x_max }));

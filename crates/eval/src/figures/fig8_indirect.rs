@@ -58,9 +58,7 @@ fn fig8(ctx: &Context, out: &Path, report: &mut Report) -> anyhow::Result<()> {
         &render_frame(&ctx.gpu, &ctx.default_scene, ctx.default_scene.time, &wide_settings)?.layers,
         MATCH_FACTOR,
     );
-    // And with the project's defaults (receiver-aware rules, projected normalization, eta 20
-    // for both terms, the shadowed bounce, the ground as occluder and source), chosen with
-    // `proxygi accuracy`.
+    // And with the project's defaults (`ShadeParams::default`), chosen with `proxygi accuracy`.
     let defaults = RenderSettings { params: ShadeParams::default(), ..wide_settings };
     let defaults = centre_samples(
         &render_frame(&ctx.gpu, &ctx.default_scene, ctx.default_scene.time, &defaults)?.layers,
@@ -129,13 +127,14 @@ fn fig8(ctx: &Context, out: &Path, report: &mut Report) -> anyhow::Result<()> {
          no proxy represents: on the objects its indirect light is mostly the ground's, hence the large error there. \
          The eta_indirect = {WIDE_ETA} row measures what PG07's eta_indirect = 10 cuts off: the bounce light of \
          proxies farther than 10 radii. The defaults row renders with this project's defaults (receiver-aware rules, \
-         projected normalization, eta 20 for both terms, the shadowed bounce and the ground reflecting onto the \
-         characters; README, \"Accuracy\"). Noise rows: one reference's own Monte Carlo error (seed-to-seed RMSE / sqrt 2). Error maps: full scale = 1/4 \
+         projected normalization, eta {eta} for both terms with the far field beyond, the shadowed bounce and the \
+         ground reflecting onto the characters; README, \"Accuracy\"). Noise rows: one reference's own Monte Carlo error (seed-to-seed RMSE / sqrt 2). Error maps: full scale = 1/4 \
          of the real-geometry reference's 99th-percentile ground luminance.",
         ground.iter().filter(|m| **m).count(),
         objects.iter().filter(|m| **m).count(),
         d = ctx.matched_size(),
         spp = ctx.reference_spp(),
+        eta = ShadeParams::default().eta_indirect,
     ));
     report.table(
         &["comparison", "ground rel. RMSE", "ground RMSE", "objects rel. RMSE", "objects RMSE"],

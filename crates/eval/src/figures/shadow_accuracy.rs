@@ -353,13 +353,14 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
         }
     }
     report.table(&header, &rows);
-    report.paragraph(
-        "The last rows compare PG07's settings and this project's defaults (receiver-aware rules, eta 20, the exact \
-         lighting transfer, the sun as a directional light and the ground hiding the sky below its horizon; \
-         docs/method.md sections 4-5 and 6.7) with a reference lit by \
+    report.paragraph(&format!(
+        "The last rows compare PG07's settings and this project's defaults (receiver-aware rules, eta {}, the far \
+         field beyond it, the exact lighting transfer, the sun as a directional light and the ground hiding the sky \
+         below its horizon; docs/method.md sections 4-5, 6.7 and 6.8) with a reference lit by \
          the environment image itself, which the defaults shade with, where a scene has one (the built-in `spheres` \
          is lit by SH coefficients). `proxygi accuracy` measures the same on random scenes (README, \"Accuracy\").",
-    );
+        ShadeParams::default().eta_shadow
+    ));
     for s in &splits {
         if let Some((mc, exact)) = s.closed_form {
             let mc = report.value("shadow.spheres.mc_vs_closed_form", mc);

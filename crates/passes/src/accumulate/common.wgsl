@@ -85,13 +85,13 @@ struct ProxyIrradiance {
 struct FarCluster {
     // xyz: the centre C.
     center: vec4<f32>,
-    // The four levels' reaches t_k, ascending: beyond t_k the proxies of levels 0..=k are far.
+    // The four levels' reaches t_k, ascending: beyond t_k the terms within t_k are far.
     reach: vec4<f32>,
-    // Their hidden areas A_k = sum pi r_i^2 (cumulative).
-    area: vec4<f32>,
-    // Their emissions S_k = sum_i rho_i r_i^2 a_l Lhat_i (cumulative), rgb per coefficient
-    // (order 3), level k at [9 k, 9 k + 9).
-    emission: array<vec4<f32>, 36>,
+    // Level k at [4 k, 4 k + 4): xyz its emission S_k = sum_i rho_i r_i^2 a_l Lhat_i
+    // (cumulative; rgb per coefficient, order 2), w of the first its hidden area
+    // A_k = sum pi r_i^2 (cumulative). Packed: every load in `far_field`'s loop is a gather
+    // on lavapipe.
+    levels: array<vec4<f32>, 16>,
 }
 
 // The indirect operator, fixed per pipeline (a pipeline-overridable constant, so drivers drop

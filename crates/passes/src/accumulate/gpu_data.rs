@@ -5,7 +5,7 @@
 
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec3};
-use proxygi_core::far_field::{FarCluster, FAR_LEVELS};
+use proxygi_core::far_field::{FarCluster, FAR_COEFFICIENTS, FAR_LEVELS};
 use proxygi_core::indirect::Normalization;
 use proxygi_core::shader::Lighting;
 use proxygi_core::{Proxy, ShadeParams};
@@ -117,7 +117,9 @@ pub(crate) struct GpuProxyIrradiance {
 
 const _: () = assert!(std::mem::size_of::<GpuProxyIrradiance>() == 9 * 16);
 
-/// `FarCluster` of `common.wgsl` (`proxygi_core::far_field::FarCluster`).
+/// `FarCluster` of `common.wgsl` (`proxygi_core::far_field::FarCluster`): each level's
+/// emission and hidden area packed into [`FAR_COEFFICIENTS`] vec4s, the fewest loads in the
+/// shader's loop over the objects.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub(crate) struct GpuFarCluster {
@@ -125,21 +127,25 @@ pub(crate) struct GpuFarCluster {
     pub center: [f32; 4],
     /// The levels' reaches.
     pub reach: [f32; 4],
-    /// The levels' hidden areas.
-    pub area: [f32; 4],
-    /// The levels' emissions, rgb per coefficient, level after level.
-    pub emission: [[f32; 4]; 36],
+    /// Level `k` at `[4 k, 4 k + 4)`: xyz the emission's rgb per coefficient; w of the first
+    /// the level's hidden area.
+    pub levels: [[f32; 4]; FAR_LEVELS * FAR_COEFFICIENTS],
 }
 
-const _: () = assert!(FAR_LEVELS == 4 && std::mem::size_of::<GpuFarCluster>() == 39 * 16);
+const _: () = assert!(
+    FAR_LEVELS == 4 && FAR_COEFFICIENTS == 4 && std::mem::size_of::<GpuFarCluster>() == 18 * 16
+);
 
 impl From<&FarCluster> for GpuFarCluster {
     fn from(cluster: &FarCluster) -> Self {
         Self {
             center: cluster.center.extend(0.0).to_array(),
             reach: cluster.reach,
-            area: cluster.area,
-            emission: std::array::from_fn(|i| padded(cluster.emission[i / 9][i % 9])),
+            levels: std::array::from_fn(|i| {
+                let (k, j) = (i / FAR_COEFFICIENTS, i % FAR_COEFFICIENTS);
+                let area = if j == 0 { cluster.area[k] } else { 0.0 };
+                cluster.emission[k][j].extend(area).to_array()
+            }),
         }
     }
 }

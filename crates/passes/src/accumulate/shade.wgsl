@@ -326,7 +326,11 @@ struct FarField {
 // S_k(d) H3(N . d) / D^2 of light and -A_k L_sky(d) y(d) / D^2 of exitance. The sums over
 // coefficients are written out: on lavapipe a local array indexed by a loop counter lives
 // in memory (the first version, with loops, cost the raster path's coarse shading 25 ms at
-// 256^2 receivers and three objects), with constant indices in registers.
+// 256^2 receivers and three objects), with constant indices in registers. Each vec4 loaded
+// in the loop is a per-lane gather there, uniform index or not, about 12 ns per
+// evaluation: six per cluster (centre, reaches, the level's four), against twelve with an
+// order-3 emission (the raster path's far field on the 15-mannequin crowd, 65536
+// receivers: 95 ms against 137 ms).
 fn far_field(p: vec3<f32>, n: vec3<f32>) -> FarField {
     var light = vec3<f32>(0.0);
     var shadow = array<vec3<f32>, 9>();
@@ -343,12 +347,9 @@ fn far_field(p: vec3<f32>, n: vec3<f32>) -> FarField {
         let k = select(select(select(0u, 1u, d2 >= t.y * t.y), 2u, d2 >= t.z * t.z), 3u, d2 >= t.w * t.w);
         let dir = offset / sqrt(d2);
         let y = sh16(dir);
-        let b = 9u * k;
-        let s = far_clusters[i].emission[b].xyz * y[0] + far_clusters[i].emission[b + 1u].xyz * y[1]
-            + far_clusters[i].emission[b + 2u].xyz * y[2] + far_clusters[i].emission[b + 3u].xyz * y[3]
-            + far_clusters[i].emission[b + 4u].xyz * y[4] + far_clusters[i].emission[b + 5u].xyz * y[5]
-            + far_clusters[i].emission[b + 6u].xyz * y[6] + far_clusters[i].emission[b + 7u].xyz * y[7]
-            + far_clusters[i].emission[b + 8u].xyz * y[8];
+        let level0 = far_clusters[i].levels[4u * k];
+        let s = level0.xyz * y[0] + far_clusters[i].levels[4u * k + 1u].xyz * y[1]
+            + far_clusters[i].levels[4u * k + 2u].xyz * y[2] + far_clusters[i].levels[4u * k + 3u].xyz * y[3];
         let behind = sky[0].xyz * y[0] + sky[1].xyz * y[1] + sky[2].xyz * y[2] + sky[3].xyz * y[3]
             + sky[4].xyz * y[4] + sky[5].xyz * y[5] + sky[6].xyz * y[6] + sky[7].xyz * y[7]
             + sky[8].xyz * y[8] + sky[9].xyz * y[9] + sky[10].xyz * y[10] + sky[11].xyz * y[11]
@@ -356,7 +357,7 @@ fn far_field(p: vec3<f32>, n: vec3<f32>) -> FarField {
         let c = dot(n, dir);
         let h = 0.25 + 0.5 * c + 0.3125 * (1.5 * c * c - 0.5);
         light += s * (h / d2);
-        let hidden = behind * (-far_clusters[i].area[k] / d2);
+        let hidden = behind * (-level0.w / d2);
         shadow[0] += hidden * y[0];
         shadow[1] += hidden * y[1];
         shadow[2] += hidden * y[2];
