@@ -66,12 +66,18 @@ pub const FAR_LEVELS: usize = 4;
 pub struct FarCluster {
     /// `C`: the proxies' centres weighted by `r_i^2`.
     pub center: Vec3,
+    /// How far its proxies reach from `C`: the largest `|c_i - C| + r_i`.
+    pub radius: f32,
     /// `t_k`, ascending.
     pub reach: [f32; FAR_LEVELS],
     /// `A_k = sum pi r_i^2`: the solid angle times `D^2` the proxies hide of the sky.
     pub area: [f32; FAR_LEVELS],
     /// `S_k = sum_i rho_i r_i^2 a_l Lhat_i` (order 2, RGB).
     pub emission: [[Vec3; FAR_COEFFICIENTS]; FAR_LEVELS],
+    /// The index of the cluster after this one and every cluster it stands for ([`far_tree`]):
+    /// where [`far_field`] goes on once it has used this one. Its own index plus one for an
+    /// object's.
+    pub skip: u32,
 }
 
 /// How proxies are grouped into far clusters.
@@ -149,11 +155,17 @@ pub fn far_clusters(
             // at least one term and every reach is some term's distance.
             let mut reaches: Vec<f64> = shadows.iter().chain(&lights).copied().collect();
             reaches.sort_by(f64::total_cmp);
+            let radius = members
+                .iter()
+                .map(|&i| (proxies[i].center.as_dvec3() - center).length() + f64::from(proxies[i].radius))
+                .fold(0.0, f64::max);
             let mut cluster = FarCluster {
                 center: center.as_vec3(),
+                radius: radius as f32,
                 reach: [0.0; FAR_LEVELS],
                 area: [0.0; FAR_LEVELS],
                 emission: [[Vec3::ZERO; FAR_COEFFICIENTS]; FAR_LEVELS],
+                skip: 0,
             };
             for k in 0..FAR_LEVELS {
                 let reach = reaches[(reaches.len() * (k + 1)).div_ceil(FAR_LEVELS) - 1];
@@ -176,7 +188,93 @@ pub fn far_clusters(
             }
             cluster
         })
+        .enumerate()
+        .map(|(index, cluster)| FarCluster { skip: u32::try_from(index + 1).unwrap_or(u32::MAX), ..cluster })
         .collect()
+}
+
+/// The opening angle of [`far_tree`]'s nodes: a node stands for its objects at distances of
+/// at least its radius over `FAR_THETA`. On crowds of 20 and 125 objects
+/// (`a_tree_of_objects_is_their_sum`) the far light on the ground then errs by at most 8.7%
+/// of itself (shadow 7.0%), with half and a twentieth of the evaluations around the crowd,
+/// and the same and 41% inside it. Binary nodes measured 19% at 0.5 and 2.7% at 0.25.
+pub const FAR_THETA: f32 = 0.35;
+
+/// The fewest objects a node of [`far_tree`] stands for: a node that a receiver goes into
+/// costs it two loads, and one of two or three objects saves too little. The raster path's
+/// `coarse_shade` at 256^2 receivers on lavapipe (medians of 3-6 frames): on 15 mannequins
+/// 101-117 ms without a tree, 134 ms with nodes down to two objects, 110 ms down to four,
+/// 105 ms down to eight; on 125 mannequins 740-790, 360-420, 380-420 and 500-530 ms.
+pub const FAR_NODE_LEAVES: usize = 4;
+
+/// `leaves` (an object's cluster each) in a tree, depth first, each node before the two
+/// halves it splits into (at the median along the widest axis of the centres): a node holds
+/// its objects' sums (every proxy far, one level), with the centre weighted by their hidden
+/// areas, and reaches from where every proxy in it is far and its radius is at most
+/// [`FAR_THETA`] of the distance. [`far_field`] reads a node where a receiver lies beyond it
+/// and skips the objects it stands for, else goes on into them: with `n` objects a receiver
+/// evaluates about `log n` nodes far from the crowd and its near objects one by one inside it
+/// (a Barnes-Hut tree; docs/method.md 6.8).
+#[must_use]
+pub fn far_tree(leaves: &[FarCluster]) -> Vec<FarCluster> {
+    let mut leaves = leaves.to_vec();
+    let mut out = Vec::with_capacity(2 * leaves.len());
+    build_tree(&mut leaves, &mut out);
+    out
+}
+
+fn build_tree(leaves: &mut [FarCluster], out: &mut Vec<FarCluster>) {
+    let at = out.len();
+    let after = |out: &Vec<FarCluster>| u32::try_from(out.len()).unwrap_or(u32::MAX);
+    if leaves.len() < FAR_NODE_LEAVES {
+        for leaf in leaves.iter() {
+            let skip = after(out) + 1;
+            out.push(FarCluster { skip, ..*leaf });
+        }
+        return;
+    }
+    let node = far_node(leaves);
+    out.push(node);
+    let (lo, hi) = leaves
+        .iter()
+        .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), l| (lo.min(l.center), hi.max(l.center)));
+    let axis = (hi - lo).max_position();
+    leaves.sort_by(|a, b| a.center[axis].total_cmp(&b.center[axis]));
+    let (left, right) = leaves.split_at_mut(leaves.len() / 2);
+    build_tree(left, out);
+    build_tree(right, out);
+    out[at].skip = after(out);
+}
+
+/// The node of `leaves` (two or more): their sums at every proxy far (module doc).
+fn far_node(leaves: &[FarCluster]) -> FarCluster {
+    const ALL: usize = FAR_LEVELS - 1;
+    let weight = |l: &FarCluster| f64::from(l.area[ALL]);
+    let total: f64 = leaves.iter().map(weight).sum();
+    let center = if total > 0.0 {
+        leaves.iter().map(|l| l.center.as_dvec3() * weight(l)).sum::<DVec3>() / total
+    } else {
+        leaves.iter().map(|l| l.center.as_dvec3()).sum::<DVec3>() / leaves.len() as f64
+    };
+    let offset = |l: &FarCluster| (l.center.as_dvec3() - center).length();
+    let radius = leaves.iter().map(|l| offset(l) + f64::from(l.radius)).fold(0.0, f64::max);
+    let every_proxy_far = leaves.iter().map(|l| offset(l) + f64::from(l.reach[ALL])).fold(0.0, f64::max);
+    let reach = every_proxy_far.max(radius / f64::from(FAR_THETA)) as f32;
+    let mut emission = [DVec3::ZERO; FAR_COEFFICIENTS];
+    for l in leaves {
+        for (e, s) in emission.iter_mut().zip(&l.emission[ALL]) {
+            *e += s.as_dvec3();
+        }
+    }
+    let area: f64 = leaves.iter().map(|l| f64::from(l.area[ALL])).sum();
+    FarCluster {
+        center: center.as_vec3(),
+        radius: radius as f32,
+        reach: [reach; FAR_LEVELS],
+        area: [area as f32; FAR_LEVELS],
+        emission: [emission.map(DVec3::as_vec3); FAR_LEVELS],
+        skip: 0,
+    }
 }
 
 /// The far clusters the shading under `params` uses (the CPU shader and the GPU passes
@@ -197,6 +295,9 @@ pub fn clusters_for(
     }
     let eta = FarEta { shadow: params.eta_shadow, indirect: params.eta_indirect };
     let mut clusters = far_clusters(proxies, irradiance, lhat, eta, grouping);
+    if grouping == Grouping::Objects {
+        clusters = far_tree(&clusters);
+    }
     for cluster in &mut clusters {
         if !indirect {
             cluster.emission = [[Vec3::ZERO; FAR_COEFFICIENTS]; FAR_LEVELS];
@@ -229,15 +330,23 @@ fn level_f64(cluster: &FarCluster, d2: f64) -> Option<usize> {
 }
 
 /// The far field at receiver `p` with unit normal `n` under the sky `sky` (order 4, the
-/// direct term's; module doc). f32, in the GPU's order of operations (`far_field` of
+/// direct term's; module doc), over `clusters` in [`far_tree`]'s order (or any list whose
+/// `skip`s are each index plus one): beyond a cluster's first reach it reads the last level
+/// whose reach `p` lies beyond and skips what the cluster stands for; inside, it goes on to
+/// the next, a node's first half. f32, in the GPU's order of operations (`far_field` of
 /// shade.wgsl).
 #[must_use]
 pub fn far_field(p: Vec3, n: Vec3, clusters: &[FarCluster], sky: &[Vec3; 16]) -> FarField<Vec3> {
     let mut out = FarField { light: Vec3::ZERO, shadow: [Vec3::ZERO; 9] };
-    for cluster in clusters {
+    let mut next = 0;
+    while let Some(cluster) = clusters.get(next) {
         let offset = cluster.center - p;
         let d2 = offset.dot(offset);
-        let Some(k) = level(cluster, d2) else { continue };
+        let Some(k) = level(cluster, d2) else {
+            next += 1;
+            continue;
+        };
+        next = cluster.skip as usize;
         let dir = offset / d2.sqrt();
         let y = sh16(dir);
         let mut s = Vec3::ZERO;
@@ -263,10 +372,15 @@ pub fn far_field(p: Vec3, n: Vec3, clusters: &[FarCluster], sky: &[Vec3; 16]) ->
 #[must_use]
 pub fn far_field_f64(p: DVec3, n: DVec3, clusters: &[FarCluster], sky: &[Vec3; 16]) -> FarField<DVec3> {
     let mut out = FarField { light: DVec3::ZERO, shadow: [DVec3::ZERO; 9] };
-    for cluster in clusters {
+    let mut next = 0;
+    while let Some(cluster) = clusters.get(next) {
         let offset = cluster.center.as_dvec3() - p;
         let d2 = offset.dot(offset);
-        let Some(k) = level_f64(cluster, d2) else { continue };
+        let Some(k) = level_f64(cluster, d2) else {
+            next += 1;
+            continue;
+        };
+        next = cluster.skip as usize;
         let dir = offset / d2.sqrt();
         let y = sh16_f64(dir);
         let s = (0..FAR_COEFFICIENTS).fold(DVec3::ZERO, |s, j| s + cluster.emission[k][j].as_dvec3() * y[j]);
@@ -445,6 +559,80 @@ mod tests {
         assert_eq!(at(&short_shadow, 0.9), at(&of(20.0, 20.0), 0.9));
     }
 
+    /// A crowd of `columns x rows` objects of 16 proxies each, 1.5 apart.
+    fn crowd(columns: u32, rows: u32) -> Vec<Proxy> {
+        (0..columns * rows)
+            .flat_map(|o| {
+                let base = Vec3::new(1.5 * (o % columns) as f32, 0.0, 1.5 * (o / columns) as f32);
+                (0..16).map(move |j| {
+                    let t = j as f32 / 15.0;
+                    let offset = Vec3::new(0.15 * (7.0 * t).sin(), 0.1 + 1.7 * t, 0.1 * (5.0 * t).cos());
+                    proxy(base + offset, 0.06 + 0.08 * (3.0 * t).sin().abs(), o + 1)
+                })
+            })
+            .collect()
+    }
+
+    /// How many clusters [`far_field`] evaluates at `p`.
+    fn evaluations(p: Vec3, clusters: &[FarCluster]) -> usize {
+        let (mut next, mut count) = (0, 0);
+        while let Some(c) = clusters.get(next) {
+            if level(c, (c.center - p).length_squared()).is_some() {
+                count += 1;
+                next = c.skip as usize;
+            } else {
+                next += 1;
+            }
+        }
+        count
+    }
+
+    /// The tree stands for the objects' clusters: the far light and shadow on the ground in
+    /// and around a crowd within a tenth of themselves (the centre's approximation at
+    /// FAR_THETA), in fewer evaluations, and far fewer in a large crowd.
+    #[test]
+    fn a_tree_of_objects_is_their_sum() {
+        // (columns, rows, nodes, the largest share of the flat list's evaluations inside
+        // the crowd and around it).
+        for (columns, rows, nodes, inside_share, outside_share) in
+            [(5, 4, 27, 1.0, 0.6), (25, 5, 185, 0.5, 0.1)]
+        {
+            let proxies = crowd(columns, rows);
+            let flat = far_clusters(&proxies, None, &lhat(), FarEta::both(10.0), Grouping::Objects);
+            let tree = far_tree(&flat);
+            assert_eq!((flat.len(), tree.len()), ((columns * rows) as usize, nodes));
+            assert!(tree
+                .iter()
+                .enumerate()
+                .all(|(i, c)| c.skip as usize > i && c.skip as usize <= tree.len()));
+            let sky = white_sky();
+            let (mut worst_light, mut worst_shadow) = (0.0f32, 0.0f32);
+            let (mut inside, mut outside) = ((0, 0), (0, 0));
+            let extent = Vec3::new(1.5 * (columns - 1) as f32, 0.0, 1.5 * (rows - 1) as f32);
+            for x in -10..=10 {
+                for z in -10..=10 {
+                    let p = extent * 0.5
+                        + Vec3::new(x as f32, 0.0, z as f32) * (extent.max_element() / 10.0 + 0.5);
+                    let (a, b) = (far_field(p, Vec3::Y, &tree, &sky), far_field(p, Vec3::Y, &flat, &sky));
+                    worst_light = worst_light.max((a.light - b.light).length() / b.light.length());
+                    worst_shadow =
+                        worst_shadow.max((a.shadow[0] - b.shadow[0]).length() / b.shadow[0].length());
+                    let among = p.x > -0.75 && p.x < extent.x + 0.75 && p.z > -0.75 && p.z < extent.z + 0.75;
+                    let counts = if among { &mut inside } else { &mut outside };
+                    counts.0 += evaluations(p, &tree);
+                    counts.1 += evaluations(p, &flat);
+                }
+            }
+            // Measured: 8.7% and 5.8% (5 x 4), 8.2% and 7.0% (25 x 5).
+            assert!(worst_light < 0.1 && worst_shadow < 0.08, "{worst_light}, {worst_shadow}");
+            let share = |(tree, flat): (usize, usize)| tree as f32 / flat as f32;
+            assert!(
+                share(inside) <= inside_share && share(outside) <= outside_share,
+                "{inside:?}, {outside:?}"
+            );
+        }
+    }
+
     /// Each proxy re-radiates its own irradiance; a black one adds no light, but hides sky.
     #[test]
     fn clusters_take_each_proxys_irradiance() {
@@ -472,7 +660,10 @@ mod tests {
         assert!(of(ShadeParams { far_field: false, ..on }).is_empty());
         assert!(of(ShadeParams { shadows: false, indirect: IndirectOperator::Off, ..on }).is_empty());
         let dark = of(ShadeParams { indirect: IndirectOperator::Off, ..on });
-        assert_eq!((dark[0].emission, dark[0].area), ([[Vec3::ZERO; FAR_COEFFICIENTS]; FAR_LEVELS], all[0].area));
+        assert_eq!(
+            (dark[0].emission, dark[0].area),
+            ([[Vec3::ZERO; FAR_COEFFICIENTS]; FAR_LEVELS], all[0].area)
+        );
         let unshadowed = of(ShadeParams { shadows: false, ..on });
         assert_eq!((unshadowed[0].area, unshadowed[0].emission), ([0.0; FAR_LEVELS], all[0].emission));
     }

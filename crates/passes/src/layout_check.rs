@@ -100,11 +100,7 @@ fn gpu_structs_match_their_wgsl() {
     assert_struct("shadow_splat", "Lighting", &lighting);
     assert_struct("shadow_splat", "Proxy", &rust_layout!(GpuProxy { center_radius, albedo }));
     assert_struct("shadow_splat", "ProxyIrradiance", &rust_layout!(GpuProxyIrradiance { irradiance }));
-    assert_struct(
-        "shadow_splat",
-        "FarCluster",
-        &rust_layout!(GpuFarCluster { center, reach, levels }),
-    );
+    assert_struct("shadow_splat", "FarCluster", &rust_layout!(GpuFarCluster { center, reach, levels }));
     assert_struct("resolve", "CoarseSample", &rust_layout!(GpuCoarseSample { words }));
     assert_struct("shadow_splat", "LutDesc", &rust_layout!(GpuLut { offset, len, x_min, x_max }));
     let tables = rust_layout!(GpuTableLayout { log_visibility, visibility, ol, exact_m });

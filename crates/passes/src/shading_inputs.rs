@@ -70,9 +70,10 @@ impl ProxyBuffer {
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
+        // A tree of at most one leaf per proxy: fewer than two nodes per proxy.
         let far = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("shading_inputs::far_clusters"),
-            size: capacity * std::mem::size_of::<GpuFarCluster>() as u64,
+            size: 2 * capacity * std::mem::size_of::<GpuFarCluster>() as u64,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
@@ -211,7 +212,7 @@ impl ShadingInputs {
         let stride = [
             std::mem::size_of::<GpuProxyIrradiance>(),
             std::mem::size_of::<GpuProxy>(),
-            std::mem::size_of::<GpuFarCluster>(),
+            2 * std::mem::size_of::<GpuFarCluster>(),
         ]
         .into_iter()
         .max()

@@ -420,8 +420,17 @@ const TRUTH_COLUMNS: [&str; 10] = [
 ];
 
 /// The header cells both tables share: the variant and its direct errors.
-const RUN_COLUMNS: [&str; 9] =
-    ["rules(+sun+exact)", "indirect", "eta s/i", "k", "direct g", "excess g", "bias g", "direct o", "excess o"];
+const RUN_COLUMNS: [&str; 9] = [
+    "rules(+sun+exact)",
+    "indirect",
+    "eta s/i",
+    "k",
+    "direct g",
+    "excess g",
+    "bias g",
+    "direct o",
+    "excess o",
+];
 
 /// One line of the per-scene table: the header's 16 cells or a run's.
 fn scene_line(c: &[&str]) -> String {

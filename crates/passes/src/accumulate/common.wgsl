@@ -80,10 +80,11 @@ struct ProxyIrradiance {
     l: array<vec4<f32>, 9>,
 }
 
-// One object's proxies as one far emitter (`proxygi_core::far_field::FarCluster`,
-// docs/method.md 6.8).
+// One object's proxies as one far emitter, or a node of several objects
+// (`proxygi_core::far_field::FarCluster`, docs/method.md 6.8).
 struct FarCluster {
-    // xyz: the centre C.
+    // xyz: the centre C; w: `skip` as a float, the index of the cluster after this one and
+    // those it stands for (`proxygi_core::far_field::far_tree`).
     center: vec4<f32>,
     // The four levels' reaches t_k, ascending: beyond t_k the terms within t_k are far.
     reach: vec4<f32>,
@@ -113,7 +114,8 @@ const OPERATOR_EXACT: u32 = 3u;
 // The exact lighting transfer's table (`lit_cosine_table.rs`), sampled under TRANSFER_EXACT.
 @group(0) @binding(5) var lit_cosine: texture_cube_array<f32>;
 @group(0) @binding(6) var lit_cosine_sampler: sampler;
-// The objects' far field, `params.far_cluster_count` of them (`far_field` in shade.wgsl).
+// The objects' far field, `params.far_cluster_count` of them in a tree (`far_field` in
+// shade.wgsl).
 @group(0) @binding(7) var<storage, read> far_clusters: array<FarCluster>;
 
 // The direct term's lighting transfer, fixed per pipeline: 0 PG07's product H(N) * L, 1 the

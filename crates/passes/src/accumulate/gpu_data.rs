@@ -123,7 +123,8 @@ const _: () = assert!(std::mem::size_of::<GpuProxyIrradiance>() == 9 * 16);
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub(crate) struct GpuFarCluster {
-    /// xyz: the centre.
+    /// xyz: the centre; w: `skip`, as a float (exact below 2^24; its bits as a u32 would be a
+    /// denormal, which GPUs may flush).
     pub center: [f32; 4],
     /// The levels' reaches.
     pub reach: [f32; 4],
@@ -132,14 +133,13 @@ pub(crate) struct GpuFarCluster {
     pub levels: [[f32; 4]; FAR_LEVELS * FAR_COEFFICIENTS],
 }
 
-const _: () = assert!(
-    FAR_LEVELS == 4 && FAR_COEFFICIENTS == 4 && std::mem::size_of::<GpuFarCluster>() == 18 * 16
-);
+const _: () =
+    assert!(FAR_LEVELS == 4 && FAR_COEFFICIENTS == 4 && std::mem::size_of::<GpuFarCluster>() == 18 * 16);
 
 impl From<&FarCluster> for GpuFarCluster {
     fn from(cluster: &FarCluster) -> Self {
         Self {
-            center: cluster.center.extend(0.0).to_array(),
+            center: cluster.center.extend(cluster.skip as f32).to_array(),
             reach: cluster.reach,
             levels: std::array::from_fn(|i| {
                 let (k, j) = (i / FAR_COEFFICIENTS, i % FAR_COEFFICIENTS);

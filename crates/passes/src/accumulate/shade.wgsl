@@ -322,7 +322,7 @@ struct FarField {
 }
 
 // The far field at receiver p with normal n (`proxygi_core::far_field::far_field`, same order
-// of operations): over the clusters, at the last level whose reach p lies beyond,
+// of operations): over the clusters' tree, at the last level whose reach p lies beyond,
 // S_k(d) H3(N . d) / D^2 of light and -A_k L_sky(d) y(d) / D^2 of exitance. The sums over
 // coefficients are written out: on lavapipe a local array indexed by a loop counter lives
 // in memory (the first version, with loops, cost the raster path's coarse shading 25 ms at
@@ -337,11 +337,15 @@ fn far_field(p: vec3<f32>, n: vec3<f32>) -> FarField {
     // The sky, loaded once outside the loop (lavapipe gathers uniform loads inside loops).
     let sky = lighting.sky;
     let count = params.far_cluster_count;
-    for (var i = 0u; i < count; i++) {
-        let offset = far_clusters[i].center.xyz - p;
+    // Depth first through the tree: beyond a cluster, use it and skip what it stands for;
+    // inside, go on to the next (a node's first half).
+    for (var i = 0u; i < count;) {
+        let center = far_clusters[i].center;
+        let offset = center.xyz - p;
         let d2 = dot(offset, offset);
         let t = far_clusters[i].reach;
         if d2 < t.x * t.x {
+            i += 1u;
             continue;
         }
         let k = select(select(select(0u, 1u, d2 >= t.y * t.y), 2u, d2 >= t.z * t.z), 3u, d2 >= t.w * t.w);
@@ -367,6 +371,7 @@ fn far_field(p: vec3<f32>, n: vec3<f32>) -> FarField {
         shadow[6] += hidden * y[6];
         shadow[7] += hidden * y[7];
         shadow[8] += hidden * y[8];
+        i = u32(center.w);
     }
     return FarField(light, shadow);
 }
