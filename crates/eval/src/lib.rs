@@ -8,3 +8,4 @@
 pub mod accuracy;
 pub mod bench;
 pub mod figures;
+pub mod host;

@@ -323,6 +323,8 @@ impl ChosenAccumulation {
 #[derive(Clone, Debug, Serialize)]
 pub struct BenchReport {
     pub adapter: String,
+    /// The machine: on a CPU adapter its CPU sets the timings (`crate::host`).
+    pub host: crate::host::Host,
     /// wgpu's device type: `DiscreteGpu`, `IntegratedGpu`, `VirtualGpu`, `Cpu` or `Other`.
     pub adapter_type: String,
     pub scene: String,
@@ -340,8 +342,8 @@ pub struct BenchReport {
 /// The table for people.
 pub fn print_table(report: &BenchReport) {
     println!(
-        "proxygi bench: {} ({}, {}), {} warm-up + {} timed frames per run",
-        report.scene, report.adapter, report.adapter_type, report.warmup, report.repetitions
+        "proxygi bench: {} ({}, {}; host {}), {} warm-up + {} timed frames per run",
+        report.scene, report.adapter, report.adapter_type, report.host, report.warmup, report.repetitions
     );
     println!(
         "{:<18} {:>9} {:>3} {:>6} {:>7} {:>5} {:>10} {:>10} {:>8} {:>10}  passes (median GPU ms)",
