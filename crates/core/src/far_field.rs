@@ -197,14 +197,16 @@ pub fn far_clusters(
 /// at least its radius over `FAR_THETA`. On crowds of 20 and 125 objects
 /// (`a_tree_of_objects_is_their_sum`) the far light on the ground then errs by at most 8.7%
 /// of itself (shadow 7.0%), with half and a twentieth of the evaluations around the crowd,
-/// and the same and 41% inside it. Binary nodes measured 19% at 0.5 and 2.7% at 0.25.
+/// and the same and 41% inside it. Wider angles save little inside a crowd, where every
+/// object is near: on the 20, 0.5 saves 2.5% of the evaluations inside for 17% and 0.7 saves
+/// 27% for 37% (binary nodes: 19% at 0.5, 2.7% at 0.25).
 pub const FAR_THETA: f32 = 0.35;
 
 /// The fewest objects a node of [`far_tree`] stands for: a node that a receiver goes into
 /// costs it two loads, and one of two or three objects saves too little. The raster path's
 /// `coarse_shade` at 256^2 receivers on lavapipe (medians of 3-6 frames): on 15 mannequins
 /// 101-117 ms without a tree, 134 ms with nodes down to two objects, 110 ms down to four,
-/// 105 ms down to eight; on 125 mannequins 740-790, 360-420, 380-420 and 500-530 ms.
+/// 105 ms down to eight; on 125 mannequins 740-790, 360-420, 380-450 and 500-530 ms.
 pub const FAR_NODE_LEAVES: usize = 4;
 
 /// `leaves` (an object's cluster each) in a tree, depth first, each node before the two
@@ -246,7 +248,7 @@ fn build_tree(leaves: &mut [FarCluster], out: &mut Vec<FarCluster>) {
     out[at].skip = after(out);
 }
 
-/// The node of `leaves` (two or more): their sums at every proxy far (module doc).
+/// The node of `leaves` ([`FAR_NODE_LEAVES`] or more): their sums at every proxy far.
 fn far_node(leaves: &[FarCluster]) -> FarCluster {
     const ALL: usize = FAR_LEVELS - 1;
     let weight = |l: &FarCluster| f64::from(l.area[ALL]);
