@@ -1,6 +1,8 @@
 //! The live parameter panel: every field of the renderer's settings, edited in place on
 //! [`InspectorSettings::render`] (the renderer picks the new values up on the next frame).
 //!
+//! - The shading model's presets: PG07's ([`ShadeParams::paper`]) and the project's
+//!   defaults, one click each, with which one the settings are (or "edited").
 //! - `eta` for shadows and for indirect light: the expansion factors of the spheres of
 //!   influence (PG07 section 4.1); the viewport draws those spheres while they change.
 //! - The receiver-buffer ratio (PG07 section 4: display / k per axis).
@@ -14,7 +16,7 @@
 //! Each row names the settings field it edits ([`ParameterChanges::shown`]), so a test can
 //! check that the panel edits every field of `RenderSettings`.
 
-use proxygi_core::{Choice, IndirectOperator};
+use proxygi_core::{Choice, IndirectOperator, ShadeParams};
 use proxygi_passes::settings::{MAX_EXP_SQUARINGS, MIN_ETA, MIN_RECEIVER_SCALE};
 use proxygi_passes::shading_args::ChoiceVisitor;
 
@@ -33,6 +35,53 @@ pub struct ParameterChanges {
     pub eta_indirect: bool,
     /// The `RenderSettings` fields the panel shows a widget for (serde's names).
     pub shown: Vec<&'static str>,
+}
+
+/// The shading models the panel's presets set in one click: PG07's
+/// ([`ShadeParams::paper`], what `proxygi figures` reproduces the paper with) and the
+/// project's defaults ([`ShadeParams::default`], chosen against the all-bounce truth).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ShadingPreset {
+    Paper,
+    Defaults,
+}
+
+impl ShadingPreset {
+    /// Every preset, in UI order.
+    pub const ALL: [Self; 2] = [Self::Paper, Self::Defaults];
+
+    /// The preset's shading parameters.
+    #[must_use]
+    pub fn params(self) -> ShadeParams {
+        match self {
+            Self::Paper => ShadeParams::paper(),
+            Self::Defaults => ShadeParams::default(),
+        }
+    }
+
+    /// UI label.
+    #[must_use]
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Paper => "PG07",
+            Self::Defaults => "defaults",
+        }
+    }
+
+    /// UI tooltip.
+    #[must_use]
+    pub fn help(self) -> &'static str {
+        match self {
+            Self::Paper => "PG07's shading model in every choice (ShadeParams::paper: eta 15/10, the paper's rules, eq. 12's normalization, the sun in the SH, the product transfer, the unshadowed bounce, the sky below the ground, no far field).",
+            Self::Defaults => "The project's defaults, chosen against the all-bounce truth (README, \"Accuracy\").",
+        }
+    }
+
+    /// The preset `params` equal, if any.
+    #[must_use]
+    pub fn of(params: &ShadeParams) -> Option<Self> {
+        Self::ALL.into_iter().find(|p| p.params() == *params)
+    }
 }
 
 /// One grid row: the label `name` and `widget` (given the label's id), editing the settings
@@ -80,10 +129,28 @@ pub fn parameters_ui(ui: &mut egui::Ui, s: &mut InspectorSettings) -> ParameterC
     let shown = &mut changes.shown;
     let r = &mut s.render;
     egui::Grid::new("parameters_grid").num_columns(2).show(ui, |ui| {
+        ui.label("shading model");
+        ui.horizontal(|ui| {
+            for preset in ShadingPreset::ALL {
+                let response = ui
+                    .selectable_label(ShadingPreset::of(&r.params) == Some(preset), preset.label())
+                    .on_hover_text(preset.help());
+                if response.clicked() {
+                    let params = preset.params();
+                    changes.eta_shadow |= params.eta_shadow != r.params.eta_shadow;
+                    changes.eta_indirect |= params.eta_indirect != r.params.eta_indirect;
+                    r.params = params;
+                }
+            }
+            if ShadingPreset::of(&r.params).is_none() {
+                ui.weak("(edited)");
+            }
+        });
+        ui.end_row();
         let eta = |value| egui::Slider::new(value, MIN_ETA..=MAX_ETA_SLIDER).step_by(0.1);
-        changes.eta_shadow =
+        changes.eta_shadow |=
             row(ui, shown, "eta_shadow", "η shadow", |ui| ui.add(eta(&mut r.params.eta_shadow))).changed();
-        changes.eta_indirect =
+        changes.eta_indirect |=
             row(ui, shown, "eta_indirect", "η indirect", |ui| ui.add(eta(&mut r.params.eta_indirect)))
                 .changed();
         row(ui, shown, "receiver_scale", "receiver ratio", |ui| {
@@ -140,6 +207,16 @@ mod tests {
     use proxygi_passes::RenderSettings;
 
     use super::*;
+
+    /// The presets are PG07's model and the defaults, and tell them apart from an edit.
+    #[test]
+    fn presets_name_the_models() {
+        assert_eq!(ShadingPreset::of(&ShadeParams::paper()), Some(ShadingPreset::Paper));
+        assert_eq!(ShadingPreset::of(&ShadeParams::default()), Some(ShadingPreset::Defaults));
+        assert_ne!(ShadingPreset::Paper.params(), ShadingPreset::Defaults.params());
+        let edited = ShadeParams { eta_shadow: 12.5, ..ShadeParams::default() };
+        assert_eq!(ShadingPreset::of(&edited), None);
+    }
 
     /// The panel edits every field of the renderer's settings but the display size, which
     /// the viewport sets.

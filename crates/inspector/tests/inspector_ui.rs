@@ -103,6 +103,24 @@ fn eta_shadow_slider_reaches_the_renderer() {
 }
 
 #[test]
+fn shading_presets_set_the_whole_model() {
+    let mut harness = harness();
+    harness.get_by_label("Scene").click();
+    harness.run_steps(2);
+    harness.get_by_label("PG07").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().render_settings().params, ShadeParams::paper());
+    let field = harness.get_all_by_label("η shadow").find(|n| n.value().is_some()).expect("value field");
+    field.set_value_accesskit(12.5);
+    harness.run_steps(2);
+    assert!(harness.query_by_label("(edited)").is_some(), "an edited model is neither preset");
+    harness.get_by_label("defaults").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().render_settings().params, ShadeParams::default());
+    assert!(harness.query_by_label("(edited)").is_none());
+}
+
+#[test]
 fn receiver_ratio_and_upsampling_reach_the_renderer() {
     let mut harness = harness();
     // Fold the scene section so the parameters (and the combo box's popup) are on screen.
