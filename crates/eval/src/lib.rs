@@ -8,4 +8,3 @@
 pub mod accuracy;
 pub mod bench;
 pub mod figures;
-pub mod host;

@@ -36,6 +36,8 @@ pub struct Viewport {
 /// The report written at the end of the run.
 #[derive(Clone, Debug, Serialize)]
 pub struct FrameReport {
+    /// The machine (on lavapipe its CPU sets the timings).
+    pub host: proxygi_passes::host::Host,
     /// The viewport of the last timed frame.
     pub viewport: Viewport,
     /// The renderer's settings of the last timed frame.
@@ -126,6 +128,7 @@ impl FrameReporter {
         let passes_ms: BTreeMap<String, f64> =
             self.passes.iter().map(|(name, ms)| (name.clone(), median(ms))).collect();
         Some(FrameReport {
+            host: proxygi_passes::host::Host::current(),
             viewport,
             settings,
             frames: self.frame_ms.len(),

@@ -16,6 +16,7 @@ pub mod error;
 pub mod frame;
 pub mod gpu;
 pub mod headless;
+pub mod host;
 #[cfg(test)]
 mod layout_check;
 pub mod lit_cosine_table;

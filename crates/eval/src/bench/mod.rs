@@ -260,7 +260,7 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
     let gpu = Gpu::new_headless().context("creating the GPU device")?;
     let adapter = proxygi_passes::gpu::describe(&gpu.info);
     let adapter_type = format!("{:?}", gpu.info.device_type);
-    eprintln!("proxygi bench on {adapter} ({adapter_type}), host {}", crate::host::Host::current());
+    eprintln!("proxygi bench on {adapter} ({adapter_type}), host {}", proxygi_passes::host::Host::current());
     // The accumulation the renderer's front ends choose on this device (a fresh trial:
     // the bench checks it against its own longer runs, `chosen_accumulation`).
     let key = proxygi_passes::accumulation_trial::adapter_key(&gpu.info);
@@ -385,7 +385,7 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
     let chosen_accumulation = ChosenAccumulation::of(accumulation_trial, &ratios_runs(&bench.runs));
     Ok(BenchReport {
         adapter,
-        host: crate::host::Host::current(),
+        host: proxygi_passes::host::Host::current(),
         adapter_type,
         scene: scene.name.clone(),
         warmup: reps.warmup,

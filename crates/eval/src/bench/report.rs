@@ -323,8 +323,8 @@ impl ChosenAccumulation {
 #[derive(Clone, Debug, Serialize)]
 pub struct BenchReport {
     pub adapter: String,
-    /// The machine: on a CPU adapter its CPU sets the timings (`crate::host`).
-    pub host: crate::host::Host,
+    /// The machine: on a CPU adapter its CPU sets the timings (`proxygi_passes::host`).
+    pub host: proxygi_passes::host::Host,
     /// wgpu's device type: `DiscreteGpu`, `IntegratedGpu`, `VirtualGpu`, `Cpu` or `Other`.
     pub adapter_type: String,
     pub scene: String,

@@ -1,6 +1,6 @@
 //! The machine a measurement ran on. Timings on a CPU rasterizer (lavapipe) depend on the
-//! host's CPU as much as on the work: `bench` records it beside the adapter, so that numbers
-//! from two hosts are not compared as if from one.
+//! host's CPU as much as on the work: `bench` and the inspector's `--frame-report` record it
+//! beside their numbers, so that numbers from two hosts are not compared as if from one.
 
 use serde::Serialize;
 
