@@ -129,4 +129,19 @@ fn render_png_of_the_default_scene() {
     assert_eq!(img.dimensions(), (64, 48));
     let distinct: std::collections::HashSet<_> = img.pixels().map(|p| p.0).collect();
     assert!(distinct.len() > 50, "an image, not a flat fill ({} colours)", distinct.len());
+    assert!(stderr(&out).contains("wall (frame)"), "{}", stderr(&out));
+}
+
+#[test]
+fn render_times_repeated_frames() {
+    let dir = scratch("frames");
+    let png = dir.join("timed.png");
+    let args = ["render", "--width", "48", "--height", "32", "--frames", "3", "--out", png.to_str().unwrap()];
+    let out = proxygi(&args);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stderr(&out).contains("median of 3 frames after a warm-up frame"), "{}", stderr(&out));
+    assert!(image::open(&png).is_ok());
+    let refused = proxygi(&["render", "--frames", "0", "--out", dir.join("none.png").to_str().unwrap()]);
+    assert!(!refused.status.success() && stderr(&refused).contains("--frames"), "{}", stderr(&refused));
+    assert!(!dir.join("none.png").exists());
 }

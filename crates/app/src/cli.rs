@@ -103,6 +103,10 @@ pub struct RenderArgs {
     /// An environment map (.hdr or .exr, equirect) lighting the scene instead of its own.
     #[arg(long)]
     pub environment: Option<PathBuf>,
+    /// Frames to time: 1 times the frame written; more render one untimed warm-up frame,
+    /// then this many, and print each pass's median and the median wall time of a frame.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub frames: u32,
     #[command(flatten)]
     pub shading: ShadingArgs,
     /// Output: .exr (all layers, linear) or .png (tone-mapped beauty).

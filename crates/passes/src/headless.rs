@@ -46,8 +46,13 @@ pub struct RenderSummary {
     pub height: u32,
     /// The adapter ("llvmpipe (LLVM 15.0.6, 256 bits) on Vulkan").
     pub adapter: String,
-    /// Per-pass GPU milliseconds of the frame.
+    /// Per-pass GPU milliseconds: of the frame, or their medians over the timed frames.
     pub timings: Vec<(String, f64)>,
+    /// Frames timed: 1 (the frame written), or `frames` after one untimed warm-up frame.
+    pub frames: u32,
+    /// Median wall time of a timed frame (submission to its timestamps read back),
+    /// milliseconds: on lavapipe it also counts what the compute timestamps miss.
+    pub wall_ms: f64,
     /// GPU memory the renderer held, bytes.
     pub gpu_bytes: u64,
     /// NaN or infinite samples over all layers (EXR only; 0 for PNG).
@@ -66,10 +71,11 @@ pub fn render_to_file(
     time: f32,
     settings: &RenderSettings,
     out: &Path,
+    frames: u32,
 ) -> Result<RenderSummary, RenderError> {
     OutputFormat::from_path(out)?;
     let gpu = Gpu::new_headless()?;
-    render_to_file_with(&gpu, scene, time, settings, out)
+    render_to_file_with(&gpu, scene, time, settings, out, frames)
 }
 
 /// [`render_to_file`] on an existing device.
@@ -82,6 +88,7 @@ pub fn render_to_file_with(
     time: f32,
     settings: &RenderSettings,
     out: &Path,
+    frames: u32,
 ) -> Result<RenderSummary, RenderError> {
     let format = OutputFormat::from_path(out)?;
     let (device, queue) = (&gpu.device, &gpu.queue);
@@ -89,8 +96,20 @@ pub fn render_to_file_with(
     // The EXR holds every layer; a PNG needs only the final image.
     renderer.set_capture(if format == OutputFormat::Exr { Capture::Layers } else { Capture::Off });
     let pose = scene.pose_at(time);
-    renderer.render(device, queue, &pose, &scene.camera)?;
-    let timings = renderer.wait_timings(device);
+    let frames = frames.max(1);
+    if frames > 1 {
+        renderer.render(device, queue, &pose, &scene.camera)?;
+        renderer.wait_timings(device);
+    }
+    let mut samples = Vec::new();
+    let mut walls = Vec::new();
+    for _ in 0..frames {
+        let start = std::time::Instant::now();
+        renderer.render(device, queue, &pose, &scene.camera)?;
+        samples.push(renderer.wait_timings(device));
+        walls.push(start.elapsed().as_secs_f64() * 1e3);
+    }
+    let timings = median_timings(&samples);
     let non_finite = match format {
         OutputFormat::Exr => {
             let layers = renderer.read_layers(device, queue)?;
@@ -110,9 +129,33 @@ pub fn render_to_file_with(
         height: settings.height,
         adapter: gpu::describe(&gpu.info),
         timings,
+        frames,
+        wall_ms: median(walls),
         gpu_bytes: renderer.gpu_bytes(),
         non_finite,
     })
+}
+
+/// The median of `values` (0 for none).
+fn median(mut values: Vec<f64>) -> f64 {
+    values.sort_by(f64::total_cmp);
+    match values.len() {
+        0 => 0.0,
+        n if n % 2 == 1 => values[n / 2],
+        n => 0.5 * (values[n / 2 - 1] + values[n / 2]),
+    }
+}
+
+/// Each pass's median over `frames`' timings, in the first frame's order of passes.
+fn median_timings(frames: &[Vec<(String, f64)>]) -> Vec<(String, f64)> {
+    let Some(first) = frames.first() else { return Vec::new() };
+    first
+        .iter()
+        .map(|(pass, _)| {
+            let times = frames.iter().filter_map(|f| f.iter().find(|(p, _)| p == pass).map(|(_, ms)| *ms));
+            (pass.clone(), median(times.collect()))
+        })
+        .collect()
 }
 
 /// Writes an RGBA8 image (row 0 at the top) as PNG, atomically.

@@ -133,7 +133,7 @@ fn headless_writes_exr_and_png_atomically() {
     let settings = small();
 
     let exr = dir.join("spheres.exr");
-    let summary = render_to_file_with(&gpu, &scene, 0.0, &settings, &exr).expect("exr");
+    let summary = render_to_file_with(&gpu, &scene, 0.0, &settings, &exr, 1).expect("exr");
     assert_eq!(summary.format, OutputFormat::Exr);
     assert_eq!(summary.non_finite, 0);
     assert!(summary.gpu_bytes > 0);
@@ -145,13 +145,22 @@ fn headless_writes_exr_and_png_atomically() {
     assert!((layers.beauty[corner].x - 0.8).abs() < 0.08, "{}", layers.beauty[corner]);
 
     let png = dir.join("spheres.png");
-    render_to_file_with(&gpu, &scene, 0.0, &settings, &png).expect("png");
+    let timed = render_to_file_with(&gpu, &scene, 0.0, &settings, &png, 3).expect("png");
     let image = image::open(&png).expect("png reads").to_rgba8();
     assert_eq!(image.dimensions(), (40, 32));
+    // Three timed frames after a warm-up: each pass's median, the same passes as one frame
+    // of the same output (an EXR's frame adds the captures' passes).
+    let once = render_to_file_with(&gpu, &scene, 0.0, &settings, &png, 1).expect("png");
+    assert_eq!((summary.frames, once.frames, timed.frames), (1, 1, 3));
+    let passes = |s: &proxygi_passes::headless::RenderSummary| {
+        s.timings.iter().map(|(p, _)| p.clone()).collect::<Vec<_>>()
+    };
+    assert_eq!(passes(&timed), passes(&once));
+    assert!(timed.wall_ms > 0.0 && timed.timings.iter().all(|(_, ms)| ms.is_finite() && *ms >= 0.0));
 
     let bad = dir.join("spheres.tiff");
     assert!(matches!(
-        proxygi_passes::render_to_file(&scene, 0.0, &settings, &bad),
+        proxygi_passes::render_to_file(&scene, 0.0, &settings, &bad, 1),
         Err(RenderError::Output(OutputError::UnknownOutputFormat { .. }))
     ));
     let leftovers: Vec<_> = std::fs::read_dir(&dir)

@@ -44,7 +44,7 @@ pub fn run(scene: Option<&Path>, args: &RenderArgs) -> anyhow::Result<()> {
         scene.set_environment(load_environment(path, 1.0, 0.0).context("cannot load the environment")?);
     }
     let time = args.time.unwrap_or(scene.time);
-    let summary = render_to_file(&scene, time, &settings, &args.out)
+    let summary = render_to_file(&scene, time, &settings, &args.out, args.frames)
         .with_context(|| format!("cannot render {}", args.out.display()))?;
     eprintln!(
         "wrote {} ({}x{}, receiver buffer 1/{}, t = {time} s) on {}",
@@ -54,11 +54,15 @@ pub fn run(scene: Option<&Path>, args: &RenderArgs) -> anyhow::Result<()> {
         args.receiver_scale,
         summary.adapter
     );
+    if summary.frames > 1 {
+        eprintln!("GPU time per pass, median of {} frames after a warm-up frame:", summary.frames);
+    }
     let total: f64 = summary.timings.iter().map(|(_, ms)| ms).sum();
     for (pass, ms) in &summary.timings {
         eprintln!("  {pass:<24} {ms:8.3} ms");
     }
     eprintln!("  {:<24} {total:8.3} ms", "total (GPU)");
+    eprintln!("  {:<24} {:8.3} ms", "wall (frame)", summary.wall_ms);
     if summary.non_finite > 0 {
         eprintln!("warning: {} non-finite samples in the layers", summary.non_finite);
     }
