@@ -331,6 +331,27 @@ fn level_f64(cluster: &FarCluster, d2: f64) -> Option<usize> {
     cluster.reach.iter().rposition(|&t| d2 >= f64::from(t) * f64::from(t))
 }
 
+/// Walks `clusters` as the shading reads them: `used` gives what it needs of a cluster the
+/// receiver lies beyond (its level, with what decided it), `add` takes each such cluster,
+/// and the walk then skips what that cluster stands for; a cluster not used leads into the
+/// next one, a node's first half.
+fn walk<T>(
+    clusters: &[FarCluster],
+    mut used: impl FnMut(&FarCluster) -> Option<T>,
+    mut add: impl FnMut(&FarCluster, T),
+) {
+    let mut next = 0;
+    while let Some(cluster) = clusters.get(next) {
+        match used(cluster) {
+            Some(t) => {
+                add(cluster, t);
+                next = cluster.skip as usize;
+            }
+            None => next += 1,
+        }
+    }
+}
+
 /// The far field at receiver `p` with unit normal `n` under the sky `sky` (order 4, the
 /// direct term's; module doc), over `clusters` in [`far_tree`]'s order (or any list whose
 /// `skip`s are each index plus one): beyond a cluster's first reach it reads the last level
@@ -340,15 +361,12 @@ fn level_f64(cluster: &FarCluster, d2: f64) -> Option<usize> {
 #[must_use]
 pub fn far_field(p: Vec3, n: Vec3, clusters: &[FarCluster], sky: &[Vec3; 16]) -> FarField<Vec3> {
     let mut out = FarField { light: Vec3::ZERO, shadow: [Vec3::ZERO; 9] };
-    let mut next = 0;
-    while let Some(cluster) = clusters.get(next) {
+    let used = |cluster: &FarCluster| {
         let offset = cluster.center - p;
         let d2 = offset.dot(offset);
-        let Some(k) = level(cluster, d2) else {
-            next += 1;
-            continue;
-        };
-        next = cluster.skip as usize;
+        level(cluster, d2).map(|k| (k, offset, d2))
+    };
+    walk(clusters, used, |cluster, (k, offset, d2)| {
         let dir = offset / d2.sqrt();
         let y = sh16(dir);
         let mut s = Vec3::ZERO;
@@ -366,7 +384,7 @@ pub fn far_field(p: Vec3, n: Vec3, clusters: &[FarCluster], sky: &[Vec3; 16]) ->
         for j in 0..9 {
             out.shadow[j] += hidden * y[j];
         }
-    }
+    });
     out
 }
 
@@ -374,15 +392,12 @@ pub fn far_field(p: Vec3, n: Vec3, clusters: &[FarCluster], sky: &[Vec3; 16]) ->
 #[must_use]
 pub fn far_field_f64(p: DVec3, n: DVec3, clusters: &[FarCluster], sky: &[Vec3; 16]) -> FarField<DVec3> {
     let mut out = FarField { light: DVec3::ZERO, shadow: [DVec3::ZERO; 9] };
-    let mut next = 0;
-    while let Some(cluster) = clusters.get(next) {
+    let used = |cluster: &FarCluster| {
         let offset = cluster.center.as_dvec3() - p;
         let d2 = offset.dot(offset);
-        let Some(k) = level_f64(cluster, d2) else {
-            next += 1;
-            continue;
-        };
-        next = cluster.skip as usize;
+        level_f64(cluster, d2).map(|k| (k, offset, d2))
+    };
+    walk(clusters, used, |cluster, (k, offset, d2)| {
         let dir = offset / d2.sqrt();
         let y = sh16_f64(dir);
         let s = (0..FAR_COEFFICIENTS).fold(DVec3::ZERO, |s, j| s + cluster.emission[k][j].as_dvec3() * y[j]);
@@ -394,7 +409,7 @@ pub fn far_field_f64(p: DVec3, n: DVec3, clusters: &[FarCluster], sky: &[Vec3; 1
         for j in 0..9 {
             out.shadow[j] += hidden * y[j];
         }
-    }
+    });
     out
 }
 
@@ -577,15 +592,8 @@ mod tests {
 
     /// How many clusters [`far_field`] evaluates at `p`.
     fn evaluations(p: Vec3, clusters: &[FarCluster]) -> usize {
-        let (mut next, mut count) = (0, 0);
-        while let Some(c) = clusters.get(next) {
-            if level(c, (c.center - p).length_squared()).is_some() {
-                count += 1;
-                next = c.skip as usize;
-            } else {
-                next += 1;
-            }
-        }
+        let mut count = 0;
+        walk(clusters, |c| level(c, (c.center - p).length_squared()), |_, _| count += 1);
         count
     }
 

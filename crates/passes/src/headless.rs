@@ -11,6 +11,7 @@ use crate::accumulate::Capture;
 use crate::error::{OutputError, RenderError};
 use crate::gpu::{self, Gpu};
 use crate::renderer::{RenderSettings, Renderer};
+use crate::timing::median;
 
 /// The output formats, by file extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -130,20 +131,10 @@ pub fn render_to_file_with(
         adapter: gpu::describe(&gpu.info),
         timings,
         frames,
-        wall_ms: median(walls),
+        wall_ms: median(&walls),
         gpu_bytes: renderer.gpu_bytes(),
         non_finite,
     })
-}
-
-/// The median of `values` (0 for none).
-fn median(mut values: Vec<f64>) -> f64 {
-    values.sort_by(f64::total_cmp);
-    match values.len() {
-        0 => 0.0,
-        n if n % 2 == 1 => values[n / 2],
-        n => 0.5 * (values[n / 2 - 1] + values[n / 2]),
-    }
 }
 
 /// Each pass's median over `frames`' timings, in the first frame's order of passes.
@@ -152,8 +143,9 @@ fn median_timings(frames: &[Vec<(String, f64)>]) -> Vec<(String, f64)> {
     first
         .iter()
         .map(|(pass, _)| {
-            let times = frames.iter().filter_map(|f| f.iter().find(|(p, _)| p == pass).map(|(_, ms)| *ms));
-            (pass.clone(), median(times.collect()))
+            let times: Vec<f64> =
+                frames.iter().filter_map(|f| f.iter().find(|(p, _)| p == pass).map(|(_, ms)| *ms)).collect();
+            (pass.clone(), median(&times))
         })
         .collect()
 }

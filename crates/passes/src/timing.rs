@@ -16,6 +16,22 @@
 use std::sync::atomic::{AtomicU8, Ordering};
 use std::sync::Arc;
 
+/// Median of `values` (mean of the middle two for an even count); NaN when empty.
+#[must_use]
+pub fn median(values: &[f64]) -> f64 {
+    if values.is_empty() {
+        return f64::NAN;
+    }
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
 /// How many passes one frame may time; further passes run untimed.
 pub const MAX_TIMED_PASSES: u32 = 64;
 

@@ -20,6 +20,7 @@ use proxygi_core::ShadingTables;
 use proxygi_passes::accumulate::{Accumulation, AccumulationFrame, AccumulationMode, ProxyAccumulation};
 use proxygi_passes::composite::{CompositeFrame, CompositeSettings, CompositeTargets, EnvironmentTexture};
 use proxygi_passes::renderer::{RenderSettings, Renderer};
+pub use proxygi_passes::timing::median;
 use proxygi_passes::timing::PassTimer;
 use proxygi_passes::vertex_baseline::VertexBaseline;
 use proxygi_passes::view::FrameView;
@@ -50,22 +51,6 @@ pub struct FrameTiming {
 pub struct Repetitions {
     pub warmup: u32,
     pub timed: u32,
-}
-
-/// Median of `values` (mean of the middle two for an even count); NaN when empty.
-#[must_use]
-pub fn median(values: &[f64]) -> f64 {
-    if values.is_empty() {
-        return f64::NAN;
-    }
-    let mut v = values.to_vec();
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
 }
 
 /// Folds the per-frame pass times and wall times into a [`FrameTiming`].
