@@ -17,7 +17,7 @@
 //! check that the panel edits every field of `RenderSettings`.
 
 use proxygi_core::{Choice, IndirectOperator, ShadeParams};
-use proxygi_passes::settings::{MAX_EXP_SQUARINGS, MIN_ETA, MIN_RECEIVER_SCALE};
+use proxygi_passes::settings::{Sampling, MAX_EXP_SQUARINGS, MIN_ETA, MIN_RECEIVER_SCALE};
 use proxygi_passes::shading_args::ChoiceVisitor;
 
 use super::settings::{InspectorSettings, MAX_RECEIVER_SCALE};
@@ -171,6 +171,17 @@ pub fn parameters_ui(ui: &mut egui::Ui, s: &mut InspectorSettings) -> ParameterC
         });
 
         r.visit_choices(&mut ChoiceRows { ui, shown });
+        let adaptive = r.sampling == Sampling::Adaptive;
+        if adaptive && !r.receiver_scale.is_power_of_two() {
+            // The pyramid halves the receiver ratio per level.
+            r.receiver_scale = r.receiver_scale.next_power_of_two();
+        }
+        row(ui, shown, "refine_tolerance", "refine tolerance", |ui| {
+            ui.add_enabled(adaptive, egui::Slider::new(&mut r.refine_tolerance, 0.0..=1.0).step_by(0.01))
+                .on_hover_text(
+                    "Adaptive sampling refines a block where two of its samples on one surface differ in irradiance by this fraction of their mean (docs/method.md 8.1).",
+                )
+        });
 
         ui.label("switches");
         ui.vertical(|ui| {

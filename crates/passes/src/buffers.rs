@@ -192,6 +192,18 @@ pub const UPSAMPLE_FALLBACK: BufferId = BufferId::new(
     BufferKind::Mask,
     "1 where no coarse sample matched and the fallback shaded the pixel (PG07 sec. 4.2)",
 );
+/// The adaptive pyramid's level each display pixel reads.
+pub const SAMPLING_LEVEL: BufferId = BufferId::new(
+    "sampling.level",
+    BufferKind::Scalar,
+    "the pyramid level each pixel is interpolated from: 0 the receiver buffer at 1/k, j at 1/(k/2^j) (docs/method.md 8.1)",
+);
+/// The adaptive pyramid's refinement mask.
+pub const SAMPLING_REFINED: BufferId = BufferId::new(
+    "sampling.refined",
+    BufferKind::Scalar,
+    "the finest pyramid level shaded at each pixel: the refinement mask (docs/method.md 8.1)",
+);
 /// The linear beauty.
 pub const BEAUTY: BufferId = BufferId::new(
     "composite.beauty",
@@ -206,7 +218,7 @@ pub const FINAL: BufferId = BufferId::new(
 );
 
 /// Every buffer, in the order the inspector lists them.
-pub const ALL: [BufferId; 24] = [
+pub const ALL: [BufferId; 26] = [
     DISPLAY_POSITION,
     DISPLAY_NORMAL_DEPTH,
     COARSE_POSITION,
@@ -229,6 +241,8 @@ pub const ALL: [BufferId; 24] = [
     UPSAMPLED_INDIRECT,
     UPSAMPLE_WEIGHTS,
     UPSAMPLE_FALLBACK,
+    SAMPLING_LEVEL,
+    SAMPLING_REFINED,
     BEAUTY,
     FINAL,
 ];

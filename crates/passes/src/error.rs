@@ -70,6 +70,19 @@ pub enum FrameError {
         /// Samples that fit.
         max: u64,
     },
+    /// A level of the adaptive pyramid has more 8 x 8 tiles than one indirect dispatch holds.
+    #[error(
+        "the adaptive pyramid's level at 1/{scale} has {tiles} tiles, over this device's limit of {max} \
+         workgroups per dispatch: use a smaller frame or uniform sampling"
+    )]
+    TooManyTiles {
+        /// Tiles of the level.
+        tiles: u64,
+        /// Workgroups per dispatch dimension.
+        max: u64,
+        /// The level's scale.
+        scale: u32,
+    },
 }
 
 /// Reading a frame back or writing it out failed.

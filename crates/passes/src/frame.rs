@@ -177,13 +177,23 @@ pub(crate) fn encode_frame<'f>(
             }
         }
     }
+    // The adaptive pyramid's finer levels (docs/method.md 8.1), coarse to fine: refine
+    // (compute): level j's samples -> level j+1's tiles; tiled.levels (compute, indirect):
+    // level j+1's samples in those tiles
+    if acc.pyramid.active() {
+        acc.pyramid.reset(rec.encoder, layers);
+        for level in 1..=acc.pyramid.levels.len() {
+            acc.pyramid.encode_refine(rec, globals, level, (&t.samples, receivers));
+            acc.tiled.encode_level(rec, globals, shading, display, &acc.pyramid.levels[level - 1]);
+        }
+    }
     if through == Through::CoarseSamples {
         return Ok(receivers);
     }
 
     // The resolve's inputs (samples, the receivers' normals and depths, the display's albedo,
     // the environment) and outputs (final image; beauty, direct, indirect when captured).
-    let io = acc.resolve.bind(rec, &t.samples, receivers, display, &frame.composite, d);
+    let io = acc.resolve.bind(rec, (&t.samples, receivers), display, &frame.composite, d, &acc.pyramid);
     // resolve (compute): -> final image (eq. 11 weights, e . H(N), composite; sec. 4.2) and,
     // under `Fallback::Reshade`, the list of unmatched pixels
     let fallback = acc.mode.fallback;
@@ -196,6 +206,15 @@ pub(crate) fn encode_frame<'f>(
     // resolve_weights (compute, captured frames): -> weights, fallback mask (eq. 11)
     if layers {
         acc.resolve.encode_weights(rec, globals, &io, [&d.weights, &d.mask], display.size);
+    }
+    // resolve.levels (compute, indirect): each finer level's trusted blocks overwrite the
+    // pixels they serve, coarse to fine; levels_map (captured frames): the level images
+    for level in 1..=acc.pyramid.levels.len() {
+        let list = crate::accumulate::pyramid::tiles_list(&acc.pyramid.levels[level - 1]);
+        acc.resolve.encode_level(rec, globals, &io, key.captured(layers), (level, list));
+    }
+    if acc.pyramid.active() && intermediates {
+        acc.pyramid.encode_map(rec);
     }
     // reshade (compute, dispatched over the list): unmatched pixels -> final image, shaded from
     // scratch with the proxies culled to each workgroup's box (`shade_point`); reshaded pixels

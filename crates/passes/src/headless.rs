@@ -56,6 +56,8 @@ pub struct RenderSummary {
     pub wall_ms: f64,
     /// GPU memory the renderer held, bytes.
     pub gpu_bytes: u64,
+    /// The receiver samples the frame shaded, per level of the pyramid.
+    pub samples_shaded: crate::accumulate::SamplesShaded,
     /// NaN or infinite samples over all layers (EXR only; 0 for PNG).
     pub non_finite: usize,
 }
@@ -133,6 +135,7 @@ pub fn render_to_file_with(
         frames,
         wall_ms: median(&walls),
         gpu_bytes: renderer.gpu_bytes(),
+        samples_shaded: renderer.samples_shaded(device, queue)?,
         non_finite,
     })
 }

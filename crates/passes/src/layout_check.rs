@@ -114,6 +114,18 @@ fn gpu_structs_match_their_wgsl() {
         size: size_of_val(&crate::accumulate::resolve::LIST_HEADER),
     };
     assert_struct("resolve", "FallbackList", &header);
+    assert_struct("refine", "TileList", &header);
+    assert_struct("refine", "TileListOut", &header);
+    let level = rust_layout!(crate::accumulate::pyramid::GpuLevel {
+        scale,
+        index,
+        sample_offset,
+        tiles_x,
+        size,
+        tolerance,
+        tile_count
+    });
+    assert_struct("refine", "Level", &level);
     assert_struct("reshade", "FallbackPixels", &header);
     assert_struct("receivers", "Camera", &rust_layout!(GpuCamera { clip_from_world, eye, view_dir }));
     assert_struct("receivers", "Material", &rust_layout!(GpuMaterial { albedo, object }));
@@ -136,7 +148,7 @@ struct Pipeline {
 
 /// Every pipeline of the crate with the layouts it is built with.
 fn pipelines() -> Vec<Pipeline> {
-    use crate::accumulate::{exponentiate, resolve, splat, tiled};
+    use crate::accumulate::{exponentiate, pyramid, resolve, splat, tiled};
     let globals = crate::shading_inputs::layout;
     let pipeline = |module, entry_points, groups| Pipeline { module, entry_points, groups };
     let mut out = vec![
@@ -177,6 +189,16 @@ fn pipelines() -> Vec<Pipeline> {
         ),
         pipeline("vertex_baseline", &["raster_vs", "raster_fs"], vec![globals()]),
     ];
+    out.extend([
+        pipeline("refine", &["refine_all", "refine_listed"], vec![globals(), pyramid::refine_layout()]),
+        pipeline("tiled_level", &["tiled_level"], vec![globals(), tiled::level_layout()]),
+        pipeline(
+            "resolve_level",
+            &["resolve_level"],
+            vec![globals(), resolve::level_inputs_layout(), resolve::outputs_layout()],
+        ),
+        pipeline("levels_map", &["levels_map"], vec![pyramid::map_layout()]),
+    ]);
     for group in tiled::Intermediates::ALL {
         let entry_point = match group {
             tiled::Intermediates::None => &["tiled"][..],

@@ -25,13 +25,21 @@ pub const RESOLVE: &str = "accumulate.resolve";
 pub const RESOLVE_WEIGHTS: &str = "accumulate.resolve_weights";
 /// The reshade of the listed fallback pixels (compute, indirect dispatch).
 pub const RESHADE: &str = "accumulate.reshade";
+/// The adaptive pyramid's refinement into the next finer level (compute).
+pub const REFINE: &str = "accumulate.refine";
+/// The adaptive pyramid's finer levels shaded in their listed tiles (compute, indirect).
+pub const TILED_LEVELS: &str = "accumulate.tiled.levels";
+/// The adaptive pyramid's finer levels resolved over their listed tiles (compute, indirect).
+pub const RESOLVE_LEVELS: &str = "accumulate.resolve.levels";
+/// The adaptive pyramid's level images of captured frames (compute).
+pub const LEVELS_MAP: &str = "accumulate.levels_map";
 /// The vertex baseline's per-vertex shading (compute).
 pub const VERTEX_SHADE: &str = "vertex.shade";
 /// The vertex baseline's rasterization (raster).
 pub const VERTEX_RASTER: &str = "vertex.raster";
 
 /// Every label.
-pub const ALL: [&str; 14] = [
+pub const ALL: [&str; 18] = [
     SKINNING,
     RECEIVERS_DISPLAY,
     RECEIVERS_COARSE,
@@ -44,6 +52,10 @@ pub const ALL: [&str; 14] = [
     RESOLVE,
     RESOLVE_WEIGHTS,
     RESHADE,
+    REFINE,
+    TILED_LEVELS,
+    RESOLVE_LEVELS,
+    LEVELS_MAP,
     VERTEX_SHADE,
     VERTEX_RASTER,
 ];

@@ -323,6 +323,20 @@ impl Renderer {
         })
     }
 
+    /// The receiver samples the latest frame shaded, per level of the adaptive pyramid (the
+    /// receiver buffer alone under uniform sampling), read back from the GPU (blocking): the
+    /// device-independent cost of a frame's accumulation.
+    ///
+    /// # Errors
+    /// [`OutputError::Readback`] when mapping fails.
+    pub fn samples_shaded(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+    ) -> Result<crate::accumulate::SamplesShaded, OutputError> {
+        self.accumulation.samples_shaded(device, queue)
+    }
+
     /// Which images the following frames write besides the final one ([`Capture`]): the EXR
     /// layers ([`Self::read_layers`]) under [`Capture::Layers`], also every intermediate
     /// [`Self::buffers`] lists under [`Capture::All`]. Off by default, so that a normal frame

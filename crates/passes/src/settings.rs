@@ -91,6 +91,31 @@ impl_choice!(Fallback {
 #[cfg(feature = "clap")]
 proxygi_core::impl_value_enum!(Fallback);
 
+/// How the receiver buffer is sampled: one uniform level at 1/k, or an adaptive pyramid that
+/// starts at 1/k and refines where the coarser level cannot be trusted (PG07's future work,
+/// "adaptive sampling methods based on image pyramids"; docs/method.md 8.1).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Sampling {
+    /// Every receiver texel at 1/k (PG07).
+    #[default]
+    Uniform,
+    /// 1/k everywhere, then 1/(k/2), ..., 1/1 in the 8x8 tiles of each level where the level
+    /// above disagrees by more than `refine_tolerance` or crosses a depth or normal edge.
+    Adaptive,
+}
+
+impl_choice!(Sampling {
+    Uniform => ("uniform", "uniform (1/k)", "Every receiver texel at 1/k of the display (PG07)."),
+    Adaptive => ("adaptive", "adaptive pyramid", "1/k everywhere, refined by halves down to 1/1 in the tiles where the coarser level's samples disagree beyond the tolerance or cross an edge."),
+});
+#[cfg(feature = "clap")]
+proxygi_core::impl_value_enum!(Sampling);
+
+/// The default refinement tolerance of [`Sampling::Adaptive`]: a block is refined where its
+/// four samples' irradiance luminances spread by more than this fraction of their mean.
+pub const DEFAULT_REFINE_TOLERANCE: f32 = 0.1;
+
 /// The accumulation method, the upsampling mode and its constants.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AccumulationMode {
@@ -105,6 +130,11 @@ pub struct AccumulationMode {
     /// A display pixel takes the fallback when its unnormalized weights (each in `[0, 1]`)
     /// sum below this.
     pub fallback_threshold: f32,
+    /// Uniform or adaptive sampling of the receiver buffer.
+    pub sampling: Sampling,
+    /// The adaptive pyramid's tolerance: the relative spread of a block's irradiance above
+    /// which it is refined.
+    pub refine_tolerance: f32,
 }
 
 impl Default for AccumulationMode {
@@ -125,6 +155,8 @@ impl AccumulationMode {
             fallback,
             depth_epsilon: 0.01,
             fallback_threshold: 0.05,
+            sampling: Sampling::default(),
+            refine_tolerance: DEFAULT_REFINE_TOLERANCE,
         }
     }
 }
@@ -170,6 +202,11 @@ pub struct RenderSettings {
     pub upsample: Upsample,
     /// What unmatched display pixels get.
     pub fallback: Fallback,
+    /// Uniform or adaptive sampling; under [`Sampling::Adaptive`] `receiver_scale` is the
+    /// pyramid's coarsest level (a power of two).
+    pub sampling: Sampling,
+    /// The adaptive pyramid's refinement tolerance ([`AccumulationMode::refine_tolerance`]).
+    pub refine_tolerance: f32,
     /// Exposure, stops (radiance times `2^exposure` before the tone map).
     pub exposure: f32,
     /// Multiplier of the scene environment's radiance (lighting and background).
@@ -191,6 +228,8 @@ impl Default for RenderSettings {
             coarse_receivers: CoarseReceivers::default(),
             upsample: Upsample::default(),
             fallback: Fallback::default(),
+            sampling: Sampling::default(),
+            refine_tolerance: DEFAULT_REFINE_TOLERANCE,
             exposure: 0.0,
             env_intensity: 1.0,
             env_rotation_deg: 0.0,
@@ -228,6 +267,16 @@ impl RenderSettings {
         }
         if self.receiver_scale < MIN_RECEIVER_SCALE {
             return Err(SettingsError::InvalidReceiverScale { scale: self.receiver_scale });
+        }
+        if self.sampling == Sampling::Adaptive && !self.receiver_scale.is_power_of_two() {
+            return Err(invalid(
+                "receiver_scale",
+                self.receiver_scale,
+                "a power of two under adaptive sampling (the pyramid halves it per level)".into(),
+            ));
+        }
+        if !(self.refine_tolerance.is_finite() && self.refine_tolerance >= 0.0) {
+            return Err(invalid("refine_tolerance", self.refine_tolerance, "a finite number >= 0".into()));
         }
         let p = &self.params;
         for (name, eta) in [("eta_shadow", p.eta_shadow), ("eta_indirect", p.eta_indirect)] {
@@ -273,6 +322,8 @@ impl RenderSettings {
     pub(crate) fn mode(&self) -> AccumulationMode {
         AccumulationMode {
             accumulation: self.accumulation,
+            sampling: self.sampling,
+            refine_tolerance: self.refine_tolerance,
             ..AccumulationMode::new(self.upsample, self.fallback)
         }
     }
@@ -344,6 +395,13 @@ mod tests {
         assert!(
             rejected(&RenderSettings { env_rotation_deg: f32::NAN, ..ok }).starts_with("env_rotation_deg ")
         );
+        let adaptive = RenderSettings { sampling: Sampling::Adaptive, ..ok };
+        assert!(adaptive.validate(4096).is_ok());
+        assert_eq!(
+            rejected(&RenderSettings { receiver_scale: 6, ..adaptive }),
+            "receiver_scale must be a power of two under adaptive sampling (the pyramid halves it per level) (got 6)"
+        );
+        assert!(rejected(&RenderSettings { refine_tolerance: -0.1, ..ok }).starts_with("refine_tolerance "));
     }
 
     #[test]

@@ -21,7 +21,7 @@ use thiserror::Error;
 
 use crate::settings::RenderSettings;
 #[cfg(feature = "clap")]
-use crate::settings::{Accumulation, CoarseReceivers, Fallback, Upsample, MIN_RECEIVER_SCALE};
+use crate::settings::{Accumulation, CoarseReceivers, Fallback, Sampling, Upsample, MIN_RECEIVER_SCALE};
 
 /// A flag given several values where one setting is rendered.
 #[cfg(feature = "clap")]
@@ -133,6 +133,9 @@ settings_fields! {
         upsample: Upsample => upsample, "upsampling";
         /// What display pixels without a matching receiver sample get.
         fallback: Fallback => fallback, "fallback";
+        /// Uniform sampling of the receiver buffer at 1/k, or an adaptive pyramid from 1/k
+        /// down to 1/1 (docs/method.md 8.1).
+        sampling: Sampling => sampling, "sampling";
     }
     values {
         /// Expansion factor of the shadow spheres of influence (>= 1, PG07 section 4.1).
@@ -148,6 +151,9 @@ settings_fields! {
         far_field: bool => params.far_field;
         /// Squarings of the HYB exponential (see `proxygi sh-report`).
         exp_squarings: u32 => params.exp_squarings;
+        /// The adaptive pyramid's tolerance: a block whose samples' irradiance spreads by more
+        /// than this fraction of its mean is refined.
+        refine_tolerance: f32 => refine_tolerance;
         /// Exposure in stops.
         exposure: f32 => exposure;
         /// Multiplier of the environment's radiance (lighting and background).

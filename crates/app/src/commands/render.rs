@@ -63,6 +63,9 @@ pub fn run(scene: Option<&Path>, args: &RenderArgs) -> anyhow::Result<()> {
     }
     eprintln!("  {:<24} {total:8.3} ms", "total (GPU)");
     eprintln!("  {:<24} {:8.3} ms", "wall (frame)", summary.wall_ms);
+    let levels: Vec<String> =
+        summary.samples_shaded.levels.iter().map(|(scale, n)| format!("{n} at 1/{scale}")).collect();
+    eprintln!("receiver samples shaded: {} ({})", summary.samples_shaded.total(), levels.join(", "));
     if summary.non_finite > 0 {
         eprintln!("warning: {} non-finite samples in the layers", summary.non_finite);
     }

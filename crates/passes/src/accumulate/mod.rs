@@ -38,6 +38,7 @@ mod fullscreen;
 pub(crate) mod gpu_data;
 pub(crate) mod gpu_tables;
 pub(crate) mod indirect_splat;
+pub(crate) mod pyramid;
 pub(crate) mod resolve;
 pub(crate) mod shader;
 pub(crate) mod shadow_splat;
@@ -70,7 +71,9 @@ use target::Target;
 pub(crate) use tiled::Intermediates;
 use tiled::TiledAccumulation;
 
-pub use crate::settings::{Accumulation, AccumulationMode, Fallback, Upsample};
+pub use crate::settings::{Accumulation, AccumulationMode, Fallback, Sampling, Upsample};
+use pyramid::Pyramid;
+pub use pyramid::SamplesShaded;
 
 /// One frame's inputs.
 #[derive(Clone, Copy)]
@@ -211,7 +214,7 @@ impl AccumTargets {
 }
 
 /// The coarse samples one storage binding of `device` holds.
-fn max_samples(device: &wgpu::Device) -> u64 {
+pub(crate) fn max_samples(device: &wgpu::Device) -> u64 {
     let limits = device.limits();
     limits.max_storage_buffer_binding_size.min(limits.max_buffer_size)
         / std::mem::size_of::<GpuCoarseSample>() as u64
@@ -254,6 +257,8 @@ pub struct ProxyAccumulation {
     pub(crate) coarse_shade: CoarseShade,
     pub(crate) tiled: TiledAccumulation,
     pub(crate) resolve: Resolve,
+    /// The adaptive pyramid's finer levels ([`Sampling::Adaptive`]).
+    pub(crate) pyramid: Pyramid,
     pub(crate) params: ShadeParams,
     pub(crate) mode: AccumulationMode,
     pub(crate) accum: AccumTargets,
@@ -262,6 +267,8 @@ pub struct ProxyAccumulation {
     pub(crate) capture: Capture,
     receiver_size: UVec2,
     display_size: UVec2,
+    /// Display pixels per receiver texel of the latest frame.
+    receiver_scale: u32,
 }
 
 impl ProxyAccumulation {
@@ -290,6 +297,7 @@ impl ProxyAccumulation {
             coarse_shade: CoarseShade::new(device, globals_layout),
             tiled: TiledAccumulation::new(device, globals_layout),
             resolve: Resolve::new(device, globals_layout),
+            pyramid: Pyramid::new(device, globals_layout),
             mesh: SplatMesh::new(device),
             inputs,
             receivers_layout,
@@ -300,6 +308,7 @@ impl ProxyAccumulation {
             capture: Capture::Off,
             receiver_size: one,
             display_size: one,
+            receiver_scale: 1,
         }
     }
 
@@ -419,10 +428,16 @@ impl ProxyAccumulation {
             self.resize(device, frame.coarse.size, frame.display.size);
         }
         self.accum.check_samples(device)?;
-        let count = self.inputs.upload_proxies(device, queue, frame.proxies, frame.planes)?;
         let full = self.mode.upsample == Upsample::Full;
-        let receivers = if full { frame.display } else { frame.coarse };
         let scale = if full { 1 } else { (frame.coarse.scale / frame.display.scale).max(1) };
+        self.receiver_scale = scale;
+        let adaptive = self.mode.sampling == Sampling::Adaptive && !full;
+        self.pyramid.allocate(device, adaptive.then_some((frame.display.size, scale)))?;
+        let count = self.inputs.upload_proxies(device, queue, frame.proxies, frame.planes)?;
+        let receivers = if full { frame.display } else { frame.coarse };
+        if self.pyramid.active() {
+            self.pyramid.write_levels(queue, receivers, self.mode.refine_tolerance);
+        }
         let gpu_params = GpuParams::new(
             &self.params,
             &self.mode,
@@ -463,6 +478,22 @@ impl ProxyAccumulation {
         Ok(bytemuck::pod_collect_to_vec(&bytes))
     }
 
+    /// The receiver samples the latest frame shaded, per level of the pyramid (one level under
+    /// uniform sampling), read back (blocking).
+    ///
+    /// # Errors
+    /// [`OutputError::Readback`] when mapping fails.
+    pub fn samples_shaded(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+    ) -> Result<SamplesShaded, OutputError> {
+        let full = self.mode.upsample == Upsample::Full;
+        let (scale, size) =
+            if full { (1, self.display_size) } else { (self.receiver_scale, self.receiver_size) };
+        self.pyramid.samples_shaded(device, queue, (scale, u64::from(size.x) * u64::from(size.y)))
+    }
+
     /// The display-resolution direct and indirect irradiance of the latest captured frame.
     #[must_use]
     pub fn outputs(&self) -> AccumulationOutputs<'_> {
@@ -473,7 +504,11 @@ impl ProxyAccumulation {
     /// ([`Self::set_capture`]).
     #[must_use]
     pub fn buffers(&self) -> Vec<NamedBuffer> {
-        let d = &self.display;
-        self.accum.all().chain([&d.direct, &d.indirect, &d.weights, &d.mask]).map(Target::named).collect()
+        let (d, p) = (&self.display, &self.pyramid);
+        self.accum
+            .all()
+            .chain([&d.direct, &d.indirect, &d.weights, &d.mask, &p.level_image, &p.refined_image])
+            .map(Target::named)
+            .collect()
     }
 }

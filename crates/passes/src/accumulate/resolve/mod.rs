@@ -24,6 +24,7 @@
 use glam::UVec2;
 use wgpu::util::DeviceExt;
 
+use super::pyramid::Pyramid;
 use super::target::Target;
 use super::DisplayTargets;
 use crate::bindings::{bind_group, storage_buffer, storage_texture, LayoutSpec, FLOAT_TEXTURE, UNIFORM};
@@ -45,6 +46,9 @@ pub(crate) const SHADER: &str = include_str!("resolve.wgsl");
 pub(crate) const RESHADE_SHADER: &str = include_str!("reshade.wgsl");
 /// The captured weights' WGSL.
 pub(crate) const WEIGHTS_SHADER: &str = include_str!("resolve_weights.wgsl");
+
+/// The fallback list's binding in group 1.
+const FALLBACK_LIST_BINDING: u32 = 7;
 
 /// Threads per workgroup side (`@workgroup_size(8, 8)`).
 const TILE: u32 = 8;
@@ -95,6 +99,21 @@ pub(crate) fn inputs_layout(label: &'static str, list_read_only: bool) -> Layout
     LayoutSpec::sequential(label, wgpu::ShaderStages::COMPUTE, &types)
 }
 
+/// Group 1 of a finer pyramid level's resolve (`resolve_level.wgsl`): the resolve's inputs
+/// but the fallback list (binding 7; the level's samples and normal-depth in place of the
+/// receiver buffer's), then the level's uniform and tiles, and the display's level words.
+pub(crate) fn level_inputs_layout() -> LayoutSpec {
+    let mut spec = inputs_layout("resolve_level::inputs_layout", false);
+    spec.entries.retain(|e| e.binding != FALLBACK_LIST_BINDING);
+    let stage = wgpu::ShaderStages::COMPUTE;
+    spec.entries.extend([
+        crate::bindings::entry(9, stage, UNIFORM),
+        crate::bindings::entry(10, stage, storage_buffer(true)),
+        crate::bindings::entry(11, stage, storage_buffer(false)),
+    ]);
+    spec
+}
+
 /// Group 2 of the resolve and the reshade: the final image, the beauty, direct, indirect.
 pub(crate) fn outputs_layout() -> LayoutSpec {
     let types = [
@@ -112,11 +131,13 @@ pub(crate) fn weights_layout() -> LayoutSpec {
     LayoutSpec::sequential("resolve::weights_layout", wgpu::ShaderStages::COMPUTE, &types)
 }
 
-/// One frame's bind groups of the resolve passes ([`Resolve::bind`]).
+/// One frame's bind groups of the resolve passes ([`Resolve::bind`]), and one per finer
+/// level of the pyramid.
 pub(crate) struct ResolveBindings {
     inputs: wgpu::BindGroup,
     reshade_inputs: wgpu::BindGroup,
     outputs: wgpu::BindGroup,
+    levels: Vec<wgpu::BindGroup>,
 }
 
 /// The resolve, reshade and weights pipelines (built on first use per [`Specialization`]),
@@ -134,6 +155,10 @@ pub(crate) struct Resolve {
     reshade_layout: wgpu::PipelineLayout,
     reshade: PipelineCache<wgpu::ComputePipeline>,
     weights: wgpu::ComputePipeline,
+    level_module: wgpu::ShaderModule,
+    level_inputs_layout: wgpu::BindGroupLayout,
+    level_layout: wgpu::PipelineLayout,
+    levels: PipelineCache<wgpu::ComputePipeline>,
     uniform: wgpu::Buffer,
     sampler: wgpu::Sampler,
     list_header: wgpu::Buffer,
@@ -145,6 +170,7 @@ impl Resolve {
         let inputs_layout = inputs_layout("resolve::inputs_layout", false).create(device);
         let outputs_layout = outputs_layout().create(device);
         let weights_layout = weights_layout().create(device);
+        let level_inputs_layout = level_inputs_layout().create(device);
         let pipeline_layout = |label, inputs, outputs| {
             device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some(label),
@@ -193,6 +219,18 @@ impl Resolve {
                 "reshade::shader",
                 &parts(&[OUTPUTS, super::shader::CULL, RESHADE_SHADER]),
             ),
+            level_module: super::shader::module(
+                device,
+                "resolve_level::shader",
+                &parts(&[OUTPUTS, SHADER, super::pyramid::LEVELS, super::pyramid::RESOLVE_LEVEL_SHADER]),
+            ),
+            level_layout: pipeline_layout(
+                "resolve_level::pipeline_layout",
+                &level_inputs_layout,
+                &outputs_layout,
+            ),
+            level_inputs_layout,
+            levels: PipelineCache::default(),
             inputs_layout,
             reshade_inputs_layout,
             outputs_layout,
@@ -208,15 +246,16 @@ impl Resolve {
 
     /// The frame's bind groups: the coarse `samples` accumulated at `coarse`, the `display`
     /// receivers, the composite's uniform (written) and environment; the composite's targets
-    /// and the display layers of `targets`. Resets the fallback list of `targets`.
+    /// and the display layers of `targets`; one per finer level of `pyramid`. Resets the
+    /// fallback list of `targets`.
     pub fn bind(
         &self,
         rec: &mut Recorder<'_>,
-        samples: &wgpu::Buffer,
-        coarse: &ReceiverTargets,
+        (samples, coarse): (&wgpu::Buffer, &ReceiverTargets),
         display: &ReceiverTargets,
         composite: &CompositeFrame<'_>,
         targets: &DisplayTargets,
+        pyramid: &Pyramid,
     ) -> ResolveBindings {
         let device = rec.device;
         rec.queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&composite.uniform()));
@@ -225,24 +264,61 @@ impl Resolve {
         let view = wgpu::BindingResource::TextureView;
         let albedo =
             display.albedo_view.as_ref().expect("the resolve reads the display receivers, which have albedo");
-        let inputs = |label, layout| {
-            bind_group(
-                device,
-                label,
-                layout,
-                vec![
-                    samples.as_entire_binding(),
-                    view(&display.normal_depth_view),
-                    view(albedo),
-                    view(&display.position_view),
-                    self.uniform.as_entire_binding(),
-                    view(&composite.environment.view),
-                    wgpu::BindingResource::Sampler(&self.sampler),
-                    list.as_entire_binding(),
-                    view(&coarse.normal_depth_view),
-                ],
-            )
+        fn resources<'r>(
+            samples: &'r wgpu::Buffer,
+            normal_depth: &'r wgpu::TextureView,
+            shared: [wgpu::BindingResource<'r>; 7],
+        ) -> Vec<wgpu::BindingResource<'r>> {
+            let [display_nz, albedo, position, uniform, environment, sampler, list] = shared;
+            vec![
+                samples.as_entire_binding(),
+                display_nz,
+                albedo,
+                position,
+                uniform,
+                environment,
+                sampler,
+                list,
+                wgpu::BindingResource::TextureView(normal_depth),
+            ]
+        }
+        let shared = || {
+            [
+                view(&display.normal_depth_view),
+                view(albedo),
+                view(&display.position_view),
+                self.uniform.as_entire_binding(),
+                view(&composite.environment.view),
+                wgpu::BindingResource::Sampler(&self.sampler),
+                list.as_entire_binding(),
+            ]
         };
+        let inputs = |label, layout| {
+            bind_group(device, label, layout, resources(samples, &coarse.normal_depth_view, shared()))
+        };
+        let levels = pyramid
+            .levels
+            .iter()
+            .map(|level| {
+                let (uniform, tiles) = level.bindings();
+                let mut all = resources(&level.samples, &level.normal_depth, shared());
+                all.extend([
+                    uniform.as_entire_binding(),
+                    tiles.as_entire_binding(),
+                    pyramid.display_levels().as_entire_binding(),
+                ]);
+                let entries: Vec<_> = (0u32..)
+                    .zip(all)
+                    .filter(|(binding, _)| *binding != FALLBACK_LIST_BINDING)
+                    .map(|(binding, resource)| wgpu::BindGroupEntry { binding, resource })
+                    .collect();
+                device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("resolve_level::inputs"),
+                    layout: &self.level_inputs_layout,
+                    entries: &entries,
+                })
+            })
+            .collect();
         let outputs = bind_group(
             device,
             "resolve::outputs",
@@ -258,6 +334,7 @@ impl Resolve {
             inputs: inputs("resolve::inputs", &self.inputs_layout),
             reshade_inputs: inputs("reshade::inputs", &self.reshade_inputs_layout),
             outputs,
+            levels,
         }
     }
 
@@ -283,6 +360,36 @@ impl Resolve {
         // One thread per block, blocks -1 ..= coarse size - 1 per axis (`resolve.wgsl`).
         let blocks = coarse_size + UVec2::ONE;
         pass.dispatch_workgroups(blocks.x.div_ceil(TILE), blocks.y.div_ceil(TILE), 1);
+    }
+
+    /// The resolve of the pyramid's finer level `index` (1 the first; `io`'s level bindings)
+    /// with `key`'s pipeline, over the tiles of its `list`, overwriting the pixels of its
+    /// trusted blocks.
+    pub fn encode_level(
+        &mut self,
+        rec: &mut Recorder<'_>,
+        globals: &wgpu::BindGroup,
+        io: &ResolveBindings,
+        key: Specialization,
+        (index, list): (usize, &wgpu::Buffer),
+    ) {
+        let (device, module, layout) = (rec.device, &self.level_module, &self.level_layout);
+        let pipeline = self.levels.get(key, |key| {
+            compute_pipeline(
+                device,
+                "resolve_level::pipeline",
+                layout,
+                module,
+                "resolve_level",
+                &key.constants(),
+            )
+        });
+        let mut pass = rec.compute_pass(pass_labels::RESOLVE_LEVELS);
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, globals, &[]);
+        pass.set_bind_group(1, &io.levels[index - 1], &[]);
+        pass.set_bind_group(2, &io.outputs, &[]);
+        pass.dispatch_workgroups_indirect(list, 0);
     }
 
     /// The eq. 11 weights and the fallback mask of a `display_size` display into

@@ -70,51 +70,80 @@ fn resolve(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocati
     let t2 = load_tap(texels[2]);
     let t3 = load_tap(texels[3]);
     let nz = array<vec4<f32>, 4>(vec4<f32>(t0.n, t0.z), vec4<f32>(t1.n, t1.z), vec4<f32>(t2.n, t2.z), vec4<f32>(t3.n, t3.z));
-    // The taps' own shading, for the interpolate-shaded fallback only.
-    var coarse_direct = array<vec3<f32>, 4>();
-    if FALLBACK == FALLBACK_INTERPOLATE_SHADED {
-        coarse_direct = array<vec3<f32>, 4>(
-            direct_from_exitance(t0.e, t0.n, sun),
-            direct_from_exitance(t1.e, t1.n, sun),
-            direct_from_exitance(t2.e, t2.n, sun),
-            direct_from_exitance(t3.e, t3.n, sun),
-        );
-    }
+    let taps = array<CoarseTap, 4>(t0, t1, t2, t3);
     var fallbacks = 0u;
     for (var dy = 0; dy < k; dy++) {
         for (var dx = 0; dx < k; dx++) {
-            let wanted = origin + vec2<i32>(dx, dy);
-            let inside = all(wanted >= vec2<i32>(0)) && all(wanted < display);
-            let pixel = clamp(wanted, vec2<i32>(0), display - 1);
-            let pw = pixel_weights(pixel, b, k, upsampling, nz);
-            let n = pw.normal_depth.xyz;
-            let receiver = is_receiver(pw.normal_depth);
-            let weights = pw.weights;
-            let total = pw.total;
-            let w = weights.w * safe_inverse(total);
-            let e = interpolated_exitance(w, t0.e, t1.e, t2.e, t3.e);
-            var direct = direct_from_exitance(e, n, sun);
-            var indirect = w.x * t0.indirect + w.y * t1.indirect + w.z * t2.indirect + w.w * t3.indirect;
-
-            let fallback = takes_fallback(receiver, total, upsampling);
-            if FALLBACK == FALLBACK_INTERPOLATE_SHADED {
-                let wb = weights.wb * safe_inverse(weights.wb.x + weights.wb.y + weights.wb.z + weights.wb.w);
-                let shaded_direct = wb.x * coarse_direct[0] + wb.y * coarse_direct[1] + wb.z * coarse_direct[2] + wb.w * coarse_direct[3];
-                let shaded_indirect = wb.x * t0.indirect + wb.y * t1.indirect + wb.z * t2.indirect + wb.w * t3.indirect;
-                direct = select(direct, shaded_direct, fallback);
-                indirect = select(indirect, shaded_indirect, fallback);
+            let p = resolve_pixel(origin + vec2<i32>(dx, dy), display, b, k, upsampling, sun, taps);
+            if p.inside {
+                store_pixel(p.pixel, p.receiver, p.radiance, p.direct, p.indirect);
             }
-            let albedo = textureLoad(display_albedo, pixel, 0).rgb;
-            let radiance = final_radiance(pixel, receiver, albedo, direct + indirect);
-            if inside {
-                store_pixel(pixel, receiver, radiance, direct, indirect);
-            }
-            fallbacks += select(0u, 1u, inside && fallback);
+            fallbacks += select(0u, 1u, p.inside && p.fallback);
         }
     }
     if FALLBACK == FALLBACK_RESHADE {
         list_fallbacks(b, origin, k, display, upsampling, nz, local, fallbacks);
     }
+}
+
+// A display pixel of block b resolved from the block's taps (display pixel `wanted`, clamped
+// to the display to read it; `inside` whether it lies in it).
+struct ResolvedPixel {
+    pixel: vec2<i32>,
+    inside: bool,
+    receiver: bool,
+    // Eq. 11's weights sum below the threshold (the fallback's pixels).
+    fallback: bool,
+    radiance: vec3<f32>,
+    direct: vec3<f32>,
+    indirect: vec3<f32>,
+}
+
+// Display pixel `wanted` of block b (scale k): eq. 11's weights against the taps, e and the
+// indirect term interpolated, the direct term at the pixel's normal (or, under the
+// interpolate-shaded fallback, the taps' shading where the weights fail), the composite.
+fn resolve_pixel(
+    wanted: vec2<i32>,
+    display: vec2<i32>,
+    b: vec2<i32>,
+    k: i32,
+    u: Upsampling,
+    sun: SunLight,
+    taps: array<CoarseTap, 4>,
+) -> ResolvedPixel {
+    let nz = array<vec4<f32>, 4>(
+        vec4<f32>(taps[0].n, taps[0].z),
+        vec4<f32>(taps[1].n, taps[1].z),
+        vec4<f32>(taps[2].n, taps[2].z),
+        vec4<f32>(taps[3].n, taps[3].z),
+    );
+    let inside = all(wanted >= vec2<i32>(0)) && all(wanted < display);
+    let pixel = clamp(wanted, vec2<i32>(0), display - 1);
+    let pw = pixel_weights(pixel, b, k, u, nz);
+    let n = pw.normal_depth.xyz;
+    let receiver = is_receiver(pw.normal_depth);
+    let weights = pw.weights;
+    let w = weights.w * safe_inverse(pw.total);
+    let e = interpolated_exitance(w, taps[0].e, taps[1].e, taps[2].e, taps[3].e);
+    var direct = direct_from_exitance(e, n, sun);
+    var indirect = w.x * taps[0].indirect + w.y * taps[1].indirect + w.z * taps[2].indirect + w.w * taps[3].indirect;
+
+    let fallback = takes_fallback(receiver, pw.total, u);
+    if FALLBACK == FALLBACK_INTERPOLATE_SHADED {
+        // The taps' own shading, bilinearly.
+        let wb = weights.wb * safe_inverse(weights.wb.x + weights.wb.y + weights.wb.z + weights.wb.w);
+        var shaded_direct = vec3<f32>(0.0);
+        var shaded_indirect = vec3<f32>(0.0);
+        for (var i = 0; i < 4; i++) {
+            shaded_direct += wb[i] * direct_from_exitance(taps[i].e, taps[i].n, sun);
+            shaded_indirect += wb[i] * taps[i].indirect;
+        }
+        direct = select(direct, shaded_direct, fallback);
+        indirect = select(indirect, shaded_indirect, fallback);
+    }
+    let albedo = textureLoad(display_albedo, pixel, 0).rgb;
+    let radiance = final_radiance(pixel, receiver, albedo, direct + indirect);
+    return ResolvedPixel(pixel, inside, receiver, fallback, radiance, direct, indirect);
 }
 
 // The exitance interpolated with the normalized weights w of taps a, b, c, d.

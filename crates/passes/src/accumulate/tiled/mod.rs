@@ -23,7 +23,7 @@
 //! built on first use.
 
 use super::target::Target;
-use crate::bindings::{entry, storage_buffer, storage_texture, LayoutSpec, FLOAT_TEXTURE};
+use crate::bindings::{entry, storage_buffer, storage_texture, LayoutSpec, FLOAT_TEXTURE, UNIFORM};
 use crate::frame::Recorder;
 use crate::overrides::Specialization;
 use crate::pass_labels;
@@ -112,14 +112,34 @@ pub(crate) fn layout(group: Intermediates) -> LayoutSpec {
     LayoutSpec { label: "tiled::textures_layout", entries }
 }
 
+/// Group 1 of a finer pyramid level's shading (`tiled_level.wgsl`): the display's position
+/// and normal-depth, the level's samples, its normal-depth (written), uniform and tile list.
+pub(crate) fn level_layout() -> LayoutSpec {
+    let entry = |binding, ty| entry(binding, wgpu::ShaderStages::COMPUTE, ty);
+    let entries = vec![
+        entry(0, FLOAT_TEXTURE),
+        entry(1, FLOAT_TEXTURE),
+        entry(2, storage_buffer(false)),
+        entry(16, storage_texture(wgpu::TextureFormat::Rgba32Float)),
+        entry(17, UNIFORM),
+        entry(18, storage_buffer(true)),
+    ];
+    LayoutSpec { label: "tiled_level::textures_layout", entries }
+}
+
 /// The tiled accumulation's pipelines, one per ([`Intermediates`], shading
-/// [`Specialization`]), built on first use.
+/// [`Specialization`]), and those of the pyramid's finer levels, one per shading
+/// [`Specialization`], built on first use.
 #[derive(Debug)]
 pub(crate) struct TiledAccumulation {
     module: wgpu::ShaderModule,
     layouts: [wgpu::BindGroupLayout; Intermediates::ALL.len()],
     pipeline_layouts: [wgpu::PipelineLayout; Intermediates::ALL.len()],
     pipelines: PipelineCache<wgpu::ComputePipeline, (Intermediates, Specialization)>,
+    level_module: wgpu::ShaderModule,
+    level_layout: wgpu::BindGroupLayout,
+    level_pipeline_layout: wgpu::PipelineLayout,
+    level_pipelines: PipelineCache<wgpu::ComputePipeline, Specialization>,
 }
 
 impl TiledAccumulation {
@@ -134,7 +154,72 @@ impl TiledAccumulation {
                 immediate_size: 0,
             })
         });
-        Self { module, layouts, pipeline_layouts, pipelines: PipelineCache::default() }
+        let level_module = super::shader::module(
+            device,
+            "tiled_level::shader",
+            &[super::shader::CULL, SHADER, super::pyramid::LEVELS, super::pyramid::TILED_LEVEL_SHADER],
+        );
+        let level_layout = level_layout().create(device);
+        let level_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("tiled_level::pipeline_layout"),
+            bind_group_layouts: &[Some(globals_layout), Some(&level_layout)],
+            immediate_size: 0,
+        });
+        Self {
+            module,
+            layouts,
+            pipeline_layouts,
+            pipelines: PipelineCache::default(),
+            level_module,
+            level_layout,
+            level_pipeline_layout,
+            level_pipelines: PipelineCache::default(),
+        }
+    }
+
+    /// Shades the listed tiles of the pyramid's finer `level` at the `display` receivers'
+    /// pixels its texels sample, into its samples and normal-depth, in one compute pass
+    /// dispatched by the level's list, timed as `accumulate.tiled.levels`.
+    pub fn encode_level(
+        &mut self,
+        rec: &mut Recorder<'_>,
+        globals: &wgpu::BindGroup,
+        key: Specialization,
+        display: &ReceiverTargets,
+        level: &super::pyramid::Level,
+    ) {
+        let (device, module, layout) = (rec.device, &self.level_module, &self.level_pipeline_layout);
+        let pipeline = self.level_pipelines.get(key, |specialization| {
+            crate::gpu::compute_pipeline(
+                device,
+                "tiled_level::pipeline",
+                layout,
+                module,
+                "tiled_level",
+                &specialization.constants(),
+            )
+        });
+        let view = wgpu::BindingResource::TextureView;
+        let (uniform, list) = level.bindings();
+        let entries = [
+            (0, view(&display.position_view)),
+            (1, view(&display.normal_depth_view)),
+            (2, level.samples.as_entire_binding()),
+            (16, view(&level.normal_depth)),
+            (17, uniform.as_entire_binding()),
+            (18, list.as_entire_binding()),
+        ]
+        .map(|(binding, resource)| wgpu::BindGroupEntry { binding, resource });
+        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("tiled_level::bindings"),
+            layout: &self.level_layout,
+            entries: &entries,
+        });
+        let mut pass = rec.compute_pass(pass_labels::TILED_LEVELS);
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, globals, &[]);
+        pass.set_bind_group(1, &group, &[]);
+        pass.dispatch_workgroups_indirect(list, 0);
     }
 
     /// Accumulates, shades and writes the coarse `samples` of `receivers` and the textures

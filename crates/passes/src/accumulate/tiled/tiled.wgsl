@@ -59,6 +59,30 @@ struct TexelShade {
     extras: vec2<f32>,
 }
 
+// A receiver's accumulated and shaded terms.
+struct ReceiverTerms {
+    sums: ShadeSums,
+    occlusion: array<f32, 16>,
+    xi: f32,
+    // The exitance of the direct term, with the far field's shadow.
+    e: Exitance,
+    // The normalized indirect irradiance, with the far field's light.
+    indirect: vec3<f32>,
+}
+
+// Accumulates the proxies culled for the workgroup at the receiver `position` (w: its object
+// id) of normal n and shades it. Call in uniform control flow from every invocation
+// (`culled_sums` holds the workgroup's barriers), after `load_transfer`.
+fn receiver_terms(local: u32, position: vec4<f32>, n: vec3<f32>, receiver: bool) -> ReceiverTerms {
+    let p = position.xyz;
+    let sums = culled_sums(local, p, n, position.w, receiver);
+    let occlusion = sums_occlusion(sums);
+    let xi = overlap_xi(occlusion, n, sums.omega_sum, sums.outside);
+    let far = far_field(p, n);
+    let e = with_far_shadow(exitance_at(occlusion, n), far);
+    return ReceiverTerms(sums, occlusion, xi, e, indirect_light(sums, xi, n, far));
+}
+
 // Accumulates and shades the invocation's texel and writes its coarse sample. Call first in
 // every entry point (uniform control flow: it holds the workgroup's barriers).
 fn shade_tile_texel(id: vec2<u32>, local: u32) -> TexelShade {
@@ -69,30 +93,25 @@ fn shade_tile_texel(id: vec2<u32>, local: u32) -> TexelShade {
     // box either way) and store nothing.
     let texel = vec2<i32>(min(id, size - 1u));
     let position = textureLoad(receiver_position, texel, 0);
-    let p = position.xyz;
     let normal_depth = textureLoad(receiver_normal_depth, texel, 0);
     let n = normal_depth.xyz;
     let receiver = is_receiver(normal_depth);
 
-    let sums = culled_sums(local, p, n, position.w, receiver);
-    let occlusion = sums_occlusion(sums);
-    let xi = overlap_xi(occlusion, n, sums.omega_sum, sums.outside);
-    let far = far_field(p, n);
-    let e = with_far_shadow(exitance_at(occlusion, n), far);
-    let indirect = indirect_light(sums, xi, n, far);
+    let terms = receiver_terms(local, position, n, receiver);
+    let sums = terms.sums;
     if inside {
-        coarse_samples[u32(texel.y) * size.x + u32(texel.x)] = coarse_sample(e, indirect, receiver);
+        coarse_samples[u32(texel.y) * size.x + u32(texel.x)] = coarse_sample(terms.e, terms.indirect, receiver);
     }
     return TexelShade(
         texel,
         inside,
         receiver,
         sums.log_sum,
-        occlusion,
+        terms.occlusion,
         vec4<f32>(sums.indirect_sum, sums.omega_sum),
-        direct_from_exitance(e, n, sun_light()),
-        indirect,
-        xi,
+        direct_from_exitance(terms.e, n, sun_light()),
+        terms.indirect,
+        terms.xi,
         vec2<f32>(sums.ground_log, sums.outside),
     );
 }
