@@ -7,6 +7,7 @@
 //! settings.
 
 use proxygi_passes::renderer::RenderSettings;
+use proxygi_passes::settings::Sampling;
 
 /// Seconds after the last input before the full frame is rendered again.
 pub const SETTLE_SECONDS: f64 = 0.25;
@@ -45,13 +46,16 @@ impl Preview {
 }
 
 /// The preview of the chosen settings `full`: the internal resolution divided by
-/// [`RESOLUTION_DIVISOR`] per axis, the receiver ratio multiplied by it (up to `max_scale`).
+/// [`RESOLUTION_DIVISOR`] per axis, the receiver ratio multiplied by it (up to `max_scale`),
+/// uniformly sampled.
 #[must_use]
 pub fn preview_settings(full: &RenderSettings, max_scale: u32) -> RenderSettings {
     RenderSettings {
         width: (full.width / RESOLUTION_DIVISOR).max(1),
         height: (full.height / RESOLUTION_DIVISOR).max(1),
         receiver_scale: (full.receiver_scale * RESOLUTION_DIVISOR).min(max_scale.max(full.receiver_scale)),
+        // One uniform level: the preview is for speed.
+        sampling: Sampling::Uniform,
         ..*full
     }
 }

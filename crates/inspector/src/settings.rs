@@ -9,7 +9,9 @@
 use std::path::PathBuf;
 
 use proxygi_core::IndirectOperator;
-use proxygi_passes::settings::{RenderSettings, Upsample, MAX_EXP_SQUARINGS, MIN_ETA, MIN_RECEIVER_SCALE};
+use proxygi_passes::settings::{
+    RenderSettings, Sampling, Upsample, MAX_EXP_SQUARINGS, MIN_ETA, MIN_RECEIVER_SCALE,
+};
 use serde::{Deserialize, Serialize};
 
 use super::colormap::Colormap;
@@ -218,6 +220,11 @@ impl InspectorSettings {
         let finite_or = |v: f32, d: f32| if v.is_finite() { v } else { d };
         let (r, d) = (&mut self.render, &defaults.render);
         r.receiver_scale = r.receiver_scale.max(MIN_RECEIVER_SCALE);
+        if r.sampling == Sampling::Adaptive {
+            // The pyramid halves the receiver ratio per level.
+            r.receiver_scale = r.receiver_scale.next_power_of_two().min(MAX_RECEIVER_SCALE);
+        }
+        r.refine_tolerance = finite_or(r.refine_tolerance, d.refine_tolerance).max(0.0);
         r.params.eta_shadow = finite_or(r.params.eta_shadow, d.params.eta_shadow).max(MIN_ETA);
         r.params.eta_indirect = finite_or(r.params.eta_indirect, d.params.eta_indirect).max(MIN_ETA);
         r.params.exp_squarings = r.params.exp_squarings.min(MAX_EXP_SQUARINGS);

@@ -181,7 +181,7 @@ pub(crate) fn encode_frame<'f>(
     // (compute): level j's samples -> level j+1's tiles; tiled.levels (compute, indirect):
     // level j+1's samples in those tiles
     if acc.pyramid.active() {
-        acc.pyramid.reset(rec.encoder, layers);
+        acc.pyramid.reset(rec.encoder);
         for level in 1..=acc.pyramid.levels.len() {
             acc.pyramid.encode_refine(rec, globals, level, (&t.samples, receivers));
             acc.tiled.encode_level(rec, globals, shading, display, &acc.pyramid.levels[level - 1]);

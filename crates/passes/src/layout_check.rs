@@ -168,7 +168,7 @@ fn pipelines() -> Vec<Pipeline> {
         pipeline(
             "reshade",
             &["reshade"],
-            vec![globals(), resolve::inputs_layout("reshade", true), resolve::outputs_layout()],
+            vec![globals(), resolve::reshade_inputs_layout(), resolve::outputs_layout()],
         ),
         pipeline(
             "resolve_weights",

@@ -416,6 +416,7 @@ impl Renderer {
             + self.coarse.gpu_bytes()
             + self.output.gpu_bytes()
             + accumulation
+            + self.accumulation.pyramid.gpu_bytes()
     }
 
     /// Reads the latest frame back as the layers of an EXR (row 0 at the top; direct,

@@ -93,27 +93,32 @@ proxygi_core::impl_value_enum!(Fallback);
 
 /// How the receiver buffer is sampled: one uniform level at 1/k, or an adaptive pyramid that
 /// starts at 1/k and refines where the coarser level cannot be trusted (PG07's future work,
-/// "adaptive sampling methods based on image pyramids"; docs/method.md 8.1).
+/// "adaptive sampling methods based on image pyramids"; docs/method.md 8.1). The type and
+/// [`AccumulationMode`] default to PG07's uniform receiver buffer; [`RenderSettings`], what
+/// every front end starts from, to the pyramid from 1/8.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Sampling {
     /// Every receiver texel at 1/k (PG07).
     #[default]
     Uniform,
-    /// 1/k everywhere, then 1/(k/2), ..., 1/1 in the 8x8 tiles of each level where the level
-    /// above disagrees by more than `refine_tolerance` or crosses a depth or normal edge.
+    /// 1/k everywhere, then 1/(k/2), ..., 1/1 in the 8x8 tiles of each level where two
+    /// samples of the level above on one surface differ by more than `refine_tolerance`.
     Adaptive,
 }
 
 impl_choice!(Sampling {
     Uniform => ("uniform", "uniform (1/k)", "Every receiver texel at 1/k of the display (PG07)."),
-    Adaptive => ("adaptive", "adaptive pyramid", "1/k everywhere, refined by halves down to 1/1 in the tiles where the coarser level's samples disagree beyond the tolerance or cross an edge."),
+    Adaptive => ("adaptive", "adaptive pyramid", "1/k everywhere, refined by halves down to 1/1 in the tiles where two of the coarser level's samples on one surface disagree beyond the tolerance."),
 });
 #[cfg(feature = "clap")]
 proxygi_core::impl_value_enum!(Sampling);
 
-/// The default refinement tolerance of [`Sampling::Adaptive`]: a block is refined where its
-/// four samples' irradiance luminances spread by more than this fraction of their mean.
+/// The default refinement tolerance of [`Sampling::Adaptive`]: a block is refined where two of
+/// its samples on one surface differ in irradiance luminance by this fraction of their mean.
+/// At 1024^2 from 1/8 it reaches uniform 1/2's error against full resolution with 0.87x
+/// (default scene) and 1.2x (20-mannequin crowd) the samples of uniform 1/4
+/// (docs/method.md 8.1).
 pub const DEFAULT_REFINE_TOLERANCE: f32 = 0.1;
 
 /// The accumulation method, the upsampling mode and its constants.
@@ -132,8 +137,8 @@ pub struct AccumulationMode {
     pub fallback_threshold: f32,
     /// Uniform or adaptive sampling of the receiver buffer.
     pub sampling: Sampling,
-    /// The adaptive pyramid's tolerance: the relative spread of a block's irradiance above
-    /// which it is refined.
+    /// The adaptive pyramid's tolerance: the relative difference of two samples' irradiance
+    /// on one surface at which their block is refined.
     pub refine_tolerance: f32,
 }
 
@@ -190,7 +195,8 @@ pub struct RenderSettings {
     /// Display height, pixels.
     pub height: u32,
     /// Display pixels per receiver-buffer texel per axis (PG07 uses 2 or 4); the receiver
-    /// buffer is `ceil(width / k) x ceil(height / k)`. Ignored with [`Upsample::Full`].
+    /// buffer is `ceil(width / k) x ceil(height / k)`. Ignored with [`Upsample::Full`]. The
+    /// coarsest level under [`Sampling::Adaptive`] (the default, from 1/8).
     pub receiver_scale: u32,
     /// The technique's parameters.
     pub params: ShadeParams,
@@ -222,13 +228,15 @@ impl Default for RenderSettings {
         Self {
             width: 512,
             height: 512,
-            receiver_scale: 2,
+            // The adaptive pyramid from 1/8: uniform 1/2's error for about uniform 1/4's
+            // samples (docs/method.md 8.1).
+            receiver_scale: 8,
             params: ShadeParams::default(),
             accumulation: Accumulation::default(),
             coarse_receivers: CoarseReceivers::default(),
             upsample: Upsample::default(),
             fallback: Fallback::default(),
-            sampling: Sampling::default(),
+            sampling: Sampling::Adaptive,
             refine_tolerance: DEFAULT_REFINE_TOLERANCE,
             exposure: 0.0,
             env_intensity: 1.0,
@@ -239,6 +247,13 @@ impl Default for RenderSettings {
 }
 
 impl RenderSettings {
+    /// The defaults with PG07's uniform receiver buffer at 1/2 (the defaults before the
+    /// adaptive pyramid): what the reproductions of PG07's figures and timings start from.
+    #[must_use]
+    pub fn uniform() -> Self {
+        Self { receiver_scale: 2, sampling: Sampling::Uniform, ..Self::default() }
+    }
+
     /// The display size.
     #[must_use]
     pub fn size(&self) -> UVec2 {
@@ -359,6 +374,7 @@ mod tests {
             width: 1,
             height: 4096,
             receiver_scale: 1000,
+            sampling: Sampling::Uniform,
             params: ShadeParams {
                 eta_shadow: MIN_ETA,
                 eta_indirect: 1000.0,
@@ -370,6 +386,8 @@ mod tests {
             ..Default::default()
         };
         assert!(extremes.validate(4096).is_ok(), "{:?}", extremes.validate(4096));
+        let adaptive = RenderSettings { receiver_scale: 1024, sampling: Sampling::Adaptive, ..extremes };
+        assert!(adaptive.validate(4096).is_ok());
     }
 
     #[test]
@@ -396,7 +414,6 @@ mod tests {
             rejected(&RenderSettings { env_rotation_deg: f32::NAN, ..ok }).starts_with("env_rotation_deg ")
         );
         let adaptive = RenderSettings { sampling: Sampling::Adaptive, ..ok };
-        assert!(adaptive.validate(4096).is_ok());
         assert_eq!(
             rejected(&RenderSettings { receiver_scale: 6, ..adaptive }),
             "receiver_scale must be a power of two under adaptive sampling (the pyramid halves it per level) (got 6)"

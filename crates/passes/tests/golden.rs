@@ -100,7 +100,7 @@ fn golden_frames(
         coarse_receivers: source,
         accumulation,
         params: ShadeParams::paper(),
-        ..RenderSettings::default()
+        ..RenderSettings::uniform()
     };
     let mut renderer = Renderer::new(device, queue, &default_scene, &bilateral).expect("renderer");
     renderer.render(device, queue, &default_scene.pose_at(1.0), &default_scene.camera).expect("frame");
@@ -113,7 +113,7 @@ fn golden_frames(
         upsample: Upsample::Full,
         accumulation,
         params: ShadeParams::paper(),
-        ..RenderSettings::default()
+        ..RenderSettings::uniform()
     };
     renderer.set_scene(device, queue, &spheres).expect("scene");
     renderer.set_settings(device, queue, &full).expect("settings");

@@ -7,7 +7,7 @@
 
 mod common;
 
-use proxygi_passes::accumulate::{Fallback, Upsample};
+use proxygi_passes::accumulate::{Fallback, Sampling, Upsample};
 use proxygi_passes::gpu;
 use proxygi_passes::renderer::{RenderSettings, Renderer};
 use proxygi_scene::Scene;
@@ -48,7 +48,8 @@ fn thousand_settings_changes_leave_memory_and_pipelines_flat() {
         let mut settings = RenderSettings {
             width,
             height,
-            receiver_scale: 1 + (i % 4) as u32,
+            receiver_scale: 1 << (i % 4),
+            sampling: if i % 3 == 0 { Sampling::Uniform } else { Sampling::Adaptive },
             upsample: upsamples[(i / 7) % upsamples.len()],
             fallback: if i % 2 == 0 { Fallback::Reshade } else { Fallback::InterpolateShaded },
             exposure: (i % 5) as f32 - 2.0,

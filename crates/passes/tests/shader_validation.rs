@@ -7,7 +7,8 @@
 //! `shade`, `coarse_sample` plus `proxygi-tables`' `tables.wgsl` and `proxygi-core`'s
 //! generated `product_gen.wgsl`), then the pass's snippets (`splat.wgsl` for the splats,
 //! `cull.wgsl` for the passes that cull proxies, the composite and the resolve's inputs and
-//! outputs for the resolve passes), then the file. A file is validated with each of these
+//! outputs for the resolve passes, the pyramid's `levels.wgsl` after the tiled or resolve pass
+//! its level shaders extend), then the file. A file is validated with each of these
 //! assemblies in turn and fails when none validates (or when it declares no entry point).
 //! The snippets are validated as the prelude with every snippet.
 
@@ -29,6 +30,10 @@ const CULL: &str = "src/accumulate/cull.wgsl";
 const COMPOSITE: &str = "src/composite/composite.wgsl";
 const RESOLVE_INPUTS: &str = "src/accumulate/resolve/inputs.wgsl";
 const RESOLVE_OUTPUTS: &str = "src/accumulate/resolve/outputs.wgsl";
+/// The adaptive pyramid's shared levels, and the passes its level shaders extend.
+const LEVELS: &str = "src/accumulate/pyramid/levels.wgsl";
+const TILED: &str = "src/accumulate/tiled/tiled.wgsl";
+const RESOLVE: &str = "src/accumulate/resolve/resolve.wgsl";
 
 fn wgsl_files(dir: &Path, out: &mut Vec<PathBuf>) {
     let entries = std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
@@ -71,12 +76,16 @@ fn with_prelude<'a>(snippets: &[&'a str]) -> Vec<&'a str> {
 /// Validates `file` (crate-relative, `/`-separated); see the module docs.
 fn check(file: &str) -> Result<(), String> {
     let snippets: [&str; 5] = [SPLAT, CULL, COMPOSITE, RESOLVE_INPUTS, RESOLVE_OUTPUTS];
+    if file == LEVELS {
+        return validate(&join(&with_prelude(&[LEVELS])), false)
+            .map_err(|e| format!("as prelude + levels: {e}"));
+    }
     if ACCUMULATE_PRELUDE.contains(&file) || snippets.contains(&file) {
         validate(&join(&with_prelude(&[SPLAT])), false).map_err(|e| format!("as prelude + splat: {e}"))?;
         let resolve = with_prelude(&[CULL, COMPOSITE, RESOLVE_INPUTS, RESOLVE_OUTPUTS]);
         return validate(&join(&resolve), false).map_err(|e| format!("as prelude + resolve snippets: {e}"));
     }
-    let assemblies: [(&str, Vec<&str>); 7] = [
+    let assemblies: [(&str, Vec<&str>); 10] = [
         ("alone", vec![]),
         ("with the prelude", with_prelude(&[])),
         ("with prelude + splat", with_prelude(&[SPLAT])),
@@ -89,6 +98,12 @@ fn check(file: &str) -> Result<(), String> {
         (
             "with prelude + composite + inputs + outputs + cull",
             with_prelude(&[COMPOSITE, RESOLVE_INPUTS, RESOLVE_OUTPUTS, CULL]),
+        ),
+        ("with prelude + levels", with_prelude(&[LEVELS])),
+        ("with prelude + cull + tiled + levels", with_prelude(&[CULL, TILED, LEVELS])),
+        (
+            "with prelude + composite + inputs + outputs + resolve + levels",
+            with_prelude(&[COMPOSITE, RESOLVE_INPUTS, RESOLVE_OUTPUTS, RESOLVE, LEVELS]),
         ),
     ];
     let mut errors = Vec::new();

@@ -234,7 +234,7 @@ impl AccuracyReport {
             "proxygi accuracy on {}: {}^2 pixels, references {} spp x seeds {:?} (GeometryMode::Proxies, image \
              lighting: {}), ideal from {} directions, {:?} accumulation. Relative RMSE and bias in % of \
              the reference; g = ground pixels, o = the objects' own surfaces; eta s/i = the spheres of influence' \
-             expansion factors, shadows/indirect light; k = receiver scale (1: full resolution); excess = RMSE - ideal's.\n\n",
+             expansion factors, shadows/indirect light; k = receiver scale (1: full resolution; 4a: the adaptive pyramid from 1/4, docs/method.md 8.1); excess = RMSE - ideal's.\n\n",
             self.adapter,
             self.size,
             self.spp,
@@ -276,7 +276,7 @@ impl AccuracyReport {
                     &direct_name(&r.variant),
                     &indirect_name(&r.variant),
                     &eta_name(&r.variant),
-                    &r.variant.settings.receiver_scale.to_string(),
+                    &sampling_name(&r.variant),
                     &pct(r.direct.ground.relative_rmse),
                     &pct(r.direct_excess.ground),
                     &pct(r.direct.ground.bias),
@@ -309,7 +309,7 @@ impl AccuracyReport {
                 &direct_name(&row.variant),
                 &indirect_name(&row.variant),
                 &eta_name(&row.variant),
-                &row.variant.settings.receiver_scale.to_string(),
+                &sampling_name(&row.variant),
                 &st(row.direct_ground),
                 &st(row.direct_ground_excess),
                 &st(row.direct_ground_bias),
@@ -339,7 +339,7 @@ impl AccuracyReport {
         );
         let line = |c: &[&str]| {
             format!(
-                "{:<14} {:>15} {:>11} | {:<24} {:<34} {:>7} {:>2} | {:>8} {:>7} | {:>8} {:>7} {:>11} | {:>11}\n",
+                "{:<14} {:>15} {:>11} | {:<24} {:<34} {:>7} {:>4} | {:>8} {:>7} | {:>8} {:>7} {:>11} | {:>11}\n",
                 c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11], c[12]
             )
         };
@@ -364,7 +364,7 @@ impl AccuracyReport {
                     &direct_name(&r.variant),
                     &indirect_name(&r.variant),
                     &eta_name(&r.variant),
-                    &r.variant.settings.receiver_scale.to_string(),
+                    &sampling_name(&r.variant),
                     &pct(r.total.ground.relative_rmse),
                     &pct(r.total.ground.bias),
                     &pct(r.total.objects.relative_rmse),
@@ -380,7 +380,7 @@ impl AccuracyReport {
         );
         let line = |c: &[&str]| {
             format!(
-                "{:<24} {:<34} {:>7} {:>2} | {:>13} {:>22} | {:>13} {:>22} | {:>22} | {:>22}\n",
+                "{:<24} {:<34} {:>7} {:>4} | {:>13} {:>22} | {:>13} {:>22} | {:>22} | {:>22}\n",
                 c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9]
             )
         };
@@ -392,7 +392,7 @@ impl AccuracyReport {
                 &direct_name(&row.variant),
                 &indirect_name(&row.variant),
                 &eta_name(&row.variant),
-                &row.variant.settings.receiver_scale.to_string(),
+                &sampling_name(&row.variant),
                 &st(row.total_ground),
                 &range(row.total_ground_bias),
                 &st(row.total_objects),
@@ -436,7 +436,7 @@ const RUN_COLUMNS: [&str; 9] = [
 fn scene_line(c: &[&str]) -> String {
     assert_eq!(c.len(), 17, "a per-scene line has 17 cells");
     format!(
-        "{:<14} {:>11} {:>13} {:>13} {:>13} | {:<24} {:<34} {:>7} {:>2} | {:>8} {:>8} {:>7} | {:>8} {:>8} | {:>8} {:>7} {:>8}\n",
+        "{:<14} {:>11} {:>13} {:>13} {:>13} | {:<24} {:<34} {:>7} {:>4} | {:>8} {:>8} {:>7} | {:>8} {:>8} | {:>8} {:>7} {:>8}\n",
         c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11], c[12], c[13], c[14], c[15], c[16]
     )
 }
@@ -445,7 +445,7 @@ fn scene_line(c: &[&str]) -> String {
 fn summary_line(c: &[&str]) -> String {
     assert_eq!(c.len(), 12, "a summary line has 12 cells");
     format!(
-        "{:<24} {:<34} {:>7} {:>2} | {:>13} {:>13} {:>13} | {:>13} {:>13} | {:>13} {:>13} {:>13}\n",
+        "{:<24} {:<34} {:>7} {:>4} | {:>13} {:>13} {:>13} | {:>13} {:>13} | {:>13} {:>13} {:>13}\n",
         c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11]
     )
 }
@@ -462,6 +462,14 @@ fn direct_name(v: &Variant) -> String {
         name += "+exact";
     }
     name
+}
+
+/// The sampling of a variant in the table: its receiver scale `k`, `ka` for the adaptive
+/// pyramid from 1/k.
+fn sampling_name(v: &Variant) -> String {
+    let s = &v.settings;
+    let adaptive = s.sampling == proxygi_passes::settings::Sampling::Adaptive && s.receiver_scale > 1;
+    format!("{}{}", s.receiver_scale, if adaptive { "a" } else { "" })
 }
 
 /// The spheres of influence of a variant in the table: `eta_shadow/eta_indirect`.

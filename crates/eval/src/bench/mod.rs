@@ -27,7 +27,7 @@ use anyhow::Context;
 use glam::UVec2;
 use proxygi_core::Choice as _;
 use proxygi_core::{IndirectOperator, ShadeParams, ShadingTables};
-use proxygi_passes::accumulate::{Accumulation, Upsample};
+use proxygi_passes::accumulate::{Accumulation, Sampling, Upsample};
 use proxygi_passes::renderer::RenderSettings;
 use proxygi_passes::vertex_baseline::VertexBaseline;
 use proxygi_passes::view::FrameView;
@@ -113,6 +113,11 @@ impl Bench<'_> {
         };
         let extra_timing = if with_extra { timings.pop() } else { None };
         for ((subject, &(sweep, scene, settings)), t) in subjects.iter().zip(configs).zip(&timings) {
+            let samples_shaded = subject
+                .renderer
+                .samples_shaded(&self.gpu.device, &self.gpu.queue)
+                .context("reading the samples shaded")?
+                .total();
             let run = Run {
                 sweep,
                 scene: scene.name.clone(),
@@ -121,6 +126,10 @@ impl Bench<'_> {
                 receiver_scale: settings.receiver_scale,
                 accumulation: settings.accumulation.name(),
                 upsample: if settings.upsample == Upsample::Full { "full" } else { "bilateral" },
+                sampling: settings.sampling.name(),
+                interpolation: "bilateral",
+                samples_shaded,
+                error_vs_full: None,
                 proxies: subject.pose.proxies.len(),
                 eta_shadow: settings.params.eta_shadow,
                 eta_indirect: settings.params.eta_indirect,
@@ -134,11 +143,12 @@ impl Bench<'_> {
                 wall_ms_median: t.wall_ms_median,
             };
             eprintln!(
-                "  {sweep:<18} {:>4}x{:<4} k={} {:<6} {:>5} proxies eta={:>4}: GPU {:8.2} ms median, {:8.2} min ({:.1} fps), wall {:8.2} ms",
+                "  {sweep:<18} {:>4}x{:<4} k={} {:<6} {:<8} {:>5} proxies eta={:>4}: GPU {:8.2} ms median, {:8.2} min ({:.1} fps), wall {:8.2} ms",
                 run.width,
                 run.height,
                 run.receiver_scale,
                 run.accumulation,
+                run.sampling,
                 run.proxies,
                 run.eta_shadow,
                 run.frame_ms_median,
@@ -151,6 +161,46 @@ impl Bench<'_> {
         Ok((subjects, extra_timing))
     }
 
+    /// The `sampling` sweep on `scene`: uniform sampling at each of `scales` (1 is full
+    /// resolution), then the adaptive pyramid from each of them but 1, interleaved; each run's
+    /// `error_vs_full` against the uniform frame at 1.
+    fn sampling_sweep(
+        &mut self,
+        scene: &Scene,
+        base: &RenderSettings,
+        (w, h): (u32, u32),
+        scales: &[u32],
+    ) -> anyhow::Result<()> {
+        let uniform =
+            scales.iter().map(|&k| (scene, settings(base, w, h, k, base.params, base.accumulation)));
+        let adaptive = scales.iter().filter(|&&k| k > 1).map(|&k| {
+            let s = settings(base, w, h, k, base.params, base.accumulation);
+            (scene, RenderSettings { sampling: Sampling::Adaptive, ..s })
+        });
+        let configs: Vec<_> = uniform.chain(adaptive).collect();
+        let first = self.runs.len();
+        let (mut subjects, _) = self.sweep("sampling", &configs, None)?;
+        let layers: Vec<FrameLayers> = subjects
+            .iter_mut()
+            .map(|subject| subject.read_layers(self.gpu).context("reading a sampling frame"))
+            .collect::<anyhow::Result<_>>()?;
+        let full = &layers[0];
+        eprintln!("  sampling on {}: samples shaded, wall, error against k = 1", scene.name);
+        for (run, frame) in self.runs[first..].iter_mut().zip(&layers) {
+            let error = sampling_error(frame, full);
+            run.error_vs_full = Some(error);
+            eprintln!(
+                "    {:<8} k={:<2} {:>9} samples {:9.2} ms wall  {:7.4}%",
+                run.sampling,
+                run.receiver_scale,
+                run.samples_shaded,
+                run.wall_ms_median,
+                100.0 * error
+            );
+        }
+        Ok(())
+    }
+
     /// The run of `sweep` at `k` with `method`.
     fn find(&self, sweep: &str, k: u32, method: Accumulation) -> anyhow::Result<&Run> {
         let name = method.name();
@@ -161,8 +211,8 @@ impl Bench<'_> {
     }
 }
 
-/// Settings of one benchmark frame: `k = 1` shades every pixel, larger `k` upsample
-/// bilaterally.
+/// Settings of one benchmark frame: `k = 1` shades every pixel, larger `k` upsample a uniform
+/// receiver buffer bilaterally (PG07's sampling; the `sampling` sweep sets the pyramid).
 fn settings(
     base: &RenderSettings,
     width: u32,
@@ -178,6 +228,7 @@ fn settings(
         upsample: if k == 1 { Upsample::Full } else { Upsample::Bilateral },
         params,
         accumulation,
+        sampling: Sampling::Uniform,
         ..*base
     }
 }
@@ -377,6 +428,17 @@ pub fn measure(scene: &Scene, args: &BenchArgs) -> anyhow::Result<BenchReport> {
     // normalization, wider spheres of influence), interleaved, on the scene and the crowd.
     bench.sweep("settings", &paper_versus_defaults(base, scene, (w, h), k), None)?;
     bench.sweep("settings_crowd", &paper_versus_defaults(base, &crowd_scene, (w, h), k), None)?;
+
+    // Uniform sampling against the adaptive pyramid (docs/method.md 8.1) on the scene and the
+    // crowd: samples shaded, wall time and the error against the frame at k = 1.
+    for sampled in [scene, &crowd_scene] {
+        bench.sampling_sweep(
+            sampled,
+            base,
+            (w, h),
+            if args.quick { &[1, 4, 8] } else { &[1, 2, 4, 8, 16] },
+        )?;
+    }
 
     let vertex_baseline =
         vertex_comparison(&mesh, (w, h), &vertex_time, &vertex_layers, &frames, &bench.runs)?;

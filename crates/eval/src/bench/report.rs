@@ -26,7 +26,7 @@ pub fn passes_map(t: &FrameTiming) -> serde_json::Map<String, serde_json::Value>
 pub struct Run {
     /// Which sweep it belongs to: `receiver_scale`, `receiver_scale_512`, `proxies`, `crowd`,
     /// `eta`, `resolution`, `settings` and `settings_crowd` (PG07's shading against the
-    /// defaults).
+    /// defaults), `sampling` (uniform against the adaptive pyramid, docs/method.md 8.1).
     pub sweep: &'static str,
     pub scene: String,
     pub width: u32,
@@ -36,6 +36,16 @@ pub struct Run {
     pub accumulation: &'static str,
     /// `full` (shading every display pixel) or `bilateral`.
     pub upsample: &'static str,
+    /// `uniform` (the receiver buffer at 1/k) or `adaptive` (the pyramid from 1/k down).
+    pub sampling: &'static str,
+    /// How samples are interpolated to the display: `bilateral` (PG07 eq. 11).
+    pub interpolation: &'static str,
+    /// The receiver samples one frame shaded, over every level: a count no device makes noisy.
+    pub samples_shaded: u64,
+    /// Relative RMSE of the frame's irradiance against the same frame at `k = 1` (the
+    /// `sampling` sweep only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error_vs_full: Option<f64>,
     pub proxies: usize,
     pub eta_shadow: f32,
     pub eta_indirect: f32,

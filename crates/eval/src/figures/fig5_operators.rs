@@ -73,7 +73,7 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
             receiver_scale: 1,
             upsample: Upsample::Full,
             params: ShadeParams { indirect, ..ShadeParams::paper() },
-            ..RenderSettings::default()
+            ..RenderSettings::uniform()
         };
         render_frame(&ctx.gpu, &scene, scene.time, &settings)
     };

@@ -61,7 +61,7 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
         height: size,
         receiver_scale: scale,
         params,
-        ..RenderSettings::default()
+        ..RenderSettings::uniform()
     };
     let mut image_subject = ImageSpaceSubject::new(&ctx.gpu, scene, &settings)?;
     let times = time_interleaved(&ctx.gpu, &mut [&mut vertex_subject, &mut image_subject], options.reps)?;

@@ -10,7 +10,7 @@ use std::path::Path;
 
 use image::RgbImage;
 use proxygi_core::ShadeParams;
-use proxygi_passes::accumulate::Upsample;
+use proxygi_passes::accumulate::{Sampling, Upsample};
 use proxygi_passes::renderer::RenderSettings;
 use proxygi_passes::settings::CoarseReceivers;
 
@@ -47,7 +47,7 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
         receiver_scale,
         upsample,
         params: ShadeParams::paper(),
-        ..RenderSettings::default()
+        ..RenderSettings::uniform()
     };
     let full = render_frame(&ctx.gpu, scene, scene.time, &settings(Upsample::Full, 1))?;
     let rgb = |f: &RenderedFrame| {
@@ -191,5 +191,80 @@ pub fn run(ctx: &Context, out: &Path, options: &Options, report: &mut Report) ->
          receiver-buffer resolution as PG07 does, against shading every display pixel.",
     );
     report.table(&["fewer samples", "coarse receivers", "irradiance rel. RMSE", "mean FLIP"], &rows);
+    cost_curve(ctx, out, size, report)
+}
+
+/// The refinement tolerances of the adaptive pyramid's curve, coarse to fine.
+const TOLERANCES: [f32; 5] = [0.5, 0.25, 0.12, 0.06, 0.03];
+/// The receiver scales of the uniform curve, and the adaptive pyramid's coarsest level.
+const COST_SCALES: [u32; 5] = [1, 2, 4, 8, 16];
+const ADAPTIVE_FROM: u32 = 8;
+
+/// Fig. 7 turned into a curve (beyond PG07, docs/method.md 8.1): the irradiance error
+/// against the receiver samples shaded, uniform sampling at each scale and the adaptive
+/// pyramid from 1/8 at each tolerance, with the project's default shading.
+fn cost_curve(ctx: &Context, out: &Path, size: u32, report: &mut Report) -> anyhow::Result<()> {
+    let scene = &ctx.default_scene;
+    let base = RenderSettings { width: size, height: size, ..RenderSettings::uniform() };
+    let uniform = |k| RenderSettings {
+        sampling: Sampling::Uniform,
+        receiver_scale: k,
+        upsample: if k == 1 { Upsample::Full } else { Upsample::Bilateral },
+        ..base
+    };
+    let full = render_frame(&ctx.gpu, scene, scene.time, &uniform(1))?;
+    let pixels = f64::from(size * size);
+    let mut rows = Vec::new();
+    let mut point = |name: String, key: String, frame: &RenderedFrame| {
+        let mask = covered(&[&frame.layers, &full.layers]);
+        let error = ErrorSums::of(&frame.layers.irradiance, &full.layers.irradiance, &mask).relative_rmse();
+        let reduction = pixels / frame.samples_shaded as f64;
+        rows.push(vec![
+            name,
+            report.value(&format!("{key}.samples"), frame.samples_shaded as f64),
+            report.value(&format!("{key}.rel_rmse"), error),
+        ]);
+        (reduction.log2(), error)
+    };
+    // Full resolution has no error to plot on a log scale: a row only.
+    point("uniform 1/1".into(), "fig7.cost.uniform_1".into(), &full);
+    let mut uniform_points = Vec::new();
+    for k in COST_SCALES.into_iter().filter(|&k| k > 1) {
+        let frame = render_frame(&ctx.gpu, scene, scene.time, &uniform(k))?;
+        uniform_points.push(point(format!("uniform 1/{k}"), format!("fig7.cost.uniform_{k}"), &frame));
+    }
+    let mut adaptive_points = Vec::new();
+    for tolerance in TOLERANCES {
+        let settings = RenderSettings {
+            sampling: Sampling::Adaptive,
+            refine_tolerance: tolerance,
+            ..uniform(ADAPTIVE_FROM)
+        };
+        let frame = render_frame(&ctx.gpu, scene, scene.time, &settings)?;
+        let name = format!("adaptive from 1/{ADAPTIVE_FROM}, tolerance {tolerance}");
+        adaptive_points.push(point(name, format!("fig7.cost.adaptive_{tolerance}"), &frame));
+    }
+    let series = |label: &str, points, colour| Series { label: label.into(), points, colour, dashed: false };
+    write_plots(
+        &out.join("fig7_cost.png"),
+        &[Plot {
+            title: "irradiance error against samples shaded",
+            x_label: "log2(display pixels / receiver samples shaded)",
+            y_label: "relative RMSE vs full resolution",
+            y_scale: YScale::Log,
+            series: vec![
+                series("uniform 1/2 .. 1/16", uniform_points, PALETTE[0]),
+                series(&format!("adaptive from 1/{ADAPTIVE_FROM}"), adaptive_points, PALETTE[1]),
+            ],
+        }],
+        560,
+        420,
+    )?;
+    report.section("Fig. 7 as a curve (beyond PG07): error against samples shaded, uniform and adaptive");
+    report.paragraph(&format!(
+        "Default scene and shading, {size}^2 display, against shading every display pixel: uniform receiver buffers at          1/1 to 1/16, and the adaptive pyramid (docs/method.md 8.1) from 1/{ADAPTIVE_FROM} at refinement tolerances          from 0.5 down to 0.03. Samples shaded count every level's texels."
+    ));
+    report.table(&["sampling", "samples shaded", "irradiance rel. RMSE"], &rows);
+    report.image("Fig. 7 error against cost", "fig7_cost.png");
     Ok(())
 }

@@ -52,7 +52,7 @@ fn fig8(ctx: &Context, out: &Path, report: &mut Report) -> anyhow::Result<()> {
         height: size,
         receiver_scale: MATCH_FACTOR,
         params: ShadeParams { eta_indirect: WIDE_ETA, ..ShadeParams::paper() },
-        ..RenderSettings::default()
+        ..RenderSettings::uniform()
     };
     let wide = centre_samples(
         &render_frame(&ctx.gpu, &ctx.default_scene, ctx.default_scene.time, &wide_settings)?.layers,
@@ -188,8 +188,11 @@ fn fig9(ctx: &Context, out: &Path, options: &Options, report: &mut Report) -> an
         return Ok(());
     };
     let size = options.image_size;
-    let settings =
-        proxygi_passes::renderer::RenderSettings { width: size, height: size, ..Default::default() };
+    let settings = proxygi_passes::renderer::RenderSettings {
+        width: size,
+        height: size,
+        ..proxygi_passes::renderer::RenderSettings::uniform()
+    };
     let frame = render_frame(&ctx.gpu, &scene, scene.time, &settings)?;
     let n = ctx.reference_size / 2;
     let reference = reference_of(&scene, n, options.reference_spp, GeometryMode::Real)?;

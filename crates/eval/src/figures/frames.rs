@@ -288,6 +288,8 @@ pub struct RenderedFrame {
     pub layers: FrameLayers,
     pub rgb8: Vec<u8>,
     pub timings: Vec<(String, f64)>,
+    /// The receiver samples the frame shaded, over every level of the pyramid.
+    pub samples_shaded: u64,
 }
 
 /// Renders one captured frame of `pose` with `renderer` and reads every layer back: what
@@ -324,7 +326,9 @@ pub fn render_frame(
     let timings = renderer.timings();
     let rgba = renderer.read_rgba8(device, queue).context("reading the frame's image")?;
     let rgb8 = rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
-    Ok(RenderedFrame { layers, rgb8, timings })
+    let samples_shaded =
+        renderer.samples_shaded(device, queue).context("reading the samples shaded")?.total();
+    Ok(RenderedFrame { layers, rgb8, timings, samples_shaded })
 }
 
 #[cfg(test)]

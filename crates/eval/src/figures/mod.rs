@@ -191,7 +191,7 @@ impl Context {
             receiver_scale: MATCH_FACTOR,
             upsample,
             params: ShadeParams::paper(),
-            ..RenderSettings::default()
+            ..RenderSettings::uniform()
         };
         let f = render_frame(&self.gpu, &self.default_scene, self.default_scene.time, &settings)?;
         Ok(cell.get_or_init(|| f))

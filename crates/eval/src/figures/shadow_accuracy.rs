@@ -145,7 +145,7 @@ fn measure(
             receiver_scale,
             upsample,
             params: technique,
-            ..RenderSettings::default()
+            ..RenderSettings::uniform()
         };
         render_frame(&ctx.gpu, scene, scene.time, &settings).map(|f| f.layers)
     };
@@ -250,7 +250,7 @@ fn measure(
                     receiver_scale: k,
                     upsample,
                     params,
-                    ..RenderSettings::default()
+                    ..RenderSettings::uniform()
                 };
                 let frame = render_frame(&ctx.gpu, scene, scene.time, &settings)?.layers;
                 out.push((name, k, sums(&dvec(&frame.direct, &mask), &truth)));

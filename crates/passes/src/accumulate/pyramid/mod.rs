@@ -139,6 +139,7 @@ pub(crate) struct Level {
     pub samples: wgpu::Buffer,
     /// The normals and depths of its shaded texels, as the receiver buffer's.
     pub normal_depth: wgpu::TextureView,
+    normal_depth_texture: wgpu::Texture,
     tiles: Tiles,
 }
 
@@ -159,6 +160,7 @@ impl Level {
                 wgpu::BufferUsages::empty(),
             ),
             normal_depth: texture.create_view(&wgpu::TextureViewDescriptor::default()),
+            normal_depth_texture: texture,
             tiles: Tiles::new(device, size),
         }
     }
@@ -194,8 +196,8 @@ pub(crate) struct Pyramid {
     pub levels: Vec<Level>,
     /// Level 0's uniform, and tiles that level 0 never reads (bound in their place).
     base: Tiles,
-    /// Per display pixel, from the level resolves of captured frames: the level read (low
-    /// byte) and the finest level shaded (next byte).
+    /// Per display pixel, from the level resolves: the level read (low byte, which the reshade
+    /// reads) and, on captured frames, the finest level shaded (next byte).
     display_levels: wgpu::Buffer,
     pub level_image: Target,
     pub refined_image: Target,
@@ -281,8 +283,13 @@ impl Pyramid {
         levels: Option<(UVec2, u32)>,
     ) -> Result<(), FrameError> {
         let Some((display, scale)) = levels else {
-            self.levels.clear();
-            self.made_for = (UVec2::ZERO, 0);
+            if self.active() {
+                // The reshade reads the words under uniform sampling too: all zero.
+                self.display_levels =
+                    storage(device, "pyramid::display_levels", 4, wgpu::BufferUsages::COPY_DST);
+                self.levels.clear();
+                self.made_for = (UVec2::ZERO, 0);
+            }
             return Ok(());
         };
         if self.made_for == (display, scale) {
@@ -313,6 +320,22 @@ impl Pyramid {
         Ok(())
     }
 
+    /// GPU bytes of the levels and the display's level words (the level images are among the
+    /// accumulation's buffers).
+    pub fn gpu_bytes(&self) -> u64 {
+        let levels: u64 = self
+            .levels
+            .iter()
+            .map(|l| {
+                l.samples.size()
+                    + crate::gpu::texture_bytes(&l.normal_depth_texture)
+                    + l.tiles.list.size()
+                    + l.tiles.uniform.size()
+            })
+            .sum();
+        levels + self.display_levels.size()
+    }
+
     /// Whether frames refine (the levels exist).
     pub fn active(&self) -> bool {
         !self.levels.is_empty()
@@ -338,17 +361,14 @@ impl Pyramid {
         }
     }
 
-    /// Resets every level's tiles (the list's header, the mask), and on `captured` frames the
-    /// levels' words.
-    pub fn reset(&self, encoder: &mut wgpu::CommandEncoder, captured: bool) {
+    /// Resets every level's tiles (the list's header, the mask) and the display's level words.
+    pub fn reset(&self, encoder: &mut wgpu::CommandEncoder) {
         for l in &self.levels {
             let mask = self.header.size() + 4 * u64::from(l.tiles.tile_count());
             encoder.copy_buffer_to_buffer(&self.header, 0, &l.tiles.list, 0, self.header.size());
             encoder.clear_buffer(&l.tiles.list, mask, None);
         }
-        if captured {
-            encoder.clear_buffer(&self.display_levels, 0, None);
-        }
+        encoder.clear_buffer(&self.display_levels, 0, None);
     }
 
     /// The refinement of level `child - 1` (level 0: the receiver buffer's `base_samples` at
@@ -393,7 +413,7 @@ impl Pyramid {
         }
     }
 
-    /// The words the level resolves of a captured frame record (bound to every level resolve).
+    /// The display's level words (written by the level resolves, read by the reshade).
     pub fn display_levels(&self) -> &wgpu::Buffer {
         &self.display_levels
     }

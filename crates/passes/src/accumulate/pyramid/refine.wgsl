@@ -5,7 +5,7 @@
 // (dispatched indirectly by the parent's list). A block whose four taps are shaded is refined
 // where two of its taps on one surface (both receivers, depths within EDGE_DEPTH of each
 // other, normals within EDGE_NORMAL: the taps eq. 11 blends for a pixel between them) have
-// irradiance luminances (the direct term at each tap's own normal plus the indirect term)
+// irradiance luminances (the direct term at the pair's mean normal plus the indirect term)
 // differing by at least `tolerance` of their mean: shadows, contact, light gradients.
 // Silhouettes and creases are not refined for themselves: eq. 11's weights keep them apart
 // and the fallback shades what no tap matches (docs/method.md 8.1 measures both criteria).
@@ -63,24 +63,31 @@ fn untrusted(t: vec2<u32>) -> bool {
     );
     let sun = sun_light();
     var nz = array<vec4<f32>, 4>();
-    var l = array<f32, 4>();
+    var e = array<Exitance, 4>();
+    var indirect = array<vec3<f32>, 4>();
     for (var i = 0u; i < 4u; i++) {
         if !parent_shaded(texels[i]) {
             return false;
         }
         nz[i] = textureLoad(parent_normal_depth, vec2<i32>(texels[i]), 0);
         let s = parent_samples[texels[i].y * parent.size.x + texels[i].x];
-        l[i] = dot(direct_from_exitance(sample_exitance(s), nz[i].xyz, sun) + sample_indirect(s), LUMINANCE);
+        e[i] = sample_exitance(s);
+        indirect[i] = sample_indirect(s);
     }
     // Pairs of taps on one surface (both receivers, depths within EDGE_DEPTH, normals within
-    // EDGE_NORMAL): the taps eq. 11 blends for a pixel between them.
+    // EDGE_NORMAL): the taps eq. 11 blends for a pixel between them. Their direct terms are
+    // compared at one normal, the pair's mean: the resolve shades the interpolated exitance
+    // with each pixel's own normal, so what the normals alone change is not interpolated.
     var refine = false;
     for (var i = 0u; i < 4u; i++) {
         for (var j = i + 1u; j < 4u; j++) {
             let same = is_receiver(nz[i]) && is_receiver(nz[j])
                 && abs(nz[i].w - nz[j].w) <= EDGE_DEPTH * 0.5 * (nz[i].w + nz[j].w)
                 && dot(nz[i].xyz, nz[j].xyz) >= EDGE_NORMAL;
-            refine = refine || (same && abs(l[i] - l[j]) >= parent.tolerance * 0.5 * (l[i] + l[j]));
+            let n = normalize(nz[i].xyz + nz[j].xyz);
+            let li = dot(direct_from_exitance(e[i], n, sun) + indirect[i], LUMINANCE);
+            let lj = dot(direct_from_exitance(e[j], n, sun) + indirect[j], LUMINANCE);
+            refine = refine || (same && abs(li - lj) >= parent.tolerance * 0.5 * (li + lj));
         }
     }
     return refine;

@@ -4,8 +4,9 @@
 // pixels they serve with this level's interpolation (`resolve_pixel` of resolve.wgsl), where
 // the block's four taps were shaded and eq. 11's weights match (elsewhere the coarser level's
 // result stays). Levels run coarse to fine, so each pixel ends with the finest level that
-// could be trusted there. Captured frames record, per display pixel, the level read (low
-// byte) and the finest level shaded (next byte) in `levels`.
+// could be trusted there. `levels` records per display pixel the level read (low byte: the
+// reshade leaves such pixels alone) and, complete on captured frames, the finest level
+// shaded (next byte).
 
 @group(1) @binding(9) var<uniform> level: Level;
 @group(1) @binding(10) var<storage, read> level_tiles: TileList;
@@ -44,7 +45,7 @@ fn resolve_level(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocat
             if stored {
                 store_pixel(p.pixel, p.receiver, p.radiance, p.direct, p.indirect);
             }
-            if CAPTURE != 0u && p.inside {
+            if p.inside {
                 let i = u32(p.pixel.y * display.x + p.pixel.x);
                 levels[i] = (level.index << 8u) | select(levels[i] & 0xffu, level.index, stored);
             }

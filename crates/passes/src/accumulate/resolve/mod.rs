@@ -99,6 +99,15 @@ pub(crate) fn inputs_layout(label: &'static str, list_read_only: bool) -> Layout
     LayoutSpec::sequential(label, wgpu::ShaderStages::COMPUTE, &types)
 }
 
+/// Group 1 of the reshade: the resolve's inputs (the list read only), then the display's
+/// level words of the adaptive pyramid (binding 9): pixels a finer level resolved are not
+/// shaded again.
+pub(crate) fn reshade_inputs_layout() -> LayoutSpec {
+    let mut spec = inputs_layout("reshade::inputs_layout", true);
+    spec.entries.push(crate::bindings::entry(9, wgpu::ShaderStages::COMPUTE, storage_buffer(true)));
+    spec
+}
+
 /// Group 1 of a finer pyramid level's resolve (`resolve_level.wgsl`): the resolve's inputs
 /// but the fallback list (binding 7; the level's samples and normal-depth in place of the
 /// receiver buffer's), then the level's uniform and tiles, and the display's level words.
@@ -166,7 +175,7 @@ pub(crate) struct Resolve {
 
 impl Resolve {
     pub fn new(device: &wgpu::Device, globals: &wgpu::BindGroupLayout) -> Self {
-        let reshade_inputs_layout = inputs_layout("reshade::inputs_layout", true).create(device);
+        let reshade_inputs_layout = reshade_inputs_layout().create(device);
         let inputs_layout = inputs_layout("resolve::inputs_layout", false).create(device);
         let outputs_layout = outputs_layout().create(device);
         let weights_layout = weights_layout().create(device);
@@ -332,7 +341,11 @@ impl Resolve {
         );
         ResolveBindings {
             inputs: inputs("resolve::inputs", &self.inputs_layout),
-            reshade_inputs: inputs("reshade::inputs", &self.reshade_inputs_layout),
+            reshade_inputs: {
+                let mut all = resources(samples, &coarse.normal_depth_view, shared());
+                all.push(pyramid.display_levels().as_entire_binding());
+                bind_group(device, "reshade::inputs", &self.reshade_inputs_layout, all)
+            },
             outputs,
             levels,
         }
