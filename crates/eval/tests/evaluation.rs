@@ -112,6 +112,38 @@ fn bench_quick_report_has_the_documented_shape() {
             "no {method} crowd run"
         );
     }
+    // The sampling sweep: on the scene and the crowd, uniform at 1 (full resolution, no
+    // error), 4 and 8 and the pyramid from 4 and 8, each with its samples and its error.
+    let crowd =
+        runs.iter().find(|r| r["sweep"] == "crowd").and_then(|r| r["scene"].as_str()).expect("a crowd run");
+    for scene in [doc["scene"].as_str().expect("the scene's name"), crowd] {
+        let sampling: Vec<_> =
+            runs.iter().filter(|r| r["sweep"] == "sampling" && r["scene"] == scene).collect();
+        let kinds: Vec<(String, u64)> = sampling
+            .iter()
+            .map(|r| {
+                (r["sampling"].as_str().unwrap_or("").to_owned(), r["receiver_scale"].as_u64().unwrap_or(0))
+            })
+            .collect();
+        let expected = [("uniform", 1), ("uniform", 4), ("uniform", 8), ("adaptive", 4), ("adaptive", 8)]
+            .map(|(s, k)| (s.to_owned(), k));
+        assert_eq!(kinds, expected, "{scene}");
+        assert_eq!(sampling[0]["error_vs_full"].as_f64(), Some(0.0), "{scene}");
+        for r in &sampling {
+            assert!(
+                r["samples_shaded"].as_u64().is_some_and(|n| n > 0) && finite(&r["error_vs_full"]),
+                "{r}"
+            );
+        }
+        // The pyramid from 1/k shades more than uniform 1/k, and errs less.
+        for k in [4, 8] {
+            let at =
+                |s: &str| sampling.iter().find(|r| r["sampling"] == s && r["receiver_scale"] == k).unwrap();
+            let (u, a) = (at("uniform"), at("adaptive"));
+            assert!(a["samples_shaded"].as_u64() > u["samples_shaded"].as_u64(), "{scene} k = {k}");
+            assert!(a["error_vs_full"].as_f64() < u["error_vs_full"].as_f64(), "{scene} k = {k}");
+        }
+    }
     // The floors: the scene and the smallest and largest crowds with shading off.
     let unshaded: Vec<u64> =
         runs.iter().filter(|r| r["sweep"] == "unshaded").filter_map(|r| r["proxies"].as_u64()).collect();

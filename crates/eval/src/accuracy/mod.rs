@@ -42,8 +42,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use proxygi_core::bounce::Bounce;
 use proxygi_core::shader::shade_point_exact;
 use proxygi_core::{ShadeParams, NO_OBJECT};
-use proxygi_passes::settings::Sampling;
 use proxygi_passes::renderer::RenderSettings;
+use proxygi_passes::settings::Sampling;
 use proxygi_passes::Gpu;
 use proxygi_scene::layers::FrameLayers;
 use proxygi_scene::random_scenes::RandomScene;
@@ -96,7 +96,11 @@ fn variants(args: &AccuracyArgs, base: &RenderSettings) -> Vec<Variant> {
     }
     let mut out = Vec::new();
     // PG07's settings: its shading on its uniform receiver buffer.
-    let paper = args.paper.then(|| RenderSettings { params: ShadeParams::paper(), sampling: Sampling::Uniform, ..*base });
+    let paper = args.paper.then(|| RenderSettings {
+        params: ShadeParams::paper(),
+        sampling: Sampling::Uniform,
+        ..*base
+    });
     for settings in paper.into_iter().chain(args.shading.sweep(base)) {
         for &k in &scales {
             let v = Variant::new(&settings, k);
