@@ -6,8 +6,9 @@
 
 mod common;
 
-use proxygi_passes::accumulate::{SamplesShaded, Sampling, Upsample};
+use proxygi_passes::accumulate::{Accumulation, SamplesShaded, Sampling, Upsample};
 use proxygi_passes::renderer::{RenderSettings, Renderer};
+use proxygi_passes::settings::CoarseReceivers;
 use proxygi_passes::{buffers, Capture};
 use proxygi_scene::Scene;
 
@@ -77,6 +78,15 @@ fn tolerance_zero_is_the_full_resolution_frame() {
     let scene = Scene::default_scene();
     let full =
         frame(&scene, &RenderSettings { upsample: Upsample::Full, ..settings(Sampling::Uniform, 1, 0.0) });
+    // Level 0 from PG07's raster splats on receivers rasterized at 1/8 (its texel centres
+    // sit where the finer, reduced levels' do not): the finer levels still reach every pixel.
+    let raster = RenderSettings {
+        accumulation: Accumulation::Raster,
+        coarse_receivers: CoarseReceivers::Raster,
+        ..settings(Sampling::Adaptive, 8, 0.0)
+    };
+    let (rmse, max) = errors(&frame(&scene, &raster), &full);
+    assert!(rmse < 1e-5 && max < 1e-4, "raster level 0: relative RMSE {rmse:e}, max {max:e}");
     let adaptive = frame(&scene, &settings(Sampling::Adaptive, 8, 0.0));
     // Every tile of a level that holds receivers (blocks of sky alone are never refined): at
     // most 12 x 8, 24 x 16, 48 x 32 and 96 x 64.
