@@ -8,6 +8,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use proxygi_core::bounce::Bounce;
 use proxygi_eval::accuracy::AccuracyArgs;
 use proxygi_eval::bench::BenchArgs;
+use proxygi_passes::renderer::RenderSettings;
 use proxygi_passes::shading_args::{receiver_scale_parser, ShadingArgs};
 use proxygi_scene::reference::{Bounces, GeometryMode, LightingMode};
 
@@ -94,8 +95,9 @@ pub struct RenderArgs {
     pub width: u32,
     #[arg(long, default_value_t = 1024)]
     pub height: u32,
-    /// Receiver buffer = display / scale per axis (any integer >= 1).
-    #[arg(long, default_value_t = 4, value_parser = receiver_scale_parser())]
+    /// Receiver buffer = display / scale per axis (any integer >= 1; a power of two under
+    /// adaptive sampling, where it is the pyramid's coarsest level).
+    #[arg(long, default_value_t = RenderSettings::default().receiver_scale, value_parser = receiver_scale_parser())]
     pub receiver_scale: u32,
     /// Scene time in seconds (default: the scene file's time).
     #[arg(long, allow_negative_numbers = true)]
@@ -284,7 +286,10 @@ mod tests {
         let defaults = render_args(&[]).shading.single(&RenderSettings::default()).unwrap();
         assert_eq!(defaults, RenderSettings::default());
         let headless = RenderArgs::headless_default(PathBuf::from("x.png"));
-        assert_eq!((headless.width, headless.height, headless.receiver_scale), (1024, 1024, 4));
+        assert_eq!(
+            (headless.width, headless.height, headless.receiver_scale),
+            (1024, 1024, RenderSettings::default().receiver_scale)
+        );
     }
 
     #[test]
