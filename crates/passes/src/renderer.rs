@@ -7,9 +7,11 @@
 //!            receivers.coarse  (raster, display/k):   position, N/z_p       (PG07 sec. 4)
 //!                                 |
 //!  ScenePose.proxies --> accumulate: splats, exp*, xi, coarse samples (PG07 eq. 4, 10, 12)
-//!                                 |
+//!                                 |  adaptive sampling: finer levels refined and shaded
+//!                                 |  per listed 8x8 tile, down to 1/1 (docs/method.md 8.1)
 //!            resolve: upsampling (eq. 11, sec. 4.2), shading with the display normal,
-//!                     composite: albedo/pi (direct + indirect), environment, tone map
+//!                     composite: albedo/pi (direct + indirect), environment, tone map;
+//!                     then each finer level over its trusted blocks
 //!                                 |
 //!                  display (Rgba8Unorm, sRGB-encoded); beauty (Rgba32Float) and the
 //!                  direct/indirect layers on captured frames ([`Renderer::set_capture`])
@@ -19,7 +21,8 @@
 //!
 //! Settings changes rebuild only what they must: a new display size reallocates the
 //! display-resolution targets (and the receiver buffer, whose size follows it), a new
-//! receiver scale the receiver buffer, new `eta`/clamping re-uploads the tables, and mode
+//! receiver scale the receiver buffer (and the pyramid's levels), switching to uniform
+//! sampling drops the levels, new `eta`/clamping re-uploads the tables, and other mode
 //! toggles, exposure and environment intensity reallocate nothing. Shader modules and
 //! layouts are built in [`Renderer::new`]; each pipeline on the first frame that needs its
 //! specialization ([`crate::overrides::Specialization`]), then kept.
