@@ -117,8 +117,8 @@ proxygi_core::impl_value_enum!(Sampling);
 /// The default refinement tolerance of [`Sampling::Adaptive`]: a block is refined where two of
 /// its samples on one surface differ in irradiance luminance by this fraction of their mean.
 /// At 1024^2 from 1/8 it reaches uniform 1/2's error against full resolution with 0.87x
-/// (default scene) and 1.2x (20-mannequin crowd) the samples of uniform 1/4
-/// (docs/method.md 8.1).
+/// (default scene) and 0.97x (`bench`'s 20-mannequin crowd) the samples of uniform 1/4
+/// (README, "Performance"; docs/method.md 8.1).
 pub const DEFAULT_REFINE_TOLERANCE: f32 = 0.1;
 
 /// The accumulation method, the upsampling mode and its constants.
