@@ -114,12 +114,13 @@ impl_choice!(Sampling {
 #[cfg(feature = "clap")]
 proxygi_core::impl_value_enum!(Sampling);
 
-/// The default refinement tolerance of [`Sampling::Adaptive`]: a block is refined where two of
-/// its samples on one surface differ in irradiance luminance by this fraction of their mean.
+/// The default refinement tolerance of [`Sampling::Adaptive`]: a block of the receiver buffer
+/// is refined where two of its samples on one surface differ in irradiance luminance by this
+/// fraction of their mean, a block of each finer level at twice its parent level's.
 /// At 1024^2 from 1/8 it reaches uniform 1/2's error against full resolution with 0.87x
 /// (default scene) and 0.97x (`bench`'s 20-mannequin crowd) the samples of uniform 1/4
 /// (README, "Performance"; docs/method.md 8.1).
-pub const DEFAULT_REFINE_TOLERANCE: f32 = 0.1;
+pub const DEFAULT_REFINE_TOLERANCE: f32 = 0.05;
 
 /// The accumulation method, the upsampling mode and its constants.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

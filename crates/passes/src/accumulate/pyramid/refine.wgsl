@@ -6,7 +6,8 @@
 // where two of its taps on one surface (both receivers, depths within EDGE_DEPTH of each
 // other, normals within EDGE_NORMAL: the taps eq. 11 blends for a pixel between them) have
 // irradiance luminances (the direct term at the pair's mean normal plus the indirect term)
-// differing by at least `tolerance` of their mean: shadows, contact, light gradients.
+// differing by at least `tolerance` times 2^j of their mean at parent level j (the tolerance
+// doubles per level): shadows, contact, light gradients.
 // Silhouettes and creases are not refined for themselves: eq. 11's weights keep them apart
 // and the fallback shades what no tap matches (docs/method.md 8.1 measures both criteria).
 // A refined block marks the child level's texels that the display pixels it serves
@@ -74,6 +75,10 @@ fn untrusted(t: vec2<u32>) -> bool {
         e[i] = sample_exitance(s);
         indirect[i] = sample_indirect(s);
     }
+    // The tolerance doubles per level: a block of level j covers a quarter of the display
+    // pixels of one of level j - 1, so an error there adds a quarter as much to the frame's
+    // squared error, and refining it is worth as much at twice the difference.
+    let level_tolerance = parent.tolerance * f32(1u << parent.index);
     // Pairs of taps on one surface (both receivers, depths within EDGE_DEPTH, normals within
     // EDGE_NORMAL): the taps eq. 11 blends for a pixel between them. Their direct terms are
     // compared at one normal, the pair's mean: the resolve shades the interpolated exitance
@@ -87,7 +92,7 @@ fn untrusted(t: vec2<u32>) -> bool {
             let n = normalize(nz[i].xyz + nz[j].xyz);
             let li = dot(direct_from_exitance(e[i], n, sun) + indirect[i], LUMINANCE);
             let lj = dot(direct_from_exitance(e[j], n, sun) + indirect[j], LUMINANCE);
-            refine = refine || (same && abs(li - lj) >= parent.tolerance * 0.5 * (li + lj));
+            refine = refine || (same && abs(li - lj) >= level_tolerance * 0.5 * (li + lj));
         }
     }
     return refine;
