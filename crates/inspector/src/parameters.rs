@@ -179,7 +179,7 @@ pub fn parameters_ui(ui: &mut egui::Ui, s: &mut InspectorSettings) -> ParameterC
         row(ui, shown, "refine_tolerance", "refine tolerance", |ui| {
             ui.add_enabled(adaptive, egui::Slider::new(&mut r.refine_tolerance, 0.0..=1.0).step_by(0.01))
                 .on_hover_text(
-                    "Adaptive sampling refines a block where two of its samples on one surface differ in irradiance by this fraction of their mean (docs/method.md 8.1).",
+                    "Adaptive sampling refines a block of the receiver buffer where two of its samples on one surface differ in irradiance by this fraction of their mean, a block of each finer level at twice its parent's (docs/method.md 8.1).",
                 )
         });
 

@@ -103,7 +103,8 @@ pub enum Sampling {
     #[default]
     Uniform,
     /// 1/k everywhere, then 1/(k/2), ..., 1/1 in the 8x8 tiles of each level where two
-    /// samples of the level above on one surface differ by more than `refine_tolerance`.
+    /// samples of the level above on one surface differ by `refine_tolerance` (times 2 per
+    /// level) of their mean.
     Adaptive,
 }
 
@@ -117,8 +118,8 @@ proxygi_core::impl_value_enum!(Sampling);
 /// The default refinement tolerance of [`Sampling::Adaptive`]: a block of the receiver buffer
 /// is refined where two of its samples on one surface differ in irradiance luminance by this
 /// fraction of their mean, a block of each finer level at twice its parent level's.
-/// At 1024^2 from 1/8 it reaches uniform 1/2's error against full resolution with 0.87x
-/// (default scene) and 0.97x (`bench`'s 20-mannequin crowd) the samples of uniform 1/4
+/// At 1024^2 from 1/8 it reaches uniform 1/2's error against full resolution with 0.69x
+/// (default scene) and 0.88x (`bench`'s 20-mannequin crowd) the samples of uniform 1/4
 /// (README, "Performance"; docs/method.md 8.1).
 pub const DEFAULT_REFINE_TOLERANCE: f32 = 0.05;
 
@@ -139,7 +140,8 @@ pub struct AccumulationMode {
     /// Uniform or adaptive sampling of the receiver buffer.
     pub sampling: Sampling,
     /// The adaptive pyramid's tolerance: the relative difference of two samples' irradiance
-    /// on one surface at which their block is refined.
+    /// on one surface at which their block of the receiver buffer is refined (twice that per
+    /// finer level).
     pub refine_tolerance: f32,
 }
 

@@ -151,8 +151,9 @@ settings_fields! {
         far_field: bool => params.far_field;
         /// Squarings of the HYB exponential (see `proxygi sh-report`).
         exp_squarings: u32 => params.exp_squarings;
-        /// The adaptive pyramid's tolerance: a block is refined where two of its samples on one
-        /// surface differ in irradiance by this fraction of their mean (docs/method.md 8.1).
+        /// The adaptive pyramid's tolerance: a block of the receiver buffer is refined where two
+        /// of its samples on one surface differ in irradiance by this fraction of their mean, a
+        /// block of each finer level at twice its parent's (docs/method.md 8.1).
         refine_tolerance: f32 => refine_tolerance;
         /// Exposure in stops.
         exposure: f32 => exposure;
