@@ -3,23 +3,24 @@
 //!
 //! Level 0 is the receiver buffer at 1/k, accumulated and resolved as under uniform sampling.
 //! Each finer level halves the scale, down to one display pixel per texel, and is shaded only
-//! in the 8 x 8 tiles that the level above marks (`refine.wgsl`: blocks whose taps cross a
-//! silhouette, a depth or normal edge, or whose irradiance spreads by at least the tolerance),
-//! listed for an indirect dispatch of one workgroup per tile, so its cost follows the samples
-//! shaded, as variable-rate shading and hierarchical culling do in engines. Per level:
+//! in the 8 x 8 tiles that the level above marks (`refine.wgsl`: blocks where two taps on one
+//! surface differ in irradiance by the tolerance, doubled per level, of their mean), listed
+//! for an indirect dispatch of one workgroup per tile, so its cost follows the samples shaded,
+//! as variable-rate shading and hierarchical culling do in engines. Per level:
 //!
 //! ```text
 //!  refine (compute; over level 0, or dispatched by level j's list) -> level j+1 mask, list
 //!  accumulate.tiled.levels (compute, dispatched by the list): level j+1's samples, N/z
 //!  ... after level 0's resolve:
 //!  accumulate.resolve.levels (compute, dispatched by the list): the pixels of level j+1's
-//!    trusted blocks, overwritten coarse to fine; captured frames: the level each pixel read
+//!    trusted blocks, overwritten coarse to fine, and the level each pixel read (the reshade
+//!    skips those pixels); captured frames: the level images (`levels_map`)
 //! ```
 //!
 //! The finer levels take the tiled accumulation's culling, oracle, rules, tables and
 //! exponentiation (`receiver_terms` of tiled.wgsl) at the display pixels their texels sample,
 //! and the resolve's interpolation (`resolve_pixel`), so at tolerance 0, where every block
-//! is refined, the frame is the full-resolution frame.
+//! with receivers is refined, the frame is the full-resolution frame.
 
 use bytemuck::{Pod, Zeroable};
 use glam::UVec2;
