@@ -209,9 +209,8 @@ pub(crate) fn encode_frame<'f>(
     }
     // resolve.levels (compute, indirect): each finer level's trusted blocks overwrite the
     // pixels they serve, coarse to fine; levels_map (captured frames): the level images
-    for level in 1..=acc.pyramid.levels.len() {
-        let list = crate::accumulate::pyramid::tiles_list(&acc.pyramid.levels[level - 1]);
-        acc.resolve.encode_level(rec, globals, &io, key.captured(layers), (level, list));
+    for (i, level) in acc.pyramid.levels.iter().enumerate() {
+        acc.resolve.encode_level(rec, globals, &io, key.captured(layers), (i + 1, level));
     }
     if acc.pyramid.active() && intermediates {
         acc.pyramid.encode_map(rec);

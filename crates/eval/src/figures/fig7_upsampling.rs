@@ -207,7 +207,6 @@ fn cost_curve(ctx: &Context, out: &Path, size: u32, report: &mut Report) -> anyh
     let scene = &ctx.default_scene;
     let base = RenderSettings { width: size, height: size, ..RenderSettings::uniform() };
     let uniform = |k| RenderSettings {
-        sampling: Sampling::Uniform,
         receiver_scale: k,
         upsample: if k == 1 { Upsample::Full } else { Upsample::Bilateral },
         ..base

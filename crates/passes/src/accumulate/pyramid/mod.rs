@@ -86,6 +86,11 @@ fn reduced_offset(scale: u32) -> f32 {
     }
 }
 
+/// The tiles of a level of `size` texels, per axis.
+fn tile_grid(size: UVec2) -> UVec2 {
+    (size + UVec2::splat(TILE - 1)) / TILE
+}
+
 /// A storage buffer of `size` bytes.
 fn storage(device: &wgpu::Device, label: &str, size: u64, usage: wgpu::BufferUsages) -> wgpu::Buffer {
     device.create_buffer(&wgpu::BufferDescriptor {
@@ -110,7 +115,7 @@ impl Tiles {
     }
 
     fn new(device: &wgpu::Device, size: UVec2) -> Self {
-        let count = (size + UVec2::splat(TILE - 1)) / TILE;
+        let count = tile_grid(size);
         let tiles = u64::from(count.x) * u64::from(count.y);
         let header = std::mem::size_of_val(&LIST_HEADER) as u64;
         Self {
@@ -304,7 +309,7 @@ impl Pyramid {
             if texels > max_samples {
                 return Err(FrameError::TooManySamples { texels, max: max_samples });
             }
-            let count = (size + UVec2::splat(TILE - 1)) / TILE;
+            let count = tile_grid(size);
             let tiles = u64::from(count.x) * u64::from(count.y);
             let max = u64::from(limits.max_compute_workgroups_per_dimension);
             if tiles > max {
@@ -410,7 +415,7 @@ impl Pyramid {
             pass.dispatch_workgroups(base.size.x.div_ceil(TILE), base.size.y.div_ceil(TILE), 1);
         } else {
             pass.set_pipeline(&self.refine_listed);
-            pass.dispatch_workgroups_indirect(tiles_list(&self.levels[child - 2]), 0);
+            pass.dispatch_workgroups_indirect(&tiles.list, 0);
         }
     }
 
@@ -467,11 +472,6 @@ impl Pyramid {
         }
         Ok(SamplesShaded { levels })
     }
-}
-
-/// A level's tile list (its indirect dispatch).
-pub(crate) fn tiles_list(level: &Level) -> &wgpu::Buffer {
-    &level.tiles.list
 }
 
 #[cfg(test)]

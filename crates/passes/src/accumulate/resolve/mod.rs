@@ -24,7 +24,7 @@
 use glam::UVec2;
 use wgpu::util::DeviceExt;
 
-use super::pyramid::Pyramid;
+use super::pyramid::{Level, Pyramid};
 use super::target::Target;
 use super::DisplayTargets;
 use crate::bindings::{bind_group, storage_buffer, storage_texture, LayoutSpec, FLOAT_TEXTURE, UNIFORM};
@@ -375,16 +375,16 @@ impl Resolve {
         pass.dispatch_workgroups(blocks.x.div_ceil(TILE), blocks.y.div_ceil(TILE), 1);
     }
 
-    /// The resolve of the pyramid's finer level `index` (1 the first; `io`'s level bindings)
-    /// with `key`'s pipeline, over the tiles of its `list`, overwriting the pixels of its
-    /// trusted blocks.
+    /// The resolve of the pyramid's finer `level`, number `index` (1 the first; `io`'s level
+    /// bindings), with `key`'s pipeline, dispatched by its tile list, overwriting the pixels of
+    /// its trusted blocks.
     pub fn encode_level(
         &mut self,
         rec: &mut Recorder<'_>,
         globals: &wgpu::BindGroup,
         io: &ResolveBindings,
         key: Specialization,
-        (index, list): (usize, &wgpu::Buffer),
+        (index, level): (usize, &Level),
     ) {
         let (device, module, layout) = (rec.device, &self.level_module, &self.level_layout);
         let pipeline = self.levels.get(key, |key| {
@@ -402,7 +402,7 @@ impl Resolve {
         pass.set_bind_group(0, globals, &[]);
         pass.set_bind_group(1, &io.levels[index - 1], &[]);
         pass.set_bind_group(2, &io.outputs, &[]);
-        pass.dispatch_workgroups_indirect(list, 0);
+        pass.dispatch_workgroups_indirect(level.bindings().1, 0);
     }
 
     /// The eq. 11 weights and the fallback mask of a `display_size` display into
